@@ -161,3 +161,20 @@ def beta_from_local_behaviour(
     leading order: ``p beta_2 - q = pole_order``.
     """
     return sp.solve(sp.Eq(singulant_power * beta2 - prefactor_power, pole_order), beta2)[0]
+
+
+def solve_singulant(singulant_equation: sp.Expr, location: sp.Expr) -> sp.Expr:
+    """Integrate a singulant equation with constant coefficients from ``chi(location) = 0`` (2:singulant).
+
+    Of the two roots ``chi'``, the one with ``Re(chi) > 0`` on the real axis is kept: only it can
+    switch on an exponentially small term (the Stokes condition below 2:singulant).
+    """
+    slope = sp.Symbol("slope")
+    roots = sp.solve(singulant_equation.subs(chi(xi).diff(xi), slope), slope)
+    for root in roots:
+        if root.has(xi):
+            raise ValueError("singulant equation has non-constant coefficients: integrate it numerically")
+        candidate = sp.expand(root * (xi - location))
+        if sp.re(candidate.subs(xi, 0)).is_positive:
+            return candidate
+    raise ArithmeticError("no root of the singulant equation gives Re(chi) > 0 on the real axis")

@@ -1,0 +1,122 @@
+"""The woodpile chain, derived step by step (section s:woodpile and Appendix A.1).
+
+Run as a script (``python -m derive.woodpile [--latex]``) to print every step with the paper's
+equation label. :func:`derive` returns the symbolic results; :func:`numeric` the functions
+generated from them, which are what every number of the command line comes from.
+"""
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from functools import lru_cache
+
+import sympy as sp
+
+from . import generate, inner, late_order, leading_order, singularities, stokes
+from .models import alpha, c, delta, eps, eta, k, woodpile, xi
+
+
+@dataclass(frozen=True)
+class WoodpileDerivation:
+    """Every symbolic result of the woodpile derivation, with the paper's labels in ``steps``."""
+
+    leading: leading_order.LeadingOrder
+    singularities: list[singularities.Singularity]
+    recursion: late_order.Recursion
+    balance: late_order.LateOrderBalance
+    singulant: sp.Expr
+    prefactor: sp.Expr
+    beta2: sp.Expr
+    inner: inner.InnerProblem
+    n_opt: sp.Expr
+    jump: sp.Expr
+    far_field: sp.Expr
+    amplitude: sp.Expr
+    amplitude_two_sided: sp.Expr
+    wavenumber: sp.Expr
+
+    def steps(self) -> list[tuple[str, str, sp.Basic]]:
+        """(label, description, expression) for each step, in the paper's order."""
+        lo = self.leading
+        xs = self.singularities[0]
+        return [
+            ("1:gov1-1:gov2", "woodpile lattice, heavy equation", woodpile().heavy_equation),
+            ("1:gov2", "woodpile lattice, light equation", woodpile().light_equation),
+            ("1:leading", "eta -> 0 in the light equation", lo.light_relation),
+            ("1:woodpile12", "effective monoatomic chain", lo.effective_chain),
+            ("1:longwave", "O(eps^3): c_0^2", lo.c0_squared),
+            ("1:kdv", "O(eps^5): travelling-wave KdV balance for W = U'", sp.Eq(lo.kdv_balance, 0)),
+            ("e:kdv_soliton", "sech^2 amplitude A (W' = A sech^2 z)", lo.amplitude),
+            ("1:u0", "leading order u_0(xi)", sp.Eq(sp.Symbol("u_0"), lo.u0)),
+            ("1:v0", "leading order v_0(xi)", sp.Eq(sp.Symbol("v_0"), lo.v0)),
+            ("1:u00", "wave speed c_eps", sp.Eq(sp.Symbol("c_epsilon"), lo.c_eps)),
+            ("1:u0loc", f"singularity {xs.label}", sp.Eq(sp.Symbol(xs.label), xs.location)),
+            ("1:u0loc", "residue of v_0 there", xs.residue),
+            ("2:govser1", "order eta^{2j}, heavy equation (linearised)", sp.Eq(self.recursion.heavy, 0)),
+            ("2:govser2", "order eta^{2j}, light equation", sp.Eq(self.recursion.light, 0)),
+            ("2:ansatz", "beta_2 - beta_1 from the dominant balance", self.balance.beta_gap),
+            ("2:singulant", "singulant equation", sp.Eq(self.balance.singulant_equation, 0)),
+            ("2:singulant", "singulant chi for xi_0+", sp.Eq(sp.Symbol("chi"), self.singulant)),
+            ("2:singulant", "prefactor equation", sp.Eq(self.balance.prefactor_equation, 0)),
+            ("2:singulant", "prefactor V", sp.Eq(sp.Symbol("V"), self.prefactor)),
+            ("1:Lambda", "beta_2 from the local behaviour", self.beta2),
+            ("e:appendix_rescaled", "inner equation", sp.Eq(self.inner.equation, 0)),
+            ("recur", "recurrence", sp.Eq(self.inner.recurrence, 0)),
+            ("recur", "first coefficient", self.inner.first_coefficient),
+            ("series_app", "inner coefficients", self.inner.coefficients),
+            ("A:Lambda", "Lambda_+", self.inner.Lambda),
+            ("e:optimal_result", "optimal truncation N_opt", self.n_opt),
+            ("this3", "Stokes jump [A]", self.jump),
+            ("this4", "far field [R_N]", self.far_field),
+            ("e:woodpile_sn", "far-field amplitude of v (one-sided)", self.amplitude),
+            ("e:woodpile_sn", "far-field amplitude (two-sided nanopteron)", self.amplitude_two_sided),
+            ("e:woodpile_sn", "wavenumber", self.wavenumber),
+        ]
+
+
+@lru_cache(maxsize=1)
+def derive() -> WoodpileDerivation:
+    """Run the woodpile derivation once per process."""
+    model = woodpile()
+    lo = leading_order.derive_leading_order(model)
+    sings = singularities.nearest_singularities(lo.v0, {0: "0", -1: "0"})
+    upper = next(s for s in sings if s.label == "xi_0+")
+    rec = late_order.order_j_recursion(model, lo)
+    bal = late_order.late_order_balance(rec)
+    chi = late_order.solve_singulant(bal.singulant_equation, upper.location)
+    Lam = sp.Symbol("Lambda")
+    V = late_order.solve_prefactor(bal.prefactor_equation, Lam).subs(late_order.chi(xi), chi).doit()
+    if sp.diff(V, xi) != 0:
+        raise ArithmeticError("woodpile prefactor is not constant")
+    # chi ~ (xi - xi_0)^1 and V ~ (xi - xi_0)^0 locally; v_0 has a simple pole.
+    beta2 = late_order.beta_from_local_behaviour(1, 0, 1)
+    inn = inner.woodpile_inner_problem(upper.residue)
+    V = inn.Lambda  # V is constant (2:singulant): the matched Lambda_+ of (A:Lambda) is V itself
+    jump = stokes.stokes_jump(V, beta2)
+    positive = {sp.Abs(alpha - 1): alpha - 1}  # alpha > 1 for a KdV solitary wave
+    amp = stokes.far_field_amplitude(jump, chi).subs(positive)
+    return WoodpileDerivation(
+        lo, sings, rec, bal, chi, V, beta2, inn, stokes.optimal_truncation(), jump,
+        stokes.far_field(jump, chi), amp, amp / 2, stokes.far_field_wavenumber(chi),
+    )
+
+
+@lru_cache(maxsize=1)
+def numeric() -> generate.WoodpileFunctions:
+    """Numeric functions generated from :func:`derive` (lambdify)."""
+    return generate.woodpile_functions(derive())
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the derivation step by step (plain text, or LaTeX with ``--latex``)."""
+    parser = argparse.ArgumentParser(prog="python -m derive.woodpile")
+    parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
+    args = parser.parse_args(argv)
+    for label, text, expr in derive().steps():
+        body = sp.latex(expr) if args.latex else sp.sstr(expr)
+        print(f"({label}) {text}:\n    {body}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
