@@ -29,8 +29,7 @@ class WoodpileFunctions:
     * ``amplitude(alpha, delta, eps, eta, k, c)`` -- one-sided tail of v (e:woodpile_sn);
       ``amplitude_two_sided`` the same halved;
     * ``wavenumber(eta, k, c)``, ``exponent(eps, eta, k, c)`` -- ``Re(chi)/eta`` on the real axis;
-    * ``Lambda(alpha, delta, k, c)`` -- (A:Lambda), complex;
-    * ``omega2_branches(q, alpha, delta, k, eta)`` -- acoustic and optical ``omega^2``.
+    * ``Lambda(alpha, delta, k, c)`` -- (A:Lambda), complex.
     """
 
     u0: Fn
@@ -41,7 +40,6 @@ class WoodpileFunctions:
     wavenumber: Fn
     exponent: Fn
     Lambda: Fn
-    omega2_branches: tuple[Fn, Fn]
 
 
 def _fn(args, expr, module="numpy"):
@@ -53,7 +51,6 @@ def woodpile_functions(d: "WoodpileDerivation") -> WoodpileFunctions:
     lo = d.leading
     x = sp.Symbol("x", real=True)
     re_chi = sp.re(sp.expand(d.singulant.subs(xi, x)))
-    branches = dispersion_branches(woodpile())
     return WoodpileFunctions(
         u0=_fn((xi, alpha, delta, eps), lo.u0),
         du0=_fn((xi, alpha, delta, eps), sp.diff(lo.u0, xi)),
@@ -63,5 +60,9 @@ def woodpile_functions(d: "WoodpileDerivation") -> WoodpileFunctions:
         wavenumber=_fn((eta, k, c), d.wavenumber),
         exponent=_fn((eps, eta, k, c), sp.simplify(re_chi / eta)),
         Lambda=_fn((alpha, delta, k, c), d.inner.Lambda),
-        omega2_branches=tuple(_fn((q, alpha, delta, k, eta), b) for b in branches),
     )
+
+
+def woodpile_dispersion() -> tuple[Fn, Fn]:
+    """Acoustic and optical ``omega^2(q, alpha, delta, k, eta)`` of the linear woodpile chain."""
+    return tuple(_fn((q, alpha, delta, k, eta), b) for b in dispersion_branches(woodpile()))

@@ -107,6 +107,12 @@ def numeric() -> generate.WoodpileFunctions:
     return generate.woodpile_functions(derive())
 
 
+@lru_cache(maxsize=1)
+def dispersion() -> tuple:
+    """Generated acoustic and optical branches ``omega^2(q, alpha, delta, k, eta)``."""
+    return generate.woodpile_dispersion()
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the derivation step by step (plain text, or LaTeX with ``--latex``)."""
     parser = argparse.ArgumentParser(prog="python -m derive.woodpile")

@@ -1,0 +1,161 @@
+"""Measurements on a recorded run: the pulse (speed, eps) and the far-field tail.
+
+The tail is a wave stationary in the pulse frame. Behind the pulse the raw signal also holds the
+start-up transient and acoustic ringing, so the tail is taken by a spectral fit: a Blackman-Harris
+window over a segment behind the pulse, demodulated at the tail wavenumber with the phase
+referred to the pulse position, and averaged over many snapshots (what is not stationary in the
+pulse frame averages out). The noise floor is the same measurement at wavenumbers just outside the
+tail's spectral line.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import brentq, least_squares
+from scipy.signal.windows import blackmanharris
+
+from .simulate import Record
+
+RESOLVED_FACTOR = 5.0  # a tail counts as resolved above 5x the spectral floor (a 14 dB margin)
+STEADY_DRIFT = 0.05  # steady: the two halves of the averaging window agree to 5%
+FLOOR_OFFSETS = (6, 7, 8, 9, 10, 11, 12)  # spectral bins off the line: outside the BH main lobe (4 bins)
+
+
+@dataclass(frozen=True)
+class PulseMeasurement:
+    """Propagating pulse: speed (slope of position over the late run), its standard error, and the
+    ``eps`` whose leading-order profile fits the late r1 profile best."""
+
+    speed: float
+    speed_stderr: float
+    eps: float
+
+
+@dataclass(frozen=True)
+class TailMeasurement:
+    """Far-field tail behind the pulse.
+
+    ``amplitude_r2`` is the r2 amplitude; ``amplitude_v`` the light displacement's,
+    ``amplitude_r2 / (2 |sin(q/2)|)``. ``drift`` is the relative change of the amplitude between the
+    two halves of the averaging window; ``noise_floor`` is in units of ``amplitude_v``.
+    """
+
+    amplitude_v: float
+    amplitude_r2: float
+    noise_floor: float
+    resolved: bool
+    wavenumber: float
+    frequency: float
+    drift: float
+    steady: bool
+    phase: float
+    segment: tuple[float, float]
+
+
+def segment_axis(record: Record, s: int) -> np.ndarray:
+    """Pulse-frame coordinate ``zeta = n - X`` of every cell at sample ``s`` (periodic)."""
+    M = record.states.shape[-1]
+    n = np.arange(M)
+    return (n - record.pulse[s] % M + M / 2) % M - M / 2
+
+
+def measure_pulse(record: Record, r1_model: Callable[[np.ndarray, float], np.ndarray],
+                  eps_guess: float, late: float = 0.5) -> PulseMeasurement:
+    """Speed from a line through the pulse positions of the last ``late`` fraction of the run, and
+    ``eps`` by least squares of the last snapshot's r1 against ``r1_model(zeta, eps)``."""
+    s0 = int(len(record.times) * (1 - late))
+    tt, xx = record.times[s0:], record.pulse[s0:]
+    coef, cov = np.polyfit(tt, xx, 1, cov=True)
+    zeta = segment_axis(record, -1)
+    near = np.abs(zeta) < 8 / eps_guess
+    r1 = record.states[-1, 0, near]
+
+    def resid(par):
+        return r1_model(zeta[near] - par[1], par[0]) - r1
+
+    fit = least_squares(resid, x0=[eps_guess, 0.0], x_scale=[eps_guess, 1.0])
+    return PulseMeasurement(float(coef[0]), float(np.sqrt(cov[0, 0])), float(fit.x[0]))
+
+
+def _demodulate(record: Record, samples: np.ndarray, lo: float, hi: float, q: np.ndarray) -> np.ndarray:
+    """Complex amplitudes ``Z[s, i]`` of r2 at wavenumbers ``q[i]`` over ``lo <= zeta <= hi``."""
+    out = np.empty((samples.size, q.size), complex)
+    for row, s in enumerate(samples):
+        zeta = segment_axis(record, s)
+        m = (zeta >= lo) & (zeta <= hi)
+        order = np.argsort(zeta[m])
+        z, y = zeta[m][order], record.states[s, 1, m][order]
+        w = blackmanharris(z.size)
+        out[row] = 2 * (w * y) @ np.exp(-1j * np.outer(z, q)) / w.sum()
+    return out
+
+
+def fold(q: float) -> float:
+    """Fold a wavenumber onto the lattice's ``[0, pi]`` (aliasing of a sampled cosine)."""
+    r = np.mod(q, 2 * np.pi)
+    return float(min(r, 2 * np.pi - r))
+
+
+def measure_tail(record: Record, candidates: list[float], speed: float, pulse_width: float,
+                 settle: float = 0.5) -> TailMeasurement:
+    """Spectral fit of the tail (module docstring) over the samples after ``settle`` of the run.
+
+    The line is the largest time-averaged demodulated amplitude within 10% of the candidate
+    (unfolded) wavenumbers, e.g. the formula's and the optical-branch crossing. Its lattice
+    wavenumber is unfolded next to the nearest candidate; the frequency is ``speed * q``.
+    """
+    M = record.states.shape[-1]
+    lo, hi = -(7 * M / 16 - 8), -(10 * pulse_width + 20)
+    if hi - lo < 64:
+        raise ValueError("domain too short for a tail segment behind the pulse: increase sites")
+    samples = np.arange(int(len(record.times) * settle), len(record.times))
+    bin_width = 2 * np.pi / (hi - lo)
+    folded = [fold(q) for q in candidates]
+    band = np.arange(0.9 * min(folded), min(1.1 * max(folded), np.pi), bin_width / 8)
+    spectrum = np.abs(_demodulate(record, samples, lo, hi, band).mean(axis=0))
+    i = int(np.clip(np.argmax(spectrum), 1, band.size - 2))
+    a, b, c = np.log(spectrum[i - 1: i + 2] + 1e-300)
+    q_lat = float(band[i] + 0.5 * (a - c) / (a - 2 * b + c) * (band[1] - band[0]))
+    offsets = np.array(FLOOR_OFFSETS, float)
+    qs = np.concatenate([[q_lat], q_lat + offsets * bin_width, q_lat - offsets * bin_width])
+    qs = qs[(qs > 0) & (qs < np.pi)]
+    Z = _demodulate(record, samples, lo, hi, qs)
+    mean = Z.mean(axis=0)
+    half = len(samples) // 2
+    first, second = np.abs(Z[:half, 0].mean()), np.abs(Z[half:, 0].mean())
+    scale = 2 * abs(np.sin(q_lat / 2))
+    amp_r2 = float(abs(mean[0]))
+    floor_r2 = float(np.sqrt(np.mean(np.abs(mean[1:]) ** 2)))
+    nearest = candidates[int(np.argmin([abs(f - q_lat) for f in folded]))]
+    unfolded = _unfold(q_lat, nearest)
+    return TailMeasurement(
+        amplitude_v=amp_r2 / scale,
+        amplitude_r2=amp_r2,
+        noise_floor=floor_r2 / scale,
+        resolved=bool(amp_r2 > RESOLVED_FACTOR * floor_r2),
+        wavenumber=unfolded,
+        frequency=speed * unfolded,
+        drift=float(abs(second - first) / max(second, 1e-300)),
+        steady=bool(abs(second - first) < STEADY_DRIFT * second),
+        phase=float(np.angle(mean[0])),
+        segment=(lo, hi),
+    )
+
+
+def _unfold(q_lat: float, q_guess: float) -> float:
+    """The alias ``+-q_lat + 2 pi m`` nearest ``q_guess``."""
+    cands = np.array([s * q_lat + 2 * np.pi * m for s in (1, -1) for m in range(-3, 4)])
+    return float(cands[np.argmin(np.abs(cands - q_guess))])
+
+
+def resonant_wavenumber(branch: Callable[[float], float], speed: float, q_max: float) -> float:
+    """Wavenumber where ``omega = speed * q`` crosses the branch ``omega(q) = sqrt(branch(q))``."""
+    f = lambda q: speed * q - np.sqrt(branch(q))
+    grid = np.linspace(1e-6, q_max, 4000)
+    vals = np.array([f(x) for x in grid])
+    i = np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))
+    if i.size == 0:
+        raise ValueError("the line omega = c q does not cross this branch")
+    return float(brentq(f, grid[i[0]], grid[i[0] + 1]))

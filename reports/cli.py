@@ -1,0 +1,121 @@
+"""The ``nanoptera`` command line.
+
+Every number printed comes from the generated functions of ``derive`` or from ``numerics``. Bad
+input gives one line on stderr and exit status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+
+
+class CliError(Exception):
+    """A user error: printed as one line, exit status 2."""
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one clear line, no usage dump
+        raise CliError(message)
+
+
+def _number(name: str, low: float | None = None, strict: bool = True, integer: bool = False):
+    def parse(text: str):
+        try:
+            value = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{name} must be finite, got {text!r}")
+        if low is not None and (value <= low if strict else value < low):
+            rel = ">" if strict else ">="
+            raise argparse.ArgumentTypeError(f"{name} must be {rel} {low:g}, got {text}")
+        return value
+    return parse
+
+
+def _jsonable(obj):
+    if isinstance(obj, complex):
+        return [obj.real, obj.imag]
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    return obj
+
+
+def emit(result: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(_jsonable(result)))
+        return
+    for key, val in _jsonable(result).items():
+        print(f"{key:>22}: {val}")
+
+
+def _wave_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--alpha", type=_number("alpha", 1.0), required=True, help="contact exponent, > 1")
+    p.add_argument("--delta", type=_number("delta", 0.0), required=True, help="precompression, > 0")
+    p.add_argument("--eps", type=_number("eps", 0.0), required=True, help="long-wave parameter, > 0")
+    p.add_argument("--eta", type=_number("eta", 0.0), required=True, help="sqrt of the mass ratio, > 0")
+    p.add_argument("--k", type=_number("k", 0.0), default=1.0, help="resonator spring (default 1; the paper does not state it)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def build_parser() -> Parser:
+    parser = Parser(prog="nanoptera", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+
+    d = sub.add_parser("derive", help="print a derivation step by step")
+    d.add_argument("chain", choices=["woodpile"])
+    d.add_argument("--latex", action="store_true")
+
+    p = sub.add_parser("predict", help="the asymptotic prediction at one parameter set")
+    p.add_argument("chain", choices=["woodpile"])
+    _wave_args(p)
+    p.add_argument("--two-sided", action="store_true", help="symmetric two-sided nanopteron (half amplitude)")
+
+    s = sub.add_parser("simulate", help="simulate, measure the tail and compare with the prediction")
+    s.add_argument("chain", choices=["woodpile"])
+    _wave_args(s)
+    s.add_argument("--integrator", choices=["verlet", "dop853"], default="verlet")
+    s.add_argument("--dt-per-period", type=_number("dt-per-period", 4.0), default=40.0,
+                   help="time steps per shortest linear period (default 40)")
+    s.add_argument("--sites", type=_number("sites", 256, strict=False, integer=True), default=1024,
+                   help="cells in the periodic domain (default 1024, the paper's M)")
+    s.add_argument("--t-final", type=_number("t-final", 0.0), default=800.0, help="run length (default 800)")
+    s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    from . import woodpile
+    if args.command == "derive":
+        from derive.woodpile import main as derive_main
+        return derive_main(["--latex"] if args.latex else [])
+    if args.command == "predict":
+        emit(woodpile.predict(args.alpha, args.delta, args.eps, args.eta, args.k, args.two_sided), args.json)
+        return 0
+    from numerics.simulate import SimulationConfig
+    cfg = SimulationConfig(args.alpha, args.delta, args.eps, args.eta, args.k, args.sites,
+                           args.dt_per_period, args.t_final, integrator=args.integrator)
+    if cfg.t_final < 100 * cfg.sample_dt:
+        raise CliError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
+    emit(woodpile.simulate_and_measure(cfg, progress=True, use_cache=not args.no_cache), args.json)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        return run(build_parser().parse_args(argv))
+    except (CliError, ValueError, FloatingPointError) as exc:
+        print(f"nanoptera: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

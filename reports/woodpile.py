@@ -1,0 +1,84 @@
+"""Woodpile predictions and simulations, composed from the generated functions and the simulator."""
+from __future__ import annotations
+
+import numpy as np
+
+from derive.woodpile import dispersion, numeric
+from numerics.measure import measure_pulse, measure_tail, resonant_wavenumber
+from numerics.simulate import SimulationConfig, simulate
+
+from . import cache
+
+
+def predict(alpha: float, delta: float, eps: float, eta: float, k: float = 1.0,
+            two_sided: bool = False, c: float | None = None) -> dict:
+    """Every predicted quantity of the woodpile asymptotics at one parameter set (e:woodpile_sn).
+
+    ``c`` defaults to ``c_eps`` (1:u00); pass a measured speed to evaluate the formula there.
+    """
+    f = numeric()
+    speed = float(f.c_eps(alpha, delta, eps)) if c is None else c
+    amp = f.amplitude_two_sided if two_sided else f.amplitude
+    q = float(f.wavenumber(eta, k, speed))
+    return {
+        "c": speed,
+        "wavenumber": q,
+        "frequency": speed * q,
+        "exponent": float(f.exponent(eps, eta, k, speed)),
+        "Lambda": complex(f.Lambda(alpha, delta, k, speed)),
+        "amplitude": float(amp(alpha, delta, eps, eta, k, speed)),
+        "two_sided": two_sided,
+    }
+
+
+def optical_crossing(alpha: float, delta: float, eta: float, k: float, speed: float) -> float:
+    """Wavenumber where ``omega = speed q`` meets the optical branch of the linear chain."""
+    branch = dispersion()[1]
+    return resonant_wavenumber(lambda q: float(branch(q, alpha, delta, k, eta)), speed, 4 * np.pi)
+
+
+def _measure(cfg: SimulationConfig, progress: bool) -> dict:
+    f = numeric()
+    a, d, e = cfg.alpha, cfg.delta, cfg.eps
+    c = float(f.c_eps(a, d, e))
+    rec = simulate(cfg, lambda x: f.u0(x, a, d, e), lambda x: f.du0(x, a, d, e), c, progress)
+    pulse = measure_pulse(rec, lambda z, ee: f.u0(z + 0.5, a, d, ee) - f.u0(z - 0.5, a, d, ee), e)
+    q_formula = float(f.wavenumber(cfg.eta, cfg.k, pulse.speed))
+    q_optical = optical_crossing(a, d, cfg.eta, cfg.k, pulse.speed)
+    tail = measure_tail(rec, [q_formula, q_optical], pulse.speed, 1 / e)
+    nominal = predict(a, d, e, cfg.eta, cfg.k)
+    measured = predict(a, d, pulse.eps, cfg.eta, cfg.k, c=pulse.speed)
+    return {
+        "config": cfg.key(),
+        "amplitude_v": tail.amplitude_v if tail.resolved else None,
+        "amplitude_r2": tail.amplitude_r2 if tail.resolved else None,
+        "raw_amplitude_v": tail.amplitude_v,
+        "resolved": tail.resolved,
+        "noise_floor": tail.noise_floor,
+        "drift": tail.drift,
+        "steady": tail.steady,
+        "phase": tail.phase,
+        "wavenumber": tail.wavenumber,
+        "frequency": tail.frequency,
+        "wavenumber_formula": q_formula,
+        "wavenumber_optical": q_optical,
+        "speed": pulse.speed,
+        "speed_stderr": pulse.speed_stderr,
+        "c_eps": c,
+        "eps_measured": pulse.eps,
+        "predicted_nominal": nominal["amplitude"],
+        "predicted_measured": measured["amplitude"],
+        "ratio_nominal": nominal["amplitude"] / tail.amplitude_v if tail.resolved else None,
+        "ratio_measured": measured["amplitude"] / tail.amplitude_v if tail.resolved else None,
+        "dt": rec.dt,
+        "steps": rec.steps,
+        "force_evals": rec.force_evals,
+        "wall_s": rec.wall_s,
+    }
+
+
+def simulate_and_measure(cfg: SimulationConfig, progress: bool = True, use_cache: bool = True) -> dict:
+    """Simulate, measure pulse and tail, and compare with the formula; cached on disk."""
+    if not use_cache:
+        return _measure(cfg, progress)
+    return cache.cached("woodpile-simulation", cfg.key(), lambda: _measure(cfg, progress))
