@@ -26,7 +26,7 @@ class SimulationConfig:
     k: float = 1.0
     sites: int = 1024
     dt_per_period: float = 40.0
-    t_final: float = 400.0
+    t_final: float = 800.0
     sample_dt: float = 0.5
     integrator: str = "verlet"
     window: bool = True

@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from derive.woodpile import dispersion, numeric
+from numerics.driven import driven_tail_amplitude
 from numerics.measure import measure_pulse, measure_tail, resonant_wavenumber
 from numerics.simulate import SimulationConfig, simulate
 
@@ -37,6 +38,14 @@ def optical_crossing(alpha: float, delta: float, eta: float, k: float, speed: fl
     return resonant_wavenumber(lambda q: float(branch(q, alpha, delta, k, eta)), speed, 4 * np.pi)
 
 
+def driven_oscillator(alpha: float, delta: float, eps: float, eta: float, k: float) -> float:
+    """Tail of one light oscillator driven by the generated u_0 at c_eps (numerics.driven)."""
+    f = numeric()
+    c = float(f.c_eps(alpha, delta, eps))
+    return driven_tail_amplitude(lambda x: f.u0(x, alpha, delta, eps), lambda x: f.du0(x, alpha, delta, eps),
+                                 c, eta, k, 1 / eps)
+
+
 def _measure(cfg: SimulationConfig, progress: bool) -> dict:
     f = numeric()
     a, d, e = cfg.alpha, cfg.delta, cfg.eps
@@ -68,6 +77,7 @@ def _measure(cfg: SimulationConfig, progress: bool) -> dict:
         "eps_measured": pulse.eps,
         "predicted_nominal": nominal["amplitude"],
         "predicted_measured": measured["amplitude"],
+        "driven_oscillator": driven_oscillator(a, d, e, cfg.eta, cfg.k),
         "ratio_nominal": nominal["amplitude"] / tail.amplitude_v if tail.resolved else None,
         "ratio_measured": measured["amplitude"] / tail.amplitude_v if tail.resolved else None,
         "dt": rec.dt,

@@ -1,0 +1,35 @@
+"""The measured tail against an independent converged computation, and the formula's ratio recorded."""
+import pytest
+
+from numerics.simulate import SimulationConfig
+from reports.woodpile import simulate_and_measure
+
+CASE = dict(alpha=1.5, delta=5.0, eps=0.3, eta=0.2, k=1.0)  # sqrt(k)/eta = 5 above the acoustic band edge 3.7
+
+
+@pytest.fixture(scope="module")
+def runs():
+    base = simulate_and_measure(SimulationConfig(**CASE), progress=False, use_cache=False)
+    fine = simulate_and_measure(SimulationConfig(**CASE, dt_per_period=80.0), progress=False, use_cache=False)
+    return base, fine
+
+
+def test_tail_resolved_and_steady(runs):
+    base, _ = runs
+    assert base["resolved"] and base["amplitude_v"] > 10 * base["noise_floor"]
+    assert base["drift"] < 0.05  # the two halves of the averaging window agree
+
+
+def test_tail_against_finer_time_step(runs):
+    base, fine = runs
+    # Verlet's amplitude error at 40 vs 80 steps a period measured at 0.5% (t = 400 and 800): 2% bounds it
+    assert base["amplitude_v"] == pytest.approx(fine["amplitude_v"], rel=0.02)
+    assert base["wavenumber"] == pytest.approx(fine["wavenumber"], rel=1e-3)
+
+
+def test_formula_ratio_is_recorded(runs, record_property):
+    base, _ = runs
+    record_property("ratio_nominal", base["ratio_nominal"])
+    record_property("ratio_measured", base["ratio_measured"])
+    print(f"formula / measured: nominal {base['ratio_nominal']:.3g}, measured parameters {base['ratio_measured']:.3g}")
+    assert base["ratio_nominal"] > 0  # recorded, not asserted near 1: see the issue's comparison
