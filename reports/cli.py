@@ -89,6 +89,11 @@ def build_parser() -> Parser:
                    help="cells in the periodic domain (default 1024, the paper's M)")
     s.add_argument("--t-final", type=_number("t-final", 0.0), default=800.0, help="run length (default 800)")
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
+
+    sub.add_parser("scenes", help="list the scenes (figures) the workbench can build")
+    r = sub.add_parser("run", help="build one scene, or all")
+    r.add_argument("scene", help="scene name from 'nanoptera scenes', or 'all'")
+    r.add_argument("--quick", action="store_true", help="coarser, representative version")
     return parser
 
 
@@ -97,6 +102,8 @@ def run(args: argparse.Namespace) -> int:
     if args.command == "derive":
         from derive.woodpile import main as derive_main
         return derive_main(["--latex"] if args.latex else [])
+    if args.command in ("scenes", "run"):
+        return run_scenes(args)
     if args.command == "predict":
         emit(woodpile.predict(args.alpha, args.delta, args.eps, args.eta, args.k, args.two_sided), args.json)
         return 0
@@ -106,6 +113,21 @@ def run(args: argparse.Namespace) -> int:
     if cfg.t_final < 100 * cfg.sample_dt:
         raise CliError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
     emit(woodpile.simulate_and_measure(cfg, progress=True, use_cache=not args.no_cache), args.json)
+    return 0
+
+
+def run_scenes(args: argparse.Namespace) -> int:
+    from .scenes import SCENES
+    if args.command == "scenes":
+        for name, (summary, _) in SCENES.items():
+            print(f"{name:24s} {summary}")
+        return 0
+    names = list(SCENES) if args.scene == "all" else [args.scene]
+    for name in names:
+        if name not in SCENES:
+            raise CliError(f"unknown scene {name!r}; 'nanoptera scenes' lists them")
+        for path in SCENES[name][1](args.quick):
+            print(path)
     return 0
 
 
