@@ -99,7 +99,7 @@ def fold(q: float) -> float:
 
 
 def measure_tail(record: Record, candidates: list[float], speed: float, pulse_width: float,
-                 settle: float = 0.5) -> TailMeasurement:
+                 settle: float = 0.75) -> TailMeasurement:
     """Spectral fit of the tail (module docstring) over the samples after ``settle`` of the run.
 
     The line is the largest time-averaged demodulated amplitude within 10% of the candidate
@@ -114,7 +114,7 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
     bin_width = 2 * np.pi / (hi - lo)
     folded = [fold(q) for q in candidates]
     band = np.arange(0.9 * min(folded), min(1.1 * max(folded), np.pi), bin_width / 8)
-    spectrum = np.abs(_demodulate(record, samples, lo, hi, band).mean(axis=0))
+    spectrum = np.abs(_demodulate(record, samples[::4], lo, hi, band).mean(axis=0))  # locate the line
     i = int(np.clip(np.argmax(spectrum), 1, band.size - 2))
     a, b, c = np.log(spectrum[i - 1: i + 2] + 1e-300)
     q_lat = float(band[i] + 0.5 * (a - c) / (a - 2 * b + c) * (band[1] - band[0]))

@@ -26,7 +26,7 @@ class SimulationConfig:
     k: float = 1.0
     sites: int = 1024
     dt_per_period: float = 40.0
-    t_final: float = 800.0
+    t_final: float = 1600.0
     sample_dt: float = 0.5
     integrator: str = "verlet"
     window: bool = True
@@ -70,8 +70,10 @@ def pulse_position(r1: np.ndarray) -> float:
 
 
 def time_step(chain: Woodpile, cfg: SimulationConfig, max_compression: float) -> float:
-    """``dt`` = shortest linear period at the largest compression / ``dt_per_period``."""
-    return 2 * np.pi / chain.fastest_frequency(max_compression) / cfg.dt_per_period
+    """At most the shortest linear period at the largest compression / ``dt_per_period``, and an
+    exact divisor of ``sample_dt`` so that the samples fall on the recorded times."""
+    dt = 2 * np.pi / chain.fastest_frequency(max_compression) / cfg.dt_per_period
+    return cfg.sample_dt / np.ceil(cfg.sample_dt / dt)
 
 
 def simulate(cfg: SimulationConfig, u0: Profile, du0: Profile, c: float, progress: bool = True) -> Record:

@@ -87,7 +87,8 @@ def build_parser() -> Parser:
                    help="time steps per shortest linear period (default 40)")
     s.add_argument("--sites", type=_number("sites", 256, strict=False, integer=True), default=1024,
                    help="cells in the periodic domain (default 1024, the paper's M)")
-    s.add_argument("--t-final", type=_number("t-final", 0.0), default=800.0, help="run length (default 800)")
+    s.add_argument("--t-final", type=_number("t-final", 0.0), default=1600.0,
+                   help="run length (default 1600: the tail amplitude is then steady to 1e-3)")
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
 
     sub.add_parser("scenes", help="list the scenes (figures) the workbench can build")

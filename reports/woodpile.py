@@ -70,6 +70,7 @@ def _measure(cfg: SimulationConfig, progress: bool) -> dict:
         "wavenumber": tail.wavenumber,
         "frequency": tail.frequency,
         "wavenumber_formula": q_formula,
+        "frequency_formula": pulse.speed * q_formula,
         "wavenumber_optical": q_optical,
         "speed": pulse.speed,
         "speed_stderr": pulse.speed_stderr,

@@ -22,7 +22,7 @@ def test_tail_resolved_and_steady(runs):
 
 def test_tail_against_finer_time_step(runs):
     base, fine = runs
-    # Verlet's amplitude error at 40 vs 80 steps a period measured at 0.5% (t = 400 and 800): 2% bounds it
+    # measured: 40 vs 80 steps a period differ by 0.7% (t = 1600, 'nanoptera simulate'); 2% bounds it
     assert base["amplitude_v"] == pytest.approx(fine["amplitude_v"], rel=0.02)
     assert base["wavenumber"] == pytest.approx(fine["wavenumber"], rel=1e-3)
 
