@@ -14,11 +14,11 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Callable
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent  # where derive/ and numerics/ are installed
 
 
 def cache_dir() -> Path:
-    return Path(os.environ.get("NANOPTERA_CACHE", ROOT / ".nanoptera-cache"))
+    return Path(os.environ.get("NANOPTERA_CACHE", ".nanoptera-cache"))  # relative to the working directory
 
 
 @lru_cache(maxsize=1)

@@ -6,6 +6,7 @@ version) and writes its files under ``reports/build/``. Simulations go through t
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Callable
 
@@ -18,7 +19,7 @@ from tqdm import tqdm  # noqa: E402
 
 from . import woodpile  # noqa: E402
 
-BUILD = Path(__file__).resolve().parent / "build"
+BUILD = Path(os.environ.get("NANOPTERA_BUILD", "reports/build"))  # relative to the working directory
 SCENES: dict[str, tuple[str, Callable[[bool], list[Path]]]] = {}
 
 
