@@ -1,14 +1,19 @@
 """Force kernels of the chains, written once and shared by every integrator.
 
-The state is an array ``x`` of shape ``(..., 2, M)``: the two species on a periodic chain of ``M``
-cells (any leading batch dimensions). A kernel returns the accelerations, same shape. Contact is
-``[.]_+^alpha``: a bond that opens carries no force, never a NaN.
+A chain's state is an array ``x`` of shape ``(..., 2, C)`` (any leading batch dimensions): two rows
+of ``C`` cells on a periodic domain. A kernel returns the accelerations, same shape. Contact is
+``[.]_+^alpha``: a bond that opens carries no force, never a NaN. Each chain also says where its
+entries sit on the particle index (for the window and the pulse frame), which bond strains locate
+the pulse, and which signal carries the light particles' tail.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
+
+Profile = Callable[[np.ndarray], np.ndarray]
 
 
 def contact(compression: np.ndarray, alpha: float) -> np.ndarray:
@@ -18,19 +23,23 @@ def contact(compression: np.ndarray, alpha: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Woodpile:
-    """Woodpile chain (1:gov1)-(1:gov2) with precompression ``delta``, spring ``k``, mass ratio ``eta^2``."""
+    """Woodpile chain (1:gov1)-(1:gov2): precompression ``delta``, spring ``k``, mass ratio ``eta^2``.
+
+    Rows: ``r1 = u(n+1) - u(n)`` and ``r2 = v(n+1) - v(n)``; ``M`` cells, each a heavy particle with
+    its resonator, at index ``n``.
+    """
 
     alpha: float
     delta: float
     k: float
     eta: float
 
-    def relative(self, x: np.ndarray) -> np.ndarray:
-        """Accelerations in relative coordinates ``r1 = u(n+1) - u(n)``, ``r2 = v(n+1) - v(n)``.
+    def cells(self, M: int) -> int:
+        return M
 
-        ``r1'' = 2 F(delta - r1_n) - F(delta - r1_{n-1}) - F(delta - r1_{n+1}) - k (r1 - r2)``,
-        ``eta^2 r2'' = k (r1 - r2)`` (the equations below e:window).
-        """
+    def relative(self, x: np.ndarray) -> np.ndarray:
+        """``r1'' = 2 F(delta - r1_n) - F(delta - r1_{n-1}) - F(delta - r1_{n+1}) - k (r1 - r2)``,
+        ``eta^2 r2'' = k (r1 - r2)`` (the equations below e:window)."""
         r1, r2 = x[..., 0, :], x[..., 1, :]
         f = contact(self.delta - r1, self.alpha)
         spring = self.k * (r1 - r2)
@@ -38,10 +47,7 @@ class Woodpile:
         return np.stack([a1, spring / self.eta**2], axis=-2)
 
     def absolute(self, x: np.ndarray, twist: float = 0.0) -> np.ndarray:
-        """Accelerations of the displacements ``u``, ``v`` themselves (1:gov1)-(1:gov2).
-
-        Periodic with ``u(n + M) = u(n) + twist`` (the net strain the relative coordinates allow).
-        """
+        """Accelerations of ``u``, ``v`` themselves (1:gov1)-(1:gov2), ``u(n + M) = u(n) + twist``."""
         uu, vv = x[..., 0, :], x[..., 1, :]
         r1 = np.roll(uu, -1, axis=-1) - uu
         r1[..., -1] += twist
@@ -60,10 +66,107 @@ class Woodpile:
         return kinetic + contact_pot + 0.5 * self.k * np.sum((uu - vv) ** 2, axis=-1)
 
     def fastest_frequency(self, max_compression: float) -> float:
-        """Upper bound on the linear frequencies at the largest compression in the chain.
-
-        Bond stiffness ``alpha (delta + |r|)^(alpha-1)`` gives at most ``4 K`` for the heavy chain;
-        adding the resonator spring bounds the spectrum by Gershgorin's theorem.
-        """
+        """Gershgorin bound on the linear frequencies at the largest compression in the chain."""
         stiff = self.alpha * (self.delta + max_compression) ** (self.alpha - 1)
-        return float(np.sqrt(4 * stiff + 2 * self.k + self.k / self.eta**2 + self.k))
+        return float(np.sqrt(4 * stiff + 3 * self.k + self.k / self.eta**2))
+
+    def sites(self, M: int) -> np.ndarray:
+        """Particle index of every entry: both rows at cell ``n``."""
+        return np.stack([np.arange(M), np.arange(M)]).astype(float)
+
+    def strain(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Heavy-chain bond strains ``r1`` at their bond midpoints ``n + 1/2``."""
+        return np.arange(x.shape[-1]) + 0.5, x[0]
+
+    def initial_state(self, u0: Profile, du0: Profile, v0: Profile, dv0: Profile, c: float,
+                      M: int, x0: float) -> tuple[np.ndarray, np.ndarray]:
+        """Relative coordinates of the travelling wave ``u_0``, ``v_0`` centred at ``x0`` (1:u0, 1:v0)."""
+        n = np.arange(M, dtype=float)
+        rows = [(u0, du0), (v0, dv0)]
+        x = np.stack([f(n + 1 - x0) - f(n - x0) for f, _ in rows])
+        p = np.stack([-c * (df(n + 1 - x0) - df(n - x0)) for _, df in rows])
+        return x, p
+
+    def tail_signal(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``r2`` at its cells: the light particles' tail, in relative form."""
+        return np.arange(x.shape[-1]).astype(float), x[1]
+
+    def tail_to_v(self, q: float) -> float:
+        """Amplitude of ``v`` per amplitude of ``r2 = v(n+1) - v(n)`` at wavenumber ``q``."""
+        return 1.0 / (2 * abs(np.sin(q / 2)))
+
+    tail_spacing = 1.0
+
+
+@dataclass(frozen=True)
+class Diatomic:
+    """Diatomic chain (e:diatomic1)-(e:diatomic2), contact exponent ``alpha``, mass ratio ``eta^2``.
+
+    Heavy particles on even sites, light on odd. Rows: ``r(2n) = v(2n+1) - u(2n)`` and
+    ``r(2n+1) = u(2n+2) - v(2n+1)``; ``M`` particles make ``M/2`` cells.
+    """
+
+    alpha: float
+    delta: float
+    eta: float
+
+    def cells(self, M: int) -> int:
+        if M % 2:
+            raise ValueError("a diatomic chain needs an even number of sites")
+        return M // 2
+
+    def relative(self, x: np.ndarray) -> np.ndarray:
+        """The relative-coordinate equations below e:diatomicamp:
+        ``r(2n)'' = (1 + eta^-2) F(r(2n)) - F(r(2n-1)) - eta^-2 F(r(2n+1))``,
+        ``r(2n+1)'' = (1 + eta^-2) F(r(2n+1)) - eta^-2 F(r(2n)) - F(r(2n+2))``, ``F(r) = [delta - r]_+^alpha``."""
+        fe = contact(self.delta - x[..., 0, :], self.alpha)
+        fo = contact(self.delta - x[..., 1, :], self.alpha)
+        w = 1.0 / self.eta**2
+        ae = (1 + w) * fe - np.roll(fo, 1, axis=-1) - w * fo
+        ao = (1 + w) * fo - w * fe - np.roll(fe, -1, axis=-1)
+        return np.stack([ae, ao], axis=-2)
+
+    def absolute(self, x: np.ndarray, twist: float = 0.0) -> np.ndarray:
+        """Accelerations of ``u(2n)``, ``v(2n+1)`` themselves (e:diatomic1)-(e:diatomic2)."""
+        uu, vv = x[..., 0, :], x[..., 1, :]
+        unext = np.roll(uu, -1, axis=-1)
+        unext[..., -1] += twist
+        fe = contact(self.delta + uu - vv, self.alpha)  # bond (2n, 2n+1)
+        fo = contact(self.delta + vv - unext, self.alpha)  # bond (2n+1, 2n+2)
+        au = np.roll(fo, 1, axis=-1) - fe
+        av = (fe - fo) / self.eta**2
+        return np.stack([au, av], axis=-2)
+
+    def fastest_frequency(self, max_compression: float) -> float:
+        """Gershgorin bound on the linear frequencies at the largest compression."""
+        stiff = self.alpha * (self.delta + max_compression) ** (self.alpha - 1)
+        return float(np.sqrt(2 * stiff * (2 + 2 / self.eta**2)))
+
+    def sites(self, M: int) -> np.ndarray:
+        """Particle index of every entry: bond ``r(2n)`` at ``2n``, ``r(2n+1)`` at ``2n+1``."""
+        m = np.arange(M // 2)
+        return np.stack([2 * m, 2 * m + 1]).astype(float)
+
+    def strain(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """All bond strains in site order, at the bond midpoints ``j + 1/2``."""
+        return np.arange(2 * x.shape[-1]) + 0.5, x.T.reshape(-1)
+
+    def initial_state(self, u0: Profile, du0: Profile, v0: Profile, dv0: Profile, c: float,
+                      M: int, x0: float) -> tuple[np.ndarray, np.ndarray]:
+        """Relative coordinates of the leading order (e:leading) centred at ``x0``."""
+        m = np.arange(M // 2, dtype=float)
+        e, o, e2 = 2 * m - x0, 2 * m + 1 - x0, 2 * m + 2 - x0
+        x = np.stack([v0(o) - u0(e), u0(e2) - v0(o)])
+        p = -c * np.stack([dv0(o) - du0(e), du0(e2) - dv0(o)])
+        return x, p
+
+    def tail_signal(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``v(2n+1) - (u(2n) + u(2n+2))/2 = (r(2n) - r(2n+1))/2`` at the light sites: zero at leading
+        order (e:diatomic22), so it isolates the light particles' oscillation."""
+        return 2 * np.arange(x.shape[-1]) + 1.0, 0.5 * (x[0] - x[1])
+
+    def tail_to_v(self, q: float) -> float:
+        """The signal is the light displacement against its neighbours' mean: no conversion."""
+        return 1.0
+
+    tail_spacing = 2.0

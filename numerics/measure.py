@@ -37,13 +37,13 @@ class PulseMeasurement:
 class TailMeasurement:
     """Far-field tail behind the pulse.
 
-    ``amplitude_r2`` is the r2 amplitude; ``amplitude_v`` the light displacement's,
-    ``amplitude_r2 / (2 |sin(q/2)|)``. ``drift`` is the relative change of the amplitude between the
+    ``amplitude_signal`` is the amplitude of the chain's tail signal (r2 for the woodpile);
+    ``amplitude_v`` the light displacement's. ``drift`` is the relative change of the amplitude between the
     two halves of the averaging window; ``noise_floor`` is in units of ``amplitude_v``.
     """
 
     amplitude_v: float
-    amplitude_r2: float
+    amplitude_signal: float
     noise_floor: float
     resolved: bool
     wavenumber: float
@@ -54,23 +54,22 @@ class TailMeasurement:
     segment: tuple[float, float]
 
 
-def segment_axis(record: Record, s: int) -> np.ndarray:
-    """Pulse-frame coordinate ``zeta = n - X`` of every cell at sample ``s`` (periodic)."""
-    M = record.states.shape[-1]
-    n = np.arange(M)
-    return (n - record.pulse[s] % M + M / 2) % M - M / 2
+def frame(sites: np.ndarray, position: float, length: int) -> np.ndarray:
+    """Pulse-frame coordinate ``zeta = n - X`` of particle positions ``sites`` (periodic)."""
+    return (sites - position % length + length / 2) % length - length / 2
 
 
 def measure_pulse(record: Record, r1_model: Callable[[np.ndarray, float], np.ndarray],
                   eps_guess: float, late: float = 0.5) -> PulseMeasurement:
     """Speed from a line through the pulse positions of the last ``late`` fraction of the run, and
-    ``eps`` by least squares of the last snapshot's r1 against ``r1_model(zeta, eps)``."""
+    ``eps`` by least squares of the last bond strains against ``r1_model(zeta, eps)`` (the
+    leading-order strain of a bond at pulse-frame position ``zeta``)."""
     s0 = int(len(record.times) * (1 - late))
     tt, xx = record.times[s0:], record.pulse[s0:]
     coef, cov = np.polyfit(tt, xx, 1, cov=True)
-    zeta = segment_axis(record, -1)
+    zeta = frame(record.strain_sites, record.pulse[-1], record.length)
     near = np.abs(zeta) < 8 / eps_guess
-    r1 = record.states[-1, 0, near]
+    r1 = record.strain[near]
 
     def resid(par):
         return r1_model(zeta[near] - par[1], par[0]) - r1
@@ -80,61 +79,65 @@ def measure_pulse(record: Record, r1_model: Callable[[np.ndarray, float], np.nda
 
 
 def _demodulate(record: Record, samples: np.ndarray, lo: float, hi: float, q: np.ndarray) -> np.ndarray:
-    """Complex amplitudes ``Z[s, i]`` of r2 at wavenumbers ``q[i]`` over ``lo <= zeta <= hi``."""
+    """Complex amplitudes ``Z[s, i]`` of the tail signal at wavenumbers ``q[i]`` over ``lo <= zeta <= hi``."""
     out = np.empty((samples.size, q.size), complex)
     for row, s in enumerate(samples):
-        zeta = segment_axis(record, s)
+        zeta = frame(record.signal_sites, record.pulse[s], record.length)
         m = (zeta >= lo) & (zeta <= hi)
         order = np.argsort(zeta[m])
-        z, y = zeta[m][order], record.states[s, 1, m][order]
+        z, y = zeta[m][order], record.signal[s, m][order]
         w = blackmanharris(z.size)
         out[row] = 2 * (w * y) @ np.exp(-1j * np.outer(z, q)) / w.sum()
     return out
 
 
-def fold(q: float) -> float:
-    """Fold a wavenumber onto the lattice's ``[0, pi]`` (aliasing of a sampled cosine)."""
-    r = np.mod(q, 2 * np.pi)
-    return float(min(r, 2 * np.pi - r))
+def fold(q: float, spacing: float = 1.0) -> float:
+    """Fold a wavenumber onto ``[0, pi/spacing]`` (aliasing of a cosine sampled every ``spacing``)."""
+    period = 2 * np.pi / spacing
+    r = np.mod(q, period)
+    return float(min(r, period - r))
 
 
 def measure_tail(record: Record, candidates: list[float], speed: float, pulse_width: float,
+                 to_v: Callable[[float], float], spacing: float = 1.0,
                  settle: float = 0.75) -> TailMeasurement:
     """Spectral fit of the tail (module docstring) over the samples after ``settle`` of the run.
 
     The line is the largest time-averaged demodulated amplitude within 10% of the candidate
-    (unfolded) wavenumbers, e.g. the formula's and the optical-branch crossing. Its lattice
-    wavenumber is unfolded next to the nearest candidate; the frequency is ``speed * q``.
+    (unfolded) wavenumbers, e.g. the formula's and the optical-branch crossing. Its sampled
+    wavenumber (signal every ``spacing`` sites) is unfolded next to the nearest candidate; the
+    frequency is ``speed * q``. ``to_v(q)`` converts a signal amplitude to one of ``v``.
     """
-    M = record.states.shape[-1]
-    lo, hi = -(7 * M / 16 - 8), -(10 * pulse_width + 20)
+    L = record.length
+    lo, hi = -(7 * L / 16 - 8), -(10 * pulse_width + 20)
     if hi - lo < 64:
         raise ValueError("domain too short for a tail segment behind the pulse: increase sites")
     samples = np.arange(int(len(record.times) * settle), len(record.times))
     bin_width = 2 * np.pi / (hi - lo)
-    folded = [fold(q) for q in candidates]
-    band = np.arange(0.9 * min(folded), min(1.1 * max(folded), np.pi), bin_width / 8)
+    nyquist = np.pi / spacing
+    folded = [fold(q, spacing) for q in candidates]
+    band = np.arange(0.9 * min(folded), min(1.1 * max(folded), nyquist), bin_width / 8)
     spectrum = np.abs(_demodulate(record, samples[::4], lo, hi, band).mean(axis=0))  # locate the line
     i = int(np.clip(np.argmax(spectrum), 1, band.size - 2))
     a, b, c = np.log(spectrum[i - 1: i + 2] + 1e-300)
     q_lat = float(band[i] + 0.5 * (a - c) / (a - 2 * b + c) * (band[1] - band[0]))
     offsets = np.array(FLOOR_OFFSETS, float)
     qs = np.concatenate([[q_lat], q_lat + offsets * bin_width, q_lat - offsets * bin_width])
-    qs = qs[(qs > 0) & (qs < np.pi)]
+    qs = qs[(qs > 0) & (qs < nyquist)]
     Z = _demodulate(record, samples, lo, hi, qs)
     mean = Z.mean(axis=0)
     half = len(samples) // 2
     first, second = np.abs(Z[:half, 0].mean()), np.abs(Z[half:, 0].mean())
-    scale = 2 * abs(np.sin(q_lat / 2))
-    amp_r2 = float(abs(mean[0]))
-    floor_r2 = float(np.sqrt(np.mean(np.abs(mean[1:]) ** 2)))
+    amp = float(abs(mean[0]))
+    floor = float(np.sqrt(np.mean(np.abs(mean[1:]) ** 2)))
     nearest = candidates[int(np.argmin([abs(f - q_lat) for f in folded]))]
-    unfolded = _unfold(q_lat, nearest)
+    unfolded = _unfold(q_lat, nearest, spacing)
+    scale = to_v(q_lat)
     return TailMeasurement(
-        amplitude_v=amp_r2 / scale,
-        amplitude_r2=amp_r2,
-        noise_floor=floor_r2 / scale,
-        resolved=bool(amp_r2 > RESOLVED_FACTOR * floor_r2),
+        amplitude_v=amp * scale,
+        amplitude_signal=amp,
+        noise_floor=floor * scale,
+        resolved=bool(amp > RESOLVED_FACTOR * floor),
         wavenumber=unfolded,
         frequency=speed * unfolded,
         drift=float(abs(second - first) / max(second, 1e-300)),
@@ -144,9 +147,10 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
     )
 
 
-def _unfold(q_lat: float, q_guess: float) -> float:
-    """The alias ``+-q_lat + 2 pi m`` nearest ``q_guess``."""
-    cands = np.array([s * q_lat + 2 * np.pi * m for s in (1, -1) for m in range(-3, 4)])
+def _unfold(q_lat: float, q_guess: float, spacing: float = 1.0) -> float:
+    """The alias ``+-q_lat + 2 pi m / spacing`` nearest ``q_guess``."""
+    period = 2 * np.pi / spacing
+    cands = np.array([s * q_lat + period * m for s in (1, -1) for m in range(-6, 7)])
     return float(cands[np.argmin(np.abs(cands - q_guess))])
 
 

@@ -1,23 +1,27 @@
-"""Run a windowed lattice simulation from the leading-order travelling wave and record it."""
+"""Run a windowed lattice simulation from the leading-order travelling wave and record it.
+
+A :class:`Simulation` can be advanced more than once, so a run can be extended until its tail
+is steady. It records, every ``sample_dt``, the chain's tail signal and the pulse position; the
+last full state is kept for the pulse-profile fit.
+"""
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
-from typing import Callable
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 from tqdm import tqdm
 
-from .chains import Woodpile
+from .chains import Diatomic, Profile, Woodpile
 from .integrators import SCHEMES, Counter
 from .window import window_at
-
-Profile = Callable[[np.ndarray], np.ndarray]
 
 
 @dataclass(frozen=True)
 class SimulationConfig:
-    """Parameters of one woodpile run (the paper's names; ``sites`` is the paper's M)."""
+    """Parameters of one run, with the paper's names; ``sites`` is the paper's M (particles for the
+    diatomic chain, cells for the woodpile). ``k`` is the woodpile's spring, unused by the diatomic
+    chain; ``t_max`` bounds the extension of a run whose tail is not yet steady."""
 
     alpha: float
     delta: float
@@ -30,86 +34,132 @@ class SimulationConfig:
     sample_dt: float = 0.5
     integrator: str = "verlet"
     window: bool = True
+    chain: str = "woodpile"
+    t_max: float = 6400.0
 
     def key(self) -> dict:
         return asdict(self)
 
+    def lattice(self) -> Woodpile | Diatomic:
+        if self.chain == "woodpile":
+            return Woodpile(self.alpha, self.delta, self.k, self.eta)
+        if self.chain == "diatomic":
+            return Diatomic(self.alpha, self.delta, self.eta)
+        raise ValueError(f"unknown chain {self.chain!r}")
+
 
 @dataclass
 class Record:
-    """Snapshots of a run: ``states[s]`` is ``(r1, r2)`` at ``times[s]``; ``pulse[s]`` the pulse
-    position (unwrapped cell index of the r1 minimum, sub-cell by a parabola)."""
+    """What a run recorded: ``signal[s]`` (the tail signal at ``signal_sites``) and ``pulse[s]``
+    (unwrapped pulse position, particle units) at ``times[s]``; the bond strains of the final state
+    at ``strain_sites``; ``length`` the domain in particle units."""
 
     times: np.ndarray
-    states: np.ndarray
+    signal: np.ndarray
+    signal_sites: np.ndarray
     pulse: np.ndarray
+    strain_sites: np.ndarray
+    strain: np.ndarray
+    length: int
     dt: float
     steps: int
     force_evals: int
     wall_s: float
 
 
-def initial_state(u0: Profile, du0: Profile, c: float, M: int, x0: float) -> tuple[np.ndarray, np.ndarray]:
-    """Relative coordinates of the leading-order wave ``u_0 = v_0`` centred at ``x0`` (1:u0, 1:v0).
-
-    ``r(n) = u_0(n + 1 - x0) - u_0(n - x0)``, ``r'(n) = -c (u_0'(n + 1 - x0) - u_0'(n - x0))``.
-    """
-    n = np.arange(M, dtype=float)
-    r = u0(n + 1 - x0) - u0(n - x0)
-    rdot = -c * (du0(n + 1 - x0) - du0(n - x0))
-    return np.stack([r, r]), np.stack([rdot, rdot])
-
-
-def pulse_position(r1: np.ndarray) -> float:
-    """Sub-cell position of the compression maximum (minimum of r1), by a three-point parabola."""
-    M = r1.size
-    i = int(np.argmin(r1))
-    ym, y0, yp = r1[(i - 1) % M], r1[i], r1[(i + 1) % M]
+def pulse_position(positions: np.ndarray, strain: np.ndarray) -> float:
+    """Sub-site position of the largest compression (strain minimum), by a three-point parabola."""
+    n = strain.size
+    i = int(np.argmin(strain))
+    ym, y0, yp = strain[(i - 1) % n], strain[i], strain[(i + 1) % n]
     denom = ym - 2 * y0 + yp
-    return i + (0.5 * (ym - yp) / denom if denom != 0 else 0.0)
+    return float(positions[i] + (0.5 * (ym - yp) / denom if denom != 0 else 0.0))
 
 
-def time_step(chain: Woodpile, cfg: SimulationConfig, max_compression: float) -> float:
+def time_step(chain: Woodpile | Diatomic, cfg: SimulationConfig, max_compression: float) -> float:
     """At most the shortest linear period at the largest compression / ``dt_per_period``, and an
     exact divisor of ``sample_dt`` so that the samples fall on the recorded times."""
     dt = 2 * np.pi / chain.fastest_frequency(max_compression) / cfg.dt_per_period
     return cfg.sample_dt / np.ceil(cfg.sample_dt / dt)
 
 
-def simulate(cfg: SimulationConfig, u0: Profile, du0: Profile, c: float, progress: bool = True) -> Record:
-    """Integrate the woodpile chain from the leading-order wave and sample it every ``sample_dt``."""
-    chain = Woodpile(cfg.alpha, cfg.delta, cfg.k, cfg.eta)
-    M = cfg.sites
-    x, p = initial_state(u0, du0, c, M, x0=M / 4)
-    dt = time_step(chain, cfg, float(np.max(np.abs(x))))
-    accel = Counter(chain.relative)
-    track = {"n_max": float(np.argmin(x[0]))}
+@dataclass
+class Simulation:
+    """A run in progress: state, time step, window and what has been recorded so far."""
 
-    def apply_window(xs: np.ndarray, ps: np.ndarray) -> None:
-        track["n_max"] = float(np.argmin(xs[0]))
-        w = window_at(track["n_max"], M)
+    cfg: SimulationConfig
+    chain: Woodpile | Diatomic
+    x: np.ndarray
+    p: np.ndarray
+    dt: float
+    times: list = field(default_factory=list)
+    signal: list = field(default_factory=list)
+    pulse: list = field(default_factory=list)
+    steps: int = 0
+    wall_s: float = 0.0
+    counter: Counter | None = None
+    site_index: np.ndarray | None = None
+
+    @classmethod
+    def start(cls, cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0: Profile,
+              c: float) -> "Simulation":
+        """Leading-order travelling wave (generated ``u0``, ``v0`` and derivatives) at ``M/4``."""
+        chain = cfg.lattice()
+        chain.cells(cfg.sites)
+        x, p = chain.initial_state(u0, du0, v0, dv0, c, cfg.sites, cfg.sites / 4)
+        dt = time_step(chain, cfg, float(np.max(np.abs(x))))
+        sim = cls(cfg, chain, x, p, dt, counter=Counter(chain.relative), site_index=chain.sites(cfg.sites))
+        sim._sample(0.0)
+        return sim
+
+    @property
+    def t(self) -> float:
+        return self.times[-1]
+
+    def _sample(self, t: float) -> None:
+        raw = pulse_position(*self.chain.strain(self.x))
+        if self.pulse:
+            raw += self.cfg.sites * np.round((self.pulse[-1] - raw) / self.cfg.sites)  # unwrap
+        self.times.append(t)
+        self.signal.append(self.chain.tail_signal(self.x)[1].copy())
+        self.pulse.append(raw)
+
+    def _window(self, xs: np.ndarray, ps: np.ndarray) -> None:
+        pos, strain = self.chain.strain(xs)
+        w = window_at(float(pos[np.argmin(strain)]), self.cfg.sites, self.site_index)
         xs *= w
         ps *= w
 
-    hook = apply_window if cfg.window else None
-    scheme = SCHEMES[cfg.integrator]
-    n_samples = int(round(cfg.t_final / cfg.sample_dt))
-    times = np.arange(n_samples + 1) * cfg.sample_dt
-    states = np.empty((n_samples + 1, 2, M))
-    pulse = np.empty(n_samples + 1)
-    states[0], pulse[0] = x, pulse_position(x[0])
-    steps = 0
-    start = time.perf_counter()
-    bar = tqdm(total=n_samples, desc=f"simulate {cfg.integrator}", unit="sample",
-               disable=not progress, delay=3.0, leave=False)
-    for s in range(1, n_samples + 1):
-        x, p, _ = scheme(accel, x, p, cfg.sample_dt, dt, hook)
-        steps += int(round(cfg.sample_dt / dt))
-        states[s] = x
-        raw = pulse_position(x[0])
-        pulse[s] = raw + M * np.round((pulse[s - 1] - raw) / M)  # unwrap round the periodic domain
-        if not np.all(np.isfinite(x)):
-            raise FloatingPointError(f"non-finite state at t = {times[s]:.3g}: the time step is unstable")
-        bar.update()
-    bar.close()
-    return Record(times, states, pulse, dt, steps, accel.calls, time.perf_counter() - start)
+    def advance(self, duration: float, progress: bool = True) -> None:
+        """Integrate ``duration`` more time units, sampling every ``sample_dt``."""
+        cfg = self.cfg
+        hook = self._window if cfg.window else None
+        scheme = SCHEMES[cfg.integrator]
+        n = int(round(duration / cfg.sample_dt))
+        start = time.perf_counter()
+        bar = tqdm(total=n, desc=f"simulate {cfg.chain} {cfg.integrator}", unit="sample",
+                   disable=not progress, delay=3.0, leave=False)
+        for _ in range(n):
+            self.x, self.p, _ = scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook)
+            self.steps += int(round(cfg.sample_dt / self.dt))
+            if not np.all(np.isfinite(self.x)):
+                raise FloatingPointError(f"non-finite state at t = {self.t:.4g}: the time step is unstable")
+            self._sample(self.t + cfg.sample_dt)
+            bar.update()
+        bar.close()
+        self.wall_s += time.perf_counter() - start
+
+    def record(self) -> Record:
+        sites = self.chain.tail_signal(self.x)[0]
+        strain_sites, strain = self.chain.strain(self.x)
+        return Record(np.array(self.times), np.array(self.signal), sites, np.array(self.pulse),
+                      strain_sites, strain.copy(), self.cfg.sites, self.dt, self.steps,
+                      self.counter.calls, self.wall_s)
+
+
+def simulate(cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0: Profile, c: float,
+             progress: bool = True) -> Record:
+    """Run ``cfg.t_final`` from the leading-order wave and return the record."""
+    sim = Simulation.start(cfg, u0, du0, v0, dv0, c)
+    sim.advance(cfg.t_final, progress)
+    return sim.record()

@@ -11,11 +11,8 @@ def window(K: np.ndarray, M: int) -> np.ndarray:
     return np.clip(np.where(a <= 5 * M / 16, 1.0, ramp), 0.0, 1.0)
 
 
-def window_at(n_max: float, M: int) -> np.ndarray:
-    """Window over the cells ``0..M-1`` centred ``M/8`` behind the pulse maximum ``n_max`` (e:window).
-
-    Distances are taken periodically, so the window follows the pulse round the domain.
-    """
-    n = np.arange(M)
-    K = (n - n_max + M / 8 + M / 2) % M - M / 2
+def window_at(n_max: float, M: int, sites: np.ndarray) -> np.ndarray:
+    """Window at particle positions ``sites`` of a domain of ``M`` particles, centred ``M/8`` behind
+    the pulse maximum ``n_max`` (e:window); distances are periodic, so it follows the pulse round."""
+    K = (sites - n_max + M / 8 + M / 2) % M - M / 2
     return window(K, M)

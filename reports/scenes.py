@@ -41,14 +41,13 @@ def _save(fig, stem: str) -> list[Path]:
 
 @scene("woodpile-timeseries", "f:numerics: relative displacement of one light particle (alpha=1.5, eta=0.4, delta=5, eps=0.3)")
 def timeseries(quick: bool) -> list[Path]:
-    from derive.woodpile import numeric
     from numerics.simulate import SimulationConfig, simulate
-    f = numeric()
     a, d, e, h = 1.5, 5.0, 0.3, 0.4
     cfg = SimulationConfig(a, d, e, h, t_final=300.0 if quick else 400.0, sample_dt=0.05)
-    rec = simulate(cfg, lambda x: f.u0(x, a, d, e), lambda x: f.du0(x, a, d, e), float(f.c_eps(a, d, e)))
+    p = woodpile.profiles(a, d, e)
+    rec = simulate(cfg, p.u0, p.du0, p.v0, p.dv0, p.c)
     cell = int(cfg.sites / 4 + 60)  # 60 cells ahead of the initial pulse
-    r2 = rec.states[:, 1, cell]
+    r2 = rec.signal[:, cell]
     fig, (ax, zoom) = plt.subplots(1, 2, figsize=(10, 3.4))
     ax.plot(rec.times, r2, lw=0.8)
     ax.set(xlabel="$t$", ylabel=f"$r_2({cell - cfg.sites // 4}, t)$", title=r"$\alpha=1.5,\ \eta=0.4,\ \delta=5,\ \epsilon=0.3$")

@@ -5,10 +5,11 @@ import numpy as np
 
 from derive.woodpile import dispersion, numeric
 from numerics.driven import driven_tail_amplitude
-from numerics.measure import measure_pulse, measure_tail, resonant_wavenumber
-from numerics.simulate import SimulationConfig, simulate
+from numerics.measure import resonant_wavenumber
+from numerics.simulate import SimulationConfig
 
 from . import cache
+from .measurement import Profiles, run_until_steady
 
 
 def predict(alpha: float, delta: float, eps: float, eta: float, k: float = 1.0,
@@ -46,26 +47,35 @@ def driven_oscillator(alpha: float, delta: float, eps: float, eta: float, k: flo
                                  c, eta, k, 1 / eps)
 
 
+def profiles(alpha: float, delta: float, eps: float) -> Profiles:
+    """Generated woodpile leading order (1:u0, 1:v0: u_0 = v_0) and its bond strain."""
+    f = numeric()
+    u0 = lambda x: f.u0(x, alpha, delta, eps)
+    du0 = lambda x: f.du0(x, alpha, delta, eps)
+    strain = lambda z, e: f.u0(z + 0.5, alpha, delta, e) - f.u0(z - 0.5, alpha, delta, e)
+    return Profiles(u0, du0, u0, du0, float(f.c_eps(alpha, delta, eps)), strain, 1 / eps)
+
+
 def _measure(cfg: SimulationConfig, progress: bool) -> dict:
     f = numeric()
     a, d, e = cfg.alpha, cfg.delta, cfg.eps
-    c = float(f.c_eps(a, d, e))
-    rec = simulate(cfg, lambda x: f.u0(x, a, d, e), lambda x: f.du0(x, a, d, e), c, progress)
-    pulse = measure_pulse(rec, lambda z, ee: f.u0(z + 0.5, a, d, ee) - f.u0(z - 0.5, a, d, ee), e)
-    q_formula = float(f.wavenumber(cfg.eta, cfg.k, pulse.speed))
-    q_optical = optical_crossing(a, d, cfg.eta, cfg.k, pulse.speed)
-    tail = measure_tail(rec, [q_formula, q_optical], pulse.speed, 1 / e)
+    prof = profiles(a, d, e)
+    candidates = lambda s: [float(f.wavenumber(cfg.eta, cfg.k, s)), optical_crossing(a, d, cfg.eta, cfg.k, s)]
+    m = run_until_steady(cfg, prof, candidates, progress)
+    pulse, tail, rec = m.pulse, m.tail, m.record
+    q_formula, q_optical = candidates(pulse.speed)
     nominal = predict(a, d, e, cfg.eta, cfg.k)
     measured = predict(a, d, pulse.eps, cfg.eta, cfg.k, c=pulse.speed)
     return {
         "config": cfg.key(),
         "amplitude_v": tail.amplitude_v if tail.resolved else None,
-        "amplitude_r2": tail.amplitude_r2 if tail.resolved else None,
+        "amplitude_r2": tail.amplitude_signal if tail.resolved else None,
         "raw_amplitude_v": tail.amplitude_v,
         "resolved": tail.resolved,
         "noise_floor": tail.noise_floor,
         "drift": tail.drift,
         "steady": tail.steady,
+        "t_run": m.t_run,
         "phase": tail.phase,
         "wavenumber": tail.wavenumber,
         "frequency": tail.frequency,
@@ -74,7 +84,7 @@ def _measure(cfg: SimulationConfig, progress: bool) -> dict:
         "wavenumber_optical": q_optical,
         "speed": pulse.speed,
         "speed_stderr": pulse.speed_stderr,
-        "c_eps": c,
+        "c_eps": prof.c,
         "eps_measured": pulse.eps,
         "predicted_nominal": nominal["amplitude"],
         "predicted_measured": measured["amplitude"],

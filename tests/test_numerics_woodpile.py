@@ -6,7 +6,6 @@ from derive.woodpile import numeric
 from numerics.chains import Woodpile, contact
 from numerics.driven import driven_tail_amplitude
 from numerics.integrators import SCHEMES
-from numerics.simulate import initial_state
 
 A, D, E, H, K = 1.5, 5.0, 0.3, 0.4, 1.0
 
@@ -14,7 +13,8 @@ A, D, E, H, K = 1.5, 5.0, 0.3, 0.4, 1.0
 def wave(M=128, eps=E):
     f = numeric()
     c = f.c_eps(A, D, eps)
-    return initial_state(lambda x: f.u0(x, A, D, eps), lambda x: f.du0(x, A, D, eps), c, M, M / 2)
+    u0, du0 = (lambda x: f.u0(x, A, D, eps)), (lambda x: f.du0(x, A, D, eps))
+    return Woodpile(A, D, K, H).initial_state(u0, du0, u0, du0, c, M, M / 2)
 
 
 def test_contact_law_at_and_past_loss_of_contact():

@@ -33,3 +33,19 @@ def test_formula_ratio_is_recorded(runs, record_property):
     record_property("ratio_measured", base["ratio_measured"])
     print(f"formula / measured: nominal {base['ratio_nominal']:.3g}, measured parameters {base['ratio_measured']:.3g}")
     assert base["ratio_nominal"] > 0  # recorded, not asserted near 1: see the issue's comparison
+
+
+def test_tail_against_dop853(runs):
+    """DOP853 (rtol 1e-11) against Verlet's Richardson limit from 40 and 80 steps a period."""
+    base, fine = runs
+    dop = simulate_and_measure(SimulationConfig(**CASE, integrator="dop853"), progress=False, use_cache=False)
+    richardson = fine["amplitude_v"] + (fine["amplitude_v"] - base["amplitude_v"]) / 3  # second order
+    # measured agreement 1e-5 (a T = 800 study); 1e-3 allows for the spectral fit's own resolution
+    assert dop["amplitude_v"] == pytest.approx(richardson, rel=1e-3)
+
+
+def test_unsteady_run_is_extended():
+    short = simulate_and_measure(SimulationConfig(**CASE, t_final=200.0, t_max=600.0), progress=False,
+                                 use_cache=False)
+    assert short["t_run"] > 200.0  # at t = 200 the two halves of the average differ by ~30%
+    assert short["steady"] or short["t_run"] == pytest.approx(600.0)
