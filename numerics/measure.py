@@ -19,7 +19,6 @@ from scipy.signal.windows import blackmanharris
 from .simulate import Record
 
 RESOLVED_FACTOR = 5.0  # a tail counts as resolved above 5x the spectral floor (a 14 dB margin)
-STEADY_DRIFT = 0.05  # steady: the two halves of the averaging window agree to 5%
 FLOOR_OFFSETS = (6, 7, 8, 9, 10, 11, 12)  # spectral bins off the line: outside the BH main lobe (4 bins)
 
 
@@ -49,7 +48,6 @@ class TailMeasurement:
     wavenumber: float
     frequency: float
     drift: float
-    steady: bool
     phase: float
     segment: tuple[float, float]
 
@@ -141,7 +139,6 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
         wavenumber=unfolded,
         frequency=speed * unfolded,
         drift=float(abs(second - first) / max(second, 1e-300)),
-        steady=bool(abs(second - first) < STEADY_DRIFT * second),
         phase=float(np.angle(mean[0])),
         segment=(lo, hi),
     )

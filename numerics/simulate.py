@@ -67,6 +67,13 @@ class Record:
     wall_s: float
 
 
+    def until(self, fraction: float) -> "Record":
+        """The record cut after ``fraction`` of its samples (tail signal and pulse only)."""
+        n = int(len(self.times) * fraction)
+        return Record(self.times[:n], self.signal[:n], self.signal_sites, self.pulse[:n], self.strain_sites,
+                      self.strain, self.length, self.dt, self.steps, self.force_evals, self.wall_s)
+
+
 def pulse_position(positions: np.ndarray, strain: np.ndarray) -> float:
     """Sub-site position of the largest compression (strain minimum), by a three-point parabola."""
     n = strain.size

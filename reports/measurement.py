@@ -27,27 +27,40 @@ class Profiles:
     width: float
 
 
+STEADY_CHANGE = 0.01  # steady: the run cut at 3/4 of its length gives the same amplitude to 1%
+
+
 @dataclass(frozen=True)
 class Measured:
+    """A finished run: its record, pulse and tail, run length, and ``change``, the relative
+    difference between the tail amplitude of the whole run and of its first 3/4."""
+
     record: Record
     pulse: PulseMeasurement
     tail: TailMeasurement
     t_run: float
+    change: float
+
+    @property
+    def steady(self) -> bool:
+        return self.change < STEADY_CHANGE
 
 
 def run_until_steady(cfg: SimulationConfig, prof: Profiles, candidates: Callable[[float], list[float]],
                      progress: bool = True) -> Measured:
     """Run ``t_final``; while the tail is not steady, extend by ``t_final/2`` up to ``t_max``.
 
-    ``candidates(speed)`` gives the wavenumbers near which the tail line is searched.
+    Steady means the tail amplitude measured on the whole run and on its first 3/4 agree to
+    ``STEADY_CHANGE``. ``candidates(speed)`` gives the wavenumbers near which the line is searched.
     """
     sim = Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
     sim.advance(cfg.t_final, progress)
     while True:
         rec = sim.record()
         pulse = measure_pulse(rec, prof.strain, cfg.eps)
-        tail = measure_tail(rec, candidates(pulse.speed), pulse.speed, prof.width,
-                            sim.chain.tail_to_v, sim.chain.tail_spacing)
-        if tail.steady or sim.t + cfg.t_final / 2 > cfg.t_max + 1e-9:
-            return Measured(rec, pulse, tail, sim.t)
+        tails = [measure_tail(r, candidates(pulse.speed), pulse.speed, prof.width,
+                              sim.chain.tail_to_v, sim.chain.tail_spacing) for r in (rec, rec.until(0.75))]
+        change = abs(tails[0].amplitude_v - tails[1].amplitude_v) / max(tails[0].amplitude_v, 1e-300)
+        if change < STEADY_CHANGE or sim.t + cfg.t_final / 2 > cfg.t_max + 1e-9:
+            return Measured(rec, pulse, tails[0], sim.t, change)
         sim.advance(cfg.t_final / 2, progress)
