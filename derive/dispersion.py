@@ -28,7 +28,8 @@ def dispersion_branches(model: ChainModel) -> list[sp.Expr]:
     for eq in (model.heavy_equation, model.light_equation):
         expr = (eq.lhs - eq.rhs).replace(lambda e: e.func in fields, plane).doit()
         lin = sp.diff(expr, _lam).subs(_lam, 0)
-        lin = sp.simplify(lin * sp.exp(sp.I * omega * t) * sp.exp(-sp.I * q * n))
+        own = next(iter(eq.lhs.atoms(AppliedUndef)))  # normalise by the row's own plane wave
+        lin = sp.simplify(sp.expand(lin / plane(own) * _lam * fields[own.func]).rewrite(sp.cos))
         rows.append([sp.expand(lin).coeff(a_) for a_ in amps])
     det = sp.expand(sp.simplify(sp.Matrix(rows).det().rewrite(sp.cos)))
     w2 = sp.Symbol("w2")

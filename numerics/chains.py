@@ -95,7 +95,6 @@ class Woodpile:
         """Amplitude of ``v`` per amplitude of ``r2 = v(n+1) - v(n)`` at wavenumber ``q``."""
         return 1.0 / (2 * abs(np.sin(q / 2)))
 
-    tail_spacing = 1.0
 
 
 @dataclass(frozen=True)
@@ -169,4 +168,3 @@ class Diatomic:
         """The signal is the light displacement against its neighbours' mean: no conversion."""
         return 1.0
 
-    tail_spacing = 2.0

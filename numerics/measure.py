@@ -89,22 +89,23 @@ def _demodulate(record: Record, samples: np.ndarray, lo: float, hi: float, q: np
     return out
 
 
-def fold(q: float, spacing: float = 1.0) -> float:
-    """Fold a wavenumber onto ``[0, pi/spacing]`` (aliasing of a cosine sampled every ``spacing``)."""
-    period = 2 * np.pi / spacing
-    r = np.mod(q, period)
-    return float(min(r, period - r))
+def _time_average(Z: np.ndarray) -> np.ndarray:
+    """Blackman-Harris weighted mean over samples (axis 0): what rotates in the pulse frame, e.g.
+    acoustic radiation at the same spatial pattern, leaks in at -92 dB instead of a rectangle's 1/(omega T)."""
+    w = blackmanharris(Z.shape[0])
+    return w @ Z / w.sum()
 
 
 def measure_tail(record: Record, candidates: list[float], speed: float, pulse_width: float,
-                 to_v: Callable[[float], float], spacing: float = 1.0,
-                 settle: float = 0.75) -> TailMeasurement:
+                 to_v: Callable[[float], float], settle: float = 0.75) -> TailMeasurement:
     """Spectral fit of the tail (module docstring) over the samples after ``settle`` of the run.
 
     The line is the largest time-averaged demodulated amplitude within 10% of the candidate
-    (unfolded) wavenumbers, e.g. the formula's and the optical-branch crossing. Its sampled
-    wavenumber (signal every ``spacing`` sites) is unfolded next to the nearest candidate; the
-    frequency is ``speed * q``. ``to_v(q)`` converts a signal amplitude to one of ``v``.
+    wavenumbers (e.g. the formula's and the optical-branch crossing). The demodulation uses the
+    full wavenumber ``q``, not its alias on the lattice: the spatial pattern of ``q`` and of
+    ``q + 2 pi/spacing`` is the same, but only the one with ``omega = speed * q`` is stationary in
+    the pulse frame, so the time average picks it. ``to_v(q)`` converts a signal amplitude to one
+    of ``v``.
     """
     L = record.length
     lo, hi = -(7 * L / 16 - 8), -(10 * pulse_width + 20)
@@ -112,43 +113,31 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
         raise ValueError("domain too short for a tail segment behind the pulse: increase sites")
     samples = np.arange(int(len(record.times) * settle), len(record.times))
     bin_width = 2 * np.pi / (hi - lo)
-    nyquist = np.pi / spacing
-    folded = [fold(q, spacing) for q in candidates]
-    band = np.arange(0.9 * min(folded), min(1.1 * max(folded), nyquist), bin_width / 8)
-    spectrum = np.abs(_demodulate(record, samples[::4], lo, hi, band).mean(axis=0))  # locate the line
+    band = np.arange(0.9 * min(candidates), 1.1 * max(candidates), bin_width / 4)
+    spectrum = np.abs(_time_average(_demodulate(record, samples, lo, hi, band)))  # locate the line
     i = int(np.clip(np.argmax(spectrum), 1, band.size - 2))
     a, b, c = np.log(spectrum[i - 1: i + 2] + 1e-300)
-    q_lat = float(band[i] + 0.5 * (a - c) / (a - 2 * b + c) * (band[1] - band[0]))
+    q = float(band[i] + 0.5 * (a - c) / (a - 2 * b + c) * (band[1] - band[0]))
     offsets = np.array(FLOOR_OFFSETS, float)
-    qs = np.concatenate([[q_lat], q_lat + offsets * bin_width, q_lat - offsets * bin_width])
-    qs = qs[(qs > 0) & (qs < nyquist)]
+    qs = np.concatenate([[q], q + offsets * bin_width, q - offsets * bin_width])
     Z = _demodulate(record, samples, lo, hi, qs)
-    mean = Z.mean(axis=0)
+    mean = _time_average(Z)
     half = len(samples) // 2
-    first, second = np.abs(Z[:half, 0].mean()), np.abs(Z[half:, 0].mean())
+    first, second = abs(_time_average(Z[:half, :1])[0]), abs(_time_average(Z[half:, :1])[0])
     amp = float(abs(mean[0]))
     floor = float(np.sqrt(np.mean(np.abs(mean[1:]) ** 2)))
-    nearest = candidates[int(np.argmin([abs(f - q_lat) for f in folded]))]
-    unfolded = _unfold(q_lat, nearest, spacing)
-    scale = to_v(q_lat)
+    scale = to_v(q)
     return TailMeasurement(
         amplitude_v=amp * scale,
         amplitude_signal=amp,
         noise_floor=floor * scale,
         resolved=bool(amp > RESOLVED_FACTOR * floor),
-        wavenumber=unfolded,
-        frequency=speed * unfolded,
+        wavenumber=q,
+        frequency=speed * q,
         drift=float(abs(second - first) / max(second, 1e-300)),
         phase=float(np.angle(mean[0])),
         segment=(lo, hi),
     )
-
-
-def _unfold(q_lat: float, q_guess: float, spacing: float = 1.0) -> float:
-    """The alias ``+-q_lat + 2 pi m / spacing`` nearest ``q_guess``."""
-    period = 2 * np.pi / spacing
-    cands = np.array([s * q_lat + period * m for s in (1, -1) for m in range(-6, 7)])
-    return float(cands[np.argmin(np.abs(cands - q_guess))])
 
 
 def resonant_wavenumber(branch: Callable[[float], float], speed: float, q_max: float) -> float:

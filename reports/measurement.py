@@ -59,7 +59,7 @@ def run_until_steady(cfg: SimulationConfig, prof: Profiles, candidates: Callable
         rec = sim.record()
         pulse = measure_pulse(rec, prof.strain, cfg.eps)
         tails = [measure_tail(r, candidates(pulse.speed), pulse.speed, prof.width,
-                              sim.chain.tail_to_v, sim.chain.tail_spacing) for r in (rec, rec.until(0.75))]
+                              sim.chain.tail_to_v) for r in (rec, rec.until(0.75))]
         change = abs(tails[0].amplitude_v - tails[1].amplitude_v) / max(tails[0].amplitude_v, 1e-300)
         if change < STEADY_CHANGE or sim.t + cfg.t_final / 2 > cfg.t_max + 1e-9:
             return Measured(rec, pulse, tails[0], sim.t, change)
