@@ -6,15 +6,26 @@ leading order), the light equation at leading order in ``eta`` is the inner equa
 (e:appendix_rescaled). Its series ``v_hat = sum_j a_j xi_bar^-(2j+1)`` gives a recurrence (recur),
 and matching with ``eta^{2j} v_j ~ eta^{2j} Lambda Gamma(2j + 1) / chi^(2j + 1)`` gives Lambda
 (A:Lambda).
+
+The diatomic Hertzian chain (app:local1) is non-linear in the inner region: with
+``xi - xi_s = eta^(4/3) xi_bar`` the inner equation (e:innerequation) keeps both ``3/2`` powers. Its
+series (e:v_inner) is a power series in ``xi_bar^(-3/2)``, generated to high order by a
+J. C. P. Miller recurrence, and (e:Lambda) is extrapolated in ``1/j`` (f:Lambda). Near ``xi_1+`` the
+brackets are negative; they are continued from the real axis, which gives ``Lambda_1+ = -i Lambda_1-``.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import mpmath
 import sympy as sp
+from sympy.core.function import AppliedUndef
 
-from .models import c, eta, k, xi
+from .late_order import beta_from_local_behaviour
+from .leading_order import LeadingOrder, derive_leading_order
+from .models import ChainModel, c, delta, diatomic, eta, k, n, u, v, xi
+from .singularities import Singularity, nearest_singularities, residue_at
 
 xb = sp.Symbol("xibar")
 vhat = sp.Function("vhat")
@@ -96,3 +107,324 @@ def partial_lambdas(rec: sp.Expr, a1: sp.Expr, values: dict, terms: int, kappa: 
         out.append(aj * mpmath.mpc(kap) ** (2 * j + 1) / mpmath.gamma(2 * j + 1))
         aj = step(j, aj)
     return out
+
+
+# --- Diatomic Hertzian chain (Appendix A.2, app:local1) -------------------------------------------
+
+ell = sp.Symbol("ell", positive=True)  # inner length: xi - xi_s = ell xi_bar, ell = eta^q
+q_exp = sp.Symbol("q", positive=True)
+s_var = sp.Symbol("s", positive=True)  # s = xi_bar^(-3/2): the inner series is a power series in s
+zeta = sp.Symbol("zeta", positive=True)  # xi - xi_s in the matching region, as a magnitude
+K2 = sp.Symbol("K2")  # chi ~ K (xi - xi_s)^(3/4) near xi_s (e:chiloc2); only K^2 enters Lambda
+APPROACH = -sp.I  # direction of xi_bar along which the vertical path from the real axis arrives
+
+
+@dataclass(frozen=True)
+class DiatomicInnerProblem:
+    """Inner problem near one singularity of the diatomic chain (app:local1).
+
+    Attributes
+    ----------
+    label : str
+        Singularity (``xi_1-`` or ``xi_1+``).
+    scale_exponent : sympy.Expr
+        ``q`` of the inner scaling ``xi - xi_s = eta^q xi_bar`` from the dominant balance (4/3).
+    equation : sympy.Expr
+        Inner equation ``= 0`` (e:innerequation), brackets continued from the real axis and written
+        as ``rho [(4 delta/xi_bar - v_hat)^(3/2) - (4 delta/xi_bar + v_hat)^(3/2)]``.
+    rho : sympy.Expr
+        Rotation of the right-hand side: 1 at ``xi_1-``, ``-i`` at ``xi_1+``.
+    coefficients : tuple of sympy.Expr
+        ``a_1, a_2, ...`` of ``v_hat = sum_j a_j xi_bar^-(3j/2+1)`` (e:v_inner).
+    kappa : sympy.Expr
+        ``a_j / (4 delta) = kappa^j beta_j`` with parameter-free ``beta_j``
+        (:func:`inner_series_recurrence`); ``kappa = c^2 / (2 rho sqrt(delta))``.
+    singulant_squared : sympy.Expr
+        ``K^2`` with ``chi ~ K (xi - xi_s)^(3/4)`` (e:chiloc1, e:chiloc2).
+    matching_factor : sympy.Expr
+        ``F_j`` with ``Lambda = lim_{j -> oo} a_j F_j`` (e:Lambda).
+    scaled_factor : sympy.Expr
+        ``G_j = 4 delta kappa^j F_j c^2 / delta^(3/2)``, free of ``delta`` and ``c``:
+        ``Lambda c^2 / delta^(3/2) = lim_{j -> oo} beta_j G_j``.
+    """
+
+    label: str
+    scale_exponent: sp.Expr
+    equation: sp.Expr
+    rho: sp.Expr
+    coefficients: tuple[sp.Expr, ...]
+    kappa: sp.Expr
+    singulant_squared: sp.Expr
+    matching_factor: sp.Expr
+    scaled_factor: sp.Expr
+
+
+@dataclass(frozen=True)
+class LambdaEstimate:
+    """Extrapolated ``Lambda c^2 / delta^(3/2)`` (e:Lambda, f:Lambda).
+
+    ``error_estimate`` is the change of the extrapolate when the number of terms is halved (plus
+    the round-off of the extrapolation weights); ``partials`` are the values ``beta_j G_j`` of
+    (e:Lambda) at ``j = 1 .. terms``.
+    """
+
+    value: mpmath.mpf | mpmath.mpc
+    error_estimate: mpmath.mpf
+    terms: int
+    partials: list
+
+
+def _recentred_light_equation(model: ChainModel) -> tuple[sp.Expr, sp.Expr]:
+    """The light equation with its light displacement at ``n`` (``v(n, t)`` on the left)."""
+    light = model.light_equation
+    lhs_v = next(iter(light.lhs.atoms(AppliedUndef)))
+    s0 = sp.simplify(lhs_v.args[0] - n)
+    return light.lhs.subs(n, n - s0), light.rhs.subs(n, n - s0)
+
+
+def diatomic_inner_equation(
+    model: ChainModel, lo: LeadingOrder, sing: Singularity
+) -> tuple[sp.Expr, sp.Expr]:
+    """Rescale the light equation near ``xi_s`` and keep the dominant balance (e:UVinner, e:innerequation).
+
+    In the travelling wave the light equation is
+    ``eta^2 c^2 v''(xi) = [delta + u(xi-1) - v(xi)]^(3/2) - [delta + v(xi) - u(xi+1)]^(3/2)``.
+    With ``xi - xi_s = ell xi_bar``, ``v = r/(ell xi_bar) + v_hat(xi_bar)/ell`` (r the residue of
+    ``v_0``) and each ``u(xi + m) = R_m/(ell xi_bar) + (regular)``, ``R_m`` the residue of
+    ``u_0`` at ``xi_s + m`` (``2r`` for the singular neighbour, 0 for the other), the bracket
+    ``b`` is written ``(ell b)/ell`` so that ``(.)^(3/2)`` splits off ``ell^(-3/2)``. The leading term
+    of each part as ``ell -> 0``, with ``eta = ell^(1/q)``, balances only for one ``q``.
+
+    Returns
+    -------
+    q, equation
+        ``q = 4/3`` and the inner equation ``= 0`` with SymPy's principal powers; on the approach
+        ray ``arg xi_bar = -pi/2`` these are the continuation from the real axis (see
+        :func:`continue_brackets`).
+    """
+    lhs, rhs = _recentred_light_equation(model)
+    v_in = sing.residue / (ell * xb) + vhat(xb) / ell
+
+    def u_in(f: sp.Expr) -> sp.Expr:
+        m = sp.simplify(f.args[0] - n)
+        return residue_at(lo.u0, sing.location + m) / (ell * xb) + sp.Symbol(f"uhat_{m}")
+
+    lhs = lhs.replace(lambda e: isinstance(e, sp.Derivative), lambda e: c**2 * v_in.diff(xb, 2) / ell**2)
+    rhs = rhs.replace(lambda e: e.func == u, u_in).replace(lambda e: e.func == v, lambda e: v_in)
+    residual = (lhs - rhs).replace(
+        lambda e: e.is_Pow and e.base.has(ell) and not e.exp.is_Integer,
+        lambda e: (sp.expand(ell * e.base) / ell) ** e.exp,
+    )
+    leading = [term.as_leading_term(ell).subs(eta, ell ** (1 / q_exp)) for term in sp.Add.make_args(residual)]
+    powers = {sp.powsimp(term, force=True).as_independent(ell)[1].as_base_exp()[1] for term in leading}
+    if len(powers) != 2:
+        raise ArithmeticError(f"no two-term dominant balance in the inner equation: {powers}")
+    q_val = sp.solve(sp.Eq(*powers), q_exp)[0]
+    dominant = powers.pop().subs(q_exp, q_val)
+    equation = sp.Add(*[sp.powsimp(term.subs(q_exp, q_val) * ell ** (-dominant), force=True) for term in leading])
+    equation = equation.replace(lambda e: e.is_Pow and not e.exp.is_Integer, lambda e: sp.expand(e.base) ** e.exp)
+    if equation.has(ell):
+        raise ArithmeticError("inner rescaling leaves powers of ell: no balance")
+    return q_val, equation
+
+
+def continue_brackets(equation: sp.Expr, residue: sp.Expr) -> sp.Expr:
+    """Write every bracket as ``(-r/xi_bar +- v_hat)^p`` on the branch continued from the real axis.
+
+    Both brackets are, at leading order, ``B = delta + (u_0(xi-1) - u_0(xi+1))/2``; near ``xi_s``
+    they are ``B ~ ell^-1 b``. On the vertical paths ``Re(xi) = -+1``, ``0 <= Im(xi) < pi/eps``,
+    from the real axis (``B > 0``) up to ``xi_1-+``, ``tanh a - tanh b = sinh(a-b)/(cosh a cosh b)``
+    gives ``Re(B)/delta - 1 = 2 eps sinh(eps) cosh(eps) / |w|^2 > 0`` with
+    ``w = cosh(eps) cos(phi) -+ i sinh(eps) sin(phi)``, ``phi = eps Im(xi)/2``. So ``B`` stays in
+    the right half-plane: the continuation is the principal branch, reached along
+    ``xi - xi_s = -i t`` (:data:`APPROACH`), where ``arg B -> +pi/2`` at ``xi_1-`` and ``-pi/2`` at
+    ``xi_1+``. At ``xi_1+`` the brackets are ``b = -(4 delta/xi_bar +- v_hat)``; with
+    ``theta = Arg(b_0) - Arg(-b_0)`` on the approach ray (``-pi``), ``b^p = e^(i p theta) (-b)^p``:
+    ``(-1)^(3/2) = e^(-3 i pi/2) = i``, not SymPy's principal ``(-1)^(3/2) = -i``.
+    """
+    def rotate(power: sp.Pow) -> sp.Expr:
+        b0 = power.base.subs(vhat(xb), 0)
+        if sp.sign(sp.simplify(b0 * xb / -residue)) > 0:
+            return power
+        theta = sp.arg(b0.subs(xb, APPROACH)) - sp.arg(-b0.subs(xb, APPROACH))
+        return sp.exp(sp.I * power.exp * theta) * sp.expand(-power.base) ** power.exp
+
+    return equation.replace(lambda e: e.is_Pow and e.base.has(vhat(xb)), rotate)
+
+
+def diatomic_inner_series(equation: sp.Expr, residue: sp.Expr, terms: int = 4) -> tuple[sp.Expr, ...]:
+    """Coefficients ``a_1 .. a_terms`` of ``v_hat = sum_j a_j xi_bar^-(3j/2+1)`` (e:v_inner).
+
+    With ``s = xi_bar^(-3/2)`` the brackets are ``s^(2/3) (4 delta -+ sum_j a_j s^j)`` and
+    ``c^2 (-8 delta/xi_bar^3 + v_hat'') = c^2 s^2 (-8 delta + sum_j p_j a_j s^j)``,
+    ``p_j = (3j/2 + 1)(3j/2 + 2)``: the equation is a power series in ``s`` and each order fixes one
+    ``a_j``. So (e:v_inner) is an expansion as ``s -> 0``, i.e. as ``|xi_bar| -> infinity``, not as
+    ``xi_bar -> 0`` as the paper writes: each term is smaller than the one before only for large
+    ``|xi_bar|`` (``a_{j+1}/a_j = O(j^2)``, so the series diverges for every ``xi_bar`` and is
+    asymptotic as ``|xi_bar| -> infinity``), and that is the limit in which the inner solution
+    matches the outer late-order terms.
+    """
+    coeffs = sp.symbols(f"a1:{terms + 1}")
+    series = sum(a_j * xb ** (-(sp.Rational(3, 2) * j + 1)) for j, a_j in enumerate(coeffs, 1))
+    expr = equation.subs(vhat(xb), series).doit().subs(xb, s_var ** sp.Rational(-2, 3))
+    expr = expr.replace(
+        lambda e: e.is_Pow and not e.exp.is_Integer and e.base.has(*coeffs),
+        lambda e: (s_var ** sp.Rational(2, 3) * sp.expand(e.base * s_var ** sp.Rational(-2, 3))) ** e.exp,
+    )
+    expanded = sp.expand(sp.series(sp.expand(expr / s_var), s_var, 0, terms + 1).removeO())
+    solved: dict[sp.Symbol, sp.Expr] = {}
+    for order, a_j in enumerate(coeffs, 1):
+        balance = expanded.coeff(s_var, order).subs(solved)
+        solved[a_j] = sp.simplify(sp.solve(balance, a_j)[0])
+    return tuple(solved[a_j] for a_j in coeffs)
+
+
+def inner_series_recurrence(terms: int, kappa: mpmath.mpf | mpmath.mpc | int = 1, dps: int = 30) -> list:
+    """``b_j = a_j / (4 delta)``, ``j = 1 .. terms``, by an O(terms^2) recurrence (e:innerequation, e:v_inner).
+
+    With ``x = v_hat xi_bar / (4 delta) = sum_j b_j s^j`` and ``s = xi_bar^(-3/2)``, (e:innerequation)
+    divided by ``rho (4 delta / xi_bar)^(3/2)`` reads
+    ``kappa s (-2 + sum_j p_j b_j s^j) = (1 - x)^(3/2) - (1 + x)^(3/2)``,
+    ``kappa = c^2 / (2 rho sqrt(delta))``, ``p_j = (3j/2 + 1)(3j/2 + 2)``. The powers
+    ``y = (1 + x)^(3/2) = sum y_m s^m``, ``z = (1 - x)^(3/2)`` follow J. C. P. Miller's recurrence
+    from ``(1 + x) y' = (3/2) y x'``: ``y_m = (3/2) x_m + (1/m) sum_{k<m} ((5/2) k - m) x_k y_{m-k}``
+    (and ``x -> -x`` for ``z``). ``b_m`` enters the order-``s^m`` balance only through
+    ``z_m - y_m = -3 b_m + ...``, so it is solved for directly. The equation is homogeneous under
+    ``b_j -> kappa^j b_j``: ``kappa = 1`` gives the parameter-free ``beta_j``.
+    """
+    with mpmath.workdps(dps):
+        b = [mpmath.mpf(0)]
+        y, z = [mpmath.mpf(1)], [mpmath.mpf(1)]
+        for m in range(1, terms + 1):
+            weights = [(mpmath.mpf(5) * k_ / 2 - m) * b[k_] for k_ in range(1, m)]
+            conv_y = mpmath.fdot(weights, y[m - 1 : 0 : -1]) / m
+            conv_z = mpmath.fdot(weights, z[m - 1 : 0 : -1]) / m
+            previous = -2 if m == 1 else (mpmath.mpf(3 * m - 1) / 2) * (mpmath.mpf(3 * m + 1) / 2) * b[m - 1]
+            b.append((-conv_y - conv_z - kappa * previous) / 3)
+            y.append(mpmath.mpf(3) / 2 * b[m] + conv_y)
+            z.append(-mpmath.mpf(3) / 2 * b[m] - conv_z)
+        return b[1:]
+
+
+def inner_singulant_squared(equation: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """Local singulant from the inner equation linearised about ``v_hat = 0`` (e:chiloc, e:chiloc1, e:chiloc2).
+
+    The linearisation is ``A g'' + C(xi_bar) g = 0``; WKB, ``g = e^(-chi)``, gives
+    ``chi'^2 = -C/A ~ xi_bar^(2p - 2)``, hence ``chi = K xi_bar^p`` with ``K^2 = (-C/A) xi_bar^(2 - 2p) / p^2``.
+    As ``chi/eta`` is the same in inner and outer variables, ``chi ~ K (xi - xi_s)^p`` outside.
+
+    Returns
+    -------
+    p, K^2
+        ``p = 3/4`` and ``K^2`` (``-32 sqrt(delta) / (3 c^2)`` at ``xi_1-``, i.e. e:chiloc2).
+    """
+    g, lam, xp = sp.Function("g"), sp.Symbol("lambda"), sp.Symbol("xibar_p", positive=True)
+    lin = sp.diff(equation.subs(vhat(xb), lam * g(xb)).doit(), lam).subs(lam, 0)
+    lin = sp.expand(lin.subs(xb, xp))
+    slope2 = sp.simplify(-lin.coeff(g(xp)) / lin.coeff(g(xp).diff(xp, 2)))
+    p = sp.simplify(slope2.as_independent(xp)[1].as_base_exp()[1] / 2 + 1)
+    return p, sp.simplify(slope2 * xp ** (2 - 2 * p) / p**2)
+
+
+def lambda_matching_factor(singulant_squared: sp.Expr, p: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """Matching factor ``F_j`` of (e:Lambda): ``Lambda = lim_{j -> oo} a_j F_j``.
+
+    Inner: ``v_hat / eta^(4/3) = sum_j eta^(2j) a_j (xi - xi_s)^-(2pj + 1)``, so the inner limit of
+    ``v_j`` is ``a_j zeta^-(2pj + 1)``, ``zeta = xi - xi_s``. Outer (e:lateorder1, e:V):
+    ``v_j ~ Lambda Gamma(2j + beta) / (sqrt(chi') chi^(2j + beta))`` with ``chi = K zeta^p``. The
+    exponents agree only for ``p beta - (1 - p)/2 = 1`` (e:v_outer; ``beta = 3/2``), and then
+    ``F_j = chi^(2j + beta) sqrt(chi') / (Gamma(2j + beta) zeta^(2pj + 1)) = (sqrt(3)/2) K^(2j+2) / Gamma(2j + 3/2)``,
+    a function of ``K^2`` only. (``zeta`` is taken positive here; on the approach ray
+    ``arg zeta = -pi/2`` the principal powers obey the same identity, see the tests.)
+
+    Returns
+    -------
+    beta, F_j
+    """
+    K = sp.Symbol("K")
+    beta = beta_from_local_behaviour(p, (1 - p) / 2, 1)
+    chi_loc = K * zeta**p
+    outer = sp.gamma(2 * jj + beta) / (sp.sqrt(chi_loc.diff(zeta)) * chi_loc ** (2 * jj + beta))
+    factor = sp.powsimp(sp.expand_power_base(zeta ** (-(2 * p * jj + 1)) / outer))
+    if factor.has(zeta):
+        raise ArithmeticError("outer and inner powers of (xi - xi_s) do not match")
+    return beta, factor.subs(K, sp.sqrt(K2)).subs(K2, singulant_squared)
+
+
+def diatomic_inner_problem(
+    model: ChainModel, lo: LeadingOrder, sing: Singularity, terms: int = 4
+) -> DiatomicInnerProblem:
+    """Inner equation, series, local singulant and matching factor at ``sing`` (app:local1)."""
+    q_val, raw = diatomic_inner_equation(model, lo, sing)
+    equation = continue_brackets(raw, sing.residue)
+    r = sing.residue
+    power = next(e.exp for e in equation.atoms(sp.Pow) if e.base.has(vhat(xb)))
+    rho = -equation.coeff(sp.expand(-r / xb - vhat(xb)) ** power)
+    kappa = sp.simplify(sp.diff(equation, vhat(xb).diff(xb, 2)) / (rho * sp.sqrt(-r)))
+    p, k2 = inner_singulant_squared(equation)
+    _, factor = lambda_matching_factor(k2, p)
+    scaled = sp.powsimp(sp.expand_power_base(-r * kappa**jj * factor * c**2 / delta ** sp.Rational(3, 2)), force=True)
+    if scaled.free_symbols - {jj}:
+        raise ArithmeticError(f"Lambda c^2/delta^(3/2) still depends on {scaled.free_symbols - {jj}}")
+    coeffs = diatomic_inner_series(equation, r, terms)
+    return DiatomicInnerProblem(sing.label, q_val, equation, sp.simplify(rho), coeffs, kappa, k2, factor, scaled)
+
+
+@lru_cache(maxsize=1)
+def _diatomic_leading_order() -> LeadingOrder:
+    return derive_leading_order(diatomic())
+
+
+@lru_cache(maxsize=None)
+def diatomic_inner(label: str = "xi_1-") -> DiatomicInnerProblem:
+    """:func:`diatomic_inner_problem` for the diatomic chain at ``xi_1-`` or ``xi_1+`` (cached)."""
+    lo = _diatomic_leading_order()
+    sings = nearest_singularities(lo.v0, {0: "1", -1: "0"})
+    return diatomic_inner_problem(diatomic(), lo, next(x for x in sings if x.label == label))
+
+
+def diatomic_partial_lambdas(problem: DiatomicInnerProblem, terms: int, dps: int = 50) -> list:
+    """``Lambda_approx c^2 / delta^(3/2) = beta_j G_j`` for ``j = 1 .. terms`` (e:Lambda, f:Lambda)."""
+    scaled = sp.lambdify(jj, problem.scaled_factor, "mpmath")
+    with mpmath.workdps(dps):
+        beta = inner_series_recurrence(terms, 1, dps)
+        return [b * scaled(mpmath.mpf(j)) for j, b in enumerate(beta, 1)]
+
+
+def richardson_limit(partials: list, order: int) -> tuple[mpmath.mpf | mpmath.mpc, mpmath.mpf]:
+    """Richardson extrapolation of ``S_j = S + sum_k c_k j^-k`` from its last ``order + 1`` terms.
+
+    ``partials[i]`` is ``S_(i+1)``; with ``n = len(partials) - order``,
+    ``S ~ sum_{k=0}^{order} S_(n+k) (n+k)^order (-1)^(k+order) / (k! (order-k)!)``.
+
+    Returns
+    -------
+    value, roundoff
+        The extrapolate and the rounding error of the weighted sum (working precision times
+        ``sum |w_k S_(n+k)|``).
+    """
+    n0 = len(partials) - order
+    weights = [
+        (-1) ** (k_ + order) * mpmath.mpf(n0 + k_) ** order / (mpmath.factorial(k_) * mpmath.factorial(order - k_))
+        for k_ in range(order + 1)
+    ]
+    tail = partials[n0 - 1 :]
+    roundoff = mpmath.eps * mpmath.fsum(abs(w * t) for w, t in zip(weights, tail))
+    return mpmath.fdot(weights, tail), roundoff
+
+
+def diatomic_lambda(terms: int = 200, dps: int = 50, order: int = 16, label: str = "xi_1-") -> LambdaEstimate:
+    """``Lambda c^2 / delta^(3/2)`` at ``label`` by Richardson extrapolation of (e:Lambda).
+
+    The partial values approach the limit as ``Lambda + c_1/j + c_2/j^2 + ...`` (the corrections
+    to the factorial-over-power ansatz are ``Gamma(2j + beta - m) / chi^(2j + beta - m)`` terms,
+    relatively ``O(j^-m)`` in the inner limit; ``c_1 = 1.86`` at ``xi_1-``). The error
+    estimate is ``|R(terms) - R(terms // 2)|`` plus round-off, ``R(J)`` the order-``order``
+    extrapolate from ``j <= J``; it bounds the error of ``R(terms // 2)`` and so, generously, that
+    of ``R(terms)``. At ``xi_1-`` the limit is real; at ``xi_1+`` it is ``rho = -i`` times it.
+    """
+    partials = diatomic_partial_lambdas(diatomic_inner(label), terms, dps)
+    with mpmath.workdps(dps):
+        value, roundoff = richardson_limit(partials, order)
+        half, _ = richardson_limit(partials[: terms // 2], order)
+        return LambdaEstimate(value, abs(value - half) + roundoff, terms, partials)
