@@ -13,8 +13,13 @@ from functools import lru_cache
 
 import sympy as sp
 
-from . import late_order, leading_order, singularities
-from .models import delta, diatomic, eps, xi
+import mpmath
+
+from . import inner, late_order, leading_order, singularities, stokes
+from .models import c, delta, diatomic, eps, eta, xi
+
+R, Theta = sp.symbols("R Theta", real=True)
+Lam = sp.Symbol("Lambda_scaled", positive=True)
 
 
 @dataclass(frozen=True)
@@ -54,6 +59,21 @@ class DiatomicDerivation:
             ("e:v_outer", "beta_2 from the local behaviour", self.beta2),
         ]
 
+    def far_field_steps(self) -> list[tuple[str, str, sp.Basic]]:
+        ff = far_field()
+        lam = inner.diatomic_lambda()
+        return [
+            ("e:Lambda", "Lambda_1- c^2 / delta^(3/2) (Richardson, error estimate "
+             f"{mpmath.nstr(lam.error_estimate, 2)})", sp.Float(mpmath.nstr(lam.value, 15), 15)),
+            ("app:local1", "Lambda_1+ / Lambda_1- (inner problem at xi_1+, branch continued from the real axis)",
+             ff.lambda_ratio),
+            ("e:chisquare", "chi'(xi -> -oo)", ff.far_slope),
+            ("e:diatomic_RN", "Stokes jump [A]", ff.jump),
+            ("e:diatomic_oscillation", "interference phase offset", ff.offset),
+            ("e:diatomicamp", "far-field envelope", ff.envelope),
+            ("e:diatomicamp", "far-field amplitude", ff.amplitude),
+        ]
+
 
 @lru_cache(maxsize=1)
 def derive() -> DiatomicDerivation:
@@ -67,6 +87,69 @@ def derive() -> DiatomicDerivation:
     # chi ~ (xi - xi_1-)^(3/4) (e:chiloc2); V = Lambda/sqrt(chi') ~ (xi - xi_1-)^(1/8); simple pole
     beta2 = late_order.beta_from_local_behaviour(sp.Rational(3, 4), sp.Rational(1, 8), 1)
     return DiatomicDerivation(lo, sings, rec, bal, V, beta2)
+
+
+@dataclass(frozen=True)
+class DiatomicFarField:
+    """The far field of the four switched-on exponentials (e:4singularities to e:diatomicamp).
+
+    Attributes
+    ----------
+    lambda_ratio : Lambda_1+ / Lambda_1-, from the two inner problems (Appendix A.2).
+    far_slope : chi'(xi -> -infinity), the Stokes root of e:chisquare there.
+    jump : Stokes jump [A] for V = Lambda / sqrt(chi') with beta = 3/2 (e:diatomic_RN).
+    offset : phase of the interference factor, cos(Theta/(2 eta) + offset).
+    envelope, amplitude : in R = Re(chi), Theta = Im(chi_1- - chi_1+), Lambda_scaled = Lambda_1- c^2/delta^(3/2).
+    """
+
+    lambda_ratio: sp.Expr
+    far_slope: sp.Expr
+    jump: sp.Expr
+    offset: sp.Expr
+    envelope: sp.Expr
+    amplitude: sp.Expr
+
+
+def lambda_ratio() -> sp.Expr:
+    """``Lambda_1+ / Lambda_1-`` from the two inner problems, as an exact unit if it is one."""
+    ratio = complex(inner.diatomic_lambda(label="xi_1+").value / inner.diatomic_lambda().value)
+    exact = sp.nsimplify(sp.Float(ratio.real, 15) + sp.I * sp.Float(ratio.imag, 15), tolerance=1e-12)
+    if abs(complex(exact) - ratio) > 1e-12:
+        return sp.Float(ratio.real) + sp.I * sp.Float(ratio.imag)
+    return exact
+
+
+def interference_offset(ratio: sp.Expr) -> sp.Expr:
+    """``phi`` with ``|e^{-iB} + ratio e^{iB}| = 2 |cos(B + phi)|`` for a unit ``ratio``, checked by SymPy."""
+    B = sp.Symbol("B", real=True)
+    phi = sp.arg(ratio) / 2
+    lhs = sp.expand_complex(sp.Abs(sp.exp(-sp.I * B) + ratio * sp.exp(sp.I * B)) ** 2)
+    if sp.simplify(sp.expand_trig(lhs - 4 * sp.cos(B + phi) ** 2)) != 0:
+        raise ArithmeticError("interference factor is not a single cosine")
+    return phi
+
+
+@lru_cache(maxsize=1)
+def far_field() -> DiatomicFarField:
+    """Sum the contributions of xi_1- and xi_1+ (and conjugates) far behind the wave (e:4singularities)."""
+    d = derive()
+    slope = sp.Symbol("slope")
+    far = sp.limit(d.balance.singulant_equation.subs(late_order.chi(xi).diff(xi), slope), xi, -sp.oo)
+    roots = sp.solve(far, slope)
+    chi_p = next(r for r in roots if sp.im(r).is_positive)  # the root with Re(chi) > 0 (f:contour)
+    ratio = lambda_ratio()
+    Lam1m = Lam * delta ** sp.Rational(3, 2) / c**2
+    jump = stokes.stokes_jump(Lam1m / sp.sqrt(chi_p), d.beta2)
+    offset = interference_offset(ratio)
+    envelope, amplitude = far_field_amplitude(jump, offset)
+    return DiatomicFarField(ratio, chi_p, jump, offset, envelope, amplitude)
+
+
+def far_field_amplitude(jump: sp.Expr, offset: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """``[A] e^{-chi_1-/eta} + ratio [A] e^{-chi_1+/eta} + c.c.`` on the real axis: envelope
+    ``2 |[A]| e^{-R/eta} * 2`` and the signed amplitude with ``cos(Theta/(2 eta) + offset)`` (e:diatomicamp)."""
+    envelope = sp.simplify(4 * sp.Abs(jump) * sp.exp(-R / eta))
+    return envelope, envelope * sp.cos(Theta / (2 * eta) + offset)
 
 
 @dataclass(frozen=True)
@@ -89,12 +172,36 @@ def profiles() -> DiatomicProfiles:
                             sp.lambdify((delta, eps), lo.c_eps, "numpy"))
 
 
+@dataclass(frozen=True)
+class AmplitudeFunctions:
+    """Generated ``envelope`` and ``amplitude(delta, eta, c, Lambda_scaled, R, Theta)`` (e:diatomicamp),
+    with the derived interference phase and with the phase of the paper's Lambda_1+ = i Lambda_1-."""
+
+    envelope: object
+    amplitude: object
+    amplitude_paper_phase: object
+    offset: float
+    paper_offset: float
+
+
+@lru_cache(maxsize=1)
+def amplitude_functions() -> AmplitudeFunctions:
+    ff = far_field()
+    paper_offset = interference_offset(sp.I)  # the ratio printed in app:local1
+    _, paper_amp = far_field_amplitude(ff.jump, paper_offset)
+    args = (delta, eta, c, Lam, R, Theta)
+    fn = lambda e: sp.lambdify(args, e, "numpy")
+    return AmplitudeFunctions(fn(ff.envelope), fn(ff.amplitude), fn(paper_amp), float(ff.offset),
+                              float(paper_offset))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the derivation step by step (plain text, or LaTeX with ``--latex``)."""
     parser = argparse.ArgumentParser(prog="python -m derive.diatomic")
     parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
     args = parser.parse_args(argv)
-    for label, text, expr in derive().steps():
+    d = derive()
+    for label, text, expr in d.steps() + d.far_field_steps():
         body = sp.latex(expr) if args.latex else sp.sstr(expr)
         print(f"({label}) {text}:\n    {body}")
     return 0

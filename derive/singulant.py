@@ -14,7 +14,9 @@ singularity ``xi_s`` of ``v_0`` to a real point. The steps:
    zeros sit on the same lines at ``|Re xi| > 1``. Any contour from ``xi_s`` that stays in
    ``|Im xi| < pi / eps`` therefore gives the same ``chi``.
 4. ``Re(chi_{1-})`` and ``Theta = Im(chi_{1-} - chi_{1+})`` are constant on the real axis; the
-   far-field amplitude (e:diatomicamp) vanishes where ``cos(Theta / (2 eta) + pi/4) = 0`` (e:ortho0).
+   far-field amplitude (e:diatomicamp) vanishes where ``cos(Theta / (2 eta) + phi) = 0``; the paper's
+   e:ortho0 has ``phi = pi/4`` (from its Lambda_1+ = i Lambda_1-); ``derive.diatomic`` derives ``phi``
+   from the computed ratio Lambda_1+/Lambda_1-.
 
 The local forms near ``xi_{1-}`` (e:chiloc, e:chiloc1, e:chiloc2) use ``tau = xi - xi_{1-}``,
 declared positive so that SymPy keeps the principal-branch powers in which the paper prints them.
@@ -104,10 +106,11 @@ def local_singulant(slope: sp.Expr) -> sp.Expr:
     return sp.integrate(slope.subs(tau, u), (u, 0, tau))
 
 
-def anti_resonance_families() -> list[sp.Expr]:
-    """``eta`` at the zeros of the cosine in e:ortho0, one expression in ``(Theta, K)`` per family."""
+def anti_resonance_families(offset: sp.Expr) -> list[sp.Expr]:
+    """``eta`` at the zeros of ``cos(Theta/(2 eta) + offset)`` (e:ortho0 has ``offset = pi/4``), one
+    expression in ``(Theta, K)`` per family."""
     eta_, phase_ = sp.symbols("eta phase")
-    phase = Theta / (2 * eta_) + sp.pi / 4
+    phase = Theta / (2 * eta_) + offset
     families = []
     for zeros in sp.solveset(sp.cos(phase_), phase_, sp.S.Reals).args:
         (n_,) = zeros.lamda.variables
@@ -352,24 +355,24 @@ def stokes_exponents(delta_: float, eps_: float, c_: float | None = None, x: flo
     return StokesExponents(float(minus.real), float((minus - plus).imag))
 
 
-@lru_cache(maxsize=1)
-def _anti_resonance_functions() -> list[tuple[Callable, Callable]]:
+@lru_cache(maxsize=4)
+def _anti_resonance_functions(offset: sp.Expr) -> list[tuple[Callable, Callable]]:
     """For each family: ``eta(Theta, K)`` and its inverse ``K(Theta, eta)``."""
     eta_ = sp.Symbol("eta")
     out = []
-    for fam in anti_resonance_families():
+    for fam in anti_resonance_families(offset):
         inverse = sp.solve(sp.Eq(eta_, fam), K)[0]
         out.append((sp.lambdify((Theta, K), fam), sp.lambdify((Theta, eta_), inverse)))
     return out
 
 
 def anti_resonant_eta(
-    delta_: float, eps_: float, eta_min: float, eta_max: float, c_: float | None = None
+    delta_: float, eps_: float, eta_min: float, eta_max: float, offset: sp.Expr, c_: float | None = None
 ) -> list[float]:
-    """All ``eta`` in ``[eta_min, eta_max]`` where e:ortho0 predicts a vanishing far field, ascending."""
+    """All ``eta`` in ``[eta_min, eta_max]`` where ``cos(Theta/(2 eta) + offset)`` vanishes, ascending."""
     theta = stokes_exponents(delta_, eps_, c_).theta
     found = []
-    for eta_of, k_of in _anti_resonance_functions():
+    for eta_of, k_of in _anti_resonance_functions(offset):
         k_bounds = sorted((k_of(theta, eta_min), k_of(theta, eta_max)))
         for k_ in range(int(np.ceil(k_bounds[0])), int(np.floor(k_bounds[1])) + 1):
             found.append(float(eta_of(theta, k_)))
@@ -380,7 +383,7 @@ def main() -> int:
     """Print ``Re(chi)``, ``Theta`` and the predicted anti-resonant ``eta`` in [0.15, 0.4] at delta = 5."""
     for eps_ in (0.4, 0.5, 0.6):
         ex = stokes_exponents(5.0, eps_)
-        etas = ", ".join(f"{e:.4f}" for e in anti_resonant_eta(5.0, eps_, 0.15, 0.4))
+        etas = ", ".join(f"{e:.4f}" for e in anti_resonant_eta(5.0, eps_, 0.15, 0.4, sp.pi / 4))
         print(f"delta=5 eps={eps_}: Re(chi)={ex.re_chi:.6f} theta={ex.theta:.6f} eta_K: {etas}")
     return 0
 

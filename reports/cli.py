@@ -57,13 +57,29 @@ def emit(result: dict, as_json: bool) -> None:
         print(f"{key:>22}: {val}")
 
 
-def _wave_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--alpha", type=_number("alpha", 1.0), required=True, help="contact exponent, > 1")
+def _wave_args(p: argparse.ArgumentParser, with_eta: bool = True) -> None:
+    p.add_argument("--alpha", type=_number("alpha", 1.0), default=None,
+                   help="contact exponent, > 1 (woodpile: required; diatomic: 1.5)")
     p.add_argument("--delta", type=_number("delta", 0.0), required=True, help="precompression, > 0")
     p.add_argument("--eps", type=_number("eps", 0.0), required=True, help="long-wave parameter, > 0")
-    p.add_argument("--eta", type=_number("eta", 0.0), required=True, help="sqrt of the mass ratio, > 0")
-    p.add_argument("--k", type=_number("k", 0.0), default=1.0, help="resonator spring (default 1; the paper does not state it)")
+    if with_eta:
+        p.add_argument("--eta", type=_number("eta", 0.0), required=True, help="sqrt of the mass ratio, > 0")
+    p.add_argument("--k", type=_number("k", 0.0), default=1.0,
+                   help="woodpile resonator spring (default 1; the paper does not state it)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+CHAINS = ["woodpile", "diatomic"]
+
+
+def _alpha(args: argparse.Namespace) -> float:
+    if args.chain == "diatomic":
+        if args.alpha not in (None, 1.5):
+            raise CliError("the diatomic asymptotics are for alpha = 1.5 (Hertzian contact)")
+        return 1.5
+    if args.alpha is None:
+        raise CliError("the following arguments are required: --alpha")
+    return args.alpha
 
 
 def build_parser() -> Parser:
@@ -71,16 +87,16 @@ def build_parser() -> Parser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
     d = sub.add_parser("derive", help="print a derivation step by step")
-    d.add_argument("chain", choices=["woodpile"])
+    d.add_argument("chain", choices=CHAINS)
     d.add_argument("--latex", action="store_true")
 
     p = sub.add_parser("predict", help="the asymptotic prediction at one parameter set")
-    p.add_argument("chain", choices=["woodpile"])
+    p.add_argument("chain", choices=CHAINS)
     _wave_args(p)
     p.add_argument("--two-sided", action="store_true", help="symmetric two-sided nanopteron (half amplitude)")
 
     s = sub.add_parser("simulate", help="simulate, measure the tail and compare with the prediction")
-    s.add_argument("chain", choices=["woodpile"])
+    s.add_argument("chain", choices=CHAINS)
     _wave_args(s)
     s.add_argument("--integrator", choices=["verlet", "dop853"], default="verlet")
     s.add_argument("--dt-per-period", type=_number("dt-per-period", 4.0), default=40.0,
@@ -91,6 +107,20 @@ def build_parser() -> Parser:
                    help="run length (default 1600: the tail amplitude is then steady to 1e-3)")
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
 
+    lam = sub.add_parser("lambda", help="Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda)")
+    lam.add_argument("chain", choices=["diatomic"])
+    lam.add_argument("--terms", type=_number("terms", 20, strict=False, integer=True), default=200)
+    lam.add_argument("--json", action="store_true")
+
+    ar = sub.add_parser("antiresonance", help="eta where the diatomic tail vanishes (e:ortho)")
+    ar.add_argument("chain", choices=["diatomic"])
+    _wave_args(ar, with_eta=False)
+    ar.add_argument("--eta-min", type=_number("eta-min", 0.0), required=True)
+    ar.add_argument("--eta-max", type=_number("eta-max", 0.0), required=True)
+    ar.add_argument("--numerical", action="store_true", help="also locate them in simulations (slow)")
+    ar.add_argument("--points", type=_number("points", 2, strict=False, integer=True), default=12)
+    ar.add_argument("--refine", type=_number("refine", 0, strict=False, integer=True), default=3)
+
     sub.add_parser("scenes", help="list the scenes (figures) the workbench can build")
     r = sub.add_parser("run", help="build one scene, or all")
     r.add_argument("scene", help="scene name from 'nanoptera scenes', or 'all'")
@@ -99,21 +129,42 @@ def build_parser() -> Parser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from . import woodpile
     if args.command == "derive":
-        from derive.woodpile import main as derive_main
+        if args.chain == "woodpile":
+            from derive.woodpile import main as derive_main
+        else:
+            from derive.diatomic import main as derive_main
         return derive_main(["--latex"] if args.latex else [])
     if args.command in ("scenes", "run"):
         return run_scenes(args)
+    from . import diatomic, woodpile
+    if args.command == "lambda":
+        emit(diatomic.lambda_estimate(args.terms), args.json)
+        return 0
+    if args.command == "antiresonance":
+        if not args.eta_min < args.eta_max:
+            raise CliError("eta-min must be below eta-max")
+        out = {"predicted": diatomic.predicted_antiresonances(args.delta, args.eps, args.eta_min, args.eta_max)}
+        if args.numerical:
+            base = {"t_final": 1600.0}
+            out["numerical"] = diatomic.numerical_antiresonances(
+                args.delta, args.eps, args.eta_min, args.eta_max, args.points, args.refine, base)
+        emit(out, args.json)
+        return 0
+    alpha = _alpha(args)
     if args.command == "predict":
-        emit(woodpile.predict(args.alpha, args.delta, args.eps, args.eta, args.k, args.two_sided), args.json)
+        if args.chain == "diatomic":
+            emit(diatomic.predict(args.delta, args.eps, args.eta), args.json)
+        else:
+            emit(woodpile.predict(alpha, args.delta, args.eps, args.eta, args.k, args.two_sided), args.json)
         return 0
     from numerics.simulate import SimulationConfig
-    cfg = SimulationConfig(args.alpha, args.delta, args.eps, args.eta, args.k, args.sites,
-                           args.dt_per_period, args.t_final, integrator=args.integrator)
+    cfg = SimulationConfig(alpha, args.delta, args.eps, args.eta, args.k, args.sites,
+                           args.dt_per_period, args.t_final, integrator=args.integrator, chain=args.chain)
     if cfg.t_final < 100 * cfg.sample_dt:
         raise CliError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
-    emit(woodpile.simulate_and_measure(cfg, progress=True, use_cache=not args.no_cache), args.json)
+    module = diatomic if args.chain == "diatomic" else woodpile
+    emit(module.simulate_and_measure(cfg, progress=True, use_cache=not args.no_cache), args.json)
     return 0
 
 

@@ -159,20 +159,21 @@ def test_singulant_is_independent_of_delta_at_c_eps():
     assert a.re_chi == pytest.approx(b.re_chi, rel=1e-12) and a.theta == pytest.approx(b.theta, rel=1e-12)
 
 
-def test_anti_resonant_eta():
-    """eta_K = Theta / (2 pi (K + 1/4)): the zeros of e:ortho0 and of the bracket of e:4singularities
-    with Lambda_1+ = i Lambda_1- (equal far-field chi')."""
-    fams = S.anti_resonance_families()
+@pytest.mark.parametrize("offset", [sp.pi / 4, -sp.pi / 4])
+def test_anti_resonant_eta(offset):
+    """eta_K = Theta / (2 pi (K + 1/2 - offset/pi)): the zeros of e:ortho0 (offset pi/4, the paper's
+    Lambda_1+ = i Lambda_1-) and of the derived bracket (offset -pi/4, Lambda_1+ = -i Lambda_1-)."""
+    fams = S.anti_resonance_families(offset)
     K = S.K
+    shift = sp.Rational(1, 2) - offset / sp.pi
     merged = {sp.simplify(f.subs(K, k)) for f in fams for k in range(-3, 3)}
-    assert merged == {sp.simplify(S.Theta / (2 * sp.pi * (k + sp.Rational(1, 4)))) for k in range(-6, 6)}
+    assert merged == {sp.simplify(S.Theta / (2 * sp.pi * (k + shift))) for k in range(-6, 6)}
     dl, ep = 5.0, 0.5
     theta = S.stokes_exponents(dl, ep).theta
-    etas = S.anti_resonant_eta(dl, ep, 0.05, 0.4)
+    etas = S.anti_resonant_eta(dl, ep, 0.05, 0.4, offset)
     assert len(etas) >= 5 and all(0.05 <= e <= 0.4 for e in etas)
     for e in etas:
-        assert abs(np.cos(theta / (2 * e) + np.pi / 4)) < 1e-12
-        assert abs(np.exp(-1j * theta / e) + 1j) < 1e-12
+        assert abs(np.cos(theta / (2 * e) + float(offset))) < 1e-12
     inverse = np.diff(1 / np.array(etas[::-1]))
     assert np.allclose(inverse, 2 * np.pi / theta)  # evenly spaced in 1/eta, none missed
 
