@@ -94,3 +94,67 @@ def woodpile_panel(quick: bool) -> list[Path]:
     data = BUILD / "woodpile_panel.json"
     data.write_text(json.dumps(results, indent=1))
     return _save(fig, "woodpile_panel") + [data]
+
+
+@scene("diatomic-singularities", "f:singularity: singularities of v_0 nearest the real axis (delta=5, eps=0.5)")
+def diatomic_singularities(quick: bool) -> list[Path]:
+    from derive import singulant
+    from derive.diatomic import derive as derive_diatomic
+    from derive.models import eps as eps_sym
+    e = 0.5
+    d = derive_diatomic()
+    zeros, _ = singulant.quartic_zeros_and_poles(singulant.derive_singulant().quartic, e)
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for s in d.singularities:
+        z = complex(s.location.subs(eps_sym, e))
+        ax.plot(z.real, z.imag, "kx", ms=9)
+        ax.annotate(s.label.replace("xi_", r"$\xi_{") + "}$", (z.real, z.imag), xytext=(6, 6), textcoords="offset points")
+    for z in zeros:
+        ax.plot([z.real, -z.real], [z.imag, z.imag], "o", mfc="none", color="C1")
+    ax.plot([], [], "o", mfc="none", color="C1", label=r"zeros of $\chi'^4$ (branch points)")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set(xlabel=r"Re $\xi$", ylabel=r"Im $\xi$", title=r"poles of $v_0$ (e:xi), $\epsilon = 0.5$")
+    ax.legend(fontsize=7, loc="center right")
+    return _save(fig, "diatomic_singularities")
+
+
+@scene("diatomic-contour", "f:contour: the contour for chi_{1-} and Re/Im chi on the real axis (delta=5, eps=0.5)")
+def diatomic_contour(quick: bool) -> list[Path]:
+    import mpmath
+    from derive import singulant
+    from derive.diatomic import profiles as derived_profiles
+    d_, e = 5.0, 0.5
+    c = float(derived_profiles().c_eps(d_, e))
+    start = mpmath.mpc(-1, np.pi / e)
+    x_end = -6.0
+    verts = singulant.vertical_contour(start, x_end)
+    xs = np.linspace(-15, 15, 13 if quick else 61)
+    chis = [complex(singulant.singulant("xi_1-", x, d_, e, c)) for x in xs]
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.6))
+    ax.plot([float(v.real) for v in verts], [float(v.imag) for v in verts], "k-", lw=2.5)
+    ax.plot(-1, np.pi / e, "kx", ms=10)
+    ax.annotate(r"$\xi_{1-}$", (-1, np.pi / e), xytext=(6, -12), textcoords="offset points")
+    ax.text(-0.9, np.pi / (2 * e), r"$\mathcal{C}_1$")
+    ax.text(x_end / 2, 0.15, r"$\mathcal{C}_2$")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set(xlabel=r"Re $s$", ylabel=r"Im $s$", title="contour of e:chiint")
+    bx.plot(xs, [z.real for z in chis], "o-", label=r"Re $\chi_{1-}$")
+    bx.plot(xs, [z.imag for z in chis], "s-", label=r"Im $\chi_{1-}$")
+    bx.set(xlabel=r"real $\xi$", title=r"Re $\chi$ constant on the real axis")
+    bx.legend(fontsize=8)
+    return _save(fig, "diatomic_contour")
+
+
+@scene("diatomic-lambda", "f:Lambda: partial values of Lambda_1- c^2/delta^(3/2) against j, Richardson limit, paper's 38.41")
+def diatomic_lambda(quick: bool) -> list[Path]:
+    from derive import inner
+    est = inner.diatomic_lambda()
+    parts = inner.diatomic_partial_lambdas(inner.diatomic_inner(), 150 if quick else 400, dps=40)
+    j = np.arange(1, len(parts) + 1)
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    ax.plot(j, [float(p) for p in parts], ".", ms=3, label=r"$\Lambda_{\rm approx} c^2/\delta^{3/2}$ (e:Lambda)")
+    ax.axhline(float(est.value), color="k", ls="--", label=f"Richardson limit {float(est.value):.10f}")
+    ax.axhline(38.41, color="C3", ls=":", label="paper: 38.41")
+    ax.set(xlabel="$j$", ylim=(38.3, 38.7), title="convergence of the inner-problem constant")
+    ax.legend(fontsize=7)
+    return _save(fig, "diatomic_lambda")
