@@ -158,3 +158,40 @@ def diatomic_lambda(quick: bool) -> list[Path]:
     ax.set(xlabel="$j$", ylim=(38.3, 38.7), title="convergence of the inner-problem constant")
     ax.legend(fontsize=7)
     return _save(fig, "diatomic_lambda")
+
+
+def _diatomic_grid(quick: bool) -> tuple[list[float], np.ndarray]:
+    return ([0.5], np.array([0.34, 0.38, 0.42])) if quick else ([0.4, 0.5, 0.6], np.linspace(0.17, 0.45, 15))
+
+
+@scene("diatomic-panel", "F:Diatomic, one panel: delta=5, eps in {0.4, 0.5, 0.6}: amplitude with interference, anti-resonances")
+def diatomic_panel(quick: bool) -> list[Path]:
+    from numerics.simulate import SimulationConfig
+    from . import diatomic
+    d_ = 5.0
+    eps_list, etas = _diatomic_grid(quick)
+    cfgs = [SimulationConfig(diatomic.ALPHA, d_, e, float(h), chain="diatomic") for e in eps_list for h in etas]
+    results = [diatomic.simulate_and_measure(cfg, progress=False) for cfg in tqdm(cfgs, desc="diatomic panel", unit="run")]
+    fine = np.linspace(0.15, 0.45, 600)
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    for i, e in enumerate(eps_list if not quick else [0.4, 0.5, 0.6]):
+        col = f"C{i}"
+        preds = [diatomic.predict(d_, e, h) for h in fine]
+        ax.semilogy(fine, [abs(p["amplitude"]) for p in preds], color=col, label=fr"derived phase, $\epsilon={e}$")
+        ax.semilogy(fine, [abs(p["amplitude_paper_phase"]) for p in preds], color=col, ls=":", lw=0.8)
+        anti = diatomic.predicted_antiresonances(d_, e, 0.15, 0.45)
+        for h in anti["derived"]:
+            ax.axvline(h, color=col, lw=0.5, ls="--")
+        rows = [r for r in results if r["config"]["eps"] == e]
+        ok = [r for r in rows if r["amplitude_v"] is not None]
+        bad = [r for r in rows if r["amplitude_v"] is None]
+        ax.semilogy([r["config"]["eta"] for r in ok], [r["amplitude_v"] for r in ok], "o", color=col)
+        ax.semilogy([r["config"]["eta"] for r in bad], [max(r["noise_floor"], r["raw_amplitude_v"]) for r in bad],
+                    "v", mfc="none", color=col)
+    ax.set(xlabel=r"$\eta$", ylabel="tail amplitude of $v$", ylim=(1e-14, 1e-2),
+           title=r"$\delta=5$; dotted: paper's phase $+\pi/4$; dashed: derived anti-resonances; open: unresolved")
+    ax.legend(fontsize=7, loc="lower right")
+    BUILD.mkdir(parents=True, exist_ok=True)
+    data = BUILD / "diatomic_panel.json"
+    data.write_text(json.dumps(results, indent=1))
+    return _save(fig, "diatomic_panel") + [data]

@@ -42,3 +42,37 @@ def test_simulate_bad_input(capsys):
     assert main(["simulate", "woodpile", *GOOD, "--t-final", "10"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and all(line.startswith("nanoptera: error:") for line in err)
+
+
+DIA = ["--delta", "5", "--eps", "0.5", "--eta", "0.3"]
+
+
+def test_predict_diatomic_json(capsys):
+    assert main(["predict", "diatomic", *DIA, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"c", "Lambda_1m", "Lambda_scaled", "re_chi", "theta", "envelope", "amplitude"} <= out.keys()
+    assert len(out["Lambda_1m"]) == 2
+    assert abs(out["amplitude"]) <= out["envelope"]
+
+
+def test_lambda_and_antiresonance_json(capsys):
+    assert main(["lambda", "diatomic", "--terms", "100", "--json"]) == 0
+    lam = json.loads(capsys.readouterr().out)
+    assert {"value", "error_estimate", "terms"} <= lam.keys() and lam["terms"] == 100
+    assert main(["antiresonance", "diatomic", "--delta", "5", "--eps", "0.5", "--eta-min", "0.15",
+                 "--eta-max", "0.4", "--json"]) == 0
+    pred = json.loads(capsys.readouterr().out)["predicted"]
+    assert pred["derived"] and pred["paper_e_ortho0"]
+
+
+@pytest.mark.parametrize("argv", [
+    ["predict", "diatomic", "--delta", "5", "--eps", "0.5", "--eta", "0"],
+    ["predict", "diatomic", "--alpha", "2", *DIA],
+    ["antiresonance", "diatomic", "--delta", "5", "--eps", "0.5", "--eta-min", "0.4", "--eta-max", "0.2"],
+    ["lambda", "diatomic", "--terms", "x"],
+    ["simulate", "diatomic", *DIA, "--sites", "1025"],
+])
+def test_diatomic_bad_input(capsys, argv):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
