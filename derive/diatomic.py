@@ -7,16 +7,15 @@ are specific to this chain.
 """
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass
 from functools import lru_cache
 
-import sympy as sp
-
 import mpmath
+import sympy as sp
 
 from . import inner, late_order, leading_order, singularities, stokes
 from .models import c, delta, diatomic, eps, eta, xi
+from .steps import print_steps
 
 R, Theta = sp.symbols("R Theta", real=True)
 Lam = sp.Symbol("Lambda_scaled", positive=True)
@@ -197,14 +196,7 @@ def amplitude_functions() -> AmplitudeFunctions:
 
 def main(argv: list[str] | None = None) -> int:
     """Print the derivation step by step (plain text, or LaTeX with ``--latex``)."""
-    parser = argparse.ArgumentParser(prog="python -m derive.diatomic")
-    parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
-    args = parser.parse_args(argv)
-    d = derive()
-    for label, text, expr in d.steps() + d.far_field_steps():
-        body = sp.latex(expr) if args.latex else sp.sstr(expr)
-        print(f"({label}) {text}:\n    {body}")
-    return 0
+    return print_steps(lambda: derive().steps() + derive().far_field_steps(), "python -m derive.diatomic", argv)
 
 
 if __name__ == "__main__":

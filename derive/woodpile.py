@@ -6,7 +6,6 @@ generated from them, which are what every number of the command line comes from.
 """
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -14,6 +13,7 @@ import sympy as sp
 
 from . import generate, inner, late_order, leading_order, singularities, stokes
 from .models import alpha, c, delta, eps, eta, k, woodpile, xi
+from .steps import print_steps
 
 
 @dataclass(frozen=True)
@@ -115,13 +115,7 @@ def dispersion() -> tuple:
 
 def main(argv: list[str] | None = None) -> int:
     """Print the derivation step by step (plain text, or LaTeX with ``--latex``)."""
-    parser = argparse.ArgumentParser(prog="python -m derive.woodpile")
-    parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
-    args = parser.parse_args(argv)
-    for label, text, expr in derive().steps():
-        body = sp.latex(expr) if args.latex else sp.sstr(expr)
-        print(f"({label}) {text}:\n    {body}")
-    return 0
+    return print_steps(lambda: derive().steps(), "python -m derive.woodpile", argv)
 
 
 if __name__ == "__main__":
