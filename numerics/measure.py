@@ -4,8 +4,10 @@ The tail is a wave stationary in the pulse frame. Behind the pulse the raw signa
 start-up transient and acoustic ringing, so the tail is taken by a spectral fit: a Blackman-Harris
 window over a segment behind the pulse, demodulated at the tail wavenumber with the phase
 referred to the pulse position, and averaged over many snapshots (what is not stationary in the
-pulse frame averages out). The noise floor is the same measurement at wavenumbers just outside the
-tail's spectral line.
+pulse frame averages out). Where slow acoustic radiation shares the tail's spatial pattern (the
+diatomic chain, whose light sites alias long waves onto the tail's wavenumber), each site's time
+series is first band-passed around the tail frequency. The noise floor is the same measurement at
+wavenumbers just outside the tail's spectral line.
 """
 from __future__ import annotations
 
@@ -14,12 +16,31 @@ from typing import Callable
 
 import numpy as np
 from scipy.optimize import brentq, least_squares
-from scipy.signal.windows import blackmanharris
 
 from .simulate import Record
 
 RESOLVED_FACTOR = 5.0  # a tail counts as resolved above 5x the spectral floor (a 14 dB margin)
 FLOOR_OFFSETS = (6, 7, 8, 9, 10, 11, 12)  # spectral bins off the line: outside the BH main lobe (4 bins)
+BH_COEFFS = (0.35875, 0.48829, 0.14128, 0.01168)  # 4-term Blackman-Harris, -92 dB sidelobes (Harris 1978)
+FILTER_EDGE = 0.7  # width of the band-pass's tanh edges, rad per time unit
+FILTER_SETTLE = 40.0  # time units dropped at the end of a band-passed record (filter edge effects)
+
+
+def blackman_harris(u: np.ndarray) -> np.ndarray:
+    """Blackman-Harris window as a function of ``u`` in [0, 1], so it follows a moving segment smoothly."""
+    a0, a1, a2, a3 = BH_COEFFS
+    x = 2 * np.pi * u
+    return a0 - a1 * np.cos(x) + a2 * np.cos(2 * x) - a3 * np.cos(3 * x)
+
+
+def bandpass(signal: np.ndarray, dt: float, lo: float, hi: float) -> np.ndarray:
+    """Band-pass each column's time series to ``lo < omega < hi`` (FFT, 2x zero padding so that the
+    start of the run does not wrap into its end, tanh edges of width ``FILTER_EDGE``)."""
+    n = 2 * signal.shape[0]
+    spec = np.fft.rfft(signal, n=n, axis=0)
+    omega = 2 * np.pi * np.fft.rfftfreq(n, dt)
+    gain = 0.25 * (1 + np.tanh(3 * (omega - lo) / FILTER_EDGE)) * (1 - np.tanh(3 * (omega - hi) / FILTER_EDGE))
+    return np.fft.irfft(spec * gain[:, None], n=n, axis=0)[: signal.shape[0]]
 
 
 @dataclass(frozen=True)
@@ -76,15 +97,16 @@ def measure_pulse(record: Record, r1_model: Callable[[np.ndarray, float], np.nda
     return PulseMeasurement(float(coef[0]), float(np.sqrt(cov[0, 0])), float(fit.x[0]))
 
 
-def _demodulate(record: Record, samples: np.ndarray, lo: float, hi: float, q: np.ndarray) -> np.ndarray:
-    """Complex amplitudes ``Z[s, i]`` of the tail signal at wavenumbers ``q[i]`` over ``lo <= zeta <= hi``."""
+def _demodulate(record: Record, signal: np.ndarray, samples: np.ndarray, lo: float, hi: float,
+                q: np.ndarray) -> np.ndarray:
+    """Complex amplitudes ``Z[s, i]`` of ``signal`` at wavenumbers ``q[i]`` over ``lo <= zeta <= hi``,
+    windowed by a Blackman-Harris function of the pulse-frame coordinate."""
     out = np.empty((samples.size, q.size), complex)
     for row, s in enumerate(samples):
         zeta = frame(record.signal_sites, record.pulse[s], record.length)
         m = (zeta >= lo) & (zeta <= hi)
-        order = np.argsort(zeta[m])
-        z, y = zeta[m][order], record.signal[s, m][order]
-        w = blackmanharris(z.size)
+        z, y = zeta[m], signal[s, m]
+        w = blackman_harris((z - lo) / (hi - lo))
         out[row] = 2 * (w * y) @ np.exp(-1j * np.outer(z, q)) / w.sum()
     return out
 
@@ -92,12 +114,13 @@ def _demodulate(record: Record, samples: np.ndarray, lo: float, hi: float, q: np
 def _time_average(Z: np.ndarray) -> np.ndarray:
     """Blackman-Harris weighted mean over samples (axis 0): what rotates in the pulse frame, e.g.
     acoustic radiation at the same spatial pattern, leaks in at -92 dB instead of a rectangle's 1/(omega T)."""
-    w = blackmanharris(Z.shape[0])
+    w = blackman_harris(np.linspace(0, 1, Z.shape[0]))
     return w @ Z / w.sum()
 
 
 def measure_tail(record: Record, candidates: list[float], speed: float, pulse_width: float,
-                 to_v: Callable[[float], float], settle: float = 0.75) -> TailMeasurement:
+                 to_v: Callable[[float], float], settle: float = 0.75,
+                 bandwidth: float | None = None) -> TailMeasurement:
     """Spectral fit of the tail (module docstring) over the samples after ``settle`` of the run.
 
     The line is the largest time-averaged demodulated amplitude within 10% of the candidate
@@ -105,22 +128,33 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
     full wavenumber ``q``, not its alias on the lattice: the spatial pattern of ``q`` and of
     ``q + 2 pi/spacing`` is the same, but only the one with ``omega = speed * q`` is stationary in
     the pulse frame, so the time average picks it. ``to_v(q)`` converts a signal amplitude to one
-    of ``v``.
+    of ``v``. With ``bandwidth``, each site's signal is first band-passed to within ``bandwidth`` of
+    the candidate frequencies ``speed * q``; the segment then starts 40 sites inside the window's
+    zero zone and the last ``FILTER_SETTLE`` time units are dropped, where the filter rings.
     """
     L = record.length
-    lo, hi = -(7 * L / 16 - 8), -(10 * pulse_width + 20)
+    lo, hi = -(7 * L / 16 - (40 if bandwidth else 8)), -(10 * pulse_width + 20)
     if hi - lo < 64:
         raise ValueError("domain too short for a tail segment behind the pulse: increase sites")
-    samples = np.arange(int(len(record.times) * settle), len(record.times))
+    t = record.times
+    end = t[-1] - (FILTER_SETTLE if bandwidth else 0.0)
+    samples = np.flatnonzero((t >= t[0] + settle * (t[-1] - t[0])) & (t <= end + 1e-9))
+    signal = record.signal
+    if bandwidth:
+        dt = t[1] - t[0]
+        omegas = [speed * q_ for q_ in candidates]
+        if max(omegas) + bandwidth > np.pi / dt:
+            raise ValueError(f"sample interval {dt:g} too long for the tail frequency {max(omegas):.3g}")
+        signal = bandpass(signal, dt, min(omegas) - bandwidth, max(omegas) + bandwidth)
     bin_width = 2 * np.pi / (hi - lo)
     band = np.arange(0.9 * min(candidates), 1.1 * max(candidates), bin_width / 4)
-    spectrum = np.abs(_time_average(_demodulate(record, samples, lo, hi, band)))  # locate the line
+    spectrum = np.abs(_time_average(_demodulate(record, signal, samples, lo, hi, band)))  # locate the line
     i = int(np.clip(np.argmax(spectrum), 1, band.size - 2))
     a, b, c = np.log(spectrum[i - 1: i + 2] + 1e-300)
     q = float(band[i] + 0.5 * (a - c) / (a - 2 * b + c) * (band[1] - band[0]))
     offsets = np.array(FLOOR_OFFSETS, float)
     qs = np.concatenate([[q], q + offsets * bin_width, q - offsets * bin_width])
-    Z = _demodulate(record, samples, lo, hi, qs)
+    Z = _demodulate(record, signal, samples, lo, hi, qs)
     mean = _time_average(Z)
     half = len(samples) // 2
     first, second = abs(_time_average(Z[:half, :1])[0]), abs(_time_average(Z[half:, :1])[0])

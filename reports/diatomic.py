@@ -6,6 +6,7 @@ from functools import lru_cache
 import mpmath
 import numpy as np
 import sympy as sp
+from tqdm import tqdm
 
 from derive import inner, singulant
 from derive.diatomic import amplitude_functions, profiles as derived_profiles
@@ -18,6 +19,8 @@ from . import cache
 from .measurement import Profiles, run_until_steady
 
 ALPHA = 1.5  # the asymptotics are for Hertzian contact (footnote to e:diatomic02)
+BANDWIDTH = 1.5  # band-pass half width around the tail frequency: the acoustic band ends near 2.6, the tail near 9
+SETTLE = 0.5  # average over the second half: the optical start-up transient leaves the window by t ~ 200
 
 
 @lru_cache(maxsize=1)
@@ -70,7 +73,20 @@ def profiles(delta_: float, eps_: float) -> Profiles:
     strain = lambda z, e: p.u0(z + 0.5, delta_, e) - p.u0(z - 0.5, delta_, e)
     return Profiles(lambda x: p.u0(x, delta_, eps_), lambda x: p.du0(x, delta_, eps_),
                     lambda x: p.v0(x, delta_, eps_), lambda x: p.dv0(x, delta_, eps_),
-                    float(p.c_eps(delta_, eps_)), strain, 2 / eps_)
+                    float(p.c_eps(delta_, eps_)), strain, 2 / eps_, SETTLE, BANDWIDTH)
+
+
+def sample_interval(delta_: float, eta_: float) -> float:
+    """Largest ``1/m`` sample interval whose Nyquist frequency clears the top of the optical branch
+    (at ``q = pi/2``) plus the band-pass width, so the tail's frequency is not aliased."""
+    top = float(np.sqrt(_optical()(np.pi / 2, delta_, eta_)))
+    return 1.0 / np.ceil((top + 2 * BANDWIDTH) / np.pi)
+
+
+def config(delta_: float, eps_: float, eta_: float, **kw) -> SimulationConfig:
+    """A diatomic run at alpha = 3/2 sampled finely enough for the band-passed tail."""
+    return SimulationConfig(ALPHA, delta_, eps_, eta_, chain="diatomic",
+                            sample_dt=sample_interval(delta_, eta_), **kw)
 
 
 def _measure(cfg: SimulationConfig, progress: bool) -> dict:
@@ -80,12 +96,10 @@ def _measure(cfg: SimulationConfig, progress: bool) -> dict:
     m = run_until_steady(cfg, prof, lambda s: [formula_q(s), optical_q(s)], progress)
     tail, pulse = m.tail, m.pulse
     pred = predict(cfg.delta, cfg.eps, cfg.eta)
-    signed = tail.amplitude_v * np.sign(np.cos(tail.phase))
     ok = tail.resolved and m.steady
     return {
         "config": cfg.key(),
         "amplitude_v": tail.amplitude_v if ok else None,
-        "signed_amplitude": signed if ok else None,
         "raw_amplitude_v": tail.amplitude_v,
         "resolved": tail.resolved,
         "steady": m.steady,
@@ -114,28 +128,50 @@ def simulate_and_measure(cfg: SimulationConfig, progress: bool = True, use_cache
     return cache.cached("diatomic-simulation", cfg.key(), lambda: _measure(cfg, progress))
 
 
+def phase_axis(phases: list[float]) -> float:
+    """The axis ``phi_ref`` (mod pi) about which tail phases cluster: ``arg(mean e^{2 i phi}) / 2``.
+
+    A tail stationary in the pulse frame has its phase at the pulse fixed up to the sign of its
+    amplitude, so across a sweep the phases sit near ``phi_ref`` or ``phi_ref + pi``; the sign of
+    ``cos(phi - phi_ref)`` is the sign of the amplitude, and it flips at an anti-resonance.
+    """
+    return float(np.angle(np.mean(np.exp(2j * np.array(phases)))) / 2)
+
+
+def _signed(result: dict, axis: float) -> float | None:
+    if result["amplitude_v"] is None:
+        return None
+    return float(result["amplitude_v"] * np.sign(np.cos(result["phase"] - axis)))
+
+
 def numerical_antiresonances(delta_: float, eps_: float, eta_min: float, eta_max: float, points: int,
                              refine: int, base: dict, progress: bool = True) -> dict:
-    """Sweep eta, find sign changes of the measured signed amplitude between resolved neighbours and
-    refine each by bisection; each root is reported as the midpoint of its last bracket +- half width."""
-    run = lambda h: simulate_and_measure(SimulationConfig(ALPHA, delta_, eps_, float(h), chain="diatomic", **base),
-                                         progress=False)
+    """Sweep eta, find sign changes of the signed tail amplitude between resolved neighbours and
+    refine each by bisection; a root is the midpoint of its last bracket, +- half its width."""
+    run = lambda h: simulate_and_measure(config(delta_, eps_, float(h), **base), progress=False)
     grid = np.linspace(eta_min, eta_max, points)
-    sweep = [run(h) for h in grid]
+    sweep = [run(h) for h in tqdm(grid, desc="anti-resonance sweep", unit="run", disable=not progress)]
+    resolved = [r["phase"] for r in sweep if r["amplitude_v"] is not None]
+    if not resolved:
+        return {"roots": [], "phase_axis": None, "sweep": _sweep_rows(grid, sweep, 0.0)}
+    axis = phase_axis(resolved)
     roots = []
     for (h0, r0), (h1, r1) in zip(zip(grid, sweep), zip(grid[1:], sweep[1:])):
-        if r0["signed_amplitude"] is None or r1["signed_amplitude"] is None:
+        s0, s1 = _signed(r0, axis), _signed(r1, axis)
+        if s0 is None or s1 is None or np.sign(s0) == np.sign(s1):
             continue
-        if np.sign(r0["signed_amplitude"]) == np.sign(r1["signed_amplitude"]):
-            continue
-        lo, hi, s_lo = h0, h1, np.sign(r0["signed_amplitude"])
+        lo, hi = h0, h1
         for _ in range(refine):
             mid = 0.5 * (lo + hi)
-            s_mid = run(mid)["signed_amplitude"]
+            s_mid = _signed(run(mid), axis)
             if s_mid is None:
                 break
-            lo, hi = (mid, hi) if np.sign(s_mid) == s_lo else (lo, mid)
+            lo, hi = (mid, hi) if np.sign(s_mid) == np.sign(s0) else (lo, mid)
         roots.append({"eta": 0.5 * (lo + hi), "uncertainty": 0.5 * (hi - lo)})
-    return {"roots": roots, "sweep": [{"eta": float(h), **{k: r[k] for k in (
-        "signed_amplitude", "raw_amplitude_v", "noise_floor", "resolved", "steady", "phase")}}
-        for h, r in zip(grid, sweep)]}
+    return {"roots": roots, "phase_axis": axis, "sweep": _sweep_rows(grid, sweep, axis)}
+
+
+def _sweep_rows(grid: np.ndarray, sweep: list[dict], axis: float) -> list[dict]:
+    keys = ("raw_amplitude_v", "noise_floor", "resolved", "steady", "phase", "predicted_amplitude")
+    return [{"eta": float(h), "signed_amplitude": _signed(r, axis), **{k: r[k] for k in keys}}
+            for h, r in zip(grid, sweep)]

@@ -16,7 +16,8 @@ from numerics.simulate import Record, Simulation, SimulationConfig
 @dataclass(frozen=True)
 class Profiles:
     """Generated leading-order displacements (heavy ``u0``, light ``v0``) and their derivatives at
-    nominal parameters, the nominal speed, and the strain model ``strain(zeta, eps)`` for the fit."""
+    nominal parameters, the nominal speed, the strain model ``strain(zeta, eps)`` for the fit, the
+    pulse width, and how the chain's tail is measured (``settle`` fraction, band-pass ``bandwidth``)."""
 
     u0: Profile
     du0: Profile
@@ -25,6 +26,8 @@ class Profiles:
     c: float
     strain: Callable
     width: float
+    settle: float = 0.75
+    bandwidth: float | None = None
 
 
 STEADY_CHANGE = 0.01  # steady: the run cut at 3/4 of its length gives the same amplitude to 1%
@@ -58,8 +61,8 @@ def run_until_steady(cfg: SimulationConfig, prof: Profiles, candidates: Callable
     while True:
         rec = sim.record()
         pulse = measure_pulse(rec, prof.strain, cfg.eps)
-        tails = [measure_tail(r, candidates(pulse.speed), pulse.speed, prof.width,
-                              sim.chain.tail_to_v) for r in (rec, rec.until(0.75))]
+        tails = [measure_tail(r, candidates(pulse.speed), pulse.speed, prof.width, sim.chain.tail_to_v,
+                              prof.settle, prof.bandwidth) for r in (rec, rec.until(0.75))]
         change = abs(tails[0].amplitude_v - tails[1].amplitude_v) / max(tails[0].amplitude_v, 1e-300)
         if change < STEADY_CHANGE or sim.t + cfg.t_final / 2 > cfg.t_max + 1e-9:
             return Measured(rec, pulse, tails[0], sim.t, change)

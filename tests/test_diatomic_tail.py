@@ -1,0 +1,37 @@
+"""Diatomic tail measurement: resolved, steady, converged in dt; one anti-resonance located (slow)."""
+import pytest
+
+from reports import diatomic
+
+CASE = dict(delta_=5.0, eps_=0.5, eta_=0.45)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    make = lambda **kw: diatomic.simulate_and_measure(diatomic.config(**CASE, t_final=800.0, **kw),
+                                                      progress=False, use_cache=False)
+    return make(), make(dt_per_period=80.0)
+
+
+def test_tail_resolved_and_steady(runs):
+    base, _ = runs
+    assert base["resolved"] and base["steady"]
+    assert base["raw_amplitude_v"] > 100 * base["noise_floor"]  # band-passed floors are 1e-3 of the tail
+    # the tail sits at the optical-branch crossing of omega = c q, within the line's resolution
+    assert base["wavenumber"] == pytest.approx(base["wavenumber_optical"], abs=5e-3)
+
+
+def test_tail_against_finer_time_step(runs):
+    base, fine = runs
+    # measured: 0.2% between 40 and 80 steps a period at eta = 0.4 (T = 2400); 1% bounds it
+    assert base["amplitude_v"] == pytest.approx(fine["amplitude_v"], rel=0.01)
+
+
+@pytest.mark.slow
+def test_one_anti_resonance_located():
+    """The signed tail changes sign between eta = 0.30 and 0.33 at delta = 5, eps = 0.5 (F:Diatomic's 0.32)."""
+    out = diatomic.numerical_antiresonances(5.0, 0.5, 0.30, 0.33, points=2, refine=2, base={"t_final": 1200.0},
+                                            progress=False)
+    assert len(out["roots"]) == 1
+    root = out["roots"][0]
+    assert 0.30 < root["eta"] < 0.33 and root["uncertainty"] < 0.004
