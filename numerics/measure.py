@@ -148,7 +148,9 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
         signal = bandpass(signal, dt, min(omegas) - bandwidth, max(omegas) + bandwidth)
     bin_width = 2 * np.pi / (hi - lo)
     band = np.arange(0.9 * min(candidates), 1.1 * max(candidates), bin_width / 4)
-    spectrum = np.abs(_time_average(_demodulate(record, signal, samples, lo, hi, band)))  # locate the line
+    # band-passed, what remains rotates slowly in the pulse frame: ~400 snapshots locate the line
+    stride = max(1, samples.size // 400) if bandwidth else 1
+    spectrum = np.abs(_time_average(_demodulate(record, signal, samples[::stride], lo, hi, band)))
     i = int(np.clip(np.argmax(spectrum), 1, band.size - 2))
     a, b, c = np.log(spectrum[i - 1: i + 2] + 1e-300)
     q = float(band[i] + 0.5 * (a - c) / (a - 2 * b + c) * (band[1] - band[0]))

@@ -54,7 +54,7 @@ def run_until_steady(cfg: SimulationConfig, prof: Profiles, candidates: Callable
     """Run ``t_final``; while the tail is not steady, extend by ``t_final/2`` up to ``t_max``.
 
     Steady means the tail amplitude measured on the whole run and on its first 3/4 agree to
-    ``STEADY_CHANGE``. ``candidates(speed)`` gives the wavenumbers near which the line is searched.
+    ``STEADY_CHANGE``; an unresolved tail is not extended. ``candidates(speed)`` gives the wavenumbers near which the line is searched.
     """
     sim = Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
     sim.advance(cfg.t_final, progress)
@@ -64,6 +64,7 @@ def run_until_steady(cfg: SimulationConfig, prof: Profiles, candidates: Callable
         tails = [measure_tail(r, candidates(pulse.speed), pulse.speed, prof.width, sim.chain.tail_to_v,
                               prof.settle, prof.bandwidth) for r in (rec, rec.until(0.75))]
         change = abs(tails[0].amplitude_v - tails[1].amplitude_v) / max(tails[0].amplitude_v, 1e-300)
-        if change < STEADY_CHANGE or sim.t + cfg.t_final / 2 > cfg.t_max + 1e-9:
+        # an unresolved tail stays unresolved: extend only a resolved one that still drifts
+        if change < STEADY_CHANGE or not tails[0].resolved or sim.t + cfg.t_final / 2 > cfg.t_max + 1e-9:
             return Measured(rec, pulse, tails[0], sim.t, change)
         sim.advance(cfg.t_final / 2, progress)
