@@ -46,6 +46,31 @@ class Woodpile:
         a1 = 2.0 * f - np.roll(f, 1, axis=-1) - np.roll(f, -1, axis=-1) - spring
         return np.stack([a1, spring / self.eta**2], axis=-2)
 
+    def contact_accel(self, x: np.ndarray) -> np.ndarray:
+        """:meth:`relative` without the resonator springs: the contact forces alone (on ``r1``)."""
+        f = contact(self.delta - x[..., 0, :], self.alpha)
+        a1 = 2.0 * f - np.roll(f, 1, axis=-1) - np.roll(f, -1, axis=-1)
+        return np.stack([a1, np.zeros_like(a1)], axis=-2)
+
+    def resonator_flow(self, x: np.ndarray, p: np.ndarray, h: float) -> None:
+        """Exact flow over ``h``, in place, of the springs alone: ``r1'' = -k w``, ``eta^2 r2'' = k w``,
+        ``w = r1 - r2``. The centre ``(r1 + eta^2 r2)/(1 + eta^2)`` moves freely and ``w`` rotates at
+        ``Omega = sqrt(k (1 + eta^-2))``. The same equations hold for ``u``, ``v`` themselves."""
+        m = self.eta**2
+        omega = np.sqrt(self.k * (1.0 + 1.0 / m))
+        cos, sin = np.cos(omega * h), np.sin(omega * h)
+        s, ps = (x[..., 0, :] + m * x[..., 1, :]) / (1 + m), (p[..., 0, :] + m * p[..., 1, :]) / (1 + m)
+        w, pw = x[..., 0, :] - x[..., 1, :], p[..., 0, :] - p[..., 1, :]
+        s = s + h * ps
+        w, pw = cos * w + (sin / omega) * pw, cos * pw - (omega * sin) * w
+        x[..., 0, :], x[..., 1, :] = s + (m / (1 + m)) * w, s - w / (1 + m)
+        p[..., 0, :], p[..., 1, :] = ps + (m / (1 + m)) * pw, ps - pw / (1 + m)
+
+    def contact_frequency(self, max_compression: float) -> float:
+        """Gershgorin bound on the contact part's linear frequencies (what the ``resonator``
+        splittings must resolve; the springs are exact)."""
+        return float(np.sqrt(4 * self.alpha * (self.delta + max_compression) ** (self.alpha - 1)))
+
     def absolute(self, x: np.ndarray, twist: float = 0.0) -> np.ndarray:
         """Accelerations of ``u``, ``v`` themselves (1:gov1)-(1:gov2), ``u(n + M) = u(n) + twist``."""
         uu, vv = x[..., 0, :], x[..., 1, :]
@@ -76,7 +101,7 @@ class Woodpile:
 
     def strain(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Heavy-chain bond strains ``r1`` at their bond midpoints ``n + 1/2``."""
-        return np.arange(x.shape[-1]) + 0.5, x[0]
+        return np.arange(x.shape[-1]) + 0.5, x[..., 0, :]
 
     def initial_state(self, u0: Profile, du0: Profile, v0: Profile, dv0: Profile, c: float,
                       M: int, x0: float) -> tuple[np.ndarray, np.ndarray]:
@@ -89,7 +114,7 @@ class Woodpile:
 
     def tail_signal(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``r2`` at its cells: the light particles' tail, in relative form."""
-        return np.arange(x.shape[-1]).astype(float), x[1]
+        return np.arange(x.shape[-1]).astype(float), x[..., 1, :]
 
     def tail_to_v(self, q: float) -> float:
         """Amplitude of ``v`` per amplitude of ``r2 = v(n+1) - v(n)`` at wavenumber ``q``."""
@@ -148,7 +173,7 @@ class Diatomic:
 
     def strain(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """All bond strains in site order, at the bond midpoints ``j + 1/2``."""
-        return np.arange(2 * x.shape[-1]) + 0.5, x.T.reshape(-1)
+        return np.arange(2 * x.shape[-1]) + 0.5, np.swapaxes(x, -1, -2).reshape(*x.shape[:-2], -1)
 
     def initial_state(self, u0: Profile, du0: Profile, v0: Profile, dv0: Profile, c: float,
                       M: int, x0: float) -> tuple[np.ndarray, np.ndarray]:
@@ -162,7 +187,7 @@ class Diatomic:
     def tail_signal(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``v(2n+1) - (u(2n) + u(2n+2))/2 = (r(2n) - r(2n+1))/2`` at the light sites: zero at leading
         order (e:diatomic22), so it isolates the light particles' oscillation."""
-        return 2 * np.arange(x.shape[-1]) + 1.0, 0.5 * (x[0] - x[1])
+        return 2 * np.arange(x.shape[-1]) + 1.0, 0.5 * (x[..., 0, :] - x[..., 1, :])
 
     def tail_to_v(self, q: float) -> float:
         """The signal is the light displacement against its neighbours' mean: no conversion."""

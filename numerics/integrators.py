@@ -1,19 +1,36 @@
 """Time integrators, registered in one place.
 
 Every scheme advances ``x'' = a(x)`` from ``(x, p)`` by a span of time and calls ``after_step``
-(the moving window) between steps or chunks. Schemes:
+(the moving window) between steps or chunks; it returns ``(x, p, force_evaluations)``. Schemes:
 
 ``verlet``
     velocity Verlet (the paper's s:woodnum): ``p += a dt/2; x += p dt; p += a(x) dt/2``;
     second order, symplectic, one force evaluation a step.
-``dop853``
-    scipy's ``solve_ivp`` (Dormand-Prince 8(5,3)) on the first-order system, an independent
-    reference. It is advanced in chunks of ``chunk`` time units, and ``after_step`` acts between
-    chunks.
+``yoshida4``
+    Yoshida's 4th-order "triple jump" composition of velocity Verlet (Yoshida 1990, Phys. Lett. A
+    150, 262; Hairer, Lubich & Wanner, Geometric Numerical Integration, II.4 eq. 4.4): weights ``w1 = 1/(2 - 2^(1/3))``, ``w0 = -2^(1/3) w1``; three
+    force evaluations a step.
+``blanes_moan4``
+    the 6-stage 4th-order symmetric RKN splitting SRKN_6^b of Blanes & Moan 2002 (J. Comput. Appl.
+    Math. 142, 313, Table 3), optimised for small error constants; six force evaluations a step.
+``resonator``, ``resonator4``
+    splittings for a force with a linear part solved exactly (the woodpile's resonator springs,
+    :meth:`numerics.chains.Woodpile.resonator_flow`): kick with the nonlinear force, then the exact
+    linear flow in place of the drift; ``resonator`` is the Strang splitting (2nd order, one
+    evaluation a step), ``resonator4`` its Yoshida composition (4th order, three). They need a
+    :class:`Counter` carrying the ``flow`` (see :func:`force_for`).
+``dop853``, ``rk45``
+    scipy's ``solve_ivp`` on the first-order system, independent references. They are advanced in
+    chunks of ``chunk`` time units, and ``after_step`` acts between chunks.
+
+All fixed-step schemes are one generic kick-drift composition (:func:`compose`) of a
+:class:`Splitting`; :func:`stability_limit` gives, from the coefficients alone, the largest
+``omega dt`` for which a scheme is stable on ``x'' = -omega^2 x``.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable, Protocol
 
 import numpy as np
@@ -38,37 +55,166 @@ def register(name: str):
     return deco
 
 
+Flow = Callable[[np.ndarray, np.ndarray, float], None]
+
+
 @dataclass
 class Counter:
-    """Counts force evaluations."""
+    """Counts force evaluations. ``flow``, when given, is the exact flow (in place, over a time ``h``)
+    of the linear part that ``accel`` leaves out, for the ``resonator`` splittings."""
 
     accel: Accel
     calls: int = 0
+    flow: Flow | None = None
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         self.calls += 1
         return self.accel(x)
 
 
-@register("verlet")
-def verlet(accel, x, p, span, dt, after_step=None, a=None):
-    """Velocity Verlet over ``round(span/dt)`` steps; returns ``(x, p, force_evaluations)``."""
+@dataclass(frozen=True)
+class Splitting:
+    """A symmetric kick-drift composition: ``p += kicks[0] h a(x); x += drifts[0] h p; p += kicks[1] h a(x);
+    ...; p += kicks[-1] h a(x)``, with ``len(kicks) = len(drifts) + 1``. The last kick's force is
+    the next step's first (first same as last), so a step costs ``len(drifts)`` evaluations."""
+
+    kicks: tuple[float, ...]
+    drifts: tuple[float, ...]
+    order: int
+    source: str
+
+    def __post_init__(self) -> None:
+        if len(self.kicks) != len(self.drifts) + 1:
+            raise ValueError("a kick-drift composition needs one kick more than drifts")
+
+    @property
+    def evaluations(self) -> int:
+        return len(self.drifts)
+
+
+def triple_jump(base: Splitting) -> Splitting:
+    """Yoshida's 4th-order composition ``S(w1 h) S(w0 h) S(w1 h)`` of a symmetric 2nd-order ``base``
+    with ``w1 = 1/(2 - 2^(1/3))``, ``w0 = 1 - 2 w1`` (Yoshida 1990; Hairer-Lubich-Wanner II.4 eq. 4.4).
+    Adjacent kicks of the sub-steps merge."""
+    w1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
+    weights = (w1, 1.0 - 2.0 * w1, w1)
+    kicks, drifts = [0.0], []
+    for w in weights:
+        kicks[-1] += w * base.kicks[0]
+        kicks.extend(w * b for b in base.kicks[1:])
+        drifts.extend(w * a for a in base.drifts)
+    return Splitting(tuple(kicks), tuple(drifts), 4, "Yoshida 1990, triple jump of " + base.source)
+
+
+def _blanes_moan_srkn6b() -> Splitting:
+    """SRKN_6^b of Blanes & Moan 2002 (J. Comput. Appl. Math. 142, 313-330, Table 3), BAB form:
+    ``b1..b3``, ``a1, a2`` as printed, ``a3 = 1/2 - a1 - a2``, ``b4 = 1 - 2 (b1 + b2 + b3)``."""
+    b1, b2, b3 = 0.0829844064174052, 0.396309801498368, -0.0390563049223486
+    a1, a2 = 0.245298957184271, 0.604872665711080
+    a3, b4 = 0.5 - (a1 + a2), 1.0 - 2.0 * (b1 + b2 + b3)
+    return Splitting((b1, b2, b3, b4, b3, b2, b1), (a1, a2, a3, a3, a2, a1), 4, "Blanes & Moan 2002, SRKN_6^b")
+
+
+STORMER_VERLET = Splitting((0.5, 0.5), (1.0,), 2, "velocity Verlet")
+YOSHIDA4 = triple_jump(STORMER_VERLET)
+BLANES_MOAN4 = _blanes_moan_srkn6b()
+SPLITTINGS: dict[str, Splitting] = {"verlet": STORMER_VERLET, "yoshida4": YOSHIDA4,
+                                    "blanes_moan4": BLANES_MOAN4, "resonator": STORMER_VERLET,
+                                    "resonator4": YOSHIDA4}
+EXACT_LINEAR = ("resonator", "resonator4")  # schemes whose drift is the exact flow of a linear part
+
+
+def drift(x: np.ndarray, p: np.ndarray, h: float) -> None:
+    """The free flow ``x += h p``, in place."""
+    x += h * p
+
+
+def compose(split: Splitting, accel: Accel, x: np.ndarray, p: np.ndarray, span: float, dt: float,
+            after_step: Hook | None = None, a: np.ndarray | None = None,
+            flow: Flow = drift) -> tuple[np.ndarray, np.ndarray, int]:
+    """Apply ``split`` over ``round(span/dt)`` steps of ``dt``, in place; ``flow`` replaces the drift.
+
+    ``after_step`` acts after the last drift of each step, before the force that ends it, so that
+    the force sees what the window left. Returns ``(x, p, force_evaluations)``.
+    """
     steps = max(1, int(round(span / dt)))
     a = accel(x) if a is None else a
-    half = 0.5 * dt
+    kicks = [b * dt for b in split.kicks]
+    drifts = [d * dt for d in split.drifts]
+    last = len(drifts) - 1
     for _ in range(steps):
-        p += half * a
-        x += dt * p
-        if after_step is not None:
-            after_step(x, p)
-        a = accel(x)
-        p += half * a
-    return x, p, steps + 1
+        for i, h in enumerate(drifts):
+            p += kicks[i] * a
+            flow(x, p, h)
+            if i == last and after_step is not None:
+                after_step(x, p)
+            a = accel(x)
+        p += kicks[-1] * a
+    return x, p, steps * split.evaluations + 1
 
 
-@register("dop853")
-def dop853(accel, x, p, span, dt, after_step=None, rtol=1e-11, atol=1e-13, chunk=1.0):
-    """``solve_ivp(method='DOP853')`` in chunks of ``chunk`` time units; ``dt`` is unused."""
+def _fixed_step(name: str) -> Scheme:
+    split = SPLITTINGS[name]
+
+    def scheme(accel, x, p, span, dt, after_step=None, a=None):
+        return compose(split, accel, x, p, span, dt, after_step, a)
+    scheme.__doc__ = f"{split.source} ({split.order}th order, {split.evaluations} evaluations a step)."
+    return scheme
+
+
+def _exact_linear(name: str) -> Scheme:
+    split = SPLITTINGS[name]
+
+    def scheme(accel, x, p, span, dt, after_step=None, a=None):
+        flow = getattr(accel, "flow", None)
+        if flow is None:
+            raise ValueError(f"scheme {name!r} needs a Counter with the exact linear flow (force_for)")
+        return compose(split, accel, x, p, span, dt, after_step, a, flow)
+    scheme.__doc__ = f"{split.source} with the linear part exact ({split.order}th order)."
+    return scheme
+
+
+for _name in ("verlet", "yoshida4", "blanes_moan4"):
+    register(_name)(_fixed_step(_name))
+for _name in EXACT_LINEAR:
+    register(_name)(_exact_linear(_name))
+verlet = SCHEMES["verlet"]
+
+
+def force_for(chain, scheme: str) -> Counter:
+    """The counted force a ``scheme`` needs from ``chain``: the whole relative kernel, or for the
+    ``EXACT_LINEAR`` schemes the chain's ``contact_accel`` with its ``resonator_flow``."""
+    if scheme not in EXACT_LINEAR:
+        return Counter(chain.relative)
+    if not hasattr(chain, "resonator_flow"):
+        raise ValueError(f"scheme {scheme!r} needs a chain with a linear resonator (the woodpile)")
+    return Counter(chain.contact_accel, flow=chain.resonator_flow)
+
+
+def transfer_matrix(split: Splitting, h: float) -> np.ndarray:
+    """One step of ``split`` on ``x'' = -x`` with step ``h`` (= omega dt), as a 2x2 matrix on ``(x, p)``."""
+    kick = lambda b: np.array([[1.0, 0.0], [-b * h, 1.0]])
+    move = lambda d: np.array([[1.0, d * h], [0.0, 1.0]])
+    m = kick(split.kicks[0])
+    for d, b in zip(split.drifts, split.kicks[1:]):
+        m = kick(b) @ move(d) @ m
+    return m
+
+
+@lru_cache(maxsize=None)
+def stability_limit(split: Splitting, resolution: float = 1e-3) -> float:
+    """Largest ``omega dt`` below which ``split`` is stable on ``x'' = -omega^2 x``: the step's matrix
+    has determinant 1, so it is stable while ``|trace| < 2`` (scanned on a grid of ``resolution``)."""
+    grid = np.arange(resolution, 8.0, resolution)
+    stable = np.array([abs(np.trace(transfer_matrix(split, h))) < 2.0 for h in grid])
+    return float(grid[np.argmin(stable)] - resolution) if not stable.all() else float(grid[-1])
+
+
+def solve_ivp_scheme(method: str, accel: Accel, x: np.ndarray, p: np.ndarray, span: float,
+                     after_step: Hook | None = None, rtol: float = 1e-11, atol: float = 1e-13,
+                     chunk: float = 1.0) -> tuple[np.ndarray, np.ndarray, int]:
+    """``solve_ivp(method=method)`` on the first-order system in chunks of ``chunk`` time units,
+    ``after_step`` between chunks; returns ``(x, p, force_evaluations)``."""
     shape = x.shape
     size = x.size
     evals = 0
@@ -80,9 +226,9 @@ def dop853(accel, x, p, span, dt, after_step=None, rtol=1e-11, atol=1e-13, chunk
     done = 0.0
     while done < span - 1e-12:
         h = min(chunk, span - done)
-        sol = solve_ivp(rhs, (0.0, h), y, method="DOP853", rtol=rtol, atol=atol)
+        sol = solve_ivp(rhs, (0.0, h), y, method=method, rtol=rtol, atol=atol)
         if not sol.success:
-            raise RuntimeError(f"DOP853 failed: {sol.message}")
+            raise RuntimeError(f"{method} failed: {sol.message}")
         evals += sol.nfev
         y = sol.y[:, -1].copy()
         done += h
@@ -93,3 +239,15 @@ def dop853(accel, x, p, span, dt, after_step=None, rtol=1e-11, atol=1e-13, chunk
     x[...] = y[:size].reshape(shape)
     p[...] = y[size:].reshape(shape)
     return x, p, evals
+
+
+@register("dop853")
+def dop853(accel, x, p, span, dt, after_step=None, rtol=1e-11, atol=1e-13, chunk=1.0):
+    """``solve_ivp(method='DOP853')`` in chunks of ``chunk`` time units; ``dt`` is unused."""
+    return solve_ivp_scheme("DOP853", accel, x, p, span, after_step, rtol, atol, chunk)
+
+
+@register("rk45")
+def rk45(accel, x, p, span, dt, after_step=None, rtol=1e-8, atol=1e-10, chunk=1.0):
+    """``solve_ivp(method='RK45')`` (Dormand-Prince 5(4)) in chunks; ``dt`` is unused."""
+    return solve_ivp_scheme("RK45", accel, x, p, span, after_step, rtol, atol, chunk)

@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass, field
+from functools import partial
 
 import numpy as np
 from tqdm import tqdm
 
 from .chains import Diatomic, Profile, Woodpile
-from .integrators import SCHEMES, Counter
+from .integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, force_for, stability_limit
 from .window import window_at
 
 
@@ -21,7 +22,9 @@ from .window import window_at
 class SimulationConfig:
     """Parameters of one run, with the paper's names; ``sites`` is the paper's M (particles for the
     diatomic chain, cells for the woodpile). ``k`` is the woodpile's spring, unused by the diatomic
-    chain; ``t_max`` bounds the extension of a run whose tail is not yet steady."""
+    chain; ``t_max`` bounds the extension of a run whose tail is not yet steady. ``dt``, when given,
+    forces the time step (it must divide ``sample_dt`` and be stable, see :func:`time_step`); ``rtol``
+    sets the tolerance of the ``solve_ivp`` schemes (``atol = rtol/100``)."""
 
     alpha: float
     delta: float
@@ -36,6 +39,8 @@ class SimulationConfig:
     window: bool = True
     chain: str = "woodpile"
     t_max: float = 6400.0
+    dt: float | None = None
+    rtol: float | None = None
 
     def key(self) -> dict:
         return asdict(self)
@@ -83,11 +88,35 @@ def pulse_position(positions: np.ndarray, strain: np.ndarray) -> float:
     return float(positions[i] + (0.5 * (ym - yp) / denom if denom != 0 else 0.0))
 
 
+def stiffest_frequency(chain: Woodpile | Diatomic, integrator: str, max_compression: float) -> float:
+    """Bound on the fastest linear frequency the scheme must resolve: the whole chain's, or for the
+    exact-linear splittings the contact part's alone."""
+    if integrator in EXACT_LINEAR:
+        if not hasattr(chain, "contact_frequency"):
+            raise ValueError(f"scheme {integrator!r} needs a chain with a linear resonator (the woodpile)")
+        return chain.contact_frequency(max_compression)
+    return chain.fastest_frequency(max_compression)
+
+
 def time_step(chain: Woodpile | Diatomic, cfg: SimulationConfig, max_compression: float) -> float:
-    """At most the shortest linear period at the largest compression / ``dt_per_period``, and an
-    exact divisor of ``sample_dt`` so that the samples fall on the recorded times."""
-    dt = 2 * np.pi / chain.fastest_frequency(max_compression) / cfg.dt_per_period
-    return cfg.sample_dt / np.ceil(cfg.sample_dt / dt)
+    """At most the shortest linear period at the largest compression / ``dt_per_period`` (or the
+    forced ``cfg.dt``), and an exact divisor of ``sample_dt`` so that the samples fall on the recorded
+    times. A fixed-step scheme is refused (ValueError) where ``omega_max dt`` reaches its stability
+    limit on ``x'' = -omega^2 x`` (:func:`numerics.integrators.stability_limit`)."""
+    omega = stiffest_frequency(chain, cfg.integrator, max_compression)
+    if cfg.dt is None:
+        dt = 2 * np.pi / omega / cfg.dt_per_period
+        dt = cfg.sample_dt / np.ceil(cfg.sample_dt / dt)
+    else:
+        dt, per_sample = cfg.dt, cfg.sample_dt / cfg.dt
+        if abs(per_sample - round(per_sample)) > 1e-9 * per_sample:
+            raise ValueError(f"dt = {dt:g} must divide sample_dt = {cfg.sample_dt:g}")
+    if cfg.integrator in SPLITTINGS:
+        limit = stability_limit(SPLITTINGS[cfg.integrator])
+        if omega * dt >= limit:
+            raise ValueError(f"dt = {dt:.4g} is unstable for {cfg.integrator}: omega_max dt = {omega * dt:.3g} "
+                             f">= {limit:.3g} (omega_max = {omega:.4g}); use dt < {limit / omega:.4g}")
+    return dt
 
 
 @dataclass
@@ -115,7 +144,7 @@ class Simulation:
         chain.cells(cfg.sites)
         x, p = chain.initial_state(u0, du0, v0, dv0, c, cfg.sites, cfg.sites / 4)
         dt = time_step(chain, cfg, float(np.max(np.abs(x))))
-        sim = cls(cfg, chain, x, p, dt, counter=Counter(chain.relative), site_index=chain.sites(cfg.sites))
+        sim = cls(cfg, chain, x, p, dt, counter=force_for(chain, cfg.integrator), site_index=chain.sites(cfg.sites))
         sim._sample(0.0)
         return sim
 
@@ -142,6 +171,8 @@ class Simulation:
         cfg = self.cfg
         hook = self._window if cfg.window else None
         scheme = SCHEMES[cfg.integrator]
+        if cfg.rtol is not None:
+            scheme = partial(scheme, rtol=cfg.rtol, atol=cfg.rtol / 100)
         n = int(round(duration / cfg.sample_dt))
         start = time.perf_counter()
         bar = tqdm(total=n, desc=f"simulate {cfg.chain} {cfg.integrator}", unit="sample",

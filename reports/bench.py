@@ -1,0 +1,307 @@
+"""``nanoptera bench``: speed against error for every integrator (work-precision).
+
+For each case (the woodpile and the diatomic chain, an easy and a hard parameter set) every scheme
+runs at several steps (``solve_ivp`` at several tolerances) from the same leading-order wave, and
+each point records its error, wall time and force evaluations. The woodpile's error is that of the
+measured tail amplitude (``numerics.measure``, as a scene measures it) and, separately, the largest
+energy error of a short run in absolute coordinates without the window; the diatomic chain's is the
+state error ``max |x - x_ref| / max |x_ref|`` at the end of the run (its tail measurement is being
+reworked elsewhere). The reference is Blanes-Moan at ``REF_STEPS`` steps a period; its error is
+estimated from the same run at half as many steps (4th order: the difference over 15) and reported
+with the points. Timings depend on the machine and its load: they are printed, never asserted.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from derive.woodpile import numeric
+from numerics.batch import Batch
+from numerics.integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, force_for
+from numerics.measure import measure_pulse, measure_tail
+from numerics.simulate import Record, Simulation, SimulationConfig
+
+from . import diatomic, woodpile
+from .scenes import BUILD
+
+REF_STEPS = 48.0  # Blanes-Moan steps a period for the reference (its error: module docstring)
+TARGET = 1e-4  # tail-amplitude error at which force evaluations are compared
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    cfg: SimulationConfig
+    measure: str  # "tail" or "state"
+
+
+def cases(quick: bool) -> list[Case]:
+    """Easy: the tail well above the floor at moderate stiffness; hard: stiffer light particles and
+    a smaller tail (woodpile eta = 0.2, sqrt(k)/eta just above the acoustic band)."""
+    size = dict(sites=512, t_final=400.0) if quick else dict(sites=1024, t_final=1600.0)
+    # state error without the window: applied every step, it damps its ramp by a dt-dependent amount
+    state = dict(sites=256, t_final=100.0, window=False) if quick else dict(sites=512, t_final=400.0, window=False)
+    return [Case("woodpile-easy", SimulationConfig(1.5, 5.0, 0.3, 0.4, 1.0, **size), "tail"),
+            Case("woodpile-hard", SimulationConfig(1.5, 5.0, 0.3, 0.2, 1.0, **size), "tail"),
+            Case("diatomic-easy", SimulationConfig(1.5, 5.0, 0.5, 0.5, chain="diatomic", **state), "state"),
+            Case("diatomic-hard", SimulationConfig(1.5, 5.0, 0.5, 0.25, chain="diatomic", **state), "state")]
+
+
+def settings(quick: bool) -> dict[str, list[float]]:
+    """Steps a period (fixed-step schemes, above each one's stability limit) or rtol (solve_ivp)."""
+    if quick:
+        return {"verlet": [10, 20, 40, 80, 160], "yoshida4": [6, 12, 24], "blanes_moan4": [3, 6, 12, 24],
+                "resonator": [10, 20, 40, 80], "resonator4": [6, 12, 24], "dop853": [1e-6, 1e-8, 1e-10],
+                "rk45": [1e-6, 1e-8]}
+    return {"verlet": [10, 20, 40, 80, 160, 320], "yoshida4": [6, 12, 24, 48],
+            "blanes_moan4": [3, 6, 12, 24, 48], "resonator": [10, 20, 40, 80, 160],
+            "resonator4": [6, 12, 24, 48], "dop853": [1e-6, 1e-8, 1e-10, 1e-12], "rk45": [1e-6, 1e-8, 1e-10]}
+
+
+def configure(cfg: SimulationConfig, scheme: str, setting: float) -> SimulationConfig:
+    if scheme in SPLITTINGS:
+        return replace(cfg, integrator=scheme, dt_per_period=float(setting))
+    return replace(cfg, integrator=scheme, rtol=float(setting))
+
+
+def wave(cfg: SimulationConfig):
+    prof = woodpile.profiles(cfg.alpha, cfg.delta, cfg.eps) if cfg.chain == "woodpile" else \
+        diatomic.profiles(cfg.delta, cfg.eps)
+    return prof, (prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
+
+
+def integrate(cfg: SimulationConfig) -> Simulation:
+    sim = Simulation.start(cfg, *wave(cfg)[1])
+    sim.advance(cfg.t_final, progress=False)
+    return sim
+
+
+def tail_amplitude(cfg: SimulationConfig, rec: Record) -> float:
+    """The woodpile's tail amplitude of ``v``, measured as reports.woodpile measures it."""
+    f = numeric()
+    prof = wave(cfg)[0]
+    pulse = measure_pulse(rec, prof.strain, cfg.eps)
+    cands = [float(f.wavenumber(cfg.eta, cfg.k, pulse.speed)),
+             woodpile.optical_crossing(cfg.alpha, cfg.delta, cfg.eta, cfg.k, pulse.speed)]
+    return measure_tail(rec, cands, pulse.speed, prof.width, cfg.lattice().tail_to_v).amplitude_v
+
+
+def energy_error(cfg: SimulationConfig, sites: int = 128, t: float = 50.0) -> float:
+    """Largest relative energy error over ``t`` of the woodpile in absolute coordinates, no window,
+    at the scheme's step (the springs' accelerations are removed for the exact-linear splittings)."""
+    chain = cfg.lattice()
+    r, pr = chain.initial_state(*wave(cfg)[1], sites, sites / 2)
+    cum = lambda y: np.concatenate([np.zeros((2, 1)), np.cumsum(y, axis=1)[:, :-1]], axis=1)
+    x, p, twist = cum(r), cum(pr), float(np.sum(r[0]))
+    p -= p.mean(axis=1, keepdims=True)
+    full = lambda y: chain.absolute(y, twist)
+    if cfg.rtol is not None:
+        return float("nan")  # adaptive schemes: their energy error follows their tolerance, not measured
+    accel = force_for(chain, cfg.integrator)
+    if accel.flow is not None:
+        accel = Counter(lambda y: full(y) + np.stack([chain.k * (y[0] - y[1]), -chain.k * (y[0] - y[1]) / chain.eta**2]),
+                        flow=accel.flow)
+    else:
+        accel = full
+    dt = Simulation.start(replace(cfg, sites=sites), *wave(cfg)[1]).dt
+    scheme = SCHEMES[cfg.integrator]
+    e0, worst = chain.energy_absolute(x, p, twist), 0.0
+    for _ in range(int(t)):
+        x, p, _ = scheme(accel, x, p, 1.0, dt, None)
+        worst = max(worst, abs(chain.energy_absolute(x, p, twist) - e0) / e0)
+    return worst
+
+
+def observable(case: Case, x: np.ndarray, rec: Record):
+    """What a case's error is taken on: the tail amplitude, or the final state ``x``."""
+    return tail_amplitude(case.cfg, rec) if case.measure == "tail" else x.copy()
+
+
+def error(case: Case, value, ref) -> float:
+    if case.measure == "tail":
+        return float(abs(value - ref) / abs(ref))
+    return float(np.max(np.abs(value - ref)) / np.max(np.abs(ref)))
+
+
+def reference(case: Case) -> tuple[object, float]:
+    """Blanes-Moan at REF_STEPS and its error estimate from REF_STEPS/2 (difference / (2^4 - 1))."""
+    fine, half = (integrate(configure(case.cfg, "blanes_moan4", s)) for s in (REF_STEPS, REF_STEPS / 2))
+    vf, vh = observable(case, fine.x, fine.record()), observable(case, half.x, half.record())
+    return vf, error(case, vh, vf) / 15.0
+
+
+def point(case: Case, scheme: str, setting: float, ref) -> dict:
+    cfg = configure(case.cfg, scheme, setting)
+    sim = integrate(cfg)
+    rec = sim.record()
+    out = {"case": case.name, "scheme": scheme, "setting": setting, "dt": rec.dt, "steps": rec.steps,
+           "force_evals": rec.force_evals, "wall_s": rec.wall_s,
+           "error": error(case, observable(case, sim.x, rec), ref),
+           "ns_per_site_step": 1e9 * rec.wall_s / max(rec.steps, 1) / (2 * sim.x.shape[-1])}
+    if case.cfg.chain == "woodpile":
+        out["energy_error"] = energy_error(cfg)
+    return out
+
+
+def batched_points(case: Case, ref, size: int) -> tuple[dict, float]:
+    """Verlet at 40 steps a period, ``size`` members over eps (the case's first): the first member's
+    error and wall-time share, and the speedup, wall per run one at a time over batched."""
+    cfgs = [replace(case.cfg, eps=case.cfg.eps * (1 - 0.02 * j)) for j in range(size)]
+    batch = Batch.start(cfgs, [wave(c)[1] for c in cfgs])
+    batch.advance(case.cfg.t_final)
+    rec = batch.records()[0]
+    singles = [integrate(replace(c, dt=batch.dt)) for c in cfgs]
+    one_at_a_time = sum(s.wall_s for s in singles) / size
+    value = observable(case, batch.x[0], rec)
+    pt = {"case": case.name, "scheme": f"verlet-batched-{size}", "setting": 40.0, "dt": rec.dt,
+          "steps": rec.steps, "force_evals": rec.force_evals, "wall_s": rec.wall_s,
+          "error": error(case, value, ref), "one_at_a_time_wall_s": one_at_a_time,
+          "ns_per_site_step": 1e9 * rec.wall_s / rec.steps / (2 * batch.x.shape[-1])}
+    return pt, one_at_a_time / rec.wall_s
+
+
+def cost_at(points: list[dict], key: str, order: int, target: float = TARGET) -> tuple[float | None, bool]:
+    """``key`` (force_evals or wall_s) where the log-log work-precision curve crosses ``target``, and
+    whether it was extrapolated: a curve that stays above ``target`` is continued from its last two
+    points when their slope is within 15% of ``-order`` (the scheme is in its asymptotic regime)."""
+    pts = sorted((p for p in points if p["error"] > 0), key=lambda p: p[key])
+    line = lambda a, b: (np.log(target) - np.log(a["error"])) / (np.log(b["error"]) - np.log(a["error"]))
+    at = lambda a, b, s: float(np.exp(np.log(a[key]) + s * (np.log(b[key]) - np.log(a[key]))))
+    for a, b in zip(pts, pts[1:]):
+        if a["error"] >= target > b["error"]:
+            return at(a, b, line(a, b)), False
+    if len(pts) >= 2 and pts[-1]["error"] > target:
+        a, b = pts[-2:]
+        slope = np.log(b["error"] / a["error"]) / np.log(b["force_evals"] / a["force_evals"])
+        if abs(slope + order) < 0.15 * order:
+            return at(a, b, line(a, b)), True
+    return None, False
+
+
+def machine_rates(n: int = 2048, repeat: int = 2000) -> dict:
+    """ns per element of one simple numpy operation and of ``x**1.5`` on arrays of ``n`` (in cache)."""
+    a, b, c = np.random.default_rng(0).random((3, n)) + 1.0
+    rate = {}
+    for name, op in (("simple", lambda: np.add(a, b, out=c)), ("pow", lambda: np.power(a, 1.5, out=c))):
+        start = time.perf_counter()
+        for _ in range(repeat):
+            op()
+        rate[name] = 1e9 * (time.perf_counter() - start) / repeat / n
+    return rate
+
+
+# numpy passes over the state per site (entry) in one woodpile Verlet step, counted in
+# Woodpile.relative (12 per cell: 6 an entry, plus 1 pow per cell), the three updates (6), the
+# window (about 12: argmin, window_at's 9 elementwise passes, two products)
+PASSES_PER_SITE = 24
+POW_PER_SITE = 0.5
+
+
+def cost_summary(points: list[dict], case: str, sites: int) -> dict:
+    rates = machine_rates(2 * sites)
+    verlet = [p for p in points if p["case"] == case and p["scheme"] == "verlet"]
+    measured = float(np.median([p["ns_per_site_step"] for p in verlet]))
+    bound = PASSES_PER_SITE * rates["simple"] + POW_PER_SITE * rates["pow"]
+    return {"case": case, "measured_ns_per_site_step": measured, "numpy_pass_bound_ns": bound,
+            "rates_ns_per_element": rates, "passes_per_site": PASSES_PER_SITE,
+            "pow_per_site": POW_PER_SITE, "distance": measured / bound}
+
+
+def benchmark(quick: bool, progress=print) -> dict:
+    points, refs, speedups = [], {}, {}
+    for case in cases(quick):
+        ref, ref_err = reference(case)
+        refs[case.name] = ref_err
+        progress(f"{case.name}: reference error estimate {ref_err:.2e}")
+        for scheme, values in settings(quick).items():
+            if scheme in EXACT_LINEAR and case.cfg.chain != "woodpile":
+                continue  # the diatomic chain has no linear part to solve exactly
+            for v in values:
+                points.append(point(case, scheme, v, ref))
+                progress(f"  {scheme:14s} {v:8.2g}  error {points[-1]['error']:.2e}  "
+                         f"evals {points[-1]['force_evals']:8d}  wall {points[-1]['wall_s']:7.2f}s")
+        if case.name == "woodpile-easy":
+            pt, speedups[case.name] = batched_points(case, ref, 8 if quick else 16)
+            points.append(pt)
+    return {"quick": quick, "points": points, "reference_error": refs,
+            "summary": summarise(points, refs, speedups, cases(quick)[0].cfg.sites)}
+
+
+def summarise(points: list[dict], refs: dict, speedups: dict, sites: int) -> dict:
+    ratios, best, evals = {}, {}, {}
+    for case in {p["case"] for p in points if p["case"].startswith("woodpile")}:
+        curve = lambda s: [p for p in points if p["case"] == case and p["scheme"] == s]
+        costs = {s: cost_at(curve(s), "force_evals", SPLITTINGS[s].order) for s in SPLITTINGS}
+        others = {s: c for s, (c, _) in costs.items() if s != "verlet" and c is not None}
+        evals[case] = {s: {"force_evals": c, "extrapolated": x} for s, (c, x) in costs.items()}
+        if costs["verlet"][0] is not None and others:
+            best[case] = min(others, key=others.get)
+            ratios[case] = costs["verlet"][0] / others[best[case]]
+    return {"force_eval_ratio_at_1e-4": min(ratios.values()) if ratios else None,
+            "force_eval_ratio_at_1e-4_by_case": ratios, "best_scheme_at_1e-4": best,
+            "force_evals_at_1e-4": evals,
+            "batched_speedup": min(speedups.values()) if speedups else None,
+            "reference_error": refs, "cost_per_site_step": cost_summary(points, "woodpile-easy", sites)}
+
+
+def table(result: dict) -> str:
+    head = f"{'case':15s} {'scheme':18s} {'setting':>8s} {'error':>9s} {'energy':>9s} {'evals':>9s} {'wall s':>8s}"
+    rows = [head]
+    for p in result["points"]:
+        rows.append(f"{p['case']:15s} {p['scheme']:18s} {p['setting']:8.2g} {p['error']:9.2e} "
+                    f"{p.get('energy_error', float('nan')):9.2e} {p['force_evals']:9d} {p['wall_s']:8.2f}")
+    return "\n".join(rows)
+
+
+def figure(result: dict) -> list:
+    """Error against force evaluations (top) and wall time (bottom), one column per case."""
+    import matplotlib.pyplot as plt
+    names = sorted({p["case"] for p in result["points"]})
+    fig, axes = plt.subplots(2, len(names), figsize=(4 * len(names), 7), squeeze=False)
+    for j, case in enumerate(names):
+        for scheme in sorted({p["scheme"] for p in result["points"] if p["case"] == case}):
+            pts = [p for p in result["points"] if p["case"] == case and p["scheme"] == scheme and p["error"] > 0]
+            for row, key in enumerate(("force_evals", "wall_s")):
+                axes[row, j].loglog([p[key] for p in pts], [p["error"] for p in pts], "o-", label=scheme, ms=3)
+        axes[0, j].set(title=case, xlabel="force evaluations", ylabel="error")
+        axes[1, j].set(xlabel="wall time (s)", ylabel="error")
+        axes[0, j].axhline(TARGET, color="0.7", lw=0.8)
+    axes[0, 0].legend(fontsize=7)
+    BUILD.mkdir(parents=True, exist_ok=True)
+    paths = [BUILD / f"bench_work_precision.{ext}" for ext in ("pdf", "png")]
+    for path in paths:
+        fig.savefig(path, dpi=150, bbox_inches="tight")
+    plt.close(fig)
+    return paths
+
+
+def register(subparsers) -> None:
+    """Add the ``bench`` subcommand to an argparse ``subparsers`` object."""
+    b = subparsers.add_parser("bench", help="work-precision benchmark of the integrators")
+    b.add_argument("--quick", action="store_true", help="smaller domain and shorter runs (a few minutes)")
+    b.add_argument("--json", action="store_true", help="print one JSON object with every point")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the benchmark; print the table and summary (or one JSON object); write JSON and figure."""
+    from .cli import CliError, emit
+    if args.command != "bench":
+        raise CliError(f"not the bench command: {args.command!r}")
+    quiet = lambda *_: None
+    result = benchmark(args.quick, progress=quiet if args.json else print)
+    BUILD.mkdir(parents=True, exist_ok=True)
+    (BUILD / "bench.json").write_text(json.dumps(result, default=float))
+    paths = figure(result)
+    if args.json:
+        emit(result, True)
+    else:
+        print(table(result))
+        print(json.dumps(result["summary"], indent=1, default=float))
+        for path in [BUILD / "bench.json", *paths]:
+            print(path)
+    return 0
+

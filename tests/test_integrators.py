@@ -1,0 +1,166 @@
+"""Higher-order and exact-linear splittings, their stability limits, and the batched runs."""
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from derive.woodpile import numeric
+from numerics.batch import Batch, check_members
+from numerics.chains import Woodpile
+from numerics.integrators import (SCHEMES, SPLITTINGS, STORMER_VERLET, YOSHIDA4, Counter, force_for,
+                                  solve_ivp_scheme, stability_limit)
+from numerics.simulate import Simulation, SimulationConfig, time_step
+from reports import diatomic
+from reports.woodpile import profiles
+
+A, D, E, H, K = 1.5, 5.0, 0.3, 0.4, 1.0
+ORDER = {name: split.order for name, split in SPLITTINGS.items()}
+# steps where each scheme's error lies between ~1e-10 (the DOP853 reference is ~1e-13) and 1e-3
+DTS = {2: [0.04, 0.02, 0.01, 0.005], 4: [0.08, 0.04, 0.02, 0.01]}
+DTS_BM = [0.16, 0.08, 0.04, 0.02]  # Blanes-Moan's error constant is ~4000x Yoshida's smaller
+
+
+def wave(M=64, chain=None):
+    f = numeric()
+    c = f.c_eps(A, D, E)
+    u0, du0 = (lambda x: f.u0(x, A, D, E)), (lambda x: f.du0(x, A, D, E))
+    return (chain or Woodpile(A, D, K, H)).initial_state(u0, du0, u0, du0, c, M, M / 2)
+
+
+@pytest.mark.parametrize("name", list(SPLITTINGS))
+def test_coefficients_consistent_and_symmetric(name):
+    split = SPLITTINGS[name]
+    assert sum(split.kicks) == pytest.approx(1.0, abs=1e-14)  # consistency: the force acts for one step
+    assert sum(split.drifts) == pytest.approx(1.0, abs=1e-14)
+    assert split.kicks == pytest.approx(split.kicks[::-1], abs=1e-15)  # symmetric: time reversible, even order
+    assert split.drifts == pytest.approx(split.drifts[::-1], abs=1e-15)
+
+
+def test_yoshida_weights_cancel_the_third_order_error():
+    w = YOSHIDA4.drifts  # drifts of the composed Verlet steps are the weights themselves
+    assert w[0] ** 3 + w[1] ** 3 + w[2] ** 3 == pytest.approx(0.0, abs=1e-14)  # Yoshida 1990, the h^3 term
+
+
+def test_stability_limit_of_verlet_is_two():
+    # trace of the Verlet step on x'' = -x is 2 - h^2: stable iff h < 2 (the scan's resolution is 1e-3)
+    assert stability_limit(STORMER_VERLET) == pytest.approx(2.0, abs=2e-3)
+
+
+@pytest.mark.parametrize("name", list(SPLITTINGS))
+def test_convergence_order_by_slope_fit(name):
+    chain = Woodpile(A, D, K, H)
+    x0, p0 = wave()
+    ref = solve_ivp_scheme("DOP853", chain.relative, x0.copy(), p0.copy(), 4.0, None, 1e-13, 1e-15)[0]
+    dts = np.array(DTS_BM if name == "blanes_moan4" else DTS[ORDER[name]])
+    errs = [np.max(np.abs(SCHEMES[name](force_for(chain, name), x0.copy(), p0.copy(), 4.0, dt, None)[0] - ref))
+            for dt in dts]
+    slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+    assert slope == pytest.approx(ORDER[name], abs=0.15)  # measured 2.00-4.01
+
+
+def test_resonator_flow_is_the_exact_linear_flow():
+    chain = Woodpile(A, D, 1.7, 0.3)
+    rng = np.random.default_rng(0)
+    x, p = rng.normal(size=(2, 5)), rng.normal(size=(2, 5))
+    h = 0.37
+    m = chain.eta**2
+    L = np.array([[-chain.k, chain.k], [chain.k / m, -chain.k / m]])  # springs alone, one cell
+    prop = expm(h * np.block([[np.zeros((2, 2)), np.eye(2)], [L, np.zeros((2, 2))]]))
+    expect = prop @ np.concatenate([x, p])
+    chain.resonator_flow(x, p, h)
+    assert np.max(np.abs(np.concatenate([x, p]) - expect)) < 1e-13  # expm to round-off
+
+
+def absolute_state(x, p):
+    cum = lambda r: np.concatenate([np.zeros((2, 1)), np.cumsum(r, axis=1)[:, :-1]], axis=1)
+    v = cum(p)
+    return cum(x), v - v.mean(axis=1, keepdims=True), float(np.sum(x[0]))
+
+
+def energy_drift(name, dt, t=50.0):
+    """Largest relative energy error of the absolute-coordinate chain (no window) over ``t``."""
+    chain = Woodpile(A, D, K, H)
+    x, p, twist = absolute_state(*wave(128))
+    full = lambda y: chain.absolute(y, twist)
+    if name in ("resonator", "resonator4"):
+        def contacts(y):  # the absolute kernel less its springs, computed here independently
+            spring = chain.k * (y[0] - y[1])
+            return full(y) + np.stack([spring, -spring / chain.eta**2])
+        accel = Counter(contacts, flow=chain.resonator_flow)
+    else:
+        accel = full
+    e0 = chain.energy_absolute(x, p, twist)
+    worst = 0.0
+    for _ in range(int(t)):
+        x, p, _ = SCHEMES[name](accel, x, p, 1.0, dt, None)
+        worst = max(worst, abs(chain.energy_absolute(x, p, twist) - e0) / e0)
+    return worst
+
+
+@pytest.mark.parametrize("name", list(SPLITTINGS))
+def test_energy_conserved_in_absolute_coordinates(name):
+    dt = 0.04
+    coarse, fine = energy_drift(name, dt), energy_drift(name, dt / 2)
+    assert coarse < 1e-4  # bounded shadow-Hamiltonian error over 1250 steps, no secular drift
+    # halving dt divides the energy error by 2^order; max over oscillations, so a loose factor
+    assert coarse / fine == pytest.approx(2.0 ** ORDER[name], rel=0.4)
+
+
+def test_exact_linear_scheme_needs_a_resonator():
+    with pytest.raises(ValueError, match="resonator"):
+        force_for(SimulationConfig(1.5, 5.0, 0.5, 0.5, chain="diatomic").lattice(), "resonator")
+    with pytest.raises(ValueError, match="flow"):
+        SCHEMES["resonator"](Woodpile(A, D, K, H).relative, *wave(), 1.0, 0.1, None)
+
+
+def test_forced_time_step_checked():
+    cfg = SimulationConfig(A, D, E, 0.1)
+    chain = cfg.lattice()
+    omega = chain.fastest_frequency(1.0)
+    limit = 2.0 / omega  # Verlet is stable for omega dt < 2
+    stable = cfg.sample_dt / np.ceil(cfg.sample_dt / (0.9 * limit))
+    assert time_step(chain, replace(cfg, dt=stable), 1.0) == stable
+    with pytest.raises(ValueError, match="unstable"):
+        time_step(chain, replace(cfg, dt=cfg.sample_dt / np.floor(cfg.sample_dt / (1.1 * limit))), 1.0)
+    with pytest.raises(ValueError, match="divide"):
+        time_step(chain, replace(cfg, dt=0.3), 1.0)
+    coarse = replace(cfg, dt_per_period=3.0)  # omega dt = 1.8 once dt divides sample_dt
+    assert time_step(chain, coarse, 1.0) * omega == pytest.approx(1.8, rel=0.01)  # Verlet-stable
+    with pytest.raises(ValueError, match="unstable"):  # but above Yoshida's limit, 1.57
+        time_step(chain, replace(coarse, integrator="yoshida4"), 1.0)
+
+
+def _waves(cfgs):
+    if cfgs[0].chain == "woodpile":
+        profs = [profiles(c.alpha, c.delta, c.eps) for c in cfgs]
+    else:
+        profs = [diatomic.profiles(c.delta, c.eps) for c in cfgs]
+    return [(p.u0, p.du0, p.v0, p.dv0, p.c) for p in profs]
+
+
+@pytest.mark.parametrize("chain,integrator,members", [
+    ("woodpile", "verlet", [(5.0, 0.3, 1.0), (4.0, 0.25, 1.3), (6.0, 0.3, 0.8)]),
+    ("woodpile", "blanes_moan4", [(5.0, 0.3, 1.0), (5.0, 0.2, 1.0)]),
+    ("diatomic", "verlet", [(5.0, 0.5, 1.0), (4.0, 0.4, 1.0)]),
+])
+def test_batched_member_equals_single_run(chain, integrator, members):
+    cfgs = [SimulationConfig(1.5, d, e, 0.4, k, sites=256, t_final=20.0, chain=chain, integrator=integrator)
+            for d, e, k in members]
+    waves = _waves(cfgs)
+    batch = Batch.start(cfgs, waves)
+    assert batch.dt == min(time_step(c.lattice(), c, float(np.max(np.abs(batch.x[b]))))
+                           for b, c in enumerate(cfgs))
+    batch.advance(20.0)
+    for cfg, w, rec in zip(cfgs, waves, batch.records()):
+        single = Simulation.start(replace(cfg, dt=batch.dt), *w)
+        single.advance(20.0, progress=False)
+        one = single.record()
+        # elementwise kernels, a broadcast parameter column acts like the scalar: bit for bit
+        assert np.array_equal(one.signal, rec.signal) and np.array_equal(one.pulse, rec.pulse)
+        assert np.array_equal(one.strain, rec.strain) and one.force_evals == rec.force_evals
+
+
+def test_batch_members_differ_only_in_batched_parameters():
+    with pytest.raises(ValueError, match="differ only"):
+        check_members([SimulationConfig(A, D, E, 0.4), SimulationConfig(A, D, E, 0.3)])
