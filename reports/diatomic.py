@@ -167,8 +167,20 @@ def numerical_antiresonances(delta_: float, eps_: float, eta_min: float, eta_max
             if s_mid is None:
                 break
             lo, hi = (mid, hi) if np.sign(s_mid) == np.sign(s0) else (lo, mid)
-        roots.append({"eta": 0.5 * (lo + hi), "uncertainty": 0.5 * (hi - lo)})
-    return {"roots": roots, "phase_axis": axis, "sweep": _sweep_rows(grid, sweep, axis)}
+        roots.append((lo, hi))
+    return {"roots": _merge(roots), "phase_axis": axis, "sweep": _sweep_rows(grid, sweep, axis)}
+
+
+def _merge(brackets: list[tuple[float, float]]) -> list[dict]:
+    """Brackets that touch or lie within one bracket width of each other are one root whose sign
+    could not be resolved between them (the amplitude there is at the floor): report their span."""
+    merged: list[list[float]] = []
+    for lo, hi in sorted(brackets):
+        if merged and lo - merged[-1][1] <= hi - lo:
+            merged[-1][1] = hi
+        else:
+            merged.append([lo, hi])
+    return [{"eta": 0.5 * (lo + hi), "uncertainty": 0.5 * (hi - lo)} for lo, hi in merged]
 
 
 def _sweep_rows(grid: np.ndarray, sweep: list[dict], axis: float) -> list[dict]:
