@@ -12,6 +12,8 @@ import sys
 
 import numpy as np
 
+from .sweep import MissingExtra
+
 
 class CliError(Exception):
     """A user error: printed as one line, exit status 2."""
@@ -121,21 +123,37 @@ def build_parser() -> Parser:
     ar.add_argument("--points", type=_number("points", 2, strict=False, integer=True), default=12)
     ar.add_argument("--refine", type=_number("refine", 0, strict=False, integer=True), default=3)
 
-    sub.add_parser("scenes", help="list the scenes (figures) the workbench can build")
+    sub.add_parser("scenes", help="list the scenes (figures, tables, checks): runs quick/full, summary")
     r = sub.add_parser("run", help="build one scene, or all")
     r.add_argument("scene", help="scene name from 'nanoptera scenes', or 'all'")
-    r.add_argument("--quick", action="store_true", help="coarser, representative version")
+    _sweep_args(r)
+    rep = sub.add_parser("report", help="build every scene into reports/build/nanoptera.tex and compile it")
+    _sweep_args(rep)
+    rep.add_argument("--no-pdf", action="store_true", help="write the .tex only")
+    from . import bench
+    bench.register(sub)
     return parser
 
 
+def _sweep_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quick", action="store_true", help="small, representative version")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run the simulations on the Dask cluster at ADDRESS (needs the 'cluster' extra)")
+    p.add_argument("--workers", type=_number("workers", 0, integer=True), default=None,
+                   help="local process pool size (default: all cores)")
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.command == "bench":
+        from . import bench
+        return bench.run(args)
     if args.command == "derive":
         if args.chain == "woodpile":
             from derive.woodpile import main as derive_main
         else:
             from derive.diatomic import main as derive_main
         return derive_main(["--latex"] if args.latex else [])
-    if args.command in ("scenes", "run"):
+    if args.command in ("scenes", "run", "report"):
         return run_scenes(args)
     from . import diatomic, woodpile
     if args.command == "lambda":
@@ -159,8 +177,11 @@ def run(args: argparse.Namespace) -> int:
             emit(woodpile.predict(alpha, args.delta, args.eps, args.eta, args.k, args.two_sided), args.json)
         return 0
     from numerics.simulate import SimulationConfig
-    cfg = SimulationConfig(alpha, args.delta, args.eps, args.eta, args.k, args.sites,
-                           args.dt_per_period, args.t_final, integrator=args.integrator, chain=args.chain)
+    run = dict(sites=args.sites, dt_per_period=args.dt_per_period, t_final=args.t_final, integrator=args.integrator)
+    if args.chain == "diatomic":
+        cfg = diatomic.config(args.delta, args.eps, args.eta, **run)
+    else:
+        cfg = SimulationConfig(alpha, args.delta, args.eps, args.eta, args.k, **run)
     if cfg.t_final < 100 * cfg.sample_dt:
         raise CliError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
     module = diatomic if args.chain == "diatomic" else woodpile
@@ -169,24 +190,36 @@ def run(args: argparse.Namespace) -> int:
 
 
 def run_scenes(args: argparse.Namespace) -> int:
-    from .scenes import SCENES
+    from . import scenes
+    from .sweep import Pool
     if args.command == "scenes":
-        for name, (summary, _) in SCENES.items():
-            print(f"{name:24s} {summary}")
+        for sc in scenes.SCENES.values():
+            print(sc.line())
         return 0
-    names = list(SCENES) if args.scene == "all" else [args.scene]
-    for name in names:
-        if name not in SCENES:
-            raise CliError(f"unknown scene {name!r}; 'nanoptera scenes' lists them")
-        for path in SCENES[name][1](args.quick):
-            print(path)
+    if args.command == "report":
+        from .report import write_report
+        with Pool(args.scheduler, args.workers) as pool:
+            rep = write_report(args.quick, pool, compile_pdf=not args.no_pdf)
+        hits = sum(r.stats.cached for r in rep.runs)
+        computed = sum(r.stats.computed for r in rep.runs)
+        print(f"{rep.tex} ({rep.wall_s:.0f} s; runs: {hits} cached, {computed} computed)")
+        print(rep.message)
+        return 0 if rep.pdf is not None or args.no_pdf or "no latexmk" in rep.message else 1
+    names = list(scenes.SCENES) if args.scene == "all" else [args.scene]
+    unknown = [n for n in names if n not in scenes.SCENES]
+    if unknown:
+        raise CliError(f"unknown scene {unknown[0]!r}; 'nanoptera scenes' lists them")
+    with Pool(args.scheduler, args.workers) as pool:
+        for name in names:
+            for path in scenes.build(name, args.quick, pool).output.files:
+                print(path)
     return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     try:
         return run(build_parser().parse_args(argv))
-    except (CliError, ValueError, FloatingPointError) as exc:
+    except (CliError, ValueError, FloatingPointError, MissingExtra) as exc:
         print(f"nanoptera: error: {exc}", file=sys.stderr)
         return 2
 

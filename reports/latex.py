@@ -1,0 +1,95 @@
+"""The LaTeX report: fragments for scenes (equations, figures, tables) and the document around them.
+
+Equations are printed by SymPy (``sympy.latex``) from the derived objects and carry the paper's
+equation label as their tag. The document (``templates/nanoptera.tex``) has one part per chain; it
+uses only packages of Debian's texlive-latex-base and texlive-latex-recommended.
+"""
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import sympy as sp
+
+TEMPLATE = Path(__file__).resolve().parent / "templates" / "nanoptera.tex"
+_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
+            "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}"}
+
+
+def escape(text: str) -> str:
+    """Plain text for LaTeX (underscores in labels, percent signs, ...)."""
+    return "".join(_SPECIAL.get(ch, ch) for ch in text)
+
+
+def math(expr: sp.Basic) -> str:
+    return sp.latex(expr)
+
+
+def equation(label: str, text: str, expr: sp.Basic, key: str) -> str:
+    """One derived step: its description, then the expression tagged with the paper's label; wide
+    expressions are scaled to the line width."""
+    body = math(expr)
+    return (f"\\noindent {escape(text)}:\n\\begin{{equation}}\\tag{{{escape(label)}}}\\label{{{key}}}\n"
+            f"\\fitline{{{body}}}\n\\end{{equation}}\n")
+
+
+def equations(steps: list[tuple[str, str, sp.Basic]], prefix: str) -> str:
+    return "".join(equation(lab, text, expr, f"{prefix}:{i}") for i, (lab, text, expr) in enumerate(steps))
+
+
+def figure(path: Path, caption: str, width: str = r"\textwidth") -> str:
+    """A figure of the build folder (included by its name relative to the document)."""
+    return (f"\\begin{{figure}}[htbp]\n\\centering\n\\includegraphics[width={width}]{{{path.name}}}\n"
+            f"\\caption{{{caption}}}\n\\end{{figure}}\n")
+
+
+def table(header: list[str], rows: list[list[str]], caption: str, spec: str | None = None) -> str:
+    """A booktabs table; cells are LaTeX already (use :func:`escape` for plain text)."""
+    spec = spec or "l" * len(header)
+    lines = [" & ".join(header) + r" \\ \midrule"] + [" & ".join(r) + r" \\" for r in rows]
+    return (f"\\begin{{table}}[htbp]\n\\centering\n\\caption{{{caption}}}\n\\small\n"
+            f"\\begin{{tabular}}{{{spec}}}\n\\toprule\n" + "\n".join(lines) +
+            "\n\\bottomrule\n\\end{tabular}\n\\end{table}\n")
+
+
+def number(x: float | None, digits: int = 4) -> str:
+    """A float in LaTeX math (mantissa and power of ten), or an en dash when there is none."""
+    if x is None:
+        return "--"
+    text = f"{x:.{digits}g}"
+    if "e" in text:
+        mant, exp = text.split("e")
+        return f"${mant}\\times 10^{{{int(exp)}}}$"
+    return f"${text}$"
+
+
+def render(parts: dict[str, str], provenance: str, title: str) -> str:
+    """The whole document: the template with its parts and the record of how it was made."""
+    body = "".join(f"\\part{{{escape(name)}}}\n{text}\n" for name, text in parts.items())
+    return (TEMPLATE.read_text().replace("<<TITLE>>", escape(title)).replace("<<PARTS>>", body)
+            .replace("<<PROVENANCE>>", provenance))
+
+
+ERROR = re.compile(r"^! |^LaTeX Error|Undefined control sequence", re.M)
+
+
+def compile_pdf(tex: Path) -> tuple[Path | None, str]:
+    """Compile with latexmk, else pdflatex (twice, for references); ``(pdf or None, message)``."""
+    folder, name = tex.parent, tex.name
+    if shutil.which("latexmk"):
+        cmd = [["latexmk", "-pdf", "-interaction=nonstopmode", "-halt-on-error", name]]
+    elif shutil.which("pdflatex"):
+        cmd = [["pdflatex", "-interaction=nonstopmode", "-halt-on-error", name]] * 2
+    else:
+        return None, "no latexmk or pdflatex on PATH: wrote the .tex only (apt-get install latexmk texlive-latex-recommended)"
+    for c in cmd:
+        done = subprocess.run(c, cwd=folder, capture_output=True, text=True)
+        if done.returncode != 0:
+            return None, f"{c[0]} failed (status {done.returncode}); see {tex.with_suffix('.log')}"
+    pdf = tex.with_suffix(".pdf")
+    log = tex.with_suffix(".log").read_text(errors="replace")
+    if ERROR.search(log):
+        return pdf, f"compiled with {cmd[0][0]}, but {tex.with_suffix('.log')} reports errors"
+    return pdf, f"compiled with {cmd[0][0]}: {pdf}"

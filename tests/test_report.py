@@ -1,0 +1,108 @@
+"""Scenes and the LaTeX report: declarations, derivation isolation, SymPy-printed equations, the PDF."""
+import os
+import shutil
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+
+import pytest
+import sympy as sp
+
+from reports import latex, scenes
+from reports.sweep import Pool
+
+NO_RUNS = ["woodpile-derivation", "woodpile-coefficients", "diatomic-coefficients", "diatomic-singularities"]
+
+
+@pytest.fixture(autouse=True)
+def tmp_build(tmp_path, monkeypatch):
+    monkeypatch.setattr(scenes, "BUILD", tmp_path / "build")
+    monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path / "cache"))
+
+
+def test_every_scene_declares_chain_label_and_quick_is_smaller():
+    for sc in scenes.SCENES.values():
+        assert sc.chain in ("woodpile", "diatomic") and sc.label and sc.summary
+        quick, full = sc.jobs(True), sc.jobs(False)
+        assert len(quick) <= len(full) and bool(full) == bool(sc.measures)
+        assert all(j.cfg.chain == sc.chain for j in full)  # a scene simulates only its own chain
+
+
+def test_paper_figures_have_scenes():
+    labels = {sc.label for sc in scenes.SCENES.values()}
+    assert {"f:numerics", "F:Woodpile", "F:Diatomic", "f:singularity", "f:contour", "f:Lambda", "e:ortho"} <= labels
+
+
+def test_full_woodpile_grid_is_the_papers():
+    cfgs = [j.cfg for j in scenes.woodpile_jobs(scenes.WOODPILE_GRIDS[0], quick=False)]
+    assert {c.alpha for c in cfgs} == {1.5, 2.0, 2.5} and {c.delta for c in cfgs} == {5.0, 7.5, 10.0, 15.0}
+    assert {c.eps for c in cfgs} == {0.2, 0.25, 0.3}
+
+
+def test_above_band_grid_puts_the_resonance_above_the_edge():
+    from derive.woodpile import dispersion
+    g = next(g for g in scenes.WOODPILE_GRIDS if g.above)
+    for j in scenes.woodpile_jobs(g, quick=False):
+        c = j.cfg
+        # independent check: the linear heavy chain's edge 2 sqrt(alpha delta^(alpha-1)), and the
+        # generated acoustic branch at a small eta stays below it
+        edge = 2 * (c.alpha * c.delta ** (c.alpha - 1)) ** 0.5
+        assert c.k ** 0.5 / c.eta > edge
+        assert dispersion()[0](3.14159, c.alpha, c.delta, c.k, 0.05) ** 0.5 < edge * 1.01
+
+
+def test_equations_are_printed_by_sympy_with_the_papers_label():
+    from derive.woodpile import derive
+    steps = derive().steps()
+    text = latex.equations(steps, "t")
+    label, _, expr = next(s for s in steps if s[0] == "e:woodpile_sn")
+    assert "\\tag{e:woodpile\\_sn}" in text and sp.latex(expr) in text
+    assert text.count("\\tag{") == len(steps)
+
+
+def test_woodpile_scenes_never_trigger_the_diatomic_derivation(tmp_path):
+    code = ("from concurrent.futures import ThreadPoolExecutor\n"
+            "from reports import scenes\nfrom reports.sweep import Pool\n"
+            "from derive import diatomic, inner\n"
+            "for n in ('woodpile-derivation', 'woodpile-coefficients'):\n"
+            "    scenes.build(n, True, Pool(executor=ThreadPoolExecutor(1)), progress=False)\n"
+            "assert diatomic.derive.cache_info().currsize == 0\n"
+            "assert inner.diatomic_inner.cache_info().currsize == 0\n")
+    env = os.environ | {"NANOPTERA_BUILD": str(tmp_path / "b")}
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
+def test_a_scene_whose_runs_are_cached_runs_none(monkeypatch):
+    from reports import sweep
+    calls = []
+    monkeypatch.setitem(sweep.TASKS, "echo", lambda job: calls.append(1) or {"eta": job.cfg.eta})
+    job = sweep.Job("echo", scenes.SimulationConfig(1.5, 5.0, 0.3, 0.2))
+    monkeypatch.setitem(scenes.SCENES, "t", scenes.Scene("t", "x", "woodpile", "test", lambda q, rs: scenes.Output(
+        f"{rs[0]['eta']}"), lambda quick: [job], ("eta",)))
+    with ThreadPoolExecutor(1) as ex:
+        first = scenes.build("t", True, Pool(executor=ex), progress=False)
+        again = scenes.build("t", True, Pool(executor=ex), progress=False)
+    assert (first.stats.computed, again.stats.computed, again.stats.cached, len(calls)) == (1, 0, 1, 1)
+    assert again.output.latex == "0.2"
+
+
+@pytest.mark.skipif(not (shutil.which("latexmk") or shutil.which("pdflatex")), reason="no LaTeX installed")
+def test_report_compiles_without_errors():
+    from reports.report import write_report
+    with ThreadPoolExecutor(1) as ex:
+        rep = write_report(True, Pool(executor=ex), progress=False, names=NO_RUNS)
+    assert rep.pdf is not None and rep.pdf.exists(), rep.message
+    log = rep.tex.with_suffix(".log").read_text(errors="replace")
+    assert not latex.ERROR.search(log)
+    tex = rep.tex.read_text()
+    assert "\\part{The woodpile chain}" in tex and "\\part{The diatomic Hertzian chain}" in tex
+    assert "38.41" in tex and "identical" in tex and "differs" in tex
+
+
+@pytest.mark.slow
+def test_quick_report_end_to_end():
+    from reports.report import write_report
+    with Pool() as pool:
+        rep = write_report(True, pool, progress=False)
+    assert rep.pdf is None or not latex.ERROR.search(rep.tex.with_suffix(".log").read_text(errors="replace"))
