@@ -189,9 +189,11 @@ class WoodpileGrid:
 
 WOODPILE_FULL = {"alpha": (1.5, 2.0, 2.5), "delta": (5.0, 7.5, 10.0, 15.0), "eps": (0.2, 0.25, 0.3)}
 EXPONENT_WINDOW = (6.0, 22.0)  # Re(chi)/eta of the runs: tail above the noise floor, eta still small
+# quick: where the earlier panels were resolved and steady (Re(chi)/eta 12-20: tails 1e-8..1e-4)
+QUICK_EXPONENT_WINDOW = (12.0, 20.0)
 EDGE_MARGIN = 1.1  # above the band: sqrt(k)/eta >= 1.1 x band edge
 FULL_POINTS = 8
-QUICK_RUN = {"t_max": 1600.0}  # quick runs are not extended; their steady flag says whether that sufficed
+QUICK_RUN = {"t_max": 3200.0}  # quick runs are extended once at most; their steady flag says whether that sufficed
 WOODPILE_GRIDS = (WoodpileGrid("k1", 1.0, False, (0.2, 0.3), 3),
                   # k = 4: the above-band eta window then lies in the range of the k = 1 one
                   WoodpileGrid("above", 4.0, True, (0.3,), 2))
@@ -211,14 +213,16 @@ def band_edge(alpha: float, delta: float, k: float) -> float:
     return float(_frozen_band_edge()(alpha, delta, k))
 
 
-def eta_window(alpha: float, delta: float, eps: float, grid: WoodpileGrid) -> tuple[float, float]:
-    """eta with ``Re(chi)/eta`` in ``EXPONENT_WINDOW`` (generated exponent, proportional to 1/eta),
-    cut at ``sqrt(k)/eta = EDGE_MARGIN x band edge`` for the above-band grid."""
+def eta_window(alpha: float, delta: float, eps: float, grid: WoodpileGrid, quick: bool = False) -> tuple[float, float]:
+    """eta with ``Re(chi)/eta`` in ``EXPONENT_WINDOW`` (``QUICK_EXPONENT_WINDOW``; the generated
+    exponent is proportional to 1/eta), cut at ``sqrt(k)/eta = EDGE_MARGIN x band edge`` for the
+    above-band grid."""
     from derive.woodpile import numeric
     f = numeric()
     c = float(f.c_eps(alpha, delta, eps))
     per_eta = float(f.exponent(eps, 1.0, grid.k, c))
-    lo, hi = per_eta / EXPONENT_WINDOW[1], per_eta / EXPONENT_WINDOW[0]
+    window = QUICK_EXPONENT_WINDOW if quick else EXPONENT_WINDOW
+    lo, hi = per_eta / window[1], per_eta / window[0]
     if grid.above:
         hi = min(hi, np.sqrt(grid.k) / (EDGE_MARGIN * band_edge(alpha, delta, grid.k)))
     return lo, hi
@@ -235,7 +239,7 @@ def woodpile_jobs(grid: WoodpileGrid, quick: bool) -> list[Job]:
     for a in p["alpha"]:
         for d in p["delta"]:
             for e in p["eps"]:
-                lo, hi = eta_window(a, d, e, grid)
+                lo, hi = eta_window(a, d, e, grid, quick)
                 for h in np.linspace(lo, hi, grid.quick_points if quick else FULL_POINTS) if lo < hi else []:
                     jobs.append(Job("measure", SimulationConfig(a, d, e, float(h), grid.k, **extra)))
     return jobs
@@ -273,7 +277,7 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
                     ax.semilogy(x(ok), [r["ratio_nominal"] for r in ok], "o-", color=col, label=fr"$\epsilon={e}$")
                     ax.semilogy(x(ok), [r["ratio_measured"] for r in ok], "s--", mfc="none", color=col)
                     continue
-                lo, hi = eta_window(a, d, e, grid)
+                lo, hi = eta_window(a, d, e, grid, quick)
                 if lo < hi:
                     fine = np.linspace(lo, hi, 100)
                     ax.semilogy(fine, [woodpile.predict(a, d, e, h, grid.k)["amplitude"] for h in fine], color=col,
