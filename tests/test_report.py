@@ -105,4 +105,6 @@ def test_quick_report_end_to_end():
     from reports.report import write_report
     with Pool() as pool:
         rep = write_report(True, pool, progress=False)
+    if shutil.which("latexmk") or shutil.which("pdflatex"):
+        assert rep.pdf is not None and rep.pdf.exists(), rep.message
     assert rep.pdf is None or not latex.ERROR.search(rep.tex.with_suffix(".log").read_text(errors="replace"))
