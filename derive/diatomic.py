@@ -14,6 +14,7 @@ import mpmath
 import sympy as sp
 
 from . import inner, late_order, leading_order, singularities, stokes
+from .method import shared_steps
 from .models import c, delta, diatomic, eps, eta, xi
 from .steps import print_steps
 
@@ -77,11 +78,8 @@ class DiatomicDerivation:
 @lru_cache(maxsize=1)
 def derive() -> DiatomicDerivation:
     """Run the diatomic derivation once per process."""
-    model = diatomic()
-    lo = leading_order.derive_leading_order(model)
-    sings = singularities.nearest_singularities(lo.v0, {0: "1", -1: "0"})
-    rec = late_order.order_j_recursion(model, lo)
-    bal = late_order.late_order_balance(rec)
+    shared = shared_steps(diatomic(), {0: "1", -1: "0"})
+    lo, sings, rec, bal = shared.leading, shared.singularities, shared.recursion, shared.balance
     V = late_order.solve_prefactor(bal.prefactor_equation, sp.Symbol("Lambda_1-"))
     # chi ~ (xi - xi_1-)^(3/4) (e:chiloc2); V = Lambda/sqrt(chi') ~ (xi - xi_1-)^(1/8); simple pole
     beta2 = late_order.beta_from_local_behaviour(sp.Rational(3, 4), sp.Rational(1, 8), 1)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import sympy as sp
 from sympy.core.function import AppliedUndef
 
-from .models import ChainModel, n, t, u, v
+from .models import ChainModel, u, v
 
 q, omega = sp.symbols("q omega", real=True)
 _lam = sp.Symbol("lambda")

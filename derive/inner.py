@@ -24,7 +24,7 @@ from sympy.core.function import AppliedUndef
 
 from .late_order import beta_from_local_behaviour
 from .leading_order import LeadingOrder, derive_leading_order
-from .models import ChainModel, c, delta, diatomic, eta, k, n, u, v, xi
+from .models import ChainModel, c, delta, diatomic, eta, k, n, u, v
 from .singularities import Singularity, nearest_singularities, residue_at
 
 xb = sp.Symbol("xibar")

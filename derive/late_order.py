@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from .leading_order import LeadingOrder
-from .models import ChainModel, c, eta, n, t, u, v, xi
+from .models import ChainModel, c, eta, n, u, v, xi
 
 uj, vj, vjm1 = sp.Function("u_j"), sp.Function("v_j"), sp.Function("v_jm1")
 chi, Vp, Up = sp.Function("chi"), sp.Function("V"), sp.Function("U")

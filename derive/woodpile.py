@@ -12,7 +12,8 @@ from functools import lru_cache
 import sympy as sp
 
 from . import generate, inner, late_order, leading_order, singularities, stokes
-from .models import alpha, c, delta, eps, eta, k, woodpile, xi
+from .method import shared_steps
+from .models import alpha, woodpile, xi
 from .steps import print_steps
 
 
@@ -77,12 +78,9 @@ class WoodpileDerivation:
 @lru_cache(maxsize=1)
 def derive() -> WoodpileDerivation:
     """Run the woodpile derivation once per process."""
-    model = woodpile()
-    lo = leading_order.derive_leading_order(model)
-    sings = singularities.nearest_singularities(lo.v0, {0: "0", -1: "0"})
+    shared = shared_steps(woodpile(), {0: "0", -1: "0"})
+    lo, sings, rec, bal = shared.leading, shared.singularities, shared.recursion, shared.balance
     upper = next(s for s in sings if s.label == "xi_0+")
-    rec = late_order.order_j_recursion(model, lo)
-    bal = late_order.late_order_balance(rec)
     chi = late_order.solve_singulant(bal.singulant_equation, upper.location)
     Lam = sp.Symbol("Lambda")
     V = late_order.solve_prefactor(bal.prefactor_equation, Lam).subs(late_order.chi(xi), chi).doit()

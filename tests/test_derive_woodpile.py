@@ -1,5 +1,4 @@
 """Every derived woodpile coefficient against the paper's printed expression (labels cited)."""
-import mpmath
 import numpy as np
 import pytest
 import sympy as sp
@@ -94,7 +93,6 @@ def test_optimal_truncation(d):
 
 
 def test_far_field_is_this4(d):
-    Lam = -sp.I * delta * sp.sqrt(k) / ((alpha - 1) * c)
     x = sp.Symbol("x", real=True)
     printed = delta * sp.pi * sp.sqrt(k) / ((alpha - 1) * c * eta) * sp.exp(
         -sp.I * sp.sqrt(k) * (x - sp.I * sp.pi / (2 * eps)) / (c * eta))
