@@ -179,6 +179,7 @@ class AmplitudeFunctions:
     amplitude_paper_phase: object
     offset: float
     paper_offset: float
+    wavenumber: object  # (delta, eta, c): Im chi'(xi -> -oo) / eta, the tail's wavenumber in the formula
 
 
 @lru_cache(maxsize=1)
@@ -189,7 +190,8 @@ def amplitude_functions() -> AmplitudeFunctions:
     args = (delta, eta, c, Lam, R, Theta)
     fn = lambda e: sp.lambdify(args, e, "numpy")
     return AmplitudeFunctions(fn(ff.envelope), fn(ff.amplitude), fn(paper_amp), float(ff.offset),
-                              float(paper_offset))
+                              float(paper_offset),
+                              sp.lambdify((delta, eta, c), sp.im(ff.far_slope) / eta, "numpy"))
 
 
 def main(argv: list[str] | None = None) -> int:

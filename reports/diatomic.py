@@ -91,7 +91,7 @@ def config(delta_: float, eps_: float, eta_: float, **kw) -> SimulationConfig:
 
 def _measure(cfg: SimulationConfig, progress: bool) -> dict:
     prof = profiles(cfg.delta, cfg.eps)
-    formula_q = lambda s: float(np.sqrt(3) * cfg.delta**0.25 / (s * cfg.eta))  # chi'(-oo)/eta at speed s
+    formula_q = lambda s: float(amplitude_functions().wavenumber(cfg.delta, cfg.eta, s))  # at speed s
     optical_q = lambda s: resonant_wavenumber(lambda x: float(_optical()(x, cfg.delta, cfg.eta)), s, 4 * np.pi)
     m = run_until_steady(cfg, prof, lambda s: [formula_q(s), optical_q(s)], progress)
     tail, pulse = m.tail, m.pulse

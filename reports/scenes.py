@@ -586,7 +586,7 @@ def diatomic_discrepancies(quick: bool, results: list[dict]) -> Output:
         f"Richardson extrapolation of {lam.terms} partial values of e:Lambda (error estimate "
         f"{latex.number(float(lam.error_estimate), 2)}). The partial values decrease to the limit and first fall "
         f"below the printed {float(PAPER_LAMBDA):g} at $j = {crossing}$: the printed value is a partial value near "
-        "$j = 90$, not the limit.\n\n"
+        f"$j = {crossing}$, not the limit.\n\n"
         f"\\paragraph{{$\\Lambda_{{1+}} = {latex.math(ff.lambda_ratio)}\\,\\Lambda_{{1-}}$ (paper: "
         f"${latex.math(PAPER_LAMBDA_RATIO)}\\,\\Lambda_{{1-}}$).}} The inner problem at $\\xi_{{1+}}$, on the "
         "branch continued from the real axis, gives the coefficients $a_j^+ = i^j a_j^-$ and the ratio above, so the "
