@@ -20,7 +20,7 @@ import numpy as np
 from .chains import Profile
 from .integrators import SCHEMES, Counter, force_for
 from .simulate import Record, SimulationConfig, pulse_position, time_step
-from .window import window_at
+from .window import MovingWindow
 
 BATCHED = ("delta", "eps", "k")  # what may differ between members
 
@@ -28,11 +28,12 @@ Wave = tuple[Profile, Profile, Profile, Profile, float]  # u0, du0, v0, dv0, c o
 
 
 def batched_chain(cfgs: list[SimulationConfig]):
-    """One chain object whose parameters are columns ``(B, 1)``, one row per member."""
+    """One chain object whose :data:`BATCHED` parameters are columns ``(B, 1)``, one row per member;
+    the others are the members' common scalars (so the kernels keep their scalar fast paths)."""
     chains = [c.lattice() for c in cfgs]
     kind = type(chains[0])
-    cols = {f.name: np.array([[getattr(ch, f.name)] for ch in chains]) for f in fields(kind)}
-    return kind(**cols)
+    value = lambda name: np.array([[getattr(ch, name)] for ch in chains]) if name in BATCHED else getattr(chains[0], name)
+    return kind(**{f.name: value(f.name) for f in fields(kind)})
 
 
 def check_members(cfgs: list[SimulationConfig]) -> None:
@@ -55,7 +56,7 @@ class Batch:
     p: np.ndarray
     dt: float
     counter: Counter
-    site_index: np.ndarray
+    moving_window: MovingWindow
     times: list = field(default_factory=list)
     signal: list = field(default_factory=list)
     pulse: list = field(default_factory=list)
@@ -74,7 +75,7 @@ class Batch:
         chain = batched_chain(cfgs)
         x = np.stack([s[0] for s in states])
         p = np.stack([s[1] for s in states])
-        batch = cls(cfgs, chain, x, p, dt, force_for(chain, cfgs[0].integrator), singles[0].sites(M))
+        batch = cls(cfgs, chain, x, p, dt, force_for(chain, cfgs[0].integrator), MovingWindow(M, singles[0].sites(M)))
         batch._sample(0.0)
         return batch
 
@@ -100,7 +101,7 @@ class Batch:
         """Each member's window (e:window) about its own strain minimum."""
         positions, strain = self.chain.strain(xs)
         n_max = positions[np.argmin(strain, axis=-1)]
-        w = window_at(n_max[:, None, None], self.cfgs[0].sites, self.site_index)
+        w = self.moving_window(n_max)
         xs *= w
         ps *= w
 

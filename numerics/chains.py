@@ -16,9 +16,47 @@ import numpy as np
 Profile = Callable[[np.ndarray], np.ndarray]
 
 
+HALF_INTEGER_MAX = 8  # contact exponents m/2 up to this are evaluated by products and one sqrt
+
+
 def contact(compression: np.ndarray, alpha: float) -> np.ndarray:
-    """Hertzian contact force ``[compression]_+^alpha`` (1:gov1): zero, not NaN, once contact is lost."""
-    return np.maximum(compression, 0.0) ** alpha
+    """Hertzian contact force ``[compression]_+^alpha`` (1:gov1): zero, not NaN, once contact is lost.
+
+    For a half-integer or integer ``alpha`` (the Hertzian 3/2, the woodpile's 5/2, ...) the power is
+    a product of the base with one square root, about 3x cheaper than ``np.power`` and equal to it
+    to a few ulp (tests/test_numerics_woodpile.py); other exponents use ``np.power``.
+    """
+    c = np.maximum(compression, 0.0)
+    twice = 2.0 * alpha
+    if twice != round(twice) or not 1 <= twice <= 2 * HALF_INTEGER_MAX:
+        return c ** alpha
+    whole, half = divmod(int(round(twice)), 2)
+    out = np.sqrt(c) if half else np.ones_like(c)
+    for _ in range(whole):
+        out *= c
+    return out
+
+
+def neighbour_difference(f: np.ndarray, weight: float | np.ndarray) -> np.ndarray:
+    """``weight f_n - f_{n-1} - f_{n+1}`` on the periodic last axis, without ``np.roll``'s copies."""
+    out = weight * f
+    out[..., 1:] -= f[..., :-1]
+    out[..., :1] -= f[..., -1:]
+    out[..., :-1] -= f[..., 1:]
+    out[..., -1:] -= f[..., :1]
+    return out
+
+
+def shifted_difference(a: np.ndarray, b: np.ndarray, shift: int) -> np.ndarray:
+    """``a_n - b_{n - shift}`` (periodic, ``shift`` = +1 or -1) on the last axis, without a roll."""
+    out = a.copy()
+    if shift == 1:
+        out[..., 1:] -= b[..., :-1]
+        out[..., :1] -= b[..., -1:]
+    else:
+        out[..., :-1] -= b[..., 1:]
+        out[..., -1:] -= b[..., :1]
+    return out
 
 
 @dataclass(frozen=True)
@@ -41,16 +79,19 @@ class Woodpile:
         """``r1'' = 2 F(delta - r1_n) - F(delta - r1_{n-1}) - F(delta - r1_{n+1}) - k (r1 - r2)``,
         ``eta^2 r2'' = k (r1 - r2)`` (the equations below e:window)."""
         r1, r2 = x[..., 0, :], x[..., 1, :]
-        f = contact(self.delta - r1, self.alpha)
-        spring = self.k * (r1 - r2)
-        a1 = 2.0 * f - np.roll(f, 1, axis=-1) - np.roll(f, -1, axis=-1) - spring
-        return np.stack([a1, spring / self.eta**2], axis=-2)
+        out = np.empty_like(x)
+        spring = np.subtract(r1, r2, out=out[..., 1, :])
+        spring *= self.k
+        out[..., 0, :] = neighbour_difference(contact(self.delta - r1, self.alpha), 2.0)
+        out[..., 0, :] -= spring
+        spring /= self.eta**2
+        return out
 
     def contact_accel(self, x: np.ndarray) -> np.ndarray:
         """:meth:`relative` without the resonator springs: the contact forces alone (on ``r1``)."""
-        f = contact(self.delta - x[..., 0, :], self.alpha)
-        a1 = 2.0 * f - np.roll(f, 1, axis=-1) - np.roll(f, -1, axis=-1)
-        return np.stack([a1, np.zeros_like(a1)], axis=-2)
+        out = np.zeros_like(x)
+        out[..., 0, :] = neighbour_difference(contact(self.delta - x[..., 0, :], self.alpha), 2.0)
+        return out
 
     def resonator_flow(self, x: np.ndarray, p: np.ndarray, h: float) -> None:
         """Exact flow over ``h``, in place, of the springs alone: ``r1'' = -k w``, ``eta^2 r2'' = k w``,
@@ -146,9 +187,12 @@ class Diatomic:
         fe = contact(self.delta - x[..., 0, :], self.alpha)
         fo = contact(self.delta - x[..., 1, :], self.alpha)
         w = 1.0 / self.eta**2
-        ae = (1 + w) * fe - np.roll(fo, 1, axis=-1) - w * fo
-        ao = (1 + w) * fo - w * fe - np.roll(fe, -1, axis=-1)
-        return np.stack([ae, ao], axis=-2)
+        out = np.empty_like(x)
+        out[..., 0, :] = shifted_difference((1 + w) * fe, fo, 1)
+        out[..., 0, :] -= w * fo
+        out[..., 1, :] = shifted_difference((1 + w) * fo, fe, -1)
+        out[..., 1, :] -= w * fe
+        return out
 
     def absolute(self, x: np.ndarray, twist: float = 0.0) -> np.ndarray:
         """Accelerations of ``u(2n)``, ``v(2n+1)`` themselves (e:diatomic1)-(e:diatomic2)."""
@@ -160,6 +204,17 @@ class Diatomic:
         au = np.roll(fo, 1, axis=-1) - fe
         av = (fe - fo) / self.eta**2
         return np.stack([au, av], axis=-2)
+
+    def energy_absolute(self, x: np.ndarray, p: np.ndarray, twist: float = 0.0) -> float:
+        """Total energy of the absolute-coordinate chain whose accelerations are :meth:`absolute`:
+        kinetic (light mass ``eta^2``) plus ``[delta - r]_+^(alpha+1)/(alpha+1)`` over both bonds."""
+        uu, vv = x[..., 0, :], x[..., 1, :]
+        unext = np.roll(uu, -1, axis=-1)
+        unext[..., -1] += twist
+        kinetic = 0.5 * np.sum(p[..., 0, :] ** 2 + self.eta**2 * p[..., 1, :] ** 2, axis=-1)
+        bonds = (np.maximum(self.delta + uu - vv, 0.0) ** (self.alpha + 1)  # bond (2n, 2n+1)
+                 + np.maximum(self.delta + vv - unext, 0.0) ** (self.alpha + 1))  # bond (2n+1, 2n+2)
+        return kinetic + np.sum(bonds, axis=-1) / (self.alpha + 1)
 
     def fastest_frequency(self, max_compression: float) -> float:
         """Gershgorin bound on the linear frequencies at the largest compression."""

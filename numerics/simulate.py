@@ -15,7 +15,7 @@ from tqdm import tqdm
 
 from .chains import Diatomic, Profile, Woodpile
 from .integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, force_for, stability_limit
-from .window import window_at
+from .window import MovingWindow
 
 
 @dataclass(frozen=True)
@@ -134,7 +134,7 @@ class Simulation:
     steps: int = 0
     wall_s: float = 0.0
     counter: Counter | None = None
-    site_index: np.ndarray | None = None
+    moving_window: MovingWindow | None = None
 
     @classmethod
     def start(cls, cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0: Profile,
@@ -144,7 +144,8 @@ class Simulation:
         chain.cells(cfg.sites)
         x, p = chain.initial_state(u0, du0, v0, dv0, c, cfg.sites, cfg.sites / 4)
         dt = time_step(chain, cfg, float(np.max(np.abs(x))))
-        sim = cls(cfg, chain, x, p, dt, counter=force_for(chain, cfg.integrator), site_index=chain.sites(cfg.sites))
+        sim = cls(cfg, chain, x, p, dt, counter=force_for(chain, cfg.integrator),
+                  moving_window=MovingWindow(cfg.sites, chain.sites(cfg.sites)))
         sim._sample(0.0)
         return sim
 
@@ -162,7 +163,7 @@ class Simulation:
 
     def _window(self, xs: np.ndarray, ps: np.ndarray) -> None:
         pos, strain = self.chain.strain(xs)
-        w = window_at(float(pos[np.argmin(strain)]), self.cfg.sites, self.site_index)
+        w = self.moving_window(pos[np.argmin(strain)])
         xs *= w
         ps *= w
 

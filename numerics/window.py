@@ -16,3 +16,29 @@ def window_at(n_max: float, M: int, sites: np.ndarray) -> np.ndarray:
     the pulse maximum ``n_max`` (e:window); distances are periodic, so it follows the pulse round."""
     K = (sites - n_max + M / 8 + M / 2) % M - M / 2
     return window(K, M)
+
+
+class MovingWindow:
+    """``window_at`` for one run or a batch (``n_max`` a scalar or one per member), kept between
+    steps: the pulse maximum sits on a bond, a discrete position, so a member's window is
+    recomputed only when its maximum has moved to another bond; the result is the same array
+    ``window_at`` gives."""
+
+    def __init__(self, M: int, sites: np.ndarray) -> None:
+        self.M, self.sites = M, sites
+        self.at: np.ndarray | None = None
+        self.w: np.ndarray | None = None
+
+    def __call__(self, n_max: float | np.ndarray) -> np.ndarray:
+        n_max = np.asarray(n_max, float)
+        if self.at is None or self.at.shape != n_max.shape:
+            self.at, self.w = n_max.copy(), window_at(n_max[..., None, None], self.M, self.sites)
+            return self.w
+        moved = self.at != n_max
+        if moved.any():
+            if n_max.ndim == 0:
+                self.w = window_at(float(n_max), self.M, self.sites)
+            else:
+                self.w[moved] = window_at(n_max[moved][:, None, None], self.M, self.sites)
+            self.at = n_max.copy()
+        return self.w

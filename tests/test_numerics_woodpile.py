@@ -25,6 +25,15 @@ def test_contact_law_at_and_past_loss_of_contact():
     assert f[-1] == pytest.approx(2.0**1.5)
 
 
+@pytest.mark.parametrize("alpha", [1.0, 1.5, 2.0, 2.5, 3.5, 1.1, 9.5])
+def test_contact_products_equal_the_power(alpha):
+    """The sqrt-and-products path for half-integer alpha against np.power; 1.1 and 9.5 take np.power
+    itself. 4 ulp: up to four correctly rounded products and one correctly rounded sqrt."""
+    comp = np.linspace(-1.0, 8.0, 1001)
+    ref = np.maximum(comp, 0.0) ** alpha
+    assert np.all(np.abs(contact(comp, alpha) - ref) <= 4 * np.finfo(float).eps * ref)
+
+
 def test_open_contact_gives_no_nan_in_the_kernel():
     chain = Woodpile(A, 0.1, K, H)
     x = np.zeros((2, 16))
