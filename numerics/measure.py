@@ -100,15 +100,24 @@ def measure_pulse(record: Record, r1_model: Callable[[np.ndarray, float], np.nda
 def _demodulate(record: Record, signal: np.ndarray, samples: np.ndarray, lo: float, hi: float,
                 q: np.ndarray) -> np.ndarray:
     """Complex amplitudes ``Z[s, i]`` of ``signal`` at wavenumbers ``q[i]`` over ``lo <= zeta <= hi``,
-    windowed by a Blackman-Harris function of the pulse-frame coordinate."""
-    out = np.empty((samples.size, q.size), complex)
-    for row, s in enumerate(samples):
-        zeta = frame(record.signal_sites, record.pulse[s], record.length)
-        m = (zeta >= lo) & (zeta <= hi)
-        z, y = zeta[m], signal[s, m]
-        w = blackman_harris((z - lo) / (hi - lo))
-        out[row] = 2 * (w * y) @ np.exp(-1j * np.outer(z, q)) / w.sum()
-    return out
+    windowed by a Blackman-Harris function of the pulse-frame coordinate ``zeta``.
+
+    The signal sites are evenly spaced, ``n_j = n_0 + h j``, so in each sample the segment is a
+    run of consecutive sites (periodic) from the first one at or past ``lo``, and on it
+    ``zeta = zeta_0 + h j``: each sample's sum is then one row of a matrix product with
+    ``exp(-i q h j)``, times ``exp(-i q zeta_0)``."""
+    sites, L = record.signal_sites, record.length
+    n0, h = sites[0], sites[1] - sites[0]
+    X = record.pulse[samples]
+    first = np.ceil((lo + X - n0) / h)  # unwrapped index of the first site with zeta >= lo
+    zeta0 = n0 + h * first - X
+    j = np.arange(int(np.ceil((hi - lo) / h)) + 1)
+    zeta = zeta0[:, None] + h * j[None, :]
+    w = np.where(zeta <= hi, blackman_harris((zeta - lo) / (hi - lo)), 0.0)
+    idx = (first.astype(int)[:, None] + j[None, :]) % sites.size
+    wy = w * np.take_along_axis(signal[samples], idx, axis=1)
+    Z = (wy @ np.exp(-1j * h * np.outer(j, q))) * np.exp(-1j * np.outer(zeta0, q))
+    return 2 * Z / w.sum(axis=1)[:, None]
 
 
 def _time_average(Z: np.ndarray) -> np.ndarray:
@@ -116,6 +125,24 @@ def _time_average(Z: np.ndarray) -> np.ndarray:
     acoustic radiation at the same spatial pattern, leaks in at -92 dB instead of a rectangle's 1/(omega T)."""
     w = blackman_harris(np.linspace(0, 1, Z.shape[0]))
     return w @ Z / w.sum()
+
+
+MIN_SEGMENT = 64  # sites: the shortest tail segment measured (16 bins of the floor's offsets fit the band)
+SEGMENT_SITES = 192  # sites of tail segment a planned domain holds: below ~190 the woodpile floor rises ~10x (delta = 5, eps = 0.3)
+
+
+def tail_segment(length: int, pulse_width: float, bandpassed: bool) -> tuple[float, float]:
+    """Pulse-frame segment ``(lo, hi)`` behind the pulse where the tail is measured: from ``10``
+    pulse widths + 20 sites behind the pulse to 8 sites (40 when band-passed) inside the window's
+    zero zone at ``7 length/16`` (e:window)."""
+    return -(7 * length / 16 - (40 if bandpassed else 8)), -(10 * pulse_width + 20)
+
+
+def smallest_domain(pulse_width: float, bandpassed: bool, segment: float = SEGMENT_SITES,
+                    multiple: int = 64) -> int:
+    """Fewest sites (a multiple of ``multiple``) whose :func:`tail_segment` holds ``segment`` sites."""
+    need = (10 * pulse_width + 20 + (40 if bandpassed else 8) + segment) * 16 / 7
+    return int(multiple * np.ceil(need / multiple))
 
 
 def measure_tail(record: Record, candidates: list[float], speed: float, pulse_width: float,
@@ -133,8 +160,8 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
     zero zone and the last ``FILTER_SETTLE`` time units are dropped, where the filter rings.
     """
     L = record.length
-    lo, hi = -(7 * L / 16 - (40 if bandwidth else 8)), -(10 * pulse_width + 20)
-    if hi - lo < 64:
+    lo, hi = tail_segment(L, pulse_width, bool(bandwidth))
+    if hi - lo < MIN_SEGMENT:
         raise ValueError("domain too short for a tail segment behind the pulse: increase sites")
     t = record.times
     end = t[-1] - (FILTER_SETTLE if bandwidth else 0.0)

@@ -24,7 +24,12 @@ class SimulationConfig:
     diatomic chain, cells for the woodpile). ``k`` is the woodpile's spring, unused by the diatomic
     chain; ``t_max`` bounds the extension of a run whose tail is not yet steady. ``dt``, when given,
     forces the time step (it must divide ``sample_dt`` and be stable, see :func:`time_step`); ``rtol``
-    sets the tolerance of the ``solve_ivp`` schemes (``atol = rtol/100``)."""
+    sets the tolerance of the ``solve_ivp`` schemes (``atol = rtol/100``). ``target``, when given, is
+    the relative error the measured tail amplitude must reach: the run is then planned from it
+    (``reports.measurement.run_to_target``: ``sites``, ``dt_per_period`` and ``t_final`` are where
+    the plan starts). ``precision`` is the state's float type: ``"longdouble"`` (numpy's extended
+    type, 64-bit mantissa on x86) lowers the round-off floor of a tail, at the cost of scalar
+    arithmetic; fixed-step schemes only. The recorded signals are kept in double."""
 
     alpha: float
     delta: float
@@ -41,6 +46,8 @@ class SimulationConfig:
     t_max: float = 6400.0
     dt: float | None = None
     rtol: float | None = None
+    target: float | None = None
+    precision: str = "double"
 
     def key(self) -> dict:
         return asdict(self)
@@ -51,6 +58,18 @@ class SimulationConfig:
         if self.chain == "diatomic":
             return Diatomic(self.alpha, self.delta, self.eta)
         raise ValueError(f"unknown chain {self.chain!r}")
+
+
+PRECISIONS = {"double": np.float64, "longdouble": np.longdouble}
+
+
+def state_type(cfg: SimulationConfig) -> type:
+    """The float type of the state (ValueError for an unknown precision or an adaptive scheme)."""
+    if cfg.precision not in PRECISIONS:
+        raise ValueError(f"unknown precision {cfg.precision!r}: choose from {', '.join(PRECISIONS)}")
+    if cfg.precision != "double" and cfg.integrator not in SPLITTINGS:
+        raise ValueError(f"precision {cfg.precision!r} needs a fixed-step scheme, not {cfg.integrator!r}")
+    return PRECISIONS[cfg.precision]
 
 
 @dataclass
@@ -142,7 +161,7 @@ class Simulation:
         """Leading-order travelling wave (generated ``u0``, ``v0`` and derivatives) at ``M/4``."""
         chain = cfg.lattice()
         chain.cells(cfg.sites)
-        x, p = chain.initial_state(u0, du0, v0, dv0, c, cfg.sites, cfg.sites / 4)
+        x, p = (y.astype(state_type(cfg)) for y in chain.initial_state(u0, du0, v0, dv0, c, cfg.sites, cfg.sites / 4))
         dt = time_step(chain, cfg, float(np.max(np.abs(x))))
         sim = cls(cfg, chain, x, p, dt, counter=force_for(chain, cfg.integrator),
                   moving_window=MovingWindow(cfg.sites, chain.sites(cfg.sites)))
@@ -158,7 +177,7 @@ class Simulation:
         if self.pulse:
             raw += self.cfg.sites * np.round((self.pulse[-1] - raw) / self.cfg.sites)  # unwrap
         self.times.append(t)
-        self.signal.append(self.chain.tail_signal(self.x)[1].copy())
+        self.signal.append(self.chain.tail_signal(self.x)[1].astype(float))
         self.pulse.append(raw)
 
     def _window(self, xs: np.ndarray, ps: np.ndarray) -> None:
@@ -192,7 +211,7 @@ class Simulation:
         sites = self.chain.tail_signal(self.x)[0]
         strain_sites, strain = self.chain.strain(self.x)
         return Record(np.array(self.times), np.array(self.signal), sites, np.array(self.pulse),
-                      strain_sites, strain.copy(), self.cfg.sites, self.dt, self.steps,
+                      strain_sites, strain.astype(float), self.cfg.sites, self.dt, self.steps,
                       self.counter.calls, self.wall_s)
 
 

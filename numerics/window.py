@@ -19,26 +19,34 @@ def window_at(n_max: float, M: int, sites: np.ndarray) -> np.ndarray:
 
 
 class MovingWindow:
-    """``window_at`` for one run or a batch (``n_max`` a scalar or one per member), kept between
-    steps: the pulse maximum sits on a bond, a discrete position, so a member's window is
-    recomputed only when its maximum has moved to another bond; the result is the same array
-    ``window_at`` gives."""
+    """``window_at`` for one run or a batch (``n_max`` a scalar or one per member), kept between steps.
+
+    The pulse maximum sits on a bond midpoint ``j + 1/2`` and the sites are integers, so the window
+    is a function of the integer ``(site - j) mod M``: it is tabulated once, and each step only
+    looks its entries up, for the members whose maximum has moved to another bond."""
 
     def __init__(self, M: int, sites: np.ndarray) -> None:
-        self.M, self.sites = M, sites
+        self.M, self.sites = M, sites.astype(int)
+        self.table = window_at(0.5, M, np.arange(M, dtype=float))  # offsets d = site - j, j = 0
         self.at: np.ndarray | None = None
         self.w: np.ndarray | None = None
+
+    def _lookup(self, n_max: np.ndarray) -> np.ndarray:
+        j = np.floor(n_max).astype(int)
+        if np.any(n_max - j != 0.5):
+            return window_at(n_max[..., None, None], self.M, self.sites)  # off a bond midpoint: direct
+        return self.table[(self.sites - j[..., None, None]) % self.M]
 
     def __call__(self, n_max: float | np.ndarray) -> np.ndarray:
         n_max = np.asarray(n_max, float)
         if self.at is None or self.at.shape != n_max.shape:
-            self.at, self.w = n_max.copy(), window_at(n_max[..., None, None], self.M, self.sites)
+            self.at, self.w = n_max.copy(), self._lookup(n_max)
             return self.w
         moved = self.at != n_max
         if moved.any():
             if n_max.ndim == 0:
-                self.w = window_at(float(n_max), self.M, self.sites)
+                self.w = self._lookup(n_max)
             else:
-                self.w[moved] = window_at(n_max[moved][:, None, None], self.M, self.sites)
+                self.w[moved] = self._lookup(n_max[moved])
             self.at = n_max.copy()
         return self.w

@@ -2,13 +2,14 @@
 
 For each case (the woodpile and the diatomic chain, an easy and a hard parameter set) every scheme
 runs at several steps (``solve_ivp`` at several tolerances) from the same leading-order wave, and
-each point records its error, wall time and force evaluations. The woodpile's error is that of the
-measured tail amplitude (``numerics.measure``, as a scene measures it) and, separately, the largest
-energy error of a short run in absolute coordinates without the window; the diatomic chain's is the
-state error ``max |x - x_ref| / max |x_ref|`` at the end of the run (its tail measurement is being
-reworked elsewhere). The reference is Blanes-Moan at ``REF_STEPS`` steps a period; its error is
-estimated from the same run at half as many steps (4th order: the difference over 15) and reported
-with the points. Timings depend on the machine and its load: they are printed, never asserted.
+each point records its error, wall time and force evaluations. The error is the relative error of
+the measured tail amplitude of ``v`` (``numerics.measure.measure_tail`` with the chain's candidate
+wavenumbers, settle fraction and band-pass, as ``reports.measurement.run_until_steady`` calls it;
+for the diatomic chain the magnitude ``amplitude_v``, as the report's amplitude, not its sign) and,
+separately, the largest energy error of a short run in absolute coordinates without the window. The
+reference is Blanes-Moan at ``REF_STEPS`` steps a period; its error is estimated from the same run at
+half as many steps (4th order: the difference over 15) and reported with the points, with its tail
+amplitude and noise floor. Timings depend on the machine and its load: they are printed, never asserted.
 """
 from __future__ import annotations
 
@@ -16,16 +17,19 @@ import argparse
 import json
 import time
 from dataclasses import dataclass, replace
+from typing import Callable
 
 import numpy as np
 
 from derive.woodpile import numeric
 from numerics.batch import Batch
+from numerics.chains import Diatomic, Woodpile
 from numerics.integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, force_for
-from numerics.measure import measure_pulse, measure_tail
+from numerics.measure import TailMeasurement, measure_pulse, measure_tail
 from numerics.simulate import Record, Simulation, SimulationConfig
 
 from . import diatomic, woodpile
+from .measurement import Profiles
 from .scenes import BUILD
 
 REF_STEPS = 48.0  # Blanes-Moan steps a period for the reference (its error: module docstring)
@@ -36,19 +40,23 @@ TARGET = 1e-4  # tail-amplitude error at which force evaluations are compared
 class Case:
     name: str
     cfg: SimulationConfig
-    measure: str  # "tail" or "state"
 
 
 def cases(quick: bool) -> list[Case]:
     """Easy: the tail well above the floor at moderate stiffness; hard: stiffer light particles and
-    a smaller tail (woodpile eta = 0.2, sqrt(k)/eta just above the acoustic band)."""
+    a smaller tail (woodpile delta = 5, eta = 0.2, sqrt(k)/eta just above the acoustic band; diatomic eta = 0.36,
+    tail ~4e-7 midway in 1/eta between the measured anti-resonances 0.424 and 0.316). The diatomic
+    runs are sampled as the report samples them (``reports.diatomic.config``)."""
     size = dict(sites=512, t_final=400.0) if quick else dict(sites=1024, t_final=1600.0)
-    # state error without the window: applied every step, it damps its ramp by a dt-dependent amount
-    state = dict(sites=256, t_final=100.0, window=False) if quick else dict(sites=512, t_final=400.0, window=False)
-    return [Case("woodpile-easy", SimulationConfig(1.5, 5.0, 0.3, 0.4, 1.0, **size), "tail"),
-            Case("woodpile-hard", SimulationConfig(1.5, 5.0, 0.3, 0.2, 1.0, **size), "tail"),
-            Case("diatomic-easy", SimulationConfig(1.5, 5.0, 0.5, 0.5, chain="diatomic", **state), "state"),
-            Case("diatomic-hard", SimulationConfig(1.5, 5.0, 0.5, 0.25, chain="diatomic", **state), "state")]
+    # the diatomic tail at M = 512 is steady (its first 3/4 within 1%, the report's test) from t ~ 500;
+    # not eta = 0.28: its tail (3e-10) scatters by ~1e-5 between time steps instead of converging, too near TARGET
+    size_d = dict(size, t_final=500.0) if quick else size
+    # woodpile easy: delta = 10, eta = 0.25, tail ~4e-4 with its floor below 1e-3 of it even at M = 512
+    # (not eta = 0.4 at delta = 5: there the tail, ~2e-7, is within 10x of the floor)
+    return [Case("woodpile-easy", SimulationConfig(1.5, 10.0, 0.3, 0.25, 1.0, **size)),
+            Case("woodpile-hard", SimulationConfig(1.5, 5.0, 0.3, 0.2, 1.0, **size)),
+            Case("diatomic-easy", diatomic.config(5.0, 0.5, 0.5, **size_d)),
+            Case("diatomic-hard", diatomic.config(5.0, 0.5, 0.36, **size_d))]
 
 
 def settings(quick: bool) -> dict[str, list[float]]:
@@ -68,7 +76,7 @@ def configure(cfg: SimulationConfig, scheme: str, setting: float) -> SimulationC
     return replace(cfg, integrator=scheme, rtol=float(setting))
 
 
-def wave(cfg: SimulationConfig):
+def wave(cfg: SimulationConfig) -> tuple[Profiles, tuple]:
     prof = woodpile.profiles(cfg.alpha, cfg.delta, cfg.eps) if cfg.chain == "woodpile" else \
         diatomic.profiles(cfg.delta, cfg.eps)
     return prof, (prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
@@ -80,27 +88,48 @@ def integrate(cfg: SimulationConfig) -> Simulation:
     return sim
 
 
-def tail_amplitude(cfg: SimulationConfig, rec: Record) -> float:
-    """The woodpile's tail amplitude of ``v``, measured as reports.woodpile measures it."""
+def candidates(cfg: SimulationConfig) -> Callable[[float], list[float]]:
+    """The chain's candidate tail wavenumbers at a pulse speed, as its report module searches them."""
+    if cfg.chain == "diatomic":
+        return diatomic.candidates(cfg.delta, cfg.eta)
     f = numeric()
+    return lambda s: [float(f.wavenumber(cfg.eta, cfg.k, s)),
+                      woodpile.optical_crossing(cfg.alpha, cfg.delta, cfg.eta, cfg.k, s)]
+
+
+def tail(cfg: SimulationConfig, rec: Record) -> TailMeasurement:
+    """The tail of ``v`` on a whole run, measured as ``reports.measurement.run_until_steady`` does."""
     prof = wave(cfg)[0]
     pulse = measure_pulse(rec, prof.strain, cfg.eps)
-    cands = [float(f.wavenumber(cfg.eta, cfg.k, pulse.speed)),
-             woodpile.optical_crossing(cfg.alpha, cfg.delta, cfg.eta, cfg.k, pulse.speed)]
-    return measure_tail(rec, cands, pulse.speed, prof.width, cfg.lattice().tail_to_v).amplitude_v
+    return measure_tail(rec, candidates(cfg)(pulse.speed), pulse.speed, prof.width, cfg.lattice().tail_to_v,
+                        prof.settle, prof.bandwidth)
+
+
+def absolute_state(chain: Woodpile | Diatomic, r: np.ndarray,
+                   pr: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Absolute ``u``, ``v``, their velocities and the twist (``u(n + M) = u(n) + twist``) of a relative
+    state, with the first particle at 0 and the centre of mass at rest. The woodpile's rows are the
+    differences of ``u`` and of ``v``; the diatomic's interleave, and their site-ordered strains
+    (:meth:`Diatomic.strain`) are the differences of the particles ``u(0), v(1), u(2), ...``."""
+    cum = lambda y: np.concatenate([np.zeros((*y.shape[:-1], 1)), np.cumsum(y, axis=-1)[..., :-1]], axis=-1)
+    if isinstance(chain, Diatomic):
+        rows = lambda y: cum(chain.strain(y)[1]).reshape(-1, 2).T  # particle 2n + j in row j
+        x, p, twist = rows(r), rows(pr), float(np.sum(r))
+    else:
+        x, p, twist = cum(r), cum(pr), float(np.sum(r[0]))
+    mass = np.array([[1.0], [chain.eta**2]])
+    p -= np.sum(mass * p) / (np.sum(mass) * p.shape[-1])
+    return x, p, twist
 
 
 def energy_error(cfg: SimulationConfig, sites: int = 128, t: float = 50.0) -> float:
-    """Largest relative energy error over ``t`` of the woodpile in absolute coordinates, no window,
-    at the scheme's step (the springs' accelerations are removed for the exact-linear splittings)."""
-    chain = cfg.lattice()
-    r, pr = chain.initial_state(*wave(cfg)[1], sites, sites / 2)
-    cum = lambda y: np.concatenate([np.zeros((2, 1)), np.cumsum(y, axis=1)[:, :-1]], axis=1)
-    x, p, twist = cum(r), cum(pr), float(np.sum(r[0]))
-    p -= p.mean(axis=1, keepdims=True)
-    full = lambda y: chain.absolute(y, twist)
+    """Largest relative energy error over ``t`` of the chain in absolute coordinates, no window, at
+    the scheme's step (the springs' accelerations are removed for the exact-linear splittings)."""
     if cfg.rtol is not None:
         return float("nan")  # adaptive schemes: their energy error follows their tolerance, not measured
+    chain = cfg.lattice()
+    x, p, twist = absolute_state(chain, *chain.initial_state(*wave(cfg)[1], sites, sites / 2))
+    full = lambda y: chain.absolute(y, twist)
     accel = force_for(chain, cfg.integrator)
     if accel.flow is not None:
         accel = Counter(lambda y: full(y) + np.stack([chain.k * (y[0] - y[1]), -chain.k * (y[0] - y[1]) / chain.eta**2]),
@@ -116,38 +145,30 @@ def energy_error(cfg: SimulationConfig, sites: int = 128, t: float = 50.0) -> fl
     return worst
 
 
-def observable(case: Case, x: np.ndarray, rec: Record):
-    """What a case's error is taken on: the tail amplitude, or the final state ``x``."""
-    return tail_amplitude(case.cfg, rec) if case.measure == "tail" else x.copy()
+def error(value: float, ref: float) -> float:
+    return float(abs(value - ref) / abs(ref))
 
 
-def error(case: Case, value, ref) -> float:
-    if case.measure == "tail":
-        return float(abs(value - ref) / abs(ref))
-    return float(np.max(np.abs(value - ref)) / np.max(np.abs(ref)))
-
-
-def reference(case: Case) -> tuple[object, float]:
-    """Blanes-Moan at REF_STEPS and its error estimate from REF_STEPS/2 (difference / (2^4 - 1))."""
+def reference(case: Case) -> tuple[TailMeasurement, float]:
+    """Blanes-Moan at REF_STEPS: its tail, and its error estimate from REF_STEPS/2 (difference / (2^4 - 1))."""
     fine, half = (integrate(configure(case.cfg, "blanes_moan4", s)) for s in (REF_STEPS, REF_STEPS / 2))
-    vf, vh = observable(case, fine.x, fine.record()), observable(case, half.x, half.record())
-    return vf, error(case, vh, vf) / 15.0
+    ref = tail(case.cfg, fine.record())
+    return ref, error(tail(case.cfg, half.record()).amplitude_v, ref.amplitude_v) / 15.0
 
 
-def point(case: Case, scheme: str, setting: float, ref) -> dict:
+def point(case: Case, scheme: str, setting: float, ref: float) -> dict:
+    """One run of ``scheme`` at ``setting``: its tail-amplitude error against ``ref``, energy error
+    (fixed-step schemes), cost."""
     cfg = configure(case.cfg, scheme, setting)
     sim = integrate(cfg)
     rec = sim.record()
-    out = {"case": case.name, "scheme": scheme, "setting": setting, "dt": rec.dt, "steps": rec.steps,
-           "force_evals": rec.force_evals, "wall_s": rec.wall_s,
-           "error": error(case, observable(case, sim.x, rec), ref),
-           "ns_per_site_step": 1e9 * rec.wall_s / max(rec.steps, 1) / (2 * sim.x.shape[-1])}
-    if case.cfg.chain == "woodpile":
-        out["energy_error"] = energy_error(cfg)
-    return out
+    return {"case": case.name, "scheme": scheme, "setting": setting, "dt": rec.dt, "steps": rec.steps,
+            "force_evals": rec.force_evals, "wall_s": rec.wall_s,
+            "error": error(tail(cfg, rec).amplitude_v, ref), "energy_error": energy_error(cfg),
+            "ns_per_site_step": 1e9 * rec.wall_s / max(rec.steps, 1) / (2 * sim.x.shape[-1])}
 
 
-def batched_points(case: Case, ref, size: int) -> tuple[dict, float]:
+def batched_points(case: Case, ref: float, size: int) -> tuple[dict, float]:
     """Verlet at 40 steps a period, ``size`` members over eps (the case's first): the first member's
     error and wall-time share, and the speedup, wall per run one at a time over batched."""
     cfgs = [replace(case.cfg, eps=case.cfg.eps * (1 - 0.02 * j)) for j in range(size)]
@@ -156,10 +177,9 @@ def batched_points(case: Case, ref, size: int) -> tuple[dict, float]:
     rec = batch.records()[0]
     singles = [integrate(replace(c, dt=batch.dt)) for c in cfgs]
     one_at_a_time = sum(s.wall_s for s in singles) / size
-    value = observable(case, batch.x[0], rec)
     pt = {"case": case.name, "scheme": f"verlet-batched-{size}", "setting": 40.0, "dt": rec.dt,
           "steps": rec.steps, "force_evals": rec.force_evals, "wall_s": rec.wall_s,
-          "error": error(case, value, ref), "one_at_a_time_wall_s": one_at_a_time,
+          "error": error(tail(case.cfg, rec).amplitude_v, ref), "one_at_a_time_wall_s": one_at_a_time,
           "ns_per_site_step": 1e9 * rec.wall_s / rec.steps / (2 * batch.x.shape[-1])}
     return pt, one_at_a_time / rec.wall_s
 
@@ -183,10 +203,10 @@ def cost_at(points: list[dict], key: str, order: int, target: float = TARGET) ->
 
 
 def machine_rates(n: int = 2048, repeat: int = 2000) -> dict:
-    """ns per element of one simple numpy operation and of ``x**1.5`` on arrays of ``n`` (in cache)."""
+    """ns per element of one simple numpy operation and of a square root on arrays of ``n`` (in cache)."""
     a, b, c = np.random.default_rng(0).random((3, n)) + 1.0
     rate = {}
-    for name, op in (("simple", lambda: np.add(a, b, out=c)), ("pow", lambda: np.power(a, 1.5, out=c))):
+    for name, op in (("simple", lambda: np.add(a, b, out=c)), ("sqrt", lambda: np.sqrt(a, out=c))):
         start = time.perf_counter()
         for _ in range(repeat):
             op()
@@ -195,47 +215,68 @@ def machine_rates(n: int = 2048, repeat: int = 2000) -> dict:
 
 
 # numpy passes over the state per site (entry) in one woodpile Verlet step, counted in
-# Woodpile.relative (12 per cell: 6 an entry, plus 1 pow per cell), the three updates (6), the
-# window (about 12: argmin, window_at's 9 elementwise passes, two products)
-PASSES_PER_SITE = 24
-POW_PER_SITE = 0.5
+# Woodpile.relative (12 per cell, 6 an entry: the contact's shift, clip and product, the neighbour
+# differences, the spring), the kick and drift (4), the window (argmin and two products: 2.5; its
+# recomputation when the pulse moves to another bond is left out), plus one sqrt per cell (alpha = 3/2)
+PASSES_PER_SITE = 12.5
+SQRT_PER_SITE = 0.5
 
 
-def cost_summary(points: list[dict], case: str, sites: int) -> dict:
-    rates = machine_rates(2 * sites)
-    verlet = [p for p in points if p["case"] == case and p["scheme"] == "verlet"]
+def ns_per_site_step(cfg: SimulationConfig, t: float = 20.0) -> float:
+    """Wall time per site per step of a short run of ``cfg`` (after a first unit of warm-up)."""
+    sim = Simulation.start(cfg, *wave(cfg)[1])
+    sim.advance(1.0, progress=False)
+    steps, wall = sim.steps, sim.wall_s
+    sim.advance(t, progress=False)
+    return 1e9 * (sim.wall_s - wall) / (sim.steps - steps) / sim.x.size
+
+
+def cost_summary(points: list[dict], case: Case) -> dict:
+    """Verlet's measured cost per site and step against the numpy passes it needs, and the cost of
+    the extended-precision (longdouble) state on the same run."""
+    rates = machine_rates(2 * case.cfg.sites)
+    verlet = [p for p in points if p["case"] == case.name and p["scheme"] == "verlet"]
     measured = float(np.median([p["ns_per_site_step"] for p in verlet]))
-    bound = PASSES_PER_SITE * rates["simple"] + POW_PER_SITE * rates["pow"]
-    return {"case": case, "measured_ns_per_site_step": measured, "numpy_pass_bound_ns": bound,
+    bound = PASSES_PER_SITE * rates["simple"] + SQRT_PER_SITE * rates["sqrt"]
+    double, extended = (ns_per_site_step(replace(case.cfg, precision=p)) for p in ("double", "longdouble"))
+    return {"case": case.name, "measured_ns_per_site_step": measured, "numpy_pass_bound_ns": bound,
             "rates_ns_per_element": rates, "passes_per_site": PASSES_PER_SITE,
-            "pow_per_site": POW_PER_SITE, "distance": measured / bound}
+            "sqrt_per_site": SQRT_PER_SITE, "distance": measured / bound,
+            "longdouble": {"double_ns_per_site_step": double, "longdouble_ns_per_site_step": extended,
+                           "cost_ratio": extended / double,
+                           "unit_roundoff": {"double": float(np.finfo(float).eps),
+                                             "longdouble": float(np.finfo(np.longdouble).eps)}}}
 
 
 def benchmark(quick: bool, progress=print) -> dict:
-    points, refs, speedups = [], {}, {}
+    points, refs, tails, speedups = [], {}, {}, {}
     for case in cases(quick):
-        ref, ref_err = reference(case)
-        refs[case.name] = ref_err
-        progress(f"{case.name}: reference error estimate {ref_err:.2e}")
+        ref, refs[case.name] = reference(case)
+        tails[case.name] = {"amplitude_v": ref.amplitude_v, "noise_floor": ref.noise_floor,
+                            "resolved": ref.resolved, "wavenumber": ref.wavenumber}
+        progress(f"{case.name}: reference tail {ref.amplitude_v:.3e} (floor {ref.noise_floor:.1e}, "
+                 f"resolved {ref.resolved}), error estimate {refs[case.name]:.2e}")
         for scheme, values in settings(quick).items():
             if scheme in EXACT_LINEAR and case.cfg.chain != "woodpile":
                 continue  # the diatomic chain has no linear part to solve exactly
             for v in values:
-                points.append(point(case, scheme, v, ref))
+                points.append(point(case, scheme, v, ref.amplitude_v))
                 progress(f"  {scheme:14s} {v:8.2g}  error {points[-1]['error']:.2e}  "
                          f"evals {points[-1]['force_evals']:8d}  wall {points[-1]['wall_s']:7.2f}s")
         if case.name == "woodpile-easy":
-            pt, speedups[case.name] = batched_points(case, ref, 8 if quick else 16)
+            pt, speedups[case.name] = batched_points(case, ref.amplitude_v, 8 if quick else 16)
             points.append(pt)
-    return {"quick": quick, "points": points, "reference_error": refs,
-            "summary": summarise(points, refs, speedups, cases(quick)[0].cfg.sites)}
+    return {"quick": quick, "points": points, "reference_error": refs, "reference_tail": tails,
+            "summary": summarise(points, refs, speedups, cases(quick)[0])}
 
 
-def summarise(points: list[dict], refs: dict, speedups: dict, sites: int) -> dict:
+def summarise(points: list[dict], refs: dict, speedups: dict, costed: Case) -> dict:
+    """Force evaluations of each fixed-step scheme at tail-amplitude error ``TARGET``, per case, and
+    Verlet's over the cheapest other scheme's (the headline ratio: its smallest over the cases)."""
     ratios, best, evals = {}, {}, {}
-    for case in {p["case"] for p in points if p["case"].startswith("woodpile")}:
+    for case in sorted({p["case"] for p in points}):
         curve = lambda s: [p for p in points if p["case"] == case and p["scheme"] == s]
-        costs = {s: cost_at(curve(s), "force_evals", SPLITTINGS[s].order) for s in SPLITTINGS}
+        costs = {s: cost_at(curve(s), "force_evals", SPLITTINGS[s].order) for s in SPLITTINGS if curve(s)}
         others = {s: c for s, (c, _) in costs.items() if s != "verlet" and c is not None}
         evals[case] = {s: {"force_evals": c, "extrapolated": x} for s, (c, x) in costs.items()}
         if costs["verlet"][0] is not None and others:
@@ -245,7 +286,7 @@ def summarise(points: list[dict], refs: dict, speedups: dict, sites: int) -> dic
             "force_eval_ratio_at_1e-4_by_case": ratios, "best_scheme_at_1e-4": best,
             "force_evals_at_1e-4": evals,
             "batched_speedup": min(speedups.values()) if speedups else None,
-            "reference_error": refs, "cost_per_site_step": cost_summary(points, "woodpile-easy", sites)}
+            "reference_error": refs, "cost_per_site_step": cost_summary(points, costed)}
 
 
 def table(result: dict) -> str:
@@ -258,19 +299,23 @@ def table(result: dict) -> str:
 
 
 def figure(result: dict) -> list:
-    """Error against force evaluations (top) and wall time (bottom), one column per case."""
+    """Error against force evaluations (top) and wall time (bottom), one column per case; a scheme
+    has one colour in every column, and the legend lists every scheme."""
     import matplotlib.pyplot as plt
     names = sorted({p["case"] for p in result["points"]})
+    colour = {s: f"C{i}" for i, s in enumerate(sorted({p["scheme"] for p in result["points"]}))}
     fig, axes = plt.subplots(2, len(names), figsize=(4 * len(names), 7), squeeze=False)
     for j, case in enumerate(names):
         for scheme in sorted({p["scheme"] for p in result["points"] if p["case"] == case}):
             pts = [p for p in result["points"] if p["case"] == case and p["scheme"] == scheme and p["error"] > 0]
             for row, key in enumerate(("force_evals", "wall_s")):
-                axes[row, j].loglog([p[key] for p in pts], [p["error"] for p in pts], "o-", label=scheme, ms=3)
+                axes[row, j].loglog([p[key] for p in pts], [p["error"] for p in pts], "o-", label=scheme, ms=3,
+                                    color=colour[scheme])
         axes[0, j].set(title=case, xlabel="force evaluations", ylabel="error")
         axes[1, j].set(xlabel="wall time (s)", ylabel="error")
         axes[0, j].axhline(TARGET, color="0.7", lw=0.8)
-    axes[0, 0].legend(fontsize=7)
+    lines = {ln.get_label(): ln for ax in axes[0] for ln in ax.get_lines() if ln.get_label() in colour}
+    axes[0, 0].legend([lines[s] for s in colour], list(colour), fontsize=7)
     BUILD.mkdir(parents=True, exist_ok=True)
     paths = [BUILD / f"bench_work_precision.{ext}" for ext in ("pdf", "png")]
     for path in paths:

@@ -12,6 +12,9 @@ import sys
 
 import numpy as np
 
+from numerics.integrators import SCHEMES, SPLITTINGS
+from numerics.simulate import PRECISIONS
+
 from .sweep import MissingExtra
 
 
@@ -100,13 +103,20 @@ def build_parser() -> Parser:
     s = sub.add_parser("simulate", help="simulate, measure the tail and compare with the prediction")
     s.add_argument("chain", choices=CHAINS)
     _wave_args(s)
-    s.add_argument("--integrator", choices=["verlet", "dop853"], default="verlet")
-    s.add_argument("--dt-per-period", type=_number("dt-per-period", 4.0), default=40.0,
-                   help="time steps per shortest linear period (default 40)")
-    s.add_argument("--sites", type=_number("sites", 256, strict=False, integer=True), default=1024,
-                   help="cells in the periodic domain (default 1024, the paper's M)")
-    s.add_argument("--t-final", type=_number("t-final", 0.0), default=1600.0,
-                   help="run length (default 1600: the tail amplitude is then steady to 1e-3)")
+    s.add_argument("--integrator", choices=sorted(SCHEMES), default=None,
+                   help="time integrator (default verlet; blanes_moan4 with --target)")
+    s.add_argument("--target", type=_number("target", 0.0), default=None,
+                   help="relative error allowed in the tail amplitude: plan domain, step and run length from it")
+    s.add_argument("--precision", choices=sorted(PRECISIONS), default="double",
+                   help="float type of the state (longdouble: lower round-off floor, slower)")
+    s.add_argument("--dt-per-period", type=_number("dt-per-period", 2.0), default=None,
+                   help="time steps per shortest linear period (default 40; with --target, 3 to start)")
+    s.add_argument("--sites", type=_number("sites", 256, strict=False, integer=True), default=None,
+                   help="cells in the periodic domain (default 1024, the paper's M; with --target, the "
+                        "smallest that holds the tail segment)")
+    s.add_argument("--t-final", type=_number("t-final", 0.0), default=None,
+                   help="run length (default 1600: the tail amplitude is then steady to 1e-3; with --target, "
+                        "400, the first check)")
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
 
     lam = sub.add_parser("lambda", help="Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda)")
@@ -177,7 +187,15 @@ def run(args: argparse.Namespace) -> int:
             emit(woodpile.predict(alpha, args.delta, args.eps, args.eta, args.k, args.two_sided), args.json)
         return 0
     from numerics.simulate import SimulationConfig
-    run = dict(sites=args.sites, dt_per_period=args.dt_per_period, t_final=args.t_final, integrator=args.integrator)
+    planned = args.target is not None
+    run = {name: getattr(args, name) if getattr(args, name) is not None else default[planned]
+           for name, default in RUN_DEFAULTS.items()}
+    run |= dict(precision=args.precision, target=args.target,
+                integrator=args.integrator or ("blanes_moan4" if planned else "verlet"))
+    if planned and run["integrator"] not in SPLITTINGS:
+        raise CliError(f"--target plans fixed-step runs: {run['integrator']} is adaptive")
+    if args.precision != "double" and run["integrator"] not in SPLITTINGS:
+        raise CliError(f"--precision {args.precision} needs a fixed-step integrator, not {run['integrator']}")
     if args.chain == "diatomic":
         cfg = diatomic.config(args.delta, args.eps, args.eta, **run)
     else:
@@ -187,6 +205,9 @@ def run(args: argparse.Namespace) -> int:
     module = diatomic if args.chain == "diatomic" else woodpile
     emit(module.simulate_and_measure(cfg, progress=True, use_cache=not args.no_cache), args.json)
     return 0
+
+
+RUN_DEFAULTS = {"sites": (1024, 0), "t_final": (1600.0, 400.0), "dt_per_period": (40.0, 3.0)}  # (unplanned, planned)
 
 
 def run_scenes(args: argparse.Namespace) -> int:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Callable
 
 import mpmath
 import numpy as np
@@ -16,7 +17,7 @@ from numerics.measure import resonant_wavenumber
 from numerics.simulate import SimulationConfig
 
 from . import cache
-from .measurement import Profiles, run_until_steady
+from .measurement import Profiles, run_measured
 
 ALPHA = 1.5  # the asymptotics are for Hertzian contact (footnote to e:diatomic02)
 BANDWIDTH = 1.5  # band-pass half width around the tail frequency: the acoustic band ends near 2.6, the tail near 9
@@ -89,14 +90,22 @@ def config(delta_: float, eps_: float, eta_: float, **kw) -> SimulationConfig:
                             sample_dt=sample_interval(delta_, eta_), **kw)
 
 
+def candidates(delta_: float, eta_: float) -> Callable[[float], list[float]]:
+    """Wavenumbers near which the tail's line is searched, at pulse speed ``s``: the formula's
+    (e:diatomicamp) and where ``omega = s q`` crosses the optical branch."""
+    formula = lambda s: float(amplitude_functions().wavenumber(delta_, eta_, s))
+    optical = lambda s: resonant_wavenumber(lambda x: float(_optical()(x, delta_, eta_)), s, 4 * np.pi)
+    return lambda s: [formula(s), optical(s)]
+
+
 def _measure(cfg: SimulationConfig, progress: bool) -> dict:
     prof = profiles(cfg.delta, cfg.eps)
-    formula_q = lambda s: float(amplitude_functions().wavenumber(cfg.delta, cfg.eta, s))  # at speed s
-    optical_q = lambda s: resonant_wavenumber(lambda x: float(_optical()(x, cfg.delta, cfg.eta)), s, 4 * np.pi)
-    m = run_until_steady(cfg, prof, lambda s: [formula_q(s), optical_q(s)], progress)
+    cands = candidates(cfg.delta, cfg.eta)
+    m = run_measured(cfg, prof, cands, progress)
     tail, pulse = m.tail, m.pulse
+    q_formula, q_optical = cands(pulse.speed)
     pred = predict(cfg.delta, cfg.eps, cfg.eta)
-    ok = tail.resolved and m.steady
+    ok = m.converged
     return {
         "config": cfg.key(),
         "amplitude_v": tail.amplitude_v if ok else None,
@@ -104,12 +113,18 @@ def _measure(cfg: SimulationConfig, progress: bool) -> dict:
         "resolved": tail.resolved,
         "steady": m.steady,
         "change": m.change,
+        "dt_error": m.dt_error,
+        "floor_error": m.floor_error,
+        "error": m.error,
+        "converged": m.converged,
+        "sites": m.cfg.sites,
+        "dt_per_period": m.cfg.dt_per_period,
         "noise_floor": tail.noise_floor,
         "phase": tail.phase,
         "t_run": m.t_run,
         "wavenumber": tail.wavenumber,
-        "wavenumber_formula": formula_q(pulse.speed),
-        "wavenumber_optical": optical_q(pulse.speed),
+        "wavenumber_formula": q_formula,
+        "wavenumber_optical": q_optical,
         "frequency": tail.frequency,
         "speed": pulse.speed,
         "c_eps": prof.c,

@@ -1,15 +1,19 @@
-"""Run a chain from its leading order until the tail is steady, and measure pulse and tail.
+"""Run a chain from its leading order until the tail is measured to what a scene needs.
 
-Shared by the woodpile and the diatomic chain: the chain-specific parts (generated profiles, the
-leading-order strain model, the candidate tail wavenumbers) are passed in.
+A run either keeps its configuration's domain and step and is extended until its tail is steady
+(:func:`run_until_steady`), or, given an accuracy target, is planned from it: domain, time step and
+run length are each grown until their error estimate fits its share of the target
+(:func:`run_to_target`). Shared by the woodpile and the diatomic chain: the chain-specific parts
+(generated profiles, the leading-order strain model, the candidate tail wavenumbers) are passed in.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 from numerics.chains import Profile
-from numerics.measure import PulseMeasurement, TailMeasurement, measure_pulse, measure_tail
+from numerics.integrators import SPLITTINGS
+from numerics.measure import PulseMeasurement, TailMeasurement, measure_pulse, measure_tail, smallest_domain
 from numerics.simulate import Record, Simulation, SimulationConfig
 
 
@@ -30,41 +34,177 @@ class Profiles:
     bandwidth: float | None = None
 
 
-STEADY_CHANGE = 0.01  # steady: the run cut at 3/4 of its length gives the same amplitude to 1%
+STEADY_CHANGE = 0.01  # unplanned runs: steady when the run cut at 3/4 of its length gives the same amplitude to 1%
+# a planned run's error budget, fractions of its target: the three estimates below add up to it
+BUDGET = {"run_length": 0.5, "time_step": 0.25, "floor": 0.25}
+FLOOR_FALL = 0.8  # an unresolved run is extended while a third more run lowers its floor by 20% or more
+MAX_SITES = 2048  # the largest domain a planned run grows to (twice the paper's M = 1024)
+MAX_REFINEMENTS = 3  # time-step halvings a planned run may take
 
 
 @dataclass(frozen=True)
 class Measured:
-    """A finished run: its record, pulse and tail, run length, and ``change``, the relative
-    difference between the tail amplitude of the whole run and of its first 3/4."""
+    """A finished run: its record, pulse and tail, run length, and the error estimates of its tail
+    amplitude: ``change``, between the whole run and its first 3/4 (run length); ``dt_error``, of
+    the time step (planned runs only, else None); ``floor_error``, noise floor over amplitude.
+    ``cfg`` is the configuration it ran with (a planned run's chosen domain and step); ``plan``,
+    for a planned run, every trial it made (domain, steps a period, run length, amplitude, floor)."""
 
+    cfg: SimulationConfig
     record: Record
     pulse: PulseMeasurement
     tail: TailMeasurement
     t_run: float
     change: float
+    dt_error: float | None = None
+    plan: tuple[dict, ...] = ()
+
+    @property
+    def floor_error(self) -> float:
+        return self.tail.noise_floor / max(self.tail.amplitude_v, 1e-300)
+
+    @property
+    def error(self) -> float | None:
+        """Sum of the three estimates (planned runs), an estimate of the amplitude's relative error."""
+        return None if self.dt_error is None else self.change + self.dt_error + self.floor_error
 
     @property
     def steady(self) -> bool:
-        return self.change < STEADY_CHANGE
+        tol = STEADY_CHANGE if self.cfg.target is None else BUDGET["run_length"] * self.cfg.target
+        return self.change < tol
+
+    @property
+    def converged(self) -> bool:
+        """Resolved, and within its target (planned runs) or steady (unplanned)."""
+        if self.cfg.target is None:
+            return self.tail.resolved and self.steady
+        return self.tail.resolved and self.error <= self.cfg.target
 
 
-def run_until_steady(cfg: SimulationConfig, prof: Profiles, candidates: Callable[[float], list[float]],
-                     progress: bool = True) -> Measured:
-    """Run ``t_final``; while the tail is not steady, extend by ``t_final/2`` up to ``t_max``.
+Candidates = Callable[[float], list[float]]
 
-    Steady means the tail amplitude measured on the whole run and on its first 3/4 agree to
-    ``STEADY_CHANGE``; an unresolved tail is not extended. ``candidates(speed)`` gives the wavenumbers near which the line is searched.
-    """
-    sim = Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
-    sim.advance(cfg.t_final, progress)
+
+def _start(cfg: SimulationConfig, prof: Profiles) -> Simulation:
+    return Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
+
+
+def _measure(sim: Simulation, prof: Profiles, candidates: Candidates, fraction: float = 1.0,
+             log: list | None = None) -> tuple[PulseMeasurement, TailMeasurement]:
+    """Pulse and tail of ``sim`` so far (of its first ``fraction`` for the tail); ``log`` collects
+    the trial (domain, steps a period, run length, amplitude, floor)."""
+    rec = sim.record()
+    pulse = measure_pulse(rec, prof.strain, sim.cfg.eps)
+    tail = measure_tail(rec.until(fraction) if fraction < 1 else rec, candidates(pulse.speed), pulse.speed,
+                        prof.width, sim.chain.tail_to_v, prof.settle, prof.bandwidth)
+    if log is not None and fraction == 1.0:
+        log.append({"sites": sim.cfg.sites, "dt_per_period": sim.cfg.dt_per_period, "t": sim.t,
+                    "amplitude_v": tail.amplitude_v, "noise_floor": tail.noise_floor, "wall_s": sim.wall_s})
+    return pulse, tail
+
+
+def _relative(a: TailMeasurement, b: TailMeasurement) -> float:
+    return abs(a.amplitude_v - b.amplitude_v) / max(b.amplitude_v, 1e-300)
+
+
+def extend_until_steady(sim: Simulation, prof: Profiles, candidates: Candidates, tolerance: float,
+                        progress: bool = True, dt_error: float | None = None, log: list | None = None) -> Measured:
+    """Extend ``sim`` by a third of its length while its tail is resolved but not steady to
+    ``tolerance``, or unresolved with a floor still falling (by ``FLOOR_FALL``), up to ``t_max``. Steady: the amplitude of the whole run against that of its first
+    3/4, which after an extension by a third is the run measured before it (before the first
+    extension, the run cut at 3/4)."""
+    cfg = sim.cfg
+    pulse, tail = _measure(sim, prof, candidates, log=log)
+    before = _measure(sim, prof, candidates, 0.75)[1]
     while True:
-        rec = sim.record()
-        pulse = measure_pulse(rec, prof.strain, cfg.eps)
-        tails = [measure_tail(r, candidates(pulse.speed), pulse.speed, prof.width, sim.chain.tail_to_v,
-                              prof.settle, prof.bandwidth) for r in (rec, rec.until(0.75))]
-        change = abs(tails[0].amplitude_v - tails[1].amplitude_v) / max(tails[0].amplitude_v, 1e-300)
-        # an unresolved tail stays unresolved: extend only a resolved one that still drifts
-        if change < STEADY_CHANGE or not tails[0].resolved or sim.t + cfg.t_final / 2 > cfg.t_max + 1e-9:
-            return Measured(rec, pulse, tails[0], sim.t, change)
-        sim.advance(cfg.t_final / 2, progress)
+        change = _relative(before, tail)
+        drifting = tail.resolved and change >= tolerance
+        # an unresolved tail is extended while its floor falls (the start-up transient averages out)
+        clearing = not tail.resolved and tail.noise_floor < FLOOR_FALL * before.noise_floor
+        if not (drifting or clearing) or 4 * sim.t / 3 > cfg.t_max + 1e-9:
+            return Measured(cfg, sim.record(), pulse, tail, sim.t, change, dt_error, tuple(log or ()))
+        sim.advance(sim.t / 3, progress)
+        before, (pulse, tail) = tail, _measure(sim, prof, candidates, log=log)
+
+
+def run_until_steady(cfg: SimulationConfig, prof: Profiles, candidates: Candidates,
+                     progress: bool = True) -> Measured:
+    """Run ``t_final``, then extend until the tail is steady to ``STEADY_CHANGE`` (an unplanned run:
+    fixed domain and step). ``candidates(speed)`` gives the wavenumbers near which the line is searched."""
+    sim = _start(cfg, prof)
+    sim.advance(cfg.t_final, progress)
+    return extend_until_steady(sim, prof, candidates, STEADY_CHANGE, progress)
+
+
+def converge_time_step(sim: Simulation, prof: Profiles, candidates: Candidates, progress: bool = True,
+                       log: list | None = None) -> tuple[Simulation, float, bool]:
+    """Check ``sim``'s step against a run of the same length at twice as many steps a period: the
+    time-step error of the coarser is ``|A_h - A_{h/2}| 2^p / (2^p - 1)`` (order ``p``, Richardson).
+    While it exceeds its share of the target the finer run goes on as the main one and is itself
+    checked against a step halved again. The tail's time-step error is set by dispersion of pulse
+    and tail, present from the start, so a check on the first part of a run stands for all of it.
+    Returns the run, the error, and whether the check saw a tail (both runs resolved)."""
+    order = SPLITTINGS[sim.cfg.integrator].order
+    for _ in range(MAX_REFINEMENTS + 1):
+        fine = _start(replace(sim.cfg, dt_per_period=2 * sim.cfg.dt_per_period), prof)
+        fine.advance(sim.t, progress)
+        a, b = _measure(sim, prof, candidates, log=log)[1], _measure(fine, prof, candidates, log=log)[1]
+        error = _relative(a, b) * 2**order / (2**order - 1)
+        seen = a.resolved and b.resolved
+        if error <= BUDGET["time_step"] * sim.cfg.target or not seen:
+            return sim, error, seen
+        sim = fine
+    return sim, error, seen
+
+
+def planned_run(cfg: SimulationConfig, prof: Profiles, candidates: Candidates, progress: bool = True,
+                log: list | None = None) -> Measured:
+    """One domain of :func:`run_to_target`: ``t_final``, the time-step check, then the extension; a
+    tail that only appeared during the extension has its step checked again on the whole run."""
+    sim = _start(cfg, prof)
+    sim.advance(cfg.t_final, progress)
+    sim, dt_error, seen = converge_time_step(sim, prof, candidates, progress, log)
+    tolerance = BUDGET["run_length"] * cfg.target
+    m = extend_until_steady(sim, prof, candidates, tolerance, progress, dt_error, log)
+    if m.tail.resolved and not seen:
+        sim, dt_error, _ = converge_time_step(_continued(m, prof, progress), prof, candidates, progress, log)
+        m = extend_until_steady(sim, prof, candidates, tolerance, progress, dt_error, log)
+    return m
+
+
+def _continued(m: Measured, prof: Profiles, progress: bool) -> Simulation:
+    """A fresh run of ``m``'s configuration to its length (its state is not kept in a Measured)."""
+    sim = _start(m.cfg, prof)
+    sim.advance(m.t_run, progress)
+    return sim
+
+
+def run_to_target(cfg: SimulationConfig, prof: Profiles, candidates: Candidates,
+                  progress: bool = True) -> Measured:
+    """A run planned from ``cfg.target``, the relative error allowed in the tail amplitude.
+
+    Domain: from ``cfg.sites`` (at least the smallest whose tail segment holds
+    ``numerics.measure.SEGMENT_SITES``), doubled while the noise floor of a resolved tail exceeds
+    its share of the target, up to ``MAX_SITES``. Time step: :func:`converge_time_step`. Run
+    length: extended until the amplitude is steady to its share of the target
+    (:func:`extend_until_steady`). The shares are ``BUDGET``; the run's :attr:`Measured.error` adds
+    the three estimates, and :attr:`Measured.plan` lists every trial.
+    """
+    if cfg.integrator not in SPLITTINGS:
+        raise ValueError(f"a planned run needs a fixed-step scheme, not {cfg.integrator!r}")
+    sites = max(cfg.sites, smallest_domain(prof.width, bool(prof.bandwidth)))
+    sites += sites % 2  # the diatomic chain needs an even number of particles
+    log: list[dict] = []
+    while True:
+        m = planned_run(replace(cfg, sites=sites), prof, candidates, progress, log)
+        # a longer segment lowers a resolved tail's floor; an unresolved one has had its run extended
+        floor_bound = m.tail.resolved and m.floor_error > BUDGET["floor"] * cfg.target
+        if not floor_bound or 2 * sites > MAX_SITES:
+            return m
+        sites *= 2
+
+
+def run_measured(cfg: SimulationConfig, prof: Profiles, candidates: Candidates, progress: bool = True) -> Measured:
+    """:func:`run_to_target` when ``cfg.target`` is set, else :func:`run_until_steady`."""
+    if cfg.target is None:
+        return run_until_steady(cfg, prof, candidates, progress)
+    return run_to_target(cfg, prof, candidates, progress)

@@ -194,6 +194,12 @@ QUICK_EXPONENT_WINDOW = (12.0, 20.0)
 EDGE_MARGIN = 1.1  # above the band: sqrt(k)/eta >= 1.1 x band edge
 FULL_POINTS = 8
 QUICK_RUN = {"t_max": 3200.0}  # quick runs are extended once at most; their steady flag says whether that sufficed
+FIGURE_TARGET = 1e-2  # tail-amplitude error of a figure's run: 1% is a twentieth of a marker on its log axis
+# a run planned from the target (reports.measurement.run_to_target): Blanes-Moan, the best scheme of
+# `nanoptera bench`, from 3 steps a period, a first check at t = 400 and the smallest domain that
+# holds the tail segment (sites = 0: no larger starting domain asked for)
+PLANNED = {"integrator": "blanes_moan4", "dt_per_period": 3.0, "t_final": 400.0, "sites": 0,
+           "target": FIGURE_TARGET}
 WOODPILE_GRIDS = (WoodpileGrid("k1", 1.0, False, (0.2, 0.3), 3),
                   # k = 4: the above-band eta window then lies in the range of the k = 1 one
                   WoodpileGrid("above", 4.0, True, (0.3,), 2))
@@ -234,7 +240,7 @@ def _woodpile_params(grid: WoodpileGrid, quick: bool) -> dict:
 
 def woodpile_jobs(grid: WoodpileGrid, quick: bool) -> list[Job]:
     p = _woodpile_params(grid, quick)
-    extra = QUICK_RUN if quick else {}
+    extra = PLANNED | (QUICK_RUN if quick else {})
     jobs = []
     for a in p["alpha"]:
         for d in p["delta"]:
@@ -245,7 +251,8 @@ def woodpile_jobs(grid: WoodpileGrid, quick: bool) -> list[Job]:
     return jobs
 
 
-WOODPILE_MEASURES = ("amplitude_v", "resolved", "steady", "noise_floor", "ratio_nominal", "ratio_measured",
+WOODPILE_MEASURES = ("amplitude_v", "resolved", "converged", "error", "sites", "noise_floor", "ratio_nominal",
+                     "ratio_measured",
                      "wavenumber", "wavenumber_formula", "wavenumber_optical")
 
 
@@ -303,8 +310,9 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
         cap = (f"(F:Woodpile) Tail amplitude of $v$, {_grid_caption(grid)}: lines, the asymptotic "
                "prediction (e:woodpile\\_sn); filled, resolved measurements; open triangles, unresolved runs "
                "(at the noise floor). Dotted: $\\sqrt{k}/\\eta$ at the band edge.")
-    unsteady = sum(not r["steady"] for r in results)
-    note = f" {unsteady} of {len(results)} runs had not reached a steady tail." if unsteady else ""
+    short = [r for r in results if r["resolved"] and not r["converged"]]
+    note = (f" {len(short)} of {len(results)} resolved runs did not reach their target "
+            f"({_spread([r['error'] for r in short])})." if short else "")
     return Output(latex.figure(path, cap + note), [path])
 
 
@@ -325,7 +333,7 @@ def _spread(values: list[float]) -> str:
        "measured vs formula at k=1: ratio range, tail wavenumber vs sqrt(k)/(c eta) and the optical crossing",
        lambda quick: woodpile_jobs(WOODPILE_GRIDS[0], quick), WOODPILE_MEASURES)
 def woodpile_discrepancies(quick: bool, results: list[dict]) -> Output:
-    ok = [r for r in results if r["resolved"] and r["steady"]]
+    ok = [r for r in results if r["converged"]]
     ratios = [r["ratio_nominal"] for r in ok]
     rel = lambda r, key: abs(r["wavenumber"] - r[key]) / r[key]
     q_formula = [rel(r, "wavenumber_formula") for r in ok]
@@ -333,7 +341,7 @@ def woodpile_discrepancies(quick: bool, results: list[dict]) -> Output:
     text = (
         "\\section{Discrepancies with the paper}\n"
         "\\paragraph{The woodpile amplitude (e:woodpile\\_sn) overpredicts the converged tail.} "
-        f"Over the {len(ok)} resolved and steady runs at $k = 1$ of this build, formula / simulation ranges "
+        f"Over the {len(ok)} runs at $k = 1$ of this build converged to their target, formula / simulation ranges "
         f"from {_spread(ratios)}. The paper's F:Woodpile shows agreement; it does not state $k$, and at "
         "$k = 1$ the resonance $\\sqrt{k}/\\eta$ lies inside the acoustic band for most of its grid, so its "
         "claims can only refer to a $k$ that puts the resonance above the band edge (second version of the "
@@ -526,8 +534,9 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
         cap = ("(F:Diatomic) Tail amplitude of $v$: solid, e:diatomicamp with the derived phase $-\\pi/4$; dotted, "
                "with the paper's $+\\pi/4$; dots, resolved and steady measurements; open triangles, unresolved "
                "or unsteady runs; dashed, derived anti-resonances.")
-    unsteady = sum(not r["steady"] for r in results)
-    note = f" {unsteady} of {len(results)} runs had not reached a steady tail." if unsteady else ""
+    short = [r for r in results if r["resolved"] and not r["converged"]]
+    note = (f" {len(short)} of {len(results)} resolved runs did not reach their target "
+            f"({_spread([r['error'] for r in short])})." if short else "")
     return Output(latex.figure(path, cap + note), [path])
 
 

@@ -9,7 +9,7 @@ from numerics.measure import resonant_wavenumber
 from numerics.simulate import SimulationConfig
 
 from . import cache
-from .measurement import Profiles, run_until_steady
+from .measurement import Profiles, run_measured
 
 
 def predict(alpha: float, delta: float, eps: float, eta: float, k: float = 1.0,
@@ -61,7 +61,7 @@ def _measure(cfg: SimulationConfig, progress: bool) -> dict:
     a, d, e = cfg.alpha, cfg.delta, cfg.eps
     prof = profiles(a, d, e)
     candidates = lambda s: [float(f.wavenumber(cfg.eta, cfg.k, s)), optical_crossing(a, d, cfg.eta, cfg.k, s)]
-    m = run_until_steady(cfg, prof, candidates, progress)
+    m = run_measured(cfg, prof, candidates, progress)
     pulse, tail, rec = m.pulse, m.tail, m.record
     q_formula, q_optical = candidates(pulse.speed)
     nominal = predict(a, d, e, cfg.eta, cfg.k)
@@ -76,6 +76,12 @@ def _measure(cfg: SimulationConfig, progress: bool) -> dict:
         "drift": tail.drift,
         "steady": m.steady,
         "change": m.change,
+        "dt_error": m.dt_error,
+        "floor_error": m.floor_error,
+        "error": m.error,
+        "converged": m.converged,
+        "sites": m.cfg.sites,
+        "dt_per_period": m.cfg.dt_per_period,
         "t_run": m.t_run,
         "phase": tail.phase,
         "wavenumber": tail.wavenumber,

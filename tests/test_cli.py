@@ -76,3 +76,16 @@ def test_diatomic_bad_input(capsys, argv):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+@pytest.mark.parametrize("extra", [
+    ["--target", "0"], ["--target", "-1e-2"], ["--target", "x"],
+    ["--target", "1e-2", "--integrator", "dop853"],
+    ["--precision", "longdouble", "--integrator", "rk45"],
+    ["--precision", "quad"],
+    ["--dt-per-period", "1"],  # below any scheme's stability limit
+])
+def test_planned_and_precision_bad_input(capsys, extra):
+    assert main(["simulate", "woodpile", *GOOD, *extra]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err

@@ -48,4 +48,5 @@ def test_unsteady_run_is_extended():
     short = simulate_and_measure(SimulationConfig(**CASE, t_final=200.0, t_max=600.0), progress=False,
                                  use_cache=False)
     assert short["t_run"] > 200.0  # at t = 200 the two halves of the average differ by ~30%
-    assert short["steady"] or short["t_run"] == pytest.approx(600.0)
+    # extensions are by a third of the run: it stops steady, or where one more would pass t_max
+    assert short["steady"] or 4 * short["t_run"] / 3 > 600.0

@@ -1,0 +1,77 @@
+"""The bench's absolute-coordinate chains: state, the diatomic energy and its conservation by Verlet."""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from numerics.chains import Diatomic, Woodpile
+from numerics.simulate import Simulation
+from reports import bench, diatomic, woodpile
+
+D, E, H = 5.0, 0.5, 0.5  # the bench's easy diatomic case
+
+
+def wave_state(chain: Diatomic | Woodpile, cells: int = 32) -> tuple[np.ndarray, np.ndarray]:
+    """The leading-order wave (relative state) on ``cells`` cells, centred."""
+    prof = diatomic.profiles(D, E) if isinstance(chain, Diatomic) else woodpile.profiles(1.5, D, 0.3)
+    sites = 2 * cells if isinstance(chain, Diatomic) else cells
+    return chain.initial_state(prof.u0, prof.du0, prof.v0, prof.dv0, prof.c, sites, sites / 2)
+
+
+def relative_of(chain: Diatomic | Woodpile, y: np.ndarray, twist: float) -> np.ndarray:
+    """The relative rows of an absolute state (the inverse of ``bench.absolute_state``)."""
+    nxt = np.roll(y, -1, axis=-1)
+    nxt[..., -1] += twist  # y(n + M) = y(n) + twist; the woodpile's rows are equal at leading order
+    if isinstance(chain, Diatomic):
+        return np.stack([y[1] - y[0], nxt[0] - y[1]])
+    return nxt - y
+
+
+@pytest.mark.parametrize("chain", [Diatomic(1.5, D, H), Woodpile(1.5, D, 1.0, 0.4)])
+def test_absolute_state_reproduces_the_relative_state(chain):
+    r, pr = wave_state(chain)
+    x, p, twist = bench.absolute_state(chain, r, pr)
+    assert np.allclose(relative_of(chain, x, twist), r, rtol=0, atol=1e-13)  # round-off of the sums: 5e-15
+    assert np.allclose(relative_of(chain, p, 0.0), pr, rtol=0, atol=1e-13)  # velocities carry no twist
+    mass = np.array([[1.0], [chain.eta**2]])
+    assert abs(np.sum(mass * p)) < 1e-12  # the centre of mass at rest, to round-off
+
+
+def test_diatomic_absolute_matches_relative():
+    """Bond differences of the absolute accelerations are the relative kernel's accelerations."""
+    chain = Diatomic(1.5, D, H)
+    r, pr = wave_state(chain)
+    x, _, twist = bench.absolute_state(chain, r, pr)
+    a = chain.absolute(x, twist)
+    # accelerations O(1): the two differ by 1e-13 (round-off of the cumulative sums); 1e-11 bounds it
+    assert np.allclose(relative_of(chain, a, 0.0), chain.relative(r), rtol=0, atol=1e-11)
+
+
+def test_diatomic_absolute_is_the_gradient_of_its_energy():
+    chain = Diatomic(1.5, D, H)
+    x, p, twist = bench.absolute_state(chain, *wave_state(chain, cells=8))
+    x = x + 0.05 * np.random.default_rng(1).normal(size=x.shape)
+    x[1, 3] = x[0, 3] + chain.delta + 1.0  # opens bond (6, 7) by 1: no force, no energy there
+    h = 1e-4  # central differences: truncation h^2 V'''/6 ~ 1e-9 against round-off eps E/h ~ 1e-9 (E ~ 900)
+    grad = np.empty_like(x)
+    for idx in np.ndindex(*x.shape):
+        up, down = x.copy(), x.copy()
+        up[idx] += h
+        down[idx] -= h
+        grad[idx] = (chain.energy_absolute(up, p, twist) - chain.energy_absolute(down, p, twist)) / (2 * h)
+    force = chain.absolute(x, twist) * np.array([[1.0], [chain.eta**2]])  # mass times acceleration
+    assert np.allclose(-grad, force, rtol=0, atol=1e-7)  # forces up to 61, measured difference 1e-9
+
+
+def test_diatomic_energy_error_of_verlet_is_second_order():
+    """The bench's energy error (absolute coordinates, no window, 50 time units) falls as dt^2."""
+    cfg = diatomic.config(D, E, H, integrator="verlet")
+    steps = [20.0, 40.0, 80.0, 160.0]
+    cfgs = [replace(cfg, dt_per_period=s) for s in steps]
+    dts = [Simulation.start(replace(c, sites=128), *bench.wave(c)[1]).dt for c in cfgs]
+    errs = [bench.energy_error(c) for c in cfgs]
+    assert max(errs) < 1e-6  # bounded shadow-Hamiltonian error, no secular drift (measured 2.5e-7)
+    slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+    assert slope == pytest.approx(2.0, abs=0.15)  # measured 1.97: a max over oscillations, not exactly dt^2
