@@ -203,7 +203,10 @@ def run(args: argparse.Namespace) -> int:
     if cfg.t_final < 100 * cfg.sample_dt:
         raise CliError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
     module = diatomic if args.chain == "diatomic" else woodpile
-    emit(module.simulate_and_measure(cfg, progress=True, use_cache=not args.no_cache), args.json)
+    out = module.simulate_and_measure(cfg, progress=True, use_cache=not args.no_cache)
+    if args.chain == "woodpile":  # the formula's own model: one light oscillator driven by u_0
+        out["driven_oscillator"] = woodpile.driven_oscillator(alpha, args.delta, args.eps, args.eta, args.k)
+    emit(out, args.json)
     return 0
 
 

@@ -119,6 +119,7 @@ def _measure(cfg: SimulationConfig, progress: bool) -> dict:
         "converged": m.converged,
         "sites": m.cfg.sites,
         "dt_per_period": m.cfg.dt_per_period,
+        "plan": list(m.plan),
         "noise_floor": tail.noise_floor,
         "phase": tail.phase,
         "t_run": m.t_run,

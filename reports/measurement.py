@@ -35,7 +35,8 @@ class Profiles:
 
 
 STEADY_CHANGE = 0.01  # unplanned runs: steady when the run cut at 3/4 of its length gives the same amplitude to 1%
-# a planned run's error budget, fractions of its target: the three estimates below add up to it
+# a planned run's error budget, fractions of its target: the run is extended, and its step refined,
+# until those estimates are within their shares; converged means their sum is within the target
 BUDGET = {"run_length": 0.5, "time_step": 0.25, "floor": 0.25}
 FLOOR_FALL = 0.8  # an unresolved run is extended while a third more run lowers its floor by 20% or more
 MAX_SITES = 2048  # the largest domain a planned run grows to (twice the paper's M = 1024)
@@ -183,8 +184,9 @@ def run_to_target(cfg: SimulationConfig, prof: Profiles, candidates: Candidates,
     """A run planned from ``cfg.target``, the relative error allowed in the tail amplitude.
 
     Domain: from ``cfg.sites`` (at least the smallest whose tail segment holds
-    ``numerics.measure.SEGMENT_SITES``), doubled while the noise floor of a resolved tail exceeds
-    its share of the target, up to ``MAX_SITES``. Time step: :func:`converge_time_step`. Run
+    ``numerics.measure.SEGMENT_SITES``), doubled while a resolved tail misses the target with its
+    noise floor over its share, up to ``MAX_SITES`` (a doubling restarts the run: the floor estimate
+    scatters by ~2x between checks, so it is not grown for a floor that still fits the target). Time step: :func:`converge_time_step`. Run
     length: extended until the amplitude is steady to its share of the target
     (:func:`extend_until_steady`). The shares are ``BUDGET``; the run's :attr:`Measured.error` adds
     the three estimates, and :attr:`Measured.plan` lists every trial.
@@ -196,8 +198,9 @@ def run_to_target(cfg: SimulationConfig, prof: Profiles, candidates: Candidates,
     log: list[dict] = []
     while True:
         m = planned_run(replace(cfg, sites=sites), prof, candidates, progress, log)
-        # a longer segment lowers a resolved tail's floor; an unresolved one has had its run extended
-        floor_bound = m.tail.resolved and m.floor_error > BUDGET["floor"] * cfg.target
+        # a longer segment lowers a resolved tail's floor (an unresolved one has had its run extended):
+        # grown only when the run misses its target and the floor is over its share
+        floor_bound = m.tail.resolved and not m.converged and m.floor_error > BUDGET["floor"] * cfg.target
         if not floor_bound or 2 * sites > MAX_SITES:
             return m
         sites *= 2

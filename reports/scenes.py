@@ -310,10 +310,23 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
         cap = (f"(F:Woodpile) Tail amplitude of $v$, {_grid_caption(grid)}: lines, the asymptotic "
                "prediction (e:woodpile\\_sn); filled, resolved measurements; open triangles, unresolved runs "
                "(at the noise floor). Dotted: $\\sqrt{k}/\\eta$ at the band edge.")
+    return Output(latex.figure(path, cap + " " + _plan_note(results)), [path])
+
+
+def _plan_note(results: list[dict]) -> str:
+    """How the runs of a figure were planned and how many reached their target (caption text)."""
+    if not results:
+        return ""
+    span = lambda key: f"{min(r[key] for r in results):g}--{max(r[key] for r in results):g}"
     short = [r for r in results if r["resolved"] and not r["converged"]]
-    note = (f" {len(short)} of {len(results)} resolved runs did not reach their target "
-            f"({_spread([r['error'] for r in short])})." if short else "")
-    return Output(latex.figure(path, cap + note), [path])
+    n_conv = sum(r["converged"] for r in results)
+    text = (f"Each run planned to a tail-amplitude error of {results[0]['config']['target']:g} "
+            f"(Blanes--Moan; domain {span('sites')} sites, {span('dt_per_period')} steps a period, run length "
+            f"{span('t_run')}): {n_conv} of {len(results)} converged to it, "
+            f"{sum(not r['resolved'] for r in results)} unresolved.")
+    if short:
+        text += f" {len(short)} resolved runs did not reach the target (error estimates {_spread([r['error'] for r in short])})."
+    return text
 
 
 for _g in WOODPILE_GRIDS:
@@ -534,10 +547,23 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
         cap = ("(F:Diatomic) Tail amplitude of $v$: solid, e:diatomicamp with the derived phase $-\\pi/4$; dotted, "
                "with the paper's $+\\pi/4$; dots, resolved and steady measurements; open triangles, unresolved "
                "or unsteady runs; dashed, derived anti-resonances.")
+    return Output(latex.figure(path, cap + " " + _plan_note(results)), [path])
+
+
+def _plan_note(results: list[dict]) -> str:
+    """How the runs of a figure were planned and how many reached their target (caption text)."""
+    if not results:
+        return ""
+    span = lambda key: f"{min(r[key] for r in results):g}--{max(r[key] for r in results):g}"
     short = [r for r in results if r["resolved"] and not r["converged"]]
-    note = (f" {len(short)} of {len(results)} resolved runs did not reach their target "
-            f"({_spread([r['error'] for r in short])})." if short else "")
-    return Output(latex.figure(path, cap + note), [path])
+    n_conv = sum(r["converged"] for r in results)
+    text = (f"Each run planned to a tail-amplitude error of {results[0]['config']['target']:g} "
+            f"(Blanes--Moan; domain {span('sites')} sites, {span('dt_per_period')} steps a period, run length "
+            f"{span('t_run')}): {n_conv} of {len(results)} converged to it, "
+            f"{sum(not r['resolved'] for r in results)} unresolved.")
+    if short:
+        text += f" {len(short)} resolved runs did not reach the target (error estimates {_spread([r['error'] for r in short])})."
+    return text
 
 
 for _ratios in (False, True):

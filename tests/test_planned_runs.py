@@ -71,6 +71,7 @@ def test_planned_result_records_its_plan():
     assert out["converged"] and out["error"] <= 1e-2
     assert out["sites"] == smallest_domain(1 / E, False)  # this tail needed no larger domain
     assert out["error"] == pytest.approx(out["change"] + out["dt_error"] + out["floor_error"], rel=1e-12)
+    assert out["plan"][-1]["t"] == out["t_run"] and out["plan"][-1]["sites"] == out["sites"]
 
 
 def test_planned_run_refuses_an_adaptive_scheme():
