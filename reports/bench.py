@@ -168,20 +168,39 @@ def point(case: Case, scheme: str, setting: float, ref: float) -> dict:
             "ns_per_site_step": 1e9 * rec.wall_s / max(rec.steps, 1) / (2 * sim.x.shape[-1])}
 
 
+def run_batched(cfg: SimulationConfig, size: int) -> tuple[Record, Batch, float]:
+    """``size`` members over eps from ``cfg``'s (Verlet at its steps a period) as one batch, and the
+    same members one at a time at the batch's step: the first member's record, the batch, and the
+    wall time per run one at a time."""
+    cfgs = [replace(cfg, eps=cfg.eps * (1 - 0.02 * j)) for j in range(size)]
+    batch = Batch.start(cfgs, [wave(c)[1] for c in cfgs])
+    batch.advance(cfg.t_final)
+    singles = [integrate(replace(c, dt=batch.dt)) for c in cfgs]
+    return batch.records()[0], batch, sum(s.wall_s for s in singles) / size
+
+
 def batched_points(case: Case, ref: float, size: int) -> tuple[dict, float]:
     """Verlet at 40 steps a period, ``size`` members over eps (the case's first): the first member's
     error and wall-time share, and the speedup, wall per run one at a time over batched."""
-    cfgs = [replace(case.cfg, eps=case.cfg.eps * (1 - 0.02 * j)) for j in range(size)]
-    batch = Batch.start(cfgs, [wave(c)[1] for c in cfgs])
-    batch.advance(case.cfg.t_final)
-    rec = batch.records()[0]
-    singles = [integrate(replace(c, dt=batch.dt)) for c in cfgs]
-    one_at_a_time = sum(s.wall_s for s in singles) / size
+    rec, batch, one_at_a_time = run_batched(case.cfg, size)
     pt = {"case": case.name, "scheme": f"verlet-batched-{size}", "setting": 40.0, "dt": rec.dt,
           "steps": rec.steps, "force_evals": rec.force_evals, "wall_s": rec.wall_s,
           "error": error(tail(case.cfg, rec).amplitude_v, ref), "one_at_a_time_wall_s": one_at_a_time,
           "ns_per_site_step": 1e9 * rec.wall_s / rec.steps / (2 * batch.x.shape[-1])}
     return pt, one_at_a_time / rec.wall_s
+
+
+BATCH_SITES = (128, 256, 512, 1024, 2048)  # domains at which the batch speedup is measured
+
+
+def batched_speedup_by_sites(case: Case, size: int, t: float = 50.0) -> dict[int, float]:
+    """Wall time per run one at a time over batched, by domain size (short runs): what a batch saves
+    is the per-call overhead of one run, so the speedup falls as the arithmetic of a run grows."""
+    out = {}
+    for M in BATCH_SITES:
+        rec, _, one_at_a_time = run_batched(replace(case.cfg, sites=M, t_final=t), size)
+        out[M] = one_at_a_time / rec.wall_s
+    return out
 
 
 def cost_at(points: list[dict], key: str, order: int, target: float = TARGET) -> tuple[float | None, bool]:
@@ -249,7 +268,7 @@ def cost_summary(points: list[dict], case: Case) -> dict:
 
 
 def benchmark(quick: bool, progress=print) -> dict:
-    points, refs, tails, speedups = [], {}, {}, {}
+    points, refs, tails, speedups, by_sites = [], {}, {}, {}, {}
     for case in cases(quick):
         ref, refs[case.name] = reference(case)
         tails[case.name] = {"amplitude_v": ref.amplitude_v, "noise_floor": ref.noise_floor,
@@ -266,8 +285,9 @@ def benchmark(quick: bool, progress=print) -> dict:
         if case.name == "woodpile-easy":
             pt, speedups[case.name] = batched_points(case, ref.amplitude_v, 8 if quick else 16)
             points.append(pt)
+            by_sites = batched_speedup_by_sites(case, 8 if quick else 16)
     return {"quick": quick, "points": points, "reference_error": refs, "reference_tail": tails,
-            "summary": summarise(points, refs, speedups, cases(quick)[0])}
+            "summary": summarise(points, refs, speedups, cases(quick)[0]) | {"batched_speedup_by_sites": by_sites}}
 
 
 def summarise(points: list[dict], refs: dict, speedups: dict, costed: Case) -> dict:
