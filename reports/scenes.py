@@ -314,9 +314,13 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
 
 
 def _plan_note(results: list[dict]) -> str:
-    """How the runs of a figure were planned and how many reached their target (caption text)."""
+    """How the runs of a figure were planned and how many reached their target (caption text); for
+    unplanned runs, how many had not reached a steady tail."""
     if not results:
         return ""
+    if results[0]["config"].get("target") is None:
+        unsteady = sum(not r["steady"] for r in results)
+        return f"{unsteady} of {len(results)} runs had not reached a steady tail." if unsteady else ""
     span = lambda key: f"{min(r[key] for r in results):g}--{max(r[key] for r in results):g}"
     short = [r for r in results if r["resolved"] and not r["converged"]]
     n_conv = sum(r["converged"] for r in results)
@@ -551,9 +555,13 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
 
 
 def _plan_note(results: list[dict]) -> str:
-    """How the runs of a figure were planned and how many reached their target (caption text)."""
+    """How the runs of a figure were planned and how many reached their target (caption text); for
+    unplanned runs, how many had not reached a steady tail."""
     if not results:
         return ""
+    if results[0]["config"].get("target") is None:
+        unsteady = sum(not r["steady"] for r in results)
+        return f"{unsteady} of {len(results)} runs had not reached a steady tail." if unsteady else ""
     span = lambda key: f"{min(r[key] for r in results):g}--{max(r[key] for r in results):g}"
     short = [r for r in results if r["resolved"] and not r["converged"]]
     n_conv = sum(r["converged"] for r in results)
