@@ -106,7 +106,7 @@ def _demodulate(record: Record, signal: np.ndarray, samples: np.ndarray, lo: flo
     run of consecutive sites (periodic) from the first one at or past ``lo``, and on it
     ``zeta = zeta_0 + h j``: each sample's sum is then one row of a matrix product with
     ``exp(-i q h j)``, times ``exp(-i q zeta_0)``."""
-    sites, L = record.signal_sites, record.length
+    sites = record.signal_sites
     n0, h = sites[0], sites[1] - sites[0]
     X = record.pulse[samples]
     first = np.ceil((lo + X - n0) / h)  # unwrapped index of the first site with zeta >= lo

@@ -105,36 +105,14 @@ def _measure(cfg: SimulationConfig, progress: bool) -> dict:
     tail, pulse = m.tail, m.pulse
     q_formula, q_optical = cands(pulse.speed)
     pred = predict(cfg.delta, cfg.eps, cfg.eta)
-    ok = m.converged
-    return {
+    return m.summary() | {
         "config": cfg.key(),
-        "amplitude_v": tail.amplitude_v if ok else None,
-        "raw_amplitude_v": tail.amplitude_v,
-        "resolved": tail.resolved,
-        "steady": m.steady,
-        "change": m.change,
-        "dt_error": m.dt_error,
-        "floor_error": m.floor_error,
-        "error": m.error,
-        "converged": m.converged,
-        "sites": m.cfg.sites,
-        "dt_per_period": m.cfg.dt_per_period,
-        "plan": list(m.plan),
-        "noise_floor": tail.noise_floor,
-        "phase": tail.phase,
-        "t_run": m.t_run,
-        "wavenumber": tail.wavenumber,
+        "amplitude_v": tail.amplitude_v if m.converged else None,
         "wavenumber_formula": q_formula,
         "wavenumber_optical": q_optical,
-        "frequency": tail.frequency,
-        "speed": pulse.speed,
         "c_eps": prof.c,
-        "eps_measured": pulse.eps,
         "predicted_envelope": pred["envelope"],
         "predicted_amplitude": pred["amplitude"],
-        "dt": m.record.dt,
-        "steps": m.record.steps,
-        "wall_s": m.record.wall_s,
     }
 
 

@@ -69,6 +69,18 @@ class Measured:
         """Sum of the three estimates (planned runs), an estimate of the amplitude's relative error."""
         return None if self.dt_error is None else self.change + self.dt_error + self.floor_error
 
+    def summary(self) -> dict:
+        """The run's measurements and error estimates as a plain dict (what a cached result holds)."""
+        tail, pulse, rec = self.tail, self.pulse, self.record
+        return {"raw_amplitude_v": tail.amplitude_v, "resolved": tail.resolved, "noise_floor": tail.noise_floor,
+                "drift": tail.drift, "steady": self.steady, "change": self.change, "dt_error": self.dt_error,
+                "floor_error": self.floor_error, "error": self.error, "converged": self.converged,
+                "sites": self.cfg.sites, "dt_per_period": self.cfg.dt_per_period, "plan": list(self.plan),
+                "t_run": self.t_run, "phase": tail.phase, "wavenumber": tail.wavenumber,
+                "frequency": tail.frequency, "speed": pulse.speed, "speed_stderr": pulse.speed_stderr,
+                "eps_measured": pulse.eps, "dt": rec.dt, "steps": rec.steps, "force_evals": rec.force_evals,
+                "wall_s": rec.wall_s}
+
     @property
     def steady(self) -> bool:
         tol = STEADY_CHANGE if self.cfg.target is None else BUDGET["run_length"] * self.cfg.target

@@ -321,7 +321,11 @@ def _plan_note(results: list[dict]) -> str:
     if results[0]["config"].get("target") is None:
         unsteady = sum(not r["steady"] for r in results)
         return f"{unsteady} of {len(results)} runs had not reached a steady tail." if unsteady else ""
-    span = lambda key: f"{min(r[key] for r in results):g}--{max(r[key] for r in results):g}"
+
+    def span(key: str) -> str:
+        lo, hi = min(r[key] for r in results), max(r[key] for r in results)
+        return f"{lo:g}" if lo == hi else f"{lo:g}--{hi:g}"
+
     short = [r for r in results if r["resolved"] and not r["converged"]]
     n_conv = sum(r["converged"] for r in results)
     text = (f"Each run planned to a tail-amplitude error of {results[0]['config']['target']:g} "
@@ -552,26 +556,6 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
                "with the paper's $+\\pi/4$; dots, resolved and steady measurements; open triangles, unresolved "
                "or unsteady runs; dashed, derived anti-resonances.")
     return Output(latex.figure(path, cap + " " + _plan_note(results)), [path])
-
-
-def _plan_note(results: list[dict]) -> str:
-    """How the runs of a figure were planned and how many reached their target (caption text); for
-    unplanned runs, how many had not reached a steady tail."""
-    if not results:
-        return ""
-    if results[0]["config"].get("target") is None:
-        unsteady = sum(not r["steady"] for r in results)
-        return f"{unsteady} of {len(results)} runs had not reached a steady tail." if unsteady else ""
-    span = lambda key: f"{min(r[key] for r in results):g}--{max(r[key] for r in results):g}"
-    short = [r for r in results if r["resolved"] and not r["converged"]]
-    n_conv = sum(r["converged"] for r in results)
-    text = (f"Each run planned to a tail-amplitude error of {results[0]['config']['target']:g} "
-            f"(Blanes--Moan; domain {span('sites')} sites, {span('dt_per_period')} steps a period, run length "
-            f"{span('t_run')}): {n_conv} of {len(results)} converged to it, "
-            f"{sum(not r['resolved'] for r in results)} unresolved.")
-    if short:
-        text += f" {len(short)} resolved runs did not reach the target (error estimates {_spread([r['error'] for r in short])})."
-    return text
 
 
 for _ratios in (False, True):

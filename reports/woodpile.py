@@ -62,46 +62,22 @@ def _measure(cfg: SimulationConfig, progress: bool) -> dict:
     prof = profiles(a, d, e)
     candidates = lambda s: [float(f.wavenumber(cfg.eta, cfg.k, s)), optical_crossing(a, d, cfg.eta, cfg.k, s)]
     m = run_measured(cfg, prof, candidates, progress)
-    pulse, tail, rec = m.pulse, m.tail, m.record
+    pulse, tail = m.pulse, m.tail
     q_formula, q_optical = candidates(pulse.speed)
     nominal = predict(a, d, e, cfg.eta, cfg.k)
     measured = predict(a, d, pulse.eps, cfg.eta, cfg.k, c=pulse.speed)
-    return {
+    return m.summary() | {
         "config": cfg.key(),
         "amplitude_v": tail.amplitude_v if tail.resolved else None,
         "amplitude_r2": tail.amplitude_signal if tail.resolved else None,
-        "raw_amplitude_v": tail.amplitude_v,
-        "resolved": tail.resolved,
-        "noise_floor": tail.noise_floor,
-        "drift": tail.drift,
-        "steady": m.steady,
-        "change": m.change,
-        "dt_error": m.dt_error,
-        "floor_error": m.floor_error,
-        "error": m.error,
-        "converged": m.converged,
-        "sites": m.cfg.sites,
-        "dt_per_period": m.cfg.dt_per_period,
-        "plan": list(m.plan),
-        "t_run": m.t_run,
-        "phase": tail.phase,
-        "wavenumber": tail.wavenumber,
-        "frequency": tail.frequency,
         "wavenumber_formula": q_formula,
         "frequency_formula": pulse.speed * q_formula,
         "wavenumber_optical": q_optical,
-        "speed": pulse.speed,
-        "speed_stderr": pulse.speed_stderr,
         "c_eps": prof.c,
-        "eps_measured": pulse.eps,
         "predicted_nominal": nominal["amplitude"],
         "predicted_measured": measured["amplitude"],
         "ratio_nominal": nominal["amplitude"] / tail.amplitude_v if tail.resolved else None,
         "ratio_measured": measured["amplitude"] / tail.amplitude_v if tail.resolved else None,
-        "dt": rec.dt,
-        "steps": rec.steps,
-        "force_evals": rec.force_evals,
-        "wall_s": rec.wall_s,
     }
 
 

@@ -3,7 +3,6 @@
 A planned run's error estimate is checked against an independent, finer computation, not against
 itself; the domain it picks against the tail segment's geometry.
 """
-from dataclasses import replace
 
 import numpy as np
 import pytest
