@@ -83,6 +83,7 @@ class Measured:
 
     @property
     def steady(self) -> bool:
+        """The run-length estimate within its tolerance (1%, or a planned run's share of its target)."""
         tol = STEADY_CHANGE if self.cfg.target is None else BUDGET["run_length"] * self.cfg.target
         return self.change < tol
 
@@ -122,9 +123,9 @@ def _relative(a: TailMeasurement, b: TailMeasurement) -> float:
 def extend_until_steady(sim: Simulation, prof: Profiles, candidates: Candidates, tolerance: float,
                         progress: bool = True, dt_error: float | None = None, log: list | None = None) -> Measured:
     """Extend ``sim`` by a third of its length while its tail is resolved but not steady to
-    ``tolerance``, or unresolved with a floor still falling (by ``FLOOR_FALL``), up to ``t_max``. Steady: the amplitude of the whole run against that of its first
-    3/4, which after an extension by a third is the run measured before it (before the first
-    extension, the run cut at 3/4)."""
+    ``tolerance``, or unresolved with a floor still falling (by ``FLOOR_FALL``), up to ``t_max``.
+    Steady: the amplitude of the whole run against that of its first 3/4, which after an extension
+    by a third is the run measured before it (before the first extension, the run cut at 3/4)."""
     cfg = sim.cfg
     pulse, tail = _measure(sim, prof, candidates, log=log)
     before = _measure(sim, prof, candidates, 0.75)[1]

@@ -50,3 +50,30 @@ def test_unsteady_run_is_extended():
     assert short["t_run"] > 200.0  # at t = 200 the two halves of the average differ by ~30%
     # extensions are by a third of the run: it stops steady, or where one more would pass t_max
     assert short["steady"] or 4 * short["t_run"] / 3 > 600.0
+
+
+@pytest.mark.parametrize("spacing", [1, 2])  # woodpile cells; the diatomic chain's light sites 2n + 1
+def test_spectral_fit_recovers_a_synthetic_tail(spacing):
+    """A tail ``A cos(q zeta + phi)`` stationary behind a pulse moving round a periodic domain (so the
+    segment wraps), plus an acoustic wave that is not stationary in the pulse frame: the fit returns
+    A, q and phi. Independent of the simulator: the record is written down directly."""
+    import numpy as np
+
+    from numerics.measure import frame, measure_tail
+    from numerics.simulate import Record
+
+    L, speed, A, q, phi = 1024, 1.8, 3e-6, 2.85, 0.7
+    sites = np.arange(spacing - 1, L, spacing, dtype=float)
+    t = np.arange(0.0, 1600.0, 0.5)
+    X = 100.0 + speed * t  # unwrapped pulse position: wraps the domain ~3 times
+    zeta = frame(sites[None, :], X[:, None], L)
+    behind = zeta < -60
+    signal = np.where(behind, A * np.cos(q * zeta + phi) + 1e-5 * np.cos(1.3 * sites[None, :] - 2.0 * t[:, None]), 0.0)
+    rec = Record(t, signal, sites, X, sites, np.zeros_like(sites), L, 0.05, 0, 0, 0.0)
+    tail = measure_tail(rec, [q * 1.02], speed, 3.0, lambda _: 1.0)
+    # the acoustic wave, 3x the tail, rotates at omega - c q = 2 - 1.8 x 1.3 in the pulse frame and is
+    # averaged out by the Blackman-Harris time window (-92 dB): 1e-4 is far above what leaks in
+    assert tail.amplitude_v == pytest.approx(A, rel=1e-4)
+    assert tail.wavenumber == pytest.approx(q, rel=1e-4)
+    assert np.cos(tail.phase - phi) == pytest.approx(1.0, abs=1e-6)
+    assert tail.resolved
