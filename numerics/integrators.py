@@ -34,7 +34,6 @@ from functools import lru_cache
 from typing import Callable, Protocol
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 Accel = Callable[[np.ndarray], np.ndarray]
 Hook = Callable[[np.ndarray, np.ndarray], None]
@@ -215,6 +214,7 @@ def solve_ivp_scheme(method: str, accel: Accel, x: np.ndarray, p: np.ndarray, sp
                      chunk: float = 1.0) -> tuple[np.ndarray, np.ndarray, int]:
     """``solve_ivp(method=method)`` on the first-order system in chunks of ``chunk`` time units,
     ``after_step`` between chunks; returns ``(x, p, force_evaluations)``."""
+    from scipy.integrate import solve_ivp  # here, not at import: scipy.integrate costs ~0.4 s to load
     shape = x.shape
     size = x.size
     evals = 0

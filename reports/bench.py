@@ -344,13 +344,6 @@ def figure(result: dict) -> list:
     return paths
 
 
-def register(subparsers) -> None:
-    """Add the ``bench`` subcommand to an argparse ``subparsers`` object."""
-    b = subparsers.add_parser("bench", help="work-precision benchmark of the integrators")
-    b.add_argument("--quick", action="store_true", help="smaller domain and shorter runs (a few minutes)")
-    b.add_argument("--json", action="store_true", help="print one JSON object with every point")
-
-
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark; print the table and summary (or one JSON object); write JSON and figure."""
     from .cli import CliError, emit

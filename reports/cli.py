@@ -140,8 +140,9 @@ def build_parser() -> Parser:
     rep = sub.add_parser("report", help="build every scene into reports/build/nanoptera.tex and compile it")
     _sweep_args(rep)
     rep.add_argument("--no-pdf", action="store_true", help="write the .tex only")
-    from . import bench
-    bench.register(sub)
+    b = sub.add_parser("bench", help="work-precision benchmark of the integrators (reports.bench)")
+    b.add_argument("--quick", action="store_true", help="smaller domain and shorter runs (a few minutes)")
+    b.add_argument("--json", action="store_true", help="print one JSON object with every point")
     return parser
 
 
@@ -192,6 +193,8 @@ def run(args: argparse.Namespace) -> int:
            for name, default in RUN_DEFAULTS.items()}
     run |= dict(precision=args.precision, target=args.target,
                 integrator=args.integrator or ("blanes_moan4" if planned else "verlet"))
+    if planned and args.target >= 1:
+        raise CliError(f"target must be a relative error below 1, got {args.target:g}")
     if planned and run["integrator"] not in SPLITTINGS:
         raise CliError(f"--target plans fixed-step runs: {run['integrator']} is adaptive")
     if args.precision != "double" and run["integrator"] not in SPLITTINGS:

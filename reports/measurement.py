@@ -206,6 +206,8 @@ def run_to_target(cfg: SimulationConfig, prof: Profiles, candidates: Candidates,
     """
     if cfg.integrator not in SPLITTINGS:
         raise ValueError(f"a planned run needs a fixed-step scheme, not {cfg.integrator!r}")
+    if not 0 < cfg.target < 1:
+        raise ValueError(f"a target is a relative error in (0, 1), not {cfg.target!r}")
     sites = max(cfg.sites, smallest_domain(prof.width, bool(prof.bandwidth)))
     sites += sites % 2  # the diatomic chain needs an even number of particles
     log: list[dict] = []

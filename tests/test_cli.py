@@ -79,7 +79,7 @@ def test_diatomic_bad_input(capsys, argv):
 
 
 @pytest.mark.parametrize("extra", [
-    ["--target", "0"], ["--target", "-1e-2"], ["--target", "x"],
+    ["--target", "0"], ["--target", "-1e-2"], ["--target", "x"], ["--target", "1.5"],
     ["--target", "1e-2", "--integrator", "dop853"],
     ["--precision", "longdouble", "--integrator", "rk45"],
     ["--precision", "quad"],
