@@ -140,9 +140,11 @@ def tail_segment(length: int, pulse_width: float, bandpassed: bool) -> tuple[flo
 
 def smallest_domain(pulse_width: float, bandpassed: bool, segment: float = SEGMENT_SITES,
                     multiple: int = 64) -> int:
-    """Fewest sites (a multiple of ``multiple``) whose :func:`tail_segment` holds ``segment`` sites."""
-    need = (10 * pulse_width + 20 + (40 if bandpassed else 8) + segment) * 16 / 7
-    return int(multiple * np.ceil(need / multiple))
+    """Fewest sites (a multiple of ``multiple``) whose :func:`tail_segment` holds ``segment`` sites
+    (its length is linear in the domain's: solved from two lengths)."""
+    held = lambda L: np.subtract(*tail_segment(L, pulse_width, bandpassed)[::-1])
+    per_site = (held(multiple) - held(0)) / multiple
+    return int(multiple * np.ceil((segment - held(0)) / per_site / multiple))
 
 
 def measure_tail(record: Record, candidates: list[float], speed: float, pulse_width: float,

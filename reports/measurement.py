@@ -121,13 +121,15 @@ def _relative(a: TailMeasurement, b: TailMeasurement) -> float:
 
 
 def extend_until_steady(sim: Simulation, prof: Profiles, candidates: Candidates, tolerance: float,
-                        progress: bool = True, dt_error: float | None = None, log: list | None = None) -> Measured:
+                        progress: bool = True, dt_error: float | None = None, log: list | None = None,
+                        measured: tuple[PulseMeasurement, TailMeasurement] | None = None) -> Measured:
     """Extend ``sim`` by a third of its length while its tail is resolved but not steady to
     ``tolerance``, or unresolved with a floor still falling (by ``FLOOR_FALL``), up to ``t_max``.
     Steady: the amplitude of the whole run against that of its first 3/4, which after an extension
-    by a third is the run measured before it (before the first extension, the run cut at 3/4)."""
+    by a third is the run measured before it (before the first extension, the run cut at 3/4).
+    ``measured``: ``sim``'s pulse and tail as they stand, when already measured."""
     cfg = sim.cfg
-    pulse, tail = _measure(sim, prof, candidates, log=log)
+    pulse, tail = measured or _measure(sim, prof, candidates, log=log)
     before = _measure(sim, prof, candidates, 0.75)[1]
     while True:
         change = _relative(before, tail)
@@ -150,24 +152,27 @@ def run_until_steady(cfg: SimulationConfig, prof: Profiles, candidates: Candidat
 
 
 def converge_time_step(sim: Simulation, prof: Profiles, candidates: Candidates, progress: bool = True,
-                       log: list | None = None) -> tuple[Simulation, float, bool]:
+                       log: list | None = None) -> tuple[Simulation, float, bool, tuple]:
     """Check ``sim``'s step against a run of the same length at twice as many steps a period: the
     time-step error of the coarser is ``|A_h - A_{h/2}| 2^p / (2^p - 1)`` (order ``p``, Richardson).
     While it exceeds its share of the target the finer run goes on as the main one and is itself
     checked against a step halved again. The tail's time-step error is set by dispersion of pulse
     and tail, present from the start, so a check on the first part of a run stands for all of it.
-    Returns the run, the error, and whether the check saw a tail (both runs resolved)."""
+    Returns the run, the error, whether the check saw a tail (both runs resolved), and the run's
+    pulse and tail measurements."""
     order = SPLITTINGS[sim.cfg.integrator].order
+    coarse = _measure(sim, prof, candidates, log=log)
     for _ in range(MAX_REFINEMENTS + 1):
         fine = _start(replace(sim.cfg, dt_per_period=2 * sim.cfg.dt_per_period), prof)
         fine.advance(sim.t, progress)
-        a, b = _measure(sim, prof, candidates, log=log)[1], _measure(fine, prof, candidates, log=log)[1]
+        finer = _measure(fine, prof, candidates, log=log)
+        a, b = coarse[1], finer[1]
         error = _relative(a, b) * 2**order / (2**order - 1)
         seen = a.resolved and b.resolved
         if error <= BUDGET["time_step"] * sim.cfg.target or not seen:
-            return sim, error, seen
-        sim = fine
-    return sim, error, seen
+            return sim, error, seen, coarse
+        sim, coarse = fine, finer
+    return sim, error, seen, coarse
 
 
 def planned_run(cfg: SimulationConfig, prof: Profiles, candidates: Candidates, progress: bool = True,
@@ -176,12 +181,13 @@ def planned_run(cfg: SimulationConfig, prof: Profiles, candidates: Candidates, p
     tail that only appeared during the extension has its step checked again on the whole run."""
     sim = _start(cfg, prof)
     sim.advance(cfg.t_final, progress)
-    sim, dt_error, seen = converge_time_step(sim, prof, candidates, progress, log)
+    sim, dt_error, seen, measured = converge_time_step(sim, prof, candidates, progress, log)
     tolerance = BUDGET["run_length"] * cfg.target
-    m = extend_until_steady(sim, prof, candidates, tolerance, progress, dt_error, log)
+    m = extend_until_steady(sim, prof, candidates, tolerance, progress, dt_error, log, measured)
     if m.tail.resolved and not seen:
-        sim, dt_error, _ = converge_time_step(_continued(m, prof, progress), prof, candidates, progress, log)
-        m = extend_until_steady(sim, prof, candidates, tolerance, progress, dt_error, log)
+        sim, dt_error, _, measured = converge_time_step(_continued(m, prof, progress), prof, candidates,
+                                                        progress, log)
+        m = extend_until_steady(sim, prof, candidates, tolerance, progress, dt_error, log, measured)
     return m
 
 
@@ -199,9 +205,9 @@ def run_to_target(cfg: SimulationConfig, prof: Profiles, candidates: Candidates,
     Domain: from ``cfg.sites`` (at least the smallest whose tail segment holds
     ``numerics.measure.SEGMENT_SITES``), doubled while a resolved tail misses the target with its
     noise floor over its share, up to ``MAX_SITES`` (a doubling restarts the run: the floor estimate
-    scatters by ~2x between checks, so it is not grown for a floor that still fits the target). Time step: :func:`converge_time_step`. Run
-    length: extended until the amplitude is steady to its share of the target
-    (:func:`extend_until_steady`). The shares are ``BUDGET``; the run's :attr:`Measured.error` adds
+    scatters by ~2x between checks, so it is not grown for a floor that still fits the target).
+    Time step: :func:`converge_time_step`. Run length: extended until the amplitude is steady to its
+    share of the target (:func:`extend_until_steady`). The shares are ``BUDGET``; the run's :attr:`Measured.error` adds
     the three estimates, and :attr:`Measured.plan` lists every trial.
     """
     if cfg.integrator not in SPLITTINGS:

@@ -329,7 +329,7 @@ def _plan_note(results: list[dict]) -> str:
     short = [r for r in results if r["resolved"] and not r["converged"]]
     n_conv = sum(r["converged"] for r in results)
     text = (f"Each run planned to a tail-amplitude error of {results[0]['config']['target']:g} "
-            f"(Blanes--Moan; domain {span('sites')} sites, {span('dt_per_period')} steps a period, run length "
+            f"({results[0]['config']['integrator'].replace('_', ' ')}; domain {span('sites')} sites, {span('dt_per_period')} steps a period, run length "
             f"{span('t_run')}): {n_conv} of {len(results)} converged to it, "
             f"{sum(not r['resolved'] for r in results)} unresolved.")
     if short:

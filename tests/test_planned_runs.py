@@ -59,7 +59,7 @@ def test_planned_time_step_is_refined_from_a_coarse_start():
     cfg = SimulationConfig(A, D, E, H, K, target=1e-4, **(PLANNED | {"dt_per_period": 2.2, "sites": 640}))
     sim = Simulation.start(cfg, *wave(cfg))
     sim.advance(cfg.t_final, progress=False)
-    sim, error, seen = measurement.converge_time_step(sim, profiles(A, D, E), candidates(H), progress=False)
+    sim, error, seen, _ = measurement.converge_time_step(sim, profiles(A, D, E), candidates(H), progress=False)
     assert seen and sim.cfg.dt_per_period > 2.2
     assert error <= measurement.BUDGET["time_step"] * 1e-4
 
