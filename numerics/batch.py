@@ -2,7 +2,7 @@
 
 The members of a :class:`Batch` are :class:`~numerics.simulate.SimulationConfig` s of one chain that
 differ only in ``delta``, ``eps`` or ``k`` (the woodpile's spring). Their states are stacked into
-``x[b, 2, C]`` and every step evaluates one kernel on the whole stack, with the chain's parameters as
+``x[2, b, C]`` (the chains' layout, :mod:`numerics.chains`) and every step evaluates one kernel on the whole stack, with the chain's parameters as
 columns ``(B, 1)``, so numpy's per-call overhead is paid once per step, not once per run. The time
 step is the smallest of the members' (:func:`~numerics.simulate.time_step`); each is ``sample_dt``
 over an integer, so the smallest divides ``sample_dt`` too. Each member keeps its own moving window
@@ -28,11 +28,15 @@ Wave = tuple[Profile, Profile, Profile, Profile, float]  # u0, du0, v0, dv0, c o
 
 
 def batched_chain(cfgs: list[SimulationConfig]):
-    """One chain object whose :data:`BATCHED` parameters are columns ``(B, 1)``, one row per member;
-    the others are the members' common scalars (so the kernels keep their scalar fast paths)."""
+    """One chain object whose :data:`BATCHED` parameters that differ between members are columns
+    ``(B, 1)``, one row per member; the others are the members' common scalars (a pass against a
+    broadcast column costs ~2x one against a scalar, and the kernels keep their scalar fast paths)."""
     chains = [c.lattice() for c in cfgs]
     kind = type(chains[0])
-    value = lambda name: np.array([[getattr(ch, name)] for ch in chains]) if name in BATCHED else getattr(chains[0], name)
+
+    def value(name: str):
+        column = np.array([[getattr(ch, name)] for ch in chains])
+        return column if name in BATCHED and np.any(column != column[0]) else getattr(chains[0], name)
     return kind(**{f.name: value(f.name) for f in fields(kind)})
 
 
@@ -48,7 +52,7 @@ def check_members(cfgs: list[SimulationConfig]) -> None:
 
 @dataclass
 class Batch:
-    """Runs in progress as one array: ``x[b]`` is member ``b``'s state (see module docstring)."""
+    """Runs in progress as one array: ``x[:, b]`` is member ``b``'s state (see module docstring)."""
 
     cfgs: list[SimulationConfig]
     chain: object
@@ -73,8 +77,8 @@ class Batch:
         states = [ch.initial_state(*w, M, M / 4) for ch, w in zip(singles, waves)]
         dt = min(time_step(ch, c, float(np.max(np.abs(x)))) for ch, c, (x, _) in zip(singles, cfgs, states))
         chain = batched_chain(cfgs)
-        x = np.stack([s[0] for s in states])
-        p = np.stack([s[1] for s in states])
+        x = np.stack([s[0] for s in states], axis=1)
+        p = np.stack([s[1] for s in states], axis=1)
         batch = cls(cfgs, chain, x, p, dt, force_for(chain, cfgs[0].integrator), MovingWindow(M, singles[0].sites(M)))
         batch._sample(0.0)
         return batch
@@ -114,7 +118,7 @@ class Batch:
         for _ in range(int(round(duration / cfg.sample_dt))):
             self.x, self.p, _ = scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook)
             self.steps += int(round(cfg.sample_dt / self.dt))
-            bad = ~np.all(np.isfinite(self.x), axis=(-2, -1))
+            bad = ~np.all(np.isfinite(self.x), axis=(0, -1))
             if bad.any():
                 raise FloatingPointError(f"non-finite state of members {np.flatnonzero(bad).tolist()} at "
                                          f"t = {self.t:.4g}: the time step is unstable")

@@ -1,7 +1,9 @@
 """Force kernels of the chains, written once and shared by every integrator.
 
-A chain's state is an array ``x`` of shape ``(..., 2, C)`` (any leading batch dimensions): two rows
-of ``C`` cells on a periodic domain. A kernel returns the accelerations, same shape. Contact is
+A chain's state is an array ``x`` of shape ``(2, ..., C)``: two rows of ``C`` cells on a periodic
+domain, with any batch dimensions between, so that each row ``x[0]``, ``x[1]`` is one contiguous
+block (an elementwise pass over a strided row costs ~2x more). A kernel returns the accelerations,
+same shape. Contact is
 ``[.]_+^alpha``: a bond that opens carries no force, never a NaN. Each chain also says where its
 entries sit on the particle index (for the window and the pulse frame), which bond strains locate
 the pulse, and which signal carries the light particles' tail.
@@ -9,6 +11,7 @@ the pulse, and which signal carries the light particles' tail.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -37,9 +40,18 @@ def contact(compression: np.ndarray, alpha: float) -> np.ndarray:
     return out
 
 
-def neighbour_difference(f: np.ndarray, weight: float | np.ndarray) -> np.ndarray:
-    """``weight f_n - f_{n-1} - f_{n+1}`` on the periodic last axis, without ``np.roll``'s copies."""
-    out = weight * f
+@lru_cache(maxsize=16)
+def bond_midpoints(bonds: int) -> np.ndarray:
+    """``j + 1/2`` for ``j < bonds`` (read-only): where the strains sit, built once per domain, not per step."""
+    out = np.arange(bonds) + 0.5
+    out.flags.writeable = False
+    return out
+
+
+def neighbour_difference(f: np.ndarray, weight: float | np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """``weight f_n - f_{n-1} - f_{n+1}`` on the periodic last axis, without ``np.roll``'s copies
+    (into ``out`` when given)."""
+    out = np.multiply(f, weight, out=out)
     out[..., 1:] -= f[..., :-1]
     out[..., :1] -= f[..., -1:]
     out[..., :-1] -= f[..., 1:]
@@ -78,19 +90,19 @@ class Woodpile:
     def relative(self, x: np.ndarray) -> np.ndarray:
         """``r1'' = 2 F(delta - r1_n) - F(delta - r1_{n-1}) - F(delta - r1_{n+1}) - k (r1 - r2)``,
         ``eta^2 r2'' = k (r1 - r2)`` (the equations below e:window)."""
-        r1, r2 = x[..., 0, :], x[..., 1, :]
+        r1, r2 = x[0], x[1]
         out = np.empty_like(x)
-        spring = np.subtract(r1, r2, out=out[..., 1, :])
+        spring = np.subtract(r1, r2, out=out[1])
         spring *= self.k
-        out[..., 0, :] = neighbour_difference(contact(self.delta - r1, self.alpha), 2.0)
-        out[..., 0, :] -= spring
+        neighbour_difference(contact(self.delta - r1, self.alpha), 2.0, out=out[0])
+        out[0] -= spring
         spring /= self.eta**2
         return out
 
     def contact_accel(self, x: np.ndarray) -> np.ndarray:
         """:meth:`relative` without the resonator springs: the contact forces alone (on ``r1``)."""
         out = np.zeros_like(x)
-        out[..., 0, :] = neighbour_difference(contact(self.delta - x[..., 0, :], self.alpha), 2.0)
+        neighbour_difference(contact(self.delta - x[0], self.alpha), 2.0, out=out[0])
         return out
 
     def resonator_flow(self, x: np.ndarray, p: np.ndarray, h: float) -> None:
@@ -100,12 +112,12 @@ class Woodpile:
         m = self.eta**2
         omega = np.sqrt(self.k * (1.0 + 1.0 / m))
         cos, sin = np.cos(omega * h), np.sin(omega * h)
-        s, ps = (x[..., 0, :] + m * x[..., 1, :]) / (1 + m), (p[..., 0, :] + m * p[..., 1, :]) / (1 + m)
-        w, pw = x[..., 0, :] - x[..., 1, :], p[..., 0, :] - p[..., 1, :]
+        s, ps = (x[0] + m * x[1]) / (1 + m), (p[0] + m * p[1]) / (1 + m)
+        w, pw = x[0] - x[1], p[0] - p[1]
         s = s + h * ps
         w, pw = cos * w + (sin / omega) * pw, cos * pw - (omega * sin) * w
-        x[..., 0, :], x[..., 1, :] = s + (m / (1 + m)) * w, s - w / (1 + m)
-        p[..., 0, :], p[..., 1, :] = ps + (m / (1 + m)) * pw, ps - pw / (1 + m)
+        x[0], x[1] = s + (m / (1 + m)) * w, s - w / (1 + m)
+        p[0], p[1] = ps + (m / (1 + m)) * pw, ps - pw / (1 + m)
 
     def contact_frequency(self, max_compression: float) -> float:
         """Gershgorin bound on the contact part's linear frequencies (what the ``resonator``
@@ -114,20 +126,20 @@ class Woodpile:
 
     def absolute(self, x: np.ndarray, twist: float = 0.0) -> np.ndarray:
         """Accelerations of ``u``, ``v`` themselves (1:gov1)-(1:gov2), ``u(n + M) = u(n) + twist``."""
-        uu, vv = x[..., 0, :], x[..., 1, :]
+        uu, vv = x[0], x[1]
         r1 = np.roll(uu, -1, axis=-1) - uu
         r1[..., -1] += twist
         f = contact(self.delta - r1, self.alpha)  # force in bond (n, n+1)
         spring = self.k * (uu - vv)
         a1 = np.roll(f, 1, axis=-1) - f - spring
-        return np.stack([a1, spring / self.eta**2], axis=-2)
+        return np.stack([a1, spring / self.eta**2])
 
     def energy_absolute(self, x: np.ndarray, p: np.ndarray, twist: float = 0.0) -> float:
         """Total energy of the absolute-coordinate chain (potential of e:potential with c = 1/(alpha+1))."""
-        uu, vv = x[..., 0, :], x[..., 1, :]
+        uu, vv = x[0], x[1]
         r1 = np.roll(uu, -1, axis=-1) - uu
         r1[..., -1] += twist
-        kinetic = 0.5 * np.sum(p[..., 0, :] ** 2 + self.eta**2 * p[..., 1, :] ** 2, axis=-1)
+        kinetic = 0.5 * np.sum(p[0] ** 2 + self.eta**2 * p[1] ** 2, axis=-1)
         contact_pot = np.sum(np.maximum(self.delta - r1, 0.0) ** (self.alpha + 1), axis=-1) / (self.alpha + 1)
         return kinetic + contact_pot + 0.5 * self.k * np.sum((uu - vv) ** 2, axis=-1)
 
@@ -142,7 +154,7 @@ class Woodpile:
 
     def strain(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Heavy-chain bond strains ``r1`` at their bond midpoints ``n + 1/2``."""
-        return np.arange(x.shape[-1]) + 0.5, x[..., 0, :]
+        return bond_midpoints(x.shape[-1]), x[0]
 
     def initial_state(self, u0: Profile, du0: Profile, v0: Profile, dv0: Profile, c: float,
                       M: int, x0: float) -> tuple[np.ndarray, np.ndarray]:
@@ -155,7 +167,7 @@ class Woodpile:
 
     def tail_signal(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``r2`` at its cells: the light particles' tail, in relative form."""
-        return np.arange(x.shape[-1]).astype(float), x[..., 1, :]
+        return np.arange(x.shape[-1]).astype(float), x[1]
 
     def tail_to_v(self, q: float) -> float:
         """Amplitude of ``v`` per amplitude of ``r2 = v(n+1) - v(n)`` at wavenumber ``q``."""
@@ -184,34 +196,34 @@ class Diatomic:
         """The relative-coordinate equations below e:diatomicamp:
         ``r(2n)'' = (1 + eta^-2) F(r(2n)) - F(r(2n-1)) - eta^-2 F(r(2n+1))``,
         ``r(2n+1)'' = (1 + eta^-2) F(r(2n+1)) - eta^-2 F(r(2n)) - F(r(2n+2))``, ``F(r) = [delta - r]_+^alpha``."""
-        fe = contact(self.delta - x[..., 0, :], self.alpha)
-        fo = contact(self.delta - x[..., 1, :], self.alpha)
+        fe = contact(self.delta - x[0], self.alpha)
+        fo = contact(self.delta - x[1], self.alpha)
         w = 1.0 / self.eta**2
         out = np.empty_like(x)
-        out[..., 0, :] = shifted_difference((1 + w) * fe, fo, 1)
-        out[..., 0, :] -= w * fo
-        out[..., 1, :] = shifted_difference((1 + w) * fo, fe, -1)
-        out[..., 1, :] -= w * fe
+        out[0] = shifted_difference((1 + w) * fe, fo, 1)
+        out[0] -= w * fo
+        out[1] = shifted_difference((1 + w) * fo, fe, -1)
+        out[1] -= w * fe
         return out
 
     def absolute(self, x: np.ndarray, twist: float = 0.0) -> np.ndarray:
         """Accelerations of ``u(2n)``, ``v(2n+1)`` themselves (e:diatomic1)-(e:diatomic2)."""
-        uu, vv = x[..., 0, :], x[..., 1, :]
+        uu, vv = x[0], x[1]
         unext = np.roll(uu, -1, axis=-1)
         unext[..., -1] += twist
         fe = contact(self.delta + uu - vv, self.alpha)  # bond (2n, 2n+1)
         fo = contact(self.delta + vv - unext, self.alpha)  # bond (2n+1, 2n+2)
         au = np.roll(fo, 1, axis=-1) - fe
         av = (fe - fo) / self.eta**2
-        return np.stack([au, av], axis=-2)
+        return np.stack([au, av])
 
     def energy_absolute(self, x: np.ndarray, p: np.ndarray, twist: float = 0.0) -> float:
         """Total energy of the absolute-coordinate chain whose accelerations are :meth:`absolute`:
         kinetic (light mass ``eta^2``) plus ``[delta - r]_+^(alpha+1)/(alpha+1)`` over both bonds."""
-        uu, vv = x[..., 0, :], x[..., 1, :]
+        uu, vv = x[0], x[1]
         unext = np.roll(uu, -1, axis=-1)
         unext[..., -1] += twist
-        kinetic = 0.5 * np.sum(p[..., 0, :] ** 2 + self.eta**2 * p[..., 1, :] ** 2, axis=-1)
+        kinetic = 0.5 * np.sum(p[0] ** 2 + self.eta**2 * p[1] ** 2, axis=-1)
         bonds = (np.maximum(self.delta + uu - vv, 0.0) ** (self.alpha + 1)  # bond (2n, 2n+1)
                  + np.maximum(self.delta + vv - unext, 0.0) ** (self.alpha + 1))  # bond (2n+1, 2n+2)
         return kinetic + np.sum(bonds, axis=-1) / (self.alpha + 1)
@@ -228,7 +240,7 @@ class Diatomic:
 
     def strain(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """All bond strains in site order, at the bond midpoints ``j + 1/2``."""
-        return np.arange(2 * x.shape[-1]) + 0.5, np.swapaxes(x, -1, -2).reshape(*x.shape[:-2], -1)
+        return bond_midpoints(2 * x.shape[-1]), np.stack([x[0], x[1]], axis=-1).reshape(*x.shape[1:-1], -1)
 
     def initial_state(self, u0: Profile, du0: Profile, v0: Profile, dv0: Profile, c: float,
                       M: int, x0: float) -> tuple[np.ndarray, np.ndarray]:
@@ -242,7 +254,7 @@ class Diatomic:
     def tail_signal(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``v(2n+1) - (u(2n) + u(2n+2))/2 = (r(2n) - r(2n+1))/2`` at the light sites: zero at leading
         order (e:diatomic22), so it isolates the light particles' oscillation."""
-        return 2 * np.arange(x.shape[-1]) + 1.0, 0.5 * (x[..., 0, :] - x[..., 1, :])
+        return 2 * np.arange(x.shape[-1]) + 1.0, 0.5 * (x[0] - x[1])
 
     def tail_to_v(self, q: float) -> float:
         """The signal is the light displacement against its neighbours' mean: no conversion."""

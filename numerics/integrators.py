@@ -134,21 +134,24 @@ def compose(split: Splitting, accel: Accel, x: np.ndarray, p: np.ndarray, span: 
     """Apply ``split`` over ``round(span/dt)`` steps of ``dt``, in place; ``flow`` replaces the drift.
 
     ``after_step`` acts after the last drift of each step, before the force that ends it, so that
-    the force sees what the window left. Returns ``(x, p, force_evaluations)``.
+    the force sees what the window left. A step's last kick and the next step's first act on the
+    same force and are applied as one (one pass over ``p`` a step fewer); the span ends on a whole
+    step. Returns ``(x, p, force_evaluations)``.
     """
     steps = max(1, int(round(span / dt)))
     a = accel(x) if a is None else a
     kicks = [b * dt for b in split.kicks]
     drifts = [d * dt for d in split.drifts]
     last = len(drifts) - 1
-    for _ in range(steps):
+    joined = kicks[-1] + kicks[0]
+    p += kicks[0] * a
+    for step in range(steps):
         for i, h in enumerate(drifts):
-            p += kicks[i] * a
             flow(x, p, h)
             if i == last and after_step is not None:
                 after_step(x, p)
             a = accel(x)
-        p += kicks[-1] * a
+            p += (joined if i == last and step < steps - 1 else kicks[i + 1]) * a
     return x, p, steps * split.evaluations + 1
 
 

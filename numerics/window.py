@@ -34,10 +34,16 @@ class MovingWindow:
     def _lookup(self, n_max: np.ndarray) -> np.ndarray:
         j = np.floor(n_max).astype(int)
         if np.any(n_max - j != 0.5):
-            return window_at(n_max[..., None, None], self.M, self.sites)  # off a bond midpoint: direct
-        return self.table[(self.sites - j[..., None, None]) % self.M]
+            return window_at(n_max[..., None], self.M, self._rows(n_max))  # off a bond midpoint: direct
+        return self.table[(self._rows(n_max) - j[..., None]) % self.M]
+
+    def _rows(self, n_max: np.ndarray) -> np.ndarray:
+        """The sites shaped ``(2, ..., M)`` to broadcast against one ``n_max`` per member (chains' layout)."""
+        return self.sites.reshape(2, *(1,) * n_max.ndim, self.sites.shape[-1])
 
     def __call__(self, n_max: float | np.ndarray) -> np.ndarray:
+        if np.ndim(n_max) == 0 and self.w is not None and self.at.ndim == 0 and n_max == self.at:
+            return self.w  # one run, the pulse on the same bond: most steps, so no array work
         n_max = np.asarray(n_max, float)
         if self.at is None or self.at.shape != n_max.shape:
             self.at, self.w = n_max.copy(), self._lookup(n_max)
@@ -47,6 +53,6 @@ class MovingWindow:
             if n_max.ndim == 0:
                 self.w = self._lookup(n_max)
             else:
-                self.w[moved] = self._lookup(n_max[moved])
+                self.w[:, moved] = self._lookup(n_max[moved])
             self.at = n_max.copy()
         return self.w

@@ -149,7 +149,7 @@ def test_batched_member_equals_single_run(chain, integrator, members):
             for d, e, k in members]
     waves = _waves(cfgs)
     batch = Batch.start(cfgs, waves)
-    assert batch.dt == min(time_step(c.lattice(), c, float(np.max(np.abs(batch.x[b]))))
+    assert batch.dt == min(time_step(c.lattice(), c, float(np.max(np.abs(batch.x[:, b]))))
                            for b, c in enumerate(cfgs))
     batch.advance(20.0)
     for cfg, w, rec in zip(cfgs, waves, batch.records()):
