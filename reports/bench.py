@@ -179,15 +179,23 @@ def run_batched(cfg: SimulationConfig, size: int) -> tuple[Record, Batch, float]
     return batch.records()[0], batch, sum(s.wall_s for s in singles) / size
 
 
-def batched_points(case: Case, ref: float, size: int) -> tuple[dict, float]:
+def batched_points(case: Case, ref: float, size: int) -> tuple[dict, dict]:
     """Verlet at 40 steps a period, ``size`` members over eps (the case's first): the first member's
-    error and wall-time share, and the speedup, wall per run one at a time over batched."""
+    error and wall-time share, and the speedup (wall per run one at a time over batched) with its
+    limit: one run's cost over a member's numpy passes at the batch's array size (no call overhead
+    left at all; ``PASSES_PER_SITE``), what batching could reach without fusing passes."""
     rec, batch, one_at_a_time = run_batched(case.cfg, size)
+    per_site_step = lambda wall: 1e9 * wall / rec.steps / (2 * batch.x.shape[-1])
     pt = {"case": case.name, "scheme": f"verlet-batched-{size}", "setting": 40.0, "dt": rec.dt,
           "steps": rec.steps, "force_evals": rec.force_evals, "wall_s": rec.wall_s,
           "error": error(tail(case.cfg, rec).amplitude_v, ref), "one_at_a_time_wall_s": one_at_a_time,
-          "ns_per_site_step": 1e9 * rec.wall_s / rec.steps / (2 * batch.x.shape[-1])}
-    return pt, one_at_a_time / rec.wall_s
+          "ns_per_site_step": per_site_step(rec.wall_s)}
+    rates = machine_rates(batch.x.size)
+    passes = PASSES_PER_SITE * rates["simple"] + SQRT_PER_SITE * rates["sqrt"]
+    single = per_site_step(one_at_a_time)
+    return pt, {"speedup": one_at_a_time / rec.wall_s, "members": size, "sites": case.cfg.sites,
+                "one_at_a_time_ns_per_site_step": single, "batched_ns_per_site_step": pt["ns_per_site_step"],
+                "numpy_pass_bound_ns": passes, "speedup_limit": single / passes}
 
 
 BATCH_SITES = (128, 256, 512, 1024, 2048)  # domains at which the batch speedup is measured
@@ -234,10 +242,11 @@ def machine_rates(n: int = 2048, repeat: int = 2000) -> dict:
 
 
 # numpy passes over the state per site (entry) in one woodpile Verlet step, counted in
-# Woodpile.relative (12 per cell, 6 an entry: the contact's shift, clip and product, the neighbour
-# differences, the spring), the kick and drift (4), the window (argmin and two products: 2.5; its
-# recomputation when the pulse moves to another bond is left out), plus one sqrt per cell (alpha = 3/2)
-PASSES_PER_SITE = 12.5
+# Woodpile.relative (10 per cell, 5 an entry: the contact's shift, clip and product, the neighbour
+# differences (a product and two passes of slices), the spring's four), the one kick and the drift
+# (a product and a sum each: 4), the window (argmin and two products: 2.5; its recomputation when
+# the pulse moves to another bond is left out), plus one sqrt per cell (alpha = 3/2)
+PASSES_PER_SITE = 11.5
 SQRT_PER_SITE = 0.5
 
 
@@ -305,7 +314,8 @@ def summarise(points: list[dict], refs: dict, speedups: dict, costed: Case) -> d
     return {"force_eval_ratio_at_1e-4": min(ratios.values()) if ratios else None,
             "force_eval_ratio_at_1e-4_by_case": ratios, "best_scheme_at_1e-4": best,
             "force_evals_at_1e-4": evals,
-            "batched_speedup": min(speedups.values()) if speedups else None,
+            "batched_speedup": min(v["speedup"] for v in speedups.values()) if speedups else None,
+            "batched_speedup_limit": speedups,
             "reference_error": refs, "cost_per_site_step": cost_summary(points, costed)}
 
 
