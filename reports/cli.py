@@ -175,7 +175,8 @@ def run(args: argparse.Namespace) -> int:
             raise CliError("eta-min must be below eta-max")
         out = {"predicted": diatomic.predicted_antiresonances(args.delta, args.eps, args.eta_min, args.eta_max)}
         if args.numerical:
-            base = {"t_final": 1600.0}
+            from .measurement import FIGURE_TARGET, PLANNED_START
+            base = PLANNED_START | {"target": FIGURE_TARGET}  # as the report's sweeps, so they share the cache
             out["numerical"] = diatomic.numerical_antiresonances(
                 args.delta, args.eps, args.eta_min, args.eta_max, args.points, args.refine, base)
         emit(out, args.json)
@@ -188,11 +189,13 @@ def run(args: argparse.Namespace) -> int:
             emit(woodpile.predict(alpha, args.delta, args.eps, args.eta, args.k, args.two_sided), args.json)
         return 0
     from numerics.simulate import SimulationConfig
+    from .measurement import PLANNED_START
     planned = args.target is not None
-    run = {name: getattr(args, name) if getattr(args, name) is not None else default[planned]
-           for name, default in RUN_DEFAULTS.items()}
-    run |= dict(precision=args.precision, target=args.target,
-                integrator=args.integrator or ("blanes_moan4" if planned else "verlet"))
+    given = {name: getattr(args, name) for name in ("sites", "t_final", "dt_per_period", "integrator")
+             if getattr(args, name) is not None}
+    # unset settings: where a planned run starts, or SimulationConfig's defaults (the paper's)
+    run = (PLANNED_START if planned else {"integrator": "verlet"}) | given
+    run |= dict(precision=args.precision, target=args.target)
     if planned and args.target >= 1:
         raise CliError(f"target must be a relative error below 1, got {args.target:g}")
     if planned and run["integrator"] not in SPLITTINGS:
@@ -211,9 +214,6 @@ def run(args: argparse.Namespace) -> int:
         out["driven_oscillator"] = woodpile.driven_oscillator(alpha, args.delta, args.eps, args.eta, args.k)
     emit(out, args.json)
     return 0
-
-
-RUN_DEFAULTS = {"sites": (1024, 0), "t_final": (1600.0, 400.0), "dt_per_period": (40.0, 3.0)}  # (unplanned, planned)
 
 
 def run_scenes(args: argparse.Namespace) -> int:

@@ -41,6 +41,11 @@ BUDGET = {"run_length": 0.5, "time_step": 0.25, "floor": 0.25}
 FLOOR_FALL = 0.8  # an unresolved run is extended while a third more run lowers its floor by 20% or more
 MAX_SITES = 2048  # the largest domain a planned run grows to (twice the paper's M = 1024)
 MAX_REFINEMENTS = 3  # time-step halvings a planned run may take
+# where a planned run starts (run_to_target grows it from here): Blanes-Moan, the best scheme of
+# `nanoptera bench`, from 3 steps a period, a first check at t = 400 and the smallest domain that
+# holds the tail segment (sites = 0: no larger starting domain asked for)
+PLANNED_START = {"integrator": "blanes_moan4", "dt_per_period": 3.0, "t_final": 400.0, "sites": 0}
+FIGURE_TARGET = 1e-2  # tail-amplitude error of a figure's run: 1% is a twentieth of a marker on its log axis
 
 
 @dataclass(frozen=True)

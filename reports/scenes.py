@@ -25,6 +25,7 @@ import sympy as sp  # noqa: E402
 from numerics.simulate import SimulationConfig  # noqa: E402
 
 from . import latex  # noqa: E402
+from .measurement import FIGURE_TARGET, PLANNED_START  # noqa: E402
 from .sweep import Job, Pool, SweepStats, sweep  # noqa: E402
 
 BUILD = Path(os.environ.get("NANOPTERA_BUILD", "reports/build"))  # relative to the working directory
@@ -194,12 +195,7 @@ QUICK_EXPONENT_WINDOW = (12.0, 20.0)
 EDGE_MARGIN = 1.1  # above the band: sqrt(k)/eta >= 1.1 x band edge
 FULL_POINTS = 8
 QUICK_RUN = {"t_max": 3200.0}  # quick runs are extended once at most; their steady flag says whether that sufficed
-FIGURE_TARGET = 1e-2  # tail-amplitude error of a figure's run: 1% is a twentieth of a marker on its log axis
-# a run planned from the target (reports.measurement.run_to_target): Blanes-Moan, the best scheme of
-# `nanoptera bench`, from 3 steps a period, a first check at t = 400 and the smallest domain that
-# holds the tail segment (sites = 0: no larger starting domain asked for)
-PLANNED = {"integrator": "blanes_moan4", "dt_per_period": 3.0, "t_final": 400.0, "sites": 0,
-           "target": FIGURE_TARGET}
+PLANNED = PLANNED_START | {"target": FIGURE_TARGET}  # every figure's run is planned (reports.measurement)
 WOODPILE_GRIDS = (WoodpileGrid("k1", 1.0, False, (0.2, 0.3), 3),
                   # k = 4: the above-band eta window then lies in the range of the k = 1 one
                   WoodpileGrid("above", 4.0, True, (0.3,), 2))
@@ -494,8 +490,9 @@ ANTI_DELTA = 5.0
 
 
 def _diatomic_params(quick: bool) -> tuple[dict, dict]:
-    """Grid and run settings; the same settings as numerical_antiresonances gets, so it hits the cache."""
-    return (DIATOMIC_QUICK, {"t_final": 1600.0} | QUICK_RUN) if quick else (DIATOMIC_FULL, {"t_final": 1600.0})
+    """Grid and run settings (planned, as the woodpile's); numerical_antiresonances gets the same
+    settings, so its sweep hits the cache."""
+    return (DIATOMIC_QUICK, PLANNED | QUICK_RUN) if quick else (DIATOMIC_FULL, PLANNED)
 
 
 def diatomic_etas(quick: bool) -> np.ndarray:
@@ -510,7 +507,7 @@ def diatomic_jobs(quick: bool, deltas: tuple[float, ...] | None = None) -> list[
             for d in deltas or grid["delta"] for e in grid["eps"] for h in diatomic_etas(quick)]
 
 
-DIATOMIC_MEASURES = ("amplitude_v", "signed_amplitude", "raw_amplitude_v", "noise_floor", "resolved", "steady",
+DIATOMIC_MEASURES = ("amplitude_v", "signed_amplitude", "raw_amplitude_v", "noise_floor", "resolved", "steady", "converged", "error", "sites",
                      "eps_measured", "predicted_amplitude")
 
 
@@ -553,8 +550,8 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
                "anti-resonances (dashed).")
     else:
         cap = ("(F:Diatomic) Tail amplitude of $v$: solid, e:diatomicamp with the derived phase $-\\pi/4$; dotted, "
-               "with the paper's $+\\pi/4$; dots, resolved and steady measurements; open triangles, unresolved "
-               "or unsteady runs; dashed, derived anti-resonances.")
+               "with the paper's $+\\pi/4$; dots, runs converged to their target; open triangles, unresolved "
+               "or unconverged runs (at their floor or raw amplitude); dashed, derived anti-resonances.")
     return Output(latex.figure(path, cap + " " + _plan_note(results)), [path])
 
 

@@ -15,7 +15,7 @@ from reports.woodpile import optical_crossing, profiles, simulate_and_measure
 from derive.woodpile import numeric
 
 A, D, E, H, K = 1.5, 10.0, 0.3, 0.25, 1.0  # a tail of ~4e-4, far above its floor
-PLANNED = dict(integrator="blanes_moan4", dt_per_period=3.0, t_final=400.0, sites=0)
+PLANNED = measurement.PLANNED_START
 
 
 def wave(cfg):
