@@ -66,6 +66,7 @@ class Batch:
     pulse: list = field(default_factory=list)
     steps: int = 0
     wall_s: float = 0.0
+    a: np.ndarray | None = None  # the force at x, carried from one sample to the next
 
     @classmethod
     def start(cls, cfgs: list[SimulationConfig], waves: list[Wave]) -> "Batch":
@@ -116,7 +117,7 @@ class Batch:
         scheme = SCHEMES[cfg.integrator]
         start = time.perf_counter()
         for _ in range(int(round(duration / cfg.sample_dt))):
-            self.x, self.p, _ = scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook)
+            self.x, self.p, _, self.a = scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook, a=self.a)
             self.steps += int(round(cfg.sample_dt / self.dt))
             bad = ~np.all(np.isfinite(self.x), axis=(0, -1))
             if bad.any():

@@ -1,7 +1,9 @@
 """Time integrators, registered in one place.
 
 Every scheme advances ``x'' = a(x)`` from ``(x, p)`` by a span of time and calls ``after_step``
-(the moving window) between steps or chunks; it returns ``(x, p, force_evaluations)``. Schemes:
+(the moving window) between steps or chunks; it returns ``(x, p, force_evaluations, a)``, ``a``
+the force at the returned state (``None`` from ``solve_ivp``). Handed back as ``a`` to the next call,
+it saves the fixed-step schemes the force that would start it (one evaluation per sample). Schemes:
 
 ``verlet``
     velocity Verlet (the paper's s:woodnum): ``p += a dt/2; x += p dt; p += a(x) dt/2``;
@@ -39,9 +41,12 @@ Accel = Callable[[np.ndarray], np.ndarray]
 Hook = Callable[[np.ndarray, np.ndarray], None]
 
 
+Advanced = tuple[np.ndarray, np.ndarray, int, np.ndarray | None]  # x, p, force evaluations, force at x
+
+
 class Scheme(Protocol):
     def __call__(self, accel: Accel, x: np.ndarray, p: np.ndarray, span: float, dt: float,
-                 after_step: Hook | None) -> tuple[np.ndarray, np.ndarray, int]: ...
+                 after_step: Hook | None, a: np.ndarray | None = None) -> Advanced: ...
 
 
 SCHEMES: dict[str, Scheme] = {}
@@ -130,15 +135,17 @@ def drift(x: np.ndarray, p: np.ndarray, h: float) -> None:
 
 def compose(split: Splitting, accel: Accel, x: np.ndarray, p: np.ndarray, span: float, dt: float,
             after_step: Hook | None = None, a: np.ndarray | None = None,
-            flow: Flow = drift) -> tuple[np.ndarray, np.ndarray, int]:
+            flow: Flow = drift) -> Advanced:
     """Apply ``split`` over ``round(span/dt)`` steps of ``dt``, in place; ``flow`` replaces the drift.
 
     ``after_step`` acts after the last drift of each step, before the force that ends it, so that
     the force sees what the window left. A step's last kick and the next step's first act on the
     same force and are applied as one (one pass over ``p`` a step fewer); the span ends on a whole
-    step. Returns ``(x, p, force_evaluations)``.
+    step. ``a``, when given, is the force at ``x`` (what the previous call returned). Returns
+    ``(x, p, force_evaluations, a)``.
     """
     steps = max(1, int(round(span / dt)))
+    first = 0 if a is not None else 1
     a = accel(x) if a is None else a
     kicks = [b * dt for b in split.kicks]
     drifts = [d * dt for d in split.drifts]
@@ -152,7 +159,7 @@ def compose(split: Splitting, accel: Accel, x: np.ndarray, p: np.ndarray, span: 
                 after_step(x, p)
             a = accel(x)
             p += (joined if i == last and step < steps - 1 else kicks[i + 1]) * a
-    return x, p, steps * split.evaluations + 1
+    return x, p, steps * split.evaluations + first, a
 
 
 def _fixed_step(name: str) -> Scheme:
@@ -180,7 +187,6 @@ for _name in ("verlet", "yoshida4", "blanes_moan4"):
     register(_name)(_fixed_step(_name))
 for _name in EXACT_LINEAR:
     register(_name)(_exact_linear(_name))
-verlet = SCHEMES["verlet"]
 
 
 def force_for(chain, scheme: str) -> Counter:
@@ -214,9 +220,9 @@ def stability_limit(split: Splitting, resolution: float = 1e-3) -> float:
 
 def solve_ivp_scheme(method: str, accel: Accel, x: np.ndarray, p: np.ndarray, span: float,
                      after_step: Hook | None = None, rtol: float = 1e-11, atol: float = 1e-13,
-                     chunk: float = 1.0) -> tuple[np.ndarray, np.ndarray, int]:
+                     chunk: float = 1.0) -> Advanced:
     """``solve_ivp(method=method)`` on the first-order system in chunks of ``chunk`` time units,
-    ``after_step`` between chunks; returns ``(x, p, force_evaluations)``."""
+    ``after_step`` between chunks; returns ``(x, p, force_evaluations, None)``."""
     from scipy.integrate import solve_ivp  # here, not at import: scipy.integrate costs ~0.4 s to load
     shape = x.shape
     size = x.size
@@ -241,16 +247,16 @@ def solve_ivp_scheme(method: str, accel: Accel, x: np.ndarray, p: np.ndarray, sp
             y = np.concatenate([xs.ravel(), ps.ravel()])
     x[...] = y[:size].reshape(shape)
     p[...] = y[size:].reshape(shape)
-    return x, p, evals
+    return x, p, evals, None
 
 
 @register("dop853")
-def dop853(accel, x, p, span, dt, after_step=None, rtol=1e-11, atol=1e-13, chunk=1.0):
-    """``solve_ivp(method='DOP853')`` in chunks of ``chunk`` time units; ``dt`` is unused."""
+def dop853(accel, x, p, span, dt, after_step=None, a=None, rtol=1e-11, atol=1e-13, chunk=1.0):
+    """``solve_ivp(method='DOP853')`` in chunks of ``chunk`` time units; ``dt`` and ``a`` are unused."""
     return solve_ivp_scheme("DOP853", accel, x, p, span, after_step, rtol, atol, chunk)
 
 
 @register("rk45")
-def rk45(accel, x, p, span, dt, after_step=None, rtol=1e-8, atol=1e-10, chunk=1.0):
-    """``solve_ivp(method='RK45')`` (Dormand-Prince 5(4)) in chunks; ``dt`` is unused."""
+def rk45(accel, x, p, span, dt, after_step=None, a=None, rtol=1e-8, atol=1e-10, chunk=1.0):
+    """``solve_ivp(method='RK45')`` (Dormand-Prince 5(4)) in chunks; ``dt`` and ``a`` are unused."""
     return solve_ivp_scheme("RK45", accel, x, p, span, after_step, rtol, atol, chunk)

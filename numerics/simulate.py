@@ -154,6 +154,7 @@ class Simulation:
     wall_s: float = 0.0
     counter: Counter | None = None
     moving_window: MovingWindow | None = None
+    a: np.ndarray | None = None  # the force at x, carried from one sample to the next
 
     @classmethod
     def start(cls, cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0: Profile,
@@ -198,7 +199,7 @@ class Simulation:
         bar = tqdm(total=n, desc=f"simulate {cfg.chain} {cfg.integrator}", unit="sample",
                    disable=not progress, delay=3.0, leave=False)
         for _ in range(n):
-            self.x, self.p, _ = scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook)
+            self.x, self.p, _, self.a = scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook, a=self.a)
             self.steps += int(round(cfg.sample_dt / self.dt))
             if not np.all(np.isfinite(self.x)):
                 raise FloatingPointError(f"non-finite state at t = {self.t:.4g}: the time step is unstable")

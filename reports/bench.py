@@ -140,7 +140,7 @@ def energy_error(cfg: SimulationConfig, sites: int = 128, t: float = 50.0) -> fl
     scheme = SCHEMES[cfg.integrator]
     e0, worst = chain.energy_absolute(x, p, twist), 0.0
     for _ in range(int(t)):
-        x, p, _ = scheme(accel, x, p, 1.0, dt, None)
+        x, p, _, _ = scheme(accel, x, p, 1.0, dt, None)
         worst = max(worst, abs(chain.energy_absolute(x, p, twist) - e0) / e0)
     return worst
 

@@ -57,7 +57,7 @@ def test_small_delta_open_contacts_conserve_energy(scheme, record_property):
     e0 = chain.energy_absolute(x, p, twist)
     opened, worst = 0, 0.0
     for _ in range(40):
-        x, p, _ = SCHEMES[scheme](accel, x, p, 1.0, 0.01, None)
+        x, p, _, _ = SCHEMES[scheme](accel, x, p, 1.0, 0.01, None)
         r1 = np.roll(x[0], -1) - x[0]
         r1[-1] += twist
         opened = max(opened, int(np.sum(r1 > chain.delta)))
@@ -106,7 +106,7 @@ def test_stiff_light_particles_forced_unstable_step_refused():
     x, p = start(cfg)[0].x.copy(), start(cfg)[0].p.copy()
     scale = np.max(np.abs(x))
     with np.errstate(over="ignore", invalid="ignore"):
-        x, _, _ = SCHEMES["verlet"](chain.relative, x, p, 20.0, bad, None)
+        x, _, _, _ = SCHEMES["verlet"](chain.relative, x, p, 20.0, bad, None)
     assert not np.all(np.isfinite(x)) or np.max(np.abs(x)) > 1e3 * scale
 
 

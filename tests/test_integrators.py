@@ -93,7 +93,7 @@ def energy_drift(name, dt, t=50.0):
     e0 = chain.energy_absolute(x, p, twist)
     worst = 0.0
     for _ in range(int(t)):
-        x, p, _ = SCHEMES[name](accel, x, p, 1.0, dt, None)
+        x, p, _, _ = SCHEMES[name](accel, x, p, 1.0, dt, None)
         worst = max(worst, abs(chain.energy_absolute(x, p, twist) - e0) / e0)
     return worst
 
@@ -164,3 +164,19 @@ def test_batched_member_equals_single_run(chain, integrator, members):
 def test_batch_members_differ_only_in_batched_parameters():
     with pytest.raises(ValueError, match="differ only"):
         check_members([SimulationConfig(A, D, E, 0.4), SimulationConfig(A, D, E, 0.3)])
+
+
+@pytest.mark.parametrize("name", ["verlet", "blanes_moan4", "resonator4"])
+def test_force_carried_between_spans_changes_nothing_and_saves_an_evaluation(name):
+    """Two spans, the second handed the first's final force, give the same state bit for bit as two
+    spans that each recompute it, with one force evaluation fewer (first same as last)."""
+    chain = Woodpile(A, D, K, H)
+    x0, p0 = wave(chain=chain)
+    scheme = SCHEMES[name]
+    fresh, carried = force_for(chain, name), force_for(chain, name)
+    x1, p1, n1, _ = scheme(fresh, x0.copy(), p0.copy(), 0.5, 0.05, None)
+    x1, p1, n2, _ = scheme(fresh, x1, p1, 0.5, 0.05, None)
+    x2, p2, m1, a = scheme(carried, x0.copy(), p0.copy(), 0.5, 0.05, None)
+    x2, p2, m2, _ = scheme(carried, x2, p2, 0.5, 0.05, None, a=a)
+    assert np.array_equal(x1, x2) and np.array_equal(p1, p2)
+    assert fresh.calls == n1 + n2 == carried.calls + 1 == m1 + m2 + 1

@@ -51,7 +51,7 @@ def absolute_from_relative(x):
 
 def run(scheme, chain_fn, x, p, t, dt):
     x, p = x.copy(), p.copy()
-    x, p, _ = SCHEMES[scheme](chain_fn, x, p, t, dt, None)
+    x, p, _, _ = SCHEMES[scheme](chain_fn, x, p, t, dt, None)
     return x, p
 
 

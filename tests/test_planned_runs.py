@@ -86,8 +86,8 @@ def reversal_error(precision: str) -> float:
     cfg = SimulationConfig(1.5, 5.0, 0.3, 0.2, K, sites=256, precision=precision)
     sim = Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
     x0 = sim.x.copy()
-    x, p, _ = SCHEMES["verlet"](sim.chain.relative, sim.x, sim.p, 20.0, 0.01, None)
-    x, p, _ = SCHEMES["verlet"](sim.chain.relative, x, p, -20.0, -0.01, None)
+    x, p, _, _ = SCHEMES["verlet"](sim.chain.relative, sim.x, sim.p, 20.0, 0.01, None)
+    x, p, _, _ = SCHEMES["verlet"](sim.chain.relative, x, p, -20.0, -0.01, None)
     assert x.dtype == np.dtype(np.longdouble if precision == "longdouble" else float)
     return float(np.max(np.abs(x - x0)) / np.max(np.abs(x0)))
 
