@@ -132,10 +132,20 @@ def phase_axis(phases: list[float]) -> float:
     return float(np.angle(np.mean(np.exp(2j * np.array(phases)))) / 2)
 
 
+SIGN_ERROR = 0.5  # a planned run's sign is trusted while its amplitude's error estimate is below half of it
+
+
+def _sign_known(result: dict) -> bool:
+    """Converged, or resolved with an error estimate below ``SIGN_ERROR``: short of its target, a
+    tail whose error is a fraction of itself still has a certain sign, all a root search needs."""
+    error = result.get("error")
+    return result["amplitude_v"] is not None or (result["resolved"] and error is not None and error < SIGN_ERROR)
+
+
 def _signed(result: dict, axis: float) -> float | None:
-    if result["amplitude_v"] is None:
+    if not _sign_known(result):
         return None
-    return float(result["amplitude_v"] * np.sign(np.cos(result["phase"] - axis)))
+    return float(result["raw_amplitude_v"] * np.sign(np.cos(result["phase"] - axis)))
 
 
 def numerical_antiresonances(delta_: float, eps_: float, eta_min: float, eta_max: float, points: int,

@@ -35,3 +35,16 @@ def test_one_anti_resonance_located():
     assert len(out["roots"]) == 1
     root = out["roots"][0]
     assert 0.30 < root["eta"] < 0.33 and root["uncertainty"] < 0.004
+
+
+def test_sign_trusted_only_while_the_error_is_a_fraction_of_the_tail():
+    """A root search reads a tail's sign: from a converged run, or from a resolved planned run short
+    of its target whose error estimate is below SIGN_ERROR; never from an unresolved one."""
+    run = lambda **kw: {"amplitude_v": None, "raw_amplitude_v": 2e-9, "resolved": True, "error": 0.3,
+                        "phase": 3.0} | kw
+    axis = 0.0  # cos(3 - 0) < 0: the sign is negative
+    assert diatomic._signed(run(), axis) == -2e-9
+    assert diatomic._signed(run(amplitude_v=2e-9, error=0.004), axis) == -2e-9
+    assert diatomic._signed(run(error=diatomic.SIGN_ERROR * 1.5), axis) is None
+    assert diatomic._signed(run(resolved=False, error=0.1), axis) is None
+    assert diatomic._signed(run(error=None), axis) is None  # unplanned and not converged
