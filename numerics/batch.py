@@ -2,8 +2,9 @@
 
 The members of a :class:`Batch` are :class:`~numerics.simulate.SimulationConfig` s of one chain that
 differ only in ``delta``, ``eps`` or ``k`` (the woodpile's spring). Their states are stacked into
-``x[2, b, C]`` (the chains' layout, :mod:`numerics.chains`) and every step evaluates one kernel on the whole stack, with the chain's parameters as
-columns ``(B, 1)``, so numpy's per-call overhead is paid once per step, not once per run. The time
+``x[2, b, C]`` (the chains' layout, :mod:`numerics.chains`) and every step evaluates one kernel on
+the whole stack, with the parameters that differ as columns ``(B, 1)``, so numpy's per-call
+overhead is paid once per step, not once per run. The time
 step is the smallest of the members' (:func:`~numerics.simulate.time_step`); each is ``sample_dt``
 over an integer, so the smallest divides ``sample_dt`` too. Each member keeps its own moving window
 and pulse track, and :meth:`Batch.records` gives one :class:`~numerics.simulate.Record` per member,

@@ -3,10 +3,9 @@
 A chain's state is an array ``x`` of shape ``(2, ..., C)``: two rows of ``C`` cells on a periodic
 domain, with any batch dimensions between, so that each row ``x[0]``, ``x[1]`` is one contiguous
 block (an elementwise pass over a strided row costs ~2x more). A kernel returns the accelerations,
-same shape. Contact is
-``[.]_+^alpha``: a bond that opens carries no force, never a NaN. Each chain also says where its
-entries sit on the particle index (for the window and the pulse frame), which bond strains locate
-the pulse, and which signal carries the light particles' tail.
+same shape. Contact is ``[.]_+^alpha``: a bond that opens carries no force, never a NaN. Each chain
+also says where its entries sit on the particle index (for the window and the pulse frame), which
+bond strains locate the pulse, and which signal carries the light particles' tail.
 """
 from __future__ import annotations
 
