@@ -507,8 +507,8 @@ def diatomic_jobs(quick: bool, deltas: tuple[float, ...] | None = None) -> list[
             for d in deltas or grid["delta"] for e in grid["eps"] for h in diatomic_etas(quick)]
 
 
-DIATOMIC_MEASURES = ("amplitude_v", "signed_amplitude", "raw_amplitude_v", "noise_floor", "resolved", "steady", "converged", "error", "sites",
-                     "eps_measured", "predicted_amplitude")
+DIATOMIC_MEASURES = ("amplitude_v", "signed_amplitude", "raw_amplitude_v", "noise_floor", "resolved", "steady",
+                     "converged", "error", "sites", "eps_measured", "predicted_amplitude")
 
 
 def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
