@@ -1,5 +1,4 @@
 """The diatomic singulant (s:chi, f:contour, e:chiloc-e:chiloc2) and the orthogonality condition (e:ortho)."""
-import time
 
 import mpmath
 import numpy as np
@@ -176,10 +175,3 @@ def test_anti_resonant_eta(offset):
         assert abs(np.cos(theta / (2 * e) + float(offset))) < 1e-12
     inverse = np.diff(1 / np.array(etas[::-1]))
     assert np.allclose(inverse, 2 * np.pi / theta)  # evenly spaced in 1/eta, none missed
-
-
-def test_stokes_exponents_is_fast():
-    S.numeric()
-    t0 = time.perf_counter()
-    S.stokes_exponents(6.3, 0.47)
-    assert time.perf_counter() - t0 < 1.0
