@@ -19,8 +19,8 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from .chains import Profile
-from .integrators import SCHEMES, Counter, force_for
-from .simulate import Record, SimulationConfig, pulse_position, time_step
+from .integrators import Counter, Scheme, force_for
+from .simulate import Record, SimulationConfig, pulse_position, scheme_for, time_step
 from .window import MovingWindow
 
 BATCHED = ("delta", "eps", "k")  # what may differ between members
@@ -62,6 +62,7 @@ class Batch:
     dt: float
     counter: Counter
     moving_window: MovingWindow
+    scheme: Scheme
     times: list = field(default_factory=list)
     signal: list = field(default_factory=list)
     pulse: list = field(default_factory=list)
@@ -81,7 +82,9 @@ class Batch:
         chain = batched_chain(cfgs)
         x = np.stack([s[0] for s in states], axis=1)
         p = np.stack([s[1] for s in states], axis=1)
-        batch = cls(cfgs, chain, x, p, dt, force_for(chain, cfgs[0].integrator), MovingWindow(M, singles[0].sites(M)))
+        window = MovingWindow(M, singles[0].sites(M))
+        batch = cls(cfgs, chain, x, p, dt, force_for(chain, cfgs[0].integrator), window,
+                    scheme_for(cfgs[0], chain, window))
         batch._sample(0.0)
         return batch
 
@@ -115,10 +118,9 @@ class Batch:
         """Integrate every member ``duration`` more time units, sampling every ``sample_dt``."""
         cfg = self.cfgs[0]
         hook = self._window if cfg.window else None
-        scheme = SCHEMES[cfg.integrator]
         start = time.perf_counter()
         for _ in range(int(round(duration / cfg.sample_dt))):
-            self.x, self.p, _, self.a = scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook, a=self.a)
+            self.x, self.p, _, self.a = self.scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook, a=self.a)
             self.steps += int(round(cfg.sample_dt / self.dt))
             bad = ~np.all(np.isfinite(self.x), axis=(0, -1))
             if bad.any():

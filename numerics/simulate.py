@@ -13,8 +13,9 @@ from functools import partial
 import numpy as np
 from tqdm import tqdm
 
+from . import compiled
 from .chains import Diatomic, Profile, Woodpile
-from .integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, force_for, stability_limit
+from .integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, Scheme, force_for, stability_limit
 from .window import MovingWindow
 
 
@@ -29,7 +30,10 @@ class SimulationConfig:
     (``reports.measurement.run_to_target``: ``sites``, ``dt_per_period`` and ``t_final`` are where
     the plan starts). ``precision`` is the state's float type: ``"longdouble"`` (numpy's extended
     type, 64-bit mantissa on x86) lowers the round-off floor of a tail, at the cost of scalar
-    arithmetic; fixed-step schemes only. The recorded signals are kept in double."""
+    arithmetic; fixed-step schemes only. The recorded signals are kept in double. ``kernel`` picks
+    the code that integrates (:data:`numerics.compiled.KERNELS`): ``"auto"`` takes the compiled
+    span where numba is installed and the scheme has one, else numpy. Both give the same numbers bit
+    for bit, so the kernel is left out of :meth:`key`, which names a run's result in the cache."""
 
     alpha: float
     delta: float
@@ -48,9 +52,10 @@ class SimulationConfig:
     rtol: float | None = None
     target: float | None = None
     precision: str = "double"
+    kernel: str = "auto"
 
     def key(self) -> dict:
-        return asdict(self)
+        return {name: value for name, value in asdict(self).items() if name != "kernel"}
 
     def lattice(self) -> Woodpile | Diatomic:
         if self.chain == "woodpile":
@@ -138,6 +143,17 @@ def time_step(chain: Woodpile | Diatomic, cfg: SimulationConfig, max_compression
     return dt
 
 
+def scheme_for(cfg: SimulationConfig, chain: Woodpile | Diatomic, window: MovingWindow) -> Scheme:
+    """The scheme that advances a run of ``cfg``: the compiled span where ``cfg.kernel`` takes it
+    (:func:`numerics.compiled.scheme_for`), else the registered numpy scheme (with ``cfg.rtol``)."""
+    fast = compiled.scheme_for(cfg.kernel, chain, cfg.integrator, cfg.precision, window)
+    if fast is not None:
+        return fast
+    if cfg.rtol is not None:
+        return partial(SCHEMES[cfg.integrator], rtol=cfg.rtol, atol=cfg.rtol / 100)
+    return SCHEMES[cfg.integrator]
+
+
 @dataclass
 class Simulation:
     """A run in progress: state, time step, window and what has been recorded so far."""
@@ -155,6 +171,7 @@ class Simulation:
     counter: Counter | None = None
     moving_window: MovingWindow | None = None
     a: np.ndarray | None = None  # the force at x, carried from one sample to the next
+    scheme: Scheme | None = None
 
     @classmethod
     def start(cls, cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0: Profile,
@@ -164,8 +181,9 @@ class Simulation:
         chain.cells(cfg.sites)
         x, p = (y.astype(state_type(cfg)) for y in chain.initial_state(u0, du0, v0, dv0, c, cfg.sites, cfg.sites / 4))
         dt = time_step(chain, cfg, float(np.max(np.abs(x))))
-        sim = cls(cfg, chain, x, p, dt, counter=force_for(chain, cfg.integrator),
-                  moving_window=MovingWindow(cfg.sites, chain.sites(cfg.sites)))
+        window = MovingWindow(cfg.sites, chain.sites(cfg.sites))
+        sim = cls(cfg, chain, x, p, dt, counter=force_for(chain, cfg.integrator), moving_window=window,
+                  scheme=scheme_for(cfg, chain, window))
         sim._sample(0.0)
         return sim
 
@@ -191,15 +209,13 @@ class Simulation:
         """Integrate ``duration`` more time units, sampling every ``sample_dt``."""
         cfg = self.cfg
         hook = self._window if cfg.window else None
-        scheme = SCHEMES[cfg.integrator]
-        if cfg.rtol is not None:
-            scheme = partial(scheme, rtol=cfg.rtol, atol=cfg.rtol / 100)
         n = int(round(duration / cfg.sample_dt))
         start = time.perf_counter()
         bar = tqdm(total=n, desc=f"simulate {cfg.chain} {cfg.integrator}", unit="sample",
                    disable=not progress, delay=3.0, leave=False)
         for _ in range(n):
-            self.x, self.p, _, self.a = scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook, a=self.a)
+            self.x, self.p, _, self.a = self.scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook,
+                                                    a=self.a)
             self.steps += int(round(cfg.sample_dt / self.dt))
             if not np.all(np.isfinite(self.x)):
                 raise FloatingPointError(f"non-finite state at t = {self.t:.4g}: the time step is unstable")

@@ -22,6 +22,7 @@ from typing import Callable
 import numpy as np
 
 from derive.woodpile import numeric
+from numerics import compiled
 from numerics.batch import Batch
 from numerics.chains import Diatomic, Woodpile
 from numerics.integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, force_for
@@ -33,6 +34,8 @@ from .measurement import Profiles
 from .scenes import BUILD
 
 REF_STEPS = 48.0  # Blanes-Moan steps a period for the reference (its error: module docstring)
+# the kernels every fixed-step scheme is timed with: the compiled one too where numba is installed
+KERNELS = ("numpy", "compiled") if compiled.available() else ("numpy",)
 TARGET = 1e-4  # tail-amplitude error at which force evaluations are compared
 
 
@@ -156,57 +159,71 @@ def reference(case: Case) -> tuple[TailMeasurement, float]:
     return ref, error(tail(case.cfg, half.record()).amplitude_v, ref.amplitude_v) / 15.0
 
 
-def point(case: Case, scheme: str, setting: float, ref: float) -> dict:
-    """One run of ``scheme`` at ``setting``: its tail-amplitude error against ``ref``, energy error
-    (fixed-step schemes), cost."""
-    cfg = configure(case.cfg, scheme, setting)
+def kernels(cfg: SimulationConfig) -> tuple[str, ...]:
+    """The kernels a run of ``cfg`` is timed with: numpy, and the compiled one where it applies."""
+    return tuple(k for k in KERNELS if k == "numpy" or
+                 compiled.unsupported(cfg.lattice(), cfg.integrator, cfg.precision) is None)
+
+
+def series(p: dict) -> str:
+    """A point's curve: its scheme, and the kernel when it is not numpy."""
+    return p["scheme"] if p.get("kernel", "numpy") == "numpy" else f"{p['scheme']}-{p['kernel']}"
+
+
+def point(case: Case, scheme: str, setting: float, ref: float, kernel: str = "numpy") -> dict:
+    """One run of ``scheme`` at ``setting`` with ``kernel``: its tail-amplitude error against ``ref``,
+    energy error (fixed-step schemes), cost."""
+    cfg = replace(configure(case.cfg, scheme, setting), kernel=kernel)
     sim = integrate(cfg)
     rec = sim.record()
-    return {"case": case.name, "scheme": scheme, "setting": setting, "dt": rec.dt, "steps": rec.steps,
+    return {"case": case.name, "scheme": scheme, "kernel": kernel, "setting": setting, "dt": rec.dt, "steps": rec.steps,
             "force_evals": rec.force_evals, "wall_s": rec.wall_s,
             "error": error(tail(cfg, rec).amplitude_v, ref), "energy_error": energy_error(cfg),
             "ns_per_site_step": 1e9 * rec.wall_s / max(rec.steps, 1) / (2 * sim.x.shape[-1])}
 
 
-def run_batched(cfg: SimulationConfig, size: int) -> tuple[Record, Batch, float]:
+def run_batched(cfg: SimulationConfig, size: int, kernel: str = "numpy") -> tuple[Record, Batch, float]:
     """``size`` members over eps from ``cfg``'s (Verlet at its steps a period) as one batch, and the
-    same members one at a time at the batch's step: the first member's record, the batch, and the
-    wall time per run one at a time."""
-    cfgs = [replace(cfg, eps=cfg.eps * (1 - 0.02 * j)) for j in range(size)]
+    same members one at a time at the batch's step, all with ``kernel``: the first member's record,
+    the batch, and the wall time per run one at a time."""
+    cfgs = [replace(cfg, eps=cfg.eps * (1 - 0.02 * j), kernel=kernel) for j in range(size)]
     batch = Batch.start(cfgs, [wave(c)[1] for c in cfgs])
     batch.advance(cfg.t_final)
     singles = [integrate(replace(c, dt=batch.dt)) for c in cfgs]
     return batch.records()[0], batch, sum(s.wall_s for s in singles) / size
 
 
-def batched_points(case: Case, ref: float, size: int) -> tuple[dict, dict]:
-    """Verlet at 40 steps a period, ``size`` members over eps (the case's first): the first member's
-    error and wall-time share, and the speedup (wall per run one at a time over batched) with its
-    limit: one run's cost over a member's numpy passes at the batch's array size (no call overhead
-    left at all; ``PASSES_PER_SITE``), what batching could reach without fusing passes."""
-    rec, batch, one_at_a_time = run_batched(case.cfg, size)
+def batched_points(case: Case, ref: float, size: int, kernel: str = "numpy") -> tuple[dict, dict]:
+    """Verlet at 40 steps a period, ``size`` members over eps (the case's first), with ``kernel``:
+    the first member's error and wall-time share, and the speedup (wall per run one at a time over
+    batched) with, for numpy, its limit: one run's cost over a member's numpy passes at the batch's
+    array size (no call overhead left at all; ``PASSES_PER_SITE``), what batching could reach
+    without fusing passes (the compiled kernel fuses them, and leaves a batch little to save)."""
+    rec, batch, one_at_a_time = run_batched(case.cfg, size, kernel)
     per_site_step = lambda wall: 1e9 * wall / rec.steps / (2 * batch.x.shape[-1])
-    pt = {"case": case.name, "scheme": f"verlet-batched-{size}", "setting": 40.0, "dt": rec.dt,
+    pt = {"case": case.name, "scheme": f"verlet-batched-{size}", "kernel": kernel, "setting": 40.0, "dt": rec.dt,
           "steps": rec.steps, "force_evals": rec.force_evals, "wall_s": rec.wall_s,
           "error": error(tail(case.cfg, rec).amplitude_v, ref), "one_at_a_time_wall_s": one_at_a_time,
           "ns_per_site_step": per_site_step(rec.wall_s)}
-    rates = machine_rates(batch.x.size)
-    passes = PASSES_PER_SITE * rates["simple"] + SQRT_PER_SITE * rates["sqrt"]
     single = per_site_step(one_at_a_time)
-    return pt, {"speedup": one_at_a_time / rec.wall_s, "members": size, "sites": case.cfg.sites,
-                "one_at_a_time_ns_per_site_step": single, "batched_ns_per_site_step": pt["ns_per_site_step"],
-                "numpy_pass_bound_ns": passes, "speedup_limit": single / passes}
+    out = {"speedup": one_at_a_time / rec.wall_s, "members": size, "sites": case.cfg.sites,
+           "one_at_a_time_ns_per_site_step": single, "batched_ns_per_site_step": pt["ns_per_site_step"]}
+    if kernel == "numpy":
+        rates = machine_rates(batch.x.size)
+        passes = PASSES_PER_SITE * rates["simple"] + SQRT_PER_SITE * rates["sqrt"]
+        out |= {"numpy_pass_bound_ns": passes, "speedup_limit": single / passes}
+    return pt, out
 
 
 BATCH_SITES = (128, 256, 512, 1024, 2048)  # domains at which the batch speedup is measured
 
 
-def batched_speedup_by_sites(case: Case, size: int, t: float = 50.0) -> dict[int, float]:
+def batched_speedup_by_sites(case: Case, size: int, kernel: str = "numpy", t: float = 50.0) -> dict[int, float]:
     """Wall time per run one at a time over batched, by domain size (short runs): what a batch saves
     is the per-call overhead of one run, so the speedup falls as the arithmetic of a run grows."""
     out = {}
     for M in BATCH_SITES:
-        rec, _, one_at_a_time = run_batched(replace(case.cfg, sites=M, t_final=t), size)
+        rec, _, one_at_a_time = run_batched(replace(case.cfg, sites=M, t_final=t), size, kernel)
         out[M] = one_at_a_time / rec.wall_s
     return out
 
@@ -263,11 +280,14 @@ def cost_summary(points: list[dict], case: Case) -> dict:
     """Verlet's measured cost per site and step against the numpy passes it needs, and the cost of
     the extended-precision (longdouble) state on the same run."""
     rates = machine_rates(2 * case.cfg.sites)
-    verlet = [p for p in points if p["case"] == case.name and p["scheme"] == "verlet"]
+    verlet = [p for p in points if p["case"] == case.name and series(p) == "verlet"]
     measured = float(np.median([p["ns_per_site_step"] for p in verlet]))
     bound = PASSES_PER_SITE * rates["simple"] + SQRT_PER_SITE * rates["sqrt"]
-    double, extended = (ns_per_site_step(replace(case.cfg, precision=p)) for p in ("double", "longdouble"))
+    double, extended = (ns_per_site_step(replace(case.cfg, precision=p, kernel="numpy"))
+                        for p in ("double", "longdouble"))
+    fused = ns_per_site_step(replace(case.cfg, kernel="compiled")) if "compiled" in KERNELS else None
     return {"case": case.name, "measured_ns_per_site_step": measured, "numpy_pass_bound_ns": bound,
+            "compiled_ns_per_site_step": fused,
             "rates_ns_per_element": rates, "passes_per_site": PASSES_PER_SITE,
             "sqrt_per_site": SQRT_PER_SITE, "distance": measured / bound,
             "longdouble": {"double_ns_per_site_step": double, "longdouble_ns_per_site_step": extended,
@@ -287,24 +307,27 @@ def benchmark(quick: bool, progress=print) -> dict:
         for scheme, values in settings(quick).items():
             if scheme in EXACT_LINEAR and case.cfg.chain != "woodpile":
                 continue  # the diatomic chain has no linear part to solve exactly
-            for v in values:
-                points.append(point(case, scheme, v, ref.amplitude_v))
-                progress(f"  {scheme:14s} {v:8.2g}  error {points[-1]['error']:.2e}  "
+            for v, kernel in ((v, k) for v in values for k in kernels(configure(case.cfg, scheme, v))):
+                points.append(point(case, scheme, v, ref.amplitude_v, kernel))
+                progress(f"  {series(points[-1]):23s} {v:8.2g}  error {points[-1]['error']:.2e}  "
                          f"evals {points[-1]['force_evals']:8d}  wall {points[-1]['wall_s']:7.2f}s")
         if case.name == "woodpile-easy":
-            pt, speedups[case.name] = batched_points(case, ref.amplitude_v, 8 if quick else 16)
-            points.append(pt)
-            by_sites = batched_speedup_by_sites(case, 8 if quick else 16)
+            for kernel in KERNELS:
+                pt, speedups[kernel] = batched_points(case, ref.amplitude_v, 8 if quick else 16, kernel)
+                points.append(pt)
+                by_sites[kernel] = batched_speedup_by_sites(case, 8 if quick else 16, kernel)
     return {"quick": quick, "points": points, "reference_error": refs, "reference_tail": tails,
             "summary": summarise(points, refs, speedups, cases(quick)[0]) | {"batched_speedup_by_sites": by_sites}}
 
 
 def summarise(points: list[dict], refs: dict, speedups: dict, costed: Case) -> dict:
     """Force evaluations of each fixed-step scheme at tail-amplitude error ``TARGET``, per case, and
-    Verlet's over the cheapest other scheme's (the headline ratio: its smallest over the cases)."""
+    Verlet's over the cheapest other scheme's (the headline ratio: its smallest over the cases); the
+    batch's speedup with each kernel (``batched_speedup`` is numpy's, the batching the issue asked
+    for), and the compiled kernel's over numpy's on the same runs."""
     ratios, best, evals = {}, {}, {}
     for case in sorted({p["case"] for p in points}):
-        curve = lambda s: [p for p in points if p["case"] == case and p["scheme"] == s]
+        curve = lambda s: [p for p in points if p["case"] == case and series(p) == s]
         costs = {s: cost_at(curve(s), "force_evals", SPLITTINGS[s].order) for s in SPLITTINGS if curve(s)}
         others = {s: c for s, (c, _) in costs.items() if s != "verlet" and c is not None}
         evals[case] = {s: {"force_evals": c, "extrapolated": x} for s, (c, x) in costs.items()}
@@ -314,38 +337,56 @@ def summarise(points: list[dict], refs: dict, speedups: dict, costed: Case) -> d
     return {"force_eval_ratio_at_1e-4": min(ratios.values()) if ratios else None,
             "force_eval_ratio_at_1e-4_by_case": ratios, "best_scheme_at_1e-4": best,
             "force_evals_at_1e-4": evals,
-            "batched_speedup": min(v["speedup"] for v in speedups.values()) if speedups else None,
-            "batched_speedup_limit": speedups,
+            "batched_speedup": speedups["numpy"]["speedup"] if "numpy" in speedups else None,
+            "batched_speedup_limit": speedups.get("numpy"), "batched_by_kernel": speedups,
+            "compiled_speedup": compiled_speedup(points),
             "reference_error": refs, "cost_per_site_step": cost_summary(points, costed)}
 
 
+def compiled_speedup(points: list[dict]) -> dict:
+    """Numpy's wall time over the compiled kernel's on the same run (case, scheme, setting), per case
+    (the median over its runs) and for the batch (numpy's one at a time over the compiled batch's
+    share: what a sweep gains against running the numpy kernel one run at a time)."""
+    fused = {(p["case"], p["scheme"], p["setting"]): p for p in points if p.get("kernel") == "compiled"}
+    pairs = [(p, fused[p["case"], p["scheme"], p["setting"]]) for p in points
+             if p.get("kernel") == "numpy" and (p["case"], p["scheme"], p["setting"]) in fused]
+    by_case = {c: float(np.median([a["wall_s"] / b["wall_s"] for a, b in pairs if a["case"] == c and
+                                   "batched" not in a["scheme"]])) for c in sorted({a["case"] for a, _ in pairs})}
+    batch = [a["one_at_a_time_wall_s"] / b["wall_s"] for a, b in pairs if "batched" in a["scheme"]]
+    return {"by_case": by_case, "numpy_one_at_a_time_over_compiled_batch": batch[0] if batch else None,
+            "identical_errors": all(a["error"] == b["error"] for a, b in pairs)}
+
+
 def table(result: dict) -> str:
-    head = f"{'case':15s} {'scheme':18s} {'setting':>8s} {'error':>9s} {'energy':>9s} {'evals':>9s} {'wall s':>8s}"
+    head = f"{'case':15s} {'scheme':27s} {'setting':>8s} {'error':>9s} {'energy':>9s} {'evals':>9s} {'wall s':>8s}"
     rows = [head]
     for p in result["points"]:
-        rows.append(f"{p['case']:15s} {p['scheme']:18s} {p['setting']:8.2g} {p['error']:9.2e} "
+        rows.append(f"{p['case']:15s} {series(p):27s} {p['setting']:8.2g} {p['error']:9.2e} "
                     f"{p.get('energy_error', float('nan')):9.2e} {p['force_evals']:9d} {p['wall_s']:8.2f}")
     return "\n".join(rows)
 
 
 def figure(result: dict) -> list:
     """Error against force evaluations (top) and wall time (bottom), one column per case; a scheme
-    has one colour in every column, and the legend lists every scheme."""
+    has one colour in every column (its compiled kernel dashed, in the same colour: the same errors at
+    the same evaluations, in less time), and the legend lists every curve."""
     import matplotlib.pyplot as plt
     names = sorted({p["case"] for p in result["points"]})
     colour = {s: f"C{i}" for i, s in enumerate(sorted({p["scheme"] for p in result["points"]}))}
+    every = {series(p): p["scheme"] for p in result["points"]}  # a curve's scheme: its colour
     fig, axes = plt.subplots(2, len(names), figsize=(4 * len(names), 7), squeeze=False)
     for j, case in enumerate(names):
-        for scheme in sorted({p["scheme"] for p in result["points"] if p["case"] == case}):
-            pts = [p for p in result["points"] if p["case"] == case and p["scheme"] == scheme and p["error"] > 0]
+        for scheme in sorted({series(p) for p in result["points"] if p["case"] == case}):
+            pts = [p for p in result["points"] if p["case"] == case and series(p) == scheme and p["error"] > 0]
+            style = "s--" if scheme.endswith("-compiled") else "o-"
             for row, key in enumerate(("force_evals", "wall_s")):
-                axes[row, j].loglog([p[key] for p in pts], [p["error"] for p in pts], "o-", label=scheme, ms=3,
-                                    color=colour[scheme])
+                axes[row, j].loglog([p[key] for p in pts], [p["error"] for p in pts], style, label=scheme, ms=3,
+                                    color=colour[every[scheme]])
         axes[0, j].set(title=case, xlabel="force evaluations", ylabel="error")
         axes[1, j].set(xlabel="wall time (s)", ylabel="error")
         axes[0, j].axhline(TARGET, color="0.7", lw=0.8)
-    lines = {ln.get_label(): ln for ax in axes[0] for ln in ax.get_lines() if ln.get_label() in colour}
-    axes[0, 0].legend([lines[s] for s in colour], list(colour), fontsize=7)
+    lines = {ln.get_label(): ln for ax in axes[0] for ln in ax.get_lines() if ln.get_label() in every}
+    axes[0, 0].legend([lines[s] for s in sorted(lines)], sorted(lines), fontsize=7)
     BUILD.mkdir(parents=True, exist_ok=True)
     paths = [BUILD / f"bench_work_precision.{ext}" for ext in ("pdf", "png")]
     for path in paths:

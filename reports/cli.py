@@ -12,6 +12,8 @@ import sys
 
 import numpy as np
 
+from numerics import compiled
+from numerics.compiled import KERNELS
 from numerics.integrators import SCHEMES, SPLITTINGS
 from numerics.simulate import PRECISIONS
 
@@ -117,6 +119,9 @@ def build_parser() -> Parser:
     s.add_argument("--t-final", type=_number("t-final", 0.0), default=None,
                    help="run length (default 1600: the tail amplitude is then steady to 1e-3; with --target, "
                         "400, the first check)")
+    s.add_argument("--kernel", choices=KERNELS, default="auto",
+                   help="auto (default): the compiled span where numba is installed and the scheme has one "
+                        "(verlet, yoshida4, blanes_moan4; the same numbers bit for bit), else numpy")
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
 
     lam = sub.add_parser("lambda", help="Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda)")
@@ -195,7 +200,7 @@ def run(args: argparse.Namespace) -> int:
              if getattr(args, name) is not None}
     # unset settings: where a planned run starts, or SimulationConfig's defaults (the paper's)
     run = (PLANNED_START if planned else {"integrator": "verlet"}) | given
-    run |= dict(precision=args.precision, target=args.target)
+    run |= dict(precision=args.precision, target=args.target, kernel=args.kernel)
     if planned and args.target >= 1:
         raise CliError(f"target must be a relative error below 1, got {args.target:g}")
     if planned and run["integrator"] not in SPLITTINGS:
@@ -208,6 +213,9 @@ def run(args: argparse.Namespace) -> int:
         cfg = SimulationConfig(alpha, args.delta, args.eps, args.eta, args.k, **run)
     if cfg.t_final < 100 * cfg.sample_dt:
         raise CliError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
+    why = compiled.unsupported(cfg.lattice(), cfg.integrator, cfg.precision)
+    if args.kernel == "compiled" and why is not None:  # before the cache, which does not know the kernel
+        raise CliError(f"--kernel compiled: {why}")
     module = diatomic if args.chain == "diatomic" else woodpile
     out = module.simulate_and_measure(cfg, progress=True, use_cache=not args.no_cache)
     if args.chain == "woodpile":  # the formula's own model: one light oscillator driven by u_0

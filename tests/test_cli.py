@@ -40,8 +40,10 @@ def test_bad_input_one_line_status_2(capsys, flag, value):
 def test_simulate_bad_input(capsys):
     assert main(["simulate", "woodpile", *GOOD, "--sites", "12"]) == 2
     assert main(["simulate", "woodpile", *GOOD, "--t-final", "10"]) == 2
+    assert main(["simulate", "woodpile", *GOOD, "--integrator", "resonator", "--kernel", "compiled"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 2 and all(line.startswith("nanoptera: error:") for line in err)
+    assert len(err) == 3 and all(line.startswith("nanoptera: error:") for line in err)
+    assert "no compiled kernel" in err[-1]
 
 
 DIA = ["--delta", "5", "--eps", "0.5", "--eta", "0.3"]

@@ -1,0 +1,116 @@
+"""The fixed-step splittings compiled with numba: a whole span of steps in one call.
+
+A numpy step is ~12 passes over the state (:data:`reports.bench.PASSES_PER_SITE`), each a call with
+~1 us of overhead, so a run of a few hundred sites spends most of its time in the calls, and even
+a batch spends it streaming arrays through the cache pass after pass. Here one compiled loop does a
+span's steps (kick, drift, window, force, kick ...) cell by cell.
+
+The loops repeat the arithmetic of :func:`numerics.integrators.compose`, of the chains' kernels
+(:meth:`~numerics.chains.Woodpile.relative`, :meth:`~numerics.chains.Diatomic.relative`,
+:func:`~numerics.chains.contact`) and of the moving window (:class:`~numerics.window.MovingWindow`)
+operation for operation, in the same order and without fused multiply-adds (numba's default, no
+``fastmath``), so a compiled span gives the numpy span's numbers bit for bit
+(tests/test_compiled.py). The numpy kernels stay the reference and the fallback: numba is an
+optional dependency (``pip install 'nanoptera[fast]'``), and what it does not cover (the
+``resonator`` splittings, ``solve_ivp``, ``longdouble``, contact exponents that are not half
+integers) runs in numpy.
+"""
+from __future__ import annotations
+
+import importlib.util
+
+import numpy as np
+
+from .chains import HALF_INTEGER_MAX, Diatomic, Woodpile
+from .integrators import EXACT_LINEAR, SPLITTINGS, Advanced, Counter, Hook, Splitting
+from .window import MovingWindow
+
+KERNELS = ("auto", "numpy", "compiled")  # SimulationConfig.kernel: auto = compiled where it can be
+
+
+def available() -> bool:
+    """Whether numba is installed (found, not imported: the import waits for the first compiled span)."""
+    return importlib.util.find_spec("numba") is not None
+
+
+def unsupported(chain, integrator: str, precision: str) -> str | None:
+    """Why a run cannot take the compiled kernel (None when it can)."""
+    if not available():
+        return "numba is not installed (pip install 'nanoptera[fast]')"
+    if integrator not in SPLITTINGS or integrator in EXACT_LINEAR:
+        return f"scheme {integrator!r} has no compiled kernel (only verlet, yoshida4, blanes_moan4)"
+    if precision != "double":
+        return f"precision {precision!r} has no compiled kernel (numba has no longdouble)"
+    if not isinstance(chain, (Woodpile, Diatomic)):
+        return f"no compiled kernel for {type(chain).__name__}"
+    twice = 2.0 * float(chain.alpha)
+    if twice != round(twice) or not 1 <= twice <= 2 * HALF_INTEGER_MAX:
+        return f"alpha = {chain.alpha:g} is not a half integer up to {HALF_INTEGER_MAX}"
+    return None
+
+
+def _parameters(kernels, chain, members: int) -> tuple[int, np.ndarray]:
+    """The chain's code and ``params[b]`` per member, each computed as its numpy kernel computes it
+    (a batch's parameters that differ are columns ``(B, 1)``: :func:`numerics.batch.batched_chain`)."""
+    column = lambda v: np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (members,))
+    if isinstance(chain, Woodpile):
+        values = (chain.delta, chain.k, chain.eta**2)
+        code = kernels.WOODPILE
+    else:
+        w = 1.0 / chain.eta**2
+        values = (chain.delta, w, 1 + w)
+        code = kernels.DIATOMIC
+    return code, np.ascontiguousarray(np.stack([column(v) for v in values], axis=1))
+
+
+class CompiledScheme:
+    """A fixed-step splitting on one chain as a :class:`~numerics.integrators.Scheme`: called like
+    the numpy schemes, it counts its force evaluations on the :class:`Counter` it is handed, and
+    applies ``window`` where the numpy scheme's ``after_step`` hook would (when one is handed)."""
+
+    def __init__(self, split: Splitting, chain, window: MovingWindow) -> None:
+        from . import _kernels  # numba's import, here: only runs that take the compiled kernel pay it
+        self.kernels = _kernels
+        self.split, self.chain, self.window = split, chain, window
+        twice = int(round(2.0 * float(chain.alpha)))
+        self.whole, self.half = divmod(twice, 2)
+        self.rows = 2 if isinstance(chain, Diatomic) else 1
+        self.sites = np.ascontiguousarray(window.sites)
+        self.at: np.ndarray | None = None  # each member's window bond and window (see numerics._kernels.window)
+        self.w: np.ndarray | None = None
+        self.dt: float | None = None  # the step the kicks and drifts below are scaled to
+
+    def __call__(self, accel: Counter, x: np.ndarray, p: np.ndarray, span: float, dt: float,
+                 after_step: Hook | None = None, a: np.ndarray | None = None) -> Advanced:
+        steps = max(1, int(round(span / dt)))
+        view = lambda y: y.reshape(2, -1, y.shape[-1])  # one run is a batch of one (a view: in place)
+        xs, ps = view(x), view(p)
+        if self.w is None or self.w.shape != xs.shape:  # the first call: what every span shares
+            self.at, self.w = np.full(xs.shape[1], -1), np.empty_like(xs)
+            self.code, self.params = _parameters(self.kernels, self.chain, xs.shape[1])
+        if dt != self.dt:
+            self.dt, self.kicks, self.drifts = dt, np.array(self.split.kicks) * dt, np.array(self.split.drifts) * dt
+        first = a is None
+        if first:
+            a = np.empty_like(x)
+            self.kernels.force(self.code, xs, view(a), self.params, self.whole, self.half)
+        joined = self.kicks[-1] + self.kicks[0]
+        self.kernels.span(self.code, xs, ps, view(a), self.params, self.whole, self.half, self.kicks,
+                          self.drifts, joined, steps, self.window.table, self.sites, self.rows, self.at, self.w,
+                          after_step is not None)
+        evals = steps * self.split.evaluations + int(first)
+        accel.calls += evals
+        return x, p, evals, a
+
+
+def scheme_for(kernel: str, chain, integrator: str, precision: str, window: MovingWindow) -> CompiledScheme | None:
+    """The compiled scheme a run takes under ``kernel`` (see :data:`KERNELS`), or None for numpy;
+    ValueError when ``kernel`` is unknown, or ``compiled`` is asked for and cannot be had."""
+    if kernel not in KERNELS:
+        raise ValueError(f"unknown kernel {kernel!r}: choose from {', '.join(KERNELS)}")
+    why = unsupported(chain, integrator, precision)
+    if kernel == "compiled" and why is not None:
+        raise ValueError(f"no compiled kernel: {why}")
+    if kernel == "numpy" or why is not None:
+        return None
+    return CompiledScheme(SPLITTINGS[integrator], chain, window)

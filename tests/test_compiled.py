@@ -1,0 +1,107 @@
+"""The compiled kernel (numerics.compiled) against the numpy kernels it repeats: bit for bit.
+
+The compiled loops do each numpy operation in the same order, without fused multiply-adds, so the
+two kernels must agree exactly, not to a tolerance: any difference is a bug in the loops.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from numerics import compiled
+from numerics.batch import Batch
+from numerics.chains import Diatomic, Woodpile
+from numerics.simulate import Simulation, SimulationConfig
+from reports import diatomic
+from reports.bench import wave
+
+needs_numba = pytest.mark.skipif(not compiled.available(), reason="numba (the 'fast' extra) is not installed")
+
+CHAINS = {"woodpile": SimulationConfig(1.5, 5.0, 0.3, 0.3, 1.0, sites=64, t_final=20.0),
+          "woodpile-alpha-2.5": SimulationConfig(2.5, 5.0, 0.3, 0.3, 1.0, sites=64, t_final=20.0),
+          "diatomic": diatomic.config(5.0, 0.5, 0.5, sites=64, t_final=20.0)}
+
+
+def run(cfg: SimulationConfig, kernel: str) -> Simulation:
+    sim = Simulation.start(replace(cfg, kernel=kernel), *wave(cfg)[1])
+    sim.advance(cfg.t_final, progress=False)
+    return sim
+
+
+def assert_same_run(a, b) -> None:
+    for name in ("x", "p", "a"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert np.array_equal(np.array(a.signal), np.array(b.signal))
+    assert np.array_equal(np.array(a.pulse), np.array(b.pulse))
+    assert a.counter.calls == b.counter.calls
+
+
+@needs_numba
+@pytest.mark.parametrize("window", [True, False])
+@pytest.mark.parametrize("scheme", ["verlet", "yoshida4", "blanes_moan4"])
+@pytest.mark.parametrize("name", list(CHAINS))
+def test_compiled_run_is_the_numpy_run_bit_for_bit(name, scheme, window):
+    cfg = replace(CHAINS[name], integrator=scheme, dt_per_period=12.0, window=window)
+    fast, slow = run(cfg, "compiled"), run(cfg, "numpy")
+    assert isinstance(fast.scheme, compiled.CompiledScheme) and not isinstance(slow.scheme, compiled.CompiledScheme)
+    assert_same_run(fast, slow)
+
+
+@needs_numba
+@pytest.mark.parametrize("chain", [Woodpile(1.5, np.array([[2.0], [0.05]]), np.array([[1.0], [3.0]]), 0.4),
+                                   Diatomic(1.5, np.array([[2.0], [0.05]]), np.array([[0.5], [0.3]]))])
+def test_compiled_force_is_the_numpy_kernel_with_open_bonds_and_columns(chain):
+    """Random states with strains past the precompression (bonds open, ``[.]_+`` at zero) and the
+    parameters as per-member columns, as a batch holds them."""
+    from numerics import _kernels
+    x = np.random.default_rng(3).normal(scale=0.5, size=(2, 2, 16))
+    assert np.any(x[0] > 0.05)  # some bonds of the second member are open
+    code, params = compiled._parameters(_kernels, chain, 2)
+    a = np.empty_like(x)
+    _kernels.force(code, x, a, params, 1, 1)
+    assert np.array_equal(a, chain.relative(x))
+
+
+@needs_numba
+def test_compiled_batch_is_the_numpy_batch_bit_for_bit():
+    """Members differing in delta and k (columns), as ``reports.bench`` batches them over eps too."""
+    base = replace(CHAINS["woodpile"], dt_per_period=12.0)
+    cfgs = [base, replace(base, delta=4.0, k=2.0), replace(base, eps=0.25)]
+    batches = []
+    for kernel in ("compiled", "numpy"):
+        members = [replace(c, kernel=kernel) for c in cfgs]
+        batch = Batch.start(members, [wave(c)[1] for c in members])
+        batch.advance(base.t_final)
+        batches.append(batch)
+    fast, slow = batches
+    assert isinstance(fast.scheme, compiled.CompiledScheme)
+    assert_same_run(fast, slow)
+
+
+@needs_numba
+@pytest.mark.parametrize("change, reason", [({"integrator": "resonator"}, "has no compiled kernel"),
+                                            ({"integrator": "dop853"}, "has no compiled kernel"),
+                                            ({"precision": "longdouble"}, "no longdouble"),
+                                            ({"alpha": 1.7}, "not a half integer")])
+def test_compiled_refused_where_it_has_no_kernel_and_auto_takes_numpy(change, reason):
+    cfg = replace(CHAINS["woodpile"], **change)
+    with pytest.raises(ValueError, match=reason):
+        Simulation.start(replace(cfg, kernel="compiled"), *wave(cfg)[1])
+    assert not isinstance(Simulation.start(cfg, *wave(cfg)[1]).scheme, compiled.CompiledScheme)
+
+
+def test_without_numba_compiled_is_refused_and_auto_is_numpy(monkeypatch):
+    monkeypatch.setattr(compiled, "available", lambda: False)
+    cfg = CHAINS["woodpile"]
+    with pytest.raises(ValueError, match="numba is not installed"):
+        Simulation.start(replace(cfg, kernel="compiled"), *wave(cfg)[1])
+    assert not isinstance(Simulation.start(cfg, *wave(cfg)[1]).scheme, compiled.CompiledScheme)
+
+
+def test_unknown_kernel_is_refused_and_the_kernel_is_not_in_the_cache_key():
+    cfg = CHAINS["woodpile"]
+    with pytest.raises(ValueError, match="unknown kernel 'gpu'"):
+        Simulation.start(replace(cfg, kernel="gpu"), *wave(cfg)[1])
+    assert replace(cfg, kernel="numpy").key() == replace(cfg, kernel="compiled").key()  # same numbers
