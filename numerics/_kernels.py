@@ -6,7 +6,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-WOODPILE, DIATOMIC = 0, 1  # the chain a compiled span integrates
+from .compiled import WOODPILE
 
 
 def _jit(fn):
@@ -64,7 +64,7 @@ def diatomic_force(x, a, params, whole, half, fe, fo, c):
 def force(chain, x, a, params, whole, half):
     """The chain's accelerations ``a`` at ``x`` (:data:`WOODPILE` or :data:`DIATOMIC`)."""
     f, g, c = np.empty(x.shape[2]), np.empty(x.shape[2]), np.empty(x.shape[2])
-    if chain == WOODPILE:
+    if chain == WOODPILE:  # else numerics.compiled.DIATOMIC
         woodpile_force(x, a, params, whole, half, f, g, c)
     else:
         diatomic_force(x, a, params, whole, half, f, g, c)

@@ -120,7 +120,8 @@ class Batch:
         hook = self._window if cfg.window else None
         start = time.perf_counter()
         for _ in range(int(round(duration / cfg.sample_dt))):
-            self.x, self.p, _, self.a = self.scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook, a=self.a)
+            self.x, self.p, _, self.a = self.scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook,
+                                                    a=self.a)
             self.steps += int(round(cfg.sample_dt / self.dt))
             bad = ~np.all(np.isfinite(self.x), axis=(0, -1))
             if bad.any():

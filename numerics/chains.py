@@ -21,6 +21,15 @@ Profile = Callable[[np.ndarray], np.ndarray]
 HALF_INTEGER_MAX = 8  # contact exponents m/2 up to this are evaluated by products and one sqrt
 
 
+def half_integer(alpha: float) -> tuple[int, int] | None:
+    """``(whole, half)`` with ``alpha = whole + half/2``, for the exponents :func:`contact` evaluates
+    by products and one square root (``m/2`` up to ``HALF_INTEGER_MAX``); None for any other."""
+    twice = 2.0 * float(alpha)
+    if twice != round(twice) or not 1 <= twice <= 2 * HALF_INTEGER_MAX:
+        return None
+    return divmod(int(round(twice)), 2)
+
+
 def contact(compression: np.ndarray, alpha: float) -> np.ndarray:
     """Hertzian contact force ``[compression]_+^alpha`` (1:gov1): zero, not NaN, once contact is lost.
 
@@ -29,10 +38,10 @@ def contact(compression: np.ndarray, alpha: float) -> np.ndarray:
     to a few ulp (tests/test_numerics_woodpile.py); other exponents use ``np.power``.
     """
     c = np.maximum(compression, 0.0)
-    twice = 2.0 * alpha
-    if twice != round(twice) or not 1 <= twice <= 2 * HALF_INTEGER_MAX:
+    split = half_integer(alpha)
+    if split is None:
         return c ** alpha
-    whole, half = divmod(int(round(twice)), 2)
+    whole, half = split
     out = np.sqrt(c) if half else np.ones_like(c)
     for _ in range(whole):
         out *= c

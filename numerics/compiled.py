@@ -21,11 +21,12 @@ import importlib.util
 
 import numpy as np
 
-from .chains import HALF_INTEGER_MAX, Diatomic, Woodpile
+from .chains import HALF_INTEGER_MAX, Diatomic, Woodpile, half_integer
 from .integrators import EXACT_LINEAR, SPLITTINGS, Advanced, Counter, Hook, Splitting
 from .window import MovingWindow
 
 KERNELS = ("auto", "numpy", "compiled")  # SimulationConfig.kernel: auto = compiled where it can be
+WOODPILE, DIATOMIC = 0, 1  # the chain a compiled span integrates (numerics._kernels.force)
 
 
 def available() -> bool:
@@ -43,23 +44,22 @@ def unsupported(chain, integrator: str, precision: str) -> str | None:
         return f"precision {precision!r} has no compiled kernel (numba has no longdouble)"
     if not isinstance(chain, (Woodpile, Diatomic)):
         return f"no compiled kernel for {type(chain).__name__}"
-    twice = 2.0 * float(chain.alpha)
-    if twice != round(twice) or not 1 <= twice <= 2 * HALF_INTEGER_MAX:
+    if half_integer(chain.alpha) is None:
         return f"alpha = {chain.alpha:g} is not a half integer up to {HALF_INTEGER_MAX}"
     return None
 
 
-def _parameters(kernels, chain, members: int) -> tuple[int, np.ndarray]:
+def _parameters(chain, members: int) -> tuple[int, np.ndarray]:
     """The chain's code and ``params[b]`` per member, each computed as its numpy kernel computes it
     (a batch's parameters that differ are columns ``(B, 1)``: :func:`numerics.batch.batched_chain`)."""
     column = lambda v: np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (members,))
     if isinstance(chain, Woodpile):
         values = (chain.delta, chain.k, chain.eta**2)
-        code = kernels.WOODPILE
+        code = WOODPILE
     else:
         w = 1.0 / chain.eta**2
         values = (chain.delta, w, 1 + w)
-        code = kernels.DIATOMIC
+        code = DIATOMIC
     return code, np.ascontiguousarray(np.stack([column(v) for v in values], axis=1))
 
 
@@ -72,8 +72,7 @@ class CompiledScheme:
         from . import _kernels  # numba's import, here: only runs that take the compiled kernel pay it
         self.kernels = _kernels
         self.split, self.chain, self.window = split, chain, window
-        twice = int(round(2.0 * float(chain.alpha)))
-        self.whole, self.half = divmod(twice, 2)
+        self.whole, self.half = half_integer(chain.alpha)
         self.rows = 2 if isinstance(chain, Diatomic) else 1
         self.sites = np.ascontiguousarray(window.sites)
         self.at: np.ndarray | None = None  # each member's window bond and window (see numerics._kernels.window)
@@ -87,9 +86,10 @@ class CompiledScheme:
         xs, ps = view(x), view(p)
         if self.w is None or self.w.shape != xs.shape:  # the first call: what every span shares
             self.at, self.w = np.full(xs.shape[1], -1), np.empty_like(xs)
-            self.code, self.params = _parameters(self.kernels, self.chain, xs.shape[1])
+            self.code, self.params = _parameters(self.chain, xs.shape[1])
         if dt != self.dt:
-            self.dt, self.kicks, self.drifts = dt, np.array(self.split.kicks) * dt, np.array(self.split.drifts) * dt
+            self.dt = dt
+            self.kicks, self.drifts = np.array(self.split.kicks) * dt, np.array(self.split.drifts) * dt
         first = a is None
         if first:
             a = np.empty_like(x)

@@ -9,7 +9,10 @@ for the diatomic chain the magnitude ``amplitude_v``, as the report's amplitude,
 separately, the largest energy error of a short run in absolute coordinates without the window. The
 reference is Blanes-Moan at ``REF_STEPS`` steps a period; its error is estimated from the same run at
 half as many steps (4th order: the difference over 15) and reported with the points, with its tail
-amplitude and noise floor. Timings depend on the machine and its load: they are printed, never asserted.
+amplitude and noise floor. Every fixed-step scheme the compiled kernel covers (``numerics.compiled``)
+is timed with it too, where numba is installed: the same errors at the same evaluations, bit for bit
+(``summary.compiled_speedup.identical_errors``), in less time. Timings depend on the machine and its
+load: they are printed, never asserted.
 """
 from __future__ import annotations
 
@@ -176,8 +179,8 @@ def point(case: Case, scheme: str, setting: float, ref: float, kernel: str = "nu
     cfg = replace(configure(case.cfg, scheme, setting), kernel=kernel)
     sim = integrate(cfg)
     rec = sim.record()
-    return {"case": case.name, "scheme": scheme, "kernel": kernel, "setting": setting, "dt": rec.dt, "steps": rec.steps,
-            "force_evals": rec.force_evals, "wall_s": rec.wall_s,
+    return {"case": case.name, "scheme": scheme, "kernel": kernel, "setting": setting, "dt": rec.dt,
+            "steps": rec.steps, "force_evals": rec.force_evals, "wall_s": rec.wall_s,
             "error": error(tail(cfg, rec).amplitude_v, ref), "energy_error": energy_error(cfg),
             "ns_per_site_step": 1e9 * rec.wall_s / max(rec.steps, 1) / (2 * sim.x.shape[-1])}
 
@@ -201,8 +204,8 @@ def batched_points(case: Case, ref: float, size: int, kernel: str = "numpy") -> 
     without fusing passes (the compiled kernel fuses them, and leaves a batch little to save)."""
     rec, batch, one_at_a_time = run_batched(case.cfg, size, kernel)
     per_site_step = lambda wall: 1e9 * wall / rec.steps / (2 * batch.x.shape[-1])
-    pt = {"case": case.name, "scheme": f"verlet-batched-{size}", "kernel": kernel, "setting": 40.0, "dt": rec.dt,
-          "steps": rec.steps, "force_evals": rec.force_evals, "wall_s": rec.wall_s,
+    pt = {"case": case.name, "scheme": f"verlet-batched-{size}", "kernel": kernel, "setting": 40.0,
+          "dt": rec.dt, "steps": rec.steps, "force_evals": rec.force_evals, "wall_s": rec.wall_s,
           "error": error(tail(case.cfg, rec).amplitude_v, ref), "one_at_a_time_wall_s": one_at_a_time,
           "ns_per_site_step": per_site_step(rec.wall_s)}
     single = per_site_step(one_at_a_time)
@@ -218,7 +221,8 @@ def batched_points(case: Case, ref: float, size: int, kernel: str = "numpy") -> 
 BATCH_SITES = (128, 256, 512, 1024, 2048)  # domains at which the batch speedup is measured
 
 
-def batched_speedup_by_sites(case: Case, size: int, kernel: str = "numpy", t: float = 50.0) -> dict[int, float]:
+def batched_speedup_by_sites(case: Case, size: int, kernel: str = "numpy",
+                             t: float = 50.0) -> dict[int, float]:
     """Wall time per run one at a time over batched, by domain size (short runs): what a batch saves
     is the per-call overhead of one run, so the speedup falls as the arithmetic of a run grows."""
     out = {}

@@ -45,7 +45,8 @@ def assert_same_run(a, b) -> None:
 def test_compiled_run_is_the_numpy_run_bit_for_bit(name, scheme, window):
     cfg = replace(CHAINS[name], integrator=scheme, dt_per_period=12.0, window=window)
     fast, slow = run(cfg, "compiled"), run(cfg, "numpy")
-    assert isinstance(fast.scheme, compiled.CompiledScheme) and not isinstance(slow.scheme, compiled.CompiledScheme)
+    assert isinstance(fast.scheme, compiled.CompiledScheme)
+    assert not isinstance(slow.scheme, compiled.CompiledScheme)
     assert_same_run(fast, slow)
 
 
@@ -58,7 +59,7 @@ def test_compiled_force_is_the_numpy_kernel_with_open_bonds_and_columns(chain):
     from numerics import _kernels
     x = np.random.default_rng(3).normal(scale=0.5, size=(2, 2, 16))
     assert np.any(x[0] > 0.05)  # some bonds of the second member are open
-    code, params = compiled._parameters(_kernels, chain, 2)
+    code, params = compiled._parameters(chain, 2)
     a = np.empty_like(x)
     _kernels.force(code, x, a, params, 1, 1)
     assert np.array_equal(a, chain.relative(x))
