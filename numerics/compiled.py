@@ -17,6 +17,7 @@ integers) runs in numpy.
 """
 from __future__ import annotations
 
+import importlib.metadata
 import importlib.util
 
 import numpy as np
@@ -27,6 +28,7 @@ from .window import MovingWindow
 
 KERNELS = ("auto", "numpy", "compiled")  # SimulationConfig.kernel: auto = compiled where it can be
 WOODPILE, DIATOMIC = 0, 1  # the chain a compiled span integrates (numerics._kernels.force)
+SCHEMES = tuple(s for s in SPLITTINGS if s not in EXACT_LINEAR)  # the kick-drift ones: verlet, yoshida4, ...
 
 
 def available() -> bool:
@@ -34,12 +36,20 @@ def available() -> bool:
     return importlib.util.find_spec("numba") is not None
 
 
+def describe() -> str:
+    """Which kernel the runs of ``kernel="auto"`` take, for a report's provenance."""
+    if not available():
+        return "numpy (numba is not installed)"
+    return (f"compiled with numba {importlib.metadata.version('numba')} for {', '.join(SCHEMES)} in double "
+            "precision (the numpy kernels' numbers bit for bit), numpy otherwise")
+
+
 def unsupported(chain, integrator: str, precision: str) -> str | None:
     """Why a run cannot take the compiled kernel (None when it can)."""
     if not available():
         return "numba is not installed (pip install 'nanoptera[fast]')"
-    if integrator not in SPLITTINGS or integrator in EXACT_LINEAR:
-        return f"scheme {integrator!r} has no compiled kernel (only verlet, yoshida4, blanes_moan4)"
+    if integrator not in SCHEMES:
+        return f"scheme {integrator!r} has no compiled kernel (only {', '.join(SCHEMES)})"
     if precision != "double":
         return f"precision {precision!r} has no compiled kernel (numba has no longdouble)"
     if not isinstance(chain, (Woodpile, Diatomic)):

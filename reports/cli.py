@@ -121,7 +121,7 @@ def build_parser() -> Parser:
                         "400, the first check)")
     s.add_argument("--kernel", choices=KERNELS, default="auto",
                    help="auto (default): the compiled span where numba is installed and the scheme has one "
-                        "(verlet, yoshida4, blanes_moan4; the same numbers bit for bit), else numpy")
+                        f"({', '.join(compiled.SCHEMES)}; the same numbers bit for bit), else numpy")
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
 
     lam = sub.add_parser("lambda", help="Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda)")

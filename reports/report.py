@@ -12,6 +12,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from numerics import compiled
+
 from . import cache, latex, scenes
 from .sweep import Pool
 
@@ -57,6 +59,7 @@ def provenance(runs: list[scenes.SceneRun], quick: bool, pool: Pool, wall_s: flo
         f"\\item version: \\texttt{{{'quick' if quick else 'full'}}}; code version (hash of the sources behind "
         f"cached results): \\texttt{{{cache.code_version()}}}; Python {platform.python_version()}\n"
         f"\\item executor: {latex.escape(pool.describe())}; built in {wall_s:.0f} s\n"
+        f"\\item simulation kernel: {latex.escape(compiled.describe())}\n"
         f"\\item distinct simulations: {len(quick_jobs)} in the quick version, {len(full_jobs)} in the full one; "
         f"the full version takes {estimate}\n\\end{{itemize}}\n" + table +
         "\\section{Parameters of every run}\n{\\scriptsize\\begin{itemize}\n" + params + "\n\\end{itemize}}\n")

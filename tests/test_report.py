@@ -8,6 +8,7 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 import sympy as sp
 
+from numerics import compiled
 from reports import latex, scenes
 from reports.sweep import Pool
 
@@ -98,6 +99,7 @@ def test_report_compiles_without_errors():
     tex = rep.tex.read_text()
     assert "\\part{The woodpile chain}" in tex and "\\part{The diatomic Hertzian chain}" in tex
     assert "38.41" in tex and "identical" in tex and "differs" in tex
+    assert "simulation kernel: " + latex.escape(compiled.describe()) in tex  # which code ran the runs
 
 
 @pytest.mark.slow
