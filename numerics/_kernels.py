@@ -61,13 +61,13 @@ def diatomic_force(x, a, params, whole, half, fe, fo, c):
 
 
 @_jit
-def force(chain, x, a, params, whole, half):
-    """The chain's accelerations ``a`` at ``x`` (:data:`WOODPILE` or :data:`DIATOMIC`)."""
-    f, g, c = np.empty(x.shape[2]), np.empty(x.shape[2]), np.empty(x.shape[2])
-    if chain == WOODPILE:  # else numerics.compiled.DIATOMIC
-        woodpile_force(x, a, params, whole, half, f, g, c)
+def force(chain, x, a, params, whole, half, work):
+    """The chain's accelerations ``a`` at ``x`` (``chain``: ``numerics.compiled.WOODPILE`` or
+    ``DIATOMIC``); ``work`` is three rows of the cells' length."""
+    if chain == WOODPILE:
+        woodpile_force(x, a, params, whole, half, work[0], work[1], work[2])
     else:
-        diatomic_force(x, a, params, whole, half, f, g, c)
+        diatomic_force(x, a, params, whole, half, work[0], work[1], work[2])
 
 
 @_jit
@@ -111,11 +111,12 @@ def span(chain, x, p, a, params, whole, half, kicks, drifts, joined, steps, tabl
          windowed):
     """:func:`numerics.integrators.compose` with the drift, the window and one chain's force."""
     last = drifts.shape[0] - 1
+    work = np.empty((3, x.shape[2]))
     axpy(p, kicks[0], a)
     for step in range(steps):
         for i in range(last + 1):
             axpy(x, drifts[i], p)
             if i == last and windowed:
                 window(x, p, table, sites, rows, at, w)
-            force(chain, x, a, params, whole, half)
+            force(chain, x, a, params, whole, half, work)
             axpy(p, joined if i == last and step < steps - 1 else kicks[i + 1], a)

@@ -103,7 +103,8 @@ class CompiledScheme:
         first = a is None
         if first:
             a = np.empty_like(x)
-            self.kernels.force(self.code, xs, view(a), self.params, self.whole, self.half)
+            self.kernels.force(self.code, xs, view(a), self.params, self.whole, self.half,
+                               np.empty((3, x.shape[-1])))
         joined = self.kicks[-1] + self.kicks[0]
         self.kernels.span(self.code, xs, ps, view(a), self.params, self.whole, self.half, self.kicks,
                           self.drifts, joined, steps, self.window.table, self.sites, self.rows, self.at, self.w,

@@ -205,11 +205,12 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
     )
 
 
-def resonant_wavenumber(branch: Callable[[float], float], speed: float, q_max: float) -> float:
-    """Wavenumber where ``omega = speed * q`` crosses the branch ``omega(q) = sqrt(branch(q))``."""
-    f = lambda q: speed * q - np.sqrt(branch(q))
+def resonant_wavenumber(branch: Callable[[np.ndarray], np.ndarray], speed: float, q_max: float) -> float:
+    """Wavenumber where ``omega = speed * q`` crosses the branch ``omega(q) = sqrt(branch(q))``;
+    ``branch`` takes arrays (a generated function): the bracket is found on a grid in one call."""
+    f = lambda q: float(speed * q - np.sqrt(branch(q)))
     grid = np.linspace(1e-6, q_max, 4000)
-    vals = np.array([f(x) for x in grid])
+    vals = speed * grid - np.sqrt(branch(grid))
     i = np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))
     if i.size == 0:
         raise ValueError("the line omega = c q does not cross this branch")

@@ -94,7 +94,7 @@ def candidates(delta_: float, eta_: float) -> Callable[[float], list[float]]:
     """Wavenumbers near which the tail's line is searched, at pulse speed ``s``: the formula's
     (e:diatomicamp) and where ``omega = s q`` crosses the optical branch."""
     formula = lambda s: float(amplitude_functions().wavenumber(delta_, eta_, s))
-    optical = lambda s: resonant_wavenumber(lambda x: float(_optical()(x, delta_, eta_)), s, 4 * np.pi)
+    optical = lambda s: resonant_wavenumber(lambda x: _optical()(x, delta_, eta_), s, 4 * np.pi)
     return lambda s: [formula(s), optical(s)]
 
 

@@ -36,7 +36,7 @@ def predict(alpha: float, delta: float, eps: float, eta: float, k: float = 1.0,
 def optical_crossing(alpha: float, delta: float, eta: float, k: float, speed: float) -> float:
     """Wavenumber where ``omega = speed q`` meets the optical branch of the linear chain."""
     branch = dispersion()[1]
-    return resonant_wavenumber(lambda q: float(branch(q, alpha, delta, k, eta)), speed, 4 * np.pi)
+    return resonant_wavenumber(lambda q: branch(q, alpha, delta, k, eta), speed, 4 * np.pi)
 
 
 def driven_oscillator(alpha: float, delta: float, eps: float, eta: float, k: float) -> float:
