@@ -73,17 +73,24 @@ def force(chain, x, a, params, whole, half, work):
 @_jit
 def window(x, p, table, sites, rows, at, w):
     """:class:`~numerics.window.MovingWindow` and ``Simulation._window``: each member's strain
-    minimum (the first, in site order: strain ``i = rows m + r`` is ``x[r, b, m]``) is the bond ``j``,
+    minimum (``np.argmin``'s, in site order: strain ``i = rows m + r`` is ``x[r, b, m]``) is the bond ``j``,
     and every entry is multiplied by ``table[(site - j) mod M]``. ``w[:, b]`` holds member ``b``'s
     window for the bond ``at[b]``, looked up again only when the pulse has moved to another bond."""
     R, B, C = x.shape
     M = table.shape[0]
     for b in range(B):
         j, least = 0, x[0, b, 0]
-        for m in range(C):
+        nan = least != least  # as np.argmin: the first NaN, where there is one, is the minimum
+        m = 0
+        while m < C and not nan:
             for r in range(rows):
-                if x[r, b, m] < least:
-                    j, least = rows * m + r, x[r, b, m]
+                v = x[r, b, m]
+                if v < least:
+                    j, least = rows * m + r, v
+                elif v != v:
+                    j, nan = rows * m + r, True
+                    break
+            m += 1
         if j != at[b]:
             at[b] = j
             for r in range(R):

@@ -125,8 +125,8 @@ class Batch:
             self.steps += int(round(cfg.sample_dt / self.dt))
             bad = ~np.all(np.isfinite(self.x), axis=(0, -1))
             if bad.any():
-                raise FloatingPointError(f"non-finite state of members {np.flatnonzero(bad).tolist()} at "
-                                         f"t = {self.t:.4g}: the time step is unstable")
+                raise FloatingPointError(f"non-finite state of members {np.flatnonzero(bad).tolist()} by "
+                                         f"t = {self.t + cfg.sample_dt:.4g}: the time step is unstable")
             self._sample(self.t + cfg.sample_dt)
         self.wall_s += time.perf_counter() - start
 

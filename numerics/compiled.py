@@ -18,7 +18,7 @@ integers) runs in numpy.
 from __future__ import annotations
 
 import importlib.metadata
-import importlib.util
+from functools import lru_cache
 
 import numpy as np
 
@@ -31,15 +31,26 @@ WOODPILE, DIATOMIC = 0, 1  # the chain a compiled span integrates (numerics._ker
 SCHEMES = tuple(s for s in SPLITTINGS if s not in EXACT_LINEAR)  # the kick-drift ones: verlet, yoshida4, ...
 
 
+@lru_cache(maxsize=1)
+def kernels():
+    """The numba loops (:mod:`numerics._kernels`), imported on first use (numba takes ~0.4 s), or
+    None where numba is missing or will not import (a numba too old for this numpy refuses to)."""
+    try:
+        from . import _kernels
+    except ImportError:
+        return None
+    return _kernels
+
+
 def available() -> bool:
-    """Whether numba is installed (found, not imported: the import waits for the first compiled span)."""
-    return importlib.util.find_spec("numba") is not None
+    """Whether the compiled kernel can run here: numba installed and importable."""
+    return kernels() is not None
 
 
 def describe() -> str:
     """Which kernel the runs of ``kernel="auto"`` take, for a report's provenance."""
     if not available():
-        return "numpy (numba is not installed)"
+        return "numpy (numba is not installed or does not import)"
     return (f"compiled with numba {importlib.metadata.version('numba')} for {', '.join(SCHEMES)} in double "
             "precision (the numpy kernels' numbers bit for bit), numpy otherwise")
 
@@ -47,11 +58,11 @@ def describe() -> str:
 def unsupported(chain, integrator: str, precision: str) -> str | None:
     """Why a run cannot take the compiled kernel (None when it can)."""
     if not available():
-        return "numba is not installed (pip install 'nanoptera[fast]')"
+        return "numba is not installed or does not import (pip install 'nanoptera[fast]')"
     if integrator not in SCHEMES:
         return f"scheme {integrator!r} has no compiled kernel (only {', '.join(SCHEMES)})"
     if precision != "double":
-        return f"precision {precision!r} has no compiled kernel (numba has no longdouble)"
+        return f"precision {precision!r} has no compiled kernel (double only: numba has no long double)"
     if not isinstance(chain, (Woodpile, Diatomic)):
         return f"no compiled kernel for {type(chain).__name__}"
     if half_integer(chain.alpha) is None:
@@ -79,8 +90,7 @@ class CompiledScheme:
     applies ``window`` where the numpy scheme's ``after_step`` hook would (when one is handed)."""
 
     def __init__(self, split: Splitting, chain, window: MovingWindow) -> None:
-        from . import _kernels  # numba's import, here: only runs that take the compiled kernel pay it
-        self.kernels = _kernels
+        self.kernels = kernels()
         self.split, self.chain, self.window = split, chain, window
         self.whole, self.half = half_integer(chain.alpha)
         self.rows = 2 if isinstance(chain, Diatomic) else 1

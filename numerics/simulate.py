@@ -218,7 +218,8 @@ class Simulation:
                                                     a=self.a)
             self.steps += int(round(cfg.sample_dt / self.dt))
             if not np.all(np.isfinite(self.x)):
-                raise FloatingPointError(f"non-finite state at t = {self.t:.4g}: the time step is unstable")
+                raise FloatingPointError(f"non-finite state by t = {self.t + cfg.sample_dt:.4g}: "
+                                         "the time step is unstable")
             self._sample(self.t + cfg.sample_dt)
             bar.update()
         bar.close()

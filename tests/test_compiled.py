@@ -5,6 +5,9 @@ two kernels must agree exactly, not to a tolerance: any difference is a bug in t
 """
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -66,6 +69,21 @@ def test_compiled_force_is_the_numpy_kernel_with_open_bonds_and_columns(chain):
 
 
 @needs_numba
+def test_compiled_window_centres_on_a_nan_as_numpy_does():
+    """A blown-up entry: np.argmin takes the first NaN as the strain minimum, so the window centres
+    there; the compiled window must too, so that both kernels leave the same state when they raise."""
+    cfg = replace(CHAINS["woodpile"], dt_per_period=12.0)
+    states = []
+    for kernel in ("compiled", "numpy"):
+        sim = Simulation.start(replace(cfg, kernel=kernel), *wave(cfg)[1])
+        sim.x[0, 40] = np.nan  # far from the pulse, so the window moves to it
+        with np.errstate(all="ignore"), pytest.raises(FloatingPointError, match="non-finite"):
+            sim.advance(cfg.sample_dt, progress=False)
+        states.append(sim.x)
+    assert np.array_equal(*states, equal_nan=True)
+
+
+@needs_numba
 def test_compiled_batch_is_the_numpy_batch_bit_for_bit():
     """Members differing in delta and k (columns), as ``reports.bench`` batches them over eps too."""
     base = replace(CHAINS["woodpile"], dt_per_period=12.0)
@@ -84,7 +102,7 @@ def test_compiled_batch_is_the_numpy_batch_bit_for_bit():
 @needs_numba
 @pytest.mark.parametrize("change, reason", [({"integrator": "resonator"}, "has no compiled kernel"),
                                             ({"integrator": "dop853"}, "has no compiled kernel"),
-                                            ({"precision": "longdouble"}, "no longdouble"),
+                                            ({"precision": "longdouble"}, "double only"),
                                             ({"alpha": 1.7}, "not a half integer")])
 def test_compiled_refused_where_it_has_no_kernel_and_auto_takes_numpy(change, reason):
     cfg = replace(CHAINS["woodpile"], **change)
@@ -99,6 +117,19 @@ def test_without_numba_compiled_is_refused_and_auto_is_numpy(monkeypatch):
     with pytest.raises(ValueError, match="numba is not installed"):
         Simulation.start(replace(cfg, kernel="compiled"), *wave(cfg)[1])
     assert not isinstance(Simulation.start(cfg, *wave(cfg)[1]).scheme, compiled.CompiledScheme)
+
+
+def test_a_numba_that_will_not_import_leaves_every_run_on_numpy(tmp_path):
+    """A numba too old for the installed numpy raises ImportError on import: ``auto`` must then take
+    numpy, not fail (a stand-in numba that raises, first on the path of a fresh interpreter)."""
+    (tmp_path / "numba").mkdir()
+    (tmp_path / "numba" / "__init__.py").write_text('raise ImportError("Numba needs NumPy 2.2 or less")\n')
+    code = ("from numerics import compiled; from numerics.chains import Woodpile; "
+            "print(compiled.available(), compiled.scheme_for('auto', Woodpile(1.5, 5.0, 1.0, 0.3), 'verlet', "
+            "'double', None), compiled.describe())")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), os.getcwd()]))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.split(None, 2)[:2] == ["False", "None"] and "numpy (numba" in out.stdout
 
 
 def test_unknown_kernel_is_refused_and_the_kernel_is_not_in_the_cache_key():
