@@ -1,12 +1,22 @@
 """The numba loops behind :mod:`numerics.compiled` (imported only when a compiled span runs: numba
 takes ~0.4 s to import). Each repeats a numpy kernel operation for operation, in the same order;
-see :mod:`numerics.compiled` for why and for what calls them."""
+see :mod:`numerics.compiled` for why and for what calls them. Compiled code is cached on disk
+(``numba.config.CACHE_DIR``, by default under the user's cache directory), so a process compiles
+only what no earlier one has (~3 s)."""
 from __future__ import annotations
+
+import os
+from pathlib import Path
 
 import numba
 import numpy as np
 
 from .compiled import WOODPILE
+
+if not numba.config.CACHE_DIR:  # unless the user chose one: a user cache directory, not beside the
+    # installed sources, where pip would leave the compiled files behind on uninstall
+    _user_cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    numba.config.CACHE_DIR = str(_user_cache / "nanoptera" / "numba")
 
 
 def _jit(fn):
