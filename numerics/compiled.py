@@ -129,9 +129,11 @@ def scheme_for(kernel: str, chain, integrator: str, precision: str, window: Movi
     ValueError when ``kernel`` is unknown, or ``compiled`` is asked for and cannot be had."""
     if kernel not in KERNELS:
         raise ValueError(f"unknown kernel {kernel!r}: choose from {', '.join(KERNELS)}")
+    if kernel == "numpy":
+        return None  # without asking for numba (its import, ~0.4 s)
     why = unsupported(chain, integrator, precision)
     if kernel == "compiled" and why is not None:
         raise ValueError(f"no compiled kernel: {why}")
-    if kernel == "numpy" or why is not None:
+    if why is not None:
         return None
     return CompiledScheme(SPLITTINGS[integrator], chain, window)
