@@ -1,8 +1,8 @@
-"""The numba loops behind :mod:`numerics.compiled` (imported only when a compiled span runs: numba
-takes ~0.4 s to import). Each repeats a numpy kernel operation for operation, in the same order;
-see :mod:`numerics.compiled` for why and for what calls them. Compiled code is cached on disk
-(``numba.config.CACHE_DIR``, by default under the user's cache directory), so a process compiles
-only what no earlier one has (~3 s)."""
+"""The numba loops behind :mod:`numerics.compiled`, imported by :func:`numerics.compiled.kernels` on
+the first run that may take them, not with the package (numba takes ~0.4 s to import). Each repeats
+a numpy kernel operation for operation, in the same order; see :mod:`numerics.compiled` for why and
+for what calls them. Compiled code is cached on disk (``numba.config.CACHE_DIR``, by default under
+the user's cache directory), so a process compiles only what no earlier one has (~3 s)."""
 from __future__ import annotations
 
 import os

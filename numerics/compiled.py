@@ -70,18 +70,16 @@ def unsupported(chain, integrator: str, precision: str) -> str | None:
     return None
 
 
-def _parameters(chain, members: int) -> tuple[int, np.ndarray]:
-    """The chain's code and ``params[b]`` per member, each computed as its numpy kernel computes it
-    (a batch's parameters that differ are columns ``(B, 1)``: :func:`numerics.batch.batched_chain`)."""
+def _parameters(chain, members: int) -> np.ndarray:
+    """``params[b]`` per member, each computed as the chain's numpy kernel computes it (a batch's
+    parameters that differ are columns ``(B, 1)``: :func:`numerics.batch.batched_chain`)."""
     column = lambda v: np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (members,))
     if isinstance(chain, Woodpile):
         values = (chain.delta, chain.k, chain.eta**2)
-        code = WOODPILE
     else:
         w = 1.0 / chain.eta**2
         values = (chain.delta, w, 1 + w)
-        code = DIATOMIC
-    return code, np.ascontiguousarray(np.stack([column(v) for v in values], axis=1))
+    return np.ascontiguousarray(np.stack([column(v) for v in values], axis=1))
 
 
 class CompiledScheme:
@@ -95,9 +93,14 @@ class CompiledScheme:
         self.whole, self.half = half_integer(chain.alpha)
         self.rows = 2 if isinstance(chain, Diatomic) else 1
         self.sites = np.ascontiguousarray(window.sites)
-        self.at: np.ndarray | None = None  # each member's window bond and window (see numerics._kernels.window)
+        self.code = WOODPILE if isinstance(chain, Woodpile) else DIATOMIC
+        # set by the first call: each member's window bond and window (numerics._kernels.window), and
+        # the per-member parameters; the kicks and drifts scaled to the step ``dt``
+        self.at: np.ndarray | None = None
         self.w: np.ndarray | None = None
-        self.dt: float | None = None  # the step the kicks and drifts below are scaled to
+        self.params: np.ndarray | None = None
+        self.dt: float | None = None
+        self.kicks = self.drifts = np.empty(0)
 
     def __call__(self, accel: Counter, x: np.ndarray, p: np.ndarray, span: float, dt: float,
                  after_step: Hook | None = None, a: np.ndarray | None = None) -> Advanced:
@@ -106,7 +109,7 @@ class CompiledScheme:
         xs, ps = view(x), view(p)
         if self.w is None or self.w.shape != xs.shape:  # the first call: what every span shares
             self.at, self.w = np.full(xs.shape[1], -1), np.empty_like(xs)
-            self.code, self.params = _parameters(self.chain, xs.shape[1])
+            self.params = _parameters(self.chain, xs.shape[1])
         if dt != self.dt:
             self.dt = dt
             self.kicks, self.drifts = np.array(self.split.kicks) * dt, np.array(self.split.drifts) * dt

@@ -13,7 +13,6 @@ import sys
 import numpy as np
 
 from numerics import compiled
-from numerics.compiled import KERNELS
 from numerics.integrators import SCHEMES, SPLITTINGS
 from numerics.simulate import PRECISIONS
 
@@ -119,7 +118,7 @@ def build_parser() -> Parser:
     s.add_argument("--t-final", type=_number("t-final", 0.0), default=None,
                    help="run length (default 1600: the tail amplitude is then steady to 1e-3; with --target, "
                         "400, the first check)")
-    s.add_argument("--kernel", choices=KERNELS, default="auto",
+    s.add_argument("--kernel", choices=compiled.KERNELS, default="auto",
                    help="auto (default): the compiled span where numba is installed and the scheme has one "
                         f"({', '.join(compiled.SCHEMES)}; the same numbers bit for bit), else numpy")
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
@@ -213,9 +212,10 @@ def run(args: argparse.Namespace) -> int:
         cfg = SimulationConfig(alpha, args.delta, args.eps, args.eta, args.k, **run)
     if cfg.t_final < 100 * cfg.sample_dt:
         raise CliError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
-    why = compiled.unsupported(cfg.lattice(), cfg.integrator, cfg.precision)
-    if args.kernel == "compiled" and why is not None:  # before the cache, which does not know the kernel
-        raise CliError(f"--kernel compiled: {why}")
+    if args.kernel == "compiled":  # checked here, before the cache, which does not know the kernel
+        why = compiled.unsupported(cfg.lattice(), cfg.integrator, cfg.precision)
+        if why is not None:
+            raise CliError(f"--kernel compiled: {why}")
     module = diatomic if args.chain == "diatomic" else woodpile
     out = module.simulate_and_measure(cfg, progress=True, use_cache=not args.no_cache)
     if args.chain == "woodpile":  # the formula's own model: one light oscillator driven by u_0

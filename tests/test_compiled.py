@@ -62,9 +62,9 @@ def test_compiled_force_is_the_numpy_kernel_with_open_bonds_and_columns(chain):
     from numerics import _kernels
     x = np.random.default_rng(3).normal(scale=0.5, size=(2, 2, 16))
     assert np.any(x[0] > 0.05)  # some bonds of the second member are open
-    code, params = compiled._parameters(chain, 2)
+    code = compiled.WOODPILE if isinstance(chain, Woodpile) else compiled.DIATOMIC
     a = np.empty_like(x)
-    _kernels.force(code, x, a, params, 1, 1, np.empty((3, x.shape[-1])))
+    _kernels.force(code, x, a, compiled._parameters(chain, 2), 1, 1, np.empty((3, x.shape[-1])))
     assert np.array_equal(a, chain.relative(x))
 
 
