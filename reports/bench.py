@@ -37,8 +37,6 @@ from .measurement import Profiles
 from .scenes import BUILD
 
 REF_STEPS = 48.0  # Blanes-Moan steps a period for the reference (its error: module docstring)
-# the kernels every fixed-step scheme is timed with: the compiled one too where numba is installed
-KERNELS = ("numpy", "compiled") if compiled.available() else ("numpy",)
 TARGET = 1e-4  # tail-amplitude error at which force evaluations are compared
 
 
@@ -162,9 +160,15 @@ def reference(case: Case) -> tuple[TailMeasurement, float]:
     return ref, error(tail(case.cfg, half.record()).amplitude_v, ref.amplitude_v) / 15.0
 
 
+def timed_kernels() -> tuple[str, ...]:
+    """The kernels the bench times: numpy, and the compiled one where numba is installed (asked
+    here, not at import: numba's import takes ~0.4 s)."""
+    return ("numpy", "compiled") if compiled.available() else ("numpy",)
+
+
 def kernels(cfg: SimulationConfig) -> tuple[str, ...]:
     """The kernels a run of ``cfg`` is timed with: numpy, and the compiled one where it applies."""
-    return tuple(k for k in KERNELS if k == "numpy" or
+    return tuple(k for k in timed_kernels() if k == "numpy" or
                  compiled.unsupported(cfg.lattice(), cfg.integrator, cfg.precision) is None)
 
 
@@ -289,7 +293,7 @@ def cost_summary(points: list[dict], case: Case) -> dict:
     bound = PASSES_PER_SITE * rates["simple"] + SQRT_PER_SITE * rates["sqrt"]
     double, extended = (ns_per_site_step(replace(case.cfg, precision=p, kernel="numpy"))
                         for p in ("double", "longdouble"))
-    fused = ns_per_site_step(replace(case.cfg, kernel="compiled")) if "compiled" in KERNELS else None
+    fused = ns_per_site_step(replace(case.cfg, kernel="compiled")) if "compiled" in timed_kernels() else None
     return {"case": case.name, "measured_ns_per_site_step": measured, "numpy_pass_bound_ns": bound,
             "compiled_ns_per_site_step": fused,
             "rates_ns_per_element": rates, "passes_per_site": PASSES_PER_SITE,
@@ -316,7 +320,7 @@ def benchmark(quick: bool, progress=print) -> dict:
                 progress(f"  {series(points[-1]):23s} {v:8.2g}  error {points[-1]['error']:.2e}  "
                          f"evals {points[-1]['force_evals']:8d}  wall {points[-1]['wall_s']:7.2f}s")
         if case.name == "woodpile-easy":
-            for kernel in KERNELS:
+            for kernel in timed_kernels():
                 pt, speedups[kernel] = batched_points(case, ref.amplitude_v, 8 if quick else 16, kernel)
                 points.append(pt)
                 by_sites[kernel] = batched_speedup_by_sites(case, 8 if quick else 16, kernel)
@@ -358,7 +362,7 @@ def compiled_speedup(points: list[dict]) -> dict:
                                    "batched" not in a["scheme"]])) for c in sorted({a["case"] for a, _ in pairs})}
     batch = [a["one_at_a_time_wall_s"] / b["wall_s"] for a, b in pairs if "batched" in a["scheme"]]
     return {"by_case": by_case, "numpy_one_at_a_time_over_compiled_batch": batch[0] if batch else None,
-            "identical_errors": all(a["error"] == b["error"] for a, b in pairs)}
+            "identical_errors": all(a["error"] == b["error"] for a, b in pairs) if pairs else None}
 
 
 def table(result: dict) -> str:
