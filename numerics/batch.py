@@ -20,7 +20,7 @@ import numpy as np
 
 from .chains import Profile
 from .integrators import Counter, Scheme, force_for
-from .simulate import Record, SimulationConfig, pulse_position, scheme_for, time_step
+from .simulate import PulseLocator, Record, SimulationConfig, scheme_for, time_step, unwrap
 from .window import MovingWindow
 
 BATCHED = ("delta", "eps", "k")  # what may differ between members
@@ -66,9 +66,11 @@ class Batch:
     times: list = field(default_factory=list)
     signal: list = field(default_factory=list)
     pulse: list = field(default_factory=list)
+    minimum: list = field(default_factory=list)
     steps: int = 0
     wall_s: float = 0.0
     a: np.ndarray | None = None  # the force at x, carried from one sample to the next
+    locators: list[PulseLocator] = field(default_factory=list)  # one per member, from its own pulse's width
 
     @classmethod
     def start(cls, cfgs: list[SimulationConfig], waves: list[Wave]) -> "Batch":
@@ -83,8 +85,9 @@ class Batch:
         x = np.stack([s[0] for s in states], axis=1)
         p = np.stack([s[1] for s in states], axis=1)
         window = MovingWindow(M, singles[0].sites(M))
+        locators = [PulseLocator.for_strain(ch.strain(s[0])[1]) for ch, s in zip(singles, states)]
         batch = cls(cfgs, chain, x, p, dt, force_for(chain, cfgs[0].integrator), window,
-                    scheme_for(cfgs[0], chain, window))
+                    scheme_for(cfgs[0], chain, window), locators=locators)
         batch._sample(0.0)
         return batch
 
@@ -99,12 +102,12 @@ class Batch:
     def _sample(self, t: float) -> None:
         positions, strain = self.chain.strain(self.x)
         M = self.cfgs[0].sites
-        raw = np.array([pulse_position(positions, s) for s in strain])
-        if self.pulse:
-            raw += M * np.round((self.pulse[-1] - raw) / M)  # unwrap, per member
+        last = (self.pulse[-1], self.minimum[-1]) if self.pulse else (None, None)
+        located = np.array([locate(positions, s) for locate, s in zip(self.locators, strain)])
         self.times.append(t)
         self.signal.append(self.chain.tail_signal(self.x)[1].copy())
-        self.pulse.append(raw)
+        self.pulse.append(unwrap(located, last[0], M))  # per member
+        self.minimum.append(unwrap(positions[np.argmin(strain, axis=-1)], last[1], M))
 
     def _window(self, xs: np.ndarray, ps: np.ndarray) -> None:
         """Each member's window (e:window) about its own strain minimum."""
@@ -135,10 +138,10 @@ class Batch:
         and ``wall_s`` is the member's share, the batch's wall time over its size."""
         sites = self.chain.tail_signal(self.x)[0]
         strain_sites, strain = self.chain.strain(self.x)
-        times, signal, pulse = np.array(self.times), np.array(self.signal), np.array(self.pulse)
+        times, signal, pulse, minimum = (np.array(a) for a in (self.times, self.signal, self.pulse, self.minimum))
         return [Record(times, signal[:, b], sites, pulse[:, b], strain_sites, strain[b].copy(),
-                       self.cfgs[0].sites, self.dt, self.steps, self.counter.calls, self.wall_s / self.size)
-                for b in range(self.size)]
+                       self.cfgs[0].sites, self.dt, self.steps, self.counter.calls, self.wall_s / self.size,
+                       minimum[:, b]) for b in range(self.size)]
 
 
 def simulate_batch(cfgs: list[SimulationConfig], waves: list[Wave]) -> list[Record]:

@@ -39,8 +39,7 @@ def bandpass(signal: np.ndarray, dt: float, lo: float, hi: float) -> np.ndarray:
     n = 2 * signal.shape[0]
     spec = np.fft.rfft(signal, n=n, axis=0)
     omega = 2 * np.pi * np.fft.rfftfreq(n, dt)
-    gain = 0.25 * (1 + np.tanh(3 * (omega - lo) / FILTER_EDGE)) * (1 - np.tanh(3 * (omega - hi) / FILTER_EDGE))
-    return np.fft.irfft(spec * gain[:, None], n=n, axis=0)[: signal.shape[0]]
+    return np.fft.irfft(spec * bandpass_gain(omega, lo, hi)[:, None], n=n, axis=0)[: signal.shape[0]]
 
 
 @dataclass(frozen=True)
@@ -203,6 +202,150 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
         phase=float(np.angle(mean[0])),
         segment=(lo, hi),
     )
+
+
+@dataclass(frozen=True)
+class SiteTailMeasurement:
+    """The tail measured site by site in time (:func:`measure_tail_sites`), without the pulse locator.
+
+    ``amplitude_v`` is the light displacement's amplitude; ``noise_floor`` the rms amplitude one
+    pass of a site reads at frequencies off the line (a single site's floor, the scatter of the
+    per-site amplitudes); ``stderr`` the standard error of the mean over the passes; ``visits`` how
+    many (site, pass) series were analysed, each ``duration`` time units long."""
+
+    amplitude_v: float
+    noise_floor: float
+    stderr: float
+    resolved: bool
+    frequency: float
+    visits: int
+    duration: float
+
+
+def bandpass_gain(omega: np.ndarray | float, lo: float, hi: float) -> np.ndarray | float:
+    """Gain of :func:`bandpass` at ``omega``: its tanh edges of width ``FILTER_EDGE`` at ``lo``, ``hi``."""
+    return 0.25 * (1 + np.tanh(3 * (omega - lo) / FILTER_EDGE)) * (1 - np.tanh(3 * (omega - hi) / FILTER_EDGE))
+
+
+def _visits(record: Record, lo: float, hi: float, first: int, last: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float]:
+    """Every pass of a signal site through the segment ``lo <= zeta <= hi`` that lies whole within
+    samples ``first..last``: its column, its first sample and the time it entered, the samples a
+    pass lasts, and the pulse speed.
+
+    Where the pulse is comes from a straight line through the most compressed bond's midpoint
+    (``record.minimum``) over those samples, never from the locator. A site at ``n`` enters at
+    ``zeta = hi``, when the pulse reaches ``n - hi`` (plus whole laps)."""
+    t = record.times
+    speed, offset = np.polyfit(t[first:last + 1], record.minimum[first:last + 1], 1)
+    dt = t[1] - t[0]
+    length = int(np.floor((hi - lo) / speed / dt))
+    X0, X1 = np.polyval([speed, offset], [t[first], t[last]])
+    n = record.signal_sites
+    laps = np.arange(np.floor((X0 - n.max() + hi) / record.length), np.ceil((X1 - n.min() + hi) / record.length) + 1)
+    entry = (n[:, None] + laps[None, :] * record.length - hi - offset) / speed
+    start = np.ceil((entry - t[0]) / dt - 1e-9).astype(int)
+    column = np.broadcast_to(np.arange(n.size)[:, None], start.shape)
+    keep = (start >= first) & (start + length - 1 <= last)
+    return column[keep], start[keep], entry[keep], length, float(speed)
+
+
+def measure_tail_sites(record: Record, candidates: list[float], pulse_width: float, to_v: Callable[[float], float],
+                       settle: float = 0.75, bandwidth: float | None = None) -> SiteTailMeasurement:
+    """The tail's amplitude from each site's own time series while the site lies in the tail segment
+    (:func:`tail_segment`), a measurement that shares no input with :func:`measure_tail` but the
+    record: no pulse locator, no spatial window, no demodulation in space.
+
+    Each pass of a site through the segment is windowed in time (Blackman-Harris over the pass) and
+    demodulated at frequency ``omega``, the phase referred to the time the site entered the segment.
+    A tail ``a cos(q zeta + phi)`` stationary in the pulse frame is, at a fixed site,
+    ``a cos(omega t + ...)`` with ``omega = c q``, and entered at ``zeta = hi`` every pass starts at
+    the same phase of it: every pass reads the same complex amplitude ``Z`` with ``|Z| = a``, and
+    their mean keeps it while what is not stationary in the pulse frame at ``omega`` (acoustic
+    waves of another wavenumber at the same frequency, start-up ringing) averages out. The entry
+    times come from a straight line through the most compressed bond (:func:`_visits`), whose slope
+    ``c`` also converts ``omega`` to ``q``. ``omega`` is where the passes' mean amplitude peaks
+    within 10% of ``c q`` for the candidate wavenumbers. The
+    floor is the same mean just off the line (``FLOOR_OFFSETS`` bins of one pass); ``noise_floor``
+    is one pass's, ``stderr`` the scatter of the passes over the root of their number. With
+    ``bandwidth`` the series are band-passed as in :func:`measure_tail` and divided by the filter's
+    gain at ``omega``, known in closed form (:func:`bandpass_gain`). ``to_v(q)`` converts to the
+    light displacement."""
+    lo, hi = tail_segment(record.length, pulse_width, bool(bandwidth))
+    t = record.times
+    dt = t[1] - t[0]
+    end = t[-1] - (FILTER_SETTLE if bandwidth else 0.0)
+    first = int(np.searchsorted(t, t[0] + settle * (t[-1] - t[0]) - 1e-9))
+    last = int(np.searchsorted(t, end + 1e-9)) - 1
+    column, start, entry, length, speed = _visits(record, lo, hi, first, last)
+    if column.size < 2 or length < 32:
+        raise ValueError("run too short for whole passes of sites through the tail segment: run longer")
+    omegas = [speed * q_ for q_ in candidates]
+    signal, gain = record.signal, lambda w: 1.0
+    if bandwidth:
+        band = (min(omegas) - bandwidth, max(omegas) + bandwidth)
+        signal = bandpass(signal, dt, *band)
+        gain = lambda w: bandpass_gain(w, *band)
+    series = signal[start[:, None] + np.arange(length)[None, :], column[:, None]]
+    w = blackman_harris(np.arange(length) / (length - 1))
+    series = series * (2 / w.sum()) * w
+    lag = t[start] - entry  # each pass's first sample after its entry
+
+    def passes(freqs: np.ndarray, which: slice = slice(None)) -> np.ndarray:
+        """``Z[v, f]``: pass ``v`` at frequency ``f``, its phase referred to its entry time."""
+        return ((series[which] @ np.exp(-1j * dt * np.outer(np.arange(length), freqs)))
+                * np.exp(-1j * np.outer(lag[which], freqs)))
+
+    # the line: where the passes' mean amplitude peaks, on 1/8 of a pass's bins (the mean, over entries
+    # spread across the run, peaks narrower than one pass's bin), from at most ~200 passes spread over
+    # the run, then refined with all; a direct sum, not an FFT, since the tail's frequency may lie
+    # above the sampling's Nyquist frequency: the entry-time phase tells it from its alias
+    step = 2 * np.pi / (length * dt) / 8
+    grid = np.arange(0.9 * min(omegas), 1.1 * max(omegas) + step, step)
+    some = slice(None, None, max(1, column.size // 200))
+    coarse = grid[int(np.argmax(np.abs(passes(grid, some).mean(axis=0))))]
+    fine = coarse + np.linspace(-1, 1, 41) * step
+    mean = np.abs(passes(fine).mean(axis=0))
+    i = int(np.clip(np.argmax(mean), 1, fine.size - 2))
+    a, b, c = np.log(mean[i - 1: i + 2] + 1e-300)
+    omega = float(fine[i] + 0.5 * (a - c) / (a - 2 * b + c) * (fine[1] - fine[0]))
+    offsets = np.array(FLOOR_OFFSETS, float) * 2 * np.pi / (length * dt)
+    Z = passes(np.concatenate([[omega], omega + offsets, omega - offsets]))
+    scale = to_v(omega / speed) / gain(omega)
+    amplitude = float(abs(Z[:, 0].mean())) * scale
+    floor = float(np.sqrt(np.mean(np.abs(Z[:, 1:].mean(axis=0)) ** 2))) * scale
+    stderr = float(np.std(Z[:, 0]) / np.sqrt(Z.shape[0])) * scale
+    one_pass = float(np.sqrt(np.mean(np.abs(Z[:, 1:]) ** 2))) * scale
+    return SiteTailMeasurement(amplitude, one_pass, stderr, bool(amplitude > RESOLVED_FACTOR * max(floor, stderr)),
+                               omega, int(Z.shape[0]), length * dt)
+
+
+@dataclass(frozen=True)
+class TailBranch:
+    """Where a run's tail is sought: ``wavenumbers(speed)``, the candidate wavenumbers at a pulse
+    speed (e.g. a formula's and the optical-branch crossing), and ``branch(q)``, the squared
+    frequency of the linear branch the tail lies on at the run's parameters (a generated function,
+    taking arrays). Called with a speed, it gives the candidates."""
+
+    wavenumbers: Callable[[float], list[float]]
+    branch: Callable[[np.ndarray], np.ndarray]
+    q_max: float = 4 * np.pi
+
+    def __call__(self, speed: float) -> list[float]:
+        return self.wavenumbers(speed)
+
+    def crossing(self, speed: float) -> float:
+        """The tail's wavenumber: where ``omega = speed q`` meets the branch."""
+        return resonant_wavenumber(self.branch, speed, self.q_max)
+
+    def group_velocity(self, q: float, step: float = 1e-5) -> float:
+        """``d omega / d q`` on the branch at ``q`` (central difference of ``sqrt(branch)``; it is
+        smooth, so the step's error is ~1e-10 of the value)."""
+        return float((np.sqrt(self.branch(q + step)) - np.sqrt(self.branch(q - step))) / (2 * step))
+
+    def drift(self, speed: float) -> float:
+        """How fast, in sites per time unit, tail emitted at the pulse falls back from it: ``speed - v_g``
+        at the crossing (the tail is carried at the group velocity, the pulse at ``speed``)."""
+        return speed - self.group_velocity(self.crossing(speed))
 
 
 def resonant_wavenumber(branch: Callable[[np.ndarray], np.ndarray], speed: float, q_max: float) -> float:

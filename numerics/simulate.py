@@ -7,7 +7,7 @@ last full state is kept for the pulse-profile fit.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from functools import partial
 
 import numpy as np
@@ -79,9 +79,11 @@ def state_type(cfg: SimulationConfig) -> type:
 
 @dataclass
 class Record:
-    """What a run recorded: ``signal[s]`` (the tail signal at ``signal_sites``) and ``pulse[s]``
-    (unwrapped pulse position, particle units) at ``times[s]``; the bond strains of the final state
-    at ``strain_sites``; ``length`` the domain in particle units."""
+    """What a run recorded: ``signal[s]`` (the tail signal at ``signal_sites``), ``pulse[s]``
+    (unwrapped pulse position from :class:`PulseLocator`, particle units) and ``minimum[s]`` (the
+    unwrapped midpoint of the most compressed bond, the locator's crude input, kept for measurements
+    that must not rest on the locator) at ``times[s]``; the bond strains of the final state at
+    ``strain_sites``; ``length`` the domain in particle units."""
 
     times: np.ndarray
     signal: np.ndarray
@@ -94,22 +96,77 @@ class Record:
     steps: int
     force_evals: int
     wall_s: float
-
+    minimum: np.ndarray | None = None
 
     def until(self, fraction: float) -> "Record":
-        """The record cut after ``fraction`` of its samples (tail signal and pulse only)."""
+        """The record cut after ``fraction`` of its samples (tail signal and pulse tracks only)."""
         n = int(len(self.times) * fraction)
-        return Record(self.times[:n], self.signal[:n], self.signal_sites, self.pulse[:n], self.strain_sites,
-                      self.strain, self.length, self.dt, self.steps, self.force_evals, self.wall_s)
+        return replace(self, times=self.times[:n], signal=self.signal[:n], pulse=self.pulse[:n],
+                       minimum=None if self.minimum is None else self.minimum[:n])
 
 
-def pulse_position(positions: np.ndarray, strain: np.ndarray) -> float:
-    """Sub-site position of the largest compression (strain minimum), by a three-point parabola."""
-    n = strain.size
-    i = int(np.argmin(strain))
-    ym, y0, yp = strain[(i - 1) % n], strain[i], strain[(i + 1) % n]
+def unwrap(position: np.ndarray | float, previous: np.ndarray | float | None, length: int) -> np.ndarray | float:
+    """``position`` moved by whole domains to lie within half a domain of ``previous`` (a track round
+    the periodic domain, unwrapped sample by sample)."""
+    if previous is None:
+        return position
+    return position + length * np.round((previous - position) / length)
+
+
+LOCATOR_WIDTHS = 4  # the centroid's half window in half-maximum widths: the squared profile is ~1e-5 of its peak where the taper starts
+
+
+def compression_width(strain: np.ndarray) -> float:
+    """Full width at half maximum of the compression ``-strain``, in bonds (a count of the bonds over half
+    the largest compression): the scale of the pulse, read from the state itself."""
+    compression = -np.asarray(strain, float)
+    return float(np.count_nonzero(compression > 0.5 * compression.max()))
+
+
+@dataclass(frozen=True)
+class PulseLocator:
+    """Pulse position as the centroid of the squared compression ``[-strain]_+^2`` over the bonds
+    within ``half_width`` of the strain minimum, under a flat-top taper (1 over the central half, a
+    cosine to 0 at the ends) centred on the previous estimate.
+
+    The centroid is smooth in time where a vertex fit is not: of a smooth pulse sampled on bonds one
+    site apart it is exact up to the profile's Fourier transform at wavenumber ``2 pi`` (Poisson
+    summation; exponentially small in the width), and the diatomic chain's alternation of its two
+    bonds is a pattern at ``pi``, just as small. A three-point vertex on the diatomic chain, whose two
+    bonds in a cell are equal at leading order, snaps to the middle of a pair (a +-0.65-site
+    sawtooth). Two passes: the first taper is centred on the vertex, the second on the first
+    centroid, where the taper is flat across the pulse, so the estimate does not jump with the
+    minimum's bond. The square weighs the core: the tail and the start-up ringing behind it, slowly
+    leaving the window, move the centroid of the compression itself by ~0.03 sites over a run of the
+    woodpile (delta 5, eps 0.3, t 800-1600) and that of its square by 1e-4."""
+
+    half_width: int
+
+    @classmethod
+    def for_strain(cls, strain: np.ndarray) -> "PulseLocator":
+        """A locator whose window is ``LOCATOR_WIDTHS`` half-maximum widths of this strain's pulse."""
+        return cls(int(np.ceil(LOCATOR_WIDTHS * max(compression_width(strain), 1.0))))
+
+    def __call__(self, positions: np.ndarray, strain: np.ndarray) -> float:
+        n, h = strain.size, positions[1] - positions[0]
+        i = int(np.argmin(strain))
+        j = np.arange(i - self.half_width, i + self.half_width + 1)
+        compression = -strain[j % n]
+        x = positions[i] + h * (j - i)
+        centre = x[self.half_width] + vertex_offset(compression[self.half_width - 1: self.half_width + 2]) * h
+        for _ in range(2):
+            u = np.abs(x - centre) / (h * self.half_width)
+            taper = np.where(u < 0.5, 1.0, np.cos(np.pi * np.clip(u - 0.5, 0.0, 0.5)) ** 2)
+            weight = np.maximum(compression, 0.0) ** 2 * taper
+            centre = float(weight @ x / weight.sum())
+        return centre
+
+
+def vertex_offset(three: np.ndarray) -> float:
+    """Offset, in grid steps, of the vertex of the parabola through three equally spaced values."""
+    ym, y0, yp = three
     denom = ym - 2 * y0 + yp
-    return float(positions[i] + (0.5 * (ym - yp) / denom if denom != 0 else 0.0))
+    return 0.5 * (ym - yp) / denom if denom != 0 else 0.0
 
 
 def stiffest_frequency(chain: Woodpile | Diatomic, integrator: str, max_compression: float) -> float:
@@ -166,12 +223,14 @@ class Simulation:
     times: list = field(default_factory=list)
     signal: list = field(default_factory=list)
     pulse: list = field(default_factory=list)
+    minimum: list = field(default_factory=list)
     steps: int = 0
     wall_s: float = 0.0
     counter: Counter | None = None
     moving_window: MovingWindow | None = None
     a: np.ndarray | None = None  # the force at x, carried from one sample to the next
     scheme: Scheme | None = None
+    locator: PulseLocator | None = None
 
     @classmethod
     def start(cls, cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0: Profile,
@@ -183,7 +242,7 @@ class Simulation:
         dt = time_step(chain, cfg, float(np.max(np.abs(x))))
         window = MovingWindow(cfg.sites, chain.sites(cfg.sites))
         sim = cls(cfg, chain, x, p, dt, counter=force_for(chain, cfg.integrator), moving_window=window,
-                  scheme=scheme_for(cfg, chain, window))
+                  scheme=scheme_for(cfg, chain, window), locator=PulseLocator.for_strain(chain.strain(x)[1]))
         sim._sample(0.0)
         return sim
 
@@ -192,12 +251,12 @@ class Simulation:
         return self.times[-1]
 
     def _sample(self, t: float) -> None:
-        raw = pulse_position(*self.chain.strain(self.x))
-        if self.pulse:
-            raw += self.cfg.sites * np.round((self.pulse[-1] - raw) / self.cfg.sites)  # unwrap
+        positions, strain = self.chain.strain(self.x)
+        last = (self.pulse[-1], self.minimum[-1]) if self.pulse else (None, None)
         self.times.append(t)
         self.signal.append(self.chain.tail_signal(self.x)[1].astype(float))
-        self.pulse.append(raw)
+        self.pulse.append(unwrap(self.locator(positions, strain), last[0], self.cfg.sites))
+        self.minimum.append(unwrap(float(positions[np.argmin(strain)]), last[1], self.cfg.sites))
 
     def _window(self, xs: np.ndarray, ps: np.ndarray) -> None:
         pos, strain = self.chain.strain(xs)
@@ -230,7 +289,7 @@ class Simulation:
         strain_sites, strain = self.chain.strain(self.x)
         return Record(np.array(self.times), np.array(self.signal), sites, np.array(self.pulse),
                       strain_sites, strain.astype(float), self.cfg.sites, self.dt, self.steps,
-                      self.counter.calls, self.wall_s)
+                      self.counter.calls, self.wall_s, np.array(self.minimum))
 
 
 def simulate(cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0: Profile, c: float,

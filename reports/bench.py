@@ -20,16 +20,14 @@ import argparse
 import json
 import time
 from dataclasses import dataclass, replace
-from typing import Callable
 
 import numpy as np
 
-from derive.woodpile import numeric
 from numerics import compiled
 from numerics.batch import Batch
 from numerics.chains import Diatomic, Woodpile
 from numerics.integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, force_for
-from numerics.measure import TailMeasurement, measure_pulse, measure_tail
+from numerics.measure import TailBranch, TailMeasurement, measure_pulse, measure_tail
 from numerics.simulate import Record, Simulation, SimulationConfig
 
 from . import diatomic, woodpile
@@ -92,13 +90,11 @@ def integrate(cfg: SimulationConfig) -> Simulation:
     return sim
 
 
-def candidates(cfg: SimulationConfig) -> Callable[[float], list[float]]:
+def candidates(cfg: SimulationConfig) -> TailBranch:
     """The chain's candidate tail wavenumbers at a pulse speed, as its report module searches them."""
     if cfg.chain == "diatomic":
         return diatomic.candidates(cfg.delta, cfg.eta)
-    f = numeric()
-    return lambda s: [float(f.wavenumber(cfg.eta, cfg.k, s)),
-                      woodpile.optical_crossing(cfg.alpha, cfg.delta, cfg.eta, cfg.k, s)]
+    return woodpile.candidates(cfg.alpha, cfg.delta, cfg.eta, cfg.k)
 
 
 def tail(cfg: SimulationConfig, rec: Record) -> TailMeasurement:

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import Callable
 
 import mpmath
 import numpy as np
@@ -13,7 +12,7 @@ from derive import inner, singulant
 from derive.diatomic import amplitude_functions, profiles as derived_profiles
 from derive.dispersion import dispersion_branches, q
 from derive.models import delta, diatomic, eta
-from numerics.measure import resonant_wavenumber
+from numerics.measure import TailBranch, resonant_wavenumber
 from numerics.simulate import SimulationConfig
 
 from . import cache
@@ -90,12 +89,12 @@ def config(delta_: float, eps_: float, eta_: float, **kw) -> SimulationConfig:
                             sample_dt=sample_interval(delta_, eta_), **kw)
 
 
-def candidates(delta_: float, eta_: float) -> Callable[[float], list[float]]:
+def candidates(delta_: float, eta_: float) -> TailBranch:
     """Wavenumbers near which the tail's line is searched, at pulse speed ``s``: the formula's
-    (e:diatomicamp) and where ``omega = s q`` crosses the optical branch."""
+    (e:diatomicamp) and where ``omega = s q`` crosses the optical branch, the tail's branch."""
     formula = lambda s: float(amplitude_functions().wavenumber(delta_, eta_, s))
-    optical = lambda s: resonant_wavenumber(lambda x: _optical()(x, delta_, eta_), s, 4 * np.pi)
-    return lambda s: [formula(s), optical(s)]
+    optical = lambda x: _optical()(x, delta_, eta_)
+    return TailBranch(lambda s: [formula(s), resonant_wavenumber(optical, s, 4 * np.pi)], optical)
 
 
 def _measure(cfg: SimulationConfig, progress: bool) -> dict:

@@ -13,7 +13,8 @@ from typing import Callable
 
 from numerics.chains import Profile
 from numerics.integrators import SPLITTINGS
-from numerics.measure import PulseMeasurement, TailMeasurement, measure_pulse, measure_tail, smallest_domain
+from numerics.measure import (PulseMeasurement, SiteTailMeasurement, TailBranch, TailMeasurement, measure_pulse,
+                              measure_tail, measure_tail_sites, smallest_domain, tail_segment)
 from numerics.simulate import Record, Simulation, SimulationConfig
 
 
@@ -38,12 +39,12 @@ STEADY_CHANGE = 0.01  # unplanned runs: steady when the run cut at 3/4 of its le
 # a planned run's error budget, fractions of its target: the run is extended, and its step refined,
 # until those estimates are within their shares; converged means their sum is within the target
 BUDGET = {"run_length": 0.5, "time_step": 0.25, "floor": 0.25}
-FLOOR_FALL = 0.8  # an unresolved run is extended while a third more run lowers its floor by 20% or more
 MAX_SITES = 2048  # the largest domain a planned run grows to (twice the paper's M = 1024)
 MAX_REFINEMENTS = 3  # time-step halvings a planned run may take
 # where a planned run starts (run_to_target grows it from here): Blanes-Moan, the best scheme of
-# `nanoptera bench`, from 3 steps a period, a first check at t = 400 and the smallest domain that
-# holds the tail segment (sites = 0: no larger starting domain asked for)
+# `nanoptera bench`, from 3 steps a period, a first check at t = 400 at the earliest (later where the
+# start-up's tail has not yet left the segment, see first_check) and the smallest domain that holds
+# the tail segment (sites = 0: no larger starting domain asked for)
 PLANNED_START = {"integrator": "blanes_moan4", "dt_per_period": 3.0, "t_final": 400.0, "sites": 0}
 FIGURE_TARGET = 1e-2  # tail-amplitude error of a figure's run: 1% is a twentieth of a marker on its log axis
 
@@ -53,8 +54,11 @@ class Measured:
     """A finished run: its record, pulse and tail, run length, and the error estimates of its tail
     amplitude: ``change``, between the whole run and its first 3/4 (run length); ``dt_error``, of
     the time step (planned runs only, else None); ``floor_error``, noise floor over amplitude.
-    ``cfg`` is the configuration it ran with (a planned run's chosen domain and step); ``plan``,
-    for a planned run, every trial it made (domain, steps a period, run length, amplitude, floor)."""
+    ``sites`` is the second, independent measurement of the tail (site by site in time, without
+    the pulse position; None where the run is too short for it); ``stopped`` says why the run
+    ended. ``cfg`` is the configuration it ran with (a planned run's chosen domain and step);
+    ``plan``, for a planned run, every trial it made (domain, steps a period, run length,
+    amplitude, floor)."""
 
     cfg: SimulationConfig
     record: Record
@@ -64,10 +68,29 @@ class Measured:
     change: float
     dt_error: float | None = None
     plan: tuple[dict, ...] = ()
+    sites: SiteTailMeasurement | None = None
+    stopped: str = ""
 
     @property
     def floor_error(self) -> float:
         return self.tail.noise_floor / max(self.tail.amplitude_v, 1e-300)
+
+    @property
+    def disagreement(self) -> float | None:
+        """Relative difference of the two measurements of the tail amplitude (None without the second)."""
+        if self.sites is None:
+            return None
+        return abs(self.sites.amplitude_v - self.tail.amplitude_v) / max(self.tail.amplitude_v, 1e-300)
+
+    @property
+    def tolerance(self) -> float:
+        """What the run must reach: its target, or ``STEADY_CHANGE`` for an unplanned run."""
+        return STEADY_CHANGE if self.cfg.target is None else self.cfg.target
+
+    @property
+    def agree(self) -> bool:
+        """Both measurements resolved, their amplitudes within :attr:`tolerance` of each other."""
+        return self.sites is not None and self.sites.resolved and self.disagreement <= self.tolerance
 
     @property
     def error(self) -> float | None:
@@ -81,7 +104,12 @@ class Measured:
                 "drift": tail.drift, "steady": self.steady, "change": self.change, "dt_error": self.dt_error,
                 "floor_error": self.floor_error, "error": self.error, "converged": self.converged,
                 "sites": self.cfg.sites, "dt_per_period": self.cfg.dt_per_period, "plan": list(self.plan),
-                "t_run": self.t_run, "phase": tail.phase, "wavenumber": tail.wavenumber,
+                "t_run": self.t_run, "stopped": self.stopped, "phase": tail.phase, "wavenumber": tail.wavenumber,
+                "amplitude_v_sites": None if self.sites is None else self.sites.amplitude_v,
+                "sites_noise_floor": None if self.sites is None else self.sites.noise_floor,
+                "sites_stderr": None if self.sites is None else self.sites.stderr,
+                "sites_resolved": self.sites is not None and self.sites.resolved,
+                "measurements_difference": self.disagreement, "measurements_agree": self.agree,
                 "frequency": tail.frequency, "speed": pulse.speed, "speed_stderr": pulse.speed_stderr,
                 "eps_measured": pulse.eps, "dt": rec.dt, "steps": rec.steps, "force_evals": rec.force_evals,
                 "wall_s": rec.wall_s}
@@ -94,13 +122,13 @@ class Measured:
 
     @property
     def converged(self) -> bool:
-        """Resolved, and within its target (planned runs) or steady (unplanned)."""
-        if self.cfg.target is None:
-            return self.tail.resolved and self.steady
-        return self.tail.resolved and self.error <= self.cfg.target
+        """Resolved, within its target (planned runs) or steady (unplanned), and the two independent
+        measurements agree within the same tolerance."""
+        within = self.steady if self.cfg.target is None else self.error <= self.cfg.target
+        return self.tail.resolved and within and self.agree
 
 
-Candidates = Callable[[float], list[float]]
+Candidates = TailBranch
 
 
 def _start(cfg: SimulationConfig, prof: Profiles) -> Simulation:
@@ -125,24 +153,37 @@ def _relative(a: TailMeasurement, b: TailMeasurement) -> float:
     return abs(a.amplitude_v - b.amplitude_v) / max(b.amplitude_v, 1e-300)
 
 
+def _sites(sim: Simulation, prof: Profiles, candidates: Candidates, pulse: PulseMeasurement) -> SiteTailMeasurement | None:
+    """The second measurement of ``sim``'s tail (``numerics.measure.measure_tail_sites``), None where
+    the averaged part of the run is too short for a site's whole pass through the segment."""
+    try:
+        return measure_tail_sites(sim.record(), candidates(pulse.speed), prof.width, sim.chain.tail_to_v,
+                                  prof.settle, prof.bandwidth)
+    except ValueError:
+        return None
+
+
 def extend_until_steady(sim: Simulation, prof: Profiles, candidates: Candidates, tolerance: float,
                         progress: bool = True, dt_error: float | None = None, log: list | None = None,
                         measured: tuple[PulseMeasurement, TailMeasurement] | None = None) -> Measured:
     """Extend ``sim`` by a third of its length while its tail is resolved but not steady to
-    ``tolerance``, or unresolved with a floor still falling (by ``FLOOR_FALL``), up to ``t_max``.
-    Steady: the amplitude of the whole run against that of its first 3/4, which after an extension
-    by a third is the run measured before it (before the first extension, the run cut at 3/4).
-    ``measured``: ``sim``'s pulse and tail as they stand, when already measured."""
+    ``tolerance``, or unresolved (a longer average lowers the floor, and the start-up's tail leaves
+    the segment), as long as the run stays within ``t_max``. Steady: the amplitude of the whole run
+    against that of its first 3/4, which after an extension by a third is the run measured before
+    it (before the first extension, the run cut at 3/4). ``measured``: ``sim``'s pulse and tail as
+    they stand, when already measured. The result carries the second measurement of the tail and
+    why the run stopped."""
     cfg = sim.cfg
     pulse, tail = measured or _measure(sim, prof, candidates, log=log)
     before = _measure(sim, prof, candidates, 0.75)[1]
     while True:
         change = _relative(before, tail)
-        drifting = tail.resolved and change >= tolerance
-        # an unresolved tail is extended while its floor falls (the start-up transient averages out)
-        clearing = not tail.resolved and tail.noise_floor < FLOOR_FALL * before.noise_floor
-        if not (drifting or clearing) or 4 * sim.t / 3 > cfg.t_max + 1e-9:
-            return Measured(cfg, sim.record(), pulse, tail, sim.t, change, dt_error, tuple(log or ()))
+        steady = tail.resolved and change < tolerance
+        if steady or 4 * sim.t / 3 > cfg.t_max + 1e-9:
+            state = "steady" if steady else ("unresolved" if not tail.resolved else f"not steady to {tolerance:.2g}")
+            stopped = state + ("" if steady else f" at t = {sim.t:.6g}: one more third would pass t_max = {cfg.t_max:g}")
+            return Measured(cfg, sim.record(), pulse, tail, sim.t, change, dt_error, tuple(log or ()),
+                            _sites(sim, prof, candidates, pulse), stopped)
         sim.advance(sim.t / 3, progress)
         before, (pulse, tail) = tail, _measure(sim, prof, candidates, log=log)
 
@@ -180,12 +221,32 @@ def converge_time_step(sim: Simulation, prof: Profiles, candidates: Candidates, 
     return sim, error, seen, coarse
 
 
+def first_check(cfg: SimulationConfig, prof: Profiles, candidates: Candidates) -> float:
+    """When a planned run is first measured: ``cfg.t_final``, or later, once the tail in the averaged
+    samples was all emitted after the start-up.
+
+    Tail emitted at time ``tau`` falls back from the pulse at ``drift = c - v_g`` (the group velocity
+    of the tail's branch at its wavenumber, :meth:`TailBranch.drift`), so at time ``t`` it sits at
+    ``zeta = -drift (t - tau)``. The samples averaged at a check at ``T`` are those after
+    ``settle T``, and the segment reaches back to ``lo``: the oldest tail they hold was emitted at
+    ``settle T - |lo| / drift``. The start-up is taken as the first ``|lo| / drift`` time units, the
+    time its own tail needs to cross the segment (the leading order relaxes to the lattice's wave
+    while it radiates, at a rate that is the chain's, not the segment's; taking the crossing time is
+    the conservative end), so ``T >= 2 |lo| / (drift settle)``."""
+    lo = tail_segment(cfg.sites, prof.width, bool(prof.bandwidth))[0]
+    drift = candidates.drift(prof.c)
+    if drift <= 0:  # the tail keeps up with the pulse: it never leaves, only the run budget bounds the wait
+        return cfg.t_max
+    return max(cfg.t_final, 2 * abs(lo) / (drift * prof.settle))
+
+
 def planned_run(cfg: SimulationConfig, prof: Profiles, candidates: Candidates, progress: bool = True,
                 log: list | None = None) -> Measured:
-    """One domain of :func:`run_to_target`: ``t_final``, the time-step check, then the extension; a
-    tail that only appeared during the extension has its step checked again on the whole run."""
+    """One domain of :func:`run_to_target`: to :func:`first_check`, the time-step check, then the
+    extension; a tail that only appeared during the extension has its step checked again on the
+    whole run."""
     sim = _start(cfg, prof)
-    sim.advance(cfg.t_final, progress)
+    sim.advance(min(first_check(cfg, prof, candidates), cfg.t_max), progress)
     sim, dt_error, seen, measured = converge_time_step(sim, prof, candidates, progress, log)
     tolerance = BUDGET["run_length"] * cfg.target
     m = extend_until_steady(sim, prof, candidates, tolerance, progress, dt_error, log, measured)

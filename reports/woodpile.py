@@ -5,7 +5,7 @@ import numpy as np
 
 from derive.woodpile import dispersion, numeric
 from numerics.driven import driven_tail_amplitude
-from numerics.measure import resonant_wavenumber
+from numerics.measure import TailBranch, resonant_wavenumber
 from numerics.simulate import SimulationConfig
 
 from . import cache
@@ -35,8 +35,15 @@ def predict(alpha: float, delta: float, eps: float, eta: float, k: float = 1.0,
 
 def optical_crossing(alpha: float, delta: float, eta: float, k: float, speed: float) -> float:
     """Wavenumber where ``omega = speed q`` meets the optical branch of the linear chain."""
-    branch = dispersion()[1]
-    return resonant_wavenumber(lambda q: branch(q, alpha, delta, k, eta), speed, 4 * np.pi)
+    return candidates(alpha, delta, eta, k).crossing(speed)
+
+
+def candidates(alpha: float, delta: float, eta: float, k: float) -> TailBranch:
+    """The woodpile's tail: sought near the formula's wavenumber (e:woodpile_sn) and the optical
+    crossing, on the optical branch of the linear chain."""
+    f, branch = numeric(), dispersion()[1]
+    optical = lambda q: branch(q, alpha, delta, k, eta)
+    return TailBranch(lambda s: [float(f.wavenumber(eta, k, s)), resonant_wavenumber(optical, s, 4 * np.pi)], optical)
 
 
 def driven_oscillator(alpha: float, delta: float, eps: float, eta: float, k: float) -> float:
@@ -60,10 +67,10 @@ def _measure(cfg: SimulationConfig, progress: bool) -> dict:
     f = numeric()
     a, d, e = cfg.alpha, cfg.delta, cfg.eps
     prof = profiles(a, d, e)
-    candidates = lambda s: [float(f.wavenumber(cfg.eta, cfg.k, s)), optical_crossing(a, d, cfg.eta, cfg.k, s)]
-    m = run_measured(cfg, prof, candidates, progress)
+    tail_branch = candidates(a, d, cfg.eta, cfg.k)
+    m = run_measured(cfg, prof, tail_branch, progress)
     pulse, tail = m.pulse, m.tail
-    q_formula, q_optical = candidates(pulse.speed)
+    q_formula, q_optical = tail_branch(pulse.speed)
     nominal = predict(a, d, e, cfg.eta, cfg.k)
     measured = predict(a, d, pulse.eps, cfg.eta, cfg.k, c=pulse.speed)
     return m.summary() | {

@@ -11,8 +11,7 @@ from numerics.integrators import SCHEMES
 from numerics.measure import SEGMENT_SITES, smallest_domain, tail_segment
 from numerics.simulate import Simulation, SimulationConfig
 from reports import measurement
-from reports.woodpile import optical_crossing, profiles, simulate_and_measure
-from derive.woodpile import numeric
+from reports.woodpile import candidates as woodpile_candidates, profiles, simulate_and_measure
 
 A, D, E, H, K = 1.5, 10.0, 0.3, 0.25, 1.0  # a tail of ~4e-4, far above its floor
 PLANNED = measurement.PLANNED_START
@@ -24,8 +23,7 @@ def wave(cfg):
 
 
 def candidates(eta):
-    f = numeric()
-    return lambda s: [float(f.wavenumber(eta, K, s)), optical_crossing(A, D, eta, K, s)]
+    return woodpile_candidates(A, D, eta, K)
 
 
 @pytest.mark.parametrize("width,bandpassed", [(1 / 0.2, False), (1 / 0.3, False), (2 / 0.5, True)])
