@@ -1,0 +1,103 @@
+"""The pulse locator and the two independent tail measurements, on real runs of both chains.
+
+A measurement is checked with what the code computes in use: the locator's own pulse positions,
+never the exact ones; and one measurement against the other, which shares none of its inputs but
+the record (``numerics.measure.measure_tail_sites`` uses no pulse position and no spatial window).
+"""
+import numpy as np
+import pytest
+
+from numerics.measure import frame, measure_tail, measure_tail_sites
+from numerics.simulate import PulseLocator, Record, SimulationConfig
+from reports import diatomic, woodpile
+from reports.measurement import _start
+
+WOODPILE = dict(alpha=1.5, delta=5.0, eps=0.3, eta=0.2)  # a tail of ~7e-6 far above its floor (~1e-9)
+DIATOMIC = dict(delta_=5.0, eps_=0.5)
+
+
+def line_deviation(t: np.ndarray, x: np.ndarray) -> float:
+    """rms distance, in sites, of a track from its least-squares straight line."""
+    return float(np.sqrt(np.mean((x - np.polyval(np.polyfit(t, x, 1), t)) ** 2)))
+
+
+def run(chain: str, eta: float | None = None, **kw) -> dict:
+    if chain == "woodpile":
+        return woodpile.simulate_and_measure(SimulationConfig(**WOODPILE, **kw), progress=False, use_cache=False)
+    return diatomic.simulate_and_measure(diatomic.config(**DIATOMIC, eta_=eta, **kw), progress=False, use_cache=False)
+
+
+@pytest.mark.parametrize("chain", ["woodpile", "diatomic"])
+def test_pulse_track_is_a_straight_line_on_a_steady_run(chain):
+    if chain == "woodpile":
+        cfg, prof = SimulationConfig(**WOODPILE, t_final=1600.0), woodpile.profiles(1.5, 5.0, 0.3)
+    else:
+        cfg, prof = diatomic.config(5.0, 0.5, 0.3, t_final=1600.0), diatomic.profiles(5.0, 0.5)
+    sim = _start(cfg, prof)
+    sim.advance(cfg.t_final, progress=False)
+    rec = sim.record()
+    late = slice(len(rec.times) // 2, None)  # the pulse has shed its start-up: steady
+    # 0.01 sites: the bound a phase error q dX (q ~ 3-4) must stay under for a 0.5% tail; the
+    # strain minimum's own bond is off the line by ~0.3 sites (diatomic: pairs of bonds, ~0.6)
+    assert line_deviation(rec.times[late], rec.pulse[late]) < 0.01
+    assert line_deviation(rec.times[late], rec.minimum[late]) > 0.1
+
+
+@pytest.mark.parametrize("spacing", [1, 2])  # woodpile cells; the diatomic chain's light sites 2n + 1
+def test_tail_measured_behind_a_located_pulse(spacing):
+    """A written-down record: a sech^2 pulse on bonds whose two members of a cell differ (the diatomic
+    chain's alternation, 5%), moving round a periodic domain, a tail stationary behind it and an
+    acoustic wave 3x larger that is not. The pulse track handed to the measurements is the
+    locator's own output; both measurements return the tail."""
+    L, speed, A, q, phi, width = 1024, 1.8, 3e-6, 2.85, 0.7, 3.0
+    bonds = np.arange(L) + 0.5
+    alternation = 1 + 0.05 * (-1) ** np.arange(L)
+    t = np.arange(0.0, 1600.0, 0.5)
+    X = 100.0 + speed * t
+    strain = lambda x: -0.2 * alternation / np.cosh(frame(bonds, x, L) / width) ** 2
+    locate = PulseLocator.for_strain(strain(X[0]))
+    located = np.unwrap([locate(bonds, strain(x)) for x in X], period=L)
+    minimum = np.unwrap([bonds[np.argmin(strain(x))] for x in X], period=L)
+    sites = np.arange(spacing - 1, L, spacing, dtype=float)
+    zeta = frame(sites[None, :], X[:, None], L)
+    signal = np.where(zeta < -60, A * np.cos(q * zeta + phi) + 1e-5 * np.cos(1.3 * sites[None, :] - 2.0 * t[:, None]), 0.0)
+    rec = Record(t, signal, sites, located, bonds, strain(X[-1]), L, 0.05, 0, 0, 0.0, minimum)
+    tail = measure_tail(rec, [q * 1.02], speed, width, lambda _: 1.0)
+    sites_tail = measure_tail_sites(rec, [q * 1.02], width, lambda _: 1.0)
+    # the acoustic wave rotates in the pulse frame and averages out under both time windows (-92 dB);
+    # the locator's error (<1e-4 sites here) turns into a phase error q dX under 1e-3
+    assert tail.amplitude_v == pytest.approx(A, rel=1e-3)
+    assert np.cos(tail.phase - phi) == pytest.approx(1.0, abs=1e-4)
+    assert sites_tail.amplitude_v == pytest.approx(A, rel=1e-3)
+    assert sites_tail.frequency == pytest.approx(speed * q, rel=1e-4)
+    assert tail.resolved and sites_tail.resolved
+
+
+@pytest.mark.parametrize("chain,eta", [("woodpile", None), ("diatomic", 0.23), ("diatomic", 0.3), ("diatomic", 0.4)])
+def test_both_measurements_agree_on_real_runs(chain, eta):
+    r = run(chain, eta)
+    assert r["resolved"] and r["sites_resolved"]
+    assert r["measurements_difference"] < 5e-3  # the 0.5% the two must agree to where a tail is resolved
+    assert r["converged"]
+
+
+def test_diatomic_tail_against_a_finer_step_run():
+    coarse, fine = run("diatomic", 0.3), run("diatomic", 0.3, dt_per_period=80.0)
+    # Verlet's error at 40 steps a period is ~1e-4 of this tail (the bench's diatomic line)
+    assert coarse["raw_amplitude_v"] == pytest.approx(fine["raw_amplitude_v"], rel=5e-3)
+    assert fine["amplitude_v_sites"] == pytest.approx(coarse["amplitude_v_sites"], rel=5e-3)
+
+
+def test_tail_sign_flips_at_a_zero():
+    """Across the zero near eta = 0.2495 (delta 5, eps 0.5) the tail's phase against the pulse jumps
+    by pi, and its amplitude falls through zero continuously: small at the point nearest the zero,
+    its signed value between its neighbours'."""
+    runs = {h: run("diatomic", h) for h in (0.249, 0.2494, 0.25)}
+    phases = [r["phase"] for r in runs.values()]
+    assert abs(np.cos(phases[2] - phases[0]) + 1) < 0.01  # a jump of pi (within 0.14 rad)
+    assert abs(np.cos(phases[1] - phases[0]) - 1) < 0.01  # no jump before the zero
+    axis = diatomic.phase_axis(phases)
+    signed = [diatomic._signed(r, axis) for r in runs.values()]
+    assert signed[0] * signed[1] > 0 > signed[1] * signed[2]  # the sign (its convention is the sweep's axis) flips
+    assert (signed[0] - signed[1]) * (signed[1] - signed[2]) > 0  # monotone through the zero
+    assert abs(signed[1]) < 0.5 * min(abs(signed[0]), abs(signed[2]))
