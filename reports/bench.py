@@ -27,7 +27,8 @@ from numerics import compiled
 from numerics.batch import Batch
 from numerics.chains import Diatomic, Woodpile
 from numerics.integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, force_for
-from numerics.measure import TailBranch, TailMeasurement, measure_pulse, measure_tail
+from numerics.measure import (SiteTailMeasurement, TailBranch, TailMeasurement, measure_pulse, measure_tail,
+                              measure_tail_sites)
 from numerics.simulate import Record, Simulation, SimulationConfig
 
 from . import diatomic, woodpile
@@ -47,7 +48,7 @@ class Case:
 def cases(quick: bool) -> list[Case]:
     """Easy: the tail well above the floor at moderate stiffness; hard: stiffer light particles and
     a smaller tail (woodpile delta = 5, eta = 0.2, sqrt(k)/eta just above the acoustic band; diatomic eta = 0.36,
-    tail ~4e-7 midway in 1/eta between the measured anti-resonances 0.424 and 0.316). The diatomic
+    tail ~8e-7 midway in 1/eta between the measured anti-resonances near 0.42 and 0.31). The diatomic
     runs are sampled as the report samples them (``reports.diatomic.config``)."""
     size = dict(sites=512, t_final=400.0) if quick else dict(sites=1024, t_final=1600.0)
     # the diatomic tail at M = 512 is steady (its first 3/4 within 1%, the report's test) from t ~ 500;
@@ -105,6 +106,14 @@ def tail(cfg: SimulationConfig, rec: Record) -> TailMeasurement:
                         prof.settle, prof.bandwidth)
 
 
+def tail_sites(cfg: SimulationConfig, rec: Record) -> SiteTailMeasurement:
+    """The same tail by the second, independent measurement (site by site in time, no pulse locator)."""
+    prof = wave(cfg)[0]
+    speed = measure_pulse(rec, prof.strain, cfg.eps).speed
+    return measure_tail_sites(rec, candidates(cfg)(speed), prof.width, cfg.lattice().tail_to_v, prof.settle,
+                              prof.bandwidth)
+
+
 def absolute_state(chain: Woodpile | Diatomic, r: np.ndarray,
                    pr: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Absolute ``u``, ``v``, their velocities and the twist (``u(n + M) = u(n) + twist``) of a relative
@@ -149,11 +158,12 @@ def error(value: float, ref: float) -> float:
     return float(abs(value - ref) / abs(ref))
 
 
-def reference(case: Case) -> tuple[TailMeasurement, float]:
-    """Blanes-Moan at REF_STEPS: its tail, and its error estimate from REF_STEPS/2 (difference / (2^4 - 1))."""
+def reference(case: Case) -> tuple[TailMeasurement, SiteTailMeasurement, float]:
+    """Blanes-Moan at REF_STEPS: its tail by both measurements, and the error estimate of the first
+    from REF_STEPS/2 (difference / (2^4 - 1))."""
     fine, half = (integrate(configure(case.cfg, "blanes_moan4", s)) for s in (REF_STEPS, REF_STEPS / 2))
     ref = tail(case.cfg, fine.record())
-    return ref, error(tail(case.cfg, half.record()).amplitude_v, ref.amplitude_v) / 15.0
+    return ref, tail_sites(case.cfg, fine.record()), error(tail(case.cfg, half.record()).amplitude_v, ref.amplitude_v) / 15.0
 
 
 def timed_kernels() -> tuple[str, ...]:
@@ -173,14 +183,17 @@ def series(p: dict) -> str:
     return p["scheme"] if p.get("kernel", "numpy") == "numpy" else f"{p['scheme']}-{p['kernel']}"
 
 
-def point(case: Case, scheme: str, setting: float, ref: float, kernel: str = "numpy") -> dict:
-    """One run of ``scheme`` at ``setting`` with ``kernel``: its tail-amplitude error against ``ref``,
+def point(case: Case, scheme: str, setting: float, ref: float, kernel: str = "numpy",
+          ref_sites: float | None = None) -> dict:
+    """One run of ``scheme`` at ``setting`` with ``kernel``: its tail-amplitude error against ``ref``
+    (and, given ``ref_sites``, the second measurement's against the reference's second measurement),
     energy error (fixed-step schemes), cost."""
     cfg = replace(configure(case.cfg, scheme, setting), kernel=kernel)
     sim = integrate(cfg)
     rec = sim.record()
+    sites = {} if ref_sites is None else {"error_sites": error(tail_sites(cfg, rec).amplitude_v, ref_sites)}
     return {"case": case.name, "scheme": scheme, "kernel": kernel, "setting": setting, "dt": rec.dt,
-            "steps": rec.steps, "force_evals": rec.force_evals, "wall_s": rec.wall_s,
+            "steps": rec.steps, "force_evals": rec.force_evals, "wall_s": rec.wall_s, **sites,
             "error": error(tail(cfg, rec).amplitude_v, ref), "energy_error": energy_error(cfg),
             "ns_per_site_step": 1e9 * rec.wall_s / max(rec.steps, 1) / (2 * sim.x.shape[-1])}
 
@@ -303,16 +316,21 @@ def cost_summary(points: list[dict], case: Case) -> dict:
 def benchmark(quick: bool, progress=print) -> dict:
     points, refs, tails, speedups, by_sites = [], {}, {}, {}, {}
     for case in cases(quick):
-        ref, refs[case.name] = reference(case)
+        ref, ref_sites, refs[case.name] = reference(case)
+        difference = error(ref_sites.amplitude_v, ref.amplitude_v)
         tails[case.name] = {"amplitude_v": ref.amplitude_v, "noise_floor": ref.noise_floor,
-                            "resolved": ref.resolved, "wavenumber": ref.wavenumber}
+                            "resolved": ref.resolved, "wavenumber": ref.wavenumber,
+                            "amplitude_v_sites": ref_sites.amplitude_v, "sites_resolved": ref_sites.resolved,
+                            "measurements_difference": difference}
         progress(f"{case.name}: reference tail {ref.amplitude_v:.3e} (floor {ref.noise_floor:.1e}, "
-                 f"resolved {ref.resolved}), error estimate {refs[case.name]:.2e}")
+                 f"resolved {ref.resolved}), error estimate {refs[case.name]:.2e}; site by site "
+                 f"{ref_sites.amplitude_v:.3e}, {difference:.1e} apart")
+        sites = ref_sites.amplitude_v if case.cfg.chain == "diatomic" else None  # the diatomic case on both
         for scheme, values in settings(quick).items():
             if scheme in EXACT_LINEAR and case.cfg.chain != "woodpile":
                 continue  # the diatomic chain has no linear part to solve exactly
             for v, kernel in ((v, k) for v in values for k in kernels(configure(case.cfg, scheme, v))):
-                points.append(point(case, scheme, v, ref.amplitude_v, kernel))
+                points.append(point(case, scheme, v, ref.amplitude_v, kernel, sites))
                 progress(f"  {series(points[-1]):23s} {v:8.2g}  error {points[-1]['error']:.2e}  "
                          f"evals {points[-1]['force_evals']:8d}  wall {points[-1]['wall_s']:7.2f}s")
         if case.name == "woodpile-easy":
@@ -362,10 +380,12 @@ def compiled_speedup(points: list[dict]) -> dict:
 
 
 def table(result: dict) -> str:
-    head = f"{'case':15s} {'scheme':27s} {'setting':>8s} {'error':>9s} {'energy':>9s} {'evals':>9s} {'wall s':>8s}"
+    head = (f"{'case':15s} {'scheme':27s} {'setting':>8s} {'error':>9s} {'sites':>9s} {'energy':>9s} {'evals':>9s} "
+            f"{'wall s':>8s}")
     rows = [head]
     for p in result["points"]:
-        rows.append(f"{p['case']:15s} {series(p):27s} {p['setting']:8.2g} {p['error']:9.2e} "
+        sites = f"{p['error_sites']:9.2e}" if "error_sites" in p else f"{'-':>9s}"
+        rows.append(f"{p['case']:15s} {series(p):27s} {p['setting']:8.2g} {p['error']:9.2e} {sites} "
                     f"{p.get('energy_error', float('nan')):9.2e} {p['force_evals']:9d} {p['wall_s']:8.2f}")
     return "\n".join(rows)
 
