@@ -135,7 +135,7 @@ def build_parser() -> Parser:
     ar.add_argument("--eta-max", type=_number("eta-max", 0.0), required=True)
     ar.add_argument("--numerical", action="store_true", help="also locate them in simulations (slow)")
     ar.add_argument("--points", type=_number("points", 2, strict=False, integer=True), default=12)
-    ar.add_argument("--refine", type=_number("refine", 0, strict=False, integer=True), default=3)
+    ar.add_argument("--refine", type=_number("refine", 0, strict=False, integer=True), default=4)
 
     sub.add_parser("scenes", help="list the scenes (figures, tables, checks): runs quick/full, summary")
     r = sub.add_parser("run", help="build one scene, or all")

@@ -1,6 +1,7 @@
 """Diatomic predictions, simulations and anti-resonances, composed from derive and numerics."""
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import lru_cache
 
 import mpmath
@@ -147,12 +148,32 @@ def _signed(result: dict, axis: float) -> float | None:
     return float(result["raw_amplitude_v"] * np.sign(np.cos(result["phase"] - axis)))
 
 
+ROUNDOFF_TAIL = 1e-13  # 100x the float64 round-off floor at the tail's frequency (~1e-15, the per-site scatter)
+
+
+def eta_grid(eta_min: float, eta_max: float, points: int) -> np.ndarray:
+    """``points`` values of eta, evenly spaced in ``1/eta``: the tail falls as ``exp(-Re chi/eta)`` and
+    its zeros come evenly spaced in ``1/eta`` (e:ortho), so a sweep spends its runs evenly on both."""
+    return np.sort(1.0 / np.linspace(1.0 / eta_max, 1.0 / eta_min, points))
+
+
+def measured_tail(cfg: SimulationConfig, progress: bool = False) -> dict:
+    """A planned run, carried in extended precision where double cannot converge it: a run that
+    misses its target with its tail under ``ROUNDOFF_TAIL`` is repeated with the state in numpy's
+    long double (round-off ~2000x lower; numpy kernel only, so ~10x slower a step)."""
+    result = simulate_and_measure(cfg, progress=progress)
+    if result["converged"] or cfg.precision != "double" or result["raw_amplitude_v"] >= ROUNDOFF_TAIL:
+        return result
+    return simulate_and_measure(replace(cfg, precision="longdouble"), progress=progress)
+
+
 def numerical_antiresonances(delta_: float, eps_: float, eta_min: float, eta_max: float, points: int,
                              refine: int, base: dict, progress: bool = True) -> dict:
-    """Sweep eta, find sign changes of the signed tail amplitude between resolved neighbours and
-    refine each by bisection; a root is the midpoint of its last bracket, +- half its width."""
-    run = lambda h: simulate_and_measure(config(delta_, eps_, float(h), **base), progress=False)
-    grid = np.linspace(eta_min, eta_max, points)
+    """Sweep eta (:func:`eta_grid`), find sign changes of the signed tail amplitude between resolved
+    neighbours and refine each by bisection; a root is the midpoint of its last bracket, +- half its
+    width, with what was measured at the bracket's ends (amplitude, floor, time-step error, precision)."""
+    run = lambda h: measured_tail(config(delta_, eps_, float(h), **base))
+    grid = eta_grid(eta_min, eta_max, points)
     sweep = [run(h) for h in tqdm(grid, desc="anti-resonance sweep", unit="run", disable=not progress)]
     resolved = [r["phase"] for r in sweep if r["amplitude_v"] is not None]
     if not resolved:
@@ -163,30 +184,40 @@ def numerical_antiresonances(delta_: float, eps_: float, eta_min: float, eta_max
         s0, s1 = _signed(r0, axis), _signed(r1, axis)
         if s0 is None or s1 is None or np.sign(s0) == np.sign(s1):
             continue
-        lo, hi = h0, h1
+        lo, hi = (h0, r0), (h1, r1)
         for _ in range(refine):
-            mid = 0.5 * (lo + hi)
-            s_mid = _signed(run(mid), axis)
+            mid = 0.5 * (lo[0] + hi[0])
+            r_mid = run(mid)
+            s_mid = _signed(r_mid, axis)
             if s_mid is None:
                 break
-            lo, hi = (mid, hi) if np.sign(s_mid) == np.sign(s0) else (lo, mid)
+            lo, hi = ((mid, r_mid), hi) if np.sign(s_mid) == np.sign(s0) else (lo, (mid, r_mid))
         roots.append((lo, hi))
-    return {"roots": _merge(roots), "phase_axis": axis, "sweep": _sweep_rows(grid, sweep, axis)}
+    return {"roots": _merge(roots, axis), "phase_axis": axis, "sweep": _sweep_rows(grid, sweep, axis)}
 
 
-def _merge(brackets: list[tuple[float, float]]) -> list[dict]:
+def _end(eta_: float, result: dict, axis: float) -> dict:
+    """What a root's bracket end measured: the signed tail, its floor and time-step error, the precision."""
+    return {"eta": float(eta_), "signed_amplitude": _signed(result, axis), "noise_floor": result["noise_floor"],
+            "dt_error": result["dt_error"], "error": result["error"],
+            "precision": result["config"]["precision"], "amplitude_v_sites": result.get("amplitude_v_sites")}
+
+
+def _merge(brackets: list[tuple[tuple[float, dict], tuple[float, dict]]], axis: float) -> list[dict]:
     """Brackets that touch or lie within one bracket width of each other are one root whose sign
     could not be resolved between them (the amplitude there is at the floor): report their span."""
-    merged: list[list[float]] = []
-    for lo, hi in sorted(brackets):
-        if merged and lo - merged[-1][1] <= hi - lo:
+    merged: list[list] = []
+    for lo, hi in sorted(brackets, key=lambda b: b[0][0]):
+        if merged and lo[0] - merged[-1][1][0] <= hi[0] - lo[0]:
             merged[-1][1] = hi
         else:
             merged.append([lo, hi])
-    return [{"eta": 0.5 * (lo + hi), "uncertainty": 0.5 * (hi - lo)} for lo, hi in merged]
+    return [{"eta": 0.5 * (lo[0] + hi[0]), "uncertainty": 0.5 * (hi[0] - lo[0]),
+             "ends": [_end(*lo, axis), _end(*hi, axis)]} for lo, hi in merged]
 
 
 def _sweep_rows(grid: np.ndarray, sweep: list[dict], axis: float) -> list[dict]:
-    keys = ("raw_amplitude_v", "noise_floor", "resolved", "steady", "phase", "predicted_amplitude")
-    return [{"eta": float(h), "signed_amplitude": _signed(r, axis), **{k: r[k] for k in keys}}
-            for h, r in zip(grid, sweep)]
+    keys = ("raw_amplitude_v", "amplitude_v_sites", "measurements_difference", "noise_floor", "resolved",
+            "converged", "error", "dt_error", "phase", "stopped", "predicted_amplitude")
+    return [{"eta": float(h), "signed_amplitude": _signed(r, axis), "precision": r["config"]["precision"],
+             **{k: r.get(k) for k in keys}} for h, r in zip(grid, sweep)]

@@ -496,8 +496,9 @@ def _diatomic_params(quick: bool) -> tuple[dict, dict]:
 
 
 def diatomic_etas(quick: bool) -> np.ndarray:
-    lo, hi, n = _diatomic_params(quick)[0]["eta"]
-    return np.linspace(lo, hi, n)
+    """The sweep's eta, evenly spaced in 1/eta as the anti-resonance search spaces them (one cache)."""
+    from .diatomic import eta_grid
+    return eta_grid(*_diatomic_params(quick)[0]["eta"])
 
 
 def diatomic_jobs(quick: bool, deltas: tuple[float, ...] | None = None) -> list[Job]:
@@ -574,18 +575,47 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
     from . import diatomic
     grid, base = _diatomic_params(quick)
     lo, hi, n = grid["eta"]
-    rows = []
+    rows, found_by_eps = [], {}
     for e in grid["eps"]:
         pred = diatomic.predicted_antiresonances(ANTI_DELTA, e, lo, hi)
         found = diatomic.numerical_antiresonances(ANTI_DELTA, e, lo, hi, n, 0 if quick else 3, base, progress=False)
-        measured = ", ".join(f"${r['eta']:.3f} \\pm {r['uncertainty']:.3f}$" for r in found["roots"]) or "none found"
-        rows.append([f"${e}$", _etas(pred["derived"]), _etas(pred["paper_e_ortho0"]), measured])
+        found_by_eps[e] = [r["eta"] for r in found["roots"]]
+        rows.append([f"${e}$", _etas(pred["derived"]), _etas(pred["paper_e_ortho0"]),
+                     "; ".join(_root(r) for r in found["roots"]) or "none found"])
     cap = (f"Anti-resonant $\\eta$ in $[{lo}, {hi}]$ at $\\delta = {ANTI_DELTA:g}$: zeros of the derived bracket "
            "(phase $-\\pi/4$), of e:ortho0 (the paper's $+\\pi/4$), and sign changes of the measured tail "
-           f"(bracket midpoint $\\pm$ half width). The paper observes $\\eta \\approx {_etas(list(PAPER_ANTIRESONANCES))}$ "
-           "in every panel of F:Diatomic and says e:ortho captures every second one.")
+           "(bracket midpoint $\\pm$ half width; in brackets the larger noise floor of the bracket's two ends and "
+           "their larger time-step error estimate; L: an end run with the state in long double). The paper "
+           f"observes $\\eta \\approx {_etas(list(PAPER_ANTIRESONANCES))}$ in every panel of F:Diatomic and says "
+           "e:ortho captures every second one. " + _root_pattern(found_by_eps))
     return Output("\\section{Anti-resonances}\n" + latex.table(
-        [r"$\epsilon$", "derived", "paper's e:ortho0", "measured"], rows, cap))
+        [r"$\epsilon$", "derived", "paper's e:ortho0", "measured"], rows, cap),
+        facts={"roots": {str(e): v for e, v in found_by_eps.items()}})
+
+
+def _root(root: dict) -> str:
+    """A measured zero: its eta and uncertainty, the floor and time-step error at its bracket's ends."""
+    ends = root["ends"]
+    floor = max(e["noise_floor"] for e in ends)
+    dt_error = max((e["dt_error"] for e in ends if e["dt_error"] is not None), default=None)
+    long = "L" if any(e["precision"] == "longdouble" for e in ends) else ""
+    dt = "" if dt_error is None else f", {latex.number(dt_error, 1)}"
+    return f"${root['eta']:.4f} \\pm {root['uncertainty']:.4f}$ ({latex.number(floor, 1)}{dt}{long})"
+
+
+def _root_pattern(found: dict[float, list[float]]) -> str:
+    """What the measured zeros show, computed: their spacing in 1/eta, and how far each moves with eps."""
+    gaps = [g for roots in found.values() for g in -np.diff(1.0 / np.array(sorted(roots)))]
+    if not gaps:
+        return ""
+    text = (f"Consecutive measured zeros are {min(gaps):.2f} to {max(gaps):.2f} apart in $1/\\eta$ "
+            f"(mean {np.mean(gaps):.2f}; e:ortho's zeros, of either phase, are $2\\pi/\\Theta$ apart).")
+    reference = max(found.values(), key=len)
+    shifts = [min(abs(h - r) for r in reference) for roots in found.values() for h in roots if roots is not reference]
+    if shifts:
+        text += (f" Matched to the nearest zero of the $\\epsilon$ with the most, a zero moves by at most "
+                 f"{max(shifts):.4f} in $\\eta$ across $\\epsilon$.")
+    return text
 
 
 @scene("diatomic-discrepancies", "e:Lambda, e:ortho", "diatomic",
