@@ -253,10 +253,13 @@ def measure_tail_sites(record: Record, candidates: list[float], pulse_width: flo
                        settle: float = 0.75, bandwidth: float | None = None) -> SiteTailMeasurement:
     """The tail's amplitude from each site's own time series while the site lies in the tail segment
     (:func:`tail_segment`), a measurement that shares no input with :func:`measure_tail` but the
-    record: no pulse locator, no spatial window, no demodulation in space.
+    record: no pulse locator, no window over the segment, no phase referred to the pulse.
 
-    Each pass of a site through the segment is windowed in time (Blackman-Harris over the pass) and
-    demodulated at frequency ``omega``, the phase referred to the time the site entered the segment.
+    Each site's series is first combined with its ``NEIGHBOUR_TAPS`` neighbours' at the tail's
+    wavenumber (:func:`neighbour_filter`, a known gain), which cuts what has the tail's frequency but
+    another wavenumber. Each pass of a site through the segment (narrowed by the filter's reach) is
+    then windowed in time (Blackman-Harris over the pass) and demodulated at frequency ``omega``,
+    the phase referred to the time the site entered the segment.
     A tail ``a cos(q zeta + phi)`` stationary in the pulse frame is, at a fixed site,
     ``a cos(omega t + ...)`` with ``omega = c q``, and entered at ``zeta = hi`` every pass starts at
     the same phase of it: every pass reads the same complex amplitude ``Z`` with ``|Z| = a``, and
@@ -271,12 +274,14 @@ def measure_tail_sites(record: Record, candidates: list[float], pulse_width: flo
     gain at ``omega``, known in closed form (:func:`bandpass_gain`). ``to_v(q)`` converts to the
     light displacement."""
     lo, hi = tail_segment(record.length, pulse_width, bool(bandwidth))
+    h = record.signal_sites[1] - record.signal_sites[0]
+    reach = h * (NEIGHBOUR_TAPS // 2)  # the neighbour filter's reach: passes end that far inside the segment
     t = record.times
     dt = t[1] - t[0]
     end = t[-1] - (FILTER_SETTLE if bandwidth else 0.0)
     first = int(np.searchsorted(t, t[0] + settle * (t[-1] - t[0]) - 1e-9))
     last = int(np.searchsorted(t, end + 1e-9)) - 1
-    column, start, entry, length, speed = _visits(record, lo, hi, first, last)
+    column, start, entry, length, speed = _visits(record, lo + reach, hi - reach, first, last)
     if column.size < 2 or length < 32:
         raise ValueError("run too short for whole passes of sites through the tail segment: run longer")
     omegas = [speed * q_ for q_ in candidates]
@@ -285,31 +290,34 @@ def measure_tail_sites(record: Record, candidates: list[float], pulse_width: flo
         band = (min(omegas) - bandwidth, max(omegas) + bandwidth)
         signal = bandpass(signal, dt, *band)
         gain = lambda w: bandpass_gain(w, *band)
-    series = signal[start[:, None] + np.arange(length)[None, :], column[:, None]]
     w = blackman_harris(np.arange(length) / (length - 1))
-    series = series * (2 / w.sum()) * w
+    w *= 2 / w.sum()
     lag = t[start] - entry  # each pass's first sample after its entry
 
-    def passes(freqs: np.ndarray, which: slice = slice(None)) -> np.ndarray:
-        """``Z[v, f]``: pass ``v`` at frequency ``f``, its phase referred to its entry time."""
-        return ((series[which] @ np.exp(-1j * dt * np.outer(np.arange(length), freqs)))
+    def passes(q: float, freqs: np.ndarray, which: slice = slice(None)) -> np.ndarray:
+        """``Z[v, f]``: pass ``v`` of the series filtered at wavenumber ``q`` (:func:`neighbour_filter`)
+        at frequency ``f``, its phase referred to its entry time."""
+        series = neighbour_filter(signal, start[which, None] + np.arange(length)[None, :], column[which, None], q, h)
+        return ((series * w) @ np.exp(-1j * dt * np.outer(np.arange(length), freqs))
                 * np.exp(-1j * np.outer(lag[which], freqs)))
 
     # the line: where the passes' mean amplitude peaks, on 1/8 of a pass's bins (the mean, over entries
     # spread across the run, peaks narrower than one pass's bin), from at most ~200 passes spread over
-    # the run, then refined with all; a direct sum, not an FFT, since the tail's frequency may lie
-    # above the sampling's Nyquist frequency: the entry-time phase tells it from its alias
+    # the run and filtered at the candidates' mean wavenumber, then refined with all; a direct sum, not
+    # an FFT, since the tail's frequency may lie above the sampling's Nyquist frequency: the
+    # entry-time phase tells it from its alias
     step = 2 * np.pi / (length * dt) / 8
     grid = np.arange(0.9 * min(omegas), 1.1 * max(omegas) + step, step)
     some = slice(None, None, max(1, column.size // 200))
-    coarse = grid[int(np.argmax(np.abs(passes(grid, some).mean(axis=0))))]
+    q_mean = float(np.mean(candidates))
+    coarse = grid[int(np.argmax(np.abs(passes(q_mean, grid, some).mean(axis=0))))]
     fine = coarse + np.linspace(-1, 1, 41) * step
-    mean = np.abs(passes(fine).mean(axis=0))
+    mean = np.abs(passes(coarse / speed, fine).mean(axis=0))
     i = int(np.clip(np.argmax(mean), 1, fine.size - 2))
     a, b, c = np.log(mean[i - 1: i + 2] + 1e-300)
     omega = float(fine[i] + 0.5 * (a - c) / (a - 2 * b + c) * (fine[1] - fine[0]))
     offsets = np.array(FLOOR_OFFSETS, float) * 2 * np.pi / (length * dt)
-    Z = passes(np.concatenate([[omega], omega + offsets, omega - offsets]))
+    Z = passes(omega / speed, np.concatenate([[omega], omega + offsets, omega - offsets]))
     scale = to_v(omega / speed) / gain(omega)
     amplitude = float(abs(Z[:, 0].mean())) * scale
     floor = float(np.sqrt(np.mean(np.abs(Z[:, 1:].mean(axis=0)) ** 2))) * scale
@@ -317,6 +325,24 @@ def measure_tail_sites(record: Record, candidates: list[float], pulse_width: flo
     one_pass = float(np.sqrt(np.mean(np.abs(Z[:, 1:]) ** 2))) * scale
     return SiteTailMeasurement(amplitude, one_pass, stderr, bool(amplitude > RESOLVED_FACTOR * max(floor, stderr)),
                                omega, int(Z.shape[0]), length * dt)
+
+
+NEIGHBOUR_TAPS = 33  # signal sites the neighbour filter spans: a Blackman-Harris main lobe of +-0.76 rad in q h
+
+
+def neighbour_filter(signal: np.ndarray, rows: np.ndarray, columns: np.ndarray, q: float, h: float) -> np.ndarray:
+    """The series ``signal[rows, columns]`` of sites combined with their neighbours' as
+    ``sum_m w_m s_{j+m} e^{i q h m} / sum_m w_m`` (``w`` Blackman-Harris over ``NEIGHBOUR_TAPS``
+    sites, periodic): of a wave ``cos(q n - omega t)`` it keeps the half ``e^{-i (q n - omega t)}/2``
+    (a gain known exactly), and cuts waves of other wavenumbers at the same frequency (acoustic
+    waves, the start-up ringing of a nearly flat optical branch) to -92 dB outside the main lobe."""
+    taper = blackman_harris(np.arange(NEIGHBOUR_TAPS) / (NEIGHBOUR_TAPS - 1))
+    m = np.arange(NEIGHBOUR_TAPS) - NEIGHBOUR_TAPS // 2
+    weights = taper * np.exp(1j * q * h * m) / taper.sum()
+    out = np.zeros(np.broadcast(rows, columns).shape, complex)
+    for wm, shift in zip(weights, m):
+        out += wm * signal[rows, (columns + shift) % signal.shape[1]]
+    return out
 
 
 @dataclass(frozen=True)

@@ -179,13 +179,30 @@ def extend_until_steady(sim: Simulation, prof: Profiles, candidates: Candidates,
     while True:
         change = _relative(before, tail)
         steady = tail.resolved and change < tolerance
-        if steady or 4 * sim.t / 3 > cfg.t_max + 1e-9:
-            state = "steady" if steady else ("unresolved" if not tail.resolved else f"not steady to {tolerance:.2g}")
-            stopped = state + ("" if steady else f" at t = {sim.t:.6g}: one more third would pass t_max = {cfg.t_max:g}")
-            return Measured(cfg, sim.record(), pulse, tail, sim.t, change, dt_error, tuple(log or ()),
-                            _sites(sim, prof, candidates, pulse), stopped)
+        m = Measured(cfg, sim.record(), pulse, tail, sim.t, change, dt_error, tuple(log or ()),
+                     _sites(sim, prof, candidates, pulse) if steady else None)
+        done = steady and m.agree  # a longer run averages both measurements further
+        if done or 4 * sim.t / 3 > cfg.t_max + 1e-9:
+            return replace(m, sites=m.sites or _sites(sim, prof, candidates, pulse),
+                           stopped=_stop_reason(m, steady, done))
         sim.advance(sim.t / 3, progress)
         before, (pulse, tail) = tail, _measure(sim, prof, candidates, log=log)
+
+
+def _stop_reason(m: Measured, steady: bool, done: bool) -> str:
+    """Why :func:`extend_until_steady` stopped ``m``: steady with both measurements agreeing, or what
+    was still missing when one more third would have passed ``t_max``."""
+    if done:
+        return "steady, both measurements agree"
+    if not m.tail.resolved:
+        missing = "unresolved"
+    elif not steady:
+        missing = f"not steady (changed by {m.change:.2g})"
+    elif m.sites is None:
+        missing = "too short for the site-by-site measurement"
+    else:
+        missing = f"the two measurements differ by {m.disagreement:.2g}"
+    return f"{missing} at t = {m.t_run:.6g}: one more third would pass t_max = {m.cfg.t_max:g}"
 
 
 def run_until_steady(cfg: SimulationConfig, prof: Profiles, candidates: Candidates,

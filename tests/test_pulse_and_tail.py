@@ -101,3 +101,17 @@ def test_tail_sign_flips_at_a_zero():
     assert signed[0] * signed[1] > 0 > signed[1] * signed[2]  # the sign (its convention is the sweep's axis) flips
     assert (signed[0] - signed[1]) * (signed[1] - signed[2]) > 0  # monotone through the zero
     assert abs(signed[1]) < 0.5 * min(abs(signed[0]), abs(signed[2]))
+
+
+def test_cache_key_covers_the_locator_and_both_measurements():
+    """A result measured with another locator or measurement is stale: the files that define them are
+    among the sources hashed into every cache key (reports.cache.SOURCES)."""
+    import inspect
+    from pathlib import Path
+
+    from numerics.measure import measure_tail_sites
+    from reports import cache, measurement
+
+    hashed = {p.resolve() for pattern in cache.SOURCES for p in cache.ROOT.glob(pattern)}
+    for code in (PulseLocator, measure_tail, measure_tail_sites, measurement.run_to_target, diatomic.measured_tail):
+        assert Path(inspect.getsourcefile(code)).resolve() in hashed
