@@ -181,19 +181,24 @@ def numerical_antiresonances(delta_: float, eps_: float, eta_min: float, eta_max
     axis = phase_axis(resolved)
     roots = []
     for (h0, r0), (h1, r1) in zip(zip(grid, sweep), zip(grid[1:], sweep[1:])):
-        s0, s1 = _signed(r0, axis), _signed(r1, axis)
-        if s0 is None or s1 is None or np.sign(s0) == np.sign(s1):
+        if not _flips(r0, r1):
             continue
         lo, hi = (h0, r0), (h1, r1)
         for _ in range(refine):
             mid = 0.5 * (lo[0] + hi[0])
             r_mid = run(mid)
-            s_mid = _signed(r_mid, axis)
-            if s_mid is None:
+            if not (_sign_known(r_mid)):
                 break
-            lo, hi = ((mid, r_mid), hi) if np.sign(s_mid) == np.sign(s0) else (lo, (mid, r_mid))
+            lo, hi = (lo, (mid, r_mid)) if _flips(lo[1], r_mid) else ((mid, r_mid), hi)
         roots.append((lo, hi))
     return {"roots": _merge(roots, axis), "phase_axis": axis, "sweep": _sweep_rows(grid, sweep, axis)}
+
+
+def _flips(a: dict, b: dict) -> bool:
+    """The tail changes sign between two runs whose signs are known: their phases against the pulse
+    differ by more than pi/2 (neighbours, not a sweep-wide axis, so a phase that drifts slowly with
+    eta, as it does below eta ~ 0.2, does not read as a sign change)."""
+    return _sign_known(a) and _sign_known(b) and np.cos(b["phase"] - a["phase"]) < 0
 
 
 def _end(eta_: float, result: dict, axis: float) -> dict:

@@ -1,4 +1,5 @@
 """Diatomic tail measurement: resolved, steady, converged in dt; one anti-resonance located (slow)."""
+import numpy as np
 import pytest
 
 from reports import diatomic
@@ -48,3 +49,13 @@ def test_sign_trusted_only_while_the_error_is_a_fraction_of_the_tail():
     assert diatomic._signed(run(error=diatomic.SIGN_ERROR * 1.5), axis) is None
     assert diatomic._signed(run(resolved=False, error=0.1), axis) is None
     assert diatomic._signed(run(error=None), axis) is None  # unplanned and not converged
+
+
+def test_a_sign_change_is_a_phase_jump_between_neighbours():
+    """A zero between two runs is a jump of their phases by more than pi/2, whatever a sweep-wide axis
+    says: a phase drifting by 1 rad between neighbours is no zero, a jump by pi is."""
+    run = lambda phase, **kw: {"amplitude_v": 1e-15, "raw_amplitude_v": 1e-15, "resolved": True, "error": 0.005,
+                               "phase": phase} | kw
+    assert not diatomic._flips(run(0.8), run(1.8))
+    assert diatomic._flips(run(1.5), run(1.5 - np.pi))
+    assert not diatomic._flips(run(1.5), run(1.5 - np.pi, amplitude_v=None, resolved=False))
