@@ -13,6 +13,7 @@ from derive import inner, singulant
 from derive.diatomic import amplitude_functions, profiles as derived_profiles
 from derive.dispersion import dispersion_branches, q
 from derive.models import delta, diatomic, eta
+from numerics.integrators import SPLITTINGS
 from numerics.measure import TailBranch, resonant_wavenumber
 from numerics.simulate import SimulationConfig
 
@@ -149,6 +150,13 @@ def _signed(result: dict, axis: float) -> float | None:
 
 
 ROUNDOFF_TAIL = 1e-13  # 100x the float64 round-off floor at the tail's frequency (~1e-15, the per-site scatter)
+# a tail under it that double cannot converge is run again with the state in long double (numpy's
+# kernel, ~10x slower a step than the compiled one): not planned, whose time-step checks at this level
+# take tens of minutes, but on the domain the plan ended with, Blanes-Moan at 6 steps a period from
+# t = 1200, extended until steady to 1% and both measurements agree; a root's bracket ends get a
+# time-step check of their own (:func:`_end`)
+ROUNDOFF_RUN = {"precision": "longdouble", "target": None, "integrator": "blanes_moan4", "dt_per_period": 6.0,
+                "t_final": 1200.0}
 
 
 def eta_grid(eta_min: float, eta_max: float, points: int) -> np.ndarray:
@@ -158,13 +166,12 @@ def eta_grid(eta_min: float, eta_max: float, points: int) -> np.ndarray:
 
 
 def measured_tail(cfg: SimulationConfig, progress: bool = False) -> dict:
-    """A planned run, carried in extended precision where double cannot converge it: a run that
-    misses its target with its tail under ``ROUNDOFF_TAIL`` is repeated with the state in numpy's
-    long double (round-off ~2000x lower; numpy kernel only, so ~10x slower a step)."""
+    """A run of ``cfg``, carried in extended precision where double cannot converge it: a run that
+    is not converged with its tail under ``ROUNDOFF_TAIL`` is repeated as ``ROUNDOFF_RUN``."""
     result = simulate_and_measure(cfg, progress=progress)
     if result["converged"] or cfg.precision != "double" or result["raw_amplitude_v"] >= ROUNDOFF_TAIL:
         return result
-    return simulate_and_measure(replace(cfg, precision="longdouble"), progress=progress)
+    return simulate_and_measure(replace(cfg, sites=result["sites"], **ROUNDOFF_RUN), progress=progress)
 
 
 def numerical_antiresonances(delta_: float, eps_: float, eta_min: float, eta_max: float, points: int,
@@ -202,9 +209,17 @@ def _flips(a: dict, b: dict) -> bool:
 
 
 def _end(eta_: float, result: dict, axis: float) -> dict:
-    """What a root's bracket end measured: the signed tail, its floor and time-step error, the precision."""
+    """What a root's bracket end measured: the signed tail, its floor, its time-step error (a planned
+    run's own estimate; for a run without one, against the same run at twice the steps a period,
+    Richardson at the scheme's order), the precision."""
+    dt_error = result["dt_error"]
+    if dt_error is None:
+        cfg = SimulationConfig(**result["config"])
+        fine = simulate_and_measure(replace(cfg, dt_per_period=2 * cfg.dt_per_period), progress=False)
+        gain = 2 ** SPLITTINGS[cfg.integrator].order
+        dt_error = abs(result["raw_amplitude_v"] - fine["raw_amplitude_v"]) / fine["raw_amplitude_v"] * gain / (gain - 1)
     return {"eta": float(eta_), "signed_amplitude": _signed(result, axis), "noise_floor": result["noise_floor"],
-            "dt_error": result["dt_error"], "error": result["error"],
+            "dt_error": dt_error, "error": result["error"], "converged": result["converged"],
             "precision": result["config"]["precision"], "amplitude_v_sites": result.get("amplitude_v_sites")}
 
 
