@@ -248,7 +248,7 @@ def woodpile_jobs(grid: WoodpileGrid, quick: bool) -> list[Job]:
 
 
 WOODPILE_MEASURES = ("amplitude_v", "resolved", "converged", "error", "sites", "noise_floor", "ratio_nominal",
-                     "ratio_measured",
+                     "ratio_measured", "amplitude_v_sites", "measurements_difference", "measurements_agree",
                      "wavenumber", "wavenumber_formula", "wavenumber_optical")
 
 
@@ -326,10 +326,19 @@ def _plan_note(results: list[dict]) -> str:
     n_conv = sum(r["converged"] for r in results)
     text = (f"Each run planned to a tail-amplitude error of {results[0]['config']['target']:g} "
             f"({results[0]['config']['integrator'].replace('_', ' ')}; domain {span('sites')} sites, {span('dt_per_period')} steps a period, run length "
-            f"{span('t_run')}): {n_conv} of {len(results)} converged to it, "
+            f"{span('t_run')}): {n_conv} of {len(results)} converged to it (the spectral fit within the target, "
+            "and the site-by-site measurement agreeing with it to the target), "
             f"{sum(not r['resolved'] for r in results)} unresolved.")
     if short:
-        text += f" {len(short)} resolved runs did not reach the target (error estimates {_spread([r['error'] for r in short])})."
+        text += f" {len(short)} resolved runs did not reach the target (error estimates {_spread([r['error'] for r in short])}"
+        unconfirmed = [r for r in short if not r.get("measurements_agree")]
+        if unconfirmed:
+            text += (f"; in {len(unconfirmed)} the two measurements differ by "
+                     f"{_spread([r['measurements_difference'] for r in unconfirmed if r['measurements_difference'] is not None])}")
+        text += ")."
+    agreeing = [r["measurements_difference"] for r in results if r["converged"]]
+    if agreeing:
+        text += f" Converged runs: the two measurements differ by at most {latex.number(max(agreeing), 2)} (median {latex.number(float(np.median(agreeing)), 2)})."
     return text
 
 
@@ -509,7 +518,8 @@ def diatomic_jobs(quick: bool, deltas: tuple[float, ...] | None = None) -> list[
 
 
 DIATOMIC_MEASURES = ("amplitude_v", "signed_amplitude", "raw_amplitude_v", "noise_floor", "resolved", "steady",
-                     "converged", "error", "sites", "eps_measured", "predicted_amplitude")
+                     "converged", "error", "sites", "eps_measured", "predicted_amplitude", "amplitude_v_sites",
+                     "measurements_difference", "measurements_agree")
 
 
 def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
