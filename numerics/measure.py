@@ -282,7 +282,7 @@ def measure_tail_sites(record: Record, candidates: list[float], pulse_width: flo
     first = int(np.searchsorted(t, t[0] + settle * (t[-1] - t[0]) - 1e-9))
     last = int(np.searchsorted(t, end + 1e-9)) - 1
     column, start, entry, length, speed = _visits(record, lo + reach, hi - reach, first, last)
-    if column.size < 2 or length < 32:
+    if column.size < 2 or length < MIN_PASS:
         raise ValueError("run too short for whole passes of sites through the tail segment: run longer")
     omegas = [speed * q_ for q_ in candidates]
     signal, gain = record.signal, lambda w: 1.0
@@ -327,6 +327,7 @@ def measure_tail_sites(record: Record, candidates: list[float], pulse_width: flo
                                omega, int(Z.shape[0]), length * dt)
 
 
+MIN_PASS = 16  # samples a pass must last: a fast woodpile pulse (c ~ 11) crosses the segment in ~30 at sample_dt 0.5
 NEIGHBOUR_TAPS = 33  # signal sites the neighbour filter spans: a Blackman-Harris main lobe of +-0.76 rad in q h
 
 
