@@ -170,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
         return derive_main(["--latex"] if args.latex else [])
     if args.command in ("scenes", "run", "report"):
         return run_scenes(args)
-    from . import diatomic, woodpile
+    from . import antiresonance, diatomic, woodpile
     if args.command == "lambda":
         emit(diatomic.lambda_estimate(args.terms), args.json)
         return 0
@@ -181,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
         if args.numerical:
             from .measurement import FIGURE_TARGET, PLANNED_START
             base = PLANNED_START | {"target": FIGURE_TARGET}  # as the report's sweeps, so they share the cache
-            out["numerical"] = diatomic.numerical_antiresonances(
+            out["numerical"] = antiresonance.numerical_antiresonances(
                 args.delta, args.eps, args.eta_min, args.eta_max, args.points, args.refine, base)
         emit(out, args.json)
         return 0

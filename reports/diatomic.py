@@ -1,19 +1,16 @@
 """Diatomic predictions, simulations and anti-resonances, composed from derive and numerics."""
 from __future__ import annotations
 
-from dataclasses import replace
 from functools import lru_cache
 
 import mpmath
 import numpy as np
 import sympy as sp
-from tqdm import tqdm
 
 from derive import inner, singulant
 from derive.diatomic import amplitude_functions, profiles as derived_profiles
 from derive.dispersion import dispersion_branches, q
 from derive.models import delta, diatomic, eta
-from numerics.integrators import SPLITTINGS
 from numerics.measure import TailBranch, resonant_wavenumber
 from numerics.simulate import SimulationConfig
 
@@ -121,123 +118,3 @@ def simulate_and_measure(cfg: SimulationConfig, progress: bool = True, use_cache
     if not use_cache:
         return _measure(cfg, progress)
     return cache.cached("diatomic-simulation", cfg.key(), lambda: _measure(cfg, progress))
-
-
-def phase_axis(phases: list[float]) -> float:
-    """The axis ``phi_ref`` (mod pi) about which tail phases cluster: ``arg(mean e^{2 i phi}) / 2``.
-
-    A tail stationary in the pulse frame has its phase at the pulse fixed up to the sign of its
-    amplitude, so across a sweep the phases sit near ``phi_ref`` or ``phi_ref + pi``; the sign of
-    ``cos(phi - phi_ref)`` is the sign of the amplitude, and it flips at an anti-resonance.
-    """
-    return float(np.angle(np.mean(np.exp(2j * np.array(phases)))) / 2)
-
-
-SIGN_ERROR = 0.5  # a planned run's sign is trusted while its amplitude's error estimate is below half of it
-
-
-def _sign_known(result: dict) -> bool:
-    """Converged, or resolved with an error estimate below ``SIGN_ERROR``: short of its target, a
-    tail whose error is a fraction of itself still has a certain sign, all a root search needs."""
-    error = result.get("error")
-    return result["amplitude_v"] is not None or (result["resolved"] and error is not None and error < SIGN_ERROR)
-
-
-def _signed(result: dict, axis: float) -> float | None:
-    if not _sign_known(result):
-        return None
-    return float(result["raw_amplitude_v"] * np.sign(np.cos(result["phase"] - axis)))
-
-
-ROUNDOFF_TAIL = 1e-13  # 100x the float64 round-off floor at the tail's frequency (~1e-15, the per-site scatter)
-# a tail under it that double cannot converge is run again with the state in long double (numpy's
-# kernel, ~10x slower a step than the compiled one): not planned, whose time-step checks at this level
-# take tens of minutes, but on the domain the plan ended with, Blanes-Moan at 6 steps a period from
-# t = 1200, extended until steady to 1% and both measurements agree; a root's bracket ends get a
-# time-step check of their own (:func:`_end`)
-ROUNDOFF_RUN = {"precision": "longdouble", "target": None, "integrator": "blanes_moan4", "dt_per_period": 6.0,
-                "t_final": 1200.0}
-
-
-def eta_grid(eta_min: float, eta_max: float, points: int) -> np.ndarray:
-    """``points`` values of eta, evenly spaced in ``1/eta``: the tail falls as ``exp(-Re chi/eta)`` and
-    its zeros come evenly spaced in ``1/eta`` (e:ortho), so a sweep spends its runs evenly on both."""
-    return np.sort(1.0 / np.linspace(1.0 / eta_max, 1.0 / eta_min, points))
-
-
-def measured_tail(cfg: SimulationConfig, progress: bool = False) -> dict:
-    """A run of ``cfg``, carried in extended precision where double cannot converge it: a run that
-    is not converged with its tail under ``ROUNDOFF_TAIL`` is repeated as ``ROUNDOFF_RUN``."""
-    result = simulate_and_measure(cfg, progress=progress)
-    if result["converged"] or cfg.precision != "double" or result["raw_amplitude_v"] >= ROUNDOFF_TAIL:
-        return result
-    return simulate_and_measure(replace(cfg, sites=result["sites"], **ROUNDOFF_RUN), progress=progress)
-
-
-def numerical_antiresonances(delta_: float, eps_: float, eta_min: float, eta_max: float, points: int,
-                             refine: int, base: dict, progress: bool = True) -> dict:
-    """Sweep eta (:func:`eta_grid`), find sign changes of the signed tail amplitude between resolved
-    neighbours and refine each by bisection; a root is the midpoint of its last bracket, +- half its
-    width, with what was measured at the bracket's ends (amplitude, floor, time-step error, precision)."""
-    run = lambda h: measured_tail(config(delta_, eps_, float(h), **base))
-    grid = eta_grid(eta_min, eta_max, points)
-    sweep = [run(h) for h in tqdm(grid, desc="anti-resonance sweep", unit="run", disable=not progress)]
-    resolved = [r["phase"] for r in sweep if r["amplitude_v"] is not None]
-    if not resolved:
-        return {"roots": [], "phase_axis": None, "sweep": _sweep_rows(grid, sweep, 0.0)}
-    axis = phase_axis(resolved)
-    roots = []
-    for (h0, r0), (h1, r1) in zip(zip(grid, sweep), zip(grid[1:], sweep[1:])):
-        if not _flips(r0, r1):
-            continue
-        lo, hi = (h0, r0), (h1, r1)
-        for _ in range(refine):
-            mid = 0.5 * (lo[0] + hi[0])
-            r_mid = run(mid)
-            if not (_sign_known(r_mid)):
-                break
-            lo, hi = (lo, (mid, r_mid)) if _flips(lo[1], r_mid) else ((mid, r_mid), hi)
-        roots.append((lo, hi))
-    return {"roots": _merge(roots, axis), "phase_axis": axis, "sweep": _sweep_rows(grid, sweep, axis)}
-
-
-def _flips(a: dict, b: dict) -> bool:
-    """The tail changes sign between two runs whose signs are known: their phases against the pulse
-    differ by more than pi/2 (neighbours, not a sweep-wide axis, so a phase that drifts slowly with
-    eta, as it does below eta ~ 0.2, does not read as a sign change)."""
-    return _sign_known(a) and _sign_known(b) and np.cos(b["phase"] - a["phase"]) < 0
-
-
-def _end(eta_: float, result: dict, axis: float) -> dict:
-    """What a root's bracket end measured: the signed tail, its floor, its time-step error (a planned
-    run's own estimate; for a run without one, against the same run at twice the steps a period,
-    Richardson at the scheme's order), the precision."""
-    dt_error = result["dt_error"]
-    if dt_error is None:
-        cfg = SimulationConfig(**result["config"])
-        fine = simulate_and_measure(replace(cfg, dt_per_period=2 * cfg.dt_per_period), progress=False)
-        gain = 2 ** SPLITTINGS[cfg.integrator].order
-        dt_error = abs(result["raw_amplitude_v"] - fine["raw_amplitude_v"]) / fine["raw_amplitude_v"] * gain / (gain - 1)
-    return {"eta": float(eta_), "signed_amplitude": _signed(result, axis), "noise_floor": result["noise_floor"],
-            "dt_error": dt_error, "error": result["error"], "converged": result["converged"],
-            "precision": result["config"]["precision"], "amplitude_v_sites": result.get("amplitude_v_sites")}
-
-
-def _merge(brackets: list[tuple[tuple[float, dict], tuple[float, dict]]], axis: float) -> list[dict]:
-    """Brackets that touch or lie within one bracket width of each other are one root whose sign
-    could not be resolved between them (the amplitude there is at the floor): report their span."""
-    merged: list[list] = []
-    for lo, hi in sorted(brackets, key=lambda b: b[0][0]):
-        if merged and lo[0] - merged[-1][1][0] <= hi[0] - lo[0]:
-            merged[-1][1] = hi
-        else:
-            merged.append([lo, hi])
-    return [{"eta": 0.5 * (lo[0] + hi[0]), "uncertainty": 0.5 * (hi[0] - lo[0]),
-             "ends": [_end(*lo, axis), _end(*hi, axis)]} for lo, hi in merged]
-
-
-def _sweep_rows(grid: np.ndarray, sweep: list[dict], axis: float) -> list[dict]:
-    keys = ("raw_amplitude_v", "amplitude_v_sites", "measurements_difference", "noise_floor", "resolved",
-            "converged", "error", "dt_error", "phase", "stopped", "predicted_amplitude")
-    return [{"eta": float(h), "signed_amplitude": _signed(r, axis), "precision": r["config"]["precision"],
-             **{k: r.get(k) for k in keys}} for h, r in zip(grid, sweep)]

@@ -506,7 +506,7 @@ def _diatomic_params(quick: bool) -> tuple[dict, dict]:
 
 def diatomic_etas(quick: bool) -> np.ndarray:
     """The sweep's eta, evenly spaced in 1/eta as the anti-resonance search spaces them (one cache)."""
-    from .diatomic import eta_grid
+    from .antiresonance import eta_grid
     return eta_grid(*_diatomic_params(quick)[0]["eta"])
 
 
@@ -582,13 +582,14 @@ def _etas(values: list[float]) -> str:
        "predicted (derived and paper's phase) vs measured anti-resonant eta at delta=5",
        lambda quick: diatomic_jobs(quick, (ANTI_DELTA,)), ("signed_amplitude",))
 def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
-    from . import diatomic
+    from . import antiresonance, diatomic
     grid, base = _diatomic_params(quick)
     lo, hi, n = grid["eta"]
     rows, found_by_eps = [], {}
     for e in grid["eps"]:
         pred = diatomic.predicted_antiresonances(ANTI_DELTA, e, lo, hi)
-        found = diatomic.numerical_antiresonances(ANTI_DELTA, e, lo, hi, n, 0 if quick else 3, base, progress=False)
+        found = antiresonance.numerical_antiresonances(ANTI_DELTA, e, lo, hi, n, 0 if quick else 4, base,
+                                                       progress=False)
         found_by_eps[e] = [r["eta"] for r in found["roots"]]
         rows.append([f"${e}$", _etas(pred["derived"]), _etas(pred["paper_e_ortho0"]),
                      "; ".join(_root(r) for r in found["roots"]) or "none found"])

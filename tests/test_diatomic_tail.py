@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from reports import diatomic
+from reports import antiresonance, diatomic
 
 CASE = dict(delta_=5.0, eps_=0.5, eta_=0.45)
 
@@ -31,7 +31,7 @@ def test_tail_against_finer_time_step(runs):
 @pytest.mark.slow
 def test_one_anti_resonance_located():
     """The signed tail changes sign between eta = 0.30 and 0.33 at delta = 5, eps = 0.5 (F:Diatomic's 0.32)."""
-    out = diatomic.numerical_antiresonances(5.0, 0.5, 0.30, 0.33, points=2, refine=2, base={"t_final": 1200.0},
+    out = antiresonance.numerical_antiresonances(5.0, 0.5, 0.30, 0.33, points=2, refine=2, base={"t_final": 1200.0},
                                             progress=False)
     assert len(out["roots"]) == 1
     root = out["roots"][0]
@@ -44,11 +44,11 @@ def test_sign_trusted_only_while_the_error_is_a_fraction_of_the_tail():
     run = lambda **kw: {"amplitude_v": None, "raw_amplitude_v": 2e-9, "resolved": True, "error": 0.3,
                         "phase": 3.0} | kw
     axis = 0.0  # cos(3 - 0) < 0: the sign is negative
-    assert diatomic._signed(run(), axis) == -2e-9
-    assert diatomic._signed(run(amplitude_v=2e-9, error=0.004), axis) == -2e-9
-    assert diatomic._signed(run(error=diatomic.SIGN_ERROR * 1.5), axis) is None
-    assert diatomic._signed(run(resolved=False, error=0.1), axis) is None
-    assert diatomic._signed(run(error=None), axis) is None  # unplanned and not converged
+    assert antiresonance._signed(run(), axis) == -2e-9
+    assert antiresonance._signed(run(amplitude_v=2e-9, error=0.004), axis) == -2e-9
+    assert antiresonance._signed(run(error=antiresonance.SIGN_ERROR * 1.5), axis) is None
+    assert antiresonance._signed(run(resolved=False, error=0.1), axis) is None
+    assert antiresonance._signed(run(error=None), axis) is None  # unplanned and not converged
 
 
 def test_a_sign_change_is_a_phase_jump_between_neighbours():
@@ -56,6 +56,17 @@ def test_a_sign_change_is_a_phase_jump_between_neighbours():
     says: a phase drifting by 1 rad between neighbours is no zero, a jump by pi is."""
     run = lambda phase, **kw: {"amplitude_v": 1e-15, "raw_amplitude_v": 1e-15, "resolved": True, "error": 0.005,
                                "phase": phase} | kw
-    assert not diatomic._flips(run(0.8), run(1.8))
-    assert diatomic._flips(run(1.5), run(1.5 - np.pi))
-    assert not diatomic._flips(run(1.5), run(1.5 - np.pi, amplitude_v=None, resolved=False))
+    assert not antiresonance._flips(run(0.8), run(1.8))
+    assert antiresonance._flips(run(1.5), run(1.5 - np.pi))
+    assert not antiresonance._flips(run(1.5), run(1.5 - np.pi, amplitude_v=None, resolved=False))
+
+
+def test_bisection_steps_round_a_midpoint_at_the_floor():
+    """A zero at eta = 0.5 whose neighbourhood (|eta - 0.5| < 0.05) is under the floor: each unknown
+    midpoint is replaced by its quarter points, so the bracket still closes round the zero."""
+    def run(h):
+        known = abs(h - 0.5) >= 0.05
+        return {"amplitude_v": 1e-12 if known else None, "raw_amplitude_v": 1e-12, "resolved": known,
+                "error": 0.005, "phase": 0.0 if h < 0.5 else np.pi}
+    lo, hi = antiresonance._bisect((0.0, run(0.0)), (1.0, run(1.0)), 4, run)
+    assert lo[0] < 0.5 < hi[0] and hi[0] - lo[0] <= 0.125

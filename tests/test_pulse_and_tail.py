@@ -9,7 +9,7 @@ import pytest
 
 from numerics.measure import frame, measure_tail, measure_tail_sites
 from numerics.simulate import PulseLocator, Record, SimulationConfig
-from reports import diatomic, woodpile
+from reports import antiresonance, diatomic, woodpile
 from reports.measurement import _start
 
 WOODPILE = dict(alpha=1.5, delta=5.0, eps=0.3, eta=0.2)  # a tail of ~7e-6 far above its floor (~1e-9)
@@ -96,8 +96,8 @@ def test_tail_sign_flips_at_a_zero():
     phases = [r["phase"] for r in runs.values()]
     assert abs(np.cos(phases[2] - phases[0]) + 1) < 0.01  # a jump of pi (within 0.14 rad)
     assert abs(np.cos(phases[1] - phases[0]) - 1) < 0.01  # no jump before the zero
-    axis = diatomic.phase_axis(phases)
-    signed = [diatomic._signed(r, axis) for r in runs.values()]
+    axis = antiresonance.phase_axis(phases)
+    signed = [antiresonance._signed(r, axis) for r in runs.values()]
     assert signed[0] * signed[1] > 0 > signed[1] * signed[2]  # the sign (its convention is the sweep's axis) flips
     assert (signed[0] - signed[1]) * (signed[1] - signed[2]) > 0  # monotone through the zero
     assert abs(signed[1]) < 0.5 * min(abs(signed[0]), abs(signed[2]))
@@ -113,5 +113,5 @@ def test_cache_key_covers_the_locator_and_both_measurements():
     from reports import cache, measurement
 
     hashed = {p.resolve() for pattern in cache.SOURCES for p in cache.ROOT.glob(pattern)}
-    for code in (PulseLocator, measure_tail, measure_tail_sites, measurement.run_to_target, diatomic.measured_tail):
+    for code in (PulseLocator, measure_tail, measure_tail_sites, measurement.run_to_target, diatomic.simulate_and_measure):
         assert Path(inspect.getsourcefile(code)).resolve() in hashed
