@@ -249,11 +249,13 @@ def _visits(record: Record, lo: float, hi: float, first: int, last: int) -> tupl
     return column[keep], start[keep], entry[keep], length, float(speed)
 
 
-def measure_tail_sites(record: Record, candidates: list[float], pulse_width: float, to_v: Callable[[float], float],
-                       settle: float = 0.75, bandwidth: float | None = None) -> SiteTailMeasurement:
+def measure_tail_sites(record: Record, candidates: Callable[[float], list[float]], pulse_width: float,
+                       to_v: Callable[[float], float], settle: float = 0.75,
+                       bandwidth: float | None = None) -> SiteTailMeasurement:
     """The tail's amplitude from each site's own time series while the site lies in the tail segment
     (:func:`tail_segment`), a measurement that shares no input with :func:`measure_tail` but the
-    record: no pulse locator, no window over the segment, no phase referred to the pulse.
+    record and the chain's candidate wavenumbers (``candidates(speed)``, asked at this measurement's
+    own speed): no pulse locator, no window over the segment, no phase referred to the pulse.
 
     Each site's series is first combined with its ``NEIGHBOUR_TAPS`` neighbours' at the tail's
     wavenumber (:func:`neighbour_filter`, a known gain), which cuts what has the tail's frequency but
@@ -281,9 +283,12 @@ def measure_tail_sites(record: Record, candidates: list[float], pulse_width: flo
     end = t[-1] - (FILTER_SETTLE if bandwidth else 0.0)
     first = int(np.searchsorted(t, t[0] + settle * (t[-1] - t[0]) - 1e-9))
     last = int(np.searchsorted(t, end + 1e-9)) - 1
+    if record.minimum is None:
+        raise ValueError("the record has no track of the most compressed bond (Record.minimum)")
     column, start, entry, length, speed = _visits(record, lo + reach, hi - reach, first, last)
     if column.size < 2 or length < MIN_PASS:
         raise ValueError("run too short for whole passes of sites through the tail segment: run longer")
+    candidates = candidates(speed)
     omegas = [speed * q_ for q_ in candidates]
     signal, gain = record.signal, lambda w: 1.0
     if bandwidth:

@@ -158,6 +158,8 @@ class PulseLocator:
             u = np.abs(x - centre) / (h * self.half_width)
             taper = np.where(u < 0.5, 1.0, np.cos(np.pi * np.clip(u - 0.5, 0.0, 0.5)) ** 2)
             weight = np.maximum(compression, 0.0) ** 2 * taper
+            if weight.sum() <= 0:  # no bond compressed (a pulse that has dispersed): the vertex stands
+                break
             centre = float(weight @ x / weight.sum())
         return centre
 

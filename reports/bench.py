@@ -109,9 +109,7 @@ def tail(cfg: SimulationConfig, rec: Record) -> TailMeasurement:
 def tail_sites(cfg: SimulationConfig, rec: Record) -> SiteTailMeasurement:
     """The same tail by the second, independent measurement (site by site in time, no pulse locator)."""
     prof = wave(cfg)[0]
-    speed = measure_pulse(rec, prof.strain, cfg.eps).speed
-    return measure_tail_sites(rec, candidates(cfg)(speed), prof.width, cfg.lattice().tail_to_v, prof.settle,
-                              prof.bandwidth)
+    return measure_tail_sites(rec, candidates(cfg), prof.width, cfg.lattice().tail_to_v, prof.settle, prof.bandwidth)
 
 
 def absolute_state(chain: Woodpile | Diatomic, r: np.ndarray,

@@ -153,12 +153,12 @@ def _relative(a: TailMeasurement, b: TailMeasurement) -> float:
     return abs(a.amplitude_v - b.amplitude_v) / max(b.amplitude_v, 1e-300)
 
 
-def _sites(sim: Simulation, prof: Profiles, candidates: Candidates, pulse: PulseMeasurement) -> SiteTailMeasurement | None:
+def _sites(sim: Simulation, prof: Profiles, candidates: Candidates) -> SiteTailMeasurement | None:
     """The second measurement of ``sim``'s tail (``numerics.measure.measure_tail_sites``), None where
     the averaged part of the run is too short for a site's whole pass through the segment."""
     try:
-        return measure_tail_sites(sim.record(), candidates(pulse.speed), prof.width, sim.chain.tail_to_v,
-                                  prof.settle, prof.bandwidth)
+        return measure_tail_sites(sim.record(), candidates, prof.width, sim.chain.tail_to_v, prof.settle,
+                                  prof.bandwidth)
     except ValueError:
         return None
 
@@ -180,10 +180,10 @@ def extend_until_steady(sim: Simulation, prof: Profiles, candidates: Candidates,
         change = _relative(before, tail)
         steady = tail.resolved and change < tolerance
         m = Measured(cfg, sim.record(), pulse, tail, sim.t, change, dt_error, tuple(log or ()),
-                     _sites(sim, prof, candidates, pulse) if steady else None)
+                     _sites(sim, prof, candidates) if steady else None)
         done = steady and m.agree  # a longer run averages both measurements further
         if done or 4 * sim.t / 3 > cfg.t_max + 1e-9:
-            return replace(m, sites=m.sites or _sites(sim, prof, candidates, pulse),
+            return replace(m, sites=m.sites or _sites(sim, prof, candidates),
                            stopped=_stop_reason(m, steady, done))
         sim.advance(sim.t / 3, progress)
         before, (pulse, tail) = tail, _measure(sim, prof, candidates, log=log)

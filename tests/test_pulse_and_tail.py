@@ -63,7 +63,7 @@ def test_tail_measured_behind_a_located_pulse(spacing):
     signal = np.where(zeta < -60, A * np.cos(q * zeta + phi) + 1e-5 * np.cos(1.3 * sites[None, :] - 2.0 * t[:, None]), 0.0)
     rec = Record(t, signal, sites, located, bonds, strain(X[-1]), L, 0.05, 0, 0, 0.0, minimum)
     tail = measure_tail(rec, [q * 1.02], speed, width, lambda _: 1.0)
-    sites_tail = measure_tail_sites(rec, [q * 1.02], width, lambda _: 1.0)
+    sites_tail = measure_tail_sites(rec, lambda _: [q * 1.02], width, lambda _: 1.0)
     # the acoustic wave rotates in the pulse frame and averages out under both time windows (-92 dB);
     # the locator's error (<1e-4 sites here) turns into a phase error q dX under 1e-3
     assert tail.amplitude_v == pytest.approx(A, rel=1e-3)
