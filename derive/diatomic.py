@@ -1,6 +1,6 @@
 """The diatomic Hertzian chain, derived step by step (section s:diatomic and Appendix A.2).
 
-Run as a script (``python -m derive.diatomic [--latex]``) to print every step with the paper's
+Run as a script (``python -m nanoptera.derive.diatomic [--latex]``) to print every step with the paper's
 equation label. The steps reuse the general machinery of the woodpile (``leading_order``,
 ``singularities``, ``late_order``, ``stokes``); only the inner problem and the singulant integral
 are specific to this chain.
@@ -196,7 +196,7 @@ def amplitude_functions() -> AmplitudeFunctions:
 
 def main(argv: list[str] | None = None) -> int:
     """Print the derivation step by step (plain text, or LaTeX with ``--latex``)."""
-    return print_steps(lambda: derive().steps() + derive().far_field_steps(), "python -m derive.diatomic", argv)
+    return print_steps(lambda: derive().steps() + derive().far_field_steps(), "python -m nanoptera.derive.diatomic", argv)
 
 
 if __name__ == "__main__":

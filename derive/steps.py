@@ -10,7 +10,7 @@ Step = tuple[str, str, sp.Basic]
 
 
 def print_steps(steps: Callable[[], list[Step]], prog: str, argv: list[str] | None = None) -> int:
-    """Command-line entry of a derivation script (``python -m derive.CHAIN [--latex]``)."""
+    """Command-line entry of a derivation script (``python -m nanoptera.derive.CHAIN [--latex]``)."""
     parser = argparse.ArgumentParser(prog=prog)
     parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
     args = parser.parse_args(argv)

@@ -1,6 +1,6 @@
 """The woodpile chain, derived step by step (section s:woodpile and Appendix A.1).
 
-Run as a script (``python -m derive.woodpile [--latex]``) to print every step with the paper's
+Run as a script (``python -m nanoptera.derive.woodpile [--latex]``) to print every step with the paper's
 equation label. :func:`derive` returns the symbolic results; :func:`numeric` the functions
 generated from them, which are what every number of the command line comes from.
 """
@@ -113,7 +113,7 @@ def dispersion() -> tuple:
 
 def main(argv: list[str] | None = None) -> int:
     """Print the derivation step by step (plain text, or LaTeX with ``--latex``)."""
-    return print_steps(lambda: derive().steps(), "python -m derive.woodpile", argv)
+    return print_steps(lambda: derive().steps(), "python -m nanoptera.derive.woodpile", argv)
 
 
 if __name__ == "__main__":

@@ -13,8 +13,8 @@ from dataclasses import replace
 import numpy as np
 from tqdm import tqdm
 
-from numerics.integrators import SPLITTINGS
-from numerics.simulate import SimulationConfig
+from nanoptera.numerics.integrators import SPLITTINGS
+from nanoptera.numerics.simulate import SimulationConfig
 
 from .diatomic import config, simulate_and_measure
 

@@ -23,13 +23,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from numerics import compiled
-from numerics.batch import Batch
-from numerics.chains import Diatomic, Woodpile
-from numerics.integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, force_for
-from numerics.measure import (SiteTailMeasurement, TailBranch, TailMeasurement, measure_pulse, measure_tail,
+from nanoptera.numerics import compiled
+from nanoptera.numerics.batch import Batch
+from nanoptera.numerics.chains import Diatomic, Woodpile
+from nanoptera.numerics.integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, force_for
+from nanoptera.numerics.measure import (SiteTailMeasurement, TailBranch, TailMeasurement, measure_pulse, measure_tail,
                               measure_tail_sites)
-from numerics.simulate import Record, Simulation, SimulationConfig
+from nanoptera.numerics.simulate import Record, Simulation, SimulationConfig
 
 from . import diatomic, woodpile
 from .measurement import Profiles

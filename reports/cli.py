@@ -12,9 +12,9 @@ import sys
 
 import numpy as np
 
-from numerics import compiled
-from numerics.integrators import SCHEMES, SPLITTINGS
-from numerics.simulate import PRECISIONS
+from nanoptera.numerics import compiled
+from nanoptera.numerics.integrators import SCHEMES, SPLITTINGS
+from nanoptera.numerics.simulate import PRECISIONS
 
 from .sweep import MissingExtra
 
@@ -164,9 +164,9 @@ def run(args: argparse.Namespace) -> int:
         return bench.run(args)
     if args.command == "derive":
         if args.chain == "woodpile":
-            from derive.woodpile import main as derive_main
+            from nanoptera.derive.woodpile import main as derive_main
         else:
-            from derive.diatomic import main as derive_main
+            from nanoptera.derive.diatomic import main as derive_main
         return derive_main(["--latex"] if args.latex else [])
     if args.command in ("scenes", "run", "report"):
         return run_scenes(args)
@@ -192,7 +192,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             emit(woodpile.predict(alpha, args.delta, args.eps, args.eta, args.k, args.two_sided), args.json)
         return 0
-    from numerics.simulate import SimulationConfig
+    from nanoptera.numerics.simulate import SimulationConfig
     from .measurement import PLANNED_START
     planned = args.target is not None
     given = {name: getattr(args, name) for name in ("sites", "t_final", "dt_per_period", "integrator")

@@ -7,12 +7,12 @@ import mpmath
 import numpy as np
 import sympy as sp
 
-from derive import inner, singulant
-from derive.diatomic import amplitude_functions, profiles as derived_profiles
-from derive.dispersion import dispersion_branches, q
-from derive.models import delta, diatomic, eta
-from numerics.measure import TailBranch, resonant_wavenumber
-from numerics.simulate import SimulationConfig
+from nanoptera.derive import inner, singulant
+from nanoptera.derive.diatomic import amplitude_functions, profiles as derived_profiles
+from nanoptera.derive.dispersion import dispersion_branches, q
+from nanoptera.derive.models import delta, diatomic, eta
+from nanoptera.numerics.measure import TailBranch, resonant_wavenumber
+from nanoptera.numerics.simulate import SimulationConfig
 
 from . import cache
 from .measurement import Profiles, run_measured

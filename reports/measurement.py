@@ -11,11 +11,11 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Callable
 
-from numerics.chains import Profile
-from numerics.integrators import SPLITTINGS
-from numerics.measure import (PulseMeasurement, SiteTailMeasurement, TailBranch, TailMeasurement, measure_pulse,
+from nanoptera.numerics.chains import Profile
+from nanoptera.numerics.integrators import SPLITTINGS
+from nanoptera.numerics.measure import (PulseMeasurement, SiteTailMeasurement, TailBranch, TailMeasurement, measure_pulse,
                               measure_tail, measure_tail_sites, smallest_domain, tail_segment)
-from numerics.simulate import Record, Simulation, SimulationConfig
+from nanoptera.numerics.simulate import Record, Simulation, SimulationConfig
 
 
 @dataclass(frozen=True)

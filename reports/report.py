@@ -12,7 +12,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from numerics import compiled
+from nanoptera.numerics import compiled
 
 from . import cache, latex, scenes
 from .sweep import Pool

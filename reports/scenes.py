@@ -22,7 +22,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import sympy as sp  # noqa: E402
 
-from numerics.simulate import SimulationConfig  # noqa: E402
+from nanoptera.numerics.simulate import SimulationConfig  # noqa: E402
 
 from . import latex  # noqa: E402
 from .measurement import FIGURE_TARGET, PLANNED_START  # noqa: E402
@@ -128,14 +128,14 @@ def _panels(rows: int, cols: int, sharey: bool = False):
 
 @scene("woodpile-derivation", "s:woodpile", "woodpile", "every step of the woodpile derivation, printed by SymPy")
 def woodpile_derivation(quick: bool, results: list[dict]) -> Output:
-    from derive.woodpile import derive
+    from nanoptera.derive.woodpile import derive
     return Output("\\section{Derivation}\n" + latex.equations(derive().steps(), "wd"))
 
 
 @scene("woodpile-coefficients", "1:u0--e:woodpile_sn", "woodpile", "table: derived vs published woodpile coefficients")
 def woodpile_coefficients(quick: bool, results: list[dict]) -> Output:
-    from derive.models import alpha, c, delta, eps, eta, k, xi
-    from derive.woodpile import derive
+    from nanoptera.derive.models import alpha, c, delta, eps, eta, k, xi
+    from nanoptera.derive.woodpile import derive
     d = derive()
     up = next(s for s in d.singularities if s.label == "xi_0+")
     rows = [  # published: typed from the paper, with its label
@@ -204,8 +204,8 @@ WOODPILE_GRIDS = (WoodpileGrid("k1", 1.0, False, (0.2, 0.3), 3),
 @lru_cache(maxsize=1)
 def _frozen_band_edge() -> Callable:
     """Top of the acoustic branch with the resonators frozen: its eta -> 0 limit at q = pi (SymPy)."""
-    from derive.dispersion import dispersion_branches, q
-    from derive.models import alpha, delta, eta, k, woodpile
+    from nanoptera.derive.dispersion import dispersion_branches, q
+    from nanoptera.derive.models import alpha, delta, eta, k, woodpile
     top = sp.limit(dispersion_branches(woodpile())[0].subs(q, sp.pi), eta, 0)
     return sp.lambdify((alpha, delta, k), sp.sqrt(top), "numpy")
 
@@ -219,7 +219,7 @@ def eta_window(alpha: float, delta: float, eps: float, grid: WoodpileGrid, quick
     """eta with ``Re(chi)/eta`` in ``EXPONENT_WINDOW`` (``QUICK_EXPONENT_WINDOW``; the generated
     exponent is proportional to 1/eta), cut at ``sqrt(k)/eta = EDGE_MARGIN x band edge`` for the
     above-band grid."""
-    from derive.woodpile import numeric
+    from nanoptera.derive.woodpile import numeric
     f = numeric()
     c = float(f.c_eps(alpha, delta, eps))
     per_eta = float(f.exponent(eps, 1.0, grid.k, c))
@@ -384,7 +384,7 @@ def woodpile_discrepancies(quick: bool, results: list[dict]) -> Output:
 
 @scene("diatomic-derivation", "s:diatomic", "diatomic", "every step of the diatomic derivation and its far field")
 def diatomic_derivation(quick: bool, results: list[dict]) -> Output:
-    from derive.diatomic import derive
+    from nanoptera.derive.diatomic import derive
     d = derive()
     return Output("\\section{Derivation}\n" + latex.equations(d.steps() + d.far_field_steps(), "dd"))
 
@@ -396,9 +396,9 @@ PAPER_LAMBDA_RATIO = sp.I  # Lambda_1+ / Lambda_1- (app:local1), as printed
 @scene("diatomic-coefficients", "e:leading--e:diatomicamp", "diatomic",
        "table: derived vs published diatomic coefficients, Lambda, Lambda_1+/Lambda_1-, phase")
 def diatomic_coefficients(quick: bool, results: list[dict]) -> Output:
-    from derive import inner
-    from derive.diatomic import Lam, R, derive, far_field, interference_offset
-    from derive.models import c, delta, eps, eta, xi
+    from nanoptera.derive import inner
+    from nanoptera.derive.diatomic import Lam, R, derive, far_field, interference_offset
+    from nanoptera.derive.models import c, delta, eps, eta, xi
     d, ff = derive(), far_field()
     s = d.singularity("xi_1-")
     lam = sp.Float(str(inner.diatomic_lambda().value), 15)
@@ -423,9 +423,9 @@ def diatomic_coefficients(quick: bool, results: list[dict]) -> Output:
 @scene("diatomic-singularities", "f:singularity", "diatomic",
        "singularities of v_0 nearest the real axis, zeros of chi'^4 (delta=5, eps=0.5)")
 def diatomic_singularities(quick: bool, results: list[dict]) -> Output:
-    from derive import singulant
-    from derive.diatomic import derive as derive_diatomic
-    from derive.models import eps as eps_sym
+    from nanoptera.derive import singulant
+    from nanoptera.derive.diatomic import derive as derive_diatomic
+    from nanoptera.derive.models import eps as eps_sym
     e = 0.5
     zeros, _ = singulant.quartic_zeros_and_poles(singulant.derive_singulant().quartic, e)
     fig, ax = plt.subplots(figsize=(5, 4))
@@ -448,8 +448,8 @@ def diatomic_singularities(quick: bool, results: list[dict]) -> Output:
        "the contour for chi_{1-} and Re/Im chi on the real axis (delta=5, eps=0.5)")
 def diatomic_contour(quick: bool, results: list[dict]) -> Output:
     import mpmath
-    from derive import singulant
-    from derive.diatomic import profiles as derived_profiles
+    from nanoptera.derive import singulant
+    from nanoptera.derive.diatomic import profiles as derived_profiles
     d_, e = 5.0, 0.5
     c = float(derived_profiles().c_eps(d_, e))
     start, x_end = mpmath.mpc(-1, np.pi / e), -6.0
@@ -477,7 +477,7 @@ def diatomic_contour(quick: bool, results: list[dict]) -> Output:
 @scene("diatomic-lambda", "f:Lambda", "diatomic",
        "partial values of Lambda_1- c^2/delta^(3/2) against j, Richardson limit, paper's 38.41")
 def diatomic_lambda(quick: bool, results: list[dict]) -> Output:
-    from derive import inner
+    from nanoptera.derive import inner
     est = inner.diatomic_lambda()
     parts = inner.diatomic_partial_lambdas(inner.diatomic_inner(), 150 if quick else 400, dps=40)
     j = np.arange(1, len(parts) + 1)
@@ -633,9 +633,9 @@ def _root_pattern(found: dict[float, list[float]]) -> str:
        "Lambda 38.389 vs 38.41, Lambda_1+ = -i Lambda_1-, e:ortho imaginary, inner series as |xibar| -> oo")
 def diatomic_discrepancies(quick: bool, results: list[dict]) -> Output:
     import mpmath
-    from derive import inner, singulant
-    from derive.diatomic import far_field, profiles
-    from derive.models import c, delta
+    from nanoptera.derive import inner, singulant
+    from nanoptera.derive.diatomic import far_field, profiles
+    from nanoptera.derive.models import c, delta
     lam = inner.diatomic_lambda()
     crossing = next(j for j, p in enumerate(lam.partials, 1) if float(p) < float(PAPER_LAMBDA))
     ff = far_field()

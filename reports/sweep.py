@@ -17,7 +17,7 @@ from typing import Callable
 
 from tqdm import tqdm
 
-from numerics.simulate import SimulationConfig
+from nanoptera.numerics.simulate import SimulationConfig
 
 from . import cache
 
@@ -66,7 +66,7 @@ def _profiles(cfg: SimulationConfig):
 
 
 def _timeseries(job: Job) -> dict:
-    from numerics.simulate import simulate
+    from nanoptera.numerics.simulate import simulate
     cfg = job.cfg
     p = _profiles(cfg)
     rec = simulate(cfg, p.u0, p.du0, p.v0, p.dv0, p.c, progress=False)

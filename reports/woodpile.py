@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from derive.woodpile import dispersion, numeric
-from numerics.driven import driven_tail_amplitude
-from numerics.measure import TailBranch, resonant_wavenumber
-from numerics.simulate import SimulationConfig
+from nanoptera.derive.woodpile import dispersion, numeric
+from nanoptera.numerics.driven import driven_tail_amplitude
+from nanoptera.numerics.measure import TailBranch, resonant_wavenumber
+from nanoptera.numerics.simulate import SimulationConfig
 
 from . import cache
 from .measurement import Profiles, run_measured

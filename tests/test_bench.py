@@ -6,9 +6,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from numerics.chains import Diatomic, Woodpile
-from numerics.simulate import Simulation
-from reports import bench, diatomic, woodpile
+from nanoptera.numerics.chains import Diatomic, Woodpile
+from nanoptera.numerics.simulate import Simulation
+from nanoptera.reports import bench, diatomic, woodpile
 
 D, E, H = 5.0, 0.5, 0.5  # the bench's easy diatomic case
 

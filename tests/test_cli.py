@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from reports.cli import main
+from nanoptera.reports.cli import main
 
 GOOD = ["--alpha", "1.5", "--delta", "5", "--eps", "0.3", "--eta", "0.2"]
 

@@ -13,12 +13,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from numerics import compiled
-from numerics.batch import Batch
-from numerics.chains import Diatomic, Woodpile
-from numerics.simulate import Simulation, SimulationConfig
-from reports import diatomic
-from reports.bench import wave
+from nanoptera.numerics import compiled
+from nanoptera.numerics.batch import Batch
+from nanoptera.numerics.chains import Diatomic, Woodpile
+from nanoptera.numerics.simulate import Simulation, SimulationConfig
+from nanoptera.reports import diatomic
+from nanoptera.reports.bench import wave
 
 needs_numba = pytest.mark.skipif(not compiled.available(), reason="numba (the 'fast' extra) is not installed")
 
@@ -59,7 +59,7 @@ def test_compiled_run_is_the_numpy_run_bit_for_bit(name, scheme, window):
 def test_compiled_force_is_the_numpy_kernel_with_open_bonds_and_columns(chain):
     """Random states with strains past the precompression (bonds open, ``[.]_+`` at zero) and the
     parameters as per-member columns, as a batch holds them."""
-    from numerics import _kernels
+    from nanoptera.numerics import _kernels
     x = np.random.default_rng(3).normal(scale=0.5, size=(2, 2, 16))
     assert np.any(x[0] > 0.05)  # some bonds of the second member are open
     code = compiled.WOODPILE if isinstance(chain, Woodpile) else compiled.DIATOMIC
@@ -124,7 +124,7 @@ def test_a_numba_that_will_not_import_leaves_every_run_on_numpy(tmp_path):
     numpy, not fail (a stand-in numba that raises, first on the path of a fresh interpreter)."""
     (tmp_path / "numba").mkdir()
     (tmp_path / "numba" / "__init__.py").write_text('raise ImportError("Numba needs NumPy 2.2 or less")\n')
-    code = ("from numerics import compiled; from numerics.chains import Woodpile; "
+    code = ("from nanoptera.numerics import compiled; from nanoptera.numerics.chains import Woodpile; "
             "print(compiled.available(), compiled.scheme_for('auto', Woodpile(1.5, 5.0, 1.0, 0.3), 'verlet', "
             "'double', None), compiled.describe())")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), os.getcwd()]))

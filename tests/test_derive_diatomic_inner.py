@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derive import inner
-from derive.inner import jj, vhat, xb
-from derive.models import c, delta, eps, xi
+from nanoptera.derive import inner
+from nanoptera.derive.inner import jj, vhat, xb
+from nanoptera.derive.models import c, delta, eps, xi
 
 PARAMS = [{delta: sp.Rational(13, 10), c: sp.Rational(19, 10)}, {delta: sp.Integer(7), c: sp.Rational(3, 5)}]
 

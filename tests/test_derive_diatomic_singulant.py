@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derive import singulant as S
-from derive.leading_order import derive_leading_order
-from derive.models import c, delta, diatomic, eps, xi
+from nanoptera.derive import singulant as S
+from nanoptera.derive.leading_order import derive_leading_order
+from nanoptera.derive.models import c, delta, diatomic, eps, xi
 
 PARAMS = [(5.0, 0.5), (3.0, 0.4), (15.0, 0.6)]
 

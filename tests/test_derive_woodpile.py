@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derive import inner, woodpile
-from derive.models import alpha, c, delta, eps, eta, k, xi
+from nanoptera.derive import inner, woodpile
+from nanoptera.derive.models import alpha, c, delta, eps, eta, k, xi
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +30,7 @@ def test_wave_speed(d):
 
 def test_kdv_balance_matches_printed_coefficients(d):
     """(1:kdv) in travelling-wave form: c_2 W'' = c0^2/12 W'''' - sigma W' W'' with 2R = 1."""
-    from derive.leading_order import W, c2, z
+    from nanoptera.derive.leading_order import W, c2, z
     c0sq = alpha * delta ** (alpha - 1)
     R = sp.Rational(1, 2)
     gamma_c0 = c0sq * R**2 / 6  # c_0 gamma = c_0^2 R^2 / 6
@@ -48,7 +48,7 @@ def test_singularity_and_local_behaviour(d):
 def test_late_order_balance(d):
     assert d.balance.beta_gap == 2  # beta_2 = beta_1 + 2, below (2:ansatz)
     chi_p = sp.Symbol("chip")
-    from derive.late_order import chi
+    from nanoptera.derive.late_order import chi
     eq = d.balance.singulant_equation.subs(chi(xi).diff(xi), chi_p)
     assert set(sp.solve(eq, chi_p)) == {sp.I * sp.sqrt(k) / c, -sp.I * sp.sqrt(k) / c}  # c^2 chi'^2 = -k
     assert same(d.singulant, sp.I * sp.sqrt(k) * (xi - sp.I * sp.pi / (2 * eps)) / c)  # (2:singulant)
@@ -87,7 +87,7 @@ def test_stokes_jump_and_amplitude(d):
 
 
 def test_optimal_truncation(d):
-    from derive.stokes import rho
+    from nanoptera.derive.stokes import rho
     # (e:optimal_result): N_opt = |chi|/(2 eta) + O(1)
     assert sp.limit(d.n_opt * eta / rho, eta, 0) == sp.Rational(1, 2)
 

@@ -3,11 +3,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derive import diatomic as D
-from derive.late_order import chi
-from derive.models import c, delta, eps, eta, xi
-from numerics.chains import Diatomic
-from numerics.integrators import SCHEMES
+from nanoptera.derive import diatomic as D
+from nanoptera.derive.late_order import chi
+from nanoptera.derive.models import c, delta, eps, eta, xi
+from nanoptera.numerics.chains import Diatomic
+from nanoptera.numerics.integrators import SCHEMES
 
 
 @pytest.fixture(scope="module")

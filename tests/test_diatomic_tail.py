@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from reports import antiresonance, diatomic
+from nanoptera.reports import antiresonance, diatomic
 
 CASE = dict(delta_=5.0, eps_=0.5, eta_=0.45)
 

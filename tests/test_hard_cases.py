@@ -4,11 +4,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from numerics.chains import Woodpile
-from numerics.integrators import SCHEMES
-from numerics.measure import measure_pulse, measure_tail
-from numerics.simulate import Simulation, SimulationConfig
-from reports.woodpile import optical_crossing, predict, profiles, simulate_and_measure
+from nanoptera.numerics.chains import Woodpile
+from nanoptera.numerics.integrators import SCHEMES
+from nanoptera.numerics.measure import measure_pulse, measure_tail
+from nanoptera.numerics.simulate import Simulation, SimulationConfig
+from nanoptera.reports.woodpile import optical_crossing, predict, profiles, simulate_and_measure
 
 A, D, E, K = 1.5, 5.0, 0.3, 1.0
 ETA_SMALL = 0.06  # formula tail ~1e-17 of a pulse of strain ~0.3: below double round-off

@@ -5,14 +5,14 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from derive.woodpile import numeric
-from numerics.batch import Batch, check_members
-from numerics.chains import Woodpile
-from numerics.integrators import (SCHEMES, SPLITTINGS, STORMER_VERLET, YOSHIDA4, Counter, force_for,
+from nanoptera.derive.woodpile import numeric
+from nanoptera.numerics.batch import Batch, check_members
+from nanoptera.numerics.chains import Woodpile
+from nanoptera.numerics.integrators import (SCHEMES, SPLITTINGS, STORMER_VERLET, YOSHIDA4, Counter, force_for,
                                   solve_ivp_scheme, stability_limit)
-from numerics.simulate import Simulation, SimulationConfig, time_step
-from reports import diatomic
-from reports.woodpile import profiles
+from nanoptera.numerics.simulate import Simulation, SimulationConfig, time_step
+from nanoptera.reports import diatomic
+from nanoptera.reports.woodpile import profiles
 
 A, D, E, H, K = 1.5, 5.0, 0.3, 0.4, 1.0
 ORDER = {name: split.order for name, split in SPLITTINGS.items()}

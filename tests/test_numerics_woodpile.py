@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from derive.woodpile import numeric
-from numerics.chains import Woodpile, contact
-from numerics.driven import driven_tail_amplitude
-from numerics.integrators import SCHEMES
+from nanoptera.derive.woodpile import numeric
+from nanoptera.numerics.chains import Woodpile, contact
+from nanoptera.numerics.driven import driven_tail_amplitude
+from nanoptera.numerics.integrators import SCHEMES
 
 A, D, E, H, K = 1.5, 5.0, 0.3, 0.4, 1.0
 

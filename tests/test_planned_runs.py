@@ -7,11 +7,11 @@ itself; the domain it picks against the tail segment's geometry.
 import numpy as np
 import pytest
 
-from numerics.integrators import SCHEMES
-from numerics.measure import SEGMENT_SITES, smallest_domain, tail_segment
-from numerics.simulate import Simulation, SimulationConfig
-from reports import measurement
-from reports.woodpile import candidates as woodpile_candidates, profiles, simulate_and_measure
+from nanoptera.numerics.integrators import SCHEMES
+from nanoptera.numerics.measure import SEGMENT_SITES, smallest_domain, tail_segment
+from nanoptera.numerics.simulate import Simulation, SimulationConfig
+from nanoptera.reports import measurement
+from nanoptera.reports.woodpile import candidates as woodpile_candidates, profiles, simulate_and_measure
 
 A, D, E, H, K = 1.5, 10.0, 0.3, 0.25, 1.0  # a tail of ~4e-4, far above its floor
 PLANNED = measurement.PLANNED_START

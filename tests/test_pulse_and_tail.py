@@ -7,10 +7,10 @@ the record (``numerics.measure.measure_tail_sites`` uses no pulse position and n
 import numpy as np
 import pytest
 
-from numerics.measure import frame, measure_tail, measure_tail_sites
-from numerics.simulate import PulseLocator, Record, SimulationConfig
-from reports import antiresonance, diatomic, woodpile
-from reports.measurement import _start
+from nanoptera.numerics.measure import frame, measure_tail, measure_tail_sites
+from nanoptera.numerics.simulate import PulseLocator, Record, SimulationConfig
+from nanoptera.reports import antiresonance, diatomic, woodpile
+from nanoptera.reports.measurement import _start
 
 WOODPILE = dict(alpha=1.5, delta=5.0, eps=0.3, eta=0.2)  # a tail of ~7e-6 far above its floor (~1e-9)
 DIATOMIC = dict(delta_=5.0, eps_=0.5)
@@ -109,8 +109,8 @@ def test_cache_key_covers_the_locator_and_both_measurements():
     import inspect
     from pathlib import Path
 
-    from numerics.measure import measure_tail_sites
-    from reports import cache, measurement
+    from nanoptera.numerics.measure import measure_tail_sites
+    from nanoptera.reports import cache, measurement
 
     hashed = {p.resolve() for pattern in cache.SOURCES for p in cache.ROOT.glob(pattern)}
     for code in (PulseLocator, measure_tail, measure_tail_sites, measurement.run_to_target, diatomic.simulate_and_measure):

@@ -8,9 +8,9 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 import sympy as sp
 
-from numerics import compiled
-from reports import latex, scenes
-from reports.sweep import Pool
+from nanoptera.numerics import compiled
+from nanoptera.reports import latex, scenes
+from nanoptera.reports.sweep import Pool
 
 NO_RUNS = ["woodpile-derivation", "woodpile-coefficients", "diatomic-coefficients", "diatomic-singularities"]
 
@@ -41,7 +41,7 @@ def test_full_woodpile_grid_is_the_papers():
 
 
 def test_above_band_grid_puts_the_resonance_above_the_edge():
-    from derive.woodpile import dispersion
+    from nanoptera.derive.woodpile import dispersion
     g = next(g for g in scenes.WOODPILE_GRIDS if g.above)
     for j in scenes.woodpile_jobs(g, quick=False):
         c = j.cfg
@@ -53,7 +53,7 @@ def test_above_band_grid_puts_the_resonance_above_the_edge():
 
 
 def test_equations_are_printed_by_sympy_with_the_papers_label():
-    from derive.woodpile import derive
+    from nanoptera.derive.woodpile import derive
     steps = derive().steps()
     text = latex.equations(steps, "t")
     label, _, expr = next(s for s in steps if s[0] == "e:woodpile_sn")
@@ -63,8 +63,8 @@ def test_equations_are_printed_by_sympy_with_the_papers_label():
 
 def test_woodpile_scenes_never_trigger_the_diatomic_derivation(tmp_path):
     code = ("from concurrent.futures import ThreadPoolExecutor\n"
-            "from reports import scenes\nfrom reports.sweep import Pool\n"
-            "from derive import diatomic, inner\n"
+            "from nanoptera.reports import scenes\nfrom nanoptera.reports.sweep import Pool\n"
+            "from nanoptera.derive import diatomic, inner\n"
             "for n in ('woodpile-derivation', 'woodpile-coefficients'):\n"
             "    scenes.build(n, True, Pool(executor=ThreadPoolExecutor(1)), progress=False)\n"
             "assert diatomic.derive.cache_info().currsize == 0\n"
@@ -75,7 +75,7 @@ def test_woodpile_scenes_never_trigger_the_diatomic_derivation(tmp_path):
 
 
 def test_a_scene_whose_runs_are_cached_runs_none(monkeypatch):
-    from reports import sweep
+    from nanoptera.reports import sweep
     calls = []
     monkeypatch.setitem(sweep.TASKS, "echo", lambda job: calls.append(1) or {"eta": job.cfg.eta})
     job = sweep.Job("echo", scenes.SimulationConfig(1.5, 5.0, 0.3, 0.2))
@@ -90,7 +90,7 @@ def test_a_scene_whose_runs_are_cached_runs_none(monkeypatch):
 
 @pytest.mark.skipif(not (shutil.which("latexmk") or shutil.which("pdflatex")), reason="no LaTeX installed")
 def test_report_compiles_without_errors():
-    from reports.report import write_report
+    from nanoptera.reports.report import write_report
     with ThreadPoolExecutor(1) as ex:
         rep = write_report(True, Pool(executor=ex), progress=False, names=NO_RUNS)
     assert rep.pdf is not None and rep.pdf.exists(), rep.message
@@ -104,7 +104,7 @@ def test_report_compiles_without_errors():
 
 @pytest.mark.slow
 def test_quick_report_end_to_end():
-    from reports.report import write_report
+    from nanoptera.reports.report import write_report
     with Pool() as pool:
         rep = write_report(True, pool, progress=False)
     if shutil.which("latexmk") or shutil.which("pdflatex"):

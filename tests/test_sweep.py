@@ -5,9 +5,9 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from numerics.simulate import SimulationConfig
-from reports import cache, sweep
-from reports.sweep import Job, Pool
+from nanoptera.numerics.simulate import SimulationConfig
+from nanoptera.reports import cache, sweep
+from nanoptera.reports.sweep import Job, Pool
 
 TINY = dict(sites=512, t_final=100.0, t_max=100.0)  # a few seconds: too short to resolve a tail
 

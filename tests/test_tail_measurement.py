@@ -1,8 +1,8 @@
 """The measured tail against an independent converged computation, and the formula's ratio recorded."""
 import pytest
 
-from numerics.simulate import SimulationConfig
-from reports.woodpile import simulate_and_measure
+from nanoptera.numerics.simulate import SimulationConfig
+from nanoptera.reports.woodpile import simulate_and_measure
 
 CASE = dict(alpha=1.5, delta=5.0, eps=0.3, eta=0.2, k=1.0)  # sqrt(k)/eta = 5 above the acoustic band edge 3.7
 
@@ -59,8 +59,8 @@ def test_spectral_fit_recovers_a_synthetic_tail(spacing):
     A, q and phi. Independent of the simulator: the record is written down directly."""
     import numpy as np
 
-    from numerics.measure import frame, measure_tail
-    from numerics.simulate import Record
+    from nanoptera.numerics.measure import frame, measure_tail
+    from nanoptera.numerics.simulate import Record
 
     L, speed, A, q, phi = 1024, 1.8, 3e-6, 2.85, 0.7
     sites = np.arange(spacing - 1, L, spacing, dtype=float)
