@@ -2,13 +2,15 @@
 
 A :class:`Simulation` can be advanced more than once, so a run can be extended until its tail
 is steady. It records, every ``sample_dt``, the chain's tail signal and the pulse position; the
-last full state is kept for the pulse-profile fit.
+last full state is kept for the pulse-profile fit. Its stepping, sampling and counting are those of
+:class:`Run`, which a :class:`~numerics.batch.Batch` of runs shares: a run is a batch of one.
 """
 from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass, field, replace
 from functools import partial
+from typing import Callable, Self
 
 import numpy as np
 from tqdm import tqdm
@@ -27,7 +29,7 @@ class SimulationConfig:
     forces the time step (it must divide ``sample_dt`` and be stable, see :func:`time_step`); ``rtol``
     sets the tolerance of the ``solve_ivp`` schemes (``atol = rtol/100``). ``target``, when given, is
     the relative error the measured tail amplitude must reach: the run is then planned from it
-    (``reports.measurement.run_to_target``: ``sites``, ``dt_per_period`` and ``t_final`` are where
+    (:meth:`numerics.control.RunController.run_to_target`: ``sites``, ``dt_per_period`` and ``t_final`` are where
     the plan starts). ``precision`` is the state's float type: ``"longdouble"`` (numpy's extended
     type, 64-bit mantissa on x86) lowers the round-off floor of a tail, at the cost of scalar
     arithmetic; fixed-step schemes only. The recorded signals are kept in double. ``kernel`` picks
@@ -213,85 +215,148 @@ def scheme_for(cfg: SimulationConfig, chain: Woodpile | Diatomic, window: Moving
     return SCHEMES[cfg.integrator]
 
 
-@dataclass
-class Simulation:
-    """A run in progress: state, time step, window and what has been recorded so far."""
+Wave = tuple[Profile, Profile, Profile, Profile, float]  # u0, du0, v0, dv0, c of one run
 
-    cfg: SimulationConfig
+
+@dataclass
+class Run:
+    """Runs in progress on one state ``x[2, ..., C]`` (the chains' layout, :mod:`numerics.chains`):
+    a :class:`Simulation` has no axis between the rows and the cells, a
+    :class:`~numerics.batch.Batch` one axis of members.
+
+    What a single run and a batch do is here, once: the steps (``scheme``, with ``cfg``'s
+    ``sample_dt`` and window, at ``dt``), the moving window about each member's strain minimum, the
+    samples (each member's tail signal, :class:`PulseLocator` track and ``minimum`` track), the
+    count of steps and, on ``counter``, of force evaluations (one evaluation covers every member),
+    and the records. The members share ``cfg``'s stepping and differ only in their chain's
+    parameters, which ``chain`` holds as columns ``(B, 1)`` where they differ."""
+
+    cfgs: list[SimulationConfig]
     chain: Woodpile | Diatomic
     x: np.ndarray
     p: np.ndarray
     dt: float
+    counter: Counter
+    moving_window: MovingWindow
+    scheme: Scheme
+    locators: list[PulseLocator]  # one per member, from its own pulse's width
     times: list = field(default_factory=list)
     signal: list = field(default_factory=list)
     pulse: list = field(default_factory=list)
     minimum: list = field(default_factory=list)
     steps: int = 0
     wall_s: float = 0.0
-    counter: Counter | None = None
-    moving_window: MovingWindow | None = None
     a: np.ndarray | None = None  # the force at x, carried from one sample to the next
-    scheme: Scheme | None = None
-    locator: PulseLocator | None = None
+
+    @classmethod
+    def _from_waves(cls, cfgs: list[SimulationConfig], waves: list[Wave], chain: Woodpile | Diatomic,
+                    stack: Callable[[list[np.ndarray]], np.ndarray]) -> Self:
+        """Each member from its leading-order wave at ``M/4``, in its precision (:func:`state_type`),
+        its states put together by ``stack``; ``dt`` is the smallest of the members'
+        (:func:`time_step`), which divides ``sample_dt`` since each is ``sample_dt`` over an integer."""
+        cfg, M = cfgs[0], cfgs[0].sites
+        lattices = [c.lattice() for c in cfgs]
+        lattices[0].cells(M)  # refuses a domain the chain cannot fill (an odd diatomic M)
+        states = [[y.astype(state_type(c)) for y in lattice.initial_state(*w, M, M / 4)]
+                  for lattice, c, w in zip(lattices, cfgs, waves)]
+        dt = min(time_step(lattice, c, float(np.max(np.abs(x)))) for lattice, c, (x, _) in zip(lattices, cfgs, states))
+        window = MovingWindow(M, lattices[0].sites(M))
+        run = cls(cfgs, chain, stack([x for x, _ in states]), stack([p for _, p in states]), dt,
+                  force_for(chain, cfg.integrator), window, scheme_for(cfg, chain, window),
+                  [PulseLocator.for_strain(lattice.strain(x)[1]) for lattice, (x, _) in zip(lattices, states)])
+        run._sample(0.0)
+        return run
+
+    @property
+    def cfg(self) -> SimulationConfig:
+        """The configuration whose stepping the members share (the first member's)."""
+        return self.cfgs[0]
+
+    @property
+    def size(self) -> int:
+        """The number of members."""
+        return len(self.cfgs)
+
+    @property
+    def t(self) -> float:
+        """The time of the last sample."""
+        return self.times[-1]
+
+    def _sample(self, t: float) -> None:
+        """Record, at time ``t``, each member's tail signal and its pulse tracks, unwrapped."""
+        positions, strain = self.chain.strain(self.x)
+        last = (self.pulse[-1], self.minimum[-1]) if self.pulse else (None, None)
+        rows = strain.reshape(-1, strain.shape[-1])
+        located = np.array([locate(positions, s) for locate, s in zip(self.locators, rows)])
+        located = located.reshape(strain.shape[:-1])[()]  # one run's a scalar: cheaper to unwrap than a 0-d array
+        self.times.append(t)
+        self.signal.append(self.chain.tail_signal(self.x)[1].astype(float))
+        self.pulse.append(unwrap(located, last[0], self.cfg.sites))
+        self.minimum.append(unwrap(positions[np.argmin(strain, axis=-1)], last[1], self.cfg.sites))
+
+    def _window(self, xs: np.ndarray, ps: np.ndarray) -> None:
+        """Each member's window (e:window) about its own strain minimum."""
+        positions, strain = self.chain.strain(xs)
+        w = self.moving_window(positions[np.argmin(strain, axis=-1)])
+        xs *= w
+        ps *= w
+
+    def advance(self, duration: float, progress: bool = False) -> None:
+        """Integrate every member ``duration`` more time units, sampling every ``sample_dt``; with
+        ``progress``, a progress bar on stderr (shown once an advance has taken 3 s)."""
+        cfg = self.cfg
+        hook = self._window if cfg.window else None
+        n = int(round(duration / cfg.sample_dt))
+        start = time.perf_counter()
+        with tqdm(total=n, desc=f"simulate {cfg.chain} {cfg.integrator}", unit="sample",
+                  disable=not progress, delay=3.0, leave=False) as bar:
+            for _ in range(n):
+                self.x, self.p, _, self.a = self.scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt,
+                                                        hook, a=self.a)
+                self.steps += int(round(cfg.sample_dt / self.dt))
+                if not np.all(np.isfinite(self.x)):
+                    bad = np.flatnonzero(~np.all(np.isfinite(self.x), axis=(0, -1)))
+                    members = f" of members {bad.tolist()}" if self.x.ndim > 2 else ""
+                    raise FloatingPointError(f"non-finite state{members} by t = {self.t + cfg.sample_dt:.4g}: "
+                                             "the time step is unstable")
+                self._sample(self.t + cfg.sample_dt)
+                bar.update()
+        self.wall_s += time.perf_counter() - start
+
+    def records(self) -> list[Record]:
+        """One record per member; ``force_evals`` counts evaluations of the whole state (each covers
+        every member) and ``wall_s`` is the member's share, the wall time over :attr:`size`."""
+        n, samples = self.size, len(self.times)
+        sites = self.chain.tail_signal(self.x)[0]
+        strain_sites, strain = self.chain.strain(self.x)
+        strain = strain.reshape(n, -1)
+        signal = np.array(self.signal).reshape(samples, n, -1)
+        pulse, minimum = (np.reshape(track, (samples, n)) for track in (self.pulse, self.minimum))
+        times = np.array(self.times)
+        return [Record(times, signal[:, b], sites, pulse[:, b], strain_sites, strain[b].astype(float),
+                       self.cfg.sites, self.dt, self.steps, self.counter.calls, self.wall_s / n, minimum[:, b])
+                for b in range(n)]
+
+
+class Simulation(Run):
+    """One run in progress, a :class:`Run` of one member: state ``x[2, C]``, time step, window and
+    what has been recorded so far."""
 
     @classmethod
     def start(cls, cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0: Profile,
               c: float) -> "Simulation":
         """Leading-order travelling wave (generated ``u0``, ``v0`` and derivatives) at ``M/4``."""
-        chain = cfg.lattice()
-        chain.cells(cfg.sites)
-        x, p = (y.astype(state_type(cfg)) for y in chain.initial_state(u0, du0, v0, dv0, c, cfg.sites, cfg.sites / 4))
-        dt = time_step(chain, cfg, float(np.max(np.abs(x))))
-        window = MovingWindow(cfg.sites, chain.sites(cfg.sites))
-        sim = cls(cfg, chain, x, p, dt, counter=force_for(chain, cfg.integrator), moving_window=window,
-                  scheme=scheme_for(cfg, chain, window), locator=PulseLocator.for_strain(chain.strain(x)[1]))
-        sim._sample(0.0)
-        return sim
-
-    @property
-    def t(self) -> float:
-        return self.times[-1]
-
-    def _sample(self, t: float) -> None:
-        positions, strain = self.chain.strain(self.x)
-        last = (self.pulse[-1], self.minimum[-1]) if self.pulse else (None, None)
-        self.times.append(t)
-        self.signal.append(self.chain.tail_signal(self.x)[1].astype(float))
-        self.pulse.append(unwrap(self.locator(positions, strain), last[0], self.cfg.sites))
-        self.minimum.append(unwrap(float(positions[np.argmin(strain)]), last[1], self.cfg.sites))
-
-    def _window(self, xs: np.ndarray, ps: np.ndarray) -> None:
-        pos, strain = self.chain.strain(xs)
-        w = self.moving_window(pos[np.argmin(strain)])
-        xs *= w
-        ps *= w
+        return cls._from_waves([cfg], [(u0, du0, v0, dv0, c)], cfg.lattice(), lambda states: states[0])
 
     def advance(self, duration: float, progress: bool = True) -> None:
-        """Integrate ``duration`` more time units, sampling every ``sample_dt``."""
-        cfg = self.cfg
-        hook = self._window if cfg.window else None
-        n = int(round(duration / cfg.sample_dt))
-        start = time.perf_counter()
-        bar = tqdm(total=n, desc=f"simulate {cfg.chain} {cfg.integrator}", unit="sample",
-                   disable=not progress, delay=3.0, leave=False)
-        for _ in range(n):
-            self.x, self.p, _, self.a = self.scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook,
-                                                    a=self.a)
-            self.steps += int(round(cfg.sample_dt / self.dt))
-            if not np.all(np.isfinite(self.x)):
-                raise FloatingPointError(f"non-finite state by t = {self.t + cfg.sample_dt:.4g}: "
-                                         "the time step is unstable")
-            self._sample(self.t + cfg.sample_dt)
-            bar.update()
-        bar.close()
-        self.wall_s += time.perf_counter() - start
+        """Integrate ``duration`` more time units, sampling every ``sample_dt``; a progress bar on
+        stderr unless ``progress`` is false (:meth:`Run.advance`)."""
+        super().advance(duration, progress)
 
     def record(self) -> Record:
-        sites = self.chain.tail_signal(self.x)[0]
-        strain_sites, strain = self.chain.strain(self.x)
-        return Record(np.array(self.times), np.array(self.signal), sites, np.array(self.pulse),
-                      strain_sites, strain.astype(float), self.cfg.sites, self.dt, self.steps,
-                      self.counter.calls, self.wall_s, np.array(self.minimum))
+        """What the run has recorded."""
+        (record,) = self.records()
+        return record
 
 
 def simulate(cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0: Profile, c: float,
