@@ -1,6 +1,6 @@
 """The fixed-step splittings compiled with numba: a whole span of steps in one call.
 
-A numpy step is ~12 passes over the state (:data:`reports.bench.PASSES_PER_SITE`), each a call with
+A numpy step is ~12 passes over the state (counted in ``nanoptera bench``), each a call with
 ~1 us of overhead, so a run of a few hundred sites spends most of its time in the calls, and even
 a batch spends it streaming arrays through the cache pass after pass. Here one compiled loop does a
 span's steps (kick, drift, window, force, kick ...) cell by cell.

@@ -1,21 +1,22 @@
-"""Run a chain from its leading order until the tail is measured to what a scene needs.
+"""The run controller: a chain run from its leading order until its tail is measured to what is asked.
 
 A run either keeps its configuration's domain and step and is extended until its tail is steady
-(:func:`run_until_steady`), or, given an accuracy target, is planned from it: domain, time step and
-run length are each grown until their error estimate fits its share of the target
-(:func:`run_to_target`). Shared by the woodpile and the diatomic chain: the chain-specific parts
-(generated profiles, the leading-order strain model, the candidate tail wavenumbers) are passed in.
+(:meth:`RunController.run_until_steady`), or, given an accuracy target, is planned from it: domain,
+time step and run length are each grown until their error estimate fits its share of the target
+(:meth:`RunController.run_to_target`). One controller serves one wave of one chain: what is
+chain-specific (the generated profiles, the leading-order strain model, the tail's dispersion branch)
+is handed to it, so it knows nothing of SymPy or of which chain it runs.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from typing import Callable
 
-from nanoptera.numerics.chains import Profile
-from nanoptera.numerics.integrators import SPLITTINGS
-from nanoptera.numerics.measure import (PulseMeasurement, SiteTailMeasurement, TailBranch, TailMeasurement, measure_pulse,
-                              measure_tail, measure_tail_sites, smallest_domain, tail_segment)
-from nanoptera.numerics.simulate import Record, Simulation, SimulationConfig
+from .chains import Profile
+from .integrators import SPLITTINGS
+from .measure import (PulseMeasurement, SiteTailMeasurement, TailBranch, TailMeasurement, measure_pulse,
+                      measure_tail, measure_tail_sites, smallest_domain, tail_segment)
+from .simulate import Record, Simulation, SimulationConfig
 
 
 @dataclass(frozen=True)
@@ -46,7 +47,6 @@ MAX_REFINEMENTS = 3  # time-step halvings a planned run may take
 # start-up's tail has not yet left the segment, see first_check) and the smallest domain that holds
 # the tail segment (sites = 0: no larger starting domain asked for)
 PLANNED_START = {"integrator": "blanes_moan4", "dt_per_period": 3.0, "t_final": 400.0, "sites": 0}
-FIGURE_TARGET = 1e-2  # tail-amplitude error of a figure's run: 1% is a twentieth of a marker on its log axis
 
 
 @dataclass(frozen=True)
@@ -128,70 +128,175 @@ class Measured:
         return self.tail.resolved and within and self.agree
 
 
-Candidates = TailBranch
+class RunController:
+    """Runs of one wave of one chain, measured and controlled to what is asked of them.
 
+    Holds what every step of a run needs: the wave's ``profiles`` (leading order, strain model, how
+    its tail is measured), the tail's dispersion ``branch`` (its candidate wavenumbers at a pulse
+    speed, its group velocity) and whether to show ``progress``. A planned run records every trial
+    it makes (domain, steps a period, run length, amplitude, floor) in :attr:`trials`.
+    """
 
-def _start(cfg: SimulationConfig, prof: Profiles) -> Simulation:
-    return Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
+    def __init__(self, profiles: Profiles, branch: TailBranch, progress: bool = True):
+        self.prof = profiles
+        self.branch = branch
+        self.progress = progress
+        self.trials: list[dict] = []
+        self._planning = False
 
+    def run(self, cfg: SimulationConfig) -> Measured:
+        """:meth:`run_to_target` when ``cfg.target`` is set, else :meth:`run_until_steady`."""
+        return self.run_until_steady(cfg) if cfg.target is None else self.run_to_target(cfg)
 
-def _measure(sim: Simulation, prof: Profiles, candidates: Candidates, fraction: float = 1.0,
-             log: list | None = None) -> tuple[PulseMeasurement, TailMeasurement]:
-    """Pulse and tail of ``sim`` so far (of its first ``fraction`` for the tail); ``log`` collects
-    the trial (domain, steps a period, run length, amplitude, floor)."""
-    rec = sim.record()
-    pulse = measure_pulse(rec, prof.strain, sim.cfg.eps)
-    tail = measure_tail(rec.until(fraction) if fraction < 1 else rec, candidates(pulse.speed), pulse.speed,
-                        prof.width, sim.chain.tail_to_v, prof.settle, prof.bandwidth)
-    if log is not None and fraction == 1.0:
-        log.append({"sites": sim.cfg.sites, "dt_per_period": sim.cfg.dt_per_period, "t": sim.t,
-                    "amplitude_v": tail.amplitude_v, "noise_floor": tail.noise_floor, "wall_s": sim.wall_s})
-    return pulse, tail
+    def start(self, cfg: SimulationConfig) -> Simulation:
+        prof = self.prof
+        return Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
+
+    def measure(self, sim: Simulation, fraction: float = 1.0) -> tuple[PulseMeasurement, TailMeasurement]:
+        """Pulse and tail of ``sim`` so far (of its first ``fraction`` for the tail); a planned run's
+        whole-run measurement is a trial (:attr:`trials`)."""
+        rec, prof = sim.record(), self.prof
+        pulse = measure_pulse(rec, prof.strain, sim.cfg.eps)
+        tail = measure_tail(rec.until(fraction) if fraction < 1 else rec, self.branch(pulse.speed), pulse.speed,
+                            prof.width, sim.chain.tail_to_v, prof.settle, prof.bandwidth)
+        if self._planning and fraction == 1.0:
+            self.trials.append({"sites": sim.cfg.sites, "dt_per_period": sim.cfg.dt_per_period, "t": sim.t,
+                                "amplitude_v": tail.amplitude_v, "noise_floor": tail.noise_floor,
+                                "wall_s": sim.wall_s})
+        return pulse, tail
+
+    def sites(self, sim: Simulation) -> SiteTailMeasurement | None:
+        """The second measurement of ``sim``'s tail (:func:`~numerics.measure.measure_tail_sites`), None
+        where the averaged part of the run is too short for a site's whole pass through the segment."""
+        prof = self.prof
+        try:
+            return measure_tail_sites(sim.record(), self.branch, prof.width, sim.chain.tail_to_v, prof.settle,
+                                      prof.bandwidth)
+        except ValueError:
+            return None
+
+    def extend_until_steady(self, sim: Simulation, tolerance: float, dt_error: float | None = None,
+                            measured: tuple[PulseMeasurement, TailMeasurement] | None = None) -> Measured:
+        """Extend ``sim`` by a third of its length while its tail is resolved but not steady to
+        ``tolerance``, or unresolved (a longer average lowers the floor, and the start-up's tail leaves
+        the segment), as long as the run stays within ``t_max``. Steady: the amplitude of the whole run
+        against that of its first 3/4, which after an extension by a third is the run measured before
+        it (before the first extension, the run cut at 3/4). ``measured``: ``sim``'s pulse and tail as
+        they stand, when already measured. The result carries the second measurement of the tail and
+        why the run stopped."""
+        cfg = sim.cfg
+        pulse, tail = measured or self.measure(sim)
+        before = self.measure(sim, 0.75)[1]
+        while True:
+            change = _relative(before, tail)
+            steady = tail.resolved and change < tolerance
+            m = Measured(cfg, sim.record(), pulse, tail, sim.t, change, dt_error, tuple(self.trials),
+                         self.sites(sim) if steady else None)
+            done = steady and m.agree  # a longer run averages both measurements further
+            if done or 4 * sim.t / 3 > cfg.t_max + 1e-9:
+                return replace(m, sites=m.sites or self.sites(sim), stopped=_stop_reason(m, steady, done))
+            sim.advance(sim.t / 3, self.progress)
+            before, (pulse, tail) = tail, self.measure(sim)
+
+    def run_until_steady(self, cfg: SimulationConfig) -> Measured:
+        """Run ``t_final``, then extend until the tail is steady to ``STEADY_CHANGE`` (an unplanned run:
+        fixed domain and step)."""
+        self.trials, self._planning = [], False
+        sim = self.start(cfg)
+        sim.advance(cfg.t_final, self.progress)
+        return self.extend_until_steady(sim, STEADY_CHANGE)
+
+    def converge_time_step(self, sim: Simulation) -> tuple[Simulation, float, bool, tuple]:
+        """Check ``sim``'s step against a run of the same length at twice as many steps a period: the
+        time-step error of the coarser is ``|A_h - A_{h/2}| 2^p / (2^p - 1)`` (order ``p``, Richardson).
+        While it exceeds its share of the target the finer run goes on as the main one and is itself
+        checked against a step halved again. The tail's time-step error is set by dispersion of pulse
+        and tail, present from the start, so a check on the first part of a run stands for all of it.
+        Returns the run, the error, whether the check saw a tail (both runs resolved), and the run's
+        pulse and tail measurements."""
+        order = SPLITTINGS[sim.cfg.integrator].order
+        coarse = self.measure(sim)
+        for _ in range(MAX_REFINEMENTS + 1):
+            fine = self.start(replace(sim.cfg, dt_per_period=2 * sim.cfg.dt_per_period))
+            fine.advance(sim.t, self.progress)
+            finer = self.measure(fine)
+            a, b = coarse[1], finer[1]
+            error = _relative(a, b) * 2**order / (2**order - 1)
+            seen = a.resolved and b.resolved
+            if error <= BUDGET["time_step"] * sim.cfg.target or not seen:
+                return sim, error, seen, coarse
+            sim, coarse = fine, finer
+        return sim, error, seen, coarse
+
+    def first_check(self, cfg: SimulationConfig) -> float:
+        """When a planned run is first measured: ``cfg.t_final``, or later, once the tail in the averaged
+        samples was all emitted after the start-up.
+
+        Tail emitted at time ``tau`` falls back from the pulse at ``drift = c - v_g`` (the group velocity
+        of the tail's branch at its wavenumber, :meth:`TailBranch.drift`), so at time ``t`` it sits at
+        ``zeta = -drift (t - tau)``. The samples averaged at a check at ``T`` are those after
+        ``settle T``, and the segment reaches back to ``lo``: the oldest tail they hold was emitted at
+        ``settle T - |lo| / drift``. The start-up is taken as the first ``|lo| / drift`` time units, the
+        time its own tail needs to cross the segment (the leading order relaxes to the lattice's wave
+        while it radiates, at a rate that is the chain's, not the segment's; taking the crossing time is
+        the conservative end), so ``T >= 2 |lo| / (drift settle)``."""
+        lo = tail_segment(cfg.sites, self.prof.width, bool(self.prof.bandwidth))[0]
+        drift = self.branch.drift(self.prof.c)
+        if drift <= 0:  # the tail keeps up with the pulse: it never leaves, only the run budget bounds the wait
+            return cfg.t_max
+        return max(cfg.t_final, 2 * abs(lo) / (drift * self.prof.settle))
+
+    def planned_run(self, cfg: SimulationConfig) -> Measured:
+        """One domain of :meth:`run_to_target`: to :meth:`first_check`, the time-step check, then the
+        extension; a tail that only appeared during the extension has its step checked again on the
+        whole run."""
+        sim = self.start(cfg)
+        sim.advance(min(self.first_check(cfg), cfg.t_max), self.progress)
+        sim, dt_error, seen, measured = self.converge_time_step(sim)
+        tolerance = BUDGET["run_length"] * cfg.target
+        m = self.extend_until_steady(sim, tolerance, dt_error, measured)
+        if m.tail.resolved and not seen:
+            again = self.start(m.cfg)  # a fresh run of m's configuration to its length (m keeps no state)
+            again.advance(m.t_run, self.progress)
+            sim, dt_error, _, measured = self.converge_time_step(again)
+            m = self.extend_until_steady(sim, tolerance, dt_error, measured)
+        return m
+
+    def run_to_target(self, cfg: SimulationConfig) -> Measured:
+        """A run planned from ``cfg.target``, the relative error allowed in the tail amplitude.
+
+        Domain: from ``cfg.sites`` (at least the smallest whose tail segment holds
+        ``numerics.measure.SEGMENT_SITES``), doubled while a resolved tail misses the target with its
+        noise floor over its share, up to ``MAX_SITES`` (a doubling restarts the run: the floor estimate
+        scatters by ~2x between checks, so it is not grown for a floor that still fits the target).
+        Time step: :meth:`converge_time_step`. Run length: extended until the amplitude is steady to its
+        share of the target (:meth:`extend_until_steady`). The shares are ``BUDGET``; the run's
+        :attr:`Measured.error` adds the three estimates, and :attr:`Measured.plan` lists every trial.
+        """
+        if cfg.integrator not in SPLITTINGS:
+            raise ValueError(f"a planned run needs a fixed-step scheme, not {cfg.integrator!r}")
+        if not 0 < cfg.target < 1:
+            raise ValueError(f"a target is a relative error in (0, 1), not {cfg.target!r}")
+        sites = max(cfg.sites, smallest_domain(self.prof.width, bool(self.prof.bandwidth)))
+        sites += sites % 2  # the diatomic chain needs an even number of particles
+        self.trials, self._planning = [], True
+        while True:
+            m = self.planned_run(replace(cfg, sites=sites))
+            # a longer segment lowers a resolved tail's floor (an unresolved one has had its run extended):
+            # grown only when the run misses its target and the floor is over its share
+            floor_bound = m.tail.resolved and not m.converged and m.floor_error > BUDGET["floor"] * cfg.target
+            if not floor_bound or 2 * sites > MAX_SITES:
+                return m
+            sites *= 2
 
 
 def _relative(a: TailMeasurement, b: TailMeasurement) -> float:
     return abs(a.amplitude_v - b.amplitude_v) / max(b.amplitude_v, 1e-300)
 
 
-def _sites(sim: Simulation, prof: Profiles, candidates: Candidates) -> SiteTailMeasurement | None:
-    """The second measurement of ``sim``'s tail (``numerics.measure.measure_tail_sites``), None where
-    the averaged part of the run is too short for a site's whole pass through the segment."""
-    try:
-        return measure_tail_sites(sim.record(), candidates, prof.width, sim.chain.tail_to_v, prof.settle,
-                                  prof.bandwidth)
-    except ValueError:
-        return None
-
-
-def extend_until_steady(sim: Simulation, prof: Profiles, candidates: Candidates, tolerance: float,
-                        progress: bool = True, dt_error: float | None = None, log: list | None = None,
-                        measured: tuple[PulseMeasurement, TailMeasurement] | None = None) -> Measured:
-    """Extend ``sim`` by a third of its length while its tail is resolved but not steady to
-    ``tolerance``, or unresolved (a longer average lowers the floor, and the start-up's tail leaves
-    the segment), as long as the run stays within ``t_max``. Steady: the amplitude of the whole run
-    against that of its first 3/4, which after an extension by a third is the run measured before
-    it (before the first extension, the run cut at 3/4). ``measured``: ``sim``'s pulse and tail as
-    they stand, when already measured. The result carries the second measurement of the tail and
-    why the run stopped."""
-    cfg = sim.cfg
-    pulse, tail = measured or _measure(sim, prof, candidates, log=log)
-    before = _measure(sim, prof, candidates, 0.75)[1]
-    while True:
-        change = _relative(before, tail)
-        steady = tail.resolved and change < tolerance
-        m = Measured(cfg, sim.record(), pulse, tail, sim.t, change, dt_error, tuple(log or ()),
-                     _sites(sim, prof, candidates) if steady else None)
-        done = steady and m.agree  # a longer run averages both measurements further
-        if done or 4 * sim.t / 3 > cfg.t_max + 1e-9:
-            return replace(m, sites=m.sites or _sites(sim, prof, candidates),
-                           stopped=_stop_reason(m, steady, done))
-        sim.advance(sim.t / 3, progress)
-        before, (pulse, tail) = tail, _measure(sim, prof, candidates, log=log)
-
-
 def _stop_reason(m: Measured, steady: bool, done: bool) -> str:
-    """Why :func:`extend_until_steady` stopped ``m``: steady with both measurements agreeing, or what
-    was still missing when one more third would have passed ``t_max``."""
+    """Why :meth:`RunController.extend_until_steady` stopped ``m``: steady with both measurements
+    agreeing, or what was still missing when one more third would have passed ``t_max``."""
     if done:
         return "steady, both measurements agree"
     if not m.tail.resolved:
@@ -203,115 +308,3 @@ def _stop_reason(m: Measured, steady: bool, done: bool) -> str:
     else:
         missing = f"the two measurements differ by {m.disagreement:.2g}"
     return f"{missing} at t = {m.t_run:.6g}: one more third would pass t_max = {m.cfg.t_max:g}"
-
-
-def run_until_steady(cfg: SimulationConfig, prof: Profiles, candidates: Candidates,
-                     progress: bool = True) -> Measured:
-    """Run ``t_final``, then extend until the tail is steady to ``STEADY_CHANGE`` (an unplanned run:
-    fixed domain and step). ``candidates(speed)`` gives the wavenumbers near which the line is searched."""
-    sim = _start(cfg, prof)
-    sim.advance(cfg.t_final, progress)
-    return extend_until_steady(sim, prof, candidates, STEADY_CHANGE, progress)
-
-
-def converge_time_step(sim: Simulation, prof: Profiles, candidates: Candidates, progress: bool = True,
-                       log: list | None = None) -> tuple[Simulation, float, bool, tuple]:
-    """Check ``sim``'s step against a run of the same length at twice as many steps a period: the
-    time-step error of the coarser is ``|A_h - A_{h/2}| 2^p / (2^p - 1)`` (order ``p``, Richardson).
-    While it exceeds its share of the target the finer run goes on as the main one and is itself
-    checked against a step halved again. The tail's time-step error is set by dispersion of pulse
-    and tail, present from the start, so a check on the first part of a run stands for all of it.
-    Returns the run, the error, whether the check saw a tail (both runs resolved), and the run's
-    pulse and tail measurements."""
-    order = SPLITTINGS[sim.cfg.integrator].order
-    coarse = _measure(sim, prof, candidates, log=log)
-    for _ in range(MAX_REFINEMENTS + 1):
-        fine = _start(replace(sim.cfg, dt_per_period=2 * sim.cfg.dt_per_period), prof)
-        fine.advance(sim.t, progress)
-        finer = _measure(fine, prof, candidates, log=log)
-        a, b = coarse[1], finer[1]
-        error = _relative(a, b) * 2**order / (2**order - 1)
-        seen = a.resolved and b.resolved
-        if error <= BUDGET["time_step"] * sim.cfg.target or not seen:
-            return sim, error, seen, coarse
-        sim, coarse = fine, finer
-    return sim, error, seen, coarse
-
-
-def first_check(cfg: SimulationConfig, prof: Profiles, candidates: Candidates) -> float:
-    """When a planned run is first measured: ``cfg.t_final``, or later, once the tail in the averaged
-    samples was all emitted after the start-up.
-
-    Tail emitted at time ``tau`` falls back from the pulse at ``drift = c - v_g`` (the group velocity
-    of the tail's branch at its wavenumber, :meth:`TailBranch.drift`), so at time ``t`` it sits at
-    ``zeta = -drift (t - tau)``. The samples averaged at a check at ``T`` are those after
-    ``settle T``, and the segment reaches back to ``lo``: the oldest tail they hold was emitted at
-    ``settle T - |lo| / drift``. The start-up is taken as the first ``|lo| / drift`` time units, the
-    time its own tail needs to cross the segment (the leading order relaxes to the lattice's wave
-    while it radiates, at a rate that is the chain's, not the segment's; taking the crossing time is
-    the conservative end), so ``T >= 2 |lo| / (drift settle)``."""
-    lo = tail_segment(cfg.sites, prof.width, bool(prof.bandwidth))[0]
-    drift = candidates.drift(prof.c)
-    if drift <= 0:  # the tail keeps up with the pulse: it never leaves, only the run budget bounds the wait
-        return cfg.t_max
-    return max(cfg.t_final, 2 * abs(lo) / (drift * prof.settle))
-
-
-def planned_run(cfg: SimulationConfig, prof: Profiles, candidates: Candidates, progress: bool = True,
-                log: list | None = None) -> Measured:
-    """One domain of :func:`run_to_target`: to :func:`first_check`, the time-step check, then the
-    extension; a tail that only appeared during the extension has its step checked again on the
-    whole run."""
-    sim = _start(cfg, prof)
-    sim.advance(min(first_check(cfg, prof, candidates), cfg.t_max), progress)
-    sim, dt_error, seen, measured = converge_time_step(sim, prof, candidates, progress, log)
-    tolerance = BUDGET["run_length"] * cfg.target
-    m = extend_until_steady(sim, prof, candidates, tolerance, progress, dt_error, log, measured)
-    if m.tail.resolved and not seen:
-        sim, dt_error, _, measured = converge_time_step(_continued(m, prof, progress), prof, candidates,
-                                                        progress, log)
-        m = extend_until_steady(sim, prof, candidates, tolerance, progress, dt_error, log, measured)
-    return m
-
-
-def _continued(m: Measured, prof: Profiles, progress: bool) -> Simulation:
-    """A fresh run of ``m``'s configuration to its length (its state is not kept in a Measured)."""
-    sim = _start(m.cfg, prof)
-    sim.advance(m.t_run, progress)
-    return sim
-
-
-def run_to_target(cfg: SimulationConfig, prof: Profiles, candidates: Candidates,
-                  progress: bool = True) -> Measured:
-    """A run planned from ``cfg.target``, the relative error allowed in the tail amplitude.
-
-    Domain: from ``cfg.sites`` (at least the smallest whose tail segment holds
-    ``numerics.measure.SEGMENT_SITES``), doubled while a resolved tail misses the target with its
-    noise floor over its share, up to ``MAX_SITES`` (a doubling restarts the run: the floor estimate
-    scatters by ~2x between checks, so it is not grown for a floor that still fits the target).
-    Time step: :func:`converge_time_step`. Run length: extended until the amplitude is steady to its
-    share of the target (:func:`extend_until_steady`). The shares are ``BUDGET``; the run's :attr:`Measured.error` adds
-    the three estimates, and :attr:`Measured.plan` lists every trial.
-    """
-    if cfg.integrator not in SPLITTINGS:
-        raise ValueError(f"a planned run needs a fixed-step scheme, not {cfg.integrator!r}")
-    if not 0 < cfg.target < 1:
-        raise ValueError(f"a target is a relative error in (0, 1), not {cfg.target!r}")
-    sites = max(cfg.sites, smallest_domain(prof.width, bool(prof.bandwidth)))
-    sites += sites % 2  # the diatomic chain needs an even number of particles
-    log: list[dict] = []
-    while True:
-        m = planned_run(replace(cfg, sites=sites), prof, candidates, progress, log)
-        # a longer segment lowers a resolved tail's floor (an unresolved one has had its run extended):
-        # grown only when the run misses its target and the floor is over its share
-        floor_bound = m.tail.resolved and not m.converged and m.floor_error > BUDGET["floor"] * cfg.target
-        if not floor_bound or 2 * sites > MAX_SITES:
-            return m
-        sites *= 2
-
-
-def run_measured(cfg: SimulationConfig, prof: Profiles, candidates: Candidates, progress: bool = True) -> Measured:
-    """:func:`run_to_target` when ``cfg.target`` is set, else :func:`run_until_steady`."""
-    if cfg.target is None:
-        return run_until_steady(cfg, prof, candidates, progress)
-    return run_to_target(cfg, prof, candidates, progress)

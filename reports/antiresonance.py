@@ -1,22 +1,27 @@
 """Anti-resonances of the diatomic chain measured: eta where the far-field tail changes sign.
 
-Composes the chain's cached runs (``reports.diatomic.simulate_and_measure``): a sweep evenly spaced
-in ``1/eta``, a zero wherever the phase of the tail against the pulse jumps between neighbours, each
-refined by bisection and reported with what was measured at its bracket's ends. Runs whose tail lies
-under the float64 round-off level are repeated in extended precision. Nothing here is cached itself,
-so the search can change without making any simulation stale.
+A sweep evenly spaced in ``1/eta``, a zero wherever the phase of the tail against the pulse jumps
+between neighbours, each refined by bisection and reported with what was measured at its bracket's
+ends. Runs whose tail lies under the float64 round-off level are repeated in extended precision.
+
+The search runs nothing itself: it is a :data:`~reports.sweep.Search`, a generator that yields the
+configurations it needs next (every bracket's next midpoint at once) and is sent their measured
+results, so whoever drives it runs them where it likes -- the command line and the report on a pool,
+through the cache (:func:`reports.sweep.search`). Nothing here is cached, so the search can change
+without making any simulation stale.
 """
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Callable
 
 import numpy as np
-from tqdm import tqdm
 
 from nanoptera.numerics.integrators import SPLITTINGS
 from nanoptera.numerics.simulate import SimulationConfig
 
-from .diatomic import config, simulate_and_measure
+from .adapter import Chain
+from .sweep import Search, gather, run_once
 
 
 def phase_axis(phases: list[float]) -> float:
@@ -61,49 +66,48 @@ def eta_grid(eta_min: float, eta_max: float, points: int) -> np.ndarray:
     return np.sort(1.0 / np.linspace(1.0 / eta_max, 1.0 / eta_min, points))
 
 
-def measured_tail(cfg: SimulationConfig, progress: bool = False) -> dict:
+def measured_tail(cfg: SimulationConfig) -> Search[dict]:
     """A run of ``cfg``, carried in extended precision where double cannot converge it: a run that
     is not converged with its tail under ``ROUNDOFF_TAIL`` is repeated as ``ROUNDOFF_RUN``."""
-    result = simulate_and_measure(cfg, progress=progress)
+    result = yield from run_once(cfg)
     if result["converged"] or cfg.precision != "double" or result["raw_amplitude_v"] >= ROUNDOFF_TAIL:
         return result
-    return simulate_and_measure(replace(cfg, sites=result["sites"], **ROUNDOFF_RUN), progress=progress)
+    return (yield from run_once(replace(cfg, sites=result["sites"], **ROUNDOFF_RUN)))
 
 
-def numerical_antiresonances(delta_: float, eps_: float, eta_min: float, eta_max: float, points: int,
-                             refine: int, base: dict, progress: bool = True) -> dict:
+def numerical_antiresonances(chain: Chain, delta_: float, eps_: float, eta_min: float, eta_max: float,
+                             points: int, refine: int, base: dict) -> Search[dict]:
     """Sweep eta (:func:`eta_grid`), find sign changes of the signed tail amplitude between resolved
     neighbours and refine each by bisection; a root is the midpoint of its last bracket, +- half its
     width, with what was measured at the bracket's ends (amplitude, floor, time-step error, precision)."""
-    run = lambda h: measured_tail(config(delta_, eps_, float(h), **base))
+    tail = lambda h: measured_tail(chain.config(delta_, eps_, float(h), **base))
     grid = eta_grid(eta_min, eta_max, points)
-    sweep = [run(h) for h in tqdm(grid, desc="anti-resonance sweep", unit="run", disable=not progress)]
+    sweep = yield from gather([tail(h) for h in grid])
     resolved = [r["phase"] for r in sweep if r["amplitude_v"] is not None]
     if not resolved:
         return {"roots": [], "phase_axis": None, "sweep": _sweep_rows(grid, sweep, 0.0)}
     axis = phase_axis(resolved)
-    roots = []
-    for (h0, r0), (h1, r1) in zip(zip(grid, sweep), zip(grid[1:], sweep[1:])):
-        if not _flips(r0, r1):
-            continue
-        roots.append(_bisect((h0, r0), (h1, r1), refine, run))
-    return {"roots": _merge(roots, axis), "phase_axis": axis, "sweep": _sweep_rows(grid, sweep, axis)}
+    pairs = zip(zip(grid, sweep), zip(grid[1:], sweep[1:]))
+    brackets = yield from gather([_bisect(lo, hi, refine, tail) for lo, hi in pairs if _flips(lo[1], hi[1])])
+    roots = yield from _merge(brackets, axis)
+    return {"roots": roots, "phase_axis": axis, "sweep": _sweep_rows(grid, sweep, axis)}
 
 
 Point = tuple[float, dict]  # an eta and its run
 
 
-def _bisect(lo: Point, hi: Point, refine: int, run) -> tuple[Point, Point]:
+def _bisect(lo: Point, hi: Point, refine: int, tail: Callable[[float], Search[dict]]) -> Search[tuple[Point, Point]]:
     """Halve the bracket ``refine`` times about a sign change. A midpoint whose sign is unknown (its
     tail at the floor: the zero is near) is replaced by the two quarter points: the bracket becomes
     the quarter that flips, or the middle half about the unknown point; unknown quarters end it."""
     for _ in range(refine):
         mid = 0.5 * (lo[0] + hi[0])
-        m = (mid, run(mid))
+        m = (mid, (yield from tail(mid)))
         if _sign_known(m[1]):
             lo, hi = (lo, m) if _flips(lo[1], m[1]) else (m, hi)
             continue
-        q1, q3 = ((h, run(h)) for h in (0.5 * (lo[0] + mid), 0.5 * (mid + hi[0])))
+        etas = (0.5 * (lo[0] + mid), 0.5 * (mid + hi[0]))
+        q1, q3 = zip(etas, (yield from gather([tail(h) for h in etas])))
         if not (_sign_known(q1[1]) and _sign_known(q3[1])):
             break
         lo, hi = next(((a, b) for a, b in ((lo, q1), (q3, hi)) if _flips(a[1], b[1])), (q1, q3))
@@ -117,14 +121,14 @@ def _flips(a: dict, b: dict) -> bool:
     return _sign_known(a) and _sign_known(b) and np.cos(b["phase"] - a["phase"]) < 0
 
 
-def _end(eta_: float, result: dict, axis: float) -> dict:
+def _end(eta_: float, result: dict, axis: float) -> Search[dict]:
     """What a root's bracket end measured: the signed tail, its floor, its time-step error (a planned
     run's own estimate; for a run without one, against the same run at twice the steps a period,
     Richardson at the scheme's order), the precision."""
     dt_error = result["dt_error"]
     if dt_error is None:
         cfg = SimulationConfig(**result["config"])
-        fine = simulate_and_measure(replace(cfg, dt_per_period=2 * cfg.dt_per_period), progress=False)
+        fine = yield from run_once(replace(cfg, dt_per_period=2 * cfg.dt_per_period))
         gain = 2 ** SPLITTINGS[cfg.integrator].order
         dt_error = abs(result["raw_amplitude_v"] - fine["raw_amplitude_v"]) / fine["raw_amplitude_v"] * gain / (gain - 1)
     return {"eta": float(eta_), "signed_amplitude": _signed(result, axis), "noise_floor": result["noise_floor"],
@@ -132,7 +136,7 @@ def _end(eta_: float, result: dict, axis: float) -> dict:
             "precision": result["config"]["precision"], "amplitude_v_sites": result.get("amplitude_v_sites")}
 
 
-def _merge(brackets: list[tuple[tuple[float, dict], tuple[float, dict]]], axis: float) -> list[dict]:
+def _merge(brackets: list[tuple[Point, Point]], axis: float) -> Search[list[dict]]:
     """Brackets that touch or lie within one bracket width of each other are one root whose sign
     could not be resolved between them (the amplitude there is at the floor): report their span."""
     merged: list[list] = []
@@ -141,8 +145,9 @@ def _merge(brackets: list[tuple[tuple[float, dict], tuple[float, dict]]], axis: 
             merged[-1][1] = hi
         else:
             merged.append([lo, hi])
-    return [{"eta": 0.5 * (lo[0] + hi[0]), "uncertainty": 0.5 * (hi[0] - lo[0]),
-             "ends": [_end(*lo, axis), _end(*hi, axis)]} for lo, hi in merged]
+    ends = yield from gather([_end(*point, axis) for pair in merged for point in pair])
+    return [{"eta": 0.5 * (lo[0] + hi[0]), "uncertainty": 0.5 * (hi[0] - lo[0]), "ends": ends[2 * i:2 * i + 2]}
+            for i, (lo, hi) in enumerate(merged)]
 
 
 def _sweep_rows(grid: np.ndarray, sweep: list[dict], axis: float) -> list[dict]:

@@ -4,7 +4,7 @@ For each case (the woodpile and the diatomic chain, an easy and a hard parameter
 runs at several steps (``solve_ivp`` at several tolerances) from the same leading-order wave, and
 each point records its error, wall time and force evaluations. The error is the relative error of
 the measured tail amplitude of ``v`` (``numerics.measure.measure_tail`` with the chain's candidate
-wavenumbers, settle fraction and band-pass, as ``reports.measurement.run_until_steady`` calls it;
+wavenumbers, settle fraction and band-pass, as ``numerics.control.RunController`` calls it;
 for the diatomic chain the magnitude ``amplitude_v``, as the report's amplitude, not its sign) and,
 separately, the largest energy error of a short run in absolute coordinates without the window. The
 reference is Blanes-Moan at ``REF_STEPS`` steps a period; its error is estimated from the same run at
@@ -31,8 +31,9 @@ from nanoptera.numerics.measure import (SiteTailMeasurement, TailBranch, TailMea
                               measure_tail_sites)
 from nanoptera.numerics.simulate import Record, Simulation, SimulationConfig
 
-from . import diatomic, woodpile
-from .measurement import Profiles
+from nanoptera.numerics.control import Profiles
+
+from .registry import DIATOMIC, WOODPILE, chain
 from .scenes import BUILD
 
 REF_STEPS = 48.0  # Blanes-Moan steps a period for the reference (its error: module docstring)
@@ -49,17 +50,17 @@ def cases(quick: bool) -> list[Case]:
     """Easy: the tail well above the floor at moderate stiffness; hard: stiffer light particles and
     a smaller tail (woodpile delta = 5, eta = 0.2, sqrt(k)/eta just above the acoustic band; diatomic eta = 0.36,
     tail ~8e-7 midway in 1/eta between the measured anti-resonances near 0.42 and 0.31). The diatomic
-    runs are sampled as the report samples them (``reports.diatomic.config``)."""
+    runs are sampled as the report samples them (``reports.diatomic.Diatomic.config``)."""
     size = dict(sites=512, t_final=400.0) if quick else dict(sites=1024, t_final=1600.0)
     # the diatomic tail at M = 512 is steady (its first 3/4 within 1%, the report's test) from t ~ 500;
     # not eta = 0.28: its tail (3e-10) scatters by ~1e-5 between time steps instead of converging, too near TARGET
     size_d = dict(size, t_final=500.0) if quick else size
     # woodpile easy: delta = 10, eta = 0.25, tail ~4e-4 with its floor below 1e-3 of it even at M = 512
     # (not eta = 0.4 at delta = 5: there the tail, ~2e-7, is within 10x of the floor)
-    return [Case("woodpile-easy", SimulationConfig(1.5, 10.0, 0.3, 0.25, 1.0, **size)),
-            Case("woodpile-hard", SimulationConfig(1.5, 5.0, 0.3, 0.2, 1.0, **size)),
-            Case("diatomic-easy", diatomic.config(5.0, 0.5, 0.5, **size_d)),
-            Case("diatomic-hard", diatomic.config(5.0, 0.5, 0.36, **size_d))]
+    return [Case("woodpile-easy", WOODPILE.config(10.0, 0.3, 0.25, 1.5, **size)),
+            Case("woodpile-hard", WOODPILE.config(5.0, 0.3, 0.2, 1.5, **size)),
+            Case("diatomic-easy", DIATOMIC.config(5.0, 0.5, 0.5, **size_d)),
+            Case("diatomic-hard", DIATOMIC.config(5.0, 0.5, 0.36, **size_d))]
 
 
 def settings(quick: bool) -> dict[str, list[float]]:
@@ -80,8 +81,7 @@ def configure(cfg: SimulationConfig, scheme: str, setting: float) -> SimulationC
 
 
 def wave(cfg: SimulationConfig) -> tuple[Profiles, tuple]:
-    prof = woodpile.profiles(cfg.alpha, cfg.delta, cfg.eps) if cfg.chain == "woodpile" else \
-        diatomic.profiles(cfg.delta, cfg.eps)
+    prof = chain(cfg.chain).profiles(cfg)
     return prof, (prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
 
 
@@ -92,14 +92,12 @@ def integrate(cfg: SimulationConfig) -> Simulation:
 
 
 def candidates(cfg: SimulationConfig) -> TailBranch:
-    """The chain's candidate tail wavenumbers at a pulse speed, as its report module searches them."""
-    if cfg.chain == "diatomic":
-        return diatomic.candidates(cfg.delta, cfg.eta)
-    return woodpile.candidates(cfg.alpha, cfg.delta, cfg.eta, cfg.k)
+    """The chain's tail branch (its candidate wavenumbers at a pulse speed), as its adapter gives it."""
+    return chain(cfg.chain).branch(cfg)
 
 
 def tail(cfg: SimulationConfig, rec: Record) -> TailMeasurement:
-    """The tail of ``v`` on a whole run, measured as ``reports.measurement.run_until_steady`` does."""
+    """The tail of ``v`` on a whole run, measured as ``numerics.control.RunController.run_until_steady`` does."""
     prof = wave(cfg)[0]
     pulse = measure_pulse(rec, prof.strain, cfg.eps)
     return measure_tail(rec, candidates(cfg)(pulse.speed), pulse.speed, prof.width, cfg.lattice().tail_to_v,
@@ -323,12 +321,11 @@ def benchmark(quick: bool, progress=print) -> dict:
         progress(f"{case.name}: reference tail {ref.amplitude_v:.3e} (floor {ref.noise_floor:.1e}, "
                  f"resolved {ref.resolved}), error estimate {refs[case.name]:.2e}; site by site "
                  f"{ref_sites.amplitude_v:.3e}, {difference:.1e} apart")
-        sites = ref_sites.amplitude_v if case.cfg.chain == "diatomic" else None  # the diatomic case on both
         for scheme, values in settings(quick).items():
-            if scheme in EXACT_LINEAR and case.cfg.chain != "woodpile":
-                continue  # the diatomic chain has no linear part to solve exactly
+            if scheme in EXACT_LINEAR and not hasattr(case.cfg.lattice(), "resonator_flow"):
+                continue  # a chain without a linear part to solve exactly
             for v, kernel in ((v, k) for v in values for k in kernels(configure(case.cfg, scheme, v))):
-                points.append(point(case, scheme, v, ref.amplitude_v, kernel, sites))
+                points.append(point(case, scheme, v, ref.amplitude_v, kernel, ref_sites.amplitude_v))
                 progress(f"  {series(points[-1]):23s} {v:8.2g}  error {points[-1]['error']:.2e}  "
                          f"evals {points[-1]['force_evals']:8d}  wall {points[-1]['wall_s']:7.2f}s")
         if case.name == "woodpile-easy":
@@ -343,8 +340,8 @@ def benchmark(quick: bool, progress=print) -> dict:
 def summarise(points: list[dict], refs: dict, speedups: dict, costed: Case) -> dict:
     """Force evaluations of each fixed-step scheme at tail-amplitude error ``TARGET``, per case, and
     Verlet's over the cheapest other scheme's (the headline ratio: its smallest over the cases); the
-    batch's speedup with each kernel (``batched_speedup`` is numpy's, the batching the issue asked
-    for), and the compiled kernel's over numpy's on the same runs."""
+    batch's speedup with each kernel (``batched_speedup`` is numpy's: batching against the numpy
+    kernel one run at a time), and the compiled kernel's over numpy's on the same runs."""
     ratios, best, evals = {}, {}, {}
     for case in sorted({p["case"] for p in points}):
         curve = lambda s: [p for p in points if p["case"] == case and series(p) == s]

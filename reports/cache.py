@@ -3,7 +3,7 @@
 Entries are JSON files written atomically (serialised first, then a temporary file in the same
 folder, then ``os.replace``), so an interrupted run leaves either the old entry or the new one and a
 sweep resumes where it stopped. The key includes a hash of the sources that compute a result
-(``derive``, ``numerics`` and the measurement modules of ``reports``), so a code change makes old
+(``derive``, ``numerics`` and the chains' adapters in ``reports``), so a code change makes old
 entries stale; an entry that does not parse or whose stored key differs is recomputed, never used.
 """
 from __future__ import annotations
@@ -19,8 +19,8 @@ from typing import Callable
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent  # where derive/, numerics/ and reports/ are installed
-SOURCES = ("derive/*.py", "numerics/*.py", "reports/woodpile.py", "reports/diatomic.py",
-           "reports/measurement.py")  # the code a cached result depends on
+SOURCES = ("derive/*.py", "numerics/*.py", "reports/adapter.py", "reports/woodpile.py",
+           "reports/diatomic.py")  # the code a cached result depends on: derivations, simulator, adapters
 
 
 def cache_dir() -> Path:
@@ -39,7 +39,7 @@ def code_version() -> str:
 
 
 def _plain(obj):
-    """JSON form of numpy scalars and complex numbers (``[re, im]``, DESIGN.md conventions)."""
+    """JSON form of numpy scalars and complex numbers (complex as ``[re, im]``, as ``--json`` writes it)."""
     if isinstance(obj, (np.floating, np.integer, np.bool_)):
         return obj.item()
     if isinstance(obj, complex):

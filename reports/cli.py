@@ -8,14 +8,18 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 
 import numpy as np
 
 from nanoptera.numerics import compiled
 from nanoptera.numerics.integrators import SCHEMES, SPLITTINGS
+from nanoptera.numerics.control import PLANNED_START
 from nanoptera.numerics.simulate import PRECISIONS
 
+from . import registry
+from .registry import FIGURE_RUN
 from .sweep import MissingExtra
 
 
@@ -65,7 +69,7 @@ def emit(result: dict, as_json: bool) -> None:
 
 def _wave_args(p: argparse.ArgumentParser, with_eta: bool = True) -> None:
     p.add_argument("--alpha", type=_number("alpha", 1.0), default=None,
-                   help="contact exponent, > 1 (woodpile: required; diatomic: 1.5)")
+                   help="contact exponent, > 1 (where the chain's asymptotics fix it, that value)")
     p.add_argument("--delta", type=_number("delta", 0.0), required=True, help="precompression, > 0")
     p.add_argument("--eps", type=_number("eps", 0.0), required=True, help="long-wave parameter, > 0")
     if with_eta:
@@ -75,34 +79,21 @@ def _wave_args(p: argparse.ArgumentParser, with_eta: bool = True) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-CHAINS = ["woodpile", "diatomic"]
-
-
-def _alpha(args: argparse.Namespace) -> float:
-    if args.chain == "diatomic":
-        if args.alpha not in (None, 1.5):
-            raise CliError("the diatomic asymptotics are for alpha = 1.5 (Hertzian contact)")
-        return 1.5
-    if args.alpha is None:
-        raise CliError("the following arguments are required: --alpha")
-    return args.alpha
-
-
 def build_parser() -> Parser:
     parser = Parser(prog="nanoptera", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
     d = sub.add_parser("derive", help="print a derivation step by step")
-    d.add_argument("chain", choices=CHAINS)
+    d.add_argument("chain", choices=list(registry.CHAINS))
     d.add_argument("--latex", action="store_true")
 
     p = sub.add_parser("predict", help="the asymptotic prediction at one parameter set")
-    p.add_argument("chain", choices=CHAINS)
+    p.add_argument("chain", choices=list(registry.CHAINS))
     _wave_args(p)
     p.add_argument("--two-sided", action="store_true", help="symmetric two-sided nanopteron (half amplitude)")
 
     s = sub.add_parser("simulate", help="simulate, measure the tail and compare with the prediction")
-    s.add_argument("chain", choices=CHAINS)
+    s.add_argument("chain", choices=list(registry.CHAINS))
     _wave_args(s)
     s.add_argument("--integrator", choices=sorted(SCHEMES), default=None,
                    help="time integrator (default verlet; blanes_moan4 with --target)")
@@ -124,18 +115,19 @@ def build_parser() -> Parser:
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
 
     lam = sub.add_parser("lambda", help="Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda)")
-    lam.add_argument("chain", choices=["diatomic"])
+    lam.add_argument("chain", choices=registry.with_command("lambda"))
     lam.add_argument("--terms", type=_number("terms", 20, strict=False, integer=True), default=200)
     lam.add_argument("--json", action="store_true")
 
     ar = sub.add_parser("antiresonance", help="eta where the diatomic tail vanishes (e:ortho)")
-    ar.add_argument("chain", choices=["diatomic"])
+    ar.add_argument("chain", choices=registry.with_command("antiresonance"))
     _wave_args(ar, with_eta=False)
     ar.add_argument("--eta-min", type=_number("eta-min", 0.0), required=True)
     ar.add_argument("--eta-max", type=_number("eta-max", 0.0), required=True)
     ar.add_argument("--numerical", action="store_true", help="also locate them in simulations (slow)")
     ar.add_argument("--points", type=_number("points", 2, strict=False, integer=True), default=12)
     ar.add_argument("--refine", type=_number("refine", 0, strict=False, integer=True), default=4)
+    _pool_args(ar)
 
     sub.add_parser("scenes", help="list the scenes (figures, tables, checks): runs quick/full, summary")
     r = sub.add_parser("run", help="build one scene, or all")
@@ -152,6 +144,10 @@ def build_parser() -> Parser:
 
 def _sweep_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="small, representative version")
+    _pool_args(p)
+
+
+def _pool_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run the simulations on the Dask cluster at ADDRESS (needs the 'cluster' extra)")
     p.add_argument("--workers", type=_number("workers", 0, integer=True), default=None,
@@ -162,38 +158,45 @@ def run(args: argparse.Namespace) -> int:
     if args.command == "bench":
         from . import bench
         return bench.run(args)
-    if args.command == "derive":
-        if args.chain == "woodpile":
-            from nanoptera.derive.woodpile import main as derive_main
-        else:
-            from nanoptera.derive.diatomic import main as derive_main
-        return derive_main(["--latex"] if args.latex else [])
     if args.command in ("scenes", "run", "report"):
         return run_scenes(args)
-    from . import antiresonance, diatomic, woodpile
+    chain = registry.chain(args.chain)
+    if args.command == "derive":
+        return chain.derivation(["--latex"] if args.latex else [])
     if args.command == "lambda":
-        emit(diatomic.lambda_estimate(args.terms), args.json)
+        emit(chain.lambda_estimate(args.terms), args.json)
         return 0
     if args.command == "antiresonance":
-        if not args.eta_min < args.eta_max:
-            raise CliError("eta-min must be below eta-max")
-        out = {"predicted": diatomic.predicted_antiresonances(args.delta, args.eps, args.eta_min, args.eta_max)}
-        if args.numerical:
-            from .measurement import FIGURE_TARGET, PLANNED_START
-            base = PLANNED_START | {"target": FIGURE_TARGET}  # as the report's sweeps, so they share the cache
-            out["numerical"] = antiresonance.numerical_antiresonances(
-                args.delta, args.eps, args.eta_min, args.eta_max, args.points, args.refine, base)
-        emit(out, args.json)
-        return 0
-    alpha = _alpha(args)
+        return antiresonances(chain, args)
     if args.command == "predict":
-        if args.chain == "diatomic":
-            emit(diatomic.predict(args.delta, args.eps, args.eta), args.json)
-        else:
-            emit(woodpile.predict(alpha, args.delta, args.eps, args.eta, args.k, args.two_sided), args.json)
+        if args.two_sided and "two-sided" not in chain.commands:
+            raise CliError(f"--two-sided: the {chain.name} asymptotics are one-sided")
+        options = {"two_sided": True} if args.two_sided else {}
+        emit(chain.predict(chain.config(args.delta, args.eps, args.eta, args.alpha, args.k), **options), args.json)
         return 0
-    from nanoptera.numerics.simulate import SimulationConfig
-    from .measurement import PLANNED_START
+    cfg = simulation(chain, args)
+    out = chain.measure(cfg, progress=True, use_cache=not args.no_cache)
+    emit(out | chain.extras(cfg), args.json)
+    return 0
+
+
+def antiresonances(chain, args: argparse.Namespace) -> int:
+    if not args.eta_min < args.eta_max:
+        raise CliError("eta-min must be below eta-max")
+    out = {"predicted": chain.predicted_antiresonances(args.delta, args.eps, args.eta_min, args.eta_max)}
+    if args.numerical:
+        from . import antiresonance
+        from .sweep import Pool, search
+        run = antiresonance.numerical_antiresonances(chain, args.delta, args.eps, args.eta_min, args.eta_max,
+                                                     args.points, args.refine, FIGURE_RUN)
+        with Pool(args.scheduler, args.workers) as pool:
+            out["numerical"] = search(run, pool, desc="anti-resonance search")[0]
+    emit(out, args.json)
+    return 0
+
+
+def simulation(chain, args: argparse.Namespace):
+    """The run ``nanoptera simulate`` asked for: planned from ``--target``, or the paper's settings."""
     planned = args.target is not None
     given = {name: getattr(args, name) for name in ("sites", "t_final", "dt_per_period", "integrator")
              if getattr(args, name) is not None}
@@ -206,22 +209,14 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"--target plans fixed-step runs: {run['integrator']} is adaptive")
     if args.precision != "double" and run["integrator"] not in SPLITTINGS:
         raise CliError(f"--precision {args.precision} needs a fixed-step integrator, not {run['integrator']}")
-    if args.chain == "diatomic":
-        cfg = diatomic.config(args.delta, args.eps, args.eta, **run)
-    else:
-        cfg = SimulationConfig(alpha, args.delta, args.eps, args.eta, args.k, **run)
+    cfg = chain.config(args.delta, args.eps, args.eta, args.alpha, args.k, **run)
     if cfg.t_final < 100 * cfg.sample_dt:
         raise CliError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
     if args.kernel == "compiled":  # checked here, before the cache, which does not know the kernel
         why = compiled.unsupported(cfg.lattice(), cfg.integrator, cfg.precision)
         if why is not None:
             raise CliError(f"--kernel compiled: {why}")
-    module = diatomic if args.chain == "diatomic" else woodpile
-    out = module.simulate_and_measure(cfg, progress=True, use_cache=not args.no_cache)
-    if args.chain == "woodpile":  # the formula's own model: one light oscillator driven by u_0
-        out["driven_oscillator"] = woodpile.driven_oscillator(alpha, args.delta, args.eps, args.eta, args.k)
-    emit(out, args.json)
-    return 0
+    return cfg
 
 
 def run_scenes(args: argparse.Namespace) -> int:
@@ -257,6 +252,9 @@ def main(argv: list[str] | None = None) -> int:
     except (CliError, ValueError, FloatingPointError, MissingExtra) as exc:
         print(f"nanoptera: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader stopped early (| head): no traceback; stdout goes nowhere from here
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
 
 
 if __name__ == "__main__":

@@ -15,9 +15,9 @@ from pathlib import Path
 from nanoptera.numerics import compiled
 
 from . import cache, latex, scenes
+from .registry import CHAINS
 from .sweep import Pool
 
-CHAINS = {"woodpile": "The woodpile chain", "diatomic": "The diatomic Hertzian chain"}
 
 
 @dataclass(frozen=True)
@@ -71,7 +71,7 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
     LaTeX is available."""
     start = time.perf_counter()
     runs = [scenes.build(name, quick, pool, progress) for name in names or scenes.SCENES]
-    parts = {title: "".join(r.output.latex for r in runs if r.scene.chain == chain) for chain, title in CHAINS.items()}
+    parts = {c.title: "".join(r.output.latex for r in runs if r.scene.chain == name) for name, c in CHAINS.items()}
     wall = time.perf_counter() - start
     tex = scenes.BUILD / "nanoptera.tex"
     tex.write_text(latex.render(parts, provenance(runs, quick, pool, wall), "Nanoptera in woodpile and diatomic "

@@ -6,6 +6,10 @@ outgrows one machine runs on a cluster unchanged. Every result goes through the 
 (:mod:`reports.cache`): cached runs are not submitted, each computed run is stored as soon as it
 completes (an interrupted sweep resumes where it stopped), and a stale or corrupted entry is
 recomputed. A tqdm bar counts cached and computed runs.
+
+A sweep's runs are a list fixed in advance, or a :data:`Search`: a generator that yields the runs it
+needs next, chosen from the results it has been sent (a root search's midpoints), driven on the
+pool by :func:`search` like any other sweep.
 """
 from __future__ import annotations
 
@@ -13,13 +17,13 @@ import os
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
-from typing import Callable
+from typing import Callable, Generator, TypeVar
 
 from tqdm import tqdm
 
 from nanoptera.numerics.simulate import SimulationConfig
 
-from . import cache
+from . import cache, registry
 
 
 class MissingExtra(RuntimeError):
@@ -39,36 +43,21 @@ class Job:
     @property
     def kind(self) -> str:
         """Cache folder; ``measure`` shares its entries with ``nanoptera simulate``."""
-        return f"{self.cfg.chain}-{'simulation' if self.task == 'measure' else self.task}"
+        chain = registry.chain(self.cfg.chain)
+        return chain.cache_kind if self.task == "measure" else f"{chain.name}-{self.task}"
 
     def params(self) -> dict:
         return self.cfg.key() if self.task == "measure" else asdict(self) | {"cfg": self.cfg.key()}
 
 
-def _chain_module(chain: str):
-    """The composing module of one chain, imported only when a job of that chain runs."""
-    if chain == "woodpile":
-        from . import woodpile as module
-    else:
-        from . import diatomic as module
-    return module
-
-
 def _measure(job: Job) -> dict:
-    return _chain_module(job.cfg.chain).simulate_and_measure(job.cfg, progress=False, use_cache=False)
-
-
-def _profiles(cfg: SimulationConfig):
-    module = _chain_module(cfg.chain)
-    if cfg.chain == "woodpile":
-        return module.profiles(cfg.alpha, cfg.delta, cfg.eps)
-    return module.profiles(cfg.delta, cfg.eps)  # Hertzian: alpha is fixed
+    return registry.chain(job.cfg.chain).measure(job.cfg, progress=False, use_cache=False)
 
 
 def _timeseries(job: Job) -> dict:
     from nanoptera.numerics.simulate import simulate
     cfg = job.cfg
-    p = _profiles(cfg)
+    p = registry.chain(cfg.chain).profiles(cfg)
     rec = simulate(cfg, p.u0, p.du0, p.v0, p.dv0, p.c, progress=False)
     cell = cfg.sites // 4 + job.probe  # the initial pulse is at M/4 (Simulation.start)
     return {"config": cfg.key(), "probe": job.probe, "times": rec.times.tolist(),
@@ -178,3 +167,63 @@ def sweep(jobs: list[Job], pool: Pool, desc: str = "sweep", progress: bool = Tru
     bar.close()
     stats = SweepStats(desc, len(jobs), hits, len(pending), time.perf_counter() - start, run_s)
     return [r for r in results if r is not None], stats
+
+
+T = TypeVar("T")
+Request = list[SimulationConfig]  # the runs a search needs next
+Search = Generator[Request, list[dict], T]  # yields what it needs, is sent their results, returns T
+
+
+def drive(search: Search[T], run: Callable[[Request], list[dict]]) -> T:
+    """Run ``search`` to its end, each request answered by ``run`` (results in request order)."""
+    try:
+        request = next(search)
+        while True:
+            request = search.send(run(request))
+    except StopIteration as done:
+        return done.value
+
+
+def gather(searches: list[Search]) -> Search[list]:
+    """Several searches in lockstep: each round requests all their next runs at once."""
+    results: list = [None] * len(searches)
+    waiting: dict[int, Request] = {}
+    for i, s in enumerate(searches):
+        _step(s, i, None, waiting, results)
+    while waiting:
+        order = list(waiting.items())
+        answers = yield [cfg for _, request in order for cfg in request]
+        for i, request in order:
+            part, answers = answers[:len(request)], answers[len(request):]
+            _step(searches[i], i, part, waiting, results)
+    return results
+
+
+def _step(search: Search, i: int, answer: list[dict] | None, waiting: dict[int, Request], results: list) -> None:
+    """Advance ``search`` (the ``i``-th) by one answer: it waits on its next request or has ended."""
+    waiting.pop(i, None)
+    try:
+        waiting[i] = next(search) if answer is None else search.send(answer)
+    except StopIteration as done:
+        results[i] = done.value
+
+
+def run_once(cfg: SimulationConfig) -> Search[dict]:
+    """The measured result of one run."""
+    (result,) = yield [cfg]
+    return result
+
+
+def search(run: Search[T], pool: Pool, desc: str = "search", progress: bool = True) -> tuple[T, SweepStats]:
+    """Drive ``run`` on ``pool``: each request is one sweep of ``measure`` jobs; the stats add up."""
+    start, rounds = time.perf_counter(), []
+
+    def answer(request: Request) -> list[dict]:
+        results, stats = sweep([Job("measure", cfg) for cfg in request], pool, f"{desc} ({len(rounds) + 1})", progress)
+        rounds.append(stats)
+        return results
+
+    value = drive(run, answer)
+    total = lambda field: sum(getattr(r, field) for r in rounds)
+    return value, SweepStats(desc, total("total"), total("cached"), total("computed"), time.perf_counter() - start,
+                             total("run_s"))

@@ -8,14 +8,16 @@ import pytest
 
 from nanoptera.numerics.chains import Diatomic, Woodpile
 from nanoptera.numerics.simulate import Simulation
-from nanoptera.reports import bench, diatomic, woodpile
+from nanoptera.reports import bench
+from nanoptera.reports.registry import DIATOMIC, WOODPILE
 
 D, E, H = 5.0, 0.5, 0.5  # the bench's easy diatomic case
 
 
 def wave_state(chain: Diatomic | Woodpile, cells: int = 32) -> tuple[np.ndarray, np.ndarray]:
     """The leading-order wave (relative state) on ``cells`` cells, centred."""
-    prof = diatomic.profiles(D, E) if isinstance(chain, Diatomic) else woodpile.profiles(1.5, D, 0.3)
+    prof = (DIATOMIC.profiles(DIATOMIC.config(D, E, H)) if isinstance(chain, Diatomic)
+            else WOODPILE.profiles(WOODPILE.config(D, 0.3, H, 1.5)))
     sites = 2 * cells if isinstance(chain, Diatomic) else cells
     return chain.initial_state(prof.u0, prof.du0, prof.v0, prof.dv0, prof.c, sites, sites / 2)
 
@@ -67,7 +69,7 @@ def test_diatomic_absolute_is_the_gradient_of_its_energy():
 
 def test_diatomic_energy_error_of_verlet_is_second_order():
     """The bench's energy error (absolute coordinates, no window, 50 time units) falls as dt^2."""
-    cfg = diatomic.config(D, E, H, integrator="verlet")
+    cfg = DIATOMIC.config(D, E, H, integrator="verlet")
     steps = [20.0, 40.0, 80.0, 160.0]
     cfgs = [replace(cfg, dt_per_period=s) for s in steps]
     dts = [Simulation.start(replace(c, sites=128), *bench.wave(c)[1]).dt for c in cfgs]

@@ -17,14 +17,14 @@ from nanoptera.numerics import compiled
 from nanoptera.numerics.batch import Batch
 from nanoptera.numerics.chains import Diatomic, Woodpile
 from nanoptera.numerics.simulate import Simulation, SimulationConfig
-from nanoptera.reports import diatomic
+from nanoptera.reports.registry import DIATOMIC
 from nanoptera.reports.bench import wave
 
 needs_numba = pytest.mark.skipif(not compiled.available(), reason="numba (the 'fast' extra) is not installed")
 
 CHAINS = {"woodpile": SimulationConfig(1.5, 5.0, 0.3, 0.3, 1.0, sites=64, t_final=20.0),
           "woodpile-alpha-2.5": SimulationConfig(2.5, 5.0, 0.3, 0.3, 1.0, sites=64, t_final=20.0),
-          "diatomic": diatomic.config(5.0, 0.5, 0.5, sites=64, t_final=20.0)}
+          "diatomic": DIATOMIC.config(5.0, 0.5, 0.5, sites=64, t_final=20.0)}
 
 
 def run(cfg: SimulationConfig, kernel: str) -> Simulation:

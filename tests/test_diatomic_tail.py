@@ -2,15 +2,17 @@
 import numpy as np
 import pytest
 
-from nanoptera.reports import antiresonance, diatomic
+from nanoptera.reports import antiresonance
+from nanoptera.reports.registry import DIATOMIC
+from nanoptera.reports.sweep import drive, run_once
 
-CASE = dict(delta_=5.0, eps_=0.5, eta_=0.45)
+CASE = dict(delta=5.0, eps=0.5, eta=0.45)
 
 
 @pytest.fixture(scope="module")
 def runs():
-    make = lambda **kw: diatomic.simulate_and_measure(diatomic.config(**CASE, t_final=800.0, **kw),
-                                                      progress=False, use_cache=False)
+    make = lambda **kw: DIATOMIC.measure(DIATOMIC.config(**CASE, t_final=800.0, **kw), progress=False,
+                                         use_cache=False)
     return make(), make(dt_per_period=80.0)
 
 
@@ -31,8 +33,9 @@ def test_tail_against_finer_time_step(runs):
 @pytest.mark.slow
 def test_one_anti_resonance_located():
     """The signed tail changes sign between eta = 0.30 and 0.33 at delta = 5, eps = 0.5 (F:Diatomic's 0.32)."""
-    out = antiresonance.numerical_antiresonances(5.0, 0.5, 0.30, 0.33, points=2, refine=2, base={"t_final": 1200.0},
-                                            progress=False)
+    search = antiresonance.numerical_antiresonances(DIATOMIC, 5.0, 0.5, 0.30, 0.33, points=2, refine=2,
+                                                    base={"t_final": 1200.0})
+    out = drive(search, lambda cfgs: [DIATOMIC.measure(c, progress=False) for c in cfgs])
     assert len(out["roots"]) == 1
     root = out["roots"][0]
     assert 0.30 < root["eta"] < 0.33 and root["uncertainty"] < 0.004
@@ -68,5 +71,6 @@ def test_bisection_steps_round_a_midpoint_at_the_floor():
         known = abs(h - 0.5) >= 0.05
         return {"amplitude_v": 1e-12 if known else None, "raw_amplitude_v": 1e-12, "resolved": known,
                 "error": 0.005, "phase": 0.0 if h < 0.5 else np.pi}
-    lo, hi = antiresonance._bisect((0.0, run(0.0)), (1.0, run(1.0)), 4, run)
+    search = antiresonance._bisect((0.0, run(0.0)), (1.0, run(1.0)), 4, run_once)  # a "configuration" is its eta here
+    lo, hi = drive(search, lambda etas: [run(h) for h in etas])
     assert lo[0] < 0.5 < hi[0] and hi[0] - lo[0] <= 0.125

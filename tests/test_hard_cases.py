@@ -8,14 +8,14 @@ from nanoptera.numerics.chains import Woodpile
 from nanoptera.numerics.integrators import SCHEMES
 from nanoptera.numerics.measure import measure_pulse, measure_tail
 from nanoptera.numerics.simulate import Simulation, SimulationConfig
-from nanoptera.reports.woodpile import optical_crossing, predict, profiles, simulate_and_measure
+from nanoptera.reports.registry import WOODPILE
 
 A, D, E, K = 1.5, 5.0, 0.3, 1.0
 ETA_SMALL = 0.06  # formula tail ~1e-17 of a pulse of strain ~0.3: below double round-off
 
 
 def start(cfg):
-    prof = profiles(cfg.alpha, cfg.delta, cfg.eps)
+    prof = WOODPILE.profiles(cfg)
     return Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c), prof
 
 
@@ -25,9 +25,9 @@ def test_small_eta_tail_below_round_off_is_reported_unresolved(record_property):
     sim.advance(cfg.t_final, progress=False)
     rec = sim.record()
     pulse = measure_pulse(rec, prof.strain, E)
-    q = optical_crossing(A, D, ETA_SMALL, K, pulse.speed)
+    q = WOODPILE.optical_crossing(cfg, pulse.speed)
     tail = measure_tail(rec, [q], pulse.speed, prof.width, cfg.lattice().tail_to_v)
-    predicted = predict(A, D, E, ETA_SMALL, K)["amplitude"]
+    predicted = WOODPILE.predict(cfg)["amplitude"]
     record_property("predicted", predicted)
     record_property("noise_floor", tail.noise_floor)
     print(f"eta = {ETA_SMALL}: predicted {predicted:.2e}, measured {tail.amplitude_v:.2e}, floor {tail.noise_floor:.2e}, "
@@ -42,7 +42,7 @@ def test_small_eta_tail_below_round_off_is_reported_unresolved(record_property):
 def absolute(chain_delta, eta, M=128, kick=0.0, seed=0):
     """Absolute state of the woodpile wave (delta = 5 profile) on a chain of precompression
     ``chain_delta``, velocities perturbed by ``kick``: a looser chain, so bonds open."""
-    prof = profiles(A, D, E)
+    prof = WOODPILE.profiles(SimulationConfig(A, D, E, ETA_SMALL, K))
     chain = Woodpile(A, chain_delta, K, eta)
     r, pr = chain.initial_state(prof.u0, prof.du0, prof.v0, prof.dv0, prof.c, M, M / 2)
     cum = lambda y: np.concatenate([np.zeros((2, 1)), np.cumsum(y, axis=1)[:, :-1]], axis=1)
@@ -74,7 +74,7 @@ def test_small_delta_open_contacts_conserve_energy(scheme, record_property):
 
 def test_large_eps_alpha_near_one_prediction_and_mismatch(record_property):
     cfg = SimulationConfig(1.1, D, 0.8, 0.4, K, sites=512, t_final=200.0, t_max=200.0)
-    out = simulate_and_measure(cfg, progress=False, use_cache=False)
+    out = WOODPILE.measure(cfg, progress=False, use_cache=False)
     assert np.isfinite(out["predicted_nominal"]) and out["predicted_nominal"] > 0  # still computed
     assert np.isfinite(out["raw_amplitude_v"]) and np.isfinite(out["speed"])
     mismatch = out["ratio_nominal"]

@@ -11,8 +11,7 @@ from nanoptera.numerics.chains import Woodpile
 from nanoptera.numerics.integrators import (SCHEMES, SPLITTINGS, STORMER_VERLET, YOSHIDA4, Counter, force_for,
                                   solve_ivp_scheme, stability_limit)
 from nanoptera.numerics.simulate import Simulation, SimulationConfig, time_step
-from nanoptera.reports import diatomic
-from nanoptera.reports.woodpile import profiles
+from nanoptera.reports.registry import chain
 
 A, D, E, H, K = 1.5, 5.0, 0.3, 0.4, 1.0
 ORDER = {name: split.order for name, split in SPLITTINGS.items()}
@@ -132,10 +131,7 @@ def test_forced_time_step_checked():
 
 
 def _waves(cfgs):
-    if cfgs[0].chain == "woodpile":
-        profs = [profiles(c.alpha, c.delta, c.eps) for c in cfgs]
-    else:
-        profs = [diatomic.profiles(c.delta, c.eps) for c in cfgs]
+    profs = [chain(c.chain).profiles(c) for c in cfgs]
     return [(p.u0, p.du0, p.v0, p.dv0, p.c) for p in profs]
 
 

@@ -1,4 +1,4 @@
-"""Runs planned from an accuracy target (reports.measurement.run_to_target) and extended precision.
+"""Runs planned from an accuracy target (numerics.control.RunController.run_to_target) and extended precision.
 
 A planned run's error estimate is checked against an independent, finer computation, not against
 itself; the domain it picks against the tail segment's geometry.
@@ -10,20 +10,21 @@ import pytest
 from nanoptera.numerics.integrators import SCHEMES
 from nanoptera.numerics.measure import SEGMENT_SITES, smallest_domain, tail_segment
 from nanoptera.numerics.simulate import Simulation, SimulationConfig
-from nanoptera.reports import measurement
-from nanoptera.reports.woodpile import candidates as woodpile_candidates, profiles, simulate_and_measure
+from nanoptera.numerics import control
+from nanoptera.numerics.control import RunController
+from nanoptera.reports.registry import WOODPILE
 
 A, D, E, H, K = 1.5, 10.0, 0.3, 0.25, 1.0  # a tail of ~4e-4, far above its floor
-PLANNED = measurement.PLANNED_START
+PLANNED = control.PLANNED_START
 
 
 def wave(cfg):
-    prof = profiles(cfg.alpha, cfg.delta, cfg.eps)
+    prof = WOODPILE.profiles(cfg)
     return prof.u0, prof.du0, prof.v0, prof.dv0, prof.c
 
 
-def candidates(eta):
-    return woodpile_candidates(A, D, eta, K)
+def controller(cfg):
+    return RunController(WOODPILE.profiles(cfg), WOODPILE.branch(cfg), progress=False)
 
 
 @pytest.mark.parametrize("width,bandpassed", [(1 / 0.2, False), (1 / 0.3, False), (2 / 0.5, True)])
@@ -37,14 +38,14 @@ def test_smallest_domain_holds_the_segment(width, bandpassed):
 def test_planned_run_meets_its_target_against_a_finer_run():
     target = 1e-2
     cfg = SimulationConfig(A, D, E, H, K, target=target, **PLANNED)
-    m = measurement.run_to_target(cfg, profiles(A, D, E), candidates(H), progress=False)
+    m = controller(cfg).run_to_target(cfg)
     assert m.converged and m.error <= target
     lengths = [p["t"] for p in m.plan[2:]]  # after the time-step check, the extensions only lengthen the run
     assert lengths == sorted(lengths)
     # independent reference: twice the domain, four times the steps a period, twice the run
     ref_cfg = SimulationConfig(A, D, E, H, K, sites=2 * m.cfg.sites, integrator="blanes_moan4",
                                dt_per_period=12.0, t_final=2 * m.t_run)
-    ref = measurement.run_until_steady(ref_cfg, profiles(A, D, E), candidates(H), progress=False)
+    ref = controller(ref_cfg).run_until_steady(ref_cfg)
     actual = abs(m.tail.amplitude_v - ref.tail.amplitude_v) / ref.tail.amplitude_v
     print(f"planned: M = {m.cfg.sites}, N = {m.cfg.dt_per_period}, T = {m.t_run}: error estimate "
           f"{m.error:.1e}, actual {actual:.1e} against M = {ref_cfg.sites}, N = 12, T = {ref.t_run}")
@@ -57,14 +58,13 @@ def test_planned_time_step_is_refined_from_a_coarse_start():
     cfg = SimulationConfig(A, D, E, H, K, target=1e-4, **(PLANNED | {"dt_per_period": 2.2, "sites": 640}))
     sim = Simulation.start(cfg, *wave(cfg))
     sim.advance(cfg.t_final, progress=False)
-    sim, error, seen, _ = measurement.converge_time_step(sim, profiles(A, D, E), candidates(H), progress=False)
+    sim, error, seen, _ = controller(cfg).converge_time_step(sim)
     assert seen and sim.cfg.dt_per_period > 2.2
-    assert error <= measurement.BUDGET["time_step"] * 1e-4
+    assert error <= control.BUDGET["time_step"] * 1e-4
 
 
 def test_planned_result_records_its_plan():
-    out = simulate_and_measure(SimulationConfig(A, D, E, H, K, target=1e-2, **PLANNED), progress=False,
-                               use_cache=False)
+    out = WOODPILE.measure(SimulationConfig(A, D, E, H, K, target=1e-2, **PLANNED), progress=False, use_cache=False)
     assert out["converged"] and out["error"] <= 1e-2
     assert out["sites"] == smallest_domain(1 / E, False)  # this tail needed no larger domain
     assert out["error"] == pytest.approx(out["change"] + out["dt_error"] + out["floor_error"], rel=1e-12)
@@ -74,14 +74,14 @@ def test_planned_result_records_its_plan():
 def test_planned_run_refuses_an_adaptive_scheme():
     cfg = SimulationConfig(A, D, E, H, K, target=1e-2, **(PLANNED | {"integrator": "dop853"}))
     with pytest.raises(ValueError, match="fixed-step"):
-        measurement.run_to_target(cfg, profiles(A, D, E), candidates(H), progress=False)
+        controller(cfg).run_to_target(cfg)
 
 
 def reversal_error(precision: str) -> float:
     """Verlet forward 2000 steps and back (dt -> -dt): a symmetric scheme returns exactly but for
     round-off, so what is left measures the arithmetic's precision through the kernel."""
-    prof = profiles(1.5, 5.0, 0.3)
     cfg = SimulationConfig(1.5, 5.0, 0.3, 0.2, K, sites=256, precision=precision)
+    prof = WOODPILE.profiles(cfg)
     sim = Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
     x0 = sim.x.copy()
     x, p, _, _ = SCHEMES["verlet"](sim.chain.relative, sim.x, sim.p, 20.0, 0.01, None)
@@ -100,7 +100,7 @@ def test_longdouble_carries_extended_precision_through_the_kernel():
 
 
 def test_longdouble_needs_a_fixed_step_scheme():
-    prof = profiles(1.5, 5.0, 0.3)
     cfg = SimulationConfig(1.5, 5.0, 0.3, 0.2, K, sites=256, precision="longdouble", integrator="dop853")
+    prof = WOODPILE.profiles(cfg)
     with pytest.raises(ValueError, match="fixed-step"):
         Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)

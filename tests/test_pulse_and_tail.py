@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 
 from nanoptera.numerics.measure import frame, measure_tail, measure_tail_sites
-from nanoptera.numerics.simulate import PulseLocator, Record, SimulationConfig
-from nanoptera.reports import antiresonance, diatomic, woodpile
-from nanoptera.reports.measurement import _start
+from nanoptera.numerics.simulate import PulseLocator, Record
+from nanoptera.numerics.control import RunController
+from nanoptera.reports import antiresonance
+from nanoptera.reports.registry import CHAINS
 
-WOODPILE = dict(alpha=1.5, delta=5.0, eps=0.3, eta=0.2)  # a tail of ~7e-6 far above its floor (~1e-9)
-DIATOMIC = dict(delta_=5.0, eps_=0.5)
+WAVES = {"woodpile": dict(alpha=1.5, delta=5.0, eps=0.3, eta=0.2),  # a tail of ~7e-6 far above its floor (~1e-9)
+         "diatomic": dict(delta=5.0, eps=0.5, eta=0.3)}
 
 
 def line_deviation(t: np.ndarray, x: np.ndarray) -> float:
@@ -22,18 +23,14 @@ def line_deviation(t: np.ndarray, x: np.ndarray) -> float:
 
 
 def run(chain: str, eta: float | None = None, **kw) -> dict:
-    if chain == "woodpile":
-        return woodpile.simulate_and_measure(SimulationConfig(**WOODPILE, **kw), progress=False, use_cache=False)
-    return diatomic.simulate_and_measure(diatomic.config(**DIATOMIC, eta_=eta, **kw), progress=False, use_cache=False)
+    wave = WAVES[chain] | ({} if eta is None else {"eta": eta})
+    return CHAINS[chain].measure(CHAINS[chain].config(**wave, **kw), progress=False, use_cache=False)
 
 
 @pytest.mark.parametrize("chain", ["woodpile", "diatomic"])
 def test_pulse_track_is_a_straight_line_on_a_steady_run(chain):
-    if chain == "woodpile":
-        cfg, prof = SimulationConfig(**WOODPILE, t_final=1600.0), woodpile.profiles(1.5, 5.0, 0.3)
-    else:
-        cfg, prof = diatomic.config(5.0, 0.5, 0.3, t_final=1600.0), diatomic.profiles(5.0, 0.5)
-    sim = _start(cfg, prof)
+    cfg = CHAINS[chain].config(**WAVES[chain], t_final=1600.0)
+    sim = RunController(CHAINS[chain].profiles(cfg), CHAINS[chain].branch(cfg), progress=False).start(cfg)
     sim.advance(cfg.t_final, progress=False)
     rec = sim.record()
     late = slice(len(rec.times) // 2, None)  # the pulse has shed its start-up: steady
@@ -110,8 +107,9 @@ def test_cache_key_covers_the_locator_and_both_measurements():
     from pathlib import Path
 
     from nanoptera.numerics.measure import measure_tail_sites
-    from nanoptera.reports import cache, measurement
+    from nanoptera.reports import cache
+    from nanoptera.reports.adapter import Chain
 
     hashed = {p.resolve() for pattern in cache.SOURCES for p in cache.ROOT.glob(pattern)}
-    for code in (PulseLocator, measure_tail, measure_tail_sites, measurement.run_to_target, diatomic.simulate_and_measure):
+    for code in (PulseLocator, measure_tail, measure_tail_sites, RunController, Chain, *map(type, CHAINS.values())):
         assert Path(inspect.getsourcefile(code)).resolve() in hashed

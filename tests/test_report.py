@@ -9,6 +9,7 @@ import pytest
 import sympy as sp
 
 from nanoptera.numerics import compiled
+from nanoptera.numerics.simulate import SimulationConfig
 from nanoptera.reports import latex, scenes
 from nanoptera.reports.sweep import Pool
 
@@ -35,15 +36,15 @@ def test_paper_figures_have_scenes():
 
 
 def test_full_woodpile_grid_is_the_papers():
-    cfgs = [j.cfg for j in scenes.woodpile_jobs(scenes.WOODPILE_GRIDS[0], quick=False)]
+    cfgs = [j.cfg for j in scenes.woodpile.woodpile_jobs(scenes.woodpile.WOODPILE_GRIDS[0], quick=False)]
     assert {c.alpha for c in cfgs} == {1.5, 2.0, 2.5} and {c.delta for c in cfgs} == {5.0, 7.5, 10.0, 15.0}
     assert {c.eps for c in cfgs} == {0.2, 0.25, 0.3}
 
 
 def test_above_band_grid_puts_the_resonance_above_the_edge():
     from nanoptera.derive.woodpile import dispersion
-    g = next(g for g in scenes.WOODPILE_GRIDS if g.above)
-    for j in scenes.woodpile_jobs(g, quick=False):
+    g = next(g for g in scenes.woodpile.WOODPILE_GRIDS if g.above)
+    for j in scenes.woodpile.woodpile_jobs(g, quick=False):
         c = j.cfg
         # independent check: the linear heavy chain's edge 2 sqrt(alpha delta^(alpha-1)), and the
         # generated acoustic branch at a small eta stays below it
@@ -78,7 +79,7 @@ def test_a_scene_whose_runs_are_cached_runs_none(monkeypatch):
     from nanoptera.reports import sweep
     calls = []
     monkeypatch.setitem(sweep.TASKS, "echo", lambda job: calls.append(1) or {"eta": job.cfg.eta})
-    job = sweep.Job("echo", scenes.SimulationConfig(1.5, 5.0, 0.3, 0.2))
+    job = sweep.Job("echo", SimulationConfig(1.5, 5.0, 0.3, 0.2))
     monkeypatch.setitem(scenes.SCENES, "t", scenes.Scene("t", "x", "woodpile", "test", lambda q, rs: scenes.Output(
         f"{rs[0]['eta']}"), lambda quick: [job], ("eta",)))
     with ThreadPoolExecutor(1) as ex:

@@ -2,15 +2,15 @@
 import pytest
 
 from nanoptera.numerics.simulate import SimulationConfig
-from nanoptera.reports.woodpile import simulate_and_measure
+from nanoptera.reports.registry import WOODPILE
 
 CASE = dict(alpha=1.5, delta=5.0, eps=0.3, eta=0.2, k=1.0)  # sqrt(k)/eta = 5 above the acoustic band edge 3.7
 
 
 @pytest.fixture(scope="module")
 def runs():
-    base = simulate_and_measure(SimulationConfig(**CASE), progress=False, use_cache=False)
-    fine = simulate_and_measure(SimulationConfig(**CASE, dt_per_period=80.0), progress=False, use_cache=False)
+    base = WOODPILE.measure(SimulationConfig(**CASE), progress=False, use_cache=False)
+    fine = WOODPILE.measure(SimulationConfig(**CASE, dt_per_period=80.0), progress=False, use_cache=False)
     return base, fine
 
 
@@ -38,14 +38,14 @@ def test_formula_ratio_is_recorded(runs, record_property):
 def test_tail_against_dop853(runs):
     """DOP853 (rtol 1e-11) against Verlet's Richardson limit from 40 and 80 steps a period."""
     base, fine = runs
-    dop = simulate_and_measure(SimulationConfig(**CASE, integrator="dop853"), progress=False, use_cache=False)
+    dop = WOODPILE.measure(SimulationConfig(**CASE, integrator="dop853"), progress=False, use_cache=False)
     richardson = fine["amplitude_v"] + (fine["amplitude_v"] - base["amplitude_v"]) / 3  # second order
     # measured agreement 1e-5 (a T = 800 study); 1e-3 allows for the spectral fit's own resolution
     assert dop["amplitude_v"] == pytest.approx(richardson, rel=1e-3)
 
 
 def test_unsteady_run_is_extended():
-    short = simulate_and_measure(SimulationConfig(**CASE, t_final=200.0, t_max=600.0), progress=False,
+    short = WOODPILE.measure(SimulationConfig(**CASE, t_final=200.0, t_max=600.0), progress=False,
                                  use_cache=False)
     assert short["t_run"] > 200.0  # at t = 200 the two halves of the average differ by ~30%
     # extensions are by a third of the run: it stops steady, or where one more would pass t_max

@@ -1,0 +1,10 @@
+"""Scenes: each one figure, table, set of equations or check of the report, one module a chain.
+
+:mod:`.base` holds the declaration and how a scene is built; :mod:`.woodpile` and :mod:`.diatomic`
+register their chain's scenes, in the report's order, on import.
+"""
+from . import woodpile  # noqa: F401, I001  (registers its scenes first: the report's order)
+from . import diatomic  # noqa: F401
+from .base import BUILD, SCENES, Output, Scene, SceneRun, build
+
+__all__ = ["BUILD", "SCENES", "Output", "Scene", "SceneRun", "build"]

@@ -1,0 +1,168 @@
+"""What every scene shares: the declaration, the registry of scenes, building one, saving a figure,
+coefficient tables and the note on how a figure's runs were planned.
+
+A :class:`Scene` declares what it needs -- the chain whose derivation it uses (a woodpile scene
+never triggers the diatomic derivation), the simulations (``jobs(quick)``, run by
+:func:`reports.sweep.sweep`, so a scene whose runs are cached runs none; or a ``search(quick)``
+that chooses its runs from the results so far, driven on the same pool by
+:func:`reports.sweep.search`), the keys of each run's result it reads (``measures``) -- and a
+``draw(quick, results)`` that writes its files under ``reports/build/`` and returns its LaTeX
+fragment. Drawing never simulates. ``quick`` gives a small representative version.
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import sympy as sp  # noqa: E402
+
+from .. import latex  # noqa: E402
+from ..sweep import Job, Pool, Search, SweepStats, search, sweep  # noqa: E402
+
+BUILD = Path(os.environ.get("NANOPTERA_BUILD", "reports/build"))  # relative to the working directory
+
+
+@dataclass(frozen=True)
+class Output:
+    """What a scene produced: its LaTeX fragment, its files and the numbers it quotes (``facts``)."""
+
+    latex: str
+    files: list[Path] = field(default_factory=list)
+    facts: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A declaration: ``label`` is the paper's label of what it re-derives, ``chain`` the part of the
+    report and the only derivation it uses; ``search``, where given, chooses the scene's runs from
+    the results so far (its first request is ``jobs``) and what it returns is what ``draw`` gets."""
+
+    name: str
+    label: str
+    chain: str
+    summary: str
+    draw: Callable[[bool, list[dict]], Output]
+    jobs: Callable[[bool], list[Job]] = lambda quick: []
+    measures: tuple[str, ...] = ()
+    search: Callable[[bool], Search] | None = None
+
+    def line(self) -> str:
+        runs = f"{len(self.jobs(True))}/{len(self.jobs(False))} runs" if self.measures else "no runs"
+        return f"{self.name:28s} {self.label:14s} {self.chain:9s} {runs:14s} {self.summary}"
+
+
+SCENES: dict[str, Scene] = {}
+
+
+def scene(name: str, label: str, chain: str, summary: str, jobs: Callable[[bool], list[Job]] | None = None,
+          measures: tuple[str, ...] = (), search: Callable[[bool], Search] | None = None):
+    """Register ``draw`` as the scene ``name``."""
+    def deco(draw):
+        SCENES[name] = Scene(name, label, chain, summary, draw, jobs or (lambda quick: []), measures, search)
+        return draw
+    return deco
+
+
+@dataclass(frozen=True)
+class SceneRun:
+    scene: Scene
+    output: Output
+    stats: SweepStats
+    wall_s: float
+
+
+def build(name: str, quick: bool, pool: Pool, progress: bool = True) -> SceneRun:
+    """Run a scene's simulations (cached ones are read back) and draw it; writes
+    ``reports/build/scenes/NAME.tex`` with its fragment."""
+    if name not in SCENES:
+        raise KeyError(name)
+    sc = SCENES[name]
+    start = time.perf_counter()
+    if sc.search is None:
+        results, stats = sweep(sc.jobs(quick), pool, desc=name, progress=progress)
+    else:
+        results, stats = search(sc.search(quick), pool, desc=name, progress=progress)
+    out = sc.draw(quick, results)
+    frag = BUILD / "scenes" / f"{name}.tex"
+    frag.parent.mkdir(parents=True, exist_ok=True)
+    frag.write_text(out.latex)
+    return SceneRun(sc, Output(out.latex, out.files + [frag], out.facts), stats, time.perf_counter() - start)
+
+
+def save(fig, stem: str) -> Path:
+    BUILD.mkdir(parents=True, exist_ok=True)
+    for ext in ("pdf", "png"):
+        fig.savefig(BUILD / f"{stem}.{ext}", dpi=150, bbox_inches="tight")
+    plt.close(fig)
+    return BUILD / f"{stem}.pdf"
+
+
+def _same(a: sp.Expr, b: sp.Expr) -> bool:
+    return sp.simplify(sp.powsimp(sp.expand(a - b), force=True)) == 0
+
+
+def _agreement(derived: sp.Expr, published: sp.Expr) -> str:
+    """``identical`` when SymPy proves it, else the relative difference of the numbers."""
+    if _same(derived, published):
+        return "identical"
+    d, p = complex(sp.N(derived)), complex(sp.N(published))
+    return f"differs: rel. diff. {latex.number(abs(d - p) / abs(p), 3)}"
+
+
+def coefficient_table(rows: list[tuple[str, str, sp.Expr, sp.Expr]], caption: str) -> Output:
+    body = [[latex.escape(lab), what, f"${latex.math(d)}$", f"${latex.math(p)}$", _agreement(d, p)]
+            for lab, what, d, p in rows]
+    return Output(latex.table(["label", "quantity", "derived", "published", "agreement"], body, caption))
+
+
+def panels(rows: int, cols: int, sharey: bool = False):
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False, sharey=sharey)
+    return fig, axes
+
+
+QUICK_RUN = {"t_max": 3200.0}  # quick runs are extended once at most; their steady flag says whether that sufficed
+
+
+def plan_note(results: list[dict]) -> str:
+    """How the runs of a figure were planned and how many reached their target (caption text); for
+    unplanned runs, how many had not reached a steady tail."""
+    if not results:
+        return ""
+    if results[0]["config"].get("target") is None:
+        unsteady = sum(not r["steady"] for r in results)
+        return f"{unsteady} of {len(results)} runs had not reached a steady tail." if unsteady else ""
+
+    def span(key: str) -> str:
+        lo, hi = min(r[key] for r in results), max(r[key] for r in results)
+        return f"{lo:g}" if lo == hi else f"{lo:g}--{hi:g}"
+
+    short = [r for r in results if r["resolved"] and not r["converged"]]
+    n_conv = sum(r["converged"] for r in results)
+    text = (f"Each run planned to a tail-amplitude error of {results[0]['config']['target']:g} "
+            f"({results[0]['config']['integrator'].replace('_', ' ')}; domain {span('sites')} sites, {span('dt_per_period')} steps a period, run length "
+            f"{span('t_run')}): {n_conv} of {len(results)} converged to it (the spectral fit within the target, "
+            "and the site-by-site measurement agreeing with it to the target), "
+            f"{sum(not r['resolved'] for r in results)} unresolved.")
+    if short:
+        text += f" {len(short)} resolved runs did not reach the target (error estimates {spread([r['error'] for r in short])}"
+        unconfirmed = [r for r in short if not r.get("measurements_agree")]
+        if unconfirmed:
+            text += (f"; in {len(unconfirmed)} the two measurements differ by "
+                     f"{spread([r['measurements_difference'] for r in unconfirmed if r['measurements_difference'] is not None])}")
+        text += ")."
+    agreeing = [r["measurements_difference"] for r in results if r["converged"]]
+    if agreeing:
+        text += f" Converged runs: the two measurements differ by at most {latex.number(max(agreeing), 2)} (median {latex.number(float(np.median(agreeing)), 2)})."
+    return text
+
+
+def spread(values: list[float]) -> str:
+    return f"{latex.number(min(values), 3)} to {latex.number(max(values), 3)}" if values else "-- (none resolved)"

@@ -1,0 +1,306 @@
+"""The diatomic chain's scenes (s:diatomic): derivation, coefficients, singularities, contour, Lambda,
+F:Diatomic and the anti-resonances."""
+from __future__ import annotations
+
+
+import matplotlib.pyplot as plt
+import numpy as np
+import sympy as sp
+
+from .. import antiresonance, latex
+from ..registry import DIATOMIC, FIGURE_RUN
+from ..sweep import Job, Search, gather
+from .base import QUICK_RUN, Output, coefficient_table, panels, plan_note, save, scene
+
+
+@scene("diatomic-derivation", "s:diatomic", "diatomic", "every step of the diatomic derivation and its far field")
+def diatomic_derivation(quick: bool, results: list[dict]) -> Output:
+    from nanoptera.derive.diatomic import derive
+    d = derive()
+    return Output("\\section{Derivation}\n" + latex.equations(d.steps() + d.far_field_steps(), "dd"))
+
+
+PAPER_LAMBDA = sp.Float("38.41")  # (e:Lambda), as printed
+PAPER_LAMBDA_RATIO = sp.I  # Lambda_1+ / Lambda_1- (app:local1), as printed
+
+
+@scene("diatomic-coefficients", "e:leading--e:diatomicamp", "diatomic",
+       "table: derived vs published diatomic coefficients, Lambda, Lambda_1+/Lambda_1-, phase")
+def diatomic_coefficients(quick: bool, results: list[dict]) -> Output:
+    from nanoptera.derive import inner
+    from nanoptera.derive.diatomic import Lam, R, derive, far_field, interference_offset
+    from nanoptera.derive.models import c, delta, eps, eta, xi
+    d, ff = derive(), far_field()
+    s = d.singularity("xi_1-")
+    lam = sp.Float(str(inner.diatomic_lambda().value), 15)
+    Lam1m = Lam * delta ** sp.Rational(3, 2) / c**2
+    rows = [
+        ("e:leading", "$u_0$", d.leading.u0, -4 * delta * eps * sp.tanh(eps * xi / 2)),
+        ("e:leading", r"$c_\epsilon$", d.leading.c_eps,
+         delta ** sp.Rational(1, 4) * sp.sqrt(3) + delta ** sp.Rational(1, 4) * eps**2 / (2 * sp.sqrt(3))),
+        ("e:xi", r"$\xi_{1-}$", s.location, sp.I * sp.pi / eps - 1),
+        ("e:v0sing", "residue of $v_0$", s.residue, -4 * delta),
+        ("e:v_outer", r"$\beta_2$", d.beta2, sp.Rational(3, 2)),
+        ("e:Lambda", r"$\Lambda_{1-} c^2/\delta^{3/2}$", lam, PAPER_LAMBDA),
+        ("app:local1", r"$\Lambda_{1+}/\Lambda_{1-}$", ff.lambda_ratio, PAPER_LAMBDA_RATIO),
+        ("e:diatomic_oscillation", "interference phase", ff.offset, interference_offset(PAPER_LAMBDA_RATIO)),
+        ("e:diatomicamp", "envelope", ff.envelope, 4 * sp.pi * sp.sqrt(c) * Lam1m
+         / (3 ** sp.Rational(1, 4) * delta ** sp.Rational(1, 8) * eta ** sp.Rational(3, 2)) * sp.exp(-R / eta)),
+    ]
+    return Output("\\section{Coefficients}\n" + coefficient_table(rows, "Diatomic chain: derived and published "
+                                                                   "coefficients.").latex)
+
+
+@scene("diatomic-singularities", "f:singularity", "diatomic",
+       "singularities of v_0 nearest the real axis, zeros of chi'^4 (delta=5, eps=0.5)")
+def diatomic_singularities(quick: bool, results: list[dict]) -> Output:
+    from nanoptera.derive import singulant
+    from nanoptera.derive.diatomic import derive as derive_diatomic
+    from nanoptera.derive.models import eps as eps_sym
+    e = 0.5
+    zeros, _ = singulant.quartic_zeros_and_poles(singulant.derive_singulant().quartic, e)
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for s in derive_diatomic().singularities:
+        z = complex(s.location.subs(eps_sym, e))
+        ax.plot(z.real, z.imag, "kx", ms=9)
+        ax.annotate(s.label.replace("xi_", r"$\xi_{") + "}$", (z.real, z.imag), xytext=(6, 6), textcoords="offset points")
+    for z in zeros:
+        ax.plot([z.real, -z.real], [z.imag, z.imag], "o", mfc="none", color="C1")
+    ax.plot([], [], "o", mfc="none", color="C1", label=r"zeros of $\chi'^4$ (branch points)")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set(xlabel=r"Re $\xi$", ylabel=r"Im $\xi$", title=r"poles of $v_0$ (e:xi), $\epsilon = 0.5$")
+    ax.legend(fontsize=7, loc="center right")
+    path = save(fig, "diatomic_singularities")
+    cap = "(f:singularity) Poles of $v_0$ (e:xi) nearest the real axis and zeros of $\\chi'^4$, $\\epsilon = 0.5$."
+    return Output("\\section{Singularities and singulant}\n" + latex.figure(path, cap, r"0.55\textwidth"), [path])
+
+
+@scene("diatomic-contour", "f:contour", "diatomic",
+       "the contour for chi_{1-} and Re/Im chi on the real axis (delta=5, eps=0.5)")
+def diatomic_contour(quick: bool, results: list[dict]) -> Output:
+    import mpmath
+    from nanoptera.derive import singulant
+    from nanoptera.derive.diatomic import profiles as derived_profiles
+    d_, e = 5.0, 0.5
+    c = float(derived_profiles().c_eps(d_, e))
+    start, x_end = mpmath.mpc(-1, np.pi / e), -6.0
+    verts = singulant.vertical_contour(start, x_end)
+    xs = np.linspace(-15, 15, 13 if quick else 61)
+    chis = [complex(singulant.singulant("xi_1-", x, d_, e, c)) for x in xs]
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.6))
+    ax.plot([float(v.real) for v in verts], [float(v.imag) for v in verts], "k-", lw=2.5)
+    ax.plot(-1, np.pi / e, "kx", ms=10)
+    ax.annotate(r"$\xi_{1-}$", (-1, np.pi / e), xytext=(6, -12), textcoords="offset points")
+    ax.text(-0.9, np.pi / (2 * e), r"$\mathcal{C}_1$")
+    ax.text(x_end / 2, 0.15, r"$\mathcal{C}_2$")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set(xlabel=r"Re $s$", ylabel=r"Im $s$", title="contour of e:chiint")
+    bx.plot(xs, [z.real for z in chis], "o-", label=r"Re $\chi_{1-}$")
+    bx.plot(xs, [z.imag for z in chis], "s-", label=r"Im $\chi_{1-}$")
+    bx.set(xlabel=r"real $\xi$", title=r"Re $\chi$ constant on the real axis")
+    bx.legend(fontsize=8)
+    path = save(fig, "diatomic_contour")
+    cap = ("(f:contour) Left: the integration contour of e:chiint from $\\xi_{1-}$; right: $\\chi_{1-}$ on the "
+           "real axis, $\\delta = 5$, $\\epsilon = 0.5$.")
+    return Output(latex.figure(path, cap), [path])
+
+
+@scene("diatomic-lambda", "f:Lambda", "diatomic",
+       "partial values of Lambda_1- c^2/delta^(3/2) against j, Richardson limit, paper's 38.41")
+def diatomic_lambda(quick: bool, results: list[dict]) -> Output:
+    from nanoptera.derive import inner
+    est = inner.diatomic_lambda()
+    parts = inner.diatomic_partial_lambdas(inner.diatomic_inner(), 150 if quick else 400, dps=40)
+    j = np.arange(1, len(parts) + 1)
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    ax.plot(j, [float(p) for p in parts], ".", ms=3, label=r"$\Lambda_{\rm approx} c^2/\delta^{3/2}$ (e:Lambda)")
+    ax.axhline(float(est.value), color="k", ls="--", label=f"Richardson limit {float(est.value):.10f}")
+    ax.axhline(float(PAPER_LAMBDA), color="C3", ls=":", label=f"paper: {float(PAPER_LAMBDA)}")
+    ax.set(xlabel="$j$", ylim=(float(est.value) - 0.1, float(est.value) + 0.3),
+           title="convergence of the inner-problem constant")
+    ax.legend(fontsize=7)
+    path = save(fig, "diatomic_lambda")
+    cap = "(f:Lambda) Partial values of e:Lambda against $j$, their Richardson limit and the printed value."
+    return Output("\\section{The inner problem}\n" + latex.figure(path, cap, r"0.6\textwidth"), [path])
+
+
+DIATOMIC_FULL = {"delta": (3.0, 5.0, 10.0, 15.0), "eps": (0.4, 0.5, 0.6), "eta": (0.17, 0.45, 15)}
+DIATOMIC_QUICK = {"delta": (5.0,), "eps": (0.5,), "eta": (0.28, 0.36, 4)}  # brackets the paper's eta ~ 0.32
+ANTI_DELTA = 5.0
+
+
+def _diatomic_params(quick: bool) -> tuple[dict, dict]:
+    """Grid and run settings (planned, as the woodpile's); numerical_antiresonances gets the same
+    settings, so its sweep hits the cache."""
+    return (DIATOMIC_QUICK, FIGURE_RUN | QUICK_RUN) if quick else (DIATOMIC_FULL, FIGURE_RUN)
+
+
+def diatomic_etas(quick: bool) -> np.ndarray:
+    """The sweep's eta, evenly spaced in 1/eta as the anti-resonance search spaces them (one cache)."""
+    return antiresonance.eta_grid(*_diatomic_params(quick)[0]["eta"])
+
+
+def diatomic_jobs(quick: bool, deltas: tuple[float, ...] | None = None) -> list[Job]:
+    grid, base = _diatomic_params(quick)
+    return [Job("measure", DIATOMIC.config(d, e, float(h), **base))
+            for d in deltas or grid["delta"] for e in grid["eps"] for h in diatomic_etas(quick)]
+
+
+DIATOMIC_MEASURES = ("amplitude_v", "raw_amplitude_v", "noise_floor", "resolved", "steady",
+                     "converged", "error", "sites", "eps_measured", "predicted_amplitude", "amplitude_v_sites",
+                     "measurements_difference", "measurements_agree")
+
+
+def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
+    grid = _diatomic_params(quick)[0]
+    etas = diatomic_etas(quick)
+    fig, axes = panels(len(grid["eps"]), len(grid["delta"]))
+    for i, e in enumerate(grid["eps"]):
+        for j, d in enumerate(grid["delta"]):
+            ax = axes[i, j]
+            rows = [r for r in results if r["config"]["eps"] == e and r["config"]["delta"] == d]
+            ok = [r for r in rows if r["amplitude_v"] is not None]
+            x = [r["config"]["eta"] for r in ok]
+            if ratios:
+                ax.semilogy(x, [abs(r["predicted_amplitude"]) / r["amplitude_v"] for r in ok], "o-", label="nominal")
+                ax.semilogy(x, [abs(DIATOMIC.predict(DIATOMIC.config(d, r["eps_measured"], r["config"]["eta"]))["amplitude"])
+                                / r["amplitude_v"] for r in ok], "s--", mfc="none", label=r"measured $\epsilon$")
+                ax.axhline(1, color="k", lw=0.5)
+            else:
+                fine = np.linspace(etas.min(), etas.max(), 400)
+                preds = [DIATOMIC.predict(DIATOMIC.config(d, e, h)) for h in fine]
+                ax.semilogy(fine, [abs(p["amplitude"]) for p in preds], "C0", label="derived phase")
+                ax.semilogy(fine, [abs(p["amplitude_paper_phase"]) for p in preds], "C1:", lw=0.8, label="paper's phase")
+                bad = [r for r in rows if r["amplitude_v"] is None]
+                ax.semilogy(x, [r["amplitude_v"] for r in ok], "ko", ms=4, label="measured")
+                ax.semilogy([r["config"]["eta"] for r in bad], [max(r["noise_floor"], r["raw_amplitude_v"]) for r in bad],
+                            "kv", mfc="none", ms=4, label="unresolved")
+            for h in DIATOMIC.predicted_antiresonances(d, e, etas.min(), etas.max())["derived"]:
+                ax.axvline(h, color="C0", lw=0.5, ls="--")
+            ax.set_title(fr"$\delta={d},\ \epsilon={e}$", fontsize=8)
+            ax.tick_params(labelsize=7)
+    axes[0, 0].legend(fontsize=6)
+    for ax in axes[-1]:
+        ax.set_xlabel(r"$\eta$")
+    path = save(fig, f"diatomic_{'ratios' if ratios else 'amplitude'}")
+    if ratios:
+        cap = ("(F:Diatomic, ratios) $|$e:diatomicamp$|$ over the measured tail: at nominal $\\epsilon$ (filled) and "
+               "at the $\\epsilon$ measured from the pulse (open); the ratio diverges at the predicted "
+               "anti-resonances (dashed).")
+    else:
+        cap = ("(F:Diatomic) Tail amplitude of $v$: solid, e:diatomicamp with the derived phase $-\\pi/4$; dotted, "
+               "with the paper's $+\\pi/4$; dots, runs converged to their target; open triangles, unresolved "
+               "or unconverged runs (at their floor or raw amplitude); dashed, derived anti-resonances.")
+    return Output(latex.figure(path, cap + " " + plan_note(results)), [path])
+
+
+for _ratios in (False, True):
+    scene(f"diatomic-{'ratios' if _ratios else 'amplitude'}", "F:Diatomic", "diatomic",
+          f"{'formula/simulation ratios' if _ratios else 'tail amplitude with interference'} over the F:Diatomic grid",
+          diatomic_jobs, DIATOMIC_MEASURES)(lambda quick, results, r=_ratios: _draw_diatomic(r, quick, results))
+
+PAPER_ANTIRESONANCES = (0.32, 0.25, 0.22, 0.19)  # observed in each panel of F:Diatomic (text below it)
+
+
+def _etas(values: list[float]) -> str:
+    return ", ".join(f"{v:.3f}" for v in values) or "--"
+
+
+ANTI_MEASURES = ("roots", "phase_axis", "sweep")  # what numerical_antiresonances returns for each eps
+
+
+def _antiresonance_search(quick: bool) -> Search[list[dict]]:
+    """Every eps's root search at delta = ANTI_DELTA in lockstep on the sweep's grid (the first
+    request is the scene's jobs, so the sweep hits F:Diatomic's cache), bisected 4 times (none when quick)."""
+    grid, base = _diatomic_params(quick)
+    lo, hi, n = grid["eta"]
+    return gather([antiresonance.numerical_antiresonances(DIATOMIC, ANTI_DELTA, e, lo, hi, n, 0 if quick else 4, base)
+                   for e in grid["eps"]])
+
+
+@scene("diatomic-antiresonances", "e:ortho", "diatomic",
+       "predicted (derived and paper's phase) vs measured anti-resonant eta at delta=5",
+       lambda quick: diatomic_jobs(quick, (ANTI_DELTA,)), ANTI_MEASURES, _antiresonance_search)
+def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
+    grid = _diatomic_params(quick)[0]
+    lo, hi, _ = grid["eta"]
+    rows, found_by_eps = [], {}
+    for e, found in zip(grid["eps"], results):
+        pred = DIATOMIC.predicted_antiresonances(ANTI_DELTA, e, lo, hi)
+        found_by_eps[e] = [r["eta"] for r in found["roots"]]
+        rows.append([f"${e}$", _etas(pred["derived"]), _etas(pred["paper_e_ortho0"]),
+                     "; ".join(_root(r) for r in found["roots"]) or "none found"])
+    cap = (f"Anti-resonant $\\eta$ in $[{lo}, {hi}]$ at $\\delta = {ANTI_DELTA:g}$: zeros of the derived bracket "
+           "(phase $-\\pi/4$), of e:ortho0 (the paper's $+\\pi/4$), and sign changes of the measured tail "
+           "(bracket midpoint $\\pm$ half width; in brackets the larger noise floor of the bracket's two ends and "
+           "their larger time-step error estimate; L: an end run with the state in long double). The paper "
+           f"observes $\\eta \\approx {_etas(list(PAPER_ANTIRESONANCES))}$ in every panel of F:Diatomic and says "
+           "e:ortho captures every second one. " + _root_pattern(found_by_eps))
+    return Output("\\section{Anti-resonances}\n" + latex.table(
+        [r"$\epsilon$", "derived", "paper's e:ortho0", "measured"], rows, cap),
+        facts={"roots": {str(e): v for e, v in found_by_eps.items()}})
+
+
+def _root(root: dict) -> str:
+    """A measured zero: its eta and uncertainty, the floor and time-step error at its bracket's ends."""
+    ends = root["ends"]
+    floor = max(e["noise_floor"] for e in ends)
+    dt_error = max((e["dt_error"] for e in ends if e["dt_error"] is not None), default=None)
+    long = "L" if any(e["precision"] == "longdouble" for e in ends) else ""
+    dt = "" if dt_error is None else f", {latex.number(dt_error, 1)}"
+    return f"${root['eta']:.4f} \\pm {root['uncertainty']:.4f}$ ({latex.number(floor, 1)}{dt}{long})"
+
+
+def _root_pattern(found: dict[float, list[float]]) -> str:
+    """What the measured zeros show, computed: their spacing in 1/eta, and how far each moves with eps."""
+    gaps = [g for roots in found.values() for g in -np.diff(1.0 / np.array(sorted(roots)))]
+    if not gaps:
+        return ""
+    text = (f"Consecutive measured zeros are {min(gaps):.2f} to {max(gaps):.2f} apart in $1/\\eta$ "
+            f"(mean {np.mean(gaps):.2f}; e:ortho's zeros, of either phase, are $2\\pi/\\Theta$ apart).")
+    reference = max(found.values(), key=len)
+    shifts = [min(abs(h - r) for r in reference) for roots in found.values() for h in roots if roots is not reference]
+    if shifts:
+        text += (f" Matched to the nearest zero of the $\\epsilon$ with the most, a zero moves by at most "
+                 f"{max(shifts):.4f} in $\\eta$ across $\\epsilon$.")
+    return text
+
+
+@scene("diatomic-discrepancies", "e:Lambda, e:ortho", "diatomic",
+       "Lambda 38.389 vs 38.41, Lambda_1+ = -i Lambda_1-, e:ortho imaginary, inner series as |xibar| -> oo")
+def diatomic_discrepancies(quick: bool, results: list[dict]) -> Output:
+    import mpmath
+    from nanoptera.derive import inner, singulant
+    from nanoptera.derive.diatomic import far_field, profiles
+    from nanoptera.derive.models import c, delta
+    lam = inner.diatomic_lambda()
+    crossing = next(j for j, p in enumerate(lam.partials, 1) if float(p) < float(PAPER_LAMBDA))
+    ff = far_field()
+    d_, e_ = 5.0, 0.5
+    gap = complex(singulant.singulant("xi_1-", 0.0, d_, e_) - singulant.singulant("xi_1+", 0.0, d_, e_))
+    coeffs = inner.diatomic_inner().coefficients
+    vals = {delta: d_, c: float(profiles().c_eps(d_, e_))}
+    term = lambda j, xb: abs(complex(sp.N(coeffs[j].subs(vals)))) * abs(xb) ** -(1.5 * (j + 1) + 1)
+    last = len(coeffs) - 1
+    text = (
+        "\\section{Discrepancies with the paper}\n"
+        f"\\paragraph{{$\\Lambda_{{1-}} c^2/\\delta^{{3/2}} = {mpmath.nstr(lam.value, 12)}$, not {float(PAPER_LAMBDA):g}.}} "
+        f"Richardson extrapolation of {lam.terms} partial values of e:Lambda (error estimate "
+        f"{latex.number(float(lam.error_estimate), 2)}). The partial values decrease to the limit and first fall "
+        f"below the printed {float(PAPER_LAMBDA):g} at $j = {crossing}$: the printed value is a partial value near "
+        f"$j = {crossing}$, not the limit.\n\n"
+        f"\\paragraph{{$\\Lambda_{{1+}} = {latex.math(ff.lambda_ratio)}\\,\\Lambda_{{1-}}$ (paper: "
+        f"${latex.math(PAPER_LAMBDA_RATIO)}\\,\\Lambda_{{1-}}$).}} The inner problem at $\\xi_{{1+}}$, on the "
+        "branch continued from the real axis, gives the coefficients $a_j^+ = i^j a_j^-$ and the ratio above, so the "
+        f"interference phase is ${latex.math(ff.offset)}$: e:ortho0's $+\\pi/4$ picks the other half of the "
+        "anti-resonances (table above). With either phase the condition's zeros are evenly spaced in $1/\\eta$ by "
+        f"$2\\pi/\\Theta = {2 * np.pi / gap.imag:.3f}$; the measured sign changes in the table above test both "
+        "the phase and that spacing.\n\n"
+        "\\paragraph{The right side of e:ortho as printed is imaginary.} $\\chi_{1-} - \\chi_{1+}$ on the real "
+        f"axis ($\\delta = {d_:g}$, $\\epsilon = {e_}$) is ${gap.real:.1e} {gap.imag:+.6f}\\,i$: the printed "
+        "$(\\sqrt3 i/c)\\int_{\\xi_{1-}}^{\\xi_{1+}}$ equals $i\\Theta$ and needs a factor $-i$ to equal "
+        "$\\Theta$.\n\n"
+        "\\paragraph{The inner series (e:v\\_inner) holds as $|\\bar\\xi| \\to \\infty$, not $\\bar\\xi \\to 0$.} "
+        f"Term {last + 1} over term 1 at $|\\bar\\xi| = 100$: {latex.number(term(last, 100) / term(0, 100), 2)}; "
+        f"at $|\\bar\\xi| = 0.01$: {latex.number(term(last, 0.01) / term(0, 0.01), 2)}.\n")
+    return Output(text, facts={"lambda": float(lam.value), "crossing": crossing})

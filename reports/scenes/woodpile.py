@@ -1,0 +1,231 @@
+"""The woodpile chain's scenes (s:woodpile): its derivation, coefficients, a single particle, F:Woodpile."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Callable
+
+import matplotlib.pyplot as plt
+import numpy as np
+import sympy as sp
+
+from .. import latex
+from ..registry import FIGURE_RUN, WOODPILE
+from ..sweep import Job
+from .base import QUICK_RUN, Output, coefficient_table, panels, plan_note, save, scene, spread
+
+
+@scene("woodpile-derivation", "s:woodpile", "woodpile", "every step of the woodpile derivation, printed by SymPy")
+def woodpile_derivation(quick: bool, results: list[dict]) -> Output:
+    from nanoptera.derive.woodpile import derive
+    return Output("\\section{Derivation}\n" + latex.equations(derive().steps(), "wd"))
+
+
+@scene("woodpile-coefficients", "1:u0--e:woodpile_sn", "woodpile", "table: derived vs published woodpile coefficients")
+def woodpile_coefficients(quick: bool, results: list[dict]) -> Output:
+    from nanoptera.derive.models import alpha, c, delta, eps, eta, k, xi
+    from nanoptera.derive.woodpile import derive
+    d = derive()
+    up = next(s for s in d.singularities if s.label == "xi_0+")
+    rows = [  # published: typed from the paper, with its label
+        ("1:u0", "$u_0 = v_0$", d.leading.u0, -delta * eps / (alpha - 1) * sp.tanh(eps * xi)),
+        ("1:u00", r"$c_\epsilon$", d.leading.c_eps,
+         sp.sqrt(alpha) * delta ** ((alpha - 1) / 2) * (1 + eps**2 / 6)),
+        ("1:u0loc", r"$\xi_{0+}$", up.location, sp.I * sp.pi / (2 * eps)),
+        ("1:u0loc", "residue of $v_0$", up.residue, -delta / (alpha - 1)),
+        ("2:singulant", r"$\chi$", d.singulant, sp.I * sp.sqrt(k) * (xi - sp.I * sp.pi / (2 * eps)) / c),
+        ("1:Lambda", r"$\Lambda$", d.inner.Lambda, -sp.I * delta * sp.sqrt(k) / ((alpha - 1) * c)),
+        ("e:woodpile_sn", "amplitude", d.amplitude, 2 * delta * sp.pi * sp.sqrt(k) / ((alpha - 1) * eta * c)
+         * sp.exp(-sp.pi * sp.sqrt(k) / (2 * c * eps * eta))),
+    ]
+    out = coefficient_table(rows, "Woodpile: derived and published coefficients.")
+    return Output("\\section{Coefficients}\n" + out.latex)
+
+
+def _timeseries_job(quick: bool) -> list[Job]:
+    cfg = WOODPILE.config(5.0, 0.3, 0.4, 1.5, t_final=300.0 if quick else 400.0, sample_dt=0.05)
+    return [Job("timeseries", cfg, probe=60)]
+
+
+@scene("woodpile-timeseries", "f:numerics", "woodpile",
+       "relative displacement of one light particle (alpha=1.5, eta=0.4, delta=5, eps=0.3)",
+       _timeseries_job, ("times", "signal"))
+def woodpile_timeseries(quick: bool, results: list[dict]) -> Output:
+    r = results[0]
+    t, r2, e = np.array(r["times"]), np.array(r["signal"]), r["config"]["eps"]
+    fig, (ax, zoom) = plt.subplots(1, 2, figsize=(10, 3.4))
+    ax.plot(t, r2, lw=0.8)
+    ax.set(xlabel="$t$", ylabel=f"$r_2({r['probe']}, t)$", title=r"$\alpha=1.5,\ \eta=0.4,\ \delta=5,\ \epsilon=0.3$")
+    after = t > t[np.argmin(r2)] + 20 / e / r["config"]["delta"] ** 0.25  # a few pulse widths later
+    zoom.plot(t[after], r2[after], lw=0.6)
+    zoom.set(xlabel="$t$", title="after the pulse (ringing and tail)")
+    path = save(fig, "woodpile_timeseries")
+    cap = (f"(f:numerics) Relative displacement $r_2$ of the light particle {r['probe']} cells ahead of the "
+           "initial pulse; right: after the pulse has passed.")
+    return Output("\\section{A single particle}\n" + latex.figure(path, cap), [path])
+
+
+@dataclass(frozen=True)
+class WoodpileGrid:
+    """A version of F:Woodpile: resonator spring ``k``; ``above`` keeps only the eta for which the
+    resonance sqrt(k)/eta lies above the acoustic band edge."""
+
+    name: str
+    k: float
+    above: bool
+    quick_eps: tuple[float, ...]
+    quick_points: int
+
+
+WOODPILE_FULL = {"alpha": (1.5, 2.0, 2.5), "delta": (5.0, 7.5, 10.0, 15.0), "eps": (0.2, 0.25, 0.3)}
+EXPONENT_WINDOW = (6.0, 22.0)  # Re(chi)/eta of the runs: tail above the noise floor, eta still small
+# quick: the window where tails are resolved and steady (Re(chi)/eta 12-20: tails 1e-8..1e-4)
+QUICK_EXPONENT_WINDOW = (12.0, 20.0)
+EDGE_MARGIN = 1.1  # above the band: sqrt(k)/eta >= 1.1 x band edge
+FULL_POINTS = 8
+WOODPILE_GRIDS = (WoodpileGrid("k1", 1.0, False, (0.2, 0.3), 3),
+                  # k = 4: the above-band eta window then lies in the range of the k = 1 one
+                  WoodpileGrid("above", 4.0, True, (0.3,), 2))
+
+
+@lru_cache(maxsize=1)
+def _frozen_band_edge() -> Callable:
+    """Top of the acoustic branch with the resonators frozen: its eta -> 0 limit at q = pi (SymPy)."""
+    from nanoptera.derive.dispersion import dispersion_branches, q
+    from nanoptera.derive.models import alpha, delta, eta, k, woodpile
+    top = sp.limit(dispersion_branches(woodpile())[0].subs(q, sp.pi), eta, 0)
+    return sp.lambdify((alpha, delta, k), sp.sqrt(top), "numpy")
+
+
+def band_edge(alpha: float, delta: float, k: float) -> float:
+    """Acoustic band edge of the woodpile with frozen resonators (eta -> 0)."""
+    return float(_frozen_band_edge()(alpha, delta, k))
+
+
+def eta_window(alpha: float, delta: float, eps: float, grid: WoodpileGrid, quick: bool = False) -> tuple[float, float]:
+    """eta with ``Re(chi)/eta`` in ``EXPONENT_WINDOW`` (``QUICK_EXPONENT_WINDOW``; the generated
+    exponent is proportional to 1/eta), cut at ``sqrt(k)/eta = EDGE_MARGIN x band edge`` for the
+    above-band grid."""
+    from nanoptera.derive.woodpile import numeric
+    f = numeric()
+    c = float(f.c_eps(alpha, delta, eps))
+    per_eta = float(f.exponent(eps, 1.0, grid.k, c))
+    window = QUICK_EXPONENT_WINDOW if quick else EXPONENT_WINDOW
+    lo, hi = per_eta / window[1], per_eta / window[0]
+    if grid.above:
+        hi = min(hi, np.sqrt(grid.k) / (EDGE_MARGIN * band_edge(alpha, delta, grid.k)))
+    return lo, hi
+
+
+def _woodpile_params(grid: WoodpileGrid, quick: bool) -> dict:
+    return {"alpha": (1.5,), "delta": (10.0,), "eps": grid.quick_eps} if quick else WOODPILE_FULL
+
+
+def woodpile_jobs(grid: WoodpileGrid, quick: bool) -> list[Job]:
+    p = _woodpile_params(grid, quick)
+    extra = FIGURE_RUN | (QUICK_RUN if quick else {})
+    jobs = []
+    for a in p["alpha"]:
+        for d in p["delta"]:
+            for e in p["eps"]:
+                lo, hi = eta_window(a, d, e, grid, quick)
+                for h in np.linspace(lo, hi, grid.quick_points if quick else FULL_POINTS) if lo < hi else []:
+                    jobs.append(Job("measure", WOODPILE.config(d, e, float(h), a, grid.k, **extra)))
+    return jobs
+
+
+WOODPILE_MEASURES = ("amplitude_v", "resolved", "converged", "error", "sites", "noise_floor", "ratio_nominal",
+                     "ratio_measured", "amplitude_v_sites", "measurements_difference", "measurements_agree",
+                     "wavenumber", "wavenumber_formula", "wavenumber_optical")
+
+
+def _by_panel(results: list[dict]) -> dict[tuple[float, float], list[dict]]:
+    out: dict[tuple[float, float], list[dict]] = {}
+    for r in results:
+        out.setdefault((r["config"]["alpha"], r["config"]["delta"]), []).append(r)
+    return out
+
+
+def _grid_caption(grid: WoodpileGrid) -> str:
+    where = "above the acoustic band edge" if grid.above else "mostly inside the acoustic band"
+    return f"$k = {grid.k:g}$, resonance $\\sqrt{{k}}/\\eta$ {where}"
+
+
+def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[dict]) -> Output:
+    p = _woodpile_params(grid, quick)
+    fig, axes = panels(len(p["alpha"]), len(p["delta"]))
+    by_panel = _by_panel(results)
+    for i, a in enumerate(p["alpha"]):
+        for j, d in enumerate(p["delta"]):
+            ax = axes[i, j]
+            for n, e in enumerate(p["eps"]):
+                col, rows = f"C{n}", [r for r in by_panel.get((a, d), []) if r["config"]["eps"] == e]
+                ok = [r for r in rows if r["resolved"]]
+                x = lambda rs: [r["config"]["eta"] for r in rs]
+                if ratios:
+                    ax.semilogy(x(ok), [r["ratio_nominal"] for r in ok], "o-", color=col, label=fr"$\epsilon={e}$")
+                    ax.semilogy(x(ok), [r["ratio_measured"] for r in ok], "s--", mfc="none", color=col)
+                    continue
+                lo, hi = eta_window(a, d, e, grid, quick)
+                if lo < hi:
+                    fine = np.linspace(lo, hi, 100)
+                    ax.semilogy(fine, [WOODPILE.predict(WOODPILE.config(d, e, h, a, grid.k))["amplitude"] for h in fine], color=col,
+                                label=fr"$\epsilon={e}$")
+                bad = [r for r in rows if not r["resolved"]]
+                ax.semilogy(x(ok), [r["amplitude_v"] for r in ok], "o", color=col)
+                ax.semilogy(x(bad), [r["noise_floor"] for r in bad], "v", mfc="none", color=col)
+            ax.axvline(np.sqrt(grid.k) / band_edge(a, d, grid.k), color="k", ls=":", lw=0.8)
+            if ratios:
+                ax.axhline(1, color="k", lw=0.5)
+            ax.set_title(fr"$\alpha={a},\ \delta={d}$", fontsize=8)
+            ax.tick_params(labelsize=7)
+    axes[0, 0].legend(fontsize=6)
+    for ax in axes[-1]:
+        ax.set_xlabel(r"$\eta$")
+    axes[0, 0].set_ylabel("formula / simulation" if ratios else "tail amplitude of $v$")
+    path = save(fig, f"woodpile_{'ratios' if ratios else 'amplitude'}_{grid.name}")
+    if ratios:
+        cap = (f"(F:Woodpile, ratios) Formula (e:woodpile\\_sn) over measured tail, {_grid_caption(grid)}; "
+               "filled: at nominal $c_\\epsilon$, open: at the measured speed and $\\epsilon$. Dotted: "
+               "$\\sqrt{k}/\\eta$ at the band edge.")
+    else:
+        cap = (f"(F:Woodpile) Tail amplitude of $v$, {_grid_caption(grid)}: lines, the asymptotic "
+               "prediction (e:woodpile\\_sn); filled, resolved measurements; open triangles, unresolved runs "
+               "(at the noise floor). Dotted: $\\sqrt{k}/\\eta$ at the band edge.")
+    return Output(latex.figure(path, cap + " " + plan_note(results)), [path])
+
+
+for _g in WOODPILE_GRIDS:
+    for _ratios in (False, True):
+        scene(f"woodpile-{'ratios' if _ratios else 'amplitude'}-{_g.name}", "F:Woodpile", "woodpile",
+              f"{'formula/simulation ratios' if _ratios else 'tail amplitude'} over the F:Woodpile grid, "
+              f"k={_g.k:g}{' (resonance above the band edge)' if _g.above else ''}",
+              lambda quick, g=_g: woodpile_jobs(g, quick), WOODPILE_MEASURES,
+              )(lambda quick, results, g=_g, r=_ratios: _draw_woodpile(g, r, quick, results))
+
+
+@scene("woodpile-discrepancies", "e:woodpile_sn", "woodpile",
+       "measured vs formula at k=1: ratio range, tail wavenumber vs sqrt(k)/(c eta) and the optical crossing",
+       lambda quick: woodpile_jobs(WOODPILE_GRIDS[0], quick), WOODPILE_MEASURES)
+def woodpile_discrepancies(quick: bool, results: list[dict]) -> Output:
+    ok = [r for r in results if r["converged"]]
+    ratios = [r["ratio_nominal"] for r in ok]
+    rel = lambda r, key: abs(r["wavenumber"] - r[key]) / r[key]
+    q_formula = [rel(r, "wavenumber_formula") for r in ok]
+    q_optical = [rel(r, "wavenumber_optical") for r in ok]
+    text = (
+        "\\section{Discrepancies with the paper}\n"
+        "\\paragraph{The woodpile amplitude (e:woodpile\\_sn) overpredicts the converged tail.} "
+        f"Over the {len(ok)} runs at $k = 1$ of this build converged to their target, formula / simulation ranges "
+        f"from {spread(ratios)}. The paper's F:Woodpile shows agreement; it does not state $k$, and at "
+        "$k = 1$ the resonance $\\sqrt{k}/\\eta$ lies inside the acoustic band for most of its grid, so its "
+        "claims can only refer to a $k$ that puts the resonance above the band edge (second version of the "
+        "figure).\n\n"
+        "\\paragraph{The tail sits at the optical-branch crossing, not at $\\sqrt{k}/(c\\eta)$.} Relative distance "
+        f"of the measured tail wavenumber from the formula's $\\sqrt{{k}}/(c\\eta)$: {spread(q_formula)}; from "
+        f"the crossing of $\\omega = c q$ with the optical branch: {spread(q_optical)}. The formula is exactly "
+        "the tail of one light oscillator driven by the prescribed leading order; the difference is the "
+        "lattice's back-reaction.\n")
+    return Output(text, facts={"ratio_range": [min(ratios), max(ratios)] if ratios else None})
+
+

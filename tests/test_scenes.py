@@ -1,0 +1,45 @@
+"""Every scene's declared ``measures`` are keys of what its runs return: a short real run of each
+kind of job a scene asks for (a measured run of either chain, a time series) and a search driven on
+such runs."""
+from __future__ import annotations
+
+from dataclasses import replace
+from functools import lru_cache
+
+import pytest
+
+from nanoptera.reports import scenes, sweep
+from nanoptera.reports.registry import chain
+from nanoptera.reports.sweep import Job, drive
+
+
+@lru_cache(maxsize=None)
+def short_result(job: Job) -> dict:
+    """What ``job``'s task returns, on a short run of its configuration (the keys do not depend on
+    the length: 200 time units, not extended, on the smallest domain the measurements take)."""
+    short = replace(job.cfg, t_final=200.0, t_max=200.0, target=None, sites=512, integrator="verlet")
+    return sweep.compute(replace(job, cfg=short))
+
+
+def first_job(sc: scenes.Scene) -> Job:
+    return sc.jobs(True)[0]
+
+
+RUN_SCENES = [sc for sc in scenes.SCENES.values() if sc.jobs(True)]
+
+
+@pytest.mark.parametrize("sc", [sc for sc in RUN_SCENES if sc.search is None], ids=lambda sc: sc.name)
+def test_a_scene_reads_only_keys_its_runs_return(sc):
+    assert set(sc.measures) <= set(short_result(first_job(sc)))
+
+
+@pytest.mark.parametrize("sc", [sc for sc in RUN_SCENES if sc.search is not None], ids=lambda sc: sc.name)
+def test_a_search_scene_reads_only_keys_its_search_returns(sc):
+    result = short_result(first_job(sc))  # every request answered with one real run of the scene's chain
+    found = drive(sc.search(True), lambda cfgs: [result | {"config": cfg.key()} for cfg in cfgs])
+    assert found and all(set(sc.measures) <= set(f) for f in found)
+
+
+def test_every_run_scene_declares_what_it_reads():
+    assert all(sc.measures for sc in RUN_SCENES)
+    assert {chain(first_job(sc).cfg.chain).name for sc in RUN_SCENES} == {"woodpile", "diatomic"}
