@@ -13,9 +13,10 @@ from functools import lru_cache
 import mpmath
 import sympy as sp
 
-from . import inner, late_order, leading_order, singularities, stokes
+from . import generate, inner, late_order, leading_order, singularities, stokes
+from .generate import AmplitudeFunctions, DiatomicProfiles
 from .method import shared_steps
-from .models import c, delta, diatomic, eps, eta, xi
+from .models import c, delta, diatomic, eta, xi
 from .steps import print_steps
 
 R, Theta = sp.symbols("R Theta", real=True)
@@ -149,49 +150,14 @@ def far_field_amplitude(jump: sp.Expr, offset: sp.Expr) -> tuple[sp.Expr, sp.Exp
     return envelope, envelope * sp.cos(Theta / (2 * eta) + offset)
 
 
-@dataclass(frozen=True)
-class DiatomicProfiles:
-    """Generated leading order: ``u0, du0, v0, dv0 (xi, delta, eps)`` and ``c_eps(delta, eps)``."""
-
-    u0: object
-    du0: object
-    v0: object
-    dv0: object
-    c_eps: object
-
-
-@lru_cache(maxsize=1)
 def profiles() -> DiatomicProfiles:
-    lo = derive().leading
-    args = (xi, delta, eps)
-    fn = lambda e: sp.lambdify(args, e, "numpy")
-    return DiatomicProfiles(fn(lo.u0), fn(sp.diff(lo.u0, xi)), fn(lo.v0), fn(sp.diff(lo.v0, xi)),
-                            sp.lambdify((delta, eps), lo.c_eps, "numpy"))
+    """Generated leading order (e:leading), :func:`.generate.diatomic_profiles`."""
+    return generate.diatomic_profiles()
 
 
-@dataclass(frozen=True)
-class AmplitudeFunctions:
-    """Generated ``envelope`` and ``amplitude(delta, eta, c, Lambda_scaled, R, Theta)`` (e:diatomicamp),
-    with the derived interference phase and with the phase of the paper's Lambda_1+ = i Lambda_1-."""
-
-    envelope: object
-    amplitude: object
-    amplitude_paper_phase: object
-    offset: float
-    paper_offset: float
-    wavenumber: object  # (delta, eta, c): Im chi'(xi -> -oo) / eta, the tail's wavenumber in the formula
-
-
-@lru_cache(maxsize=1)
 def amplitude_functions() -> AmplitudeFunctions:
-    ff = far_field()
-    paper_offset = interference_offset(sp.I)  # the ratio printed in app:local1
-    _, paper_amp = far_field_amplitude(ff.jump, paper_offset)
-    args = (delta, eta, c, Lam, R, Theta)
-    fn = lambda e: sp.lambdify(args, e, "numpy")
-    return AmplitudeFunctions(fn(ff.envelope), fn(ff.amplitude), fn(paper_amp), float(ff.offset),
-                              float(paper_offset),
-                              sp.lambdify((delta, eta, c), sp.im(ff.far_slope) / eta, "numpy"))
+    """Generated far-field amplitude (e:diatomicamp), :func:`.generate.diatomic_amplitude`."""
+    return generate.diatomic_amplitude()
 
 
 def main(argv: list[str] | None = None) -> int:

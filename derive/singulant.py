@@ -18,6 +18,10 @@ singularity ``xi_s`` of ``v_0`` to a real point. The steps:
    e:ortho0 has ``phi = pi/4`` (from its Lambda_1+ = i Lambda_1-); ``derive.diatomic`` derives ``phi``
    from the computed ratio Lambda_1+/Lambda_1-.
 
+The contour integrals of steps 2 and 3 are numeric and live in :mod:`.contour` (re-exported here);
+the functions they integrate are generated from :func:`derive_singulant` by
+:func:`.generate.diatomic_singulant`.
+
 The local forms near ``xi_{1-}`` (e:chiloc, e:chiloc1, e:chiloc2) use ``tau = xi - xi_{1-}``,
 declared positive so that SymPy keeps the principal-branch powers in which the paper prints them.
 """
@@ -25,15 +29,26 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Callable, NamedTuple, Sequence
+from typing import Callable
 
-import mpmath
 import numpy as np
 import sympy as sp
 
+from . import generate
+from .contour import (  # noqa: F401 -- the contour integrals (steps 2 and 3) are part of this module's interface
+    singulant,
+    singulant_on_contour,
+    stepped_contour,
+    stokes_exponents,
+    stokes_root,
+    straight_contour,
+    tracked_slope,
+    vertical_contour,
+)
+from .generate import SingulantFunctions
 from .late_order import chi, late_order_balance, order_j_recursion
 from .leading_order import derive_leading_order
-from .models import c, delta, diatomic, eps, xi
+from .models import c, diatomic, eps, xi
 from .singularities import Singularity, nearest_singularities, residue_at
 
 tau = sp.Symbol("tau", positive=True)
@@ -41,11 +56,6 @@ offset = sp.Symbol("s")  # xi - xi_s in the generated functions (complex)
 Theta = sp.Symbol("Theta", real=True)
 K = sp.Symbol("K", integer=True)
 LABELS = ("xi_1-", "xi_1+")
-DPS = 20
-PHASE_SAMPLES = 256  # per contour segment, to follow arg(chi'^4) continuously
-
-Vertices = Sequence[mpmath.mpc]
-Contour = Callable[[mpmath.mpc, float], list]
 
 
 # ---------------------------------------------------------------- symbolic steps
@@ -184,177 +194,9 @@ def quartic_zeros_and_poles(quartic: sp.Expr, eps_value: float) -> tuple[list[co
 # ---------------------------------------------------------------- generated functions
 
 
-@dataclass(frozen=True)
-class SingulantFunctions:
-    """Lambdified pieces of :class:`DiatomicSingulant`.
-
-    * ``location[label](delta, eps)`` -- ``xi_1-``, ``xi_1+`` (e:xi), mpmath;
-    * ``quartic[label](s, delta, eps, c)`` -- ``chi'^4`` at ``xi = xi_s + s`` (mpmath), and
-      ``quartic_np`` the same with numpy;
-    * ``roots[i](xi, delta, eps, c)`` -- the roots of e:chisquare (mpmath; use at real ``xi``);
-    * ``c_eps(delta, eps)``.
-    """
-
-    location: dict[str, Callable]
-    quartic: dict[str, Callable]
-    quartic_np: dict[str, Callable]
-    roots: tuple[Callable, ...]
-    c_eps: Callable
-
-
-@lru_cache(maxsize=1)
 def numeric() -> SingulantFunctions:
-    """Generate the numeric functions once per process."""
-    d = derive_singulant()
-    args = (offset, delta, eps, c)
-    local = {lab: at_singularity(d.quartic, s.location) for lab, s in d.singularities.items()}
-    return SingulantFunctions(
-        {lab: sp.lambdify((delta, eps), s.location, "mpmath") for lab, s in d.singularities.items()},
-        {lab: sp.lambdify(args, q, "mpmath") for lab, q in local.items()},
-        {lab: sp.lambdify(args, q.rewrite(sp.tanh), "numpy") for lab, q in local.items()},
-        tuple(sp.lambdify((xi, delta, eps, c), r, "mpmath") for r in d.roots),
-        sp.lambdify((delta, eps), d.c_eps, "mpmath"),
-    )
-
-
-# ---------------------------------------------------------------- contours (f:contour)
-
-
-def vertical_contour(start: mpmath.mpc, x: float) -> list:
-    """f:contour: ``C_1`` straight down from ``xi_s`` to the real axis, ``C_2`` along it to ``x``."""
-    pts = [mpmath.mpc(start), mpmath.mpc(start.real, 0), mpmath.mpc(x, 0)]
-    return [p for i, p in enumerate(pts) if i == 0 or p != pts[i - 1]]
-
-
-def straight_contour(start: mpmath.mpc, x: float) -> list:
-    """The straight segment from ``xi_s`` to ``x``."""
-    return [mpmath.mpc(start), mpmath.mpc(x, 0)]
-
-
-def stepped_contour(start: mpmath.mpc, x: float, height: float) -> list:
-    """Down from ``xi_s`` to ``Im = height``, across to ``Re = x``, then down to ``x``."""
-    return [mpmath.mpc(start), mpmath.mpc(start.real, height), mpmath.mpc(x, height), mpmath.mpc(x, 0)]
-
-
-# ---------------------------------------------------------------- continued fourth root (step 2)
-
-
-def _segment_phases(q_np: Callable, offsets: list, params: tuple, anchor_phase: float) -> list[float]:
-    """Centre of the continued ``arg(chi'^4)`` on each segment, anchored at the contour's real end."""
-    t = np.linspace(0.0, 1.0, PHASE_SAMPLES)
-    segs = [complex(a) + t * complex(b - a) for a, b in zip(offsets, offsets[1:])]
-    segs[0][0] = 1e-9 * segs[0][1]  # the first segment starts at the singularity
-    values = q_np(np.concatenate(segs), *(float(p) for p in params))
-    phase = np.unwrap(np.angle(values))
-    if np.max(np.abs(np.diff(phase))) > np.pi / 4:
-        raise ArithmeticError("arg(chi'^4) varies too fast along the contour to be followed")
-    phase += 2 * np.pi * np.round((anchor_phase - phase[-1]) / (2 * np.pi))
-    centres = []
-    for k in range(len(segs)):
-        seg = phase[k * PHASE_SAMPLES:(k + 1) * PHASE_SAMPLES]
-        if seg.max() - seg.min() > 1.5 * np.pi:
-            raise ArithmeticError("arg(chi'^4) turns by more than 3 pi / 2 on one segment: split it")
-        centres.append(0.5 * (seg.max() + seg.min()))
-    return centres
-
-
-def tracked_slope(label: str, vertices: Vertices, delta_: float, eps_: float, c_: float, root: int) -> list:
-    """``chi'`` on each segment of a contour from ``xi_s``, continued from its real end (step 2).
-
-    Returns one function per segment, ``t -> chi'(a + t (b - a))`` for ``t`` in ``[0, 1]``. At the
-    real end ``chi'`` equals ``roots[root]``; elsewhere it is the fourth root of ``chi'^4`` whose
-    argument is continued along the contour (``exp(i phi/4) (chi'^4 e^{-i phi})^{1/4}`` with the
-    segment's central argument ``phi``, so the principal root never meets its cut). The functions
-    evaluate at the caller's mpmath precision.
-    """
-    f = numeric()
-    if mpmath.im(vertices[-1]) != 0:
-        raise ValueError("the contour must end on the real axis, where the root is fixed")
-    params = (delta_, eps_, c_)
-    start = f.location[label](*params[:2])
-    offsets = [mpmath.mpc(v) - start for v in vertices]
-    anchor = f.roots[root](mpmath.mpf(mpmath.re(vertices[-1])), *params)
-    centres = _segment_phases(f.quartic_np[label], offsets, params, 4 * float(mpmath.arg(anchor)))
-    q = f.quartic[label]
-
-    def on_segment(a, b, phi):
-        turn = mpmath.expj(phi)
-        return lambda t: mpmath.expj(phi / 4) * mpmath.root(q(a + t * (b - a), *params) / turn, 4)
-
-    return [on_segment(a, b, phi) for a, b, phi in zip(offsets, offsets[1:], centres)]
-
-
-def singulant_on_contour(
-    label: str,
-    vertices: Vertices,
-    delta_: float,
-    eps_: float,
-    c_: float | None = None,
-    root: int | None = None,
-) -> list[mpmath.mpc]:
-    """``chi`` at every vertex of a contour from ``xi_s`` to a real point (e:chiint, ``chi(xi_s) = 0``).
-
-    ``root=None`` takes the root of e:chisquare with ``Re(chi) > 0`` (:func:`stokes_root`).
-    """
-    c_ = numeric().c_eps(delta_, eps_) if c_ is None else c_
-    root = stokes_root(label, float(delta_), float(eps_), float(c_)) if root is None else root
-    with mpmath.workdps(DPS):
-        values = [mpmath.mpc(0)]
-        segments = tracked_slope(label, vertices, delta_, eps_, c_, root)
-        for (a, b), g in zip(zip(vertices, vertices[1:]), segments):
-            step = mpmath.mpc(b) - mpmath.mpc(a)
-            values.append(values[-1] + step * _bisecting_quad(g, mpmath.mpf(0), mpmath.mpf(1)))
-    return values
-
-
-def _bisecting_quad(g: Callable, a: mpmath.mpf, b: mpmath.mpf, depth: int = 8) -> mpmath.mpc:
-    """Tanh-sinh quadrature, halving the interval where its error estimate is too large.
-
-    Tanh-sinh copes with the ``(xi - xi_s)^{-1/4}`` end point; halving copes with a contour passing
-    close to a branch point.
-    """
-    value, error = mpmath.quad(g, [a, b], error=True)
-    if error <= mpmath.mpf(10) ** (4 - DPS) * max(abs(value), 1) or depth == 0:
-        return value
-    mid = (a + b) / 2
-    return _bisecting_quad(g, a, mid, depth - 1) + _bisecting_quad(g, mid, b, depth - 1)
-
-
-@lru_cache(maxsize=256)
-def stokes_root(label: str, delta_: float, eps_: float, c_: float) -> int:
-    """Index of the root of e:chisquare whose singulant has ``Re(chi) > 0`` on f:contour."""
-    start = numeric().location[label](delta_, eps_)
-    chi_end = singulant_on_contour(label, vertical_contour(start, float(start.real)), delta_, eps_, c_, 0)[-1]
-    return 0 if chi_end.real > 0 else 1
-
-
-def singulant(
-    label: str,
-    x: float,
-    delta_: float,
-    eps_: float,
-    c_: float | None = None,
-    contour: Contour = vertical_contour,
-) -> mpmath.mpc:
-    """``chi_label(x)`` at real ``x`` with the Stokes root, on ``contour`` (f:contour by default)."""
-    start = numeric().location[label](delta_, eps_)
-    return singulant_on_contour(label, contour(start, x), delta_, eps_, c_)[-1]
-
-
-class StokesExponents(NamedTuple):
-    """``Re(chi_{1-})`` (``= Re(chi_{1+})``) and ``Theta = Im(chi_{1-} - chi_{1+})`` (e:diatomicamp)."""
-
-    re_chi: float
-    theta: float
-
-
-@lru_cache(maxsize=256)
-def stokes_exponents(delta_: float, eps_: float, c_: float | None = None, x: float = 0.0) -> StokesExponents:
-    """Both real-axis constants of e:diatomicamp, evaluated at real ``x`` on f:contour. Cached: they
-    do not depend on eta, and each costs ~0.1 s of quadrature, so a curve over eta computes them once."""
-    minus = singulant("xi_1-", x, delta_, eps_, c_)
-    plus = singulant("xi_1+", x, delta_, eps_, c_)
-    return StokesExponents(float(minus.real), float((minus - plus).imag))
+    """The generated functions of :class:`DiatomicSingulant` (:func:`.generate.diatomic_singulant`)."""
+    return generate.diatomic_singulant()
 
 
 @lru_cache(maxsize=4)
@@ -364,7 +206,7 @@ def _anti_resonance_functions(offset: sp.Expr) -> list[tuple[Callable, Callable]
     out = []
     for fam in anti_resonance_families(offset):
         inverse = sp.solve(sp.Eq(eta_, fam), K)[0]
-        out.append((sp.lambdify((Theta, K), fam), sp.lambdify((Theta, eta_), inverse)))
+        out.append((generate.function((Theta, K), fam), generate.function((Theta, eta_), inverse)))
     return out
 
 

@@ -12,8 +12,9 @@ from functools import lru_cache
 import sympy as sp
 
 from . import generate, inner, late_order, leading_order, singularities, stokes
+from .dispersion import dispersion_branches, q
 from .method import shared_steps
-from .models import alpha, woodpile, xi
+from .models import alpha, eta, woodpile, xi
 from .steps import print_steps
 
 
@@ -99,16 +100,22 @@ def derive() -> WoodpileDerivation:
     )
 
 
-@lru_cache(maxsize=1)
 def numeric() -> generate.WoodpileFunctions:
-    """Numeric functions generated from :func:`derive` (lambdify)."""
-    return generate.woodpile_functions(derive())
+    """Numeric functions generated from :func:`derive`, :func:`.generate.woodpile` (disk-cached)."""
+    return generate.woodpile()
 
 
-@lru_cache(maxsize=1)
-def dispersion() -> tuple:
-    """Generated acoustic and optical branches ``omega^2(q, alpha, delta, k, eta)``."""
+def dispersion() -> tuple[generate.Fn, generate.Fn]:
+    """Generated acoustic and optical branches ``omega^2(q, alpha, delta, k, eta)``
+    (:func:`.generate.woodpile_dispersion`)."""
     return generate.woodpile_dispersion()
+
+
+def frozen_band_edge() -> sp.Expr:
+    """Top of the acoustic branch with the resonators frozen: ``omega`` at ``q = pi`` as ``eta -> 0``
+    (the linearised 1:gov1-1:gov2)."""
+    top = dispersion_branches(woodpile())[0].subs(q, sp.pi)
+    return sp.sqrt(sp.limit(top, eta, 0))
 
 
 def main(argv: list[str] | None = None) -> int:

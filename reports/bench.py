@@ -13,6 +13,10 @@ amplitude and noise floor. Every fixed-step scheme the compiled kernel covers (`
 is timed with it too, where numba is installed: the same errors at the same evaluations, bit for bit
 (``summary.compiled_speedup.identical_errors``), in less time. Timings depend on the machine and its
 load: they are printed, never asserted.
+
+The bench also times ``nanoptera predict`` for each chain in fresh processes once the derivation
+cache (``nanoptera.derive.cache``) is warm (``summary.predict_warm_s``), and says whether SymPy was
+imported on that path.
 """
 from __future__ import annotations
 
@@ -414,6 +418,33 @@ def figure(result: dict) -> list:
     return paths
 
 
+PREDICT_ARGS = {"woodpile": ["--alpha", "1.5", "--delta", "5", "--eps", "0.3", "--eta", "0.4"],
+                "diatomic": ["--delta", "5", "--eps", "0.5", "--eta", "0.3"]}
+PREDICT_REPEATS = 3  # fresh processes timed after one that warms the cache; the fastest and the median reported
+# what the predict path runs in a fresh process: the command, then whether SymPy was imported
+_PREDICT = "import sys, runpy; sys.argv = ['nanoptera'] + sys.argv[1:]; " \
+           "code = 0\ntry: runpy.run_module('nanoptera', run_name='__main__')\n" \
+           "except SystemExit as e: code = e.code\nprint('sympy' in sys.modules, file=sys.stderr); sys.exit(code)"
+
+
+def predict_timings() -> dict:
+    """Wall time of ``nanoptera predict CHAIN`` in fresh processes with a warm derivation cache."""
+    import subprocess
+    import sys
+    out = {}
+    for chain, argv in PREDICT_ARGS.items():
+        cmd = [sys.executable, "-c", _PREDICT, "predict", chain, *argv, "--json"]
+        subprocess.run(cmd, capture_output=True, check=True)  # warms the cache
+        times, sympy = [], []
+        for _ in range(PREDICT_REPEATS):
+            start = time.perf_counter()
+            done = subprocess.run(cmd, capture_output=True, text=True, check=True)
+            times.append(time.perf_counter() - start)
+            sympy.append(done.stderr.strip().splitlines()[-1] == "True")
+        out[chain] = {"fastest_s": min(times), "median_s": float(np.median(times)), "imports_sympy": any(sympy)}
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark; print the table and summary (or one JSON object); write JSON and figure."""
     from .cli import CliError, emit
@@ -421,6 +452,7 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"not the bench command: {args.command!r}")
     quiet = lambda *_: None
     result = benchmark(args.quick, progress=quiet if args.json else print)
+    result["summary"]["predict_warm_s"] = predict_timings()
     BUILD.mkdir(parents=True, exist_ok=True)
     (BUILD / "bench.json").write_text(json.dumps(result, default=float))
     paths = figure(result)

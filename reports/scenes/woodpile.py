@@ -2,8 +2,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
-from typing import Callable
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -88,18 +86,10 @@ WOODPILE_GRIDS = (WoodpileGrid("k1", 1.0, False, (0.2, 0.3), 3),
                   WoodpileGrid("above", 4.0, True, (0.3,), 2))
 
 
-@lru_cache(maxsize=1)
-def _frozen_band_edge() -> Callable:
-    """Top of the acoustic branch with the resonators frozen: its eta -> 0 limit at q = pi (SymPy)."""
-    from nanoptera.derive.dispersion import dispersion_branches, q
-    from nanoptera.derive.models import alpha, delta, eta, k, woodpile
-    top = sp.limit(dispersion_branches(woodpile())[0].subs(q, sp.pi), eta, 0)
-    return sp.lambdify((alpha, delta, k), sp.sqrt(top), "numpy")
-
-
 def band_edge(alpha: float, delta: float, k: float) -> float:
-    """Acoustic band edge of the woodpile with frozen resonators (eta -> 0)."""
-    return float(_frozen_band_edge()(alpha, delta, k))
+    """Acoustic band edge of the woodpile with frozen resonators (eta -> 0), derived and generated."""
+    from nanoptera.derive.generate import woodpile_band_edge
+    return float(woodpile_band_edge()(alpha, delta, k))
 
 
 def eta_window(alpha: float, delta: float, eps: float, grid: WoodpileGrid, quick: bool = False) -> tuple[float, float]:
