@@ -4,17 +4,20 @@
 ``chi'`` is the fourth root of the single-valued ``chi'^4``, continued along the contour from its real
 end, where it equals a root of e:chisquare (steps 2 and 3 of :mod:`.singulant`, which derives the
 expressions). Everything here is numeric: mpmath quadrature of the functions generated in
-:func:`.generate.diatomic_singulant`, so with a warm cache SymPy is never imported.
+:func:`.numeric.diatomic_singulant`, so with a warm cache SymPy is never imported.
 """
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import Callable, NamedTuple, Sequence
+from typing import TYPE_CHECKING, Callable, NamedTuple, Sequence
 
 import mpmath
 import numpy as np
 
-from . import generate
+from . import generate, numeric
+
+if TYPE_CHECKING:
+    import sympy as sp
 
 DPS = 20
 PHASE_SAMPLES = 256  # per contour segment, to follow arg(chi'^4) continuously
@@ -70,7 +73,7 @@ def tracked_slope(label: str, vertices: Vertices, delta_: float, eps_: float, c_
     segment's central argument ``phi``, so the principal root never meets its cut). The functions
     evaluate at the caller's mpmath precision.
     """
-    f = generate.diatomic_singulant()
+    f = numeric.diatomic_singulant()
     if mpmath.im(vertices[-1]) != 0:
         raise ValueError("the contour must end on the real axis, where the root is fixed")
     params = (delta_, eps_, c_)
@@ -99,7 +102,7 @@ def singulant_on_contour(
 
     ``root=None`` takes the root of e:chisquare with ``Re(chi) > 0`` (:func:`stokes_root`).
     """
-    c_ = generate.diatomic_singulant().c_eps(delta_, eps_) if c_ is None else c_
+    c_ = numeric.diatomic_singulant().c_eps(delta_, eps_) if c_ is None else c_
     root = stokes_root(label, float(delta_), float(eps_), float(c_)) if root is None else root
     with mpmath.workdps(DPS):
         values = [mpmath.mpc(0)]
@@ -126,7 +129,7 @@ def _bisecting_quad(g: Callable, a: mpmath.mpf, b: mpmath.mpf, depth: int = 8) -
 @lru_cache(maxsize=256)
 def stokes_root(label: str, delta_: float, eps_: float, c_: float) -> int:
     """Index of the root of e:chisquare whose singulant has ``Re(chi) > 0`` on f:contour."""
-    start = generate.diatomic_singulant().location[label](delta_, eps_)
+    start = numeric.diatomic_singulant().location[label](delta_, eps_)
     chi_end = singulant_on_contour(label, vertical_contour(start, float(start.real)), delta_, eps_, c_, 0)[-1]
     return 0 if chi_end.real > 0 else 1
 
@@ -140,7 +143,7 @@ def singulant(
     contour: Contour = vertical_contour,
 ) -> mpmath.mpc:
     """``chi_label(x)`` at real ``x`` with the Stokes root, on ``contour`` (f:contour by default)."""
-    start = generate.diatomic_singulant().location[label](delta_, eps_)
+    start = numeric.diatomic_singulant().location[label](delta_, eps_)
     return singulant_on_contour(label, contour(start, x), delta_, eps_, c_)[-1]
 
 
@@ -159,3 +162,47 @@ def stokes_exponents(delta_: float, eps_: float, c_: float | None = None, x: flo
     plus = singulant("xi_1+", x, delta_, eps_, c_)
     return StokesExponents(float(minus.real), float((minus - plus).imag))
 
+
+@lru_cache(maxsize=4)
+def _anti_resonance_functions(offset: sp.Expr) -> list[tuple[Callable, Callable]]:
+    """For each family of :func:`.singulant.anti_resonance_families`: ``eta(Theta, K)`` and its inverse
+    ``K(Theta, eta)``."""
+    import sympy as sp
+
+    from .singulant import K, Theta, anti_resonance_families
+
+    eta_ = sp.Symbol("eta")
+    out = []
+    for fam in anti_resonance_families(offset):
+        inverse = sp.solve(sp.Eq(eta_, fam), K)[0]
+        out.append((generate.function((Theta, K), fam), generate.function((Theta, eta_), inverse)))
+    return out
+
+
+def anti_resonant_eta(
+    delta_: float, eps_: float, eta_min: float, eta_max: float, offset: sp.Expr, c_: float | None = None
+) -> list[float]:
+    """All ``eta`` in ``[eta_min, eta_max]`` where ``cos(Theta/(2 eta) + offset)`` vanishes, ascending."""
+    theta = stokes_exponents(delta_, eps_, c_).theta
+    found = []
+    for eta_of, k_of in _anti_resonance_functions(offset):
+        k_bounds = sorted((k_of(theta, eta_min), k_of(theta, eta_max)))
+        for k_ in range(int(np.ceil(k_bounds[0])), int(np.floor(k_bounds[1])) + 1):
+            found.append(float(eta_of(theta, k_)))
+    return sorted(e for e in found if eta_min <= e <= eta_max)
+
+
+def main() -> int:
+    """``python -m nanoptera.derive.contour``: print ``Re(chi)``, ``Theta`` and the predicted
+    anti-resonant ``eta`` in [0.15, 0.4] at delta = 5 (with e:ortho0's phase pi/4)."""
+    import sympy as sp
+
+    for eps_ in (0.4, 0.5, 0.6):
+        ex = stokes_exponents(5.0, eps_)
+        etas = ", ".join(f"{e:.4f}" for e in anti_resonant_eta(5.0, eps_, 0.15, 0.4, sp.pi / 4))
+        print(f"delta=5 eps={eps_}: Re(chi)={ex.re_chi:.6f} theta={ex.theta:.6f} eta_K: {etas}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

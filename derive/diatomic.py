@@ -13,8 +13,7 @@ from functools import lru_cache
 import mpmath
 import sympy as sp
 
-from . import generate, inner, late_order, leading_order, singularities, stokes
-from .generate import AmplitudeFunctions, DiatomicProfiles
+from . import inner, late_order, leading_order, singularities, stokes
 from .method import shared_steps
 from .models import c, delta, diatomic, eta, xi
 from .steps import print_steps
@@ -62,7 +61,7 @@ class DiatomicDerivation:
 
     def far_field_steps(self) -> list[tuple[str, str, sp.Basic]]:
         ff = far_field()
-        lam = inner.diatomic_lambda()
+        lam = inner.extrapolate_diatomic_lambda()
         return [
             ("e:Lambda", "Lambda_1- c^2 / delta^(3/2) (Richardson, error estimate "
              f"{mpmath.nstr(lam.error_estimate, 2)})", sp.Float(mpmath.nstr(lam.value, 15), 15)),
@@ -110,7 +109,8 @@ class DiatomicFarField:
 
 def lambda_ratio() -> sp.Expr:
     """``Lambda_1+ / Lambda_1-`` from the two inner problems, as an exact unit if it is one."""
-    ratio = complex(inner.diatomic_lambda(label="xi_1+").value / inner.diatomic_lambda().value)
+    lam = inner.extrapolate_diatomic_lambda
+    ratio = complex(lam(label="xi_1+").value / lam().value)
     exact = sp.nsimplify(sp.Float(ratio.real, 15) + sp.I * sp.Float(ratio.imag, 15), tolerance=1e-12)
     if abs(complex(exact) - ratio) > 1e-12:
         return sp.Float(ratio.real) + sp.I * sp.Float(ratio.imag)
@@ -150,14 +150,6 @@ def far_field_amplitude(jump: sp.Expr, offset: sp.Expr) -> tuple[sp.Expr, sp.Exp
     return envelope, envelope * sp.cos(Theta / (2 * eta) + offset)
 
 
-def profiles() -> DiatomicProfiles:
-    """Generated leading order (e:leading), :func:`.generate.diatomic_profiles`."""
-    return generate.diatomic_profiles()
-
-
-def amplitude_functions() -> AmplitudeFunctions:
-    """Generated far-field amplitude (e:diatomicamp), :func:`.generate.diatomic_amplitude`."""
-    return generate.diatomic_amplitude()
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,30 +1,17 @@
-"""Numeric functions and constants generated from the symbolic results; nothing here retypes a formula.
+"""What a symbolic result becomes: :func:`function`, the one place a SymPy expression turns into a
+Python function (``sympy.lambdify``), and the types of each chain's generated collections.
 
-:func:`function` is the one place a SymPy expression becomes a Python function (``sympy.lambdify``).
-The named collections of each chain are what ``numerics``, the contour integrals and the command line
-receive, and they never see SymPy:
-
-* woodpile: :func:`woodpile`, :func:`woodpile_dispersion`, :func:`woodpile_band_edge`;
-* diatomic: :func:`diatomic_profiles`, :func:`diatomic_amplitude`, :func:`diatomic_singulant`,
-  :func:`diatomic_dispersion`, :func:`diatomic_lambda`.
-
-Each collection is kept in the disk cache of :mod:`.cache` and once per process in memory. SymPy and
-the derivation modules are imported only inside the builders, which run on a cache miss, so a process
-with a warm cache imports neither.
+The collections themselves, disk-cached, are :mod:`.numeric`'s. This module imports no derivation
+(the derivations import it), and SymPy only inside :func:`function`.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import TYPE_CHECKING, Any, Callable
-
-from . import cache
 
 if TYPE_CHECKING:
     import mpmath
     import sympy as sp
-
-    from .woodpile import WoodpileDerivation
 
 Fn = Callable[..., Any]
 
@@ -51,9 +38,6 @@ def function(args: sp.Basic | tuple[sp.Basic, ...], expr: sp.Basic, modules: str
     return sp.lambdify(args, expr, modules)
 
 
-# ---------------------------------------------------------------- woodpile
-
-
 @dataclass(frozen=True)
 class WoodpileFunctions:
     """Generated numeric functions of the woodpile derivation.
@@ -78,70 +62,6 @@ class WoodpileFunctions:
     Lambda: Fn
 
 
-def woodpile_functions(d: WoodpileDerivation) -> WoodpileFunctions:
-    """Generate every number the woodpile workbench prints from the derivation ``d`` (no cache)."""
-    import sympy as sp
-
-    from .models import alpha, c, delta, eps, eta, k, xi
-
-    lo = d.leading
-    x = sp.Symbol("x", real=True)
-    re_chi = sp.re(sp.expand(d.singulant.subs(xi, x)))
-    return WoodpileFunctions(
-        u0=function((xi, alpha, delta, eps), lo.u0),
-        du0=function((xi, alpha, delta, eps), sp.diff(lo.u0, xi)),
-        c_eps=function((alpha, delta, eps), lo.c_eps),
-        amplitude=function((alpha, delta, eps, eta, k, c), d.amplitude),
-        amplitude_two_sided=function((alpha, delta, eps, eta, k, c), d.amplitude_two_sided),
-        wavenumber=function((eta, k, c), d.wavenumber),
-        exponent=function((eps, eta, k, c), sp.simplify(re_chi / eta)),
-        Lambda=function((alpha, delta, k, c), d.inner.Lambda),
-    )
-
-
-@lru_cache(maxsize=1)
-def woodpile() -> WoodpileFunctions:
-    """:func:`woodpile_functions` of :func:`.woodpile.derive`, from the disk cache."""
-
-    def build() -> WoodpileFunctions:
-        from .woodpile import derive
-
-        return woodpile_functions(derive())
-
-    return cache.cached("woodpile", build)
-
-
-@lru_cache(maxsize=1)
-def woodpile_dispersion() -> tuple[Fn, Fn]:
-    """Acoustic and optical ``omega^2(q, alpha, delta, k, eta)`` of the linear woodpile chain (1:gov1-1:gov2)."""
-
-    def build() -> tuple[Fn, Fn]:
-        from .dispersion import dispersion_branches, q
-        from .models import alpha, delta, eta, k, woodpile as model
-
-        acoustic, optical = (function((q, alpha, delta, k, eta), b) for b in dispersion_branches(model()))
-        return acoustic, optical
-
-    return cache.cached("woodpile-dispersion", build)
-
-
-@lru_cache(maxsize=1)
-def woodpile_band_edge() -> Fn:
-    """``band_edge(alpha, delta, k)``: top of the woodpile's acoustic branch with the resonators frozen
-    (:func:`.woodpile.frozen_band_edge`)."""
-
-    def build() -> Fn:
-        from .models import alpha, delta, k
-        from .woodpile import frozen_band_edge
-
-        return function((alpha, delta, k), frozen_band_edge())
-
-    return cache.cached("woodpile-band-edge", build)
-
-
-# ---------------------------------------------------------------- diatomic
-
-
 @dataclass(frozen=True)
 class DiatomicProfiles:
     """Generated leading order (e:leading): ``u0, du0, v0, dv0 (xi, delta, eps)``, the heavy and light
@@ -152,25 +72,6 @@ class DiatomicProfiles:
     v0: Fn
     dv0: Fn
     c_eps: Fn
-
-
-@lru_cache(maxsize=1)
-def diatomic_profiles() -> DiatomicProfiles:
-    """:class:`DiatomicProfiles` of :func:`.diatomic.derive`, from the disk cache."""
-
-    def build() -> DiatomicProfiles:
-        import sympy as sp
-
-        from .diatomic import derive
-        from .models import delta, eps, xi
-
-        lo = derive().leading
-        args = (xi, delta, eps)
-        return DiatomicProfiles(function(args, lo.u0), function(args, sp.diff(lo.u0, xi)),
-                                function(args, lo.v0), function(args, sp.diff(lo.v0, xi)),
-                                function((delta, eps), lo.c_eps))
-
-    return cache.cached("diatomic-profiles", build)
 
 
 @dataclass(frozen=True)
@@ -184,27 +85,6 @@ class AmplitudeFunctions:
     offset: float
     paper_offset: float
     wavenumber: Fn  # (delta, eta, c): Im chi'(xi -> -oo) / eta, the tail's wavenumber in the formula
-
-
-@lru_cache(maxsize=1)
-def diatomic_amplitude() -> AmplitudeFunctions:
-    """:class:`AmplitudeFunctions` of :func:`.diatomic.far_field`, from the disk cache."""
-
-    def build() -> AmplitudeFunctions:
-        import sympy as sp
-
-        from .diatomic import Lam, R, Theta, far_field, far_field_amplitude, interference_offset
-        from .models import c, delta, eta
-
-        ff = far_field()
-        paper_offset = interference_offset(sp.I)  # the ratio printed in app:local1
-        _, paper_amp = far_field_amplitude(ff.jump, paper_offset)
-        args = (delta, eta, c, Lam, R, Theta)
-        return AmplitudeFunctions(function(args, ff.envelope), function(args, ff.amplitude),
-                                  function(args, paper_amp), float(ff.offset), float(paper_offset),
-                                  function((delta, eta, c), sp.im(ff.far_slope) / eta))
-
-    return cache.cached("diatomic-amplitude", build)
 
 
 @dataclass(frozen=True)
@@ -225,45 +105,6 @@ class SingulantFunctions:
     c_eps: Fn
 
 
-@lru_cache(maxsize=1)
-def diatomic_singulant() -> SingulantFunctions:
-    """:class:`SingulantFunctions` of :func:`.singulant.derive_singulant`, from the disk cache."""
-
-    def build() -> SingulantFunctions:
-        import sympy as sp
-
-        from .models import c, delta, eps, xi
-        from .singulant import at_singularity, derive_singulant, offset
-
-        d = derive_singulant()
-        args = (offset, delta, eps, c)
-        local = {lab: at_singularity(d.quartic, s.location) for lab, s in d.singularities.items()}
-        return SingulantFunctions(
-            {lab: function((delta, eps), s.location, "mpmath") for lab, s in d.singularities.items()},
-            {lab: function(args, q, "mpmath") for lab, q in local.items()},
-            {lab: function(args, q.rewrite(sp.tanh)) for lab, q in local.items()},
-            tuple(function((xi, delta, eps, c), r, "mpmath") for r in d.roots),
-            function((delta, eps), d.c_eps, "mpmath"),
-        )
-
-    return cache.cached("diatomic-singulant", build)
-
-
-@lru_cache(maxsize=1)
-def diatomic_dispersion() -> tuple[Fn, Fn]:
-    """Acoustic and optical ``omega^2(q, delta, eta)`` of the linearised diatomic chain
-    (e:diatomic1-e:diatomic2)."""
-
-    def build() -> tuple[Fn, Fn]:
-        from .dispersion import dispersion_branches, q
-        from .models import delta, diatomic as model, eta
-
-        acoustic, optical = (function((q, delta, eta), b) for b in dispersion_branches(model()))
-        return acoustic, optical
-
-    return cache.cached("diatomic-dispersion", build)
-
-
 @dataclass(frozen=True)
 class LambdaEstimate:
     """Extrapolated ``Lambda c^2 / delta^(3/2)`` (e:Lambda, f:Lambda).
@@ -277,28 +118,3 @@ class LambdaEstimate:
     error_estimate: mpmath.mpf
     terms: int
     partials: list
-
-
-@lru_cache(maxsize=None)
-def diatomic_lambda(terms: int = 200, dps: int = 50, order: int = 16, label: str = "xi_1-") -> LambdaEstimate:
-    """``Lambda c^2 / delta^(3/2)`` at ``label`` (e:Lambda), from the disk cache with every digit.
-
-    Parameters
-    ----------
-    terms, dps, order
-        Terms of (e:Lambda), mpmath working precision and Richardson order of
-        :func:`.inner.extrapolate_diatomic_lambda`, which computes it on a miss.
-    label
-        ``"xi_1-"`` (real value) or ``"xi_1+"``.
-
-    Returns
-    -------
-    LambdaEstimate
-    """
-
-    def build() -> LambdaEstimate:
-        from .inner import extrapolate_diatomic_lambda
-
-        return extrapolate_diatomic_lambda(terms, dps, order, label)
-
-    return cache.cached(f"diatomic-lambda-{label}-{terms}-{dps}-{order}", build)

@@ -400,12 +400,9 @@ def richardson_limit(partials: list, order: int) -> tuple[mpmath.mpf | mpmath.mp
     return mpmath.fdot(weights, tail), roundoff
 
 
-def diatomic_lambda(terms: int = 200, dps: int = 50, order: int = 16, label: str = "xi_1-") -> LambdaEstimate:
-    """:func:`extrapolate_diatomic_lambda`, kept in the disk cache (:func:`.generate.diatomic_lambda`)."""
-    return generate.diatomic_lambda(terms, dps, order, label)
-
-
-def extrapolate_diatomic_lambda(terms: int, dps: int, order: int, label: str) -> LambdaEstimate:
+@lru_cache(maxsize=None)
+def extrapolate_diatomic_lambda(terms: int = 200, dps: int = 50, order: int = 16,
+                                label: str = "xi_1-") -> LambdaEstimate:
     """``Lambda c^2 / delta^(3/2)`` at ``label`` by Richardson extrapolation of (e:Lambda).
 
     The partial values approach the limit as ``Lambda + c_1/j + c_2/j^2 + ...`` (the corrections

@@ -18,9 +18,9 @@ singularity ``xi_s`` of ``v_0`` to a real point. The steps:
    e:ortho0 has ``phi = pi/4`` (from its Lambda_1+ = i Lambda_1-); ``derive.diatomic`` derives ``phi``
    from the computed ratio Lambda_1+/Lambda_1-.
 
-The contour integrals of steps 2 and 3 are numeric and live in :mod:`.contour` (re-exported here);
-the functions they integrate are generated from :func:`derive_singulant` by
-:func:`.generate.diatomic_singulant`.
+The contour integrals of steps 2 and 3 and the anti-resonant eta are numeric and live in
+:mod:`.contour`; the functions they integrate are generated from :func:`derive_singulant` by
+:func:`.numeric.diatomic_singulant`.
 
 The local forms near ``xi_{1-}`` (e:chiloc, e:chiloc1, e:chiloc2) use ``tau = xi - xi_{1-}``,
 declared positive so that SymPy keeps the principal-branch powers in which the paper prints them.
@@ -29,23 +29,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Callable
 
-import numpy as np
 import sympy as sp
 
-from . import generate
-from .contour import (  # noqa: F401 -- the contour integrals (steps 2 and 3) are part of this module's interface
-    singulant,
-    singulant_on_contour,
-    stepped_contour,
-    stokes_exponents,
-    stokes_root,
-    straight_contour,
-    tracked_slope,
-    vertical_contour,
-)
-from .generate import SingulantFunctions
 from .late_order import chi, late_order_balance, order_j_recursion
 from .leading_order import derive_leading_order
 from .models import c, diatomic, eps, xi
@@ -189,48 +175,3 @@ def quartic_zeros_and_poles(quartic: sp.Expr, eps_value: float) -> tuple[list[co
         return sorted((x for x in locs if x.imag > 0), key=lambda x: x.real)
 
     return upper(num), upper(den)
-
-
-# ---------------------------------------------------------------- generated functions
-
-
-def numeric() -> SingulantFunctions:
-    """The generated functions of :class:`DiatomicSingulant` (:func:`.generate.diatomic_singulant`)."""
-    return generate.diatomic_singulant()
-
-
-@lru_cache(maxsize=4)
-def _anti_resonance_functions(offset: sp.Expr) -> list[tuple[Callable, Callable]]:
-    """For each family: ``eta(Theta, K)`` and its inverse ``K(Theta, eta)``."""
-    eta_ = sp.Symbol("eta")
-    out = []
-    for fam in anti_resonance_families(offset):
-        inverse = sp.solve(sp.Eq(eta_, fam), K)[0]
-        out.append((generate.function((Theta, K), fam), generate.function((Theta, eta_), inverse)))
-    return out
-
-
-def anti_resonant_eta(
-    delta_: float, eps_: float, eta_min: float, eta_max: float, offset: sp.Expr, c_: float | None = None
-) -> list[float]:
-    """All ``eta`` in ``[eta_min, eta_max]`` where ``cos(Theta/(2 eta) + offset)`` vanishes, ascending."""
-    theta = stokes_exponents(delta_, eps_, c_).theta
-    found = []
-    for eta_of, k_of in _anti_resonance_functions(offset):
-        k_bounds = sorted((k_of(theta, eta_min), k_of(theta, eta_max)))
-        for k_ in range(int(np.ceil(k_bounds[0])), int(np.floor(k_bounds[1])) + 1):
-            found.append(float(eta_of(theta, k_)))
-    return sorted(e for e in found if eta_min <= e <= eta_max)
-
-
-def main() -> int:
-    """Print ``Re(chi)``, ``Theta`` and the predicted anti-resonant ``eta`` in [0.15, 0.4] at delta = 5."""
-    for eps_ in (0.4, 0.5, 0.6):
-        ex = stokes_exponents(5.0, eps_)
-        etas = ", ".join(f"{e:.4f}" for e in anti_resonant_eta(5.0, eps_, 0.15, 0.4, sp.pi / 4))
-        print(f"delta=5 eps={eps_}: Re(chi)={ex.re_chi:.6f} theta={ex.theta:.6f} eta_K: {etas}")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -1,7 +1,7 @@
 """The woodpile chain, derived step by step (section s:woodpile and Appendix A.1).
 
 Run as a script (``python -m nanoptera.derive.woodpile [--latex]``) to print every step with the paper's
-equation label. :func:`derive` returns the symbolic results; :func:`numeric` the functions
+equation label. :func:`derive` returns the symbolic results; :func:`.numeric.woodpile` the functions
 generated from them, which are what every number of the command line comes from.
 """
 from __future__ import annotations
@@ -11,7 +11,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from . import generate, inner, late_order, leading_order, singularities, stokes
+from . import inner, late_order, leading_order, singularities, stokes
 from .dispersion import dispersion_branches, q
 from .method import shared_steps
 from .models import alpha, eta, woodpile, xi
@@ -98,17 +98,6 @@ def derive() -> WoodpileDerivation:
         lo, sings, rec, bal, chi, V, beta2, inn, stokes.optimal_truncation(), jump,
         stokes.far_field(jump, chi), amp, amp / 2, stokes.far_field_wavenumber(chi),
     )
-
-
-def numeric() -> generate.WoodpileFunctions:
-    """Numeric functions generated from :func:`derive`, :func:`.generate.woodpile` (disk-cached)."""
-    return generate.woodpile()
-
-
-def dispersion() -> tuple[generate.Fn, generate.Fn]:
-    """Generated acoustic and optical branches ``omega^2(q, alpha, delta, k, eta)``
-    (:func:`.generate.woodpile_dispersion`)."""
-    return generate.woodpile_dispersion()
 
 
 def frozen_band_edge() -> sp.Expr:

@@ -8,7 +8,7 @@ from functools import lru_cache
 import mpmath
 import numpy as np
 
-from nanoptera.derive import contour, generate
+from nanoptera.derive import contour, numeric
 from nanoptera.numerics.control import Measured, Profiles
 from nanoptera.numerics.measure import TailBranch, resonant_wavenumber
 from nanoptera.numerics.simulate import SimulationConfig
@@ -21,13 +21,13 @@ SETTLE = 0.5  # average over the second half: the optical start-up transient lea
 
 @lru_cache(maxsize=1)
 def lambda_scaled() -> float:
-    return float(generate.diatomic_lambda().value)
+    return float(numeric.diatomic_lambda().value)
 
 
 def sample_interval(delta_: float, eta_: float) -> float:
     """Largest ``1/m`` sample interval whose Nyquist frequency clears the top of the optical branch
     (at ``q = pi/2``) plus the band-pass width, so the tail's frequency is not aliased."""
-    top = float(np.sqrt(generate.diatomic_dispersion()[1](np.pi / 2, delta_, eta_)))
+    top = float(np.sqrt(numeric.diatomic_dispersion()[1](np.pi / 2, delta_, eta_)))
     return 1.0 / np.ceil((top + 2 * BANDWIDTH) / np.pi)
 
 
@@ -50,9 +50,9 @@ class Diatomic(Chain):
     def predict(self, cfg: SimulationConfig, c: float | None = None) -> dict:
         """Every predicted quantity of e:diatomicamp at ``cfg``, at speed ``c`` (default c_eps)."""
         d, e, h = cfg.delta, cfg.eps, cfg.eta
-        speed = float(generate.diatomic_profiles().c_eps(d, e)) if c is None else c
+        speed = float(numeric.diatomic_profiles().c_eps(d, e)) if c is None else c
         ex = contour.stokes_exponents(d, e, speed)
-        f = generate.diatomic_amplitude()
+        f = numeric.diatomic_amplitude()
         lam = lambda_scaled()
         args = (d, h, speed, lam, ex.re_chi, ex.theta)
         return {"c": speed, "Lambda_scaled": lam, "Lambda_1m": complex(lam * d**1.5 / speed**2),
@@ -64,14 +64,14 @@ class Diatomic(Chain):
         """Wavenumbers near which the tail's line is searched, at pulse speed ``s``: the formula's
         (e:diatomicamp) and where ``omega = s q`` crosses the optical branch, the tail's branch."""
         d, h = cfg.delta, cfg.eta
-        formula = lambda s: float(generate.diatomic_amplitude().wavenumber(d, h, s))
-        optical = lambda x: generate.diatomic_dispersion()[1](x, d, h)
+        formula = lambda s: float(numeric.diatomic_amplitude().wavenumber(d, h, s))
+        optical = lambda x: numeric.diatomic_dispersion()[1](x, d, h)
         return TailBranch(lambda s: [formula(s), resonant_wavenumber(optical, s, 4 * np.pi)], optical)
 
     def profiles(self, cfg: SimulationConfig) -> Profiles:
         """Generated leading order (e:leading). The strain fit uses the heavy profile's differences,
         the continuum strain of the effective chain (e:diatomic12)."""
-        p, d, e = generate.diatomic_profiles(), cfg.delta, cfg.eps
+        p, d, e = numeric.diatomic_profiles(), cfg.delta, cfg.eps
         strain = lambda z, e_: p.u0(z + 0.5, d, e_) - p.u0(z - 0.5, d, e_)
         return Profiles(lambda x: p.u0(x, d, e), lambda x: p.du0(x, d, e), lambda x: p.v0(x, d, e),
                         lambda x: p.dv0(x, d, e), float(p.c_eps(d, e)), strain, 2 / e, SETTLE, BANDWIDTH)
@@ -90,7 +90,7 @@ class Diatomic(Chain):
 
     def lambda_estimate(self, terms: int) -> dict:
         """Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda) with ``terms`` terms."""
-        est = generate.diatomic_lambda(terms=terms)
+        est = numeric.diatomic_lambda(terms=terms)
         return {"value": float(est.value), "error_estimate": float(est.error_estimate), "terms": est.terms,
                 "digits": mpmath.nstr(est.value, 20)}
 
@@ -98,10 +98,8 @@ class Diatomic(Chain):
         """Zeros of the interference factor: derived phase, and the paper's e:ortho0 phase (+pi/4)."""
         import sympy as sp
 
-        from nanoptera.derive import singulant
-
-        f = generate.diatomic_amplitude()
-        pick = lambda off: singulant.anti_resonant_eta(delta_, eps_, eta_min, eta_max,
+        f = numeric.diatomic_amplitude()
+        pick = lambda off: contour.anti_resonant_eta(delta_, eps_, eta_min, eta_max,
                                                        sp.nsimplify(off / np.pi) * sp.pi)
         return {"derived": pick(f.offset), "paper_e_ortho0": pick(f.paper_offset)}
 

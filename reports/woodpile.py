@@ -6,7 +6,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from nanoptera.derive.generate import woodpile as numeric, woodpile_dispersion as dispersion
+from nanoptera.derive.numeric import woodpile as numeric, woodpile_dispersion as dispersion
 from nanoptera.numerics.control import Measured, Profiles
 from nanoptera.numerics.driven import driven_tail_amplitude
 from nanoptera.numerics.measure import TailBranch, resonant_wavenumber

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from nanoptera.derive import cache, generate
+from nanoptera.derive import cache, generate, numeric
 
 LOADERS = {f.__name__: f for f in (
-    generate.woodpile, generate.woodpile_dispersion, generate.woodpile_band_edge, generate.diatomic_profiles,
-    generate.diatomic_amplitude, generate.diatomic_singulant, generate.diatomic_dispersion, generate.diatomic_lambda,
+    numeric.woodpile, numeric.woodpile_dispersion, numeric.woodpile_band_edge, numeric.diatomic_profiles,
+    numeric.diatomic_amplitude, numeric.diatomic_singulant, numeric.diatomic_dispersion, numeric.diatomic_lambda,
 )}
 x, y = sp.symbols("x y", positive=True)
 z = sp.Symbol("z")
@@ -239,7 +239,7 @@ def test_every_collection_rebuilds_bit_for_bit(warm, name, monkeypatch):
     folder, fresh = warm
     loader = LOADERS[name]
     loader.cache_clear()
-    monkeypatch.setattr(generate, "function", lambda *a: pytest.fail("regenerated"))
+    monkeypatch.setattr(numeric, "function", lambda *a: pytest.fail("regenerated"))
     monkeypatch.setattr("nanoptera.derive.inner.extrapolate_diatomic_lambda", lambda *a: pytest.fail("recomputed"))
     rebuilt = loader()
     pairs = list(zip(_functions(fresh[name]), _functions(rebuilt)))
@@ -254,28 +254,17 @@ def test_every_collection_rebuilds_bit_for_bit(warm, name, monkeypatch):
         assert (rebuilt.offset, rebuilt.paper_offset) == (fresh[name].offset, fresh[name].paper_offset)
 
 
-def test_the_entry_points_read_the_cache(warm):
-    from nanoptera.derive import diatomic, inner, singulant, woodpile
-    _clear_loaders()
-    assert woodpile.numeric() is generate.woodpile() and woodpile.dispersion() is generate.woodpile_dispersion()
-    assert diatomic.profiles() is generate.diatomic_profiles()
-    assert diatomic.amplitude_functions() is generate.diatomic_amplitude()
-    assert singulant.numeric() is generate.diatomic_singulant()
-    assert inner.diatomic_lambda() == generate.diatomic_lambda()
-    assert generate.diatomic_profiles().u0.__code__.co_filename.startswith("<nanoptera-generated-")
-
-
 PREDICT_WITHOUT_SYMPY = """
 import sys
-from nanoptera.derive import contour, generate
-w = generate.woodpile()
+from nanoptera.derive import contour, numeric
+w = numeric.woodpile()
 amp = w.amplitude(1.5, 5.0, 0.3, 0.4, 1.0, float(w.c_eps(1.5, 5.0, 0.3)))
-c = float(generate.diatomic_profiles().c_eps(5.0, 0.5))
+c = float(numeric.diatomic_profiles().c_eps(5.0, 0.5))
 ex = contour.stokes_exponents(5.0, 0.5, c)
-lam = float(generate.diatomic_lambda().value)
-env = generate.diatomic_amplitude().envelope(5.0, 0.3, c, lam, ex.re_chi, ex.theta)
-top = generate.diatomic_dispersion()[1](3.14159 / 2, 5.0, 0.3) + generate.woodpile_dispersion()[1](1.0, 1.5, 5.0, 1.0, 0.4)
-edge = generate.woodpile_band_edge()(1.5, 5.0, 1.0)
+lam = float(numeric.diatomic_lambda().value)
+env = numeric.diatomic_amplitude().envelope(5.0, 0.3, c, lam, ex.re_chi, ex.theta)
+top = numeric.diatomic_dispersion()[1](3.14159 / 2, 5.0, 0.3) + numeric.woodpile_dispersion()[1](1.0, 1.5, 5.0, 1.0, 0.4)
+edge = numeric.woodpile_band_edge()(1.5, 5.0, 1.0)
 loaded = sorted(m for m in sys.modules if m == "sympy" or m.startswith(("sympy.", "nanoptera.derive.")))
 print(loaded, repr(amp), repr(env), repr(ex), repr(top), repr(edge))
 """
@@ -286,6 +275,7 @@ def test_a_warm_cache_predicts_without_sympy(warm):
     done = subprocess.run([sys.executable, "-c", PREDICT_WITHOUT_SYMPY], capture_output=True, text=True,
                           env=os.environ | {"NANOPTERA_CACHE": str(folder)})
     assert done.returncode == 0, done.stderr
-    assert done.stdout.startswith("['nanoptera.derive.cache', 'nanoptera.derive.contour', 'nanoptera.derive.generate']")
+    assert done.stdout.startswith("['nanoptera.derive.cache', 'nanoptera.derive.contour', 'nanoptera.derive.generate', "
+                                  "'nanoptera.derive.numeric']")
     w = fresh["woodpile"]
     assert repr(w.amplitude(1.5, 5.0, 0.3, 0.4, 1.0, float(w.c_eps(1.5, 5.0, 0.3)))) in done.stdout

@@ -21,20 +21,22 @@ def woodpile_derivation(quick: bool, results: list[dict]) -> Output:
 
 @scene("woodpile-coefficients", "1:u0--e:woodpile_sn", "woodpile", "table: derived vs published woodpile coefficients")
 def woodpile_coefficients(quick: bool, results: list[dict]) -> Output:
-    from nanoptera.derive.models import alpha, c, delta, eps, eta, k, xi
+    from nanoptera import paper
     from nanoptera.derive.woodpile import derive
     d = derive()
     up = next(s for s in d.singularities if s.label == "xi_0+")
-    rows = [  # published: typed from the paper, with its label
-        ("1:u0", "$u_0 = v_0$", d.leading.u0, -delta * eps / (alpha - 1) * sp.tanh(eps * xi)),
-        ("1:u00", r"$c_\epsilon$", d.leading.c_eps,
-         sp.sqrt(alpha) * delta ** ((alpha - 1) / 2) * (1 + eps**2 / 6)),
-        ("1:u0loc", r"$\xi_{0+}$", up.location, sp.I * sp.pi / (2 * eps)),
-        ("1:u0loc", "residue of $v_0$", up.residue, -delta / (alpha - 1)),
-        ("2:singulant", r"$\chi$", d.singulant, sp.I * sp.sqrt(k) * (xi - sp.I * sp.pi / (2 * eps)) / c),
-        ("1:Lambda", r"$\Lambda$", d.inner.Lambda, -sp.I * delta * sp.sqrt(k) / ((alpha - 1) * c)),
-        ("e:woodpile_sn", "amplitude", d.amplitude, 2 * delta * sp.pi * sp.sqrt(k) / ((alpha - 1) * eta * c)
-         * sp.exp(-sp.pi * sp.sqrt(k) / (2 * c * eps * eta))),
+
+    def row(label: str, name: str, what: str, derived: sp.Expr) -> tuple:  # published: as printed, at its label
+        return label, what, derived, paper.printed(label, name)
+
+    rows = [
+        row("1:u0", "u0", "$u_0 = v_0$", d.leading.u0),
+        row("1:u00", "c_eps", r"$c_\epsilon$", d.leading.c_eps),
+        row("1:u0loc", "xi_0+", r"$\xi_{0+}$", up.location),
+        row("1:u0loc", "residue", "residue of $v_0$", up.residue),
+        row("2:singulant", "chi", r"$\chi$", d.singulant),
+        row("1:Lambda", "Lambda_+", r"$\Lambda$", d.inner.Lambda),
+        row("e:woodpile_sn", "amplitude", "amplitude", d.amplitude),
     ]
     out = coefficient_table(rows, "Woodpile: derived and published coefficients.")
     return Output("\\section{Coefficients}\n" + out.latex)
@@ -88,7 +90,7 @@ WOODPILE_GRIDS = (WoodpileGrid("k1", 1.0, False, (0.2, 0.3), 3),
 
 def band_edge(alpha: float, delta: float, k: float) -> float:
     """Acoustic band edge of the woodpile with frozen resonators (eta -> 0), derived and generated."""
-    from nanoptera.derive.generate import woodpile_band_edge
+    from nanoptera.derive.numeric import woodpile_band_edge
     return float(woodpile_band_edge()(alpha, delta, k))
 
 
@@ -96,8 +98,8 @@ def eta_window(alpha: float, delta: float, eps: float, grid: WoodpileGrid, quick
     """eta with ``Re(chi)/eta`` in ``EXPONENT_WINDOW`` (``QUICK_EXPONENT_WINDOW``; the generated
     exponent is proportional to 1/eta), cut at ``sqrt(k)/eta = EDGE_MARGIN x band edge`` for the
     above-band grid."""
-    from nanoptera.derive.woodpile import numeric
-    f = numeric()
+    from nanoptera.derive.numeric import woodpile
+    f = woodpile()
     c = float(f.c_eps(alpha, delta, eps))
     per_eta = float(f.exponent(eps, 1.0, grid.k, c))
     window = QUICK_EXPONENT_WINDOW if quick else EXPONENT_WINDOW
