@@ -11,7 +11,9 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from .compiled import WOODPILE
+from .chains import Woodpile
+
+WOODPILE = Woodpile.kernel_code  # a module constant, as numba compiles it in
 
 if not numba.config.CACHE_DIR:  # unless the user chose one: a user cache directory, not beside the
     # installed sources, where pip would leave the compiled files behind on uninstall
@@ -72,8 +74,8 @@ def diatomic_force(x, a, params, whole, half, fe, fo, c):
 
 @_jit
 def force(chain, x, a, params, whole, half, work):
-    """The chain's accelerations ``a`` at ``x`` (``chain``: ``numerics.compiled.WOODPILE`` or
-    ``DIATOMIC``); ``work`` is three rows of the cells' length."""
+    """The chain's accelerations ``a`` at ``x`` (``chain``: the lattice's ``kernel_code``, see
+    :class:`numerics.chains.Woodpile`); ``work`` is three rows of the cells' length."""
     if chain == WOODPILE:
         woodpile_force(x, a, params, whole, half, work[0], work[1], work[2])
     else:

@@ -92,6 +92,14 @@ class Woodpile:
     k: float
     eta: float
 
+    name = "woodpile"
+    kernel_code = 0  # the chain a compiled span integrates (numerics._kernels.force)
+
+    @classmethod
+    def of(cls, alpha: float, delta: float, eta: float, k: float) -> "Woodpile":
+        """The chain of a configuration's parameters (:meth:`numerics.simulate.SimulationConfig.lattice`)."""
+        return cls(alpha, delta, k, eta)
+
     def cells(self, M: int) -> int:
         return M
 
@@ -195,6 +203,14 @@ class Diatomic:
     delta: float
     eta: float
 
+    name = "diatomic"
+    kernel_code = 1
+
+    @classmethod
+    def of(cls, alpha: float, delta: float, eta: float, k: float) -> "Diatomic":
+        """The chain of a configuration's parameters; ``k``, a woodpile's spring, is not one of them."""
+        return cls(alpha, delta, eta)
+
     def cells(self, M: int) -> int:
         if M % 2:
             raise ValueError("a diatomic chain needs an even number of sites")
@@ -268,3 +284,5 @@ class Diatomic:
         """The signal is the light displacement against its neighbours' mean: no conversion."""
         return 1.0
 
+
+LATTICES: dict[str, type[Woodpile] | type[Diatomic]] = {c.name: c for c in (Woodpile, Diatomic)}  # by name

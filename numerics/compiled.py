@@ -27,7 +27,6 @@ from .integrators import EXACT_LINEAR, SPLITTINGS, Advanced, Counter, Hook, Spli
 from .window import MovingWindow
 
 KERNELS = ("auto", "numpy", "compiled")  # SimulationConfig.kernel: auto = compiled where it can be
-WOODPILE, DIATOMIC = 0, 1  # the chain a compiled span integrates (numerics._kernels.force)
 SCHEMES = tuple(s for s in SPLITTINGS if s not in EXACT_LINEAR)  # the kick-drift ones: verlet, yoshida4, ...
 
 
@@ -93,7 +92,7 @@ class CompiledScheme:
         self.whole, self.half = half_integer(chain.alpha)
         self.rows = 2 if isinstance(chain, Diatomic) else 1
         self.sites = np.ascontiguousarray(window.sites)
-        self.code = WOODPILE if isinstance(chain, Woodpile) else DIATOMIC
+        self.code = chain.kernel_code
         # set by the first call: each member's window bond and window (numerics._kernels.window), and
         # the per-member parameters; the kicks and drifts scaled to the step ``dt``
         self.at: np.ndarray | None = None

@@ -16,7 +16,7 @@ import numpy as np
 from tqdm import tqdm
 
 from . import compiled
-from .chains import Diatomic, Profile, Woodpile
+from .chains import LATTICES, Diatomic, Profile, Woodpile
 from .integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, Scheme, force_for, stability_limit
 from .window import MovingWindow
 
@@ -60,11 +60,10 @@ class SimulationConfig:
         return {name: value for name, value in asdict(self).items() if name != "kernel"}
 
     def lattice(self) -> Woodpile | Diatomic:
-        if self.chain == "woodpile":
-            return Woodpile(self.alpha, self.delta, self.k, self.eta)
-        if self.chain == "diatomic":
-            return Diatomic(self.alpha, self.delta, self.eta)
-        raise ValueError(f"unknown chain {self.chain!r}")
+        """The chain this configuration runs (:data:`numerics.chains.LATTICES`)."""
+        if self.chain not in LATTICES:
+            raise ValueError(f"unknown chain {self.chain!r}; known: {', '.join(LATTICES)}")
+        return LATTICES[self.chain].of(self.alpha, self.delta, self.eta, self.k)
 
 
 PRECISIONS = {"double": np.float64, "longdouble": np.longdouble}

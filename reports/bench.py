@@ -37,6 +37,7 @@ from nanoptera.numerics.simulate import Record, Simulation, SimulationConfig
 
 from nanoptera.numerics.control import Profiles
 
+from .cache import plain
 from .registry import DIATOMIC, WOODPILE, chain
 from .scenes import BUILD
 
@@ -432,8 +433,8 @@ def predict_timings() -> dict:
     import subprocess
     import sys
     out = {}
-    for chain, argv in PREDICT_ARGS.items():
-        cmd = [sys.executable, "-c", _PREDICT, "predict", chain, *argv, "--json"]
+    for name, argv in PREDICT_ARGS.items():
+        cmd = [sys.executable, "-c", _PREDICT, "predict", name, *argv, "--json"]
         subprocess.run(cmd, capture_output=True, check=True)  # warms the cache
         times, sympy = [], []
         for _ in range(PREDICT_REPEATS):
@@ -441,15 +442,12 @@ def predict_timings() -> dict:
             done = subprocess.run(cmd, capture_output=True, text=True, check=True)
             times.append(time.perf_counter() - start)
             sympy.append(done.stderr.strip().splitlines()[-1] == "True")
-        out[chain] = {"fastest_s": min(times), "median_s": float(np.median(times)), "imports_sympy": any(sympy)}
+        out[name] = {"fastest_s": min(times), "median_s": float(np.median(times)), "imports_sympy": any(sympy)}
     return out
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark; print the table and summary (or one JSON object); write JSON and figure."""
-    from .cli import CliError, emit
-    if args.command != "bench":
-        raise CliError(f"not the bench command: {args.command!r}")
     quiet = lambda *_: None
     result = benchmark(args.quick, progress=quiet if args.json else print)
     result["summary"]["predict_warm_s"] = predict_timings()
@@ -457,7 +455,7 @@ def run(args: argparse.Namespace) -> int:
     (BUILD / "bench.json").write_text(json.dumps(result, default=float))
     paths = figure(result)
     if args.json:
-        emit(result, True)
+        print(json.dumps(result, default=plain))
     else:
         print(table(result))
         print(json.dumps(result["summary"], indent=1, default=float))

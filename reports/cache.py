@@ -38,7 +38,7 @@ def code_version() -> str:
     return h.hexdigest()[:16]
 
 
-def _plain(obj):
+def plain(obj):
     """JSON form of numpy scalars and complex numbers (complex as ``[re, im]``, as ``--json`` writes it)."""
     if isinstance(obj, (np.floating, np.integer, np.bool_)):
         return obj.item()
@@ -69,7 +69,7 @@ def lookup(kind: str, params: dict) -> dict | None:
 
 def store(kind: str, params: dict, result: dict) -> dict:
     """Write ``result`` atomically and return it as it reads back (plain JSON types)."""
-    text = json.dumps({"key": key_of(kind, params), "result": result}, default=_plain)
+    text = json.dumps({"key": key_of(kind, params), "result": result}, default=plain)
     path = path_of(kind, params)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")

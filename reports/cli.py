@@ -11,7 +11,6 @@ import math
 import os
 import sys
 
-import numpy as np
 
 from nanoptera.numerics import compiled
 from nanoptera.numerics.integrators import SCHEMES, SPLITTINGS
@@ -19,6 +18,7 @@ from nanoptera.numerics.control import PLANNED_START
 from nanoptera.numerics.simulate import PRECISIONS
 
 from . import registry
+from .cache import plain
 from .registry import FIGURE_RUN
 from .sweep import MissingExtra
 
@@ -47,23 +47,13 @@ def _number(name: str, low: float | None = None, strict: bool = True, integer: b
     return parse
 
 
-def _jsonable(obj):
-    if isinstance(obj, complex):
-        return [obj.real, obj.imag]
-    if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
-    return obj
-
-
 def emit(result: dict, as_json: bool) -> None:
+    """Print ``result`` as one JSON object, or a line a key (complex numbers as ``[re, im]``)."""
+    text = json.dumps(result, default=plain)
     if as_json:
-        print(json.dumps(_jsonable(result)))
+        print(text)
         return
-    for key, val in _jsonable(result).items():
+    for key, val in json.loads(text).items():
         print(f"{key:>22}: {val}")
 
 
