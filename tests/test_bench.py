@@ -5,30 +5,23 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from conftest import relative_from_absolute as relative_of
+from conftest import relative_state, woodpile
 
 from nanoptera.numerics.chains import Diatomic, Woodpile
-from nanoptera.numerics.simulate import Simulation
+from nanoptera.numerics.simulate import Simulation, SimulationConfig
 from nanoptera.reports import bench
-from nanoptera.reports.registry import DIATOMIC, WOODPILE
+from nanoptera.reports.registry import DIATOMIC
 
 D, E, H = 5.0, 0.5, 0.5  # the bench's easy diatomic case
 
 
 def wave_state(chain: Diatomic | Woodpile, cells: int = 32) -> tuple[np.ndarray, np.ndarray]:
-    """The leading-order wave (relative state) on ``cells`` cells, centred."""
-    prof = (DIATOMIC.profiles(DIATOMIC.config(D, E, H)) if isinstance(chain, Diatomic)
-            else WOODPILE.profiles(WOODPILE.config(D, 0.3, H, 1.5)))
-    sites = 2 * cells if isinstance(chain, Diatomic) else cells
-    return chain.initial_state(prof.u0, prof.du0, prof.v0, prof.dv0, prof.c, sites, sites / 2)
-
-
-def relative_of(chain: Diatomic | Woodpile, y: np.ndarray, twist: float) -> np.ndarray:
-    """The relative rows of an absolute state (the inverse of ``bench.absolute_state``)."""
-    nxt = np.roll(y, -1, axis=-1)
-    nxt[..., -1] += twist  # y(n + M) = y(n) + twist; the woodpile's rows are equal at leading order
+    """The leading-order wave (relative state) on ``cells`` cells, centred: the bench's diatomic case,
+    or the f:numerics woodpile wave."""
     if isinstance(chain, Diatomic):
-        return np.stack([y[1] - y[0], nxt[0] - y[1]])
-    return nxt - y
+        return relative_state(SimulationConfig(1.5, D, E, H, chain="diatomic"), 2 * cells, chain)
+    return relative_state(woodpile(), cells, chain)
 
 
 @pytest.mark.parametrize("chain", [Diatomic(1.5, D, H), Woodpile(1.5, D, 1.0, 0.4)])
@@ -38,7 +31,7 @@ def test_absolute_state_reproduces_the_relative_state(chain):
     assert np.allclose(relative_of(chain, x, twist), r, rtol=0, atol=1e-13)  # round-off of the sums: 5e-15
     assert np.allclose(relative_of(chain, p, 0.0), pr, rtol=0, atol=1e-13)  # velocities carry no twist
     mass = np.array([[1.0], [chain.eta**2]])
-    assert abs(np.sum(mass * p)) < 1e-12  # the centre of mass at rest, to round-off
+    assert abs(np.sum(mass * p)) < 1e-12  # the centre of mass at rest, to round-off of 64 velocities ~0.1-1
 
 
 def test_diatomic_absolute_matches_relative():
@@ -74,6 +67,8 @@ def test_diatomic_energy_error_of_verlet_is_second_order():
     cfgs = [replace(cfg, dt_per_period=s) for s in steps]
     dts = [Simulation.start(replace(c, sites=128), *bench.wave(c)[1]).dt for c in cfgs]
     errs = [bench.energy_error(c) for c in cfgs]
-    assert max(errs) < 1e-6  # bounded shadow-Hamiltonian error, no secular drift (measured 2.5e-7)
+    # bounded shadow-Hamiltonian error, no secular drift; 1e-6 a loose bound (this code gave 2.5e-7)
+    assert max(errs) < 1e-6
     slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
-    assert slope == pytest.approx(2.0, abs=0.15)  # measured 1.97: a max over oscillations, not exactly dt^2
+    # Verlet's order, 2; a max over oscillations, not exactly dt^2: 0.15 (this code gave 1.97)
+    assert slope == pytest.approx(2.0, abs=0.15)

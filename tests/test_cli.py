@@ -20,6 +20,7 @@ def test_two_sided_is_half(capsys):
     one = json.loads(capsys.readouterr().out)["amplitude"]
     main(["predict", "woodpile", *GOOD, "--two-sided", "--json"])
     two = json.loads(capsys.readouterr().out)["amplitude"]
+    # half the one-sided amplitude (text below e:woodpile_sn); the same double halved: 1e-14 is round-off
     assert two == pytest.approx(one / 2, rel=1e-14)
 
 

@@ -12,33 +12,21 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from conftest import SHORT as CHAINS
+from conftest import assert_same_run, wave
 
 from nanoptera.numerics import compiled
 from nanoptera.numerics.batch import Batch
 from nanoptera.numerics.chains import Diatomic, Woodpile
 from nanoptera.numerics.simulate import Simulation, SimulationConfig
-from nanoptera.reports.registry import DIATOMIC
-from nanoptera.reports.bench import wave
 
 needs_numba = pytest.mark.skipif(not compiled.available(), reason="numba (the 'fast' extra) is not installed")
 
-CHAINS = {"woodpile": SimulationConfig(1.5, 5.0, 0.3, 0.3, 1.0, sites=64, t_final=20.0),
-          "woodpile-alpha-2.5": SimulationConfig(2.5, 5.0, 0.3, 0.3, 1.0, sites=64, t_final=20.0),
-          "diatomic": DIATOMIC.config(5.0, 0.5, 0.5, sites=64, t_final=20.0)}
-
 
 def run(cfg: SimulationConfig, kernel: str) -> Simulation:
-    sim = Simulation.start(replace(cfg, kernel=kernel), *wave(cfg)[1])
+    sim = Simulation.start(replace(cfg, kernel=kernel), *wave(cfg))
     sim.advance(cfg.t_final, progress=False)
     return sim
-
-
-def assert_same_run(a, b) -> None:
-    for name in ("x", "p", "a"):
-        assert np.array_equal(getattr(a, name), getattr(b, name)), name
-    assert np.array_equal(np.array(a.signal), np.array(b.signal))
-    assert np.array_equal(np.array(a.pulse), np.array(b.pulse))
-    assert a.counter.calls == b.counter.calls
 
 
 @needs_numba
@@ -62,7 +50,7 @@ def test_compiled_force_is_the_numpy_kernel_with_open_bonds_and_columns(chain):
     from nanoptera.numerics import _kernels
     x = np.random.default_rng(3).normal(scale=0.5, size=(2, 2, 16))
     assert np.any(x[0] > 0.05)  # some bonds of the second member are open
-    code = compiled.WOODPILE if isinstance(chain, Woodpile) else compiled.DIATOMIC
+    code = chain.kernel_code
     a = np.empty_like(x)
     _kernels.force(code, x, a, compiled._parameters(chain, 2), 1, 1, np.empty((3, x.shape[-1])))
     assert np.array_equal(a, chain.relative(x))
@@ -75,7 +63,7 @@ def test_compiled_window_centres_on_a_nan_as_numpy_does():
     cfg = replace(CHAINS["woodpile"], dt_per_period=12.0)
     states = []
     for kernel in ("compiled", "numpy"):
-        sim = Simulation.start(replace(cfg, kernel=kernel), *wave(cfg)[1])
+        sim = Simulation.start(replace(cfg, kernel=kernel), *wave(cfg))
         sim.x[0, 40] = np.nan  # far from the pulse, so the window moves to it
         with np.errstate(all="ignore"), pytest.raises(FloatingPointError, match="non-finite"):
             sim.advance(cfg.sample_dt, progress=False)
@@ -91,7 +79,7 @@ def test_compiled_batch_is_the_numpy_batch_bit_for_bit():
     batches = []
     for kernel in ("compiled", "numpy"):
         members = [replace(c, kernel=kernel) for c in cfgs]
-        batch = Batch.start(members, [wave(c)[1] for c in members])
+        batch = Batch.start(members, [wave(c) for c in members])
         batch.advance(base.t_final)
         batches.append(batch)
     fast, slow = batches
@@ -107,16 +95,16 @@ def test_compiled_batch_is_the_numpy_batch_bit_for_bit():
 def test_compiled_refused_where_it_has_no_kernel_and_auto_takes_numpy(change, reason):
     cfg = replace(CHAINS["woodpile"], **change)
     with pytest.raises(ValueError, match=reason):
-        Simulation.start(replace(cfg, kernel="compiled"), *wave(cfg)[1])
-    assert not isinstance(Simulation.start(cfg, *wave(cfg)[1]).scheme, compiled.CompiledScheme)
+        Simulation.start(replace(cfg, kernel="compiled"), *wave(cfg))
+    assert not isinstance(Simulation.start(cfg, *wave(cfg)).scheme, compiled.CompiledScheme)
 
 
 def test_without_numba_compiled_is_refused_and_auto_is_numpy(monkeypatch):
     monkeypatch.setattr(compiled, "available", lambda: False)
     cfg = CHAINS["woodpile"]
     with pytest.raises(ValueError, match="numba is not installed"):
-        Simulation.start(replace(cfg, kernel="compiled"), *wave(cfg)[1])
-    assert not isinstance(Simulation.start(cfg, *wave(cfg)[1]).scheme, compiled.CompiledScheme)
+        Simulation.start(replace(cfg, kernel="compiled"), *wave(cfg))
+    assert not isinstance(Simulation.start(cfg, *wave(cfg)).scheme, compiled.CompiledScheme)
 
 
 def test_a_numba_that_will_not_import_leaves_every_run_on_numpy(tmp_path):
@@ -135,5 +123,5 @@ def test_a_numba_that_will_not_import_leaves_every_run_on_numpy(tmp_path):
 def test_unknown_kernel_is_refused_and_the_kernel_is_not_in_the_cache_key():
     cfg = CHAINS["woodpile"]
     with pytest.raises(ValueError, match="unknown kernel 'gpu'"):
-        Simulation.start(replace(cfg, kernel="gpu"), *wave(cfg)[1])
+        Simulation.start(replace(cfg, kernel="gpu"), *wave(cfg))
     assert replace(cfg, kernel="numpy").key() == replace(cfg, kernel="compiled").key()  # same numbers

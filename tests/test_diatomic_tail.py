@@ -1,7 +1,10 @@
-"""Diatomic tail measurement: resolved, steady, converged in dt; one anti-resonance located (slow)."""
+"""Diatomic tail measurement: resolved and steady; one anti-resonance located (slow); the root search's
+reading of signs. The diatomic tail against a finer time step is in test_pulse_and_tail.py."""
 import numpy as np
 import pytest
+from conftest import measured
 
+from nanoptera import paper
 from nanoptera.reports import antiresonance
 from nanoptera.reports.registry import DIATOMIC
 from nanoptera.reports.sweep import drive, run_once
@@ -9,36 +12,29 @@ from nanoptera.reports.sweep import drive, run_once
 CASE = dict(delta=5.0, eps=0.5, eta=0.45)
 
 
-@pytest.fixture(scope="module")
-def runs():
-    make = lambda **kw: DIATOMIC.measure(DIATOMIC.config(**CASE, t_final=800.0, **kw), progress=False,
-                                         use_cache=False)
-    return make(), make(dt_per_period=80.0)
-
-
-def test_tail_resolved_and_steady(runs):
-    base, _ = runs
+def test_tail_resolved_and_steady():
+    base = measured(DIATOMIC.config(**CASE, t_final=800.0))
     assert base["resolved"] and base["steady"]
-    assert base["raw_amplitude_v"] > 100 * base["noise_floor"]  # band-passed floors are 1e-3 of the tail
-    # the tail sits at the optical-branch crossing of omega = c q, within the line's resolution
+    # a factor 100: the floor adds under 1% (band-passed floors are 1e-3 of the tail or less; this code: 1e-5)
+    assert base["raw_amplitude_v"] > 100 * base["noise_floor"]
+    # the tail sits at the optical-branch crossing of omega = c q (an independent root of the generated
+    # branch), within 5e-3, a bound on the fitted line's wavenumber error (this code: 1.2e-3 off)
     assert base["wavenumber"] == pytest.approx(base["wavenumber_optical"], abs=5e-3)
-
-
-def test_tail_against_finer_time_step(runs):
-    base, fine = runs
-    # measured: 0.2% between 40 and 80 steps a period at eta = 0.4 (T = 2400); 1% bounds it
-    assert base["amplitude_v"] == pytest.approx(fine["amplitude_v"], rel=0.01)
 
 
 @pytest.mark.slow
 def test_one_anti_resonance_located():
-    """The signed tail changes sign between eta = 0.30 and 0.33 at delta = 5, eps = 0.5 (F:Diatomic's 0.32)."""
-    search = antiresonance.numerical_antiresonances(DIATOMIC, 5.0, 0.5, 0.30, 0.33, points=2, refine=2,
+    """The signed tail changes sign between eta = 0.30 and 0.33 at delta = 5, eps = 0.5, the bracket of
+    the paper's eta ~ 0.32 (text below F:Diatomic)."""
+    lo, hi = 0.30, 0.33
+    assert lo < paper.printed("F:Diatomic", "antiresonances")[0] < hi
+    search = antiresonance.numerical_antiresonances(DIATOMIC, 5.0, 0.5, lo, hi, points=2, refine=2,
                                                     base={"t_final": 1200.0})
     out = drive(search, lambda cfgs: [DIATOMIC.measure(c, progress=False) for c in cfgs])
     assert len(out["roots"]) == 1
     root = out["roots"][0]
-    assert 0.30 < root["eta"] < 0.33 and root["uncertainty"] < 0.004
+    # two bisections of the 0.03 bracket leave 0.0075: a half-width of 0.00375
+    assert lo < root["eta"] < hi and root["uncertainty"] < 0.004
 
 
 def test_sign_trusted_only_while_the_error_is_a_fraction_of_the_tail():

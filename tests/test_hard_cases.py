@@ -3,20 +3,19 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from conftest import (A, D, E, K, absolute_state, energy_drift, printed_amplitude, relative_state, wave,
+                      woodpile_branch, woodpile_controller, woodpile_profiles)
 
 from nanoptera.numerics.chains import Woodpile
 from nanoptera.numerics.integrators import SCHEMES
 from nanoptera.numerics.measure import measure_pulse, measure_tail
 from nanoptera.numerics.simulate import Simulation, SimulationConfig
-from nanoptera.reports.registry import WOODPILE
 
-A, D, E, K = 1.5, 5.0, 0.3, 1.0
 ETA_SMALL = 0.06  # formula tail ~1e-17 of a pulse of strain ~0.3: below double round-off
 
 
 def start(cfg):
-    prof = WOODPILE.profiles(cfg)
-    return Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c), prof
+    return Simulation.start(cfg, *wave(cfg)), woodpile_profiles(cfg)
 
 
 def test_small_eta_tail_below_round_off_is_reported_unresolved(record_property):
@@ -25,16 +24,17 @@ def test_small_eta_tail_below_round_off_is_reported_unresolved(record_property):
     sim.advance(cfg.t_final, progress=False)
     rec = sim.record()
     pulse = measure_pulse(rec, prof.strain, E)
-    q = WOODPILE.optical_crossing(cfg, pulse.speed)
+    q = woodpile_branch(cfg).crossing(pulse.speed)
     tail = measure_tail(rec, [q], pulse.speed, prof.width, cfg.lattice().tail_to_v)
-    predicted = WOODPILE.predict(cfg)["amplitude"]
+    predicted = printed_amplitude(cfg)  # e:woodpile_sn
     record_property("predicted", predicted)
     record_property("noise_floor", tail.noise_floor)
     print(f"eta = {ETA_SMALL}: predicted {predicted:.2e}, measured {tail.amplitude_v:.2e}, floor {tail.noise_floor:.2e}, "
           f"resolved {tail.resolved}, drift {tail.drift:.2f}")
     assert np.isfinite(tail.noise_floor) and tail.noise_floor > 0
-    # the formula gives ~1e-18, below double round-off of the O(0.3) strain; the floor this short run
-    # reaches (~2e-8, set by the start-up transient) is what is reported, not a number for the tail
+    # the formula gives ~1e-18, below double round-off (~1e-16) of the O(0.3) strain: any floor a run
+    # reaches lies 100x above it, 1e-3 is safe (this short run's, set by the start-up transient: 4e-10);
+    # the floor is what is reported, not a number for the tail
     assert predicted < 1e-3 * tail.noise_floor
     assert not tail.resolved  # reported as a floor, not as a number
 
@@ -42,55 +42,59 @@ def test_small_eta_tail_below_round_off_is_reported_unresolved(record_property):
 def absolute(chain_delta, eta, M=128, kick=0.0, seed=0):
     """Absolute state of the woodpile wave (delta = 5 profile) on a chain of precompression
     ``chain_delta``, velocities perturbed by ``kick``: a looser chain, so bonds open."""
-    prof = WOODPILE.profiles(SimulationConfig(A, D, E, ETA_SMALL, K))
     chain = Woodpile(A, chain_delta, K, eta)
-    r, pr = chain.initial_state(prof.u0, prof.du0, prof.v0, prof.dv0, prof.c, M, M / 2)
-    cum = lambda y: np.concatenate([np.zeros((2, 1)), np.cumsum(y, axis=1)[:, :-1]], axis=1)
-    x, p = cum(r), cum(pr) + kick * np.random.default_rng(seed).normal(size=(2, M))
-    return chain, x, p - p.mean(axis=1, keepdims=True), float(np.sum(r[0]))
+    x, p, twist = absolute_state(chain, *relative_state(SimulationConfig(A, D, E, ETA_SMALL, K), M, chain),
+                                 at_rest=False)
+    p = p + kick * np.random.default_rng(seed).normal(size=(2, M))
+    return chain, x, p - p.mean(axis=1, keepdims=True), twist
 
 
 @pytest.mark.parametrize("scheme", ["verlet", "blanes_moan4"])
 def test_small_delta_open_contacts_conserve_energy(scheme, record_property):
     chain, x, p, twist = absolute(0.05, 0.4, kick=0.3)
-    accel = lambda y: chain.absolute(y, twist)
-    e0 = chain.energy_absolute(x, p, twist)
-    opened, worst = 0, 0.0
-    for _ in range(40):
-        x, p, _, _ = SCHEMES[scheme](accel, x, p, 1.0, 0.01, None)
+    opened, finite = [], []
+
+    def count_open(x, p):
         r1 = np.roll(x[0], -1) - x[0]
         r1[-1] += twist
-        opened = max(opened, int(np.sum(r1 > chain.delta)))
-        worst = max(worst, abs(chain.energy_absolute(x, p, twist) - e0) / e0)
+        opened.append(int(np.sum(r1 > chain.delta)))
+        finite.append(np.all(np.isfinite(x)) and np.all(np.isfinite(p)))
+
+    worst = energy_drift(chain, x, p, twist, scheme, 0.01, 40.0, each=count_open)
+    opened = max(opened)
     record_property("open_bonds", opened)
     record_property("energy_error", worst)
     print(f"delta = 0.05, {scheme}: up to {opened} of 128 bonds open, energy error {worst:.1e}")
-    assert np.all(np.isfinite(x)) and np.all(np.isfinite(p))
+    assert all(finite)
     assert opened > 10  # [.]_+ is active: a real test of contact loss
     # the potential is C^2 at contact loss (alpha + 1 = 2.5), so a symplectic step keeps the energy
-    # error bounded; measured 1e-6 (Verlet) and 1e-9 (Blanes-Moan) at dt = 0.01
+    # error bounded; 1e-4 is a bound, not a prediction (this code gave 2.3e-5 Verlet, 1.2e-8 Blanes-Moan
+    # at dt = 0.01: Verlet's error 4x under it)
     assert worst < 1e-4
 
 
 def test_large_eps_alpha_near_one_prediction_and_mismatch(record_property):
     cfg = SimulationConfig(1.1, D, 0.8, 0.4, K, sites=512, t_final=200.0, t_max=200.0)
-    out = WOODPILE.measure(cfg, progress=False, use_cache=False)
-    assert np.isfinite(out["predicted_nominal"]) and out["predicted_nominal"] > 0  # still computed
+    out = woodpile_controller(cfg).run(cfg).summary()
+    predicted, c_eps = printed_amplitude(cfg), wave(cfg)[-1]
+    assert np.isfinite(predicted) and predicted > 0  # e:woodpile_sn still evaluates
     assert np.isfinite(out["raw_amplitude_v"]) and np.isfinite(out["speed"])
-    mismatch = out["ratio_nominal"]
+    mismatch = predicted / out["raw_amplitude_v"] if out["resolved"] else None
     record_property("ratio_nominal", mismatch)
     record_property("eps_measured", out["eps_measured"])
     print(f"alpha = 1.1, eps = 0.8: formula/measured = {mismatch}, fitted eps {out['eps_measured']:.3g}, "
-          f"speed {out['speed']:.4g} vs c_eps {out['c_eps']:.4g}; resolved={out['resolved']}")
-    # weakly nonlinear assumptions fail: the speed departs from c_eps by more than at eps = 0.3
-    assert abs(out["speed"] / out["c_eps"] - 1) > 1e-3
+          f"speed {out['speed']:.4g} vs c_eps {c_eps:.4g}; resolved={out['resolved']}")
+    # weakly nonlinear assumptions fail: the speed departs from c_eps (1:u00) by more than 1e-3, the
+    # pulse locator's speed error (its stderr, recorded: 1e-5 relative here) 100 times over (this code: 13%)
+    record_property("speed_stderr", out["speed_stderr"])
+    assert abs(out["speed"] / c_eps - 1) > 1e-3
 
 
 def test_stiff_light_particles_default_step_is_stable():
     cfg = SimulationConfig(A, D, E, 0.05, K, sites=256, t_final=20.0)
     sim, _ = start(cfg)
     omega = sim.chain.fastest_frequency(float(np.max(np.abs(sim.x))))
-    assert omega * sim.dt < 2 * np.pi / 40 * 1.0001  # 40 steps of the fastest period
+    assert omega * sim.dt < 2 * np.pi / 40 * 1.0001  # 40 steps of the fastest period (1e-4: the divisor rounding)
     sim.advance(cfg.t_final, progress=False)
     assert np.all(np.isfinite(sim.x))
 

@@ -5,31 +5,29 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from nanoptera.derive.woodpile import numeric
+from conftest import A, D, E, H, K, absolute_state, energy_drift, relative_state, wave, woodpile
+
 from nanoptera.numerics.batch import Batch, check_members
 from nanoptera.numerics.chains import Woodpile
 from nanoptera.numerics.integrators import (SCHEMES, SPLITTINGS, STORMER_VERLET, YOSHIDA4, Counter, force_for,
                                   solve_ivp_scheme, stability_limit)
-from nanoptera.numerics.simulate import Simulation, SimulationConfig, time_step
-from nanoptera.reports.registry import chain
+from nanoptera.numerics.simulate import SimulationConfig, time_step
 
-A, D, E, H, K = 1.5, 5.0, 0.3, 0.4, 1.0
 ORDER = {name: split.order for name, split in SPLITTINGS.items()}
 # steps where each scheme's error lies between ~1e-10 (the DOP853 reference is ~1e-13) and 1e-3
 DTS = {2: [0.04, 0.02, 0.01, 0.005], 4: [0.08, 0.04, 0.02, 0.01]}
 DTS_BM = [0.16, 0.08, 0.04, 0.02]  # Blanes-Moan's error constant is ~4000x Yoshida's smaller
 
 
-def wave(M=64, chain=None):
-    f = numeric()
-    c = f.c_eps(A, D, E)
-    u0, du0 = (lambda x: f.u0(x, A, D, E)), (lambda x: f.du0(x, A, D, E))
-    return (chain or Woodpile(A, D, K, H)).initial_state(u0, du0, u0, du0, c, M, M / 2)
+def state(M=64, chain=None):
+    """The f:numerics wave on ``M`` cells (relative state)."""
+    return relative_state(woodpile(), M, chain)
 
 
 @pytest.mark.parametrize("name", list(SPLITTINGS))
 def test_coefficients_consistent_and_symmetric(name):
     split = SPLITTINGS[name]
+    # tolerances: the coefficients are doubles of O(1); a sum of up to 8 of them is exact to ~1e-15
     assert sum(split.kicks) == pytest.approx(1.0, abs=1e-14)  # consistency: the force acts for one step
     assert sum(split.drifts) == pytest.approx(1.0, abs=1e-14)
     assert split.kicks == pytest.approx(split.kicks[::-1], abs=1e-15)  # symmetric: time reversible, even order
@@ -38,7 +36,8 @@ def test_coefficients_consistent_and_symmetric(name):
 
 def test_yoshida_weights_cancel_the_third_order_error():
     w = YOSHIDA4.drifts  # drifts of the composed Verlet steps are the weights themselves
-    assert w[0] ** 3 + w[1] ** 3 + w[2] ** 3 == pytest.approx(0.0, abs=1e-14)  # Yoshida 1990, the h^3 term
+    # Yoshida 1990, the h^3 term; cubes of weights ~1.7 summed in double: round-off ~1e-15
+    assert w[0] ** 3 + w[1] ** 3 + w[2] ** 3 == pytest.approx(0.0, abs=1e-14)
 
 
 def test_stability_limit_of_verlet_is_two():
@@ -49,13 +48,15 @@ def test_stability_limit_of_verlet_is_two():
 @pytest.mark.parametrize("name", list(SPLITTINGS))
 def test_convergence_order_by_slope_fit(name):
     chain = Woodpile(A, D, K, H)
-    x0, p0 = wave()
+    x0, p0 = state()
     ref = solve_ivp_scheme("DOP853", chain.relative, x0.copy(), p0.copy(), 4.0, None, 1e-13, 1e-15)[0]
     dts = np.array(DTS_BM if name == "blanes_moan4" else DTS[ORDER[name]])
     errs = [np.max(np.abs(SCHEMES[name](force_for(chain, name), x0.copy(), p0.copy(), 4.0, dt, None)[0] - ref))
             for dt in dts]
     slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
-    assert slope == pytest.approx(ORDER[name], abs=0.15)  # measured 2.00-4.01
+    # the order of the scheme (its coefficients' order conditions); 0.15: the next error term shifts a
+    # four-point fit by a few hundredths over these steps (this code gave 2.00-4.01)
+    assert slope == pytest.approx(ORDER[name], abs=0.15)
 
 
 def test_resonator_flow_is_the_exact_linear_flow():
@@ -68,41 +69,33 @@ def test_resonator_flow_is_the_exact_linear_flow():
     prop = expm(h * np.block([[np.zeros((2, 2)), np.eye(2)], [L, np.zeros((2, 2))]]))
     expect = prop @ np.concatenate([x, p])
     chain.resonator_flow(x, p, h)
-    assert np.max(np.abs(np.concatenate([x, p]) - expect)) < 1e-13  # expm to round-off
+    assert np.max(np.abs(np.concatenate([x, p]) - expect)) < 1e-13  # expm and the flow agree to round-off of O(1) entries
 
 
-def absolute_state(x, p):
-    cum = lambda r: np.concatenate([np.zeros((2, 1)), np.cumsum(r, axis=1)[:, :-1]], axis=1)
-    v = cum(p)
-    return cum(x), v - v.mean(axis=1, keepdims=True), float(np.sum(x[0]))
-
-
-def energy_drift(name, dt, t=50.0):
+def scheme_energy_drift(name, dt, t=50.0):
     """Largest relative energy error of the absolute-coordinate chain (no window) over ``t``."""
     chain = Woodpile(A, D, K, H)
-    x, p, twist = absolute_state(*wave(128))
+    x, p, twist = absolute_state(chain, *state(128))
     full = lambda y: chain.absolute(y, twist)
+    accel = None
     if name in ("resonator", "resonator4"):
         def contacts(y):  # the absolute kernel less its springs, computed here independently
             spring = chain.k * (y[0] - y[1])
             return full(y) + np.stack([spring, -spring / chain.eta**2])
         accel = Counter(contacts, flow=chain.resonator_flow)
-    else:
-        accel = full
-    e0 = chain.energy_absolute(x, p, twist)
-    worst = 0.0
-    for _ in range(int(t)):
-        x, p, _, _ = SCHEMES[name](accel, x, p, 1.0, dt, None)
-        worst = max(worst, abs(chain.energy_absolute(x, p, twist) - e0) / e0)
-    return worst
+    return energy_drift(chain, x, p, twist, name, dt, t, accel)
 
 
 @pytest.mark.parametrize("name", list(SPLITTINGS))
 def test_energy_conserved_in_absolute_coordinates(name):
     dt = 0.04
-    coarse, fine = energy_drift(name, dt), energy_drift(name, dt / 2)
-    assert coarse < 1e-4  # bounded shadow-Hamiltonian error over 1250 steps, no secular drift
-    # halving dt divides the energy error by 2^order; max over oscillations, so a loose factor
+    coarse, fine = scheme_energy_drift(name, dt), scheme_energy_drift(name, dt / 2)
+    # bounded shadow-Hamiltonian error over 1250 steps, no secular drift; 1e-4 is a loose bound, not
+    # a prediction (this code gave 1.7e-8 Verlet, 1e-10 Yoshida, 1e-14 Blanes-Moan at dt = 0.04)
+    assert coarse < 1e-4
+    # the independent check: halving dt divides the energy error by 2^order (the schemes' order
+    # conditions); a max over oscillations, and Blanes-Moan's 1e-15 at dt/2 is near round-off, so
+    # rel 0.4 (this code gave ratios 3.97-3.99 and 11.5-16.1)
     assert coarse / fine == pytest.approx(2.0 ** ORDER[name], rel=0.4)
 
 
@@ -110,7 +103,7 @@ def test_exact_linear_scheme_needs_a_resonator():
     with pytest.raises(ValueError, match="resonator"):
         force_for(SimulationConfig(1.5, 5.0, 0.5, 0.5, chain="diatomic").lattice(), "resonator")
     with pytest.raises(ValueError, match="flow"):
-        SCHEMES["resonator"](Woodpile(A, D, K, H).relative, *wave(), 1.0, 0.1, None)
+        SCHEMES["resonator"](Woodpile(A, D, K, H).relative, *state(), 1.0, 0.1, None)
 
 
 def test_forced_time_step_checked():
@@ -124,15 +117,13 @@ def test_forced_time_step_checked():
         time_step(chain, replace(cfg, dt=cfg.sample_dt / np.floor(cfg.sample_dt / (1.1 * limit))), 1.0)
     with pytest.raises(ValueError, match="divide"):
         time_step(chain, replace(cfg, dt=0.3), 1.0)
-    coarse = replace(cfg, dt_per_period=3.0)  # omega dt = 1.8 once dt divides sample_dt
-    assert time_step(chain, coarse, 1.0) * omega == pytest.approx(1.8, rel=0.01)  # Verlet-stable
+    coarse = replace(cfg, dt_per_period=3.0)
+    # the rule of time_step's docstring, written out: a third of the period, shortened to divide sample_dt
+    expected = omega * cfg.sample_dt / np.ceil(cfg.sample_dt * omega * 3.0 / (2 * np.pi))
+    assert 1.57 < expected < 2.0  # between Yoshida's and Verlet's stability limits (omega dt < 2)
+    assert time_step(chain, coarse, 1.0) * omega == pytest.approx(expected, rel=1e-12)  # the same doubles
     with pytest.raises(ValueError, match="unstable"):  # but above Yoshida's limit, 1.57
         time_step(chain, replace(coarse, integrator="yoshida4"), 1.0)
-
-
-def _waves(cfgs):
-    profs = [chain(c.chain).profiles(c) for c in cfgs]
-    return [(p.u0, p.du0, p.v0, p.dv0, p.c) for p in profs]
 
 
 @pytest.mark.parametrize("chain,integrator,members", [
@@ -140,21 +131,14 @@ def _waves(cfgs):
     ("woodpile", "blanes_moan4", [(5.0, 0.3, 1.0), (5.0, 0.2, 1.0)]),
     ("diatomic", "verlet", [(5.0, 0.5, 1.0), (4.0, 0.4, 1.0)]),
 ])
-def test_batched_member_equals_single_run(chain, integrator, members):
+def test_batch_step_is_its_stiffest_members(chain, integrator, members):
+    """A batch steps at the smallest of its members' own steps, each at its own largest compression.
+    (That each member is then the lone run at the batch's step, bit for bit, is test_batch_of_one.py's.)"""
     cfgs = [SimulationConfig(1.5, d, e, 0.4, k, sites=256, t_final=20.0, chain=chain, integrator=integrator)
             for d, e, k in members]
-    waves = _waves(cfgs)
-    batch = Batch.start(cfgs, waves)
+    batch = Batch.start(cfgs, [wave(c) for c in cfgs])
     assert batch.dt == min(time_step(c.lattice(), c, float(np.max(np.abs(batch.x[:, b]))))
                            for b, c in enumerate(cfgs))
-    batch.advance(20.0)
-    for cfg, w, rec in zip(cfgs, waves, batch.records()):
-        single = Simulation.start(replace(cfg, dt=batch.dt), *w)
-        single.advance(20.0, progress=False)
-        one = single.record()
-        # elementwise kernels, a broadcast parameter column acts like the scalar: bit for bit
-        assert np.array_equal(one.signal, rec.signal) and np.array_equal(one.pulse, rec.pulse)
-        assert np.array_equal(one.strain, rec.strain) and one.force_evals == rec.force_evals
 
 
 def test_batch_members_differ_only_in_batched_parameters():
@@ -167,7 +151,7 @@ def test_force_carried_between_spans_changes_nothing_and_saves_an_evaluation(nam
     """Two spans, the second handed the first's final force, give the same state bit for bit as two
     spans that each recompute it, with one force evaluation fewer (first same as last)."""
     chain = Woodpile(A, D, K, H)
-    x0, p0 = wave(chain=chain)
+    x0, p0 = state(chain=chain)
     scheme = SCHEMES[name]
     fresh, carried = force_for(chain, name), force_for(chain, name)
     x1, p1, n1, _ = scheme(fresh, x0.copy(), p0.copy(), 0.5, 0.05, None)

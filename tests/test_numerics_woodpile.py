@@ -1,20 +1,16 @@
-"""Simulator checks: contact law, Verlet order and energy, coordinates, integrators, driven oscillator."""
+"""Simulator checks: contact law, relative against absolute coordinates (both chains), Verlet against
+DOP853, the driven oscillator against the printed formula.
+
+Verlet's order and energy conservation are checked with every splitting in test_integrators.py."""
 import numpy as np
 import pytest
+from conftest import A, D, E, H, K, absolute_state, integrate, relative_from_absolute, relative_state, woodpile
 
-from nanoptera.derive.woodpile import numeric
+from nanoptera import paper
+from nanoptera.derive import numeric
 from nanoptera.numerics.chains import Woodpile, contact
 from nanoptera.numerics.driven import driven_tail_amplitude
-from nanoptera.numerics.integrators import SCHEMES
-
-A, D, E, H, K = 1.5, 5.0, 0.3, 0.4, 1.0
-
-
-def wave(M=128, eps=E):
-    f = numeric()
-    c = f.c_eps(A, D, eps)
-    u0, du0 = (lambda x: f.u0(x, A, D, eps)), (lambda x: f.du0(x, A, D, eps))
-    return Woodpile(A, D, K, H).initial_state(u0, du0, u0, du0, c, M, M / 2)
+from nanoptera.numerics.simulate import SimulationConfig
 
 
 def test_contact_law_at_and_past_loss_of_contact():
@@ -22,7 +18,7 @@ def test_contact_law_at_and_past_loss_of_contact():
     f = contact(comp, 1.5)
     assert np.all(np.isfinite(f))
     assert np.all(f[:3] == 0.0)
-    assert f[-1] == pytest.approx(2.0**1.5)
+    assert f[-1] == pytest.approx(2.0**1.5)  # pytest's default rel 1e-6: a sqrt and a product, exact to ulp
 
 
 @pytest.mark.parametrize("alpha", [1.0, 1.5, 2.0, 2.5, 3.5, 1.1, 9.5])
@@ -42,76 +38,45 @@ def test_open_contact_gives_no_nan_in_the_kernel():
     assert np.all(np.isfinite(acc))
 
 
-def absolute_from_relative(x):
-    """u(n) = sum of r up to n: the absolute chain with the same relative state."""
-    u = np.concatenate([[0.0], np.cumsum(x[0])[:-1]])
-    v = np.concatenate([[0.0], np.cumsum(x[1])[:-1]])
-    return np.stack([u, v]), float(np.sum(x[0]))
-
-
-def run(scheme, chain_fn, x, p, t, dt):
-    x, p = x.copy(), p.copy()
-    x, p, _, _ = SCHEMES[scheme](chain_fn, x, p, t, dt, None)
-    return x, p
-
-
-def test_verlet_second_order_by_slope_fit():
-    chain = Woodpile(A, D, K, H)
-    x0, p0 = wave(64)
-    ref, _ = run("dop853", chain.relative, x0, p0, 4.0, None)
-    dts = np.array([0.04, 0.02, 0.01, 0.005])
-    errs = [np.max(np.abs(run("verlet", chain.relative, x0, p0, 4.0, dt)[0] - ref)) for dt in dts]
-    slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
-    assert slope == pytest.approx(2.0, abs=0.1)  # velocity Verlet is second order
-
-
-def test_verlet_conserves_energy_without_window():
-    chain = Woodpile(A, D, K, H)
-    xr, pr = wave(128)
-    x, twist = absolute_from_relative(xr)
-    p, _ = absolute_from_relative(pr)
-    p -= p.mean(axis=1, keepdims=True)  # energy of the absolute chain is frame dependent; use zero mean drift
-    acc = lambda y: chain.absolute(y, twist)
-    e0 = chain.energy_absolute(x, p, twist)
-    drifts = []
-    for dt in (0.02, 0.01):
-        xs, ps = run("verlet", acc, x, p, 50.0, dt)
-        drifts.append(abs(chain.energy_absolute(xs, ps, twist) - e0) / e0)
-    assert drifts[0] < 1e-5  # shadow Hamiltonian: error O(dt^2), no secular growth over 2500 steps
-    assert drifts[0] / drifts[1] == pytest.approx(4.0, rel=0.5)
-
-
-def test_relative_coordinates_match_absolute():
-    chain = Woodpile(A, D, K, H)
-    xr, pr = wave(128)
-    x, twist = absolute_from_relative(xr)
-    p, _ = absolute_from_relative(pr)
-    xa, _ = run("verlet", lambda y: chain.absolute(y, twist), x, p, 20.0, 0.01)
-    xrel, _ = run("verlet", chain.relative, xr, pr, 20.0, 0.01)
-    diff = np.roll(xa, -1, axis=1) - xa
-    diff[:, -1] += twist
-    assert np.max(np.abs(diff - xrel)) < 1e-10  # same dynamics; only summation round-off differs
+@pytest.mark.parametrize("cfg, sites, t, dt", [
+    (woodpile(), 128, 20.0, 0.01),
+    (SimulationConfig(1.5, 5.0, 0.5, 0.4, chain="diatomic"), 256, 10.0, 0.002),
+], ids=["woodpile", "diatomic"])
+def test_relative_coordinates_match_absolute(cfg, sites, t, dt):
+    """The relative kernel (s:woodnum; below e:diatomicamp) against the absolute equations themselves
+    (1:gov1-1:gov2, e:diatomic1-e:diatomic2) on the same wave, by Verlet."""
+    chain = cfg.lattice()
+    xr, pr = relative_state(cfg, sites)
+    x, p, twist = absolute_state(chain, xr, pr, at_rest=False)
+    end_a, _ = integrate("verlet", lambda y: chain.absolute(y, twist), x, p, t, dt)
+    end_r, _ = integrate("verlet", chain.relative, xr, pr, t, dt)
+    # same dynamics: only the summation round-off of the absolute coordinates (O(10) values) differs
+    assert np.max(np.abs(relative_from_absolute(chain, end_a, twist) - end_r)) < 1e-10
+    assert np.max(np.abs(end_r - xr)) > 1e-2  # and the wave did move
 
 
 def test_verlet_against_dop853_short_run():
     chain = Woodpile(A, D, K, H)
-    x0, p0 = wave(128)
-    ref, _ = run("dop853", chain.relative, x0, p0, 20.0, None)
-    xv, _ = run("verlet", chain.relative, x0, p0, 20.0, 0.005)
+    x0, p0 = relative_state(woodpile(), 128)
+    ref, _ = integrate("dop853", chain.relative, x0, p0, 20.0, None)
+    xv, _ = integrate("verlet", chain.relative, x0, p0, 20.0, 0.005)
     scale = np.max(np.abs(x0))
     assert np.max(np.abs(xv - ref)) < 1e-4 * scale  # Verlet global error ~ (omega dt)^2 t / 24 at dt = 0.005
 
 
 @pytest.mark.parametrize("eta", [0.3, 0.4, 0.5])
 def test_driven_oscillator_reproduces_the_formula(eta):
-    """One light oscillator driven by u_0 gives e:woodpile_sn up to 1/(1 - e^{-2x}), x = Re(chi)/eta.
+    """One light oscillator driven by u_0 gives the printed e:woodpile_sn up to 1/(1 - e^{-2x}),
+    x = Re(chi)/eta (its exponent).
 
     The exact response of a driven oscillator to a tanh step is B pi kappa / sinh(pi kappa/2); the
     formula keeps only e^{-x} of the sinh, so the ratio is 1/(1 - e^{-2x}), here 1 + 1e-6 or less.
     """
-    f = numeric()
-    c = f.c_eps(A, D, E)
-    got = driven_tail_amplitude(lambda x: f.u0(x, A, D, E), lambda x: f.du0(x, A, D, E), c, eta, K, 1 / E)
-    x = f.exponent(E, eta, K, c)
-    expected = f.amplitude(A, D, E, eta, K, c) / (1 - np.exp(-2 * x))
+    from nanoptera.derive.models import alpha, c, delta, eps, eta as eta_, k
+    f = numeric.woodpile()
+    speed = f.c_eps(A, D, E)
+    got = driven_tail_amplitude(lambda x: f.u0(x, A, D, E), lambda x: f.du0(x, A, D, E), speed, eta, K, 1 / E)
+    vals = {alpha: A, delta: D, eps: E, eta_: eta, k: K, c: speed}
+    x = float(paper.printed("e:woodpile_sn", "exponent").subs(vals))
+    expected = float(paper.printed("e:woodpile_sn", "amplitude").subs(vals)) / (1 - np.exp(-2 * x))
     assert got == pytest.approx(expected, rel=1e-9)  # solve_ivp at rtol 1e-12 over ~1e3 periods

@@ -6,25 +6,24 @@ itself; the domain it picks against the tail segment's geometry.
 
 import numpy as np
 import pytest
+from conftest import wave
+from conftest import woodpile_controller as controller
 
 from nanoptera.numerics.integrators import SCHEMES
 from nanoptera.numerics.measure import SEGMENT_SITES, smallest_domain, tail_segment
 from nanoptera.numerics.simulate import Simulation, SimulationConfig
 from nanoptera.numerics import control
-from nanoptera.numerics.control import RunController
-from nanoptera.reports.registry import WOODPILE
 
 A, D, E, H, K = 1.5, 10.0, 0.3, 0.25, 1.0  # a tail of ~4e-4, far above its floor
 PLANNED = control.PLANNED_START
+TARGET = 1e-2
 
 
-def wave(cfg):
-    prof = WOODPILE.profiles(cfg)
-    return prof.u0, prof.du0, prof.v0, prof.dv0, prof.c
-
-
-def controller(cfg):
-    return RunController(WOODPILE.profiles(cfg), WOODPILE.branch(cfg), progress=False)
+@pytest.fixture(scope="module")
+def planned():
+    """One planned run to TARGET, shared by the tests of what it promises and what it records."""
+    cfg = SimulationConfig(A, D, E, H, K, target=TARGET, **PLANNED)
+    return controller(cfg).run(cfg)
 
 
 @pytest.mark.parametrize("width,bandpassed", [(1 / 0.2, False), (1 / 0.3, False), (2 / 0.5, True)])
@@ -35,10 +34,8 @@ def test_smallest_domain_holds_the_segment(width, bandpassed):
     assert tail_segment(M - 64, width, bandpassed)[1] - tail_segment(M - 64, width, bandpassed)[0] < SEGMENT_SITES
 
 
-def test_planned_run_meets_its_target_against_a_finer_run():
-    target = 1e-2
-    cfg = SimulationConfig(A, D, E, H, K, target=target, **PLANNED)
-    m = controller(cfg).run_to_target(cfg)
+def test_planned_run_meets_its_target_against_a_finer_run(planned):
+    m, target = planned, TARGET
     assert m.converged and m.error <= target
     lengths = [p["t"] for p in m.plan[2:]]  # after the time-step check, the extensions only lengthen the run
     assert lengths == sorted(lengths)
@@ -63,10 +60,10 @@ def test_planned_time_step_is_refined_from_a_coarse_start():
     assert error <= control.BUDGET["time_step"] * 1e-4
 
 
-def test_planned_result_records_its_plan():
-    out = WOODPILE.measure(SimulationConfig(A, D, E, H, K, target=1e-2, **PLANNED), progress=False, use_cache=False)
-    assert out["converged"] and out["error"] <= 1e-2
+def test_planned_result_records_its_plan(planned):
+    out = planned.summary()  # what a cached result holds
     assert out["sites"] == smallest_domain(1 / E, False)  # this tail needed no larger domain
+    # the error is the sum of its three estimates: the same doubles summed, to round-off
     assert out["error"] == pytest.approx(out["change"] + out["dt_error"] + out["floor_error"], rel=1e-12)
     assert out["plan"][-1]["t"] == out["t_run"] and out["plan"][-1]["sites"] == out["sites"]
 
@@ -81,8 +78,7 @@ def reversal_error(precision: str) -> float:
     """Verlet forward 2000 steps and back (dt -> -dt): a symmetric scheme returns exactly but for
     round-off, so what is left measures the arithmetic's precision through the kernel."""
     cfg = SimulationConfig(1.5, 5.0, 0.3, 0.2, K, sites=256, precision=precision)
-    prof = WOODPILE.profiles(cfg)
-    sim = Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
+    sim = Simulation.start(cfg, *wave(cfg))
     x0 = sim.x.copy()
     x, p, _, _ = SCHEMES["verlet"](sim.chain.relative, sim.x, sim.p, 20.0, 0.01, None)
     x, p, _, _ = SCHEMES["verlet"](sim.chain.relative, x, p, -20.0, -0.01, None)
@@ -101,6 +97,5 @@ def test_longdouble_carries_extended_precision_through_the_kernel():
 
 def test_longdouble_needs_a_fixed_step_scheme():
     cfg = SimulationConfig(1.5, 5.0, 0.3, 0.2, K, sites=256, precision="longdouble", integrator="dop853")
-    prof = WOODPILE.profiles(cfg)
     with pytest.raises(ValueError, match="fixed-step"):
-        Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
+        Simulation.start(cfg, *wave(cfg))

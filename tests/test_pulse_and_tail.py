@@ -6,6 +6,7 @@ the record (``numerics.measure.measure_tail_sites`` uses no pulse position and n
 """
 import numpy as np
 import pytest
+from conftest import line_deviation, measured
 
 from nanoptera.numerics.measure import frame, measure_tail, measure_tail_sites
 from nanoptera.numerics.simulate import PulseLocator, Record
@@ -17,14 +18,9 @@ WAVES = {"woodpile": dict(alpha=1.5, delta=5.0, eps=0.3, eta=0.2),  # a tail of 
          "diatomic": dict(delta=5.0, eps=0.5, eta=0.3)}
 
 
-def line_deviation(t: np.ndarray, x: np.ndarray) -> float:
-    """rms distance, in sites, of a track from its least-squares straight line."""
-    return float(np.sqrt(np.mean((x - np.polyval(np.polyfit(t, x, 1), t)) ** 2)))
-
-
 def run(chain: str, eta: float | None = None, **kw) -> dict:
     wave = WAVES[chain] | ({} if eta is None else {"eta": eta})
-    return CHAINS[chain].measure(CHAINS[chain].config(**wave, **kw), progress=False, use_cache=False)
+    return measured(CHAINS[chain].config(**wave, **kw))
 
 
 @pytest.mark.parametrize("chain", ["woodpile", "diatomic"])
@@ -40,33 +36,56 @@ def test_pulse_track_is_a_straight_line_on_a_steady_run(chain):
     assert line_deviation(rec.times[late], rec.minimum[late]) > 0.1
 
 
-@pytest.mark.parametrize("spacing", [1, 2])  # woodpile cells; the diatomic chain's light sites 2n + 1
-def test_tail_measured_behind_a_located_pulse(spacing):
-    """A written-down record: a sech^2 pulse on bonds whose two members of a cell differ (the diatomic
-    chain's alternation, 5%), moving round a periodic domain, a tail stationary behind it and an
-    acoustic wave 3x larger that is not. The pulse track handed to the measurements is the
-    locator's own output; both measurements return the tail."""
-    L, speed, A, q, phi, width = 1024, 1.8, 3e-6, 2.85, 0.7, 3.0
+# a written-down tail: amplitude, wavenumber and phase, behind a pulse of this speed and width
+L, SPEED, AMP, Q, PHI, WIDTH = 1024, 1.8, 3e-6, 2.85, 0.7, 3.0
+
+
+def synthetic_record(spacing: int, located: bool) -> Record:
+    """A sech^2 pulse on bonds whose two members of a cell differ (the diatomic chain's alternation,
+    5%), moving round a periodic domain (so the segment wraps, ~3 times), the tail
+    ``AMP cos(Q zeta + PHI)`` stationary behind it and an acoustic wave 3x larger that is not.
+    The pulse track is the exact one, or (``located``) the :class:`PulseLocator`'s own output."""
     bonds = np.arange(L) + 0.5
     alternation = 1 + 0.05 * (-1) ** np.arange(L)
     t = np.arange(0.0, 1600.0, 0.5)
-    X = 100.0 + speed * t
-    strain = lambda x: -0.2 * alternation / np.cosh(frame(bonds, x, L) / width) ** 2
+    X = 100.0 + SPEED * t  # unwrapped pulse position
+    strain = lambda x: -0.2 * alternation / np.cosh(frame(bonds, x, L) / WIDTH) ** 2
     locate = PulseLocator.for_strain(strain(X[0]))
-    located = np.unwrap([locate(bonds, strain(x)) for x in X], period=L)
+    track = np.unwrap([locate(bonds, strain(x)) for x in X], period=L) if located else X
     minimum = np.unwrap([bonds[np.argmin(strain(x))] for x in X], period=L)
     sites = np.arange(spacing - 1, L, spacing, dtype=float)
     zeta = frame(sites[None, :], X[:, None], L)
-    signal = np.where(zeta < -60, A * np.cos(q * zeta + phi) + 1e-5 * np.cos(1.3 * sites[None, :] - 2.0 * t[:, None]), 0.0)
-    rec = Record(t, signal, sites, located, bonds, strain(X[-1]), L, 0.05, 0, 0, 0.0, minimum)
-    tail = measure_tail(rec, [q * 1.02], speed, width, lambda _: 1.0)
-    sites_tail = measure_tail_sites(rec, lambda _: [q * 1.02], width, lambda _: 1.0)
-    # the acoustic wave rotates in the pulse frame and averages out under both time windows (-92 dB);
-    # the locator's error (<1e-4 sites here) turns into a phase error q dX under 1e-3
-    assert tail.amplitude_v == pytest.approx(A, rel=1e-3)
-    assert np.cos(tail.phase - phi) == pytest.approx(1.0, abs=1e-4)
-    assert sites_tail.amplitude_v == pytest.approx(A, rel=1e-3)
-    assert sites_tail.frequency == pytest.approx(speed * q, rel=1e-4)
+    signal = np.where(zeta < -60, AMP * np.cos(Q * zeta + PHI)
+                      + 1e-5 * np.cos(1.3 * sites[None, :] - 2.0 * t[:, None]), 0.0)
+    return Record(t, signal, sites, track, bonds, strain(X[-1]), L, 0.05, 0, 0, 0.0, minimum)
+
+
+@pytest.mark.parametrize("spacing", [1, 2])  # woodpile cells; the diatomic chain's light sites 2n + 1
+def test_spectral_fit_recovers_a_synthetic_tail(spacing):
+    """Behind the exact pulse track the spectral fit returns the written-down amplitude, wavenumber
+    and phase: the fit alone, independent of the simulator and of the locator."""
+    tail = measure_tail(synthetic_record(spacing, located=False), [Q * 1.02], SPEED, WIDTH, lambda _: 1.0)
+    # the acoustic wave, 3x the tail, rotates at omega - c q = 2 - 1.8 x 1.3 in the pulse frame and is
+    # averaged out by the Blackman-Harris time window (-92 dB): 1e-4 is far above what leaks in
+    assert tail.amplitude_v == pytest.approx(AMP, rel=1e-4)
+    assert tail.wavenumber == pytest.approx(Q, rel=1e-4)
+    assert np.cos(tail.phase - PHI) == pytest.approx(1.0, abs=1e-6)  # a phase error under 1.4e-3 rad
+    assert tail.resolved
+
+
+@pytest.mark.parametrize("spacing", [1, 2])
+def test_tail_measured_behind_a_located_pulse(spacing):
+    """With the locator's own track both measurements return the tail."""
+    rec = synthetic_record(spacing, located=True)
+    tail = measure_tail(rec, [Q * 1.02], SPEED, WIDTH, lambda _: 1.0)
+    sites_tail = measure_tail_sites(rec, lambda _: [Q * 1.02], WIDTH, lambda _: 1.0)
+    # the acoustic wave averages out as above; the locator's error (<1e-4 sites here) turns into a
+    # phase error q dX under 1e-3, so amplitude to 1e-3 and cos(phase error) to 1e-4 (error < 0.014 rad)
+    assert tail.amplitude_v == pytest.approx(AMP, rel=1e-3)
+    assert np.cos(tail.phase - PHI) == pytest.approx(1.0, abs=1e-4)
+    assert sites_tail.amplitude_v == pytest.approx(AMP, rel=1e-3)
+    # the frequency of a stationary tail is c q; the site-by-site line over 1600 time units resolves it to 1e-4
+    assert sites_tail.frequency == pytest.approx(SPEED * Q, rel=1e-4)
     assert tail.resolved and sites_tail.resolved
 
 
@@ -74,13 +93,17 @@ def test_tail_measured_behind_a_located_pulse(spacing):
 def test_both_measurements_agree_on_real_runs(chain, eta):
     r = run(chain, eta)
     assert r["resolved"] and r["sites_resolved"]
-    assert r["measurements_difference"] < 5e-3  # the 0.5% the two must agree to where a tail is resolved
+    # 0.5%: half the 1% (numerics.control.STEADY_CHANGE) within which an unplanned run's two independent
+    # measurements must agree to count as converged
+    assert r["measurements_difference"] < 5e-3
     assert r["converged"]
 
 
 def test_diatomic_tail_against_a_finer_step_run():
+    """The diatomic tail, both measurements, at 40 against 80 Verlet steps a period (the woodpile's is
+    in test_tail_measurement.py)."""
     coarse, fine = run("diatomic", 0.3), run("diatomic", 0.3, dt_per_period=80.0)
-    # Verlet's error at 40 steps a period is ~1e-4 of this tail (the bench's diatomic line)
+    # Verlet's error at 40 steps a period is ~1e-4 of this tail (the bench's diatomic line); 0.5% as above
     assert coarse["raw_amplitude_v"] == pytest.approx(fine["raw_amplitude_v"], rel=5e-3)
     assert fine["amplitude_v_sites"] == pytest.approx(coarse["amplitude_v_sites"], rel=5e-3)
 
@@ -89,15 +112,18 @@ def test_tail_sign_flips_at_a_zero():
     """Across the zero near eta = 0.2495 (delta 5, eps 0.5) the tail's phase against the pulse jumps
     by pi, and its amplitude falls through zero continuously: small at the point nearest the zero,
     its signed value between its neighbours'."""
+    # regression snapshot: value of this code at delta 5, eps 0.5 (a zero between eta = 0.2494 and
+    # 0.25), not an independent check; the paper's eta ~ 0.25 (text below F:Diatomic) places it to 2 digits
     runs = {h: run("diatomic", h) for h in (0.249, 0.2494, 0.25)}
     phases = [r["phase"] for r in runs.values()]
-    assert abs(np.cos(phases[2] - phases[0]) + 1) < 0.01  # a jump of pi (within 0.14 rad)
-    assert abs(np.cos(phases[1] - phases[0]) - 1) < 0.01  # no jump before the zero
+    # cos within 0.01 of -1 / +1: the phase within 0.14 rad of a jump of pi / of no jump
+    assert abs(np.cos(phases[2] - phases[0]) + 1) < 0.01  # a jump of pi before 0.25
+    assert abs(np.cos(phases[1] - phases[0]) - 1) < 0.01  # no jump before 0.2494
     axis = antiresonance.phase_axis(phases)
     signed = [antiresonance._signed(r, axis) for r in runs.values()]
     assert signed[0] * signed[1] > 0 > signed[1] * signed[2]  # the sign (its convention is the sweep's axis) flips
     assert (signed[0] - signed[1]) * (signed[1] - signed[2]) > 0  # monotone through the zero
-    assert abs(signed[1]) < 0.5 * min(abs(signed[0]), abs(signed[2]))
+    assert abs(signed[1]) < 0.5 * min(abs(signed[0]), abs(signed[2]))  # nearest the zero: the smallest by 2x
 
 
 def test_cache_key_covers_the_locator_and_both_measurements():

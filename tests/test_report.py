@@ -8,6 +8,7 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 import sympy as sp
 
+from nanoptera import paper
 from nanoptera.numerics import compiled
 from nanoptera.numerics.simulate import SimulationConfig
 from nanoptera.reports import latex, scenes
@@ -37,20 +38,24 @@ def test_paper_figures_have_scenes():
 
 def test_full_woodpile_grid_is_the_papers():
     cfgs = [j.cfg for j in scenes.woodpile.woodpile_jobs(scenes.woodpile.WOODPILE_GRIDS[0], quick=False)]
-    assert {c.alpha for c in cfgs} == {1.5, 2.0, 2.5} and {c.delta for c in cfgs} == {5.0, 7.5, 10.0, 15.0}
-    assert {c.eps for c in cfgs} == {0.2, 0.25, 0.3}
+    grid = paper.printed("F:Woodpile", "grid")
+    assert {c.alpha for c in cfgs} == set(grid["alpha"]) and {c.delta for c in cfgs} == set(grid["delta"])
+    assert {c.eps for c in cfgs} == set(grid["eps"])
 
 
 def test_above_band_grid_puts_the_resonance_above_the_edge():
-    from nanoptera.derive.woodpile import dispersion
+    from nanoptera.derive.models import alpha, delta
+    from nanoptera.derive.numeric import woodpile_dispersion
     g = next(g for g in scenes.woodpile.WOODPILE_GRIDS if g.above)
     for j in scenes.woodpile.woodpile_jobs(g, quick=False):
         c = j.cfg
-        # independent check: the linear heavy chain's edge 2 sqrt(alpha delta^(alpha-1)), and the
-        # generated acoustic branch at a small eta stays below it
-        edge = 2 * (c.alpha * c.delta ** (c.alpha - 1)) ** 0.5
+        # independent check: the linear heavy chain's edge 2 c_0, c_0 printed above (1:kdv) at 2R = 1,
+        # and the generated acoustic branch at a small eta stays below it
+        c0 = paper.printed("1:kdv", "c0").subs({paper.R_bead: 0.5, alpha: c.alpha, delta: c.delta})
+        edge = 2 * float(c0)
         assert c.k ** 0.5 / c.eta > edge
-        assert dispersion()[0](3.14159, c.alpha, c.delta, c.k, 0.05) ** 0.5 < edge * 1.01
+        # 1.01: a margin for q = 3.14159 < pi and round-off; the branch lies >= 0.1% below the edge
+        assert woodpile_dispersion()[0](3.14159, c.alpha, c.delta, c.k, 0.05) ** 0.5 < edge * 1.01
 
 
 def test_equations_are_printed_by_sympy_with_the_papers_label():
@@ -99,7 +104,7 @@ def test_report_compiles_without_errors():
     assert not latex.ERROR.search(log)
     tex = rep.tex.read_text()
     assert "\\part{The woodpile chain}" in tex and "\\part{The diatomic Hertzian chain}" in tex
-    assert "38.41" in tex and "identical" in tex and "differs" in tex
+    assert str(paper.printed("e:Lambda", "value")) in tex and "identical" in tex and "differs" in tex
     assert "simulation kernel: " + latex.escape(compiled.describe()) in tex  # which code ran the runs
 
 

@@ -38,6 +38,7 @@ def test_cached_runs_are_not_recomputed(echo):
         first, s1 = sweep.sweep(jobs(3), Pool(executor=ex), progress=False)
         second, s2 = sweep.sweep(jobs(3), Pool(executor=ex), progress=False)
     assert (s1.cached, s1.computed, s2.cached, s2.computed) == (0, 3, 3, 0)
+    # eta = 0.1 (i + 1) in double against decimal literals: approx's default 1e-6 is round-off with room
     assert sorted(echo) == pytest.approx([0.1, 0.2, 0.3])
     assert [r["twice"] for r in second] == pytest.approx([0.2, 0.4, 0.6])
     assert [r["eta"] for r in first] == [r["eta"] for r in second]  # in job order
@@ -50,7 +51,7 @@ def test_interrupted_sweep_resumes(echo):
     echo.clear()
     with ThreadPoolExecutor(2) as ex:
         _, stats = sweep.sweep(jobs(4), Pool(executor=ex), progress=False)
-    assert (stats.cached, stats.computed) == (2, 2) and sorted(echo) == pytest.approx([0.3, 0.4])
+    assert (stats.cached, stats.computed) == (2, 2) and sorted(echo) == pytest.approx([0.3, 0.4])  # as above
 
 
 def test_corrupted_and_stale_entries_are_recomputed(echo, monkeypatch):
@@ -90,5 +91,7 @@ def test_sweep_on_a_dask_local_cluster():
     assert (stats.cached, stats.computed) == (0, 2)
     assert [r["config"]["eta"] for r in results] == [0.3, 0.35]
     direct = sweep.compute(runs[0])  # the same run in this process, not through the cluster
+    # the same code on the same configuration: the same numbers (1e-12 allows the JSON round trip of
+    # the cluster's result, which is exact for doubles, with room)
     assert results[0]["raw_amplitude_v"] == pytest.approx(direct["raw_amplitude_v"], rel=1e-12)
     assert cache.lookup(runs[1].kind, runs[1].params())["speed"] == results[1]["speed"]

@@ -7,6 +7,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
 
+from nanoptera import paper
+
 from .. import antiresonance, latex
 from ..registry import DIATOMIC, FIGURE_RUN
 from ..sweep import Job, Search, gather
@@ -20,32 +22,34 @@ def diatomic_derivation(quick: bool, results: list[dict]) -> Output:
     return Output("\\section{Derivation}\n" + latex.equations(d.steps() + d.far_field_steps(), "dd"))
 
 
-PAPER_LAMBDA = sp.Float("38.41")  # (e:Lambda), as printed
-PAPER_LAMBDA_RATIO = sp.I  # Lambda_1+ / Lambda_1- (app:local1), as printed
+PAPER_LAMBDA = paper.printed("e:Lambda", "value")  # c^2 Lambda_1- / delta^(3/2) ~ 38.41, as printed
+PAPER_LAMBDA_RATIO = paper.printed("app:local1", "ratio")  # Lambda_1+ / Lambda_1- = i, as printed
 
 
 @scene("diatomic-coefficients", "e:leading--e:diatomicamp", "diatomic",
        "table: derived vs published diatomic coefficients, Lambda, Lambda_1+/Lambda_1-, phase")
 def diatomic_coefficients(quick: bool, results: list[dict]) -> Output:
-    from nanoptera.derive import inner
-    from nanoptera.derive.diatomic import Lam, R, derive, far_field, interference_offset
-    from nanoptera.derive.models import c, delta, eps, eta, xi
+    from nanoptera.derive import numeric
+    from nanoptera.derive.diatomic import Lam, derive, far_field
+    from nanoptera.derive.models import c, delta
     d, ff = derive(), far_field()
     s = d.singularity("xi_1-")
-    lam = sp.Float(str(inner.diatomic_lambda().value), 15)
-    Lam1m = Lam * delta ** sp.Rational(3, 2) / c**2
+    lam = sp.Float(str(numeric.diatomic_lambda().value), 15)
+    scaled = {paper.Lambda_1m: Lam * delta ** sp.Rational(3, 2) / c**2}  # the printed envelope in Lambda_scaled
+
+    def row(label: str, name: str, what: str, derived: sp.Expr) -> tuple:  # published: as printed, at its label
+        return label, what, derived, sp.sympify(paper.printed(label, name)).subs(scaled)
+
     rows = [
-        ("e:leading", "$u_0$", d.leading.u0, -4 * delta * eps * sp.tanh(eps * xi / 2)),
-        ("e:leading", r"$c_\epsilon$", d.leading.c_eps,
-         delta ** sp.Rational(1, 4) * sp.sqrt(3) + delta ** sp.Rational(1, 4) * eps**2 / (2 * sp.sqrt(3))),
-        ("e:xi", r"$\xi_{1-}$", s.location, sp.I * sp.pi / eps - 1),
-        ("e:v0sing", "residue of $v_0$", s.residue, -4 * delta),
-        ("e:v_outer", r"$\beta_2$", d.beta2, sp.Rational(3, 2)),
-        ("e:Lambda", r"$\Lambda_{1-} c^2/\delta^{3/2}$", lam, PAPER_LAMBDA),
-        ("app:local1", r"$\Lambda_{1+}/\Lambda_{1-}$", ff.lambda_ratio, PAPER_LAMBDA_RATIO),
-        ("e:diatomic_oscillation", "interference phase", ff.offset, interference_offset(PAPER_LAMBDA_RATIO)),
-        ("e:diatomicamp", "envelope", ff.envelope, 4 * sp.pi * sp.sqrt(c) * Lam1m
-         / (3 ** sp.Rational(1, 4) * delta ** sp.Rational(1, 8) * eta ** sp.Rational(3, 2)) * sp.exp(-R / eta)),
+        row("e:leading", "u0", "$u_0$", d.leading.u0),
+        row("e:leading", "c_eps", r"$c_\epsilon$", d.leading.c_eps),
+        row("e:xi", "xi_1-", r"$\xi_{1-}$", s.location),
+        row("e:v0sing", "residue", "residue of $v_0$", s.residue),
+        row("e:v_outer", "beta2", r"$\beta_2$", d.beta2),
+        row("e:Lambda", "value", r"$\Lambda_{1-} c^2/\delta^{3/2}$", lam),
+        row("app:local1", "ratio", r"$\Lambda_{1+}/\Lambda_{1-}$", ff.lambda_ratio),
+        row("e:diatomic_oscillation", "offset", "interference phase", ff.offset),
+        row("e:diatomicamp", "envelope", "envelope", ff.envelope),
     ]
     return Output("\\section{Coefficients}\n" + coefficient_table(rows, "Diatomic chain: derived and published "
                                                                    "coefficients.").latex)
@@ -79,14 +83,13 @@ def diatomic_singularities(quick: bool, results: list[dict]) -> Output:
        "the contour for chi_{1-} and Re/Im chi on the real axis (delta=5, eps=0.5)")
 def diatomic_contour(quick: bool, results: list[dict]) -> Output:
     import mpmath
-    from nanoptera.derive import singulant
-    from nanoptera.derive.diatomic import profiles as derived_profiles
+    from nanoptera.derive import contour, numeric
     d_, e = 5.0, 0.5
-    c = float(derived_profiles().c_eps(d_, e))
+    c = float(numeric.diatomic_profiles().c_eps(d_, e))
     start, x_end = mpmath.mpc(-1, np.pi / e), -6.0
-    verts = singulant.vertical_contour(start, x_end)
+    verts = contour.vertical_contour(start, x_end)
     xs = np.linspace(-15, 15, 13 if quick else 61)
-    chis = [complex(singulant.singulant("xi_1-", x, d_, e, c)) for x in xs]
+    chis = [complex(contour.singulant("xi_1-", x, d_, e, c)) for x in xs]
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.6))
     ax.plot([float(v.real) for v in verts], [float(v.imag) for v in verts], "k-", lw=2.5)
     ax.plot(-1, np.pi / e, "kx", ms=10)
@@ -108,8 +111,8 @@ def diatomic_contour(quick: bool, results: list[dict]) -> Output:
 @scene("diatomic-lambda", "f:Lambda", "diatomic",
        "partial values of Lambda_1- c^2/delta^(3/2) against j, Richardson limit, paper's 38.41")
 def diatomic_lambda(quick: bool, results: list[dict]) -> Output:
-    from nanoptera.derive import inner
-    est = inner.diatomic_lambda()
+    from nanoptera.derive import inner, numeric
+    est = numeric.diatomic_lambda()
     parts = inner.diatomic_partial_lambdas(inner.diatomic_inner(), 150 if quick else 400, dps=40)
     j = np.arange(1, len(parts) + 1)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
@@ -270,16 +273,16 @@ def _root_pattern(found: dict[float, list[float]]) -> str:
        "Lambda 38.389 vs 38.41, Lambda_1+ = -i Lambda_1-, e:ortho imaginary, inner series as |xibar| -> oo")
 def diatomic_discrepancies(quick: bool, results: list[dict]) -> Output:
     import mpmath
-    from nanoptera.derive import inner, singulant
-    from nanoptera.derive.diatomic import far_field, profiles
+    from nanoptera.derive import contour, inner, numeric
+    from nanoptera.derive.diatomic import far_field
     from nanoptera.derive.models import c, delta
-    lam = inner.diatomic_lambda()
+    lam = numeric.diatomic_lambda()
     crossing = next(j for j, p in enumerate(lam.partials, 1) if float(p) < float(PAPER_LAMBDA))
     ff = far_field()
     d_, e_ = 5.0, 0.5
-    gap = complex(singulant.singulant("xi_1-", 0.0, d_, e_) - singulant.singulant("xi_1+", 0.0, d_, e_))
+    gap = complex(contour.singulant("xi_1-", 0.0, d_, e_) - contour.singulant("xi_1+", 0.0, d_, e_))
     coeffs = inner.diatomic_inner().coefficients
-    vals = {delta: d_, c: float(profiles().c_eps(d_, e_))}
+    vals = {delta: d_, c: float(numeric.diatomic_profiles().c_eps(d_, e_))}
     term = lambda j, xb: abs(complex(sp.N(coeffs[j].subs(vals)))) * abs(xb) ** -(1.5 * (j + 1) + 1)
     last = len(coeffs) - 1
     text = (
