@@ -34,13 +34,24 @@ def phase_axis(phases: list[float]) -> float:
     return float(np.angle(np.mean(np.exp(2j * np.array(phases)))) / 2)
 
 
-SIGN_ERROR = 0.5  # a planned run's sign is trusted while its amplitude's error estimate is below half of it
+SIGN_ERROR = 0.5  # a run's sign is trusted while its amplitude's error estimate is below half of it
+
+
+def error_estimate(result: dict) -> float | None:
+    """The relative error of a run's tail amplitude: a planned run's own estimate; for an unplanned
+    run the sum of what it measured of it -- the change over its last quarter, the floor over the
+    amplitude and the difference between the two measurements (None where one is missing)."""
+    if result.get("error") is not None:
+        return result["error"]
+    parts = [result.get(key) for key in ("change", "floor_error", "measurements_difference")]
+    return None if any(p is None for p in parts) else float(sum(parts))
 
 
 def _sign_known(result: dict) -> bool:
-    """Converged, or resolved with an error estimate below ``SIGN_ERROR``: short of its target, a
-    tail whose error is a fraction of itself still has a certain sign, all a root search needs."""
-    error = result.get("error")
+    """Converged, or resolved with an error estimate (:func:`error_estimate`) below ``SIGN_ERROR``:
+    short of its target, a tail whose error is a fraction of itself still has a certain sign, all a
+    root search needs."""
+    error = error_estimate(result)
     return result["amplitude_v"] is not None or (result["resolved"] and error is not None and error < SIGN_ERROR)
 
 

@@ -48,6 +48,12 @@ def test_sign_trusted_only_while_the_error_is_a_fraction_of_the_tail():
     assert antiresonance._signed(run(error=antiresonance.SIGN_ERROR * 1.5), axis) is None
     assert antiresonance._signed(run(resolved=False, error=0.1), axis) is None
     assert antiresonance._signed(run(error=None), axis) is None  # unplanned and not converged
+    # unplanned, not converged: its sign is known from what it measured of its error (run-length
+    # change + floor over amplitude + the two measurements' difference: 0.12 + 0.01 + 0.03 < SIGN_ERROR)
+    unplanned = run(error=None, change=0.12, floor_error=0.01, measurements_difference=0.03)
+    assert antiresonance.error_estimate(unplanned) == pytest.approx(0.16)
+    assert antiresonance._signed(unplanned, axis) == -2e-9
+    assert antiresonance._signed(unplanned | {"change": 0.6}, axis) is None  # its error over SIGN_ERROR
 
 
 def test_a_sign_change_is_a_phase_jump_between_neighbours():
