@@ -1,4 +1,4 @@
-"""Diatomic tail measurement: resolved and steady; one anti-resonance located (slow); the root search's
+"""Diatomic tail measurement: resolved and steady; one anti-resonance located; the root search's
 reading of signs. The diatomic tail against a finer time step is in test_pulse_and_tail.py."""
 import numpy as np
 import pytest
@@ -22,10 +22,9 @@ def test_tail_resolved_and_steady():
     assert base["wavenumber"] == pytest.approx(base["wavenumber_optical"], abs=5e-3)
 
 
-@pytest.mark.slow
 def test_one_anti_resonance_located():
     """The signed tail changes sign between eta = 0.30 and 0.33 at delta = 5, eps = 0.5, the bracket of
-    the paper's eta ~ 0.32 (text below F:Diatomic)."""
+    the paper's eta ~ 0.32 (text below F:Diatomic): the search driven end to end on real runs (~25 s)."""
     lo, hi = 0.30, 0.33
     assert lo < paper.printed("F:Diatomic", "antiresonances")[0] < hi
     search = antiresonance.numerical_antiresonances(DIATOMIC, 5.0, 0.5, lo, hi, points=2, refine=2,

@@ -202,7 +202,7 @@ for _ratios in (False, True):
           f"{'formula/simulation ratios' if _ratios else 'tail amplitude with interference'} over the F:Diatomic grid",
           diatomic_jobs, DIATOMIC_MEASURES)(lambda quick, results, r=_ratios: _draw_diatomic(r, quick, results))
 
-PAPER_ANTIRESONANCES = (0.32, 0.25, 0.22, 0.19)  # observed in each panel of F:Diatomic (text below it)
+PAPER_ANTIRESONANCES = paper.printed("F:Diatomic", "antiresonances")  # observed in each panel (text below it)
 
 
 def _etas(values: list[float]) -> str:
