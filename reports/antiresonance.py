@@ -9,6 +9,11 @@ configurations it needs next (every bracket's next midpoint at once) and is sent
 results, so whoever drives it runs them where it likes -- the command line and the report on a pool,
 through the cache (:func:`reports.sweep.search`). Nothing here is cached, so the search can change
 without making any simulation stale.
+
+A run that failed (a :class:`~reports.sweep.Failure` in its place) is a run whose sign is unknown: it
+closes no bracket, the sweep's neighbours on either side of it are paired instead, a failed midpoint
+is replaced by the quarter points as one at the floor is, it is not repeated in long double, and its
+sweep row carries its error line (``failed``).
 """
 from __future__ import annotations
 
@@ -21,7 +26,7 @@ from nanoptera.numerics.integrators import SPLITTINGS
 from nanoptera.numerics.simulate import SimulationConfig
 
 from .adapter import Chain
-from .sweep import Search, gather, run_once
+from .sweep import Search, failed, gather, run_once
 
 
 def phase_axis(phases: list[float]) -> float:
@@ -50,7 +55,9 @@ def error_estimate(result: dict) -> float | None:
 def _sign_known(result: dict) -> bool:
     """Converged, or resolved with an error estimate (:func:`error_estimate`) below ``SIGN_ERROR``:
     short of its target, a tail whose error is a fraction of itself still has a certain sign, all a
-    root search needs."""
+    root search needs. A failed run's is unknown."""
+    if failed(result):
+        return False
     error = error_estimate(result)
     return result["amplitude_v"] is not None or (result["resolved"] and error is not None and error < SIGN_ERROR)
 
@@ -81,7 +88,7 @@ def measured_tail(cfg: SimulationConfig) -> Search[dict]:
     """A run of ``cfg``, carried in extended precision where double cannot converge it: a run that
     is not converged with its tail under ``ROUNDOFF_TAIL`` is repeated as ``ROUNDOFF_RUN``."""
     result = yield from run_once(cfg)
-    if result["converged"] or cfg.precision != "double" or result["raw_amplitude_v"] >= ROUNDOFF_TAIL:
+    if failed(result) or result["converged"] or cfg.precision != "double" or result["raw_amplitude_v"] >= ROUNDOFF_TAIL:
         return result
     return (yield from run_once(replace(cfg, sites=result["sites"], **ROUNDOFF_RUN)))
 
@@ -94,11 +101,12 @@ def numerical_antiresonances(chain: Chain, delta_: float, eps_: float, eta_min: 
     tail = lambda h: measured_tail(chain.config(delta_, eps_, float(h), **base))
     grid = eta_grid(eta_min, eta_max, points)
     sweep = yield from gather([tail(h) for h in grid])
-    resolved = [r["phase"] for r in sweep if r["amplitude_v"] is not None]
+    resolved = [r["phase"] for r in sweep if not failed(r) and r["amplitude_v"] is not None]
     if not resolved:
         return {"roots": [], "phase_axis": None, "sweep": _sweep_rows(grid, sweep, 0.0)}
     axis = phase_axis(resolved)
-    pairs = zip(zip(grid, sweep), zip(grid[1:], sweep[1:]))
+    ran = [(h, r) for h, r in zip(grid, sweep) if not failed(r)]  # a failed run hides no zero: its neighbours pair
+    pairs = zip(ran, ran[1:])
     brackets = yield from gather([_bisect(lo, hi, refine, tail) for lo, hi in pairs if _flips(lo[1], hi[1])])
     roots = yield from _merge(brackets, axis)
     return {"roots": roots, "phase_axis": axis, "sweep": _sweep_rows(grid, sweep, axis)}
@@ -135,14 +143,19 @@ def _flips(a: dict, b: dict) -> bool:
 def _end(eta_: float, result: dict, axis: float) -> Search[dict]:
     """What a root's bracket end measured: the signed tail, its floor, its time-step error (a planned
     run's own estimate; for a run without one, against the same run at twice the steps a period,
-    Richardson at the scheme's order), the precision."""
-    dt_error = result["dt_error"]
+    Richardson at the scheme's order; None where that run failed, its line under ``dt_check_failed``),
+    the precision. (An end's own run is one whose sign is known, so never a failed one.)"""
+    dt_error, check = result["dt_error"], {}
     if dt_error is None:
         cfg = SimulationConfig(**result["config"])
         fine = yield from run_once(replace(cfg, dt_per_period=2 * cfg.dt_per_period))
         gain = 2 ** SPLITTINGS[cfg.integrator].order
-        dt_error = abs(result["raw_amplitude_v"] - fine["raw_amplitude_v"]) / fine["raw_amplitude_v"] * gain / (gain - 1)
-    return {"eta": float(eta_), "signed_amplitude": _signed(result, axis), "noise_floor": result["noise_floor"],
+        if failed(fine):
+            check = {"dt_check_failed": fine.line()}
+        else:
+            dt_error = abs(result["raw_amplitude_v"] - fine["raw_amplitude_v"]) / fine["raw_amplitude_v"] * gain / (gain - 1)
+    return check | {
+            "eta": float(eta_), "signed_amplitude": _signed(result, axis), "noise_floor": result["noise_floor"],
             "dt_error": dt_error, "error": result["error"], "converged": result["converged"],
             "precision": result["config"]["precision"], "amplitude_v_sites": result.get("amplitude_v_sites")}
 
@@ -164,5 +177,10 @@ def _merge(brackets: list[tuple[Point, Point]], axis: float) -> Search[list[dict
 def _sweep_rows(grid: np.ndarray, sweep: list[dict], axis: float) -> list[dict]:
     keys = ("raw_amplitude_v", "amplitude_v_sites", "measurements_difference", "noise_floor", "resolved",
             "converged", "error", "dt_error", "phase", "stopped", "predicted_amplitude")
-    return [{"eta": float(h), "signed_amplitude": _signed(r, axis), "precision": r["config"]["precision"],
-             **{k: r.get(k) for k in keys}} for h, r in zip(grid, sweep)]
+    def row(h: float, r) -> dict:  # a failed run: every measured key None, its line under "failed"
+        if failed(r):
+            return {"eta": float(h), "signed_amplitude": None, "precision": None, **dict.fromkeys(keys),
+                    "failed": r.line()}
+        return {"eta": float(h), "signed_amplitude": _signed(r, axis), "precision": r["config"]["precision"],
+                **{k: r.get(k) for k in keys}}
+    return [row(h, r) for h, r in zip(grid, sweep)]

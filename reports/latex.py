@@ -23,6 +23,30 @@ def escape(text: str) -> str:
     return "".join(_SPECIAL.get(ch, ch) for ch in text)
 
 
+def plain_text(text: str) -> str:
+    """:func:`escape` of ``text`` in ASCII (anything else as ``?``): an error message may hold
+    characters the document's fonts do not have, and it must not break the build it is stated in."""
+    return escape(text.encode("ascii", "replace").decode("ascii"))
+
+
+def _items(items: list[tuple[str, str]]) -> str:
+    body = "".join(f"\\item \\texttt{{{plain_text(subject)}}}: {plain_text(error)}\n" for subject, error in items)
+    return f"{{\\scriptsize\\begin{{itemize}}\n{body}\\end{{itemize}}}}\n" if items else ""
+
+
+def failure(title: str, what: str, items: list[tuple[str, str]]) -> str:
+    """What could not be built, stated in its place: a section ``title`` and a sentence ``what``
+    (plain text) and, for each ``(subject, error)``, the subject in typewriter (a run's parameters)
+    and its error line."""
+    return f"\\section{{{plain_text(title)}}}\n\\noindent\\textbf{{Not built.}} {plain_text(what)}\n" + _items(items)
+
+
+def failed_runs(what: str, items: list[tuple[str, str]]) -> str:
+    """Runs that failed in something built without them: a paragraph ``what`` and the runs, as in
+    :func:`failure`."""
+    return f"\\paragraph{{Failed runs.}} {plain_text(what)}\n" + _items(items)
+
+
 def math(expr: sp.Basic) -> str:
     return sp.latex(expr)
 

@@ -3,48 +3,91 @@
 One part per chain, in the registry's order; a last part records how the report was made (code
 version, executor, per-scene run times, cached and computed runs, the parameters of every run, and
 the estimated time of the full version from this build's mean run time).
+
+A scene that cannot be built does not stop the report: every other scene is built, the failure is
+stated in the scene's place (the scene, the parameters of each failed run, the error line), the
+build record counts it, and :attr:`Report.failures` and :attr:`Report.summary` say what failed, for
+the command line to print and exit non-zero. A cache folder that cannot be written or a cluster
+that does not answer is no scene's failure: it stops the report, one line, before computing.
 """
 from __future__ import annotations
 
 import json
 import platform
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from nanoptera.numerics import compiled
 
 from . import cache, latex, scenes
+from .cache import CacheError
 from .registry import CHAINS
-from .sweep import Pool
-
+from .scenes.base import SceneFailed, SceneFailure
+from .sweep import MissingExtra, Pool, error_line
 
 
 @dataclass(frozen=True)
 class Report:
+    """``runs``: the scenes built; ``failures``: those that were not, in the report's order."""
+
     tex: Path
     pdf: Path | None
     message: str
     wall_s: float
     runs: list[scenes.SceneRun]
+    failures: list[SceneFailure] = field(default_factory=list)
+
+    @property
+    def failed_runs(self) -> int:
+        """Runs that failed in scenes built without them (searches)."""
+        return sum(r.stats.failed for r in self.runs)
+
+    @property
+    def ok(self) -> bool:
+        return not self.failures and not self.failed_runs
+
+    @property
+    def summary(self) -> str:
+        """One line: what failed (empty when nothing did)."""
+        parts = []
+        if self.failures:
+            total = len(self.failures) + len(self.runs)
+            parts.append(f"{len(self.failures)} of {total} scenes not built, stated in place in {self.tex} ("
+                         + "; ".join(f.line() for f in self.failures) + ")")
+        if self.failed_runs:
+            names = ", ".join(r.scene.name for r in self.runs if r.stats.failed)
+            parts.append(f"{self.failed_runs} runs failed in scenes built without them ({names})")
+        return "; ".join(parts)
 
 
 def _unique_jobs(quick: bool) -> dict[str, object]:
-    """Every distinct run of the report (scenes share runs through the cache)."""
+    """Every distinct run of the report (scenes share runs through the cache; a scene whose runs
+    cannot even be listed is left out: its failure is stated in its place)."""
     jobs = {}
     for sc in scenes.SCENES.values():
-        for j in sc.jobs(quick):
-            jobs[json.dumps([j.kind, j.params()], sort_keys=True)] = j
+        try:
+            for j in sc.jobs(quick):
+                jobs[json.dumps([j.kind, j.params()], sort_keys=True)] = j
+        except Exception:
+            continue
     return jobs
 
 
-def provenance(runs: list[scenes.SceneRun], quick: bool, pool: Pool, wall_s: float) -> str:
+def provenance(runs: list[scenes.SceneRun], quick: bool, pool: Pool, wall_s: float,
+               failures: list[SceneFailure] = ()) -> str:
     """The record of how the report was made, as LaTeX."""
     rows = [[f"\\texttt{{{latex.escape(r.scene.name)}}}", latex.escape(r.scene.label), str(r.stats.total),
-             str(r.stats.cached), str(r.stats.computed), f"{r.stats.run_s:.1f}", f"{r.wall_s:.1f}"] for r in runs]
-    table = latex.table(["scene", "paper", "runs", "cached", "computed", "run s", "scene s"], rows,
-                        "Scenes of this build: runs, cache hits, summed compute time of the computed runs, "
-                        "and wall time of the scene (sweep and drawing).", "llrrrrr")
+             str(r.stats.cached), str(r.stats.computed), str(r.stats.failed), f"{r.stats.run_s:.1f}",
+             f"{r.wall_s:.1f}"] for r in runs]
+    rows += [[f"\\texttt{{{latex.escape(f.scene.name)}}} (not built)", latex.escape(f.scene.label)]
+             + ([str(f.stats.total), str(f.stats.cached), str(f.stats.computed), str(f.stats.failed),
+                 f"{f.stats.run_s:.1f}"] if f.stats else ["--"] * 5) + [f"{f.wall_s:.1f}"] for f in failures]
+    table = latex.table(["scene", "paper", "runs", "cached", "computed", "failed", "run s", "scene s"], rows,
+                        "Scenes of this build: runs, cache hits, runs computed and failed, summed compute time of "
+                        "the computed runs, and wall time of the scene (sweep and drawing).", "llrrrrrr")
+    failed = ("\\item not built: " + ", ".join(f"\\texttt{{{latex.escape(f.scene.name)}}}" for f in failures)
+              + " (each failure is stated in the scene's place)\n") if failures else ""
     quick_jobs, full_jobs = _unique_jobs(True), _unique_jobs(False)
     times = [r.get("compute_s") for j in _unique_jobs(quick).values()
              if (r := cache.lookup(j.kind, j.params())) is not None and r.get("compute_s") is not None]
@@ -61,20 +104,39 @@ def provenance(runs: list[scenes.SceneRun], quick: bool, pool: Pool, wall_s: flo
         f"\\item executor: {latex.escape(pool.describe())}; built in {wall_s:.0f} s\n"
         f"\\item simulation kernel: {latex.escape(compiled.describe())}\n"
         f"\\item distinct simulations: {len(quick_jobs)} in the quick version, {len(full_jobs)} in the full one; "
-        f"the full version takes {estimate}\n\\end{{itemize}}\n" + table +
+        f"the full version takes {estimate}\n" + failed + "\\end{itemize}\n" + table +
         "\\section{Parameters of every run}\n{\\scriptsize\\begin{itemize}\n" + params + "\n\\end{itemize}}\n")
 
 
 def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bool = True,
                  names: list[str] | None = None) -> Report:
     """Build the scenes (all, or ``names``), write the document and its figures, compile it when
-    LaTeX is available."""
+    LaTeX is available. A scene that fails is stated in its place (:class:`SceneFailure`) and the
+    others are built; :attr:`Report.summary` says what failed."""
     start = time.perf_counter()
-    runs = [scenes.build(name, quick, pool, progress) for name in names or scenes.SCENES]
-    parts = {c.title: "".join(r.output.latex for r in runs if r.scene.chain == name) for name, c in CHAINS.items()}
+    built = [_build(name, quick, pool, progress) for name in names or scenes.SCENES]
+    runs = [b for b in built if isinstance(b, scenes.SceneRun)]
+    failures = [b for b in built if isinstance(b, SceneFailure)]
+    text = lambda b: b.output.latex if isinstance(b, scenes.SceneRun) else b.latex()
+    parts = {c.title: "".join(text(b) for b in built if b.scene.chain == name) for name, c in CHAINS.items()}
     wall = time.perf_counter() - start
     tex = scenes.BUILD / "nanoptera.tex"
-    tex.write_text(latex.render(parts, provenance(runs, quick, pool, wall), "Nanoptera in woodpile and diatomic "
-                                "granular chains, re-derived" + (" (quick version)" if quick else "")))
+    tex.parent.mkdir(parents=True, exist_ok=True)
+    tex.write_text(latex.render(parts, provenance(runs, quick, pool, wall, failures), "Nanoptera in woodpile and "
+                                "diatomic granular chains, re-derived" + (" (quick version)" if quick else "")))
     pdf, message = latex.compile_pdf(tex) if compile_pdf else (None, "not compiled (--no-pdf)")
-    return Report(tex, pdf, message, time.perf_counter() - start, runs)
+    return Report(tex, pdf, message, time.perf_counter() - start, runs, failures)
+
+
+def _build(name: str, quick: bool, pool: Pool, progress: bool) -> scenes.SceneRun | SceneFailure:
+    """One scene, or why it could not be built; a setting that stops every scene (the cache folder,
+    the cluster) is raised, and so is an interrupt."""
+    start = time.perf_counter()
+    try:
+        return scenes.build(name, quick, pool, progress)
+    except (CacheError, MissingExtra):
+        raise
+    except SceneFailed as exc:
+        return exc.failure
+    except Exception as exc:
+        return SceneFailure(scenes.SCENES[name], quick, error_line(exc), wall_s=time.perf_counter() - start)

@@ -5,7 +5,15 @@ The executor is a local process pool (all cores) by default, or an existing Dask
 outgrows one machine runs on a cluster unchanged. Every result goes through the on-disk cache
 (:mod:`reports.cache`): cached runs are not submitted, each computed run is stored as soon as it
 completes (an interrupted sweep resumes where it stopped), and a stale or corrupted entry is
-recomputed. A tqdm bar counts cached and computed runs.
+recomputed. A tqdm bar counts cached, computed and failed runs.
+
+A run that raises does not stop the sweep: every other run is computed and cached, and the failed
+one is a :class:`Failure` in its place in the results (its kind, parameters and error line), counted
+in :class:`SweepStats` (``failed``, ``failures``). What to do with it is the caller's: a scene whose
+runs failed is not drawn (``scenes.base.build`` raises ``SceneFailed``); a search is sent it like a
+result, and reading it (``failure["key"]``) raises :class:`RunFailed` with its line, so a search that
+does not expect one stops with that line (``antiresonance.py`` takes a failed run as one whose sign
+is unknown).
 
 A sweep's runs are a list fixed in advance, or a :data:`Search`: a generator that yields the runs it
 needs next, chosen from the results it has been sent (a root search's midpoints), driven on the
@@ -13,9 +21,10 @@ pool by :func:`search` like any other sweep.
 """
 from __future__ import annotations
 
+import json
 import os
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import BrokenExecutor, Executor, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from typing import Callable, Generator, TypeVar
 
@@ -28,6 +37,25 @@ from . import cache, registry
 
 class MissingExtra(RuntimeError):
     """An optional dependency is not installed (one line for the command line)."""
+
+
+class SchedulerUnreachable(MissingExtra):
+    """No Dask scheduler answers at ``--scheduler`` within ``CONNECT_TIMEOUT_S`` (one line; a
+    :class:`MissingExtra`, so that the command line prints it as one)."""
+
+
+CONNECT_TIMEOUT_S = 5.0  # a scheduler that answers at all answers in well under a second
+
+
+class RunFailed(RuntimeError):
+    """A failed run's result was read (:meth:`Failure.__getitem__`): its one line."""
+
+
+def error_line(exc: BaseException, limit: int = 300) -> str:
+    """``Type: message``, the message's first line, at most ``limit`` characters."""
+    text = str(exc).strip().splitlines()
+    line = f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
+    return line if len(line) <= limit else line[:limit - 3] + "..."
 
 
 @dataclass(frozen=True)
@@ -64,7 +92,35 @@ def _timeseries(job: Job) -> dict:
             "signal": rec.signal[:, cell].tolist(), "wall_s": rec.wall_s}
 
 
+TIMESERIES_KEYS = frozenset({"config", "probe", "times", "signal", "wall_s"})  # what _timeseries returns
+cache.SCHEMAS["timeseries"] = lambda: TIMESERIES_KEYS  # a cached time series lacking one is recomputed
+
 TASKS: dict[str, Callable[[Job], dict]] = {"measure": _measure, "timeseries": _timeseries}
+
+
+@dataclass(frozen=True)
+class Failure:
+    """A run that raised, in its place in a sweep's results: its cache ``kind``, ``params`` (as the
+    cache keys it) and ``error`` (:func:`error_line`). Reading it as a result raises
+    :class:`RunFailed` with :meth:`line`."""
+
+    kind: str
+    params: dict
+    error: str
+
+    def line(self) -> str:
+        return f"{self.kind} {json.dumps(self.params, sort_keys=True, default=str)}: {self.error}"
+
+    def __getitem__(self, key):
+        raise RunFailed(f"the run {self.line()}")
+
+    def get(self, key, default=None):
+        raise RunFailed(f"the run {self.line()}")
+
+
+def failed(result) -> bool:
+    """``result`` is a :class:`Failure`."""
+    return isinstance(result, Failure)
 
 
 def compute(job: Job) -> dict:
@@ -78,7 +134,9 @@ def compute(job: Job) -> dict:
 class Pool:
     """A lazily started executor: a process pool of ``workers`` (default all cores), the Dask
     cluster at ``scheduler``, or a given ``executor`` (any ``concurrent.futures.Executor``, not shut
-    down here). Nothing starts until a sweep has a run that is not cached."""
+    down here). No process starts until a sweep has a run that is not cached; a ``scheduler`` is
+    connected to at once (:class:`SchedulerUnreachable` within ``CONNECT_TIMEOUT_S``), so a wrong
+    address fails before any work, not after the cached part of a sweep."""
 
     def __init__(self, scheduler: str | None = None, workers: int | None = None, executor: Executor | None = None):
         self.scheduler = scheduler
@@ -87,7 +145,7 @@ class Pool:
         self._executor: Executor | None = None
         self._client = None
         if scheduler is not None:
-            _distributed()  # fail at once, not after the cached part of a sweep
+            self._client = _connect(_distributed(), scheduler)
 
     def executor(self) -> Executor:
         if self._given is not None:
@@ -96,9 +154,17 @@ class Pool:
             if self.scheduler is None:
                 self._executor = ProcessPoolExecutor(max_workers=self.workers)
             else:
-                self._client = _distributed().Client(self.scheduler)
+                if self._client is None:  # closed and used again
+                    self._client = _connect(_distributed(), self.scheduler)
                 self._executor = self._client.get_executor()
         return self._executor
+
+    def broken(self) -> None:
+        """The local process pool lost a worker (killed, out of memory): start a fresh one for the
+        next sweep. A given executor or a cluster is left as it is."""
+        if self._given is None and self._client is None and self._executor is not None:
+            self._executor.shutdown(wait=False, cancel_futures=True)
+            self._executor = None
 
     def describe(self) -> str:
         if self._given is not None:
@@ -107,7 +173,8 @@ class Pool:
 
     def close(self) -> None:
         if self._client is not None:
-            self._executor.shutdown(wait=True)  # Dask's executor has no cancel_futures
+            if self._executor is not None:
+                self._executor.shutdown(wait=True)  # Dask's executor has no cancel_futures
             self._client.close()
         elif self._executor is not None:
             self._executor.shutdown(wait=True, cancel_futures=True)
@@ -129,10 +196,20 @@ def _distributed():
     return distributed
 
 
+def _connect(distributed, scheduler: str):
+    """A client of the scheduler at ``scheduler``, or :class:`SchedulerUnreachable` (one line)."""
+    try:
+        return distributed.Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+    except Exception as exc:  # OSError (timed out, refused), ValueError (no port), ...: all one line
+        raise SchedulerUnreachable(f"--scheduler {scheduler}: no Dask scheduler answered within "
+                                   f"{CONNECT_TIMEOUT_S:g} s ({error_line(exc)})") from None
+
+
 @dataclass(frozen=True)
 class SweepStats:
-    """What one sweep did: runs in all, served from the cache, computed now; its wall time and the
-    summed wall time of the runs it computed (``run_s``)."""
+    """What one sweep did: runs in all (``total = cached + computed + failed``), served from the
+    cache, computed now, failed (``failures``, in job order); its wall time and the summed wall time
+    of the runs it computed (``run_s``)."""
 
     desc: str
     total: int
@@ -140,38 +217,64 @@ class SweepStats:
     computed: int
     wall_s: float
     run_s: float
+    failed: int = 0
+    failures: tuple[Failure, ...] = ()
 
 
-def sweep(jobs: list[Job], pool: Pool, desc: str = "sweep", progress: bool = True) -> tuple[list[dict], SweepStats]:
-    """Results of ``jobs`` in order: cached ones read back, the others computed on ``pool``.
+def sweep(jobs: list[Job], pool: Pool, desc: str = "sweep", progress: bool = True,
+          needs: tuple[str, ...] = ()) -> tuple[list[dict | Failure], SweepStats]:
+    """Results of ``jobs`` in order: cached ones read back, the others computed on ``pool``; a run
+    that raised is a :class:`Failure` in its place (and in ``stats.failures``).
 
     Each computed result is stored in the cache as soon as it arrives, so an interrupted sweep
-    loses only the runs in flight.
+    loses only the runs in flight; a failed run stores nothing and stops nothing. ``needs``: keys
+    the caller reads, besides those of every result of a job's kind: a cached entry without one
+    is recomputed. The cache folder is checked before any run is submitted
+    (:class:`~reports.cache.CacheError`).
     """
     start = time.perf_counter()
-    results: list[dict | None] = [cache.lookup(j.kind, j.params()) for j in jobs]
+    keys = [(j.kind, j.params()) for j in jobs]
+    results: list[dict | Failure | None] = [cache.lookup(kind, params, needs) for kind, params in keys]
     pending = [i for i, r in enumerate(results) if r is None]
     hits = len(jobs) - len(pending)
     bar = tqdm(total=len(jobs), initial=hits, desc=desc, unit="run", disable=not progress or not jobs)
     bar.set_postfix(cached=hits, computed=0)
-    run_s = 0.0
+    run_s, done, failures = 0.0, 0, {}
     if pending:
+        for kind in dict.fromkeys(keys[i][0] for i in pending):
+            cache.check_writable(kind)  # before any work: a result that cannot be kept is not computed
         ex = pool.executor()
-        futures = {ex.submit(compute, jobs[i]): i for i in pending}
-        for n, fut in enumerate(as_completed(futures), 1):
+        futures = {}
+        for i in pending:
+            try:
+                futures[ex.submit(compute, jobs[i])] = i
+            except Exception as exc:  # e.g. a job that does not pickle
+                failures[i] = Failure(*keys[i], error_line(exc))
+        for fut in as_completed(futures):
             i = futures[fut]
-            results[i] = cache.store(jobs[i].kind, jobs[i].params(), fut.result())
-            run_s += results[i]["compute_s"]
+            try:
+                results[i] = cache.store(*keys[i], fut.result())  # TypeError: a result JSON cannot hold
+            except Exception as exc:
+                failures[i] = Failure(*keys[i], error_line(exc))
+                if isinstance(exc, BrokenExecutor):
+                    pool.broken()
+            else:
+                run_s += results[i]["compute_s"]
+                done += 1
             bar.update()
-            bar.set_postfix(cached=hits, computed=n)
+            bar.set_postfix(cached=hits, computed=done, **({"failed": len(failures)} if failures else {}))
     bar.close()
-    stats = SweepStats(desc, len(jobs), hits, len(pending), time.perf_counter() - start, run_s)
-    return [r for r in results if r is not None], stats
+    for i, f in failures.items():
+        results[i] = f
+    stats = SweepStats(desc, len(jobs), hits, done, time.perf_counter() - start, run_s, len(failures),
+                       tuple(failures[i] for i in sorted(failures)))
+    return results, stats
 
 
 T = TypeVar("T")
 Request = list[SimulationConfig]  # the runs a search needs next
-Search = Generator[Request, list[dict], T]  # yields what it needs, is sent their results, returns T
+# yields what it needs, is sent their results (a failed run's: its Failure), returns T
+Search = Generator[Request, list[dict], T]
 
 
 def drive(search: Search[T], run: Callable[[Request], list[dict]]) -> T:
@@ -209,13 +312,14 @@ def _step(search: Search, i: int, answer: list[dict] | None, waiting: dict[int, 
 
 
 def run_once(cfg: SimulationConfig) -> Search[dict]:
-    """The measured result of one run."""
+    """The measured result of one run (a :class:`Failure` where it failed)."""
     (result,) = yield [cfg]
     return result
 
 
 def search(run: Search[T], pool: Pool, desc: str = "search", progress: bool = True) -> tuple[T, SweepStats]:
-    """Drive ``run`` on ``pool``: each request is one sweep of ``measure`` jobs; the stats add up."""
+    """Drive ``run`` on ``pool``: each request is one sweep of ``measure`` jobs; the stats add up. A
+    failed run is sent to the search as its :class:`Failure`."""
     start, rounds = time.perf_counter(), []
 
     def answer(request: Request) -> list[dict]:
@@ -226,4 +330,4 @@ def search(run: Search[T], pool: Pool, desc: str = "search", progress: bool = Tr
     value = drive(run, answer)
     total = lambda field: sum(getattr(r, field) for r in rounds)
     return value, SweepStats(desc, total("total"), total("cached"), total("computed"), time.perf_counter() - start,
-                             total("run_s"))
+                             total("run_s"), total("failed"), tuple(f for r in rounds for f in r.failures))

@@ -1,4 +1,5 @@
 """Scenes and the LaTeX report: declarations, derivation isolation, SymPy-printed equations, the PDF."""
+import json
 import os
 import shutil
 import subprocess
@@ -11,7 +12,7 @@ import sympy as sp
 from nanoptera import paper
 from nanoptera.numerics import compiled
 from nanoptera.numerics.simulate import SimulationConfig
-from nanoptera.reports import latex, scenes
+from nanoptera.reports import cache, latex, scenes
 from nanoptera.reports.sweep import Pool
 
 NO_RUNS = ["woodpile-derivation", "woodpile-coefficients", "diatomic-coefficients", "diatomic-singularities"]
@@ -116,3 +117,63 @@ def test_quick_report_end_to_end():
     if shutil.which("latexmk") or shutil.which("pdflatex"):
         assert rep.pdf is not None and rep.pdf.exists(), rep.message
     assert rep.pdf is None or not latex.ERROR.search(rep.tex.with_suffix(".log").read_text(errors="replace"))
+
+
+def test_the_report_builds_with_failing_scenes_and_states_each_failure(tmp_path, monkeypatch):
+    """Four scenes: one good, one with a run that fails (its good run is cached), one whose drawing
+    raises, one search that goes on without a failed run. The document is written with the good
+    ones, each failure stated in its scene's place (scene, parameters, error line), and the report
+    says what failed."""
+    from nanoptera.reports import sweep
+    from nanoptera.reports.report import write_report
+    from nanoptera.reports.scenes import base
+    monkeypatch.setattr(base, "BUILD", tmp_path / "build")  # where build() writes the fragments
+
+    def echo(job):
+        if job.cfg.eta > 0.5:
+            raise ValueError(f"eta = {job.cfg.eta} is out of range")
+        return {"eta": job.cfg.eta}
+    monkeypatch.setitem(sweep.TASKS, "echo", echo)
+    monkeypatch.setitem(sweep.TASKS, "measure", echo)
+    cfg = lambda h: SimulationConfig(1.5, 5.0, 0.3, h)
+
+    def survivors():
+        results = yield [cfg(0.2), cfg(0.7)]
+        return [r for r in results if not sweep.failed(r)]
+
+    def broken_draw(quick, rs):
+        raise ZeroDivisionError("the figure divides by zero")
+
+    add = lambda name, draw, jobs=lambda quick: [], search=None: monkeypatch.setitem(
+        scenes.SCENES, name, scenes.Scene(name, "x:" + name, "woodpile", "test", draw, jobs, ("eta",), search))
+    add("t-good", lambda q, rs: scenes.Output(f"GOOD {rs[0]['eta']}\n"), lambda quick: [sweep.Job("echo", cfg(0.1))])
+    add("t-runs", lambda q, rs: scenes.Output("NEVER\n"),
+        lambda quick: [sweep.Job("echo", cfg(0.3)), sweep.Job("echo", cfg(0.9))])
+    add("t-draw", broken_draw)
+    add("t-search", lambda q, rs: scenes.Output(f"FOUND {len(rs)}\n"), search=lambda quick: survivors())
+    with ThreadPoolExecutor(1) as ex:
+        rep = write_report(True, Pool(executor=ex), compile_pdf=False, progress=False,
+                           names=["t-good", "t-runs", "t-draw", "t-search"])
+    tex = rep.tex.read_text()
+    assert "GOOD 0.1" in tex and "FOUND 1" in tex and "NEVER" not in tex
+    assert [r.scene.name for r in rep.runs] == ["t-good", "t-search"]
+    assert [f.scene.name for f in rep.failures] == ["t-runs", "t-draw"]
+    # in place, in the woodpile part, in the scenes' order
+    part = tex[tex.index("\\part{The woodpile chain}"):tex.index("\\part{The diatomic")]
+    assert part.index("GOOD") < part.index("t-runs") < part.index("t-draw") < part.index("FOUND")
+    failed_run = latex.plain_text(json.dumps(sweep.Job("echo", cfg(0.9)).params(), sort_keys=True))
+    assert failed_run in part and "ValueError: eta = 0.9 is out of range" in part  # its parameters, its line
+    assert "ZeroDivisionError: the figure divides by zero" in part
+    assert "Failed runs." in part and latex.plain_text(json.dumps(cfg(0.7).key(), sort_keys=True)) in part
+    # the good run of the failed scene is cached; the build record counts the failures
+    good = sweep.Job("echo", cfg(0.3))
+    assert cache.lookup(good.kind, good.params()) == {"eta": 0.3, "compute_s": pytest.approx(0, abs=1)}
+    assert "not built: \\texttt{t-runs}, \\texttt{t-draw}" in tex
+    assert not rep.ok and rep.failed_runs == 1
+    assert "2 of 4 scenes not built" in rep.summary and "1 runs failed" in rep.summary and "\n" not in rep.summary
+    assert "scene t-runs: 1 of 2 runs failed" in rep.summary and "scene t-draw: ZeroDivisionError" in rep.summary
+
+
+def test_a_failure_stated_in_latex_is_plain_ascii():
+    text = latex.failure("s (x:1)", "error: 100% of {η} ~ _", [("{\"a\": 1}", "KeyError: 'é'")])
+    assert text.isascii() and "100\\% of \\{?\\}" in text and "\\textasciitilde{}" in text

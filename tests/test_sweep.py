@@ -1,8 +1,10 @@
-"""Sweeps and the result cache: resume, corrupted and stale entries, and a run on a real Dask cluster."""
+"""Sweeps and the result cache: resume, corrupted and stale entries, failed runs (in a sweep, a search and the
+root search), a run on a real Dask cluster and one that does not answer."""
 import json
 import sys
 from concurrent.futures import ThreadPoolExecutor
 
+import numpy as np
 import pytest
 
 from nanoptera.numerics.simulate import SimulationConfig
@@ -95,3 +97,81 @@ def test_sweep_on_a_dask_local_cluster():
     # the cluster's result, which is exact for doubles, with room)
     assert results[0]["raw_amplitude_v"] == pytest.approx(direct["raw_amplitude_v"], rel=1e-12)
     assert cache.lookup(runs[1].kind, runs[1].params())["speed"] == results[1]["speed"]
+
+
+BAD = SimulationConfig(1.5, 10.0, 0.3, 0.3, sites=512, t_final=100.0, t_max=100.0, dt=0.5)  # unstable: fails at once
+
+
+def test_a_failing_job_does_not_stop_the_sweep(echo):
+    """Four good jobs and one that raises (a real run at an unstable dt = 0.5): the four are cached,
+    the failed one is a Failure in its place with its parameters and error line, and counted."""
+    runs = jobs(2) + [Job("measure", BAD)] + jobs(4)[2:]
+    with ThreadPoolExecutor(2) as ex:
+        results, stats = sweep.sweep(runs, Pool(executor=ex), progress=False)
+    assert (stats.total, stats.cached, stats.computed, stats.failed) == (5, 0, 4, 1)
+    bad = results[2]
+    assert sweep.failed(bad) and stats.failures == (bad,)
+    assert bad.kind == "woodpile-simulation" and bad.params == BAD.key()
+    assert bad.error.startswith("ValueError: dt = 0.5 is unstable") and "\n" not in bad.line()
+    assert [r["eta"] for r in results if not sweep.failed(r)] == [j.cfg.eta for j in runs if j.task == "echo"]
+    assert all(cache.lookup(j.kind, j.params()) is not None for j in runs if j.task == "echo")
+    assert cache.lookup(bad.kind, bad.params) is None  # nothing stored for it
+    echo.clear()
+    with ThreadPoolExecutor(2) as ex:
+        again, stats = sweep.sweep(runs, Pool(executor=ex), progress=False)
+    assert (stats.cached, stats.computed, stats.failed, echo) == (4, 0, 1, [])  # only the failed one is tried again
+    with pytest.raises(sweep.RunFailed, match="dt = 0.5 is unstable"):
+        again[2]["speed"]  # a failed run read as a result: its one line
+
+
+def test_a_search_is_sent_a_failed_run(echo, monkeypatch):
+    monkeypatch.setitem(sweep.TASKS, "measure", lambda job: sweep.TASKS["echo"](job) if job.cfg.dt is None
+                        else 1 / 0)
+    good = SimulationConfig(1.5, 5.0, 0.3, 0.2)
+
+    def both():
+        results = yield [good, BAD]
+        return [sweep.failed(r) for r in results]
+    with ThreadPoolExecutor(1) as ex:
+        found, stats = sweep.search(both(), Pool(executor=ex), progress=False)
+        assert found == [False, True] and (stats.computed, stats.failed) == (1, 1)
+        assert stats.failures[0].error == "ZeroDivisionError: division by zero"
+        with pytest.raises(sweep.RunFailed, match="ZeroDivisionError"):  # a search that does not expect it stops
+            sweep.search(sweep.run_once(BAD), Pool(executor=ex), progress=False)[0]["speed"]
+
+
+def _tail(h: float, zero: float = 0.5) -> dict:
+    """A converged run of eta ``h`` whose tail changes sign at ``zero``."""
+    return {"converged": True, "amplitude_v": 1e-9, "raw_amplitude_v": 1e-9, "resolved": True, "error": 0.005,
+            "dt_error": 1e-3, "noise_floor": 1e-12, "phase": 0.0 if h < zero else 3.14159,
+            "config": SimulationConfig(1.5, 5.0, 0.5, h, chain="diatomic").key(), "amplitude_v_sites": 1e-9}
+
+
+def test_the_root_search_takes_a_failed_run_as_one_whose_sign_is_unknown():
+    from nanoptera.reports import antiresonance
+    from nanoptera.reports.registry import DIATOMIC
+    fail = lambda h: sweep.Failure("diatomic-simulation", {"eta": h}, "ValueError: broken")
+    # a failed midpoint is replaced by the quarter points, which close the bracket round the zero
+    run = lambda h: fail(h) if h == 0.5 else _tail(h, zero=0.6)
+    lo, hi = sweep.drive(antiresonance._bisect((0.0, run(0.0)), (1.0, run(1.0)), 3, sweep.run_once),
+                         lambda etas: [run(h) for h in etas])
+    assert lo[0] < 0.6 < hi[0] and hi[0] - lo[0] <= 0.25
+    # a failed run of the sweep next to the zero hides nothing: its neighbours pair across it
+    grid = antiresonance.eta_grid(0.3, 0.8, 6)
+    broken = grid[np.searchsorted(grid, 0.5)]
+    search = antiresonance.numerical_antiresonances(DIATOMIC, 5.0, 0.5, 0.3, 0.8, 6, 2, {})
+    out = sweep.drive(search, lambda cfgs: [fail(c.eta) if c.eta == broken else _tail(c.eta) for c in cfgs])
+    assert len(out["roots"]) == 1 and abs(out["roots"][0]["eta"] - 0.5) <= out["roots"][0]["uncertainty"]
+    (row,) = [r for r in out["sweep"] if r["eta"] == broken]
+    assert "ValueError: broken" in row["failed"] and row["signed_amplitude"] is None
+    json.dumps(out)  # what `antiresonance --numerical --json` prints
+
+
+def test_an_unreachable_scheduler_is_one_line_at_once():
+    pytest.importorskip("distributed", reason="dask.distributed not installed: pip install '.[cluster]'")
+    import time
+    start = time.perf_counter()
+    with pytest.raises(sweep.SchedulerUnreachable) as exc:  # a MissingExtra: one line on the command line
+        Pool(scheduler="tcp://127.0.0.1:1")  # nothing listens on port 1
+    assert time.perf_counter() - start < sweep.CONNECT_TIMEOUT_S + 5 and sweep.CONNECT_TIMEOUT_S <= 10
+    assert isinstance(exc.value, sweep.MissingExtra) and "\n" not in str(exc.value) and "127.0.0.1:1" in str(exc.value)

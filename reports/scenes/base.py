@@ -8,9 +8,15 @@ that chooses its runs from the results so far, driven on the same pool by
 :func:`reports.sweep.search`), the keys of each run's result it reads (``measures``) -- and a
 ``draw(quick, results)`` that writes its files under ``reports/build/`` and returns its LaTeX
 fragment. Drawing never simulates. ``quick`` gives a small representative version.
+
+A scene whose runs failed is not drawn: :func:`build` caches the others and raises
+:class:`SceneFailed`, whose :class:`SceneFailure` states each failed run (its parameters and error
+line) for the report to print in the scene's place; a search scene is drawn from what its search
+found without its failed runs, and its fragment lists them.
 """
 from __future__ import annotations
 
+import json
 import os
 import time
 from dataclasses import dataclass, field
@@ -25,7 +31,7 @@ import numpy as np  # noqa: E402
 import sympy as sp  # noqa: E402
 
 from .. import latex  # noqa: E402
-from ..sweep import Job, Pool, Search, SweepStats, search, sweep  # noqa: E402
+from ..sweep import Failure, Job, Pool, Search, SweepStats, search, sweep  # noqa: E402
 
 BUILD = Path(os.environ.get("NANOPTERA_BUILD", "reports/build"))  # relative to the working directory
 
@@ -79,18 +85,62 @@ class SceneRun:
     wall_s: float
 
 
+def _run_items(runs: tuple[Failure, ...]) -> list[tuple[str, str]]:
+    return [(f"{f.kind} {json.dumps(f.params, sort_keys=True, default=str)}", f.error) for f in runs]
+
+
+@dataclass(frozen=True)
+class SceneFailure:
+    """A scene that was not built (``quick``: in the quick version): why, in one line (``error``),
+    and where that is failed runs, each of them (``runs``) and the sweep's ``stats``."""
+
+    scene: Scene
+    quick: bool
+    error: str
+    runs: tuple[Failure, ...] = ()
+    stats: SweepStats | None = None
+    wall_s: float = 0.0
+
+    def line(self) -> str:
+        return f"scene {self.scene.name}: {self.error}"
+
+    def latex(self) -> str:
+        """The failure stated in the scene's place in the report."""
+        sc = self.scene
+        return latex.failure(f"{sc.name} ({sc.label}): not built", f"The scene {sc.name} ({sc.label}, "
+                             f"{'quick' if self.quick else 'full'} version) could not be built: {self.error}",
+                             _run_items(self.runs))
+
+
+class SceneFailed(RuntimeError):
+    """A scene that could not be built: ``failure`` holds what for the report; the message is its line."""
+
+    def __init__(self, failure: SceneFailure):
+        super().__init__(failure.line())
+        self.failure = failure
+
+
 def build(name: str, quick: bool, pool: Pool, progress: bool = True) -> SceneRun:
     """Run a scene's simulations (cached ones are read back) and draw it; writes
-    ``reports/build/scenes/NAME.tex`` with its fragment."""
+    ``reports/build/scenes/NAME.tex`` with its fragment. Raises :class:`SceneFailed` when runs of a
+    sweep scene failed (every other run is cached)."""
     if name not in SCENES:
         raise KeyError(name)
     sc = SCENES[name]
     start = time.perf_counter()
     if sc.search is None:
-        results, stats = sweep(sc.jobs(quick), pool, desc=name, progress=progress)
+        results, stats = sweep(sc.jobs(quick), pool, desc=name, progress=progress, needs=sc.measures)
+        if stats.failed:
+            first = stats.failures[0]
+            raise SceneFailed(SceneFailure(
+                sc, quick, f"{stats.failed} of {stats.total} runs failed (the others are cached); the first: "
+                f"{first.error}", stats.failures, stats, time.perf_counter() - start))
     else:
         results, stats = search(sc.search(quick), pool, desc=name, progress=progress)
     out = sc.draw(quick, results)
+    if stats.failed:  # a search that went on without them
+        note = f"{stats.failed} of the {stats.total} runs of this scene failed; its search went on without them:"
+        out = Output(out.latex + latex.failed_runs(note, _run_items(stats.failures)), out.files, out.facts)
     frag = BUILD / "scenes" / f"{name}.tex"
     frag.parent.mkdir(parents=True, exist_ok=True)
     frag.write_text(out.latex)
