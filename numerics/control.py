@@ -9,6 +9,7 @@ is handed to it, so it knows nothing of SymPy or of which chain it runs.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from typing import Callable
 
@@ -189,6 +190,8 @@ class RunController:
         before = self.measure(sim, 0.75)[1]
         while True:
             change = _relative(before, tail)
+            # a NaN change (the 3/4 cut holds no samples to average: a run of ~100 on the diatomic
+            # chain, whose band-pass drops its last 40) is not below the tolerance: not steady, extended
             steady = tail.resolved and change < tolerance
             m = Measured(cfg, sim.record(), pulse, tail, sim.t, change, dt_error, tuple(self.trials),
                          self.sites(sim) if steady else None)
@@ -302,7 +305,8 @@ def _stop_reason(m: Measured, steady: bool, done: bool) -> str:
     if not m.tail.resolved:
         missing = "unresolved"
     elif not steady:
-        missing = f"not steady (changed by {m.change:.2g})"
+        missing = (f"not steady (changed by {m.change:.2g})" if not math.isnan(m.change)
+                   else "not steady (the run cut at 3/4 is too short to compare)")
     elif m.sites is None:
         missing = "too short for the site-by-site measurement"
     else:

@@ -388,5 +388,5 @@ def resonant_wavenumber(branch: Callable[[np.ndarray], np.ndarray], speed: float
     vals = speed * grid - np.sqrt(branch(grid))
     i = np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))
     if i.size == 0:
-        raise ValueError("the line omega = c q does not cross this branch")
+        raise ValueError(f"the line omega = c q (c = {speed:.4g}) does not cross this branch for 0 < q <= {q_max:.4g}")
     return float(brentq(f, grid[i[0]], grid[i[0] + 1]))

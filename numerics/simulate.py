@@ -84,7 +84,8 @@ class Record:
     (unwrapped pulse position from :class:`PulseLocator`, particle units) and ``minimum[s]`` (the
     unwrapped midpoint of the most compressed bond, the locator's crude input, kept for measurements
     that must not rest on the locator) at ``times[s]``; the bond strains of the final state at
-    ``strain_sites``; ``length`` the domain in particle units."""
+    ``strain_sites``; ``length`` the domain in particle units. ``max_strain``: the largest bond strain
+    of any sample (a bond strained past ``delta`` is open: it carries no force)."""
 
     times: np.ndarray
     signal: np.ndarray
@@ -98,6 +99,7 @@ class Record:
     force_evals: int
     wall_s: float
     minimum: np.ndarray | None = None
+    max_strain: float | None = None
 
     def until(self, fraction: float) -> "Record":
         """The record cut after ``fraction`` of its samples (tail signal and pulse tracks only)."""
@@ -203,6 +205,44 @@ def time_step(chain: Woodpile | Diatomic, cfg: SimulationConfig, max_compression
     return dt
 
 
+# what a run holds at its peak, for the estimate before it starts (:func:`footprint`):
+STATE_ARRAYS = 12  # arrays of the state's size at once: x, p, the force carried between samples, the window, a step's temporaries
+RECORD_COPIES = 12  # the recorded samples at their peak: the list of samples, the record's stacked copy, the tail
+# measurements' band-pass (a zero-padded complex spectrum) and per-pass series (numerics.measure); measured at
+# 2048 sites to t = 1600: a band-passed diatomic run peaks at ~12x its signal's bytes, a woodpile run at ~6x
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """What a run would cost, estimated before it starts (:func:`footprint`): time ``steps``,
+    ``cell_steps`` (steps times cells, the work) and the ``bytes`` its state and recorded samples
+    hold at their peak. Infinite where the estimate leaves the double range."""
+
+    steps: float
+    cell_steps: float
+    bytes: float
+
+
+def footprint(cfg: SimulationConfig, max_compression: float, duration: float) -> Footprint:
+    """Estimate of a run of ``cfg`` over ``duration`` from its largest initial compression, without
+    building its state: the step of :func:`time_step` (the forced ``cfg.dt`` where given), a sample
+    every ``sample_dt`` (:class:`Record`: the tail signal at every cell, three tracks). ValueError
+    for a domain the chain cannot fill or a scheme it cannot take (:func:`stiffest_frequency`)."""
+    lattice = cfg.lattice()
+    cells = lattice.cells(cfg.sites)
+    with np.errstate(all="ignore"):  # extreme parameters: an infinite estimate, refused by the caller
+        omega = stiffest_frequency(lattice, cfg.integrator, np.float64(max_compression))
+        period = 2 * np.pi / np.float64(omega)
+        dt = np.float64(cfg.dt) if cfg.dt is not None else np.minimum(cfg.sample_dt, period / cfg.dt_per_period)
+        steps = np.float64(duration) / dt
+        samples = np.float64(duration) / cfg.sample_dt + 1
+        itemsize = np.dtype(PRECISIONS.get(cfg.precision, np.float64)).itemsize
+        held = STATE_ARRAYS * 2.0 * cells * itemsize + RECORD_COPIES * samples * (cells + 3) * 8.0
+        if not np.isfinite(steps) or steps < 0:  # NaN from a NaN compression: as costly as can be
+            steps = np.inf
+        return Footprint(float(steps), float(steps * cells), float(held))
+
+
 def scheme_for(cfg: SimulationConfig, chain: Woodpile | Diatomic, window: MovingWindow) -> Scheme:
     """The scheme that advances a run of ``cfg``: the compiled span where ``cfg.kernel`` takes it
     (:func:`numerics.compiled.scheme_for`), else the registered numpy scheme (with ``cfg.rtol``)."""
@@ -246,6 +286,7 @@ class Run:
     steps: int = 0
     wall_s: float = 0.0
     a: np.ndarray | None = None  # the force at x, carried from one sample to the next
+    max_strain: np.ndarray | float = -np.inf  # each member's largest bond strain over the samples (open contacts)
 
     @classmethod
     def _from_waves(cls, cfgs: list[SimulationConfig], waves: list[Wave], chain: Woodpile | Diatomic,
@@ -292,6 +333,7 @@ class Run:
         self.signal.append(self.chain.tail_signal(self.x)[1].astype(float))
         self.pulse.append(unwrap(located, last[0], self.cfg.sites))
         self.minimum.append(unwrap(positions[np.argmin(strain, axis=-1)], last[1], self.cfg.sites))
+        self.max_strain = np.maximum(self.max_strain, np.max(strain, axis=-1))
 
     def _window(self, xs: np.ndarray, ps: np.ndarray) -> None:
         """Each member's window (e:window) about its own strain minimum."""
@@ -332,8 +374,10 @@ class Run:
         signal = np.array(self.signal).reshape(samples, n, -1)
         pulse, minimum = (np.reshape(track, (samples, n)) for track in (self.pulse, self.minimum))
         times = np.array(self.times)
+        stretched = np.reshape(self.max_strain, n).astype(float)
         return [Record(times, signal[:, b], sites, pulse[:, b], strain_sites, strain[b].astype(float),
-                       self.cfg.sites, self.dt, self.steps, self.counter.calls, self.wall_s / n, minimum[:, b])
+                       self.cfg.sites, self.dt, self.steps, self.counter.calls, self.wall_s / n, minimum[:, b],
+                       float(stretched[b]))
                 for b in range(n)]
 
 

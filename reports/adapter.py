@@ -9,13 +9,31 @@ is one adapter there and one model in ``derive/``.
 """
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
+from dataclasses import replace
 
-from nanoptera.numerics.control import Measured, Profiles, RunController
-from nanoptera.numerics.measure import TailBranch
-from nanoptera.numerics.simulate import SimulationConfig
+import numpy as np
+
+from nanoptera.numerics.control import MAX_REFINEMENTS, MAX_SITES, Measured, Profiles, RunController
+from nanoptera.numerics.measure import MIN_SEGMENT, TailBranch, smallest_domain, tail_segment
+from nanoptera.numerics.simulate import Footprint, SimulationConfig, footprint
 
 from . import cache
+
+# The parameters the chains' generated formulas and the simulator take, (lowest, highest); alpha's
+# lowest, 1, is excluded, the others' included. Outside these, products and powers of the
+# parameters leave the double range in the generated functions (delta^(alpha/2) in c_eps with alpha
+# up to ALPHA_MAX, 1/(c eps eta) in the tail exponent, eps^2 in the speed) before any physics is
+# in question; inside, every formula is finite or underflows to zero. The asymptotics themselves
+# hold in a much smaller region, which :meth:`Chain.assumptions` reports without refusing.
+ALPHA_MAX = 10.0  # contact exponents: Hertz 3/2, the woodpile's cylinders ~1 to 5/2; 10 is generous
+SCALE_LIMITS = (1e-12, 1e12)  # delta, eps, eta, k: twelve decades either side of the paper's O(1) values
+LIMITS: dict[str, tuple[float, float]] = {"alpha": (1.0, ALPHA_MAX), "delta": SCALE_LIMITS, "eps": SCALE_LIMITS,
+                                          "eta": SCALE_LIMITS, "k": SCALE_LIMITS}
+SMALL = 1.0  # eps and eta are the asymptotics' small parameters: at 1 or above they are not small
+MIN_EXPONENT = 1.0  # the tail exp(-exponent) is exponentially small only for an exponent well above 1
+UNDERFLOW_EXPONENT = 745.0  # exp(-745) is below the smallest double: the predicted tail underflows to 0
 
 
 class Chain(ABC):
@@ -28,6 +46,21 @@ class Chain(ABC):
     title: str
     alpha: float | None = None
     commands: frozenset[str] = frozenset()
+    limits: dict[str, tuple[float, float]] = LIMITS  # the parameters' ranges (module LIMITS)
+
+    def check_parameters(self, **values: float | None) -> None:
+        """Refuse (ValueError naming the parameter and its limit) a value outside :attr:`limits`
+        (``alpha``: above 1 and at most ``ALPHA_MAX``; the others within ``SCALE_LIMITS``), before
+        anything is computed from it. None: not given."""
+        for name, value in values.items():
+            if value is None or name not in self.limits:
+                continue
+            low, high = self.limits[name]
+            strict = name == "alpha"  # alpha = 1 is the linear chain: no solitary wave
+            if not math.isfinite(value) or value > high or (value <= low if strict else value < low):
+                bound = f"> {low:g}" if strict else f">= {low:g}"
+                raise ValueError(f"{name} must be {bound} and <= {high:g} (the range where the {self.name} "
+                                 f"formulas stay within double precision), got {value:g}")
 
     def config(self, delta: float, eps: float, eta: float, alpha: float | None = None, k: float = 1.0,
                **run) -> SimulationConfig:
@@ -60,6 +93,83 @@ class Chain(ABC):
     def derivation(self, argv: list[str]) -> int:
         """Print the derivation step by step (``nanoptera derive``)."""
 
+    def named(self, cfg: SimulationConfig, wavenumbers):
+        """``wavenumbers(speed)`` whose ValueError (no crossing of the tail's branch) names the chain and
+        the parameters of ``cfg`` that set the branch."""
+        names = ("alpha", "delta", "eta", "k") if self.alpha is None else ("delta", "eta")
+
+        def at(speed: float) -> list[float]:
+            try:
+                return wavenumbers(speed)
+            except ValueError as exc:
+                given = ", ".join(f"{n} = {getattr(cfg, n):g}" for n in names)
+                raise ValueError(f"{exc}: the {self.name} tail has no wavenumber at {given}, eps = {cfg.eps:g}") from None
+        return at
+
+    @abstractmethod
+    def tail_exponent(self, cfg: SimulationConfig) -> float:
+        """The exponent of the predicted tail, ``Re chi / eta`` (the tail is ``~ exp(-exponent)``)."""
+
+    def assumptions(self, cfg: SimulationConfig) -> list[str]:
+        """The assumptions of the chain's asymptotics that fail at ``cfg``, one line each (none: all
+        hold). The prediction is still computed; these say why not to trust it. Shared by both
+        chains: eps small (the long-wave expansion), eta small (the exponential asymptotics), weak
+        nonlinearity (the leading order's peak strain, ~eps^2/(alpha - 1) of delta, below delta, so
+        the contacts stay closed as the analysis assumes, derive.models.contact_force), and an
+        exponentially small, representable tail."""
+        out = []
+        fails = lambda what, why: out.append(f"assumption fails: {what}: {why}")
+        if cfg.eps >= SMALL:
+            fails("eps small (the long-wave, KdV expansion is in powers of eps)", f"eps = {cfg.eps:g} >= {SMALL:g}")
+        if cfg.eta >= SMALL:
+            fails("eta small (the exponential asymptotics are for eta -> 0, mass ratio eta^2)",
+                  f"eta = {cfg.eta:g} >= {SMALL:g}")
+        with np.errstate(all="ignore"):
+            ratio = abs(float(self.profiles(cfg).strain(0.0, cfg.eps))) / cfg.delta
+        if not ratio < 1:
+            fails("weak nonlinearity, alpha > 1 by more than eps^2 (the leading order's peak strain, "
+                  "~eps^2/(alpha - 1) of delta, below delta)",
+                  f"it is {ratio:.3g} delta at alpha = {cfg.alpha:.10g}, eps = {cfg.eps:g}")
+        with np.errstate(all="ignore"):
+            exponent = float(self.tail_exponent(cfg))
+        if not exponent >= MIN_EXPONENT:
+            fails("an exponentially small tail (exponent Re chi/eta >> 1)",
+                  f"exponent = {exponent:.3g} at eps = {cfg.eps:g}, eta = {cfg.eta:g}")
+        elif not exponent < UNDERFLOW_EXPONENT:
+            fails(f"a tail within double precision (exponent Re chi/eta below {UNDERFLOW_EXPONENT:g})",
+                  f"exponent = {exponent:.3g} at delta = {cfg.delta:g}, eps = {cfg.eps:g}, eta = {cfg.eta:g}: "
+                  "the predicted amplitude underflows (to 0 or nearly)")
+        return out
+
+    def check_run(self, cfg: SimulationConfig) -> None:
+        """Refuse (ValueError naming the parameters) a run that could only fail once it has run: a
+        domain whose tail segment is shorter than ``MIN_SEGMENT`` (numerics.measure.measure_tail), or
+        a tail branch that the line ``omega = c q`` does not cross at the nominal speed."""
+        prof = self.profiles(cfg)
+        if cfg.target is None:  # a planned run grows its domain to hold the segment (run_to_target)
+            lo, hi = tail_segment(cfg.sites, prof.width, bool(prof.bandwidth))
+            if not hi - lo >= MIN_SEGMENT:
+                need = smallest_domain(prof.width, bool(prof.bandwidth), MIN_SEGMENT, multiple=2)
+                raise ValueError(f"sites = {cfg.sites} is too few for a {MIN_SEGMENT}-site tail segment behind the "
+                                 f"{self.name} pulse at eps = {cfg.eps:g}: at least {need} sites")
+        self.branch(cfg)(prof.c)  # both candidate wavenumbers: raises naming the chain's parameters
+
+    def footprint(self, cfg: SimulationConfig) -> tuple[Footprint, SimulationConfig]:
+        """The cost of the longest run ``cfg`` may become, estimated before it starts
+        (numerics.simulate.footprint), and that run's configuration. Unplanned: extended up to
+        ``t_max`` (or run to a longer ``t_final``). Planned: its finest and largest trial, the domain
+        grown to ``MAX_SITES`` (or the segment's smallest, if larger) and the step halved
+        ``MAX_REFINEMENTS + 1`` times."""
+        prof = self.profiles(cfg)
+        longest = cfg
+        if cfg.target is not None:
+            sites = max(cfg.sites, smallest_domain(prof.width, bool(prof.bandwidth)), MAX_SITES)
+            longest = replace(cfg, sites=sites + sites % 2,
+                              dt_per_period=cfg.dt_per_period * 2 ** (MAX_REFINEMENTS + 1))
+        with np.errstate(all="ignore"):
+            compression = abs(float(prof.strain(0.0, cfg.eps)))
+        return footprint(longest, compression, max(cfg.t_final, cfg.t_max)), longest
+
     def extras(self, cfg: SimulationConfig) -> dict:
         """What ``nanoptera simulate`` prints besides the measured result (none by default)."""
         return {}
@@ -77,4 +187,20 @@ class Chain(ABC):
     def _measured(self, cfg: SimulationConfig, progress: bool) -> dict:
         prof, branch = self.profiles(cfg), self.branch(cfg)
         m = RunController(prof, branch, progress).run(cfg)
-        return m.summary() | {"config": cfg.key(), "c_eps": prof.c} | self.compare(cfg, m, branch)
+        return (m.summary() | {"config": cfg.key(), "c_eps": prof.c} | self.compare(cfg, m, branch)
+                | {"warnings": contact_warnings(m)})
+
+
+def contact_warnings(m: Measured) -> list[str]:
+    """What a finished run says against the asymptotics: contacts that opened (a bond whose strain
+    exceeds delta carries no force, ``[delta - strain]_+``, numerics.chains.contact; the analysis
+    assumes the chain stays in contact, derive.models.contact_force), read from the largest bond
+    strain of any sample and the final state's strains."""
+    rec, delta = m.record, m.cfg.delta
+    largest = max(rec.max_strain if rec.max_strain is not None else -np.inf,
+                  float(np.max(rec.strain)) if rec.strain.size else -np.inf)
+    if not largest > delta:
+        return []
+    still = int(np.count_nonzero(rec.strain > delta))
+    return [f"contacts opened: a bond strain reached {largest / delta:.3g} delta (delta = {delta:g}; past delta a "
+            f"contact carries no force), {still} still open at the end; the asymptotics assume the chain stays in contact"]

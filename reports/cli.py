@@ -1,7 +1,11 @@
 """The ``nanoptera`` command line.
 
 Every number printed comes from the generated functions of ``derive`` or from ``numerics``. Bad
-input gives one line on stderr and exit status 2.
+input gives one line on stderr and exit status 2, before anything is computed; a run that could
+not finish or fit is refused the same way. Output is strict JSON (RFC 8259): a number that is not
+finite is printed as null, with the reason in ``warnings``; every warning (and every assumption of
+the asymptotics that fails at the parameters given) is also one line on stderr. Ctrl-C: one line,
+exit status 130.
 """
 from __future__ import annotations
 
@@ -10,7 +14,9 @@ import json
 import math
 import os
 import sys
+import warnings as pywarnings
 
+import numpy as np
 
 from nanoptera.numerics import compiled
 from nanoptera.numerics.integrators import SCHEMES, SPLITTINGS
@@ -27,33 +33,91 @@ class CliError(Exception):
     """A user error: printed as one line, exit status 2."""
 
 
+# Bounds on the work one command may ask for, checked before it starts; each well above what the
+# report's own runs need, so only a run that could not finish or fit is refused.
+MAX_SITES = 16384  # 8x the largest domain a planned run grows to (numerics.control.MAX_SITES = 2048); the tail
+# fit's demodulation matrix grows as the segment squared (numerics.measure._demodulate, ~1 GB at this size)
+MAX_T_FINAL = 1e5  # ~15x the longest the report's runs are extended to (SimulationConfig.t_max = 6400)
+MAX_CELL_STEPS = 2e10  # time steps x cells: ~40x the report's largest runs (2048 sites to t = 6400 at ~40 steps a
+# period, ~5e8), some 5 to 15 minutes at the 2e7 to 6e7 cell-steps a second a compiled run makes here
+MAX_TERMS = 2000  # lambda --terms: ~1 min; past ~400 terms the 50-digit working precision of
+# derive.inner.extrapolate_diatomic_lambda loses digits (error estimate 1e-16 at 400, 8e-12 at 800), so more never helps
+DEFAULT_MEMORY = 8 * 2**30  # what a run may hold where the machine's physical memory cannot be read
+
+
+def memory_limit() -> float:
+    """Bytes a run may hold: this machine's physical memory (``DEFAULT_MEMORY`` where unknown)."""
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return float(DEFAULT_MEMORY)
+
+
 class Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one clear line, no usage dump
         raise CliError(message)
 
 
-def _number(name: str, low: float | None = None, strict: bool = True, integer: bool = False):
+def _number(name: str, low: float | None = None, strict: bool = True, integer: bool = False,
+            high: float | None = None, why: str = ""):
+    """Parser of option ``name``: a finite number above ``low`` (at least, unless ``strict``) and at
+    most ``high`` (``why``: where that limit comes from), an integer where ``integer``."""
     def parse(text: str):
         try:
             value = int(text) if integer else float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"{name} must be {'an integer' if integer else 'a number'}, "
+                                             f"got {text!r}") from None
         if not math.isfinite(value):
             raise argparse.ArgumentTypeError(f"{name} must be finite, got {text!r}")
         if low is not None and (value <= low if strict else value < low):
             rel = ">" if strict else ">="
             raise argparse.ArgumentTypeError(f"{name} must be {rel} {low:g}, got {text}")
+        if high is not None and value > high:
+            raise argparse.ArgumentTypeError(f"{name} must be at most {high:g}{why}, got {text}")
         return value
     return parse
 
 
-def emit(result: dict, as_json: bool) -> None:
-    """Print ``result`` as one JSON object, or a line a key (complex numbers as ``[re, im]``)."""
-    text = json.dumps(result, default=plain)
+# why a result is not finite, where it is known (else what NaN or infinity says)
+NOT_FINITE = {"change": "run too short for the 3/4 comparison",
+              "drift": "too few samples for the two halves of the average",
+              "measurements_difference": "the tail amplitude is not finite"}
+
+
+def strict(value, key: str, notes: list[str]):
+    """``value`` with every number that is not finite replaced by None, a note in ``notes`` for each
+    (numpy scalars as Python's, complex numbers as ``[re, im]``, as :func:`reports.cache.plain`)."""
+    if isinstance(value, dict):
+        return {k: strict(v, f"{key}.{k}" if key else str(k), notes) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [strict(v, f"{key}[{i}]", notes) for i, v in enumerate(value)]
+    if isinstance(value, (complex, np.complexfloating)):
+        return [strict(value.real, f"{key}.re", notes), strict(value.imag, f"{key}.im", notes)]
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        name = key.rsplit(".", 1)[-1].split("[")[0]
+        reason = NOT_FINITE.get(name, "undefined, NaN" if math.isnan(value) else "beyond the double range")
+        notes.append(f"{key}: not finite ({reason})")
+        return None
+    return value
+
+
+def emit(result: dict, as_json: bool, warnings: list[str] = ()) -> None:
+    """Print ``result`` as one strict JSON object (RFC 8259: no NaN or Infinity), or a line a key
+    (complex numbers as ``[re, im]``), with a ``warnings`` list: ``warnings`` given, the result's own
+    and one for each number that is not finite (printed as null). Each warning is also a line on stderr."""
+    notes = list(warnings) + list(result.get("warnings") or [])
+    out = strict({k: v for k, v in result.items() if k != "warnings"}, "", notes)
+    out["warnings"] = notes
+    text = json.dumps(out, default=plain, allow_nan=False)
+    for note in notes:
+        print(f"nanoptera: warning: {note}", file=sys.stderr)
     if as_json:
         print(text)
         return
-    for key, val in json.loads(text).items():
+    for key, val in out.items():
         print(f"{key:>22}: {val}")
 
 
@@ -93,12 +157,17 @@ def build_parser() -> Parser:
                    help="float type of the state (longdouble: lower round-off floor, slower)")
     s.add_argument("--dt-per-period", type=_number("dt-per-period", 2.0), default=None,
                    help="time steps per shortest linear period (default 40; with --target, 3 to start)")
-    s.add_argument("--sites", type=_number("sites", 256, strict=False, integer=True), default=None,
+    s.add_argument("--sites", type=_number("sites", 256, strict=False, integer=True, high=MAX_SITES,
+                                           why=" (8x the largest domain a planned run takes)"), default=None,
                    help="cells in the periodic domain (default 1024, the paper's M; with --target, the "
                         "smallest that holds the tail segment)")
-    s.add_argument("--t-final", type=_number("t-final", 0.0), default=None,
+    s.add_argument("--t-final", type=_number("t-final", 0.0, high=MAX_T_FINAL,
+                                             why=" (~15x the longest the report's runs are extended to)"), default=None,
                    help="run length (default 1600: the tail amplitude is then steady to 1e-3; with --target, "
                         "400, the first check)")
+    s.add_argument("--t-max", type=_number("t-max", 0.0, high=MAX_T_FINAL,
+                                           why=" (~15x the longest the report's runs are extended to)"), default=None,
+                   help="longest a run whose tail is not yet steady is extended to (default 6400)")
     s.add_argument("--kernel", choices=compiled.KERNELS, default="auto",
                    help="auto (default): the compiled span where numba is installed and the scheme has one "
                         f"({', '.join(compiled.SCHEMES)}; the same numbers bit for bit), else numpy")
@@ -106,7 +175,8 @@ def build_parser() -> Parser:
 
     lam = sub.add_parser("lambda", help="Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda)")
     lam.add_argument("chain", choices=registry.with_command("lambda"))
-    lam.add_argument("--terms", type=_number("terms", 20, strict=False, integer=True), default=200)
+    lam.add_argument("--terms", type=_number("terms", 20, strict=False, integer=True, high=MAX_TERMS,
+                                             why=" (past ~400 the working precision loses digits)"), default=200)
     lam.add_argument("--json", action="store_true")
 
     ar = sub.add_parser("antiresonance", help="eta where the diatomic tail vanishes (e:ortho)")
@@ -158,19 +228,28 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.command == "antiresonance":
         return antiresonances(chain, args)
+    wave = dict(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k)
+    chain.check_parameters(**wave)  # before anything is computed from them
     if args.command == "predict":
         if args.two_sided and "two-sided" not in chain.commands:
             raise CliError(f"--two-sided: the {chain.name} asymptotics are one-sided")
         options = {"two_sided": True} if args.two_sided else {}
-        emit(chain.predict(chain.config(args.delta, args.eps, args.eta, args.alpha, args.k), **options), args.json)
+        cfg = chain.config(args.delta, args.eps, args.eta, args.alpha, args.k)
+        emit(chain.predict(cfg, **options), args.json, chain.assumptions(cfg))
         return 0
     cfg = simulation(chain, args)
     out = chain.measure(cfg, progress=True, use_cache=not args.no_cache)
-    emit(out | chain.extras(cfg), args.json)
+    emit(out | chain.extras(cfg), args.json, chain.assumptions(cfg))
     return 0
 
 
 def antiresonances(chain, args: argparse.Namespace) -> int:
+    chain.check_parameters(delta=args.delta, eps=args.eps)
+    for option in ("eta_min", "eta_max"):
+        try:
+            chain.check_parameters(eta=getattr(args, option))
+        except ValueError as exc:
+            raise CliError(str(exc).replace("eta", option.replace("_", "-"), 1)) from None
     if not args.eta_min < args.eta_max:
         raise CliError("eta-min must be below eta-max")
     out = {"predicted": chain.predicted_antiresonances(args.delta, args.eps, args.eta_min, args.eta_max)}
@@ -188,7 +267,7 @@ def antiresonances(chain, args: argparse.Namespace) -> int:
 def simulation(chain, args: argparse.Namespace):
     """The run ``nanoptera simulate`` asked for: planned from ``--target``, or the paper's settings."""
     planned = args.target is not None
-    given = {name: getattr(args, name) for name in ("sites", "t_final", "dt_per_period", "integrator")
+    given = {name: getattr(args, name) for name in ("sites", "t_final", "t_max", "dt_per_period", "integrator")
              if getattr(args, name) is not None}
     # unset settings: where a planned run starts, or SimulationConfig's defaults (the paper's)
     run = (PLANNED_START if planned else {"integrator": "verlet"}) | given
@@ -206,7 +285,27 @@ def simulation(chain, args: argparse.Namespace):
         why = compiled.unsupported(cfg.lattice(), cfg.integrator, cfg.precision)
         if why is not None:
             raise CliError(f"--kernel compiled: {why}")
+    chain.check_run(cfg)  # a domain too small for the tail segment, a branch the tail cannot lie on
+    check_work(chain, cfg)
     return cfg
+
+
+def check_work(chain, cfg) -> None:
+    """Refuse a run that could not finish (``MAX_CELL_STEPS``) or fit in memory (:func:`memory_limit`),
+    from the estimate of the longest it may become (:meth:`Chain.footprint`), before it starts."""
+    foot, longest = chain.footprint(cfg)
+    length = max(cfg.t_final, cfg.t_max)
+    how = (f"{longest.sites} sites to t = {length:g}"
+           + ("" if length == cfg.t_final else f" (a run not yet steady is extended up to --t-max {cfg.t_max:g})")
+           + (" (a planned run's largest domain and finest step)" if cfg.target is not None else ""))
+    if not foot.cell_steps <= MAX_CELL_STEPS:
+        raise CliError(f"the run would take ~{foot.steps:.3g} time steps on {how}, {foot.cell_steps:.3g} cell-steps "
+                       f"over the limit of {MAX_CELL_STEPS:g}: ask for fewer --sites, a shorter --t-final or --t-max, "
+                       f"a smaller --dt-per-period (or parameters with slower linear frequencies)")
+    memory = memory_limit()
+    if not foot.bytes <= memory:
+        raise CliError(f"the run would hold ~{foot.bytes / 2**30:.3g} GiB (state and recorded samples) on {how}, "
+                       f"more than this machine's {memory / 2**30:.3g} GiB: ask for fewer --sites or a shorter --t-final or --t-max")
 
 
 def run_scenes(args: argparse.Namespace) -> int:
@@ -224,27 +323,58 @@ def run_scenes(args: argparse.Namespace) -> int:
         computed = sum(r.stats.computed for r in rep.runs)
         print(f"{rep.tex} ({rep.wall_s:.0f} s; runs: {hits} cached, {computed} computed)")
         print(rep.message)
+        if not rep.ok:  # scenes not built or runs failed; each is stated in place in the .tex
+            print(f"nanoptera: error: {rep.summary}", file=sys.stderr)
+            return 1
         return 0 if rep.pdf is not None or args.no_pdf or "no latexmk" in rep.message else 1
+    from .scenes.base import SceneFailed
     names = list(scenes.SCENES) if args.scene == "all" else [args.scene]
     unknown = [n for n in names if n not in scenes.SCENES]
     if unknown:
         raise CliError(f"unknown scene {unknown[0]!r}; 'nanoptera scenes' lists them")
+    failed = 0
     with Pool(args.scheduler, args.workers) as pool:
         for name in names:
-            for path in scenes.build(name, args.quick, pool).output.files:
+            try:
+                files = scenes.build(name, args.quick, pool).output.files
+            except SceneFailed as exc:
+                print(f"nanoptera: error: {exc}", file=sys.stderr)
+                failed += 1
+                continue
+            for path in files:
                 print(path)
-    return 0
+    return 1 if failed else 0
 
 
 def main(argv: list[str] | None = None) -> int:
     try:
-        return run(build_parser().parse_args(argv))
-    except (CliError, ValueError, FloatingPointError, MissingExtra) as exc:
-        print(f"nanoptera: error: {exc}", file=sys.stderr)
+        # floating-point warnings would be extra lines on stderr: a number that is not finite is
+        # reported in the output's warnings instead (emit)
+        with np.errstate(all="ignore"), pywarnings.catch_warnings():
+            pywarnings.filterwarnings("ignore", category=RuntimeWarning, module=r"numpy\.|scipy\.")
+            return run(build_parser().parse_args(argv))
+    except (CliError, ValueError, ArithmeticError, MissingExtra) as exc:
+        # ArithmeticError (overflow, division by zero) should not get past the parameters' limits;
+        # if one does, it is still one line
+        print(f"nanoptera: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except MemoryError:
+        print("nanoptera: error: out of memory: ask for fewer --sites or a shorter --t-final", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:  # results computed so far are in the cache already (each stored when done)
+        print("nanoptera: interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # the reader stopped early (| head): no traceback; stdout goes nowhere from here
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
+
+
+def _one_line(exc: BaseException) -> str:
+    """The error's message on one line; an arithmetic error the limits missed says what it is."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    if isinstance(exc, ArithmeticError) and not isinstance(exc, FloatingPointError):
+        return f"{type(exc).__name__}: {text} (the parameters are at an edge of the double range)"
+    return text
 
 
 if __name__ == "__main__":

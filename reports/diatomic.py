@@ -13,7 +13,7 @@ from nanoptera.numerics.control import Measured, Profiles
 from nanoptera.numerics.measure import TailBranch, resonant_wavenumber
 from nanoptera.numerics.simulate import SimulationConfig
 
-from .adapter import Chain
+from .adapter import LIMITS, Chain
 
 BANDWIDTH = 1.5  # band-pass half width around the tail frequency: the acoustic band ends near 2.6, the tail near 9
 SETTLE = 0.5  # average over the second half: the optical start-up transient leaves the window by t ~ 200
@@ -39,6 +39,7 @@ class Diatomic(Chain):
     title = "The diatomic Hertzian chain"
     alpha = 1.5
     commands = frozenset({"lambda", "antiresonance"})
+    limits = {name: r for name, r in LIMITS.items() if name not in ("alpha", "k")}  # config() refuses both
 
     def config(self, delta: float, eps: float, eta: float, alpha: float | None = None, k: float = 1.0,
                **run) -> SimulationConfig:
@@ -66,7 +67,12 @@ class Diatomic(Chain):
         d, h = cfg.delta, cfg.eta
         formula = lambda s: float(numeric.diatomic_amplitude().wavenumber(d, h, s))
         optical = lambda x: numeric.diatomic_dispersion()[1](x, d, h)
-        return TailBranch(lambda s: [formula(s), resonant_wavenumber(optical, s, 4 * np.pi)], optical)
+        return TailBranch(self.named(cfg, lambda s: [formula(s), resonant_wavenumber(optical, s, 4 * np.pi)]), optical)
+
+    def tail_exponent(self, cfg: SimulationConfig) -> float:
+        """``Re chi_1- / eta`` of e:diatomicamp at ``c_eps``."""
+        speed = float(numeric.diatomic_profiles().c_eps(cfg.delta, cfg.eps))
+        return contour.stokes_exponents(cfg.delta, cfg.eps, speed).re_chi / cfg.eta
 
     def profiles(self, cfg: SimulationConfig) -> Profiles:
         """Generated leading order (e:leading). The strain fit uses the heavy profile's differences,

@@ -40,8 +40,13 @@ class Woodpile(Chain):
         f, optical_branch = numeric(), dispersion()[1]
         a, d, h, k = cfg.alpha, cfg.delta, cfg.eta, cfg.k
         optical = lambda q: optical_branch(q, a, d, k, h)
-        return TailBranch(lambda s: [float(f.wavenumber(h, k, s)), resonant_wavenumber(optical, s, 4 * np.pi)],
-                          optical)
+        return TailBranch(self.named(cfg, lambda s: [float(f.wavenumber(h, k, s)),
+                                                     resonant_wavenumber(optical, s, 4 * np.pi)]), optical)
+
+    def tail_exponent(self, cfg: SimulationConfig) -> float:
+        """``Re chi / eta`` of e:woodpile_sn at ``c_eps`` (the prediction's ``exponent``)."""
+        f = numeric()
+        return float(f.exponent(cfg.eps, cfg.eta, cfg.k, float(f.c_eps(cfg.alpha, cfg.delta, cfg.eps))))
 
     def profiles(self, cfg: SimulationConfig) -> Profiles:
         """Generated leading order (1:u0, 1:v0: u_0 = v_0) and its bond strain."""

@@ -92,3 +92,189 @@ def test_planned_and_precision_bad_input(capsys, extra):
     assert main(["simulate", "woodpile", *GOOD, *extra]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+# ---- hardening against adversarial input (each refused before anything is computed) ----------------
+
+from types import SimpleNamespace  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from nanoptera.reports import cli  # noqa: E402
+from nanoptera.reports.adapter import Chain, contact_warnings  # noqa: E402
+from nanoptera.reports.diatomic import Diatomic  # noqa: E402
+from nanoptera.reports.woodpile import Woodpile  # noqa: E402
+
+
+def strict_json(text: str) -> dict:
+    """RFC 8259: NaN and Infinity are not JSON."""
+    def refuse(constant):
+        raise ValueError(f"not strict JSON: {constant}")
+    return json.loads(text, parse_constant=refuse)
+
+
+def one_error_line(capsys) -> str:
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("nanoptera: error: ") and "Traceback" not in err, err
+    return lines[0]
+
+
+@pytest.fixture
+def no_computing(monkeypatch):
+    """Fail if a prediction or a run starts: a refusal must come before."""
+    def boom(*args, **kwargs):
+        raise AssertionError("computed before refusing")
+    for cls in (Woodpile, Diatomic):
+        monkeypatch.setattr(cls, "predict", boom)
+    monkeypatch.setattr(Chain, "measure", boom)
+
+
+def _with(argv: list[str], flag: str, value: str) -> list[str]:
+    out = list(argv)
+    if flag in out:
+        out[out.index(flag) + 1] = value
+    else:
+        out += [flag, value]
+    return out
+
+
+@pytest.mark.parametrize("command,chain,base,flag", [
+    *[(cmd, "woodpile", GOOD, f) for cmd in ("predict", "simulate")
+      for f in ("--alpha", "--delta", "--eps", "--eta", "--k")],
+    *[(cmd, "diatomic", DIA, f) for cmd in ("predict", "simulate") for f in ("--delta", "--eps", "--eta")],
+    ("simulate", "woodpile", GOOD, "--t-final"), ("simulate", "woodpile", GOOD, "--t-max"),
+    ("simulate", "diatomic", DIA, "--t-final"),
+])
+def test_huge_values_refused_naming_the_limit(capsys, no_computing, command, chain, base, flag):
+    assert main(_with([command, chain, *base], flag, "1e308")) == 2
+    line = one_error_line(capsys)
+    assert flag.lstrip("-") in line and ("<=" in line or "at most" in line)
+
+
+def test_tiny_and_edge_parameters_refused(capsys, no_computing):
+    for flag, value in [("--delta", "1e-300"), ("--eps", "5e-324"), ("--alpha", "10.5"), ("--k", "1e13")]:
+        assert main(_with(["predict", "woodpile", *GOOD], flag, value)) == 2
+        assert flag.lstrip("-") in one_error_line(capsys)
+
+
+@pytest.mark.parametrize("argv,names", [
+    (["simulate", "woodpile", *GOOD, "--t-final", "1e12"], "t-final"),
+    (["simulate", "woodpile", *GOOD, "--sites", "1000000000"], "sites"),
+    (["lambda", "diatomic", "--terms", "100000000"], "terms"),
+    # within each option's own limit, but together too much work (steps x cells over MAX_CELL_STEPS)
+    (["simulate", "woodpile", *GOOD, "--sites", "16384", "--t-final", "1e5"], "cell-steps"),
+    (["simulate", "woodpile", *GOOD, "--dt-per-period", "1e9"], "--dt-per-period"),
+])
+def test_work_bounded_before_starting(capsys, no_computing, argv, names):
+    assert main(argv) == 2
+    line = one_error_line(capsys)
+    assert names in line
+
+
+def test_memory_bounded_before_starting(capsys, no_computing, monkeypatch):
+    monkeypatch.setattr(cli, "memory_limit", lambda: 2.0**20)  # a machine of 1 MiB
+    assert main(["simulate", "woodpile", *GOOD]) == 2
+    assert "GiB" in one_error_line(capsys)
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "woodpile", *GOOD],  # the paper's run, extended up to t_max
+    ["simulate", "diatomic", "--delta", "15", "--eps", "0.4", "--eta", "0.17", "--target", "1e-2"],  # the report's
+    ["simulate", "woodpile", *GOOD, "--sites", "2048", "--target", "1e-3"],  # largest planned runs
+])
+def test_bounds_leave_the_reports_runs(argv, monkeypatch):
+    monkeypatch.setattr(cli, "memory_limit", lambda: 16.0 * 2**30)  # they fit a 16 GiB machine
+    args = cli.build_parser().parse_args(argv)
+    from nanoptera.reports import registry
+    cfg = cli.simulation(registry.chain(args.chain), args)  # no refusal
+    assert cfg.sites >= 0
+
+
+def test_strict_json_non_finite_null_with_reason(capsys):
+    cli.emit({"change": float("nan"), "amplitude": np.float64(np.inf), "Lambda": complex(0.0, -np.inf),
+              "nested": {"plan": [1.0, -np.inf]}, "ok": 2.5, "warnings": ["from the run"]}, True)
+    cap = capsys.readouterr()
+    out = strict_json(cap.out)
+    assert out["change"] is None and out["amplitude"] is None and out["Lambda"] == [0.0, None]
+    assert out["nested"]["plan"] == [1.0, None] and out["ok"] == 2.5
+    assert "change: not finite (run too short for the 3/4 comparison)" in out["warnings"]
+    assert out["warnings"][0] == "from the run" and len(out["warnings"]) == 5
+    assert len(cap.err.strip().splitlines()) == 5  # one stderr line per warning
+
+
+def test_short_run_change_null_and_not_steady(capsys):
+    # t = 100 on the diatomic chain: the 3/4 cut (t = 75) has no samples after the settle fraction and
+    # the band-pass's last 40 time units, so its amplitude, and the change against it, are NaN
+    argv = ["simulate", "diatomic", *DIA[:4], "--eta", "0.4", "--sites", "384", "--t-final", "100", "--no-cache", "--json"]
+    assert main([*argv, "--t-max", "100"]) == 0
+    out = strict_json(capsys.readouterr().out)
+    assert out["change"] is None and not out["steady"] and not out["converged"]
+    assert any(w.startswith("change: not finite (run too short") for w in out["warnings"])
+    # with room to extend, a NaN change is not steady: the run is extended until it is measured
+    assert main(argv) == 0
+    out = strict_json(capsys.readouterr().out)
+    assert out["t_run"] > 100 and out["change"] is not None
+
+
+@pytest.mark.parametrize("chain,base,flag,value,assumption", [
+    ("woodpile", GOOD, "--eps", "3", "eps small"),
+    ("woodpile", GOOD, "--eta", "1.5", "eta small"),
+    ("woodpile", GOOD, "--alpha", "1.0000001", "alpha > 1"),
+    ("woodpile", GOOD, "--delta", "1e-12", "double precision"),
+    ("diatomic", DIA, "--eps", "1.5", "eps small"),
+    ("diatomic", DIA, "--eta", "1.2", "eta small"),
+])
+def test_failed_assumptions_warned(capsys, chain, base, flag, value, assumption):
+    assert main(_with(["predict", chain, *base, "--json"], flag, value)) == 0
+    cap = capsys.readouterr()
+    out = strict_json(cap.out)
+    assert any(assumption in w for w in out["warnings"]), out["warnings"]
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == len(out["warnings"]) and all(line.startswith("nanoptera: warning: ") for line in lines)
+
+
+@pytest.mark.parametrize("chain,base", [("woodpile", GOOD), ("diatomic", DIA)])
+def test_paper_parameters_warn_nothing(capsys, chain, base):
+    assert main(["predict", chain, *base, "--json"]) == 0
+    cap = capsys.readouterr()
+    assert strict_json(cap.out)["warnings"] == [] and cap.err == ""
+
+
+def test_ctrl_c_one_line_status_130(capsys, monkeypatch):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(Woodpile, "predict", interrupted)
+    assert main(["predict", "woodpile", *GOOD]) == 130
+    err = capsys.readouterr().err
+    assert err.strip() == "nanoptera: interrupted"
+
+
+def test_small_domain_refused_before_simulating(capsys, no_computing):
+    assert main(["simulate", "woodpile", *GOOD, "--sites", "256"]) == 2
+    line = one_error_line(capsys)
+    assert "sites = 256" in line and "at least 288" in line and "eps = 0.3" in line
+
+
+def test_no_crossing_names_the_parameters(capsys, no_computing):
+    assert main(["simulate", "woodpile", *GOOD, "--k", "1e12"]) == 2
+    line = one_error_line(capsys)
+    assert "does not cross" in line and "k = 1e+12" in line and "eta = 0.2" in line
+
+
+def test_contacts_opened_warned():
+    cfg = SimpleNamespace(delta=5.0)
+    closed = SimpleNamespace(cfg=cfg, record=SimpleNamespace(strain=np.array([-3.0, 1.0]), max_strain=4.0))
+    assert contact_warnings(closed) == []
+    opened = SimpleNamespace(cfg=cfg, record=SimpleNamespace(strain=np.array([-3.0, 6.0, 1.0]), max_strain=65.0))
+    (warning,) = contact_warnings(opened)
+    assert "contacts opened" in warning and "13 delta" in warning and "1 still open" in warning
+
+
+def test_contacts_opened_in_a_run(capsys):
+    # eps = 3: the leading order's peak strain is ~11 delta; the pulse breaks up and bonds stretch past delta
+    assert main(["simulate", "woodpile", *_with(GOOD, "--eps", "3"), "--sites", "320", "--t-final", "100",
+                 "--t-max", "100", "--no-cache", "--json"]) == 0
+    out = strict_json(capsys.readouterr().out)
+    assert any(w.startswith("contacts opened") for w in out["warnings"])
+    assert any("eps small" in w for w in out["warnings"])

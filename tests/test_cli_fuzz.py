@@ -1,0 +1,114 @@
+"""Fuzz of the command line (hypothesis): every numeric option of ``predict`` and ``simulate`` on
+both chains, drawn from valid values, edges (0, negatives, 1e308, NaN, inf, the limits) and strings.
+Whatever is drawn, the command ends with exit status 0 and strict JSON (RFC 8259: no NaN, no
+Infinity) or with exit status 2 and exactly one line on stderr; never a traceback, never a hang.
+
+Kept fast: ``main`` is called in-process; a simulation whose options are all valid is a tiny one
+(320-384 sites, t = 50-100, not extended past it: ``--t-max``), and the bound on work is lowered
+to a few of those (``MAX_CELL_STEPS``), so that any drawn value that asks for more is refused by
+the same check that refuses a run too long for the real bound, before it starts.
+"""
+from __future__ import annotations
+
+import json
+import signal
+from datetime import timedelta
+
+import pytest
+
+hypothesis = pytest.importorskip("hypothesis")
+from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+
+from nanoptera.reports import cli  # noqa: E402
+
+EDGES = ["0", "-0", "-1", "-2.5", "1e308", "-1e308", "1e-308", "5e-324", "nan", "NaN", "inf", "-inf", "Infinity",
+         "1e12", "1e-12", "1.0000000001", "10", "3", "1", "abc", "", " ", "1,5", "0x10", "1e", "--json"]
+ANY = st.one_of(st.sampled_from(EDGES), st.floats(allow_nan=True, allow_infinity=True).map(repr),
+                st.integers(-10**30, 10**30).map(str), st.text(max_size=6))
+
+# per option, what a valid, tiny run takes (None: the option left out)
+PREDICT = {"woodpile": {"alpha": ["1.5", "2.5"], "delta": ["5", "3"], "eps": ["0.3", "0.5"], "eta": ["0.2", "0.4"],
+                        "k": [None, "1", "2"]},
+           "diatomic": {"alpha": [None, "1.5"], "delta": ["5", "10"], "eps": ["0.4", "0.5"], "eta": ["0.3", "0.45"],
+                        "k": [None, "1"]}}
+SIMULATE = {"woodpile": PREDICT["woodpile"] | {"eps": ["0.4", "0.5"], "k": [None, "1"], "sites": ["320", "384"],
+                                               "t-final": ["50", "60"], "t-max": ["50", "60"],
+                                               "dt-per-period": [None, "20"], "target": [None]},
+            "diatomic": PREDICT["diatomic"] | {"eps": ["0.5"], "eta": ["0.4"], "sites": ["384"], "t-final": ["100"],
+                                               "t-max": ["100"], "dt-per-period": [None, "20"], "target": [None]}}
+TINY_WORK = 3e6  # cell-steps: a few of the tiny runs above (each ~1e6); anything more is refused up front
+HANG_S = 60  # an example still running after this long has hung
+
+
+class Hang(BaseException):
+    """Raised by the alarm: not an Exception, so nothing in the command line catches it."""
+
+
+def _alarm(signum, frame):
+    raise Hang(f"no answer within {HANG_S} s")
+
+
+@st.composite
+def argv(draw, command: str) -> list[str]:
+    """One command line: each option valid, except a few drawn from anything (or left out)."""
+    chain = draw(st.sampled_from(["woodpile", "diatomic"]))
+    options = (PREDICT if command == "predict" else SIMULATE)[chain]
+    wild = draw(st.sets(st.sampled_from(sorted(options)), max_size=3))
+    args = [command, chain]
+    for name in draw(st.permutations(sorted(options))):
+        value = draw(st.one_of(st.none(), ANY) if name in wild else st.sampled_from(options[name]))
+        if value is not None:
+            args += [f"--{name}", value]
+    if command == "simulate":
+        args += ["--kernel", "numpy", "--no-cache"]  # no numba compile in an example; nothing written to the cache
+    return args + draw(st.sampled_from([["--json"], ["--json", "--two-sided"]] if command == "predict" else [["--json"]]))
+
+
+def strict_json(text: str) -> dict:
+    def refuse(constant):
+        raise ValueError(f"not strict JSON: {constant}")
+    return json.loads(text, parse_constant=refuse)
+
+
+def check(args: list[str], capsys) -> None:
+    capsys.readouterr()
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(HANG_S)
+    try:
+        status = cli.main(args)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    out, err = capsys.readouterr()
+    hypothesis.event(f"exit {status}" + ("" if status == 0 else ": " + err.split(":")[2].strip()[:40]))
+    assert "Traceback" not in err, err
+    lines = err.strip().splitlines()
+    if status == 0:
+        result = strict_json(out)
+        assert isinstance(result["warnings"], list)
+        assert all(line.startswith("nanoptera: warning: ") for line in lines), lines
+        assert len(lines) == len(result["warnings"])
+    else:
+        assert status == 2, (status, err)
+        assert len(lines) == 1 and lines[0].startswith("nanoptera: error: "), lines
+        assert out == ""
+
+
+FUZZ = dict(database=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+
+
+@settings(max_examples=300, deadline=timedelta(seconds=5), **FUZZ)
+@given(args=argv("predict"))
+def test_predict_fuzz(args, capsys):
+    check(args, capsys)
+
+
+@pytest.fixture
+def tiny_work(monkeypatch):
+    monkeypatch.setattr(cli, "MAX_CELL_STEPS", TINY_WORK)
+
+
+@settings(max_examples=100, deadline=timedelta(seconds=20), **FUZZ)
+@given(args=argv("simulate"))
+def test_simulate_fuzz(args, capsys, tiny_work):
+    check(args, capsys)
