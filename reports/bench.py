@@ -38,6 +38,7 @@ from nanoptera.numerics.simulate import Record, Simulation, SimulationConfig
 from nanoptera.numerics.control import Profiles
 
 from .cache import plain
+from .output import strict
 from .registry import DIATOMIC, WOODPILE, chain
 from .scenes import BUILD
 
@@ -132,11 +133,12 @@ def absolute_state(chain: Woodpile | Diatomic, r: np.ndarray,
     return x, p, twist
 
 
-def energy_error(cfg: SimulationConfig, sites: int = 128, t: float = 50.0) -> float:
+def energy_error(cfg: SimulationConfig, sites: int = 128, t: float = 50.0) -> float | None:
     """Largest relative energy error over ``t`` of the chain in absolute coordinates, no window, at
-    the scheme's step (the springs' accelerations are removed for the exact-linear splittings)."""
+    the scheme's step (the springs' accelerations are removed for the exact-linear splittings); None
+    for an adaptive scheme, whose energy error follows its tolerance and is not measured."""
     if cfg.rtol is not None:
-        return float("nan")  # adaptive schemes: their energy error follows their tolerance, not measured
+        return None
     chain = cfg.lattice()
     x, p, twist = absolute_state(chain, *chain.initial_state(*wave(cfg)[1], sites, sites / 2))
     full = lambda y: chain.absolute(y, twist)
@@ -384,9 +386,9 @@ def table(result: dict) -> str:
             f"{'wall s':>8s}")
     rows = [head]
     for p in result["points"]:
-        sites = f"{p['error_sites']:9.2e}" if "error_sites" in p else f"{'-':>9s}"
-        rows.append(f"{p['case']:15s} {series(p):27s} {p['setting']:8.2g} {p['error']:9.2e} {sites} "
-                    f"{p.get('energy_error', float('nan')):9.2e} {p['force_evals']:9d} {p['wall_s']:8.2f}")
+        cell = lambda key: f"{p[key]:9.2e}" if p.get(key) is not None else f"{'-':>9s}"
+        rows.append(f"{p['case']:15s} {series(p):27s} {p['setting']:8.2g} {p['error']:9.2e} {cell('error_sites')} "
+                    f"{cell('energy_error')} {p['force_evals']:9d} {p['wall_s']:8.2f}")
     return "\n".join(rows)
 
 
@@ -451,14 +453,16 @@ def run(args: argparse.Namespace) -> int:
     quiet = lambda *_: None
     result = benchmark(args.quick, progress=quiet if args.json else print)
     result["summary"]["predict_warm_s"] = predict_timings()
+    notes: list[str] = []
+    clean = strict(result, "", notes) | {"warnings": notes}  # RFC 8259: what is not finite is null
     BUILD.mkdir(parents=True, exist_ok=True)
-    (BUILD / "bench.json").write_text(json.dumps(result, default=float))
+    (BUILD / "bench.json").write_text(json.dumps(clean, default=plain, allow_nan=False))
     paths = figure(result)
     if args.json:
-        print(json.dumps(result, default=plain))
+        print(json.dumps(clean, default=plain, allow_nan=False))
     else:
         print(table(result))
-        print(json.dumps(result["summary"], indent=1, default=float))
+        print(json.dumps(clean["summary"], indent=1, default=plain, allow_nan=False))
         for path in [BUILD / "bench.json", *paths]:
             print(path)
     return 0

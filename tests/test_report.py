@@ -114,6 +114,7 @@ def test_quick_report_end_to_end():
     from nanoptera.reports.report import write_report
     with Pool() as pool:
         rep = write_report(True, pool, progress=False)
+    assert rep.ok, rep.summary  # every scene built, no run failed
     if shutil.which("latexmk") or shutil.which("pdflatex"):
         assert rep.pdf is not None and rep.pdf.exists(), rep.message
     assert rep.pdf is None or not latex.ERROR.search(rep.tex.with_suffix(".log").read_text(errors="replace"))
