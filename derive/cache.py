@@ -95,8 +95,14 @@ def cached(name: str, build: Callable[[], T]) -> T:
     try:
         _write(path, text)
     except OSError as exc:
-        warnings.warn(f"derived result {name!r} not cached: {exc}", RuntimeWarning, stacklevel=2)
+        if path.parent not in _UNWRITABLE:  # once a folder: the next entries would say the same
+            _UNWRITABLE.add(path.parent)
+            warnings.warn(f"derived results not cached in {path.parent}: {exc.strerror or exc}", RuntimeWarning,
+                          stacklevel=2)
     return value
+
+
+_UNWRITABLE: set[Path] = set()  # folders a write has failed in, this process
 
 
 def _write(path: Path, text: str) -> None:

@@ -22,7 +22,7 @@ from nanoptera.numerics.integrators import SCHEMES, SPLITTINGS
 from nanoptera.numerics.control import PLANNED_START
 from nanoptera.numerics.simulate import PRECISIONS
 
-from . import registry
+from . import cache, registry
 from .output import emit
 from .registry import FIGURE_RUN
 from .sweep import MissingExtra
@@ -215,6 +215,7 @@ def antiresonances(chain, args: argparse.Namespace) -> int:
         from .sweep import Pool, search
         run = antiresonance.numerical_antiresonances(chain, args.delta, args.eps, args.eta_min, args.eta_max,
                                                      args.points, args.refine, FIGURE_RUN)
+        cache.check_writable(chain.cache_kind)
         with Pool(args.scheduler, args.workers) as pool:
             out["numerical"] = search(run, pool, desc="anti-resonance search")[0]
     emit(out, args.json)
@@ -223,6 +224,8 @@ def antiresonances(chain, args: argparse.Namespace) -> int:
 
 def simulation(chain, args: argparse.Namespace):
     """The run ``nanoptera simulate`` asked for: planned from ``--target``, or the paper's settings."""
+    if not args.no_cache:  # before the derivation and the run, not after
+        cache.check_writable(chain.cache_kind)
     planned = args.target is not None
     given = {name: getattr(args, name) for name in ("sites", "t_final", "t_max", "dt_per_period", "integrator")
              if getattr(args, name) is not None}
@@ -309,6 +312,7 @@ def main(argv: list[str] | None = None) -> int:
         # reported in the output's warnings instead (emit)
         with np.errstate(all="ignore"), pywarnings.catch_warnings():
             pywarnings.filterwarnings("ignore", category=RuntimeWarning, module=r"numpy\.|scipy\.")
+            pywarnings.formatwarning = _warning_line  # a warning (an unwritable derivation cache) is one line
             return run(build_parser().parse_args(argv))
     except (CliError, ValueError, ArithmeticError, MissingExtra) as exc:
         # ArithmeticError (overflow, division by zero) should not get past the parameters' limits;
@@ -324,6 +328,10 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # the reader stopped early (| head): no traceback; stdout goes nowhere from here
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
+
+
+def _warning_line(message, category, filename, lineno, line=None) -> str:
+    return f"nanoptera: warning: {message}\n"
 
 
 def _one_line(exc: BaseException) -> str:
