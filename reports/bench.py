@@ -40,7 +40,7 @@ from nanoptera.numerics.control import Profiles
 from .cache import plain
 from .output import strict
 from .registry import DIATOMIC, WOODPILE, chain
-from .scenes import BUILD
+from .scenes.base import BUILD
 
 REF_STEPS = 48.0  # Blanes-Moan steps a period for the reference (its error: module docstring)
 TARGET = 1e-4  # tail-amplitude error at which force evaluations are compared

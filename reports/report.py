@@ -120,7 +120,7 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
     text = lambda b: b.output.latex if isinstance(b, scenes.SceneRun) else b.latex()
     parts = {c.title: "".join(text(b) for b in built if b.scene.chain == name) for name, c in CHAINS.items()}
     wall = time.perf_counter() - start
-    tex = scenes.BUILD / "nanoptera.tex"
+    tex = scenes.base.BUILD / "nanoptera.tex"
     tex.parent.mkdir(parents=True, exist_ok=True)
     tex.write_text(latex.render(parts, provenance(runs, quick, pool, wall, failures), "Nanoptera in woodpile and "
                                 "diatomic granular chains, re-derived" + (" (quick version)" if quick else "")))

@@ -20,7 +20,7 @@ NO_RUNS = ["woodpile-derivation", "woodpile-coefficients", "diatomic-coefficient
 
 @pytest.fixture(autouse=True)
 def tmp_build(tmp_path, monkeypatch):
-    monkeypatch.setattr(scenes, "BUILD", tmp_path / "build")
+    monkeypatch.setattr(scenes.base, "BUILD", tmp_path / "build")  # where figures, fragments and the .tex go
     monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path / "cache"))
 
 
