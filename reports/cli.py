@@ -142,8 +142,12 @@ def build_parser() -> Parser:
     ar.add_argument("--eta-min", type=_number("eta-min", 0.0), required=True)
     ar.add_argument("--eta-max", type=_number("eta-max", 0.0), required=True)
     ar.add_argument("--numerical", action="store_true", help="also locate them in simulations (slow)")
-    ar.add_argument("--points", type=_number("points", 2, strict=False, integer=True), default=12)
-    ar.add_argument("--refine", type=_number("refine", 0, strict=False, integer=True), default=4)
+    # the report's sweep takes 15 points and 4 halvings; each point is a planned run of up to minutes,
+    # and 20 halvings bracket a zero to 1e-6 of the spacing, far under any run's time-step resolution
+    ar.add_argument("--points", type=_number("points", 2, strict=False, integer=True, high=200,
+                                             why=" (each point is a planned run)"), default=12)
+    ar.add_argument("--refine", type=_number("refine", 0, strict=False, integer=True, high=20,
+                                             why=" (halvings of a bracket)"), default=4)
     _pool_args(ar)
 
     sub.add_parser("scenes", help="list the scenes (figures, tables, checks): runs quick/full, summary")
@@ -167,7 +171,8 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
 def _pool_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run the simulations on the Dask cluster at ADDRESS (needs the 'cluster' extra)")
-    p.add_argument("--workers", type=_number("workers", 0, integer=True), default=None,
+    p.add_argument("--workers", type=_number("workers", 0, integer=True, high=1024,
+                                             why=" (local processes)"), default=None,
                    help="local process pool size (default: all cores)")
 
 

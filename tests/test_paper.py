@@ -53,7 +53,7 @@ def imports_paper(node: ast.AST) -> bool:
 
 def test_only_the_coefficient_tables_import_it():
     """A derived or simulated result that used the printed formulas would be compared with itself."""
-    allowed = {ROOT / "reports" / "scenes" / "woodpile.py", ROOT / "reports" / "scenes" / "diatomic.py"}
+    allowed = {ROOT / "reports" / "scenes" / p for p in ("base.py", "diatomic.py")}  # tables; printed values
     users = {path for pkg in ("derive", "numerics", "reports") for path in (ROOT / pkg).rglob("*.py")
              if any(imports_paper(node) for node in ast.walk(ast.parse(path.read_text())))}
     assert users <= allowed

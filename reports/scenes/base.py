@@ -31,6 +31,7 @@ import numpy as np  # noqa: E402
 import sympy as sp  # noqa: E402
 
 from .. import latex  # noqa: E402
+from ... import paper  # noqa: E402
 from ..sweep import Failure, Job, Pool, Search, SweepStats, search, sweep  # noqa: E402
 
 BUILD = Path(os.environ.get("NANOPTERA_BUILD", "reports/build"))  # relative to the working directory
@@ -167,9 +168,13 @@ def _agreement(derived: sp.Expr, published: sp.Expr) -> str:
     return f"differs: rel. diff. {latex.number(abs(d - p) / abs(p), 3)}"
 
 
-def coefficient_table(rows: list[tuple[str, str, sp.Expr, sp.Expr]], caption: str) -> Output:
+def coefficient_table(rows: list[tuple[str, str, str, sp.Expr]], caption: str, notation: dict | None = None) -> Output:
+    """Derived expressions against the paper's: each row ``(label, name, what, derived)``, the published
+    side :func:`nanoptera.paper.printed` at ``(label, name)``, written in the derivation's symbols by
+    ``notation`` (a substitution) where the paper prints it in others."""
+    published = lambda lab, name: sp.sympify(paper.printed(lab, name)).subs(notation or {})
     body = [[latex.escape(lab), what, f"${latex.math(d)}$", f"${latex.math(p)}$", _agreement(d, p)]
-            for lab, what, d, p in rows]
+            for lab, what, d, p in ((lab, what, d, published(lab, name)) for lab, name, what, d in rows)]
     return Output(latex.table(["label", "quantity", "derived", "published", "agreement"], body, caption))
 
 

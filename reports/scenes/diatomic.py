@@ -37,22 +37,19 @@ def diatomic_coefficients(quick: bool, results: list[dict]) -> Output:
     lam = sp.Float(str(numeric.diatomic_lambda().value), 15)
     scaled = {paper.Lambda_1m: Lam * delta ** sp.Rational(3, 2) / c**2}  # the printed envelope in Lambda_scaled
 
-    def row(label: str, name: str, what: str, derived: sp.Expr) -> tuple:  # published: as printed, at its label
-        return label, what, derived, sp.sympify(paper.printed(label, name)).subs(scaled)
-
     rows = [
-        row("e:leading", "u0", "$u_0$", d.leading.u0),
-        row("e:leading", "c_eps", r"$c_\epsilon$", d.leading.c_eps),
-        row("e:xi", "xi_1-", r"$\xi_{1-}$", s.location),
-        row("e:v0sing", "residue", "residue of $v_0$", s.residue),
-        row("e:v_outer", "beta2", r"$\beta_2$", d.beta2),
-        row("e:Lambda", "value", r"$\Lambda_{1-} c^2/\delta^{3/2}$", lam),
-        row("app:local1", "ratio", r"$\Lambda_{1+}/\Lambda_{1-}$", ff.lambda_ratio),
-        row("e:diatomic_oscillation", "offset", "interference phase", ff.offset),
-        row("e:diatomicamp", "envelope", "envelope", ff.envelope),
+        ("e:leading", "u0", "$u_0$", d.leading.u0),
+        ("e:leading", "c_eps", r"$c_\epsilon$", d.leading.c_eps),
+        ("e:xi", "xi_1-", r"$\xi_{1-}$", s.location),
+        ("e:v0sing", "residue", "residue of $v_0$", s.residue),
+        ("e:v_outer", "beta2", r"$\beta_2$", d.beta2),
+        ("e:Lambda", "value", r"$\Lambda_{1-} c^2/\delta^{3/2}$", lam),
+        ("app:local1", "ratio", r"$\Lambda_{1+}/\Lambda_{1-}$", ff.lambda_ratio),
+        ("e:diatomic_oscillation", "offset", "interference phase", ff.offset),
+        ("e:diatomicamp", "envelope", "envelope", ff.envelope),
     ]
     return Output("\\section{Coefficients}\n" + coefficient_table(rows, "Diatomic chain: derived and published "
-                                                                   "coefficients.").latex)
+                                                                   "coefficients.", scaled).latex)
 
 
 @scene("diatomic-singularities", "f:singularity", "diatomic",

@@ -5,7 +5,6 @@ from dataclasses import dataclass
 
 import matplotlib.pyplot as plt
 import numpy as np
-import sympy as sp
 
 from .. import latex
 from ..registry import FIGURE_RUN, WOODPILE
@@ -21,22 +20,18 @@ def woodpile_derivation(quick: bool, results: list[dict]) -> Output:
 
 @scene("woodpile-coefficients", "1:u0--e:woodpile_sn", "woodpile", "table: derived vs published woodpile coefficients")
 def woodpile_coefficients(quick: bool, results: list[dict]) -> Output:
-    from nanoptera import paper
     from nanoptera.derive.woodpile import derive
     d = derive()
     up = next(s for s in d.singularities if s.label == "xi_0+")
 
-    def row(label: str, name: str, what: str, derived: sp.Expr) -> tuple:  # published: as printed, at its label
-        return label, what, derived, paper.printed(label, name)
-
     rows = [
-        row("1:u0", "u0", "$u_0 = v_0$", d.leading.u0),
-        row("1:u00", "c_eps", r"$c_\epsilon$", d.leading.c_eps),
-        row("1:u0loc", "xi_0+", r"$\xi_{0+}$", up.location),
-        row("1:u0loc", "residue", "residue of $v_0$", up.residue),
-        row("2:singulant", "chi", r"$\chi$", d.singulant),
-        row("1:Lambda", "Lambda_+", r"$\Lambda$", d.inner.Lambda),
-        row("e:woodpile_sn", "amplitude", "amplitude", d.amplitude),
+        ("1:u0", "u0", "$u_0 = v_0$", d.leading.u0),
+        ("1:u00", "c_eps", r"$c_\epsilon$", d.leading.c_eps),
+        ("1:u0loc", "xi_0+", r"$\xi_{0+}$", up.location),
+        ("1:u0loc", "residue", "residue of $v_0$", up.residue),
+        ("2:singulant", "chi", r"$\chi$", d.singulant),
+        ("1:Lambda", "Lambda_+", r"$\Lambda$", d.inner.Lambda),
+        ("e:woodpile_sn", "amplitude", "amplitude", d.amplitude),
     ]
     out = coefficient_table(rows, "Woodpile: derived and published coefficients.")
     return Output("\\section{Coefficients}\n" + out.latex)
