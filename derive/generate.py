@@ -118,3 +118,42 @@ class LambdaEstimate:
     error_estimate: mpmath.mpf
     terms: int
     partials: list
+
+
+@dataclass(frozen=True)
+class AdvanceDelayFunctions:
+    """Generated Fourier symbols of a travelling-wave system ``A(kappa) r^ + B(kappa) G^ = 0``
+    (:class:`.travelling_wave.TravellingWaveSystem`).
+
+    * ``linear[i][j]``, ``nonlinear[i][f]`` ``(kappa, c, alpha, delta, eta, k)`` -- ``A_ij``, ``B_if``
+      (constants are returned as scalars: broadcast them);
+    * ``forces[f] = (j, scale)``: force ``f`` is ``G_f = force(scale r_j, alpha, delta)``;
+    * ``force(y, alpha, delta)`` -- ``F(delta - y) - F(delta)``; ``dforce`` its derivative in ``y``;
+    * ``mirror[j]``: the strain that reflection ``x -> -x`` maps strain ``j`` onto.
+    """
+
+    linear: list
+    nonlinear: list
+    forces: list
+    force: Fn
+    dforce: Fn
+    mirror: tuple
+
+
+@dataclass(frozen=True)
+class TravellingWaveFunctions:
+    """A chain's travelling waves, generated (:mod:`.travelling_wave`).
+
+    * ``system``: the finite-eta system; ``effective``: the eta = 0 effective heavy chain;
+    * ``lift[j](kappa, ...)``: ``r_j^ / r^`` at eta = 0 (the finite-eta strains of the eta = 0 wave);
+    * ``tail[j](kappa, ...)``: the measured tail signal's symbol per strain (``tail^ = sum_j T_j r_j^``);
+    * ``kdv(x, alpha, delta, eps)``: the KdV leading order's heavy strain (1:u0, e:leading);
+    * ``c_eps(alpha, delta, eps)``: the speed eps stands for (1:u00, e:leading).
+    """
+
+    system: AdvanceDelayFunctions
+    effective: AdvanceDelayFunctions
+    lift: list
+    tail: list
+    kdv: Fn
+    c_eps: Fn

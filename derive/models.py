@@ -42,6 +42,11 @@ class ChainModel:
     spacing : int
         Index distance between neighbouring heavy particles (1 for the woodpile, 2 for the
         diatomic chain, where heavy particles sit on even sites).
+    bonds : tuple of (sympy.Expr, sympy.Expr)
+        The relative coordinates of the simulator (numerics.chains), one period of the chain: each
+        ``(right, left)`` pair of displacements whose difference ``right - left`` is one strain.
+    tail : sympy.Expr
+        The light particles' tail as the simulator measures it (numerics.chains ``tail_signal``).
     """
 
     name: str
@@ -49,6 +54,8 @@ class ChainModel:
     light_equation: sp.Eq
     parameters: tuple[sp.Symbol, ...]
     spacing: int
+    bonds: tuple[tuple[sp.Expr, sp.Expr], ...]
+    tail: sp.Expr
 
 
 def woodpile() -> ChainModel:
@@ -65,7 +72,8 @@ def woodpile() -> ChainModel:
         - k * (un - v(n, t)),
     )
     light = sp.Eq(eta**2 * v(n, t).diff(t, 2), k * (un - v(n, t)))
-    return ChainModel("woodpile", heavy, light, (alpha, delta, k, eta), 1)
+    bonds = ((u(n + 1, t), un), (v(n + 1, t), v(n, t)))  # r1 and r2
+    return ChainModel("woodpile", heavy, light, (alpha, delta, k, eta), 1, bonds, v(n, t))
 
 
 def diatomic() -> ChainModel:
@@ -83,7 +91,9 @@ def diatomic() -> ChainModel:
         eta**2 * vp.diff(t, 2),
         contact_force(delta + un - vp, h) - contact_force(delta + vp - u(n + 2, t), h),
     )
-    return ChainModel("diatomic", heavy, light, (delta, eta), 2)
+    bonds = ((vp, un), (u(n + 2, t), vp))  # r(2n) and r(2n+1)
+    tail = vp - (un + u(n + 2, t)) / 2  # the light displacement against its neighbours' mean
+    return ChainModel("diatomic", heavy, light, (delta, eta), 2, bonds, tail)
 
 
 MODELS = {"woodpile": woodpile, "diatomic": diatomic}

@@ -6,7 +6,8 @@ they never see SymPy:
 
 * woodpile: :func:`woodpile`, :func:`woodpile_dispersion`, :func:`woodpile_band_edge`;
 * diatomic: :func:`diatomic_profiles`, :func:`diatomic_amplitude`, :func:`diatomic_singulant`,
-  :func:`diatomic_dispersion`, :func:`diatomic_lambda`.
+  :func:`diatomic_dispersion`, :func:`diatomic_lambda`;
+* both: :func:`travelling_wave` (the advance-delay systems of the nanopteron solver).
 
 Each is kept in the disk cache of :mod:`.cache` and once per process in memory. SymPy and the
 derivation modules are imported only inside the builders, which run on a cache miss, so a process
@@ -18,8 +19,8 @@ from functools import lru_cache
 from typing import TYPE_CHECKING
 
 from . import cache
-from .generate import (AmplitudeFunctions, DiatomicProfiles, Fn, LambdaEstimate, SingulantFunctions,
-                       WoodpileFunctions, function)
+from .generate import (AdvanceDelayFunctions, AmplitudeFunctions, DiatomicProfiles, Fn, LambdaEstimate,
+                       SingulantFunctions, TravellingWaveFunctions, WoodpileFunctions, function)
 
 if TYPE_CHECKING:
     from .woodpile import WoodpileDerivation
@@ -188,3 +189,37 @@ def diatomic_lambda(terms: int = 200, dps: int = 50, order: int = 16, label: str
         return extrapolate_diatomic_lambda(terms, dps, order, label)
 
     return cache.cached(f"diatomic-lambda-{label}-{terms}-{dps}-{order}", build)
+
+
+def _advance_delay(system) -> AdvanceDelayFunctions:
+    from .models import alpha, c, delta, eta, k
+    from .travelling_wave import force_law, kappa, y
+
+    args = (kappa, c, alpha, delta, eta, k)
+    table = lambda M: [[function(args, M[i, j]) for j in range(M.shape[1])] for i in range(M.shape[0])]
+    force, dforce = force_law(system.exponent)
+    return AdvanceDelayFunctions(table(system.linear), table(system.nonlinear),
+                                 [(f.strain, float(f.scale)) for f in system.forces],
+                                 function((y, alpha, delta), force), function((y, alpha, delta), dforce),
+                                 tuple(system.mirror))
+
+
+@lru_cache(maxsize=None)
+def travelling_wave(chain: str) -> TravellingWaveFunctions:
+    """:class:`TravellingWaveFunctions` of the model ``chain`` (``derive.models.MODELS``), from the disk cache."""
+
+    def build() -> TravellingWaveFunctions:
+        from .leading_order import derive_leading_order
+        from .models import MODELS, alpha, c, delta, eps, eta, k
+        from .travelling_wave import effective_travelling_wave, kappa, tail_symbol, travelling_wave as system, x
+
+        model = MODELS[chain]()
+        eff = effective_travelling_wave(model)
+        args = (kappa, c, alpha, delta, eta, k)
+        return TravellingWaveFunctions(_advance_delay(system(model)), _advance_delay(eff.system),
+                                       [function(args, e) for e in eff.lift],
+                                       [function(args, e) for e in tail_symbol(model)],
+                                       function((x, alpha, delta, eps), eff.kdv),
+                                       function((alpha, delta, eps), derive_leading_order(model).c_eps))
+
+    return cache.cached(f"{chain}-travelling-wave", build)

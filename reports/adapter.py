@@ -15,6 +15,8 @@ from dataclasses import replace
 
 import numpy as np
 
+from nanoptera.derive.numeric import travelling_wave
+from nanoptera.numerics import nanopteron as tw
 from nanoptera.numerics.control import MAX_REFINEMENTS, MAX_SITES, Measured, Profiles, RunController
 from nanoptera.numerics.measure import MIN_SEGMENT, TailBranch, smallest_domain, tail_segment
 from nanoptera.numerics.simulate import Footprint, SimulationConfig, footprint
@@ -47,6 +49,7 @@ class Chain(ABC):
     alpha: float | None = None
     commands: frozenset[str] = frozenset()
     limits: dict[str, tuple[float, float]] = LIMITS  # the parameters' ranges (module LIMITS)
+    signed_tail: bool = False  # whether the tail's sign is reported (it changes where the tail vanishes)
 
     def check_parameters(self, **values: float | None) -> None:
         """Refuse (ValueError naming the parameter and its limit) a value outside :attr:`limits`
@@ -66,11 +69,16 @@ class Chain(ABC):
                **run) -> SimulationConfig:
         """A run of this chain at ``(alpha, delta, eps, eta, k)``; ``run``: how it is run (domain, step,
         scheme, target...). Raises ``ValueError`` for a parameter the chain does not take."""
+        return SimulationConfig(self.exponent(alpha, k), delta, eps, eta, k, chain=self.name, **run)
+
+    def exponent(self, alpha: float | None, k: float = 1.0) -> float:
+        """The contact exponent of a wave given ``alpha`` (None: not given) and ``k``; ValueError for a
+        parameter the chain does not take."""
         if self.alpha is not None and alpha not in (None, self.alpha):
             raise ValueError(f"the {self.name} asymptotics are for alpha = {self.alpha:g}")
         if self.alpha is None and alpha is None:
             raise ValueError(f"the {self.name} chain needs alpha, the contact exponent")
-        return SimulationConfig(self.alpha or alpha, delta, eps, eta, k, chain=self.name, **run)
+        return self.alpha or alpha
 
     @abstractmethod
     def profiles(self, cfg: SimulationConfig) -> Profiles:
@@ -189,6 +197,77 @@ class Chain(ABC):
         m = RunController(prof, branch, progress).run(cfg)
         return (m.summary() | {"config": cfg.key(), "c_eps": prof.c} | self.compare(cfg, m, branch)
                 | {"warnings": contact_warnings(m)})
+
+
+    def speed(self, delta: float, eps: float, alpha: float | None = None) -> float:
+        """The speed that eps stands for: ``c_eps`` (1:u00, e:leading), generated."""
+        return float(travelling_wave(self.name).c_eps(self.alpha or alpha, delta, eps))
+
+    def travelling_wave(self, delta: float, eta: float, speed: float, alpha: float | None = None, k: float = 1.0,
+                        precision: str = "double") -> tw.Problem:
+        """The nanopteron solver's problem at these parameters: the generated travelling-wave systems
+        (derive.travelling_wave) with the parameters bound, in the working precision, and the KdV
+        leading order as the first guess."""
+        f = travelling_wave(self.name)
+        a = self.alpha or alpha
+        real = np.longdouble if precision == "long" else np.float64
+        ra, rd, rk = real(a), real(delta), real(k)
+        symbols = lambda fns: (lambda kap: np.array([np.broadcast_to(g(kap, speed, a, delta, eta, k), np.shape(kap))
+                                                      for g in fns]))
+        return tw.Problem(lambda e, s: _bound(f.system, real(s), ra, rd, real(e), rk),
+                          eta, lambda s: _bound(f.effective, real(s), ra, rd, real(0), rk),
+                          symbols(f.lift), symbols(f.tail),
+                          lambda x, s: f.kdv(x, a, delta, _eps_of(f.c_eps, a, delta, s)), speed)
+
+    def nanopteron(self, delta: float, eta: float, speed: float, alpha: float | None = None, k: float = 1.0,
+                   precision: str = "double", solution: bool = False) -> dict:
+        """The travelling wave at ``speed`` solved directly (numerics.nanopteron): its one-sided tail
+        (``amplitude_v``: of the tail signal the simulator measures, signed where
+        :attr:`signed_tail`; None where unresolved, with ``raw_amplitude_v`` and the ``floor`` below
+        which it lies), every tail wavenumber's, and how it was solved. ``solution``: also the
+        :class:`~numerics.nanopteron.Nanopteron` itself (key ``solution``)."""
+        sol = tw.solve(self.travelling_wave(delta, eta, speed, alpha, k, precision), precision)
+        tails = [tail_summary(t, self.signed_tail) for t in sol.tails]
+        main = max(tails, key=lambda t: t["raw_amplitude_v"])
+        out = {"chain": self.name, "speed": sol.speed, "eta": eta, "alpha": self.alpha or alpha, "delta": delta,
+               "k": k if self.alpha is None else None, **main, "tails": tails, "residual": sol.residual,
+               "iterations": sol.iterations, "decay": sol.decay, "points": sol.members[0].grid.N,
+               "domain": sol.members[0].grid.L, "precision": precision, "wall_s": sol.wall_s}
+        return out | ({"solution": sol} if solution else {})
+
+
+def _bound(ad, c, a, d, eta, k) -> tw.AdvanceDelay:
+    """A generated :class:`~derive.generate.AdvanceDelayFunctions` at fixed parameters."""
+    table = lambda rows: (lambda kap: np.array([[np.broadcast_to(f(kap, c, a, d, eta, k), np.shape(kap))
+                                                  for f in row] for row in rows]))
+    return tw.AdvanceDelay(table(ad.linear), table(ad.nonlinear), tuple((j, s) for j, s in ad.forces),
+                           lambda y: ad.force(y, a, d), lambda y: ad.dforce(y, a, d), float(d), ad.mirror)
+
+
+def _symbols(fns, c: float, cfg: SimulationConfig):
+    """Generated per-strain symbols ``f(kappa, c, alpha, delta, eta, k)`` at fixed parameters."""
+    return lambda kap: np.array([np.broadcast_to(f(kap, c, cfg.alpha, cfg.delta, cfg.eta, cfg.k), np.shape(kap))
+                                 for f in fns])
+
+
+def _eps_of(c_eps, alpha: float, delta: float, speed: float) -> float:
+    """The eps whose ``c_eps`` is ``speed`` (the KdV wave of that speed, the solver's first guess)."""
+    from scipy.optimize import brentq
+    f = lambda e: float(c_eps(alpha, delta, e)) - speed
+    if f(0.0) >= 0:
+        raise tw.SolverError(f"speed {speed:.6g} is not above the long-wave sound speed {speed + f(0.0):.6g}")
+    hi = 1.0
+    while f(hi) < 0:
+        hi *= 2
+    return brentq(f, 0.0, hi, xtol=1e-14)
+
+
+def tail_summary(t: tw.Tail, signed: bool) -> dict:
+    """One tail of the solver as JSON: the amplitude only where resolved."""
+    value = (t.signed if signed else t.amplitude) if t.resolved else None
+    return {"amplitude_v": value, "raw_amplitude_v": t.amplitude, "resolved": t.resolved, "floor": t.floor,
+            "spread": t.spread, "wavenumber": t.wavenumber,
+            "phase": t.phase if math.isfinite(t.phase) else None}
 
 
 def contact_warnings(m: Measured) -> list[str]:

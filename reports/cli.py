@@ -78,11 +78,12 @@ def _number(name: str, low: float | None = None, strict: bool = True, integer: b
     return parse
 
 
-def _wave_args(p: argparse.ArgumentParser, with_eta: bool = True) -> None:
+def _wave_args(p: argparse.ArgumentParser, with_eta: bool = True, with_eps: bool = True) -> None:
     p.add_argument("--alpha", type=_number("alpha", 1.0), default=None,
                    help="contact exponent, > 1 (where the chain's asymptotics fix it, that value)")
     p.add_argument("--delta", type=_number("delta", 0.0), required=True, help="precompression, > 0")
-    p.add_argument("--eps", type=_number("eps", 0.0), required=True, help="long-wave parameter, > 0")
+    if with_eps:
+        p.add_argument("--eps", type=_number("eps", 0.0), required=True, help="long-wave parameter, > 0")
     if with_eta:
         p.add_argument("--eta", type=_number("eta", 0.0), required=True, help="sqrt of the mass ratio, > 0")
     p.add_argument("--k", type=_number("k", 0.0), default=1.0,
@@ -129,6 +130,18 @@ def build_parser() -> Parser:
                    help="auto (default): the compiled span where numba is installed and the scheme has one "
                         f"({', '.join(compiled.SCHEMES)}; the same numbers bit for bit), else numpy")
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
+
+    tw = sub.add_parser("nanopteron", help="the travelling wave solved directly: its exact one-sided tail")
+    tw.add_argument("chain", choices=list(registry.CHAINS))
+    _wave_args(tw, with_eps=False)
+    speed = tw.add_mutually_exclusive_group(required=True)
+    speed.add_argument("--speed", type=_number("speed", 0.0), help="wave speed c (e.g. a simulation's measured speed)")
+    speed.add_argument("--eps", type=_number("eps", 0.0),
+                       help="long-wave parameter: the speed c_eps it stands for (1:u00, e:leading)")
+    tw.add_argument("--precision", choices=("double", "long"), default="double",
+                    help="working precision of the residual (long: numpy's long double, a ~1e3 lower floor)")
+    tw.add_argument("--profile", default=None, metavar="FILE",
+                    help="write the wave's profile (x, strains, eta = 0 core, tail signal) as CSV")
 
     lam = sub.add_parser("lambda", help="Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda)")
     lam.add_argument("chain", choices=registry.with_command("lambda"))
@@ -190,6 +203,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.command == "antiresonance":
         return antiresonances(chain, args)
+    if args.command == "nanopteron":
+        return nanopteron(chain, args)
     wave = dict(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k)
     chain.check_parameters(**wave)  # before anything is computed from them
     if args.command == "predict":
@@ -225,6 +240,38 @@ def antiresonances(chain, args: argparse.Namespace) -> int:
             out["numerical"] = search(run, pool, desc="anti-resonance search")[0]
     emit(out, args.json)
     return 0
+
+
+def nanopteron(chain, args: argparse.Namespace) -> int:
+    """``nanoptera nanopteron``: the solver at ``--speed``, or at the c_eps of ``--eps``."""
+    chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k)
+    if args.profile is not None:
+        check_writable_file(args.profile)
+    chain.exponent(args.alpha, args.k)  # refuses a parameter the chain does not take
+    speed = args.speed if args.eps is None else chain.speed(args.delta, args.eps, args.alpha)
+    out = {"speed_from": "given" if args.eps is None else f"c_eps(eps = {args.eps:g}) (1:u00, e:leading)"}
+    out |= chain.nanopteron(args.delta, args.eta, speed, args.alpha, args.k, args.precision,
+                            solution=args.profile is not None)
+    if args.profile is not None:
+        write_profile(args.profile, out.pop("solution"))
+        out["profile"] = args.profile
+    emit(out, args.json)
+    return 0
+
+
+def check_writable_file(path: str) -> None:
+    """Refuse (CliError) a ``--profile`` path whose folder does not exist or cannot be written."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
+        raise CliError(f"--profile: cannot write to {folder}")
+
+
+def write_profile(path: str, sol) -> None:
+    """The smallest-tailed symmetric member's strains, the eta = 0 core (the effective chain's
+    strain) and the tail signal, on the member's grid, as CSV with a header."""
+    from nanoptera.numerics.nanopteron import profile_table
+    header, table = profile_table(sol)
+    np.savetxt(path, table, delimiter=",", header=header, comments="")
 
 
 def simulation(chain, args: argparse.Namespace):

@@ -39,14 +39,19 @@ class Diatomic(Chain):
     title = "The diatomic Hertzian chain"
     alpha = 1.5
     commands = frozenset({"lambda", "antiresonance"})
+    signed_tail = True  # the tail changes sign at each anti-resonance
     limits = {name: r for name, r in LIMITS.items() if name not in ("alpha", "k")}  # config() refuses both
 
     def config(self, delta: float, eps: float, eta: float, alpha: float | None = None, k: float = 1.0,
                **run) -> SimulationConfig:
         """A run sampled finely enough for the band-passed tail (:func:`sample_interval`)."""
+        return super().config(delta, eps, eta, alpha, k, sample_dt=sample_interval(delta, eta), **run)
+
+    def exponent(self, alpha: float | None, k: float = 1.0) -> float:
+        """Hertzian 3/2; ValueError for a resonator spring ``k``, which the chain does not have."""
         if k != 1.0:
             raise ValueError("the diatomic chain has no resonator spring k")
-        return super().config(delta, eps, eta, alpha, sample_dt=sample_interval(delta, eta), **run)
+        return super().exponent(alpha, k)
 
     def predict(self, cfg: SimulationConfig, c: float | None = None) -> dict:
         """Every predicted quantity of e:diatomicamp at ``cfg``, at speed ``c`` (default c_eps)."""

@@ -1,0 +1,319 @@
+"""Travelling waves of the lattice equations, exactly: the advance-delay systems that the nanopteron
+solver (numerics.nanopteron) solves, generated from the chain models.
+
+A travelling wave moves at speed ``c``; ``x`` is a bond's midpoint minus ``c t`` (sites one apart), so
+each strain of the chain's relative coordinates (``ChainModel.bonds``, the rows of the simulator) is a
+function ``r_j(x)`` and ``d/dt = -c d/dx``. The relative lattice equations (the differences of the
+two end particles' accelerations, as below e:window and e:diatomicamp) become
+
+    c^2 r_i''(x) = sum_terms  a F(delta - beta r_j(x + s))  +  sum_terms  b r_j(x + s),
+
+a shift ``s`` per neighbour, ``F(z) = z^alpha`` (e:potential). In Fourier space (``r_j(x + s) ->
+exp(i kappa s)``) the shifts are exact phase factors: the system is ``A(kappa) r^ + B(kappa) G^ = 0``
+with ``G`` the forces ``F(delta - beta r_j) - F(delta)`` (the rest state's force cancels in every
+equation, checked here). :func:`travelling_wave` derives it at finite eta;
+:func:`effective_travelling_wave` the eta = 0 limit, the effective heavy chain (1:woodpile12,
+e:diatomic12), whose solitary wave is the exact eta = 0 core (not the KdV sech^2 of 1:u0/e:leading).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import sympy as sp
+from sympy.codegen.cfunctions import expm1, log1p
+from sympy.core.function import AppliedUndef
+
+from .leading_order import derive_leading_order
+from .models import ChainModel, c, delta, n, t, u, v, xi
+
+x = sp.Symbol("x", real=True)
+kappa = sp.Symbol("kappa", real=True)
+y = sp.Symbol("y", real=True)
+U, V = sp.Function("U"), sp.Function("V")  # heavy and light displacement in the moving frame
+FIELDS = {u: U, v: V}
+SHIFT_REACH = 6  # strains are sought at shifts within 6 sites of an expression's displacements
+
+
+@dataclass(frozen=True)
+class Force:
+    """``F(delta - scale r_j(x))``: the force of a bond strained by ``scale`` times strain ``j``."""
+
+    strain: int
+    scale: sp.Rational
+
+
+@dataclass(frozen=True)
+class TravellingWaveSystem:
+    """An advance-delay system ``c^2 r_i'' = ...`` and its Fourier symbols.
+
+    Attributes
+    ----------
+    strains : tuple of sympy.Function
+        The unknowns ``r_j(x)``.
+    equations : tuple of sympy.Eq
+        ``c^2 r_i''(x) = ...``, shifted strains and contact forces, printable.
+    forces : tuple of Force
+        The distinct force terms, in the order of the columns of ``nonlinear``.
+    linear : sympy.Matrix
+        ``A(kappa)``: the multiplier of ``r_j^`` in the Fourier transform of ``c^2 r_i'' - rhs``.
+    nonlinear : sympy.Matrix
+        ``B(kappa)``: the multiplier of the force ``G_f^`` there.
+    exponent : sympy.Expr
+        The contact exponent of every force.
+    mirror : tuple of int
+        Reflection ``x -> -x`` maps strain ``j`` onto strain ``mirror[j]`` (a bond's two ends swap).
+    """
+
+    strains: tuple[sp.Function, ...]
+    equations: tuple[sp.Eq, ...]
+    forces: tuple[Force, ...]
+    linear: sp.Matrix
+    nonlinear: sp.Matrix
+    exponent: sp.Expr
+    mirror: tuple[int, ...]
+
+
+def _offset(arg: sp.Expr) -> sp.Expr:
+    return sp.nsimplify(sp.simplify(arg - n))
+
+
+def _moving(expr: sp.Expr, origin: sp.Expr) -> sp.Expr:
+    """Displacements ``u(n + a, t) -> U(x + a - origin)``: the site ``n + origin`` sits at ``x``."""
+    return expr.replace(lambda e: e.func in FIELDS, lambda e: FIELDS[e.func](x + _offset(e.args[0]) - origin))
+
+
+@dataclass(frozen=True)
+class Bond:
+    """A strain ``right - left`` of two displacements (``ChainModel.bonds``), at its midpoint."""
+
+    right: AppliedUndef
+    left: AppliedUndef
+
+    @property
+    def midpoint(self) -> sp.Expr:
+        return (_offset(self.right.args[0]) + _offset(self.left.args[0])) / 2
+
+    def at(self, position: sp.Expr) -> sp.Expr:
+        """The strain as moving-frame displacements, its midpoint at ``position``."""
+        return _moving(self.right - self.left, self.midpoint).subs(x, position)
+
+    def reversed_fields(self) -> tuple:
+        return self.left.func, self.right.func
+
+
+def _accelerations(model: ChainModel) -> dict:
+    """``{field: (offset, acceleration of field(n + offset, t))}`` from the lattice equations."""
+    out = {}
+    for eq in (model.heavy_equation, model.light_equation):
+        (own,) = eq.lhs.atoms(AppliedUndef)
+        mass = sp.simplify(eq.lhs / own.diff(t, 2))
+        out[own.func] = (_offset(own.args[0]), eq.rhs / mass)
+    return out
+
+
+def _acceleration(acc: dict, particle: AppliedUndef) -> sp.Expr:
+    offset, expr = acc[particle.func]
+    return expr.subs(n, n + _offset(particle.args[0]) - offset)
+
+
+def in_strains(expr: sp.Expr, strains: tuple[sp.Function, ...], bonds: tuple[Bond, ...]) -> sp.Expr:
+    """A linear combination of moving-frame displacements written in shifted strains (unique: each
+    shifted strain has its own leading displacement). Raises ArithmeticError where none exists."""
+    atoms = sorted(expr.atoms(AppliedUndef), key=sp.default_sort_key)
+    if not atoms:
+        return expr
+    reach = [_offset(a.args[0] - x + n) for a in atoms]
+    lo, hi = min(reach) - SHIFT_REACH, max(reach) + SHIFT_REACH
+    shifts = [sp.Rational(m, 2) for m in range(int(2 * lo), int(2 * hi) + 1)]
+    cands = [(j, s) for j in range(len(bonds)) for s in shifts]
+    coeffs = sp.symbols(f"a0:{len(cands)}")
+    combo = sum(a * bonds[j].at(x + s) for a, (j, s) in zip(coeffs, cands))
+    rest = sp.expand(expr - combo)
+    dummies = {a: sp.Dummy() for a in rest.atoms(AppliedUndef)}
+    rest = rest.subs(dummies)
+    constant = rest.subs({d: 0 for d in dummies.values()})
+    eqs = [sp.expand(rest).coeff(d) for d in dummies.values()] + [constant]
+    solutions = sp.linsolve(eqs, coeffs)
+    if not solutions:
+        raise ArithmeticError(f"{expr} is not a combination of the strains")
+    (sol,) = solutions
+    free = {s_: 0 for s_ in sp.Tuple(*sol).free_symbols if s_ in coeffs}
+    return sum(sp.nsimplify(a.subs(free)) * strains[j](x + s) for a, (j, s) in zip(sol, cands) if a.subs(free) != 0)
+
+
+def _force_term(term: sp.Expr, strains, bonds) -> tuple[sp.Expr, Force, sp.Expr, sp.Expr] | None:
+    """``(coefficient, Force, shift, exponent)`` of a term ``a (delta + displacements)^exponent``."""
+    powers = [p for p in term.atoms(sp.Pow) if p.base.has(delta) and p.base.atoms(AppliedUndef)]
+    if not powers:
+        return None
+    (power,) = powers
+    coefficient = sp.simplify(term / power)
+    arg = in_strains(sp.expand(power.base - delta), strains, bonds)
+    if not isinstance(arg, sp.Mul) and not isinstance(arg, AppliedUndef) or len(sp.Add.make_args(arg)) != 1:
+        raise ArithmeticError(f"contact force {power} is not one bond's")
+    scale, strain = arg.as_independent(x)
+    j = strains.index(strain.func)
+    return coefficient, Force(j, sp.nsimplify(-scale)), strain.args[0] - x, power.exp
+
+
+def _system(strains, bonds, rhs: list[sp.Expr], mirror) -> TravellingWaveSystem:
+    """Sort each right-hand side into forces and linear strain terms; their Fourier symbols."""
+    forces: list[Force] = []
+    eqs, lin_rows, force_terms, exponents = [], [], [], set()
+    for i, r in enumerate(rhs):
+        printed, linear, row_forces, rest = 0, sp.zeros(1, len(strains)), [], 0
+        for term in sp.Add.make_args(sp.expand(r, power_base=False, power_exp=False, multinomial=False)):
+            found = _force_term(term, strains, bonds)
+            if found is None:
+                rest += term
+                continue
+            a, f, s, e = found
+            exponents.add(e)
+            if f not in forces:
+                forces.append(f)
+            row_forces.append((a, forces.index(f), s))
+            printed += a * (delta - f.scale * strains[f.strain](x + s)) ** e
+        rest = in_strains(sp.expand(rest), strains, bonds)
+        for term in sp.Add.make_args(rest):
+            if term == 0:
+                continue
+            b, fn = term.as_independent(x)
+            j = strains.index(fn.func)
+            linear[j] += b * sp.exp(sp.I * kappa * (fn.args[0] - x))
+            printed += term
+        if sp.simplify(sum(a for a, _, _ in row_forces)) != 0:
+            raise ArithmeticError(f"equation {i}: the rest state's forces do not cancel")
+        eqs.append(sp.Eq(c**2 * strains[i](x).diff(x, 2), printed))
+        lin_rows.append(linear)
+        force_terms.append(row_forces)
+    if len(exponents) != 1:
+        raise ArithmeticError(f"the contact forces have several exponents {exponents}")
+    m = len(strains)
+    A = sp.Matrix([[(-c**2 * kappa**2 if i == j else 0) - lin_rows[i][j] for j in range(m)] for i in range(m)])
+    B = sp.zeros(m, len(forces))
+    for i, row in enumerate(force_terms):
+        for a, col, s in row:
+            B[i, col] -= a * sp.exp(sp.I * kappa * s)
+    trig = lambda M: M.applyfunc(lambda e: sp.simplify(sp.expand_complex(sp.expand(e))))
+    return TravellingWaveSystem(tuple(strains), tuple(eqs), tuple(forces), trig(A), trig(B), exponents.pop(), mirror)
+
+
+def bonds_of(model: ChainModel) -> tuple[Bond, ...]:
+    return tuple(Bond(r, l_) for r, l_ in model.bonds)
+
+
+def strain_functions(count: int) -> tuple[sp.Function, ...]:
+    return tuple(sp.Function(f"r{j + 1}") for j in range(count))
+
+
+@lru_cache(maxsize=4)
+def travelling_wave(model: ChainModel) -> TravellingWaveSystem:
+    """The chain's travelling waves at finite eta: each strain's equation is the difference of its two
+    particles' accelerations (the relative-coordinate equations below e:window and e:diatomicamp),
+    in the moving frame."""
+    bonds = bonds_of(model)
+    strains = strain_functions(len(bonds))
+    acc = _accelerations(model)
+    rhs = [_moving(_acceleration(acc, b.right) - _acceleration(acc, b.left), b.midpoint) for b in bonds]
+    fields = [(b.right.func, b.left.func) for b in bonds]
+    mirror = tuple(fields.index(b.reversed_fields()) for b in bonds)
+    return _system(strains, bonds, rhs, mirror)
+
+
+@dataclass(frozen=True)
+class EffectiveWave:
+    """The eta = 0 travelling wave: the effective heavy chain's strain ``r(x)`` over one heavy
+    spacing, its system, the finite-eta strains it stands for (``lift``: ``r_j^ = lift_j(kappa) r^``)
+    and the KdV leading order's strain (``kdv``, of ``x`` and eps) for comparison."""
+
+    system: TravellingWaveSystem
+    lift: tuple[sp.Expr, ...]
+    kdv: sp.Expr
+
+
+@lru_cache(maxsize=4)
+def effective_travelling_wave(model: ChainModel) -> EffectiveWave:
+    """eta = 0: the light equation solved for the light displacement (1:leading, e:diatomic22), the
+    heavy equation (1:woodpile12, e:diatomic12) in the moving frame, as an equation for the strain
+    ``r(x) = U(x + h/2) - U(x - h/2)`` between heavy neighbours (``h`` the heavy spacing)."""
+    lo = derive_leading_order(model)
+    h = sp.Integer(model.spacing)
+    heavy = Bond(u(n + h, t), u(n, t))
+    (strain,) = strain_functions(1)
+    wave = lo.travelling_wave.rhs.subs(xi, x)  # c^2 U''(x) = wave, U(x + s) the heavy neighbours
+    rhs = wave.subs(x, x + h / 2) - wave.subs(x, x - h / 2)
+    system = _system((strain,), (heavy,), [rhs], (0,))
+    kdv = sp.simplify(lo.u0.subs(xi, x + h / 2) - lo.u0.subs(xi, x - h / 2))
+    return EffectiveWave(system, _lift(model, lo.light_relation, h), kdv)
+
+
+def _lift(model: ChainModel, light: sp.Eq, h: sp.Integer) -> tuple[sp.Expr, ...]:
+    """``r_j^ / r^`` at eta = 0: each finite-eta strain from the heavy strain, the light particles at
+    their eta = 0 positions (``light``)."""
+    s0 = _offset(light.lhs.args[0])
+    light_symbol = sum(coef * sp.exp(sp.I * kappa * (_offset(a.args[0]) - s0))
+                       for coef, a in _linear_atoms(light.rhs))
+    symbols = {u: sp.Integer(1), v: light_symbol}  # U^ = 1, V^ = light symbol (per unit U^)
+    heavy = 2 * sp.I * sp.sin(kappa * h / 2)
+    out = []
+    for b in bonds_of(model):
+        m = b.midpoint
+        top = sum(sign * symbols[p.func] * sp.exp(sp.I * kappa * (_offset(p.args[0]) - m))
+                  for sign, p in ((1, b.right), (-1, b.left)))
+        out.append(cancel_phases(top / heavy))
+    return tuple(out)
+
+
+def cancel_phases(expr: sp.Expr) -> sp.Expr:
+    """A ratio of sums of ``exp(i kappa s)`` (``s`` half-integers) as a rational function of
+    ``z = exp(i kappa/2)``, cancelled, then back in trigonometric form: removable 0/0s removed."""
+    z = sp.Symbol("z")
+    e = sp.expand(expr.rewrite(sp.exp))
+    e = e.replace(lambda a: isinstance(a, sp.exp) and a.args[0].has(kappa),
+                  lambda a: z ** sp.nsimplify(2 * a.args[0] / (sp.I * kappa)))
+    e = sp.cancel(sp.together(e))
+    back = e.subs(z, sp.exp(sp.I * kappa / 2))
+    return sp.simplify(sp.expand_complex(sp.expand(back)))
+
+
+def _linear_atoms(expr: sp.Expr) -> list[tuple[sp.Expr, AppliedUndef]]:
+    out = []
+    for term in sp.Add.make_args(sp.expand(expr)):
+        coef, atom = term.as_independent(t, n)
+        if not isinstance(atom, AppliedUndef):
+            raise ArithmeticError(f"{expr} is not linear in the displacements")
+        out.append((coef, atom))
+    return out
+
+
+def tail_symbol(model: ChainModel) -> tuple[sp.Expr, ...]:
+    """The tail the simulator measures (``ChainModel.tail``, at its light particle) from the strains:
+    ``tail^ = sum_j T_j(kappa) r_j^`` (the displacements solved from the strains' symbols)."""
+    bonds = bonds_of(model)
+    amps = {u: sp.Symbol("Uh"), v: sp.Symbol("Vh")}
+    (light,) = [a for a in model.tail.atoms(AppliedUndef) if a.func == v]
+    here = _offset(light.args[0])
+    obs = sum(coef * amps[a.func] * sp.exp(sp.I * kappa * (_offset(a.args[0]) - here)) for coef, a in _linear_atoms(model.tail))
+    rs = sp.symbols(f"rh0:{len(bonds)}")
+    eqs = [sum(sign * amps[p.func] * sp.exp(sp.I * kappa * (_offset(p.args[0]) - b.midpoint))
+               for sign, p in ((1, b.right), (-1, b.left))) - r for b, r in zip(bonds, rs)]
+    sol = sp.solve(eqs, list(amps.values()), dict=True)[0]
+    tail = sp.expand(obs.subs(sol))
+    return tuple(cancel_phases(tail.coeff(r)) for r in rs)
+
+
+def force_law(exponent: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """``F(delta - y) - F(delta)`` (written with expm1/log1p, so that it keeps its relative precision
+    for a small strain ``y``) and its derivative in ``y``, ``F(z) = z^exponent`` (e:potential)."""
+    force = delta**exponent * expm1(exponent * log1p(-y / delta))
+    return force, sp.diff((delta - y) ** exponent, y)
+
+
+def derivation_steps(model: ChainModel) -> list[tuple[str, str, sp.Basic]]:
+    """The travelling-wave equations as derivation steps (finite eta and the eta = 0 wave)."""
+    tw, eff = travelling_wave(model), effective_travelling_wave(model)
+    steps = [("1:gov1-1:gov2" if model.spacing == 1 else "e:diatomic1-e:diatomic2",
+              f"travelling wave, strain r{i + 1}(x), x = bond midpoint - c t", eq) for i, eq in enumerate(tw.equations)]
+    return steps + [("1:woodpile12" if model.spacing == 1 else "e:diatomic12",
+                     "eta = 0: strain between heavy neighbours", eff.system.equations[0])]
