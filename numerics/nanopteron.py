@@ -16,8 +16,8 @@ one-sided wave is the symmetric member whose tail is smallest (its phasor perpen
 ``Z_e``), plus the odd homogeneous solution that cancels the tail ahead and doubles it behind: its
 amplitude is twice the distance of that line from the origin (Boyd 1998, Weakly Nonlocal Solitary
 Waves and Beyond-All-Orders Asymptotics, ch. 10; exact up to the core's reflection of the tail,
-exponentially small, and to terms quadratic in the tail). Three domains a quarter... a third of a
-tail wavelength apart give the line and a check of it.
+exponentially small, and to terms quadratic in the tail). Three domains a third of a tail
+wavelength apart in length give the line and a check of it (the spread of its three estimates).
 
 Precision: the residual is evaluated in the working precision (``float64`` or numpy's
 ``longdouble``, whose FFT runs in long double); the Newton matrix is always double, so a long-double
@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
@@ -42,13 +42,18 @@ RESOLVED_FACTOR = 10.0  # a tail counts above 10x its floor (the floor is an rms
 FAR_MARGIN = 1.15  # the far field starts where the core has decayed 15% past the working precision
 TAIL_WAVELENGTHS = 12  # wavelengths of the slowest tail in the far field on each side
 SPECTRAL_MARGIN = 3.0  # grid wavenumbers reach 3x the largest tail wavenumber (its square's harmonic at 2q)
-MAX_NEWTON = 40
+MAX_NEWTON = 60
+LINE_SEARCH = (1.0, 0.5, 0.25, 0.125, 0.0625)  # step fractions tried until the residual falls
 NEWTON_TOL = 4.0  # converged at a residual of 4 ulp of the largest force term (else: until it stops falling)
 ACCEPT = 1e-9  # a residual that stops falling above this is no solution
 WAVENUMBER_REACH = 40.0  # tails are sought up to q = 40 (eta >= ~0.02 at the chains' speeds)
 MAX_STEP = 0.5  # grid step at most half a site: the core's spectrum ends near pi/0.5
+MAX_POINTS = 12000  # unknowns (strains x points): the dense Newton matrix, half that squared, is ~300 MB
 LU_REFRESH = 3  # Newton iterations with a fresh matrix; later ones reuse it (chord steps)
-DOMAIN_PHASES = (0.0, 1.0 / 3.0, 2.0 / 3.0)
+# the domains' lengths, in the fastest tail's wavelengths past the first: three a third apart, then
+# three more between them, tried where one of the first is too close to the singular member
+DOMAIN_PHASES = (0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0 / 6.0, 1.0 / 2.0, 5.0 / 6.0)
+MEMBERS = 3
 # (start, steps): first directly from the eta = 0 core, then by continuation from 0.6 eta in 4 steps,
 # from 0.4 eta in 10
 CONTINUATION = ((1.0, 0), (0.6, 4), (0.4, 10))
@@ -237,39 +242,51 @@ class Solution:
 
 
 def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float) -> tuple[np.ndarray, int, float]:
-    """Newton's method from ``y0`` (symmetric), bordered, until the relative residual is below ``tol``
-    or stops falling (round-off: it is then accepted below ``ACCEPT``). The matrix is reused while a
-    step still divides the residual by 4 (chord steps) and refreshed when not. Returns the strains,
+    """Newton's method from ``y0`` (made exactly symmetric), bordered, with a backtracking line search
+    on the residual's max norm. The matrix is reused while a step still divides the residual by 4
+    (chord steps) and refreshed when not. It stops at a relative residual below ``tol``, or where a
+    fresh step no longer divides it by 4 below ``ACCEPT`` (the round-off floor). Returns the strains,
     the steps taken and the relative residual (max norm over the largest force)."""
-    y = col.unfold(col.fold(np.asarray(y0, dtype=col.grid.dtype)))  # exactly symmetric from the start
+    y = col.unfold(col.fold(np.asarray(y0, dtype=col.grid.dtype)))
     scale = max(float(np.max(np.abs(col.forces(y)))), 1e-300)
-    lu, fresh, prev = None, False, np.inf
-    best = (np.inf, y, 0)
-    for it in range(MAX_NEWTON + 1):
-        if col.opened(y):
+    levels = np.tile(weight, col.system.size)
+
+    def error(z: np.ndarray) -> tuple[np.ndarray, float]:
+        if col.opened(z):
             raise SolverError("contacts open: a bond's strain reached delta, the travelling wave loses contact")
-        r = col.residual(y)
-        err = float(np.max(np.abs(r))) / scale
-        if not math.isfinite(err):
-            raise SolverError("Newton's method diverged (the residual is not finite)")
-        if err < best[0]:
-            best = (err, y, it)
+        r = col.residual(z)
+        e = float(np.max(np.abs(r))) / scale
+        return r, e if math.isfinite(e) else math.inf
+
+    r, err = error(y)
+    lu, refresh = None, True
+    for it in range(1, MAX_NEWTON + 1):
         if err <= tol:
-            return y, it, err
-        slow = err > 0.25 * prev
-        if slow and fresh:  # a fresh matrix no longer helps: round-off or divergence
-            break
-        if lu is None or slow:
-            lu, fresh = lu_factor(col.matrix(y, weight)), True
+            return y, it - 1, err
+        fresh = refresh or lu is None
+        if fresh:
+            lu = lu_factor(col.matrix(y, weight))
+        rhs = np.concatenate([col.fold(r).astype(float), [float(levels @ y.reshape(-1).astype(float))]])
+        step = col.unfold(lu_solve(lu, -rhs)[:-1].astype(col.grid.dtype))
+        for t in LINE_SEARCH:
+            try:
+                r_new, err_new = error(y + t * step)
+            except SolverError:  # a step that opens contacts: a shorter one
+                continue
+            if err_new < err:
+                break
         else:
-            fresh = False
-        prev = err
-        rhs = np.concatenate([col.fold(r).astype(float), [float(np.sum(np.tile(weight, col.system.size) * y.reshape(-1).astype(float)))]])
-        y = y + col.unfold(lu_solve(lu, -rhs)[:-1].astype(col.grid.dtype))
-    err, y, it = best
-    if err > ACCEPT:
-        raise SolverError(f"Newton's method does not converge (relative residual {err:.1e} after {it} steps)")
-    return y, it, err
+            if err <= ACCEPT:  # no step lowers the residual: round-off
+                return y, it - 1, err
+            raise SolverError(f"Newton's method does not converge (relative residual {err:.1e} after {it - 1} steps)")
+        gain = err / err_new
+        y, r, err = y + t * step, r_new, err_new
+        if fresh and gain < 4 and err <= ACCEPT:  # a fresh step barely helps: the round-off floor
+            return y, it, err
+        refresh = gain < 4  # keep the matrix while its (chord) steps divide the residual by 4
+    if err <= ACCEPT:
+        return y, MAX_NEWTON, err
+    raise SolverError(f"Newton's method does not converge in {MAX_NEWTON} steps (relative residual {err:.1e})")
 
 
 def tail_phasors(col: Collocation, y: np.ndarray, q: list[float], start: float) -> tuple[np.ndarray, np.ndarray]:
@@ -298,8 +315,9 @@ def signal_phasor(tail: Symbol, Z: np.ndarray, misfit: np.ndarray, q: float, k: 
 @dataclass(frozen=True)
 class Tail:
     """The one-sided tail at one wavenumber: ``amplitude`` (unsigned, of the tail signal), ``signed``
-    (its sign by the orientation of the family's line, see :func:`one_sided`), the one-sided tail's
-    phase at the core's centre, the three members' ``spread`` of the estimate, ``floor``, ``resolved``."""
+    (its sign by the orientation of the family's line, see :func:`one_sided`), ``phase`` (of the
+    smallest symmetric member's tail ahead of the core, at its centre), the three members' ``spread``
+    of the estimate, ``floor``, ``resolved``."""
 
     wavenumber: float
     amplitude: float
@@ -326,11 +344,16 @@ def free_direction(system: AdvanceDelay, tail: Symbol, q: float) -> complex:
 def one_sided(Z: np.ndarray, floor: float, free: complex) -> tuple[float, float, float] | None:
     """From the tail phasors ``Z`` of three symmetric members at one wavenumber: the one-sided tail,
     twice the distance of their line from the origin, signed by the side of the line the origin lies
-    on (the line's normal oriented by ``free``, :func:`free_direction`, turned by 90 degrees: the sign
-    changes only where the tail vanishes); the phase of that normal; the spread of the pairs'
+    on (the line's normal oriented by ``free``, :func:`free_direction`, turned by 90 degrees); the
+    phase of the smallest member's phasor (the signed distance times the normal: independent of the
+    orientation, it turns by pi where the tail goes through zero); the spread of the pairs'
     estimates. None where fewer than two pairs of members differ above ``floor`` (the line, and so
-    the tail, is then below the floor)."""
-    estimates, phase = [], 0.0
+    the tail, is then below the floor).
+
+    The sign alone also changes where the normal turns past 90 degrees from ``free`` (the core
+    turns the tail's phase as eta changes): across a sweep, zeros are where neighbours' phases differ
+    by more than pi/2, as for the simulations (reports.antiresonance)."""
+    estimates, normals = [], []
     for i, j in ((0, 1), (0, 2), (1, 2)):
         d = Z[j] - Z[i]
         if abs(d) <= floor:
@@ -338,11 +361,13 @@ def one_sided(Z: np.ndarray, floor: float, free: complex) -> tuple[float, float,
         normal = 1j * d / abs(d)
         normal *= np.sign((normal * np.conj(1j * free)).real) or 1.0
         estimates.append(float((Z[i] * np.conj(normal)).real))
-        phase = float(np.angle(normal))
+        normals.append(normal)
     if len(estimates) < 2:
         return None
     est = 2 * np.array(estimates)
-    return float(np.median(est)), phase, float(est.max() - est.min())
+    signed = float(np.median(est))
+    phase = float(np.angle(signed * normals[int(np.argmin(np.abs(est - signed)))]))
+    return signed, phase, float(est.max() - est.min())
 
 
 @dataclass(frozen=True)
@@ -442,7 +467,14 @@ def layout(problem: Problem, precision: str) -> tuple[list[float], float, float,
         raise SolverError(f"no tail: omega = c q meets no branch of the linear chain below q = {WAVENUMBER_REACH:g}")
     start = FAR_MARGIN * math.log(1 / eps) / decay
     h = min(math.pi / (SPECTRAL_MARGIN * max(q)), MAX_STEP)
-    return q, start, h, 2 * start + 2 * TAIL_WAVELENGTHS * 2 * math.pi / min(q)
+    length = 2 * start + 2 * TAIL_WAVELENGTHS * 2 * math.pi / min(q)
+    if len(q) > 1 and min(np.diff(q)) < 4 * 2 * math.pi / length:
+        raise SolverError(f"two tail wavenumbers {min(np.diff(q)):.2g} apart, closer than the domain resolves: "
+                          "omega = c q nearly touches a band edge there")
+    if problem.system.size * length / h > MAX_POINTS:
+        raise SolverError(f"the wave needs {problem.system.size * length / h:.0f} unknowns, more than {MAX_POINTS}: "
+                          f"its core decays too slowly (rate {decay:.2g}) or its tail is too short (q = {max(q):.3g})")
+    return q, start, h, length
 
 
 def solve(problem: Problem, precision: str = "double") -> Nanopteron:
@@ -455,14 +487,27 @@ def solve(problem: Problem, precision: str = "double") -> Nanopteron:
     q, start, h, base = layout(problem, precision)
     first = _grid(h, base, dtype)
     y, core, it = continued(problem, first, start, tol)
-    members = []
+    members, last = [], None
     for phase in DOMAIN_PHASES:
         grid = Grid(first.N, (first.L + 2 * np.pi * phase / max(q)) / first.N, dtype)
         col = Collocation(problem.system, grid)
-        y, steps, res = newton(col, y, far_window(grid, start), tol)  # the previous member, stretched
+        try:  # from the previous member, stretched, else from the core again
+            try:
+                y_new, steps, res = newton(col, y, far_window(grid, start), tol)
+            except SolverError:
+                y_new, _, steps = continued(problem, grid, start, tol)
+                res = newton(col, y_new, far_window(grid, start), tol)[2]
+        except SolverError as exc:  # a domain near the singular member (its tail unbounded): the next one
+            last = exc
+            continue
+        y = y_new
         Z, misfit = tail_phasors(col, y, q, start)
         members.append(Solution(grid, y, steps + it, res, Z, misfit))
         it = 0
+        if len(members) == MEMBERS:
+            break
+    if len(members) < MEMBERS:
+        raise SolverError(f"{last} (on {len(DOMAIN_PHASES) - len(members)} of {len(DOMAIN_PHASES)} domains)")
     tails = []
     for k, qk in enumerate(q):
         signals = [signal_phasor(problem.tail, m.Z, m.misfit, qk, k) for m in members]
@@ -543,9 +588,9 @@ def _lift(problem: Problem, col: Collocation, core: np.ndarray) -> np.ndarray:
 
 
 def profile_table(sol: Nanopteron) -> tuple[str, np.ndarray]:
-    """CSV header and columns of a solution's profile: ``x`` (centred on the core), each strain of
-    the symmetric member whose tail is smallest, the eta = 0 core's strain (resampled) and the
-    member's far-field tail fit is not included: the strains hold it."""
+    """CSV header and columns of a solution's profile, sorted by ``x`` (centred on the core): each
+    strain of the symmetric member whose tail is smallest (its far field holds that member's
+    two-sided tail) and the eta = 0 core's heavy strain on the same grid."""
     member = min(sol.members, key=lambda m: float(np.max(np.abs(m.Z))) if m.Z.size else 0.0)
     x = _centred(member.grid)
     order = np.argsort(x)

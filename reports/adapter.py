@@ -195,8 +195,23 @@ class Chain(ABC):
     def _measured(self, cfg: SimulationConfig, progress: bool) -> dict:
         prof, branch = self.profiles(cfg), self.branch(cfg)
         m = RunController(prof, branch, progress).run(cfg)
-        return (m.summary() | {"config": cfg.key(), "c_eps": prof.c} | self.compare(cfg, m, branch)
-                | {"warnings": contact_warnings(m)})
+        out = m.summary() | {"config": cfg.key(), "c_eps": prof.c} | self.compare(cfg, m, branch)
+        return out | self.solver_check(cfg, m.pulse.speed, out) | {"warnings": contact_warnings(m)}
+
+    def solver_check(self, cfg: SimulationConfig, speed: float, measured: dict) -> dict:
+        """The nanopteron solver at the run's measured speed, next to its measured tail: the second
+        ground truth, sharing nothing with the run but the speed. In double precision, in long double
+        where double leaves the tail unresolved. A wave the solver cannot give is its error line."""
+        keys = ("amplitude_v", "raw_amplitude_v", "resolved", "floor", "wavenumber", "phase", "wall_s", "precision")
+        try:
+            solved = self.nanopteron(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k)
+            if not solved["resolved"]:
+                solved = self.nanopteron(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, "long")
+        except tw.SolverError as exc:
+            return {"solver_error": str(exc), **{f"solver_{k}": None for k in keys}, "solver_ratio": None}
+        both = measured["amplitude_v"] is not None and solved["resolved"]
+        return {"solver_error": None, **{f"solver_{k}": solved[k] for k in keys},
+                "solver_ratio": solved["raw_amplitude_v"] / measured["raw_amplitude_v"] if both else None}
 
 
     def speed(self, delta: float, eps: float, alpha: float | None = None) -> float:

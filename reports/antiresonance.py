@@ -157,7 +157,9 @@ def _end(eta_: float, result: dict, axis: float) -> Search[dict]:
     return check | {
             "eta": float(eta_), "signed_amplitude": _signed(result, axis), "noise_floor": result["noise_floor"],
             "dt_error": dt_error, "error": result["error"], "converged": result["converged"],
-            "precision": result["config"]["precision"], "amplitude_v_sites": result.get("amplitude_v_sites")}
+            "precision": result["config"]["precision"], "amplitude_v_sites": result.get("amplitude_v_sites"),
+            "solver_raw_amplitude_v": result["solver_raw_amplitude_v"], "solver_phase": result["solver_phase"],
+            "solver_resolved": result["solver_resolved"]}
 
 
 def _merge(brackets: list[tuple[Point, Point]], axis: float) -> Search[list[dict]]:
@@ -170,8 +172,22 @@ def _merge(brackets: list[tuple[Point, Point]], axis: float) -> Search[list[dict
         else:
             merged.append([lo, hi])
     ends = yield from gather([_end(*point, axis) for pair in merged for point in pair])
-    return [{"eta": 0.5 * (lo[0] + hi[0]), "uncertainty": 0.5 * (hi[0] - lo[0]), "ends": ends[2 * i:2 * i + 2]}
-            for i, (lo, hi) in enumerate(merged)]
+    return [{"eta": 0.5 * (lo[0] + hi[0]), "uncertainty": 0.5 * (hi[0] - lo[0]), "ends": ends[2 * i:2 * i + 2],
+             "solver_eta": solver_zero(*ends[2 * i:2 * i + 2])} for i, (lo, hi) in enumerate(merged)]
+
+
+def solver_zero(lo: dict, hi: dict) -> float | None:
+    """The nanopteron solver's zero in a bracket (the solver at each end's measured speed): where its
+    tail at the ends, as phasors, points opposite ways (phases more than pi/2 apart), the zero of the
+    line through their projections on the lower end's direction; None where the solver's tail does not
+    change sign in the bracket (or is unresolved at an end)."""
+    if not (lo["solver_resolved"] and hi["solver_resolved"]):
+        return None
+    a = lo["solver_raw_amplitude_v"]
+    b = hi["solver_raw_amplitude_v"] * np.cos(hi["solver_phase"] - lo["solver_phase"])
+    if b >= 0:
+        return None
+    return float(lo["eta"] + (hi["eta"] - lo["eta"]) * a / (a - b))
 
 
 def _sweep_rows(grid: np.ndarray, sweep: list[dict], axis: float) -> list[dict]:

@@ -17,6 +17,13 @@ load: they are printed, never asserted.
 The bench also times ``nanoptera predict`` for each chain in fresh processes once the derivation
 cache (``nanoptera.derive.cache``) is warm (``summary.predict_warm_s``), and says whether SymPy was
 imported on that path.
+
+The nanopteron solver (``summary.solver``): for each case, the run the report plans to a 1% target
+(``FIGURE_RUN``) against the solver at that run's measured speed -- wall time per tail, and the two
+tails' relative difference (the run's error estimate is its accuracy; the solver's floor and spread
+are orders of magnitude below it, so the solver is timed at better than equal accuracy); and the
+solver over every point of the F:Woodpile grids and of F:Diatomic at their nominal speeds, on a
+pool of ``SOLVER_WORKERS`` processes (quick: the first ``QUICK_GRID`` points of each).
 """
 from __future__ import annotations
 
@@ -448,11 +455,72 @@ def predict_timings() -> dict:
     return out
 
 
+SOLVER_WORKERS = 2  # the machine the timing target is for has 2 cores
+QUICK_GRID = 24  # grid points per figure timed by the quick bench
+
+
+def _solve_point(point: tuple) -> dict:
+    """The solver at one grid point (a pool task): its wall time, resolved or not, or its error line."""
+    name, d, e, h, a, k = point
+    ad = chain(name)
+    start = time.perf_counter()
+    try:
+        r = ad.nanopteron(d, h, ad.speed(d, e, a), a, k)
+        return {"wall_s": time.perf_counter() - start, "resolved": r["resolved"], "error": None}
+    except ValueError as exc:
+        return {"wall_s": time.perf_counter() - start, "resolved": False, "error": str(exc)}
+
+
+def solver_grid(quick: bool) -> dict:
+    """The solver over every point of the F:Woodpile grids and F:Diatomic (nominal speeds), timed
+    on ``SOLVER_WORKERS`` processes: total wall time, per point, resolved and failed counts."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from .scenes.diatomic import diatomic_jobs
+    from .scenes.woodpile import WOODPILE_GRIDS, woodpile_jobs
+    figures = {f"F:Woodpile k={g.k:g}": woodpile_jobs(g, False) for g in WOODPILE_GRIDS}
+    figures["F:Diatomic"] = diatomic_jobs(False)
+    out = {}
+    with ProcessPoolExecutor(SOLVER_WORKERS) as pool:
+        list(pool.map(_solve_point, [("diatomic", 5.0, 0.5, 0.3, None, 1.0)] * SOLVER_WORKERS))  # warm the workers
+        for label, jobs in figures.items():
+            jobs = jobs[:QUICK_GRID] if quick else jobs
+            pts = [(j.cfg.chain, j.cfg.delta, j.cfg.eps, j.cfg.eta, j.cfg.alpha, j.cfg.k) for j in jobs]
+            start = time.perf_counter()
+            done = list(pool.map(_solve_point, pts))
+            total = time.perf_counter() - start
+            out[label] = {"points": len(pts), "wall_s": total, "per_point_s": float(np.median([r["wall_s"] for r in done])),
+                          "resolved": sum(r["resolved"] for r in done), "failed": sum(r["error"] is not None for r in done),
+                          "errors": sorted({r["error"] for r in done if r["error"]})[:3]}
+    return out
+
+
+def solver_against_runs(quick: bool) -> dict:
+    """Per case: the run planned to 1% (FIGURE_RUN) and the solver at its measured speed -- wall time
+    per tail, and their relative difference."""
+    from .registry import FIGURE_RUN
+    out = {}
+    for case in cases(quick):
+        ad = chain(case.cfg.chain)
+        cfg = replace(case.cfg, **FIGURE_RUN)
+        run = ad.measure(cfg, progress=False, use_cache=False)
+        solved = ad.nanopteron(cfg.delta, cfg.eta, run["speed"], cfg.alpha, cfg.k)
+        if not solved["resolved"]:
+            solved = ad.nanopteron(cfg.delta, cfg.eta, run["speed"], cfg.alpha, cfg.k, "long")
+        out[case.name] = {"simulation_wall_s": run["wall_s"], "simulation_error": run["error"],
+                          "simulation_converged": run["converged"], "solver_wall_s": solved["wall_s"],
+                          "solver_floor": solved["floor"], "solver_precision": solved["precision"],
+                          "relative_difference": abs(solved["raw_amplitude_v"] / run["raw_amplitude_v"] - 1),
+                          "speedup": run["wall_s"] / solved["wall_s"]}
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark; print the table and summary (or one JSON object); write JSON and figure."""
     quiet = lambda *_: None
     result = benchmark(args.quick, progress=quiet if args.json else print)
     result["summary"]["predict_warm_s"] = predict_timings()
+    result["summary"]["solver"] = {"against_runs": solver_against_runs(args.quick), "grids": solver_grid(args.quick)}
     notes: list[str] = []
     clean = strict(result, "", notes) | {"warnings": notes}  # RFC 8259: what is not finite is null
     BUILD.mkdir(parents=True, exist_ok=True)

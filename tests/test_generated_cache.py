@@ -19,6 +19,16 @@ LOADERS = {f.__name__: f for f in (
     numeric.woodpile, numeric.woodpile_dispersion, numeric.woodpile_band_edge, numeric.diatomic_profiles,
     numeric.diatomic_amplitude, numeric.diatomic_singulant, numeric.diatomic_dispersion, numeric.diatomic_lambda,
 )}
+
+
+def _per_chain(chain: str):
+    """The travelling-wave collection of one chain as a loader of no arguments."""
+    load = lambda: numeric.travelling_wave(chain)
+    load.cache_clear = numeric.travelling_wave.cache_clear
+    return load
+
+
+LOADERS |= {f"travelling_wave_{chain}": _per_chain(chain) for chain in ("woodpile", "diatomic")}
 x, y = sp.symbols("x y", positive=True)
 z = sp.Symbol("z")
 SAMPLE = (sp.tanh(x) * sp.sqrt(y) + sp.Rational(1, 3) + sp.Float("1.2345678901234567890123", 30) + sp.I * sp.pi

@@ -144,7 +144,8 @@ def _tail(h: float, zero: float = 0.5) -> dict:
     """A converged run of eta ``h`` whose tail changes sign at ``zero``."""
     return {"converged": True, "amplitude_v": 1e-9, "raw_amplitude_v": 1e-9, "resolved": True, "error": 0.005,
             "dt_error": 1e-3, "noise_floor": 1e-12, "phase": 0.0 if h < zero else 3.14159,
-            "config": SimulationConfig(1.5, 5.0, 0.5, h, chain="diatomic").key(), "amplitude_v_sites": 1e-9}
+            "config": SimulationConfig(1.5, 5.0, 0.5, h, chain="diatomic").key(), "amplitude_v_sites": 1e-9,
+            "solver_raw_amplitude_v": 1e-9, "solver_phase": 0.0 if h < zero else 3.14159, "solver_resolved": True}
 
 
 def test_the_root_search_takes_a_failed_run_as_one_whose_sign_is_unknown():

@@ -221,3 +221,40 @@ def plan_note(results: list[dict]) -> str:
 
 def spread(values: list[float]) -> str:
     return f"{latex.number(min(values), 3)} to {latex.number(max(values), 3)}" if values else "-- (none resolved)"
+
+
+SOLVER_AGREEMENT = 0.02  # the nanopteron solver against converged runs: within 2% (the runs' targets are 1%)
+
+
+def solver_agreement(results: list[dict]) -> dict:
+    """The nanopteron solver at each run's measured speed against the run (both resolved and the run
+    converged): how many, their solver/simulation ratios, how many within ``SOLVER_AGREEMENT``, the
+    runs the solver could not give (their error lines), and the solver's time per point."""
+    both = [r for r in results if r["converged"] and r["solver_resolved"]]
+    ratios = [r["solver_raw_amplitude_v"] / r["raw_amplitude_v"] for r in both]
+    worst = max(both, key=lambda r: abs(r["solver_raw_amplitude_v"] / r["raw_amplitude_v"] - 1), default=None)
+    walls = [r["solver_wall_s"] for r in results if r.get("solver_wall_s") is not None]
+    return {"points": len(both), "ratios": ratios, "within": sum(abs(q - 1) <= SOLVER_AGREEMENT for q in ratios),
+            "worst": worst, "failed": [r["solver_error"] for r in results if r["solver_error"]],
+            "unresolved": sum(r["solver_error"] is None and not r["solver_resolved"] for r in results),
+            "wall_s": float(np.median(walls)) if walls else None}
+
+
+def agreement_text(what: str, a: dict) -> str:
+    """One paragraph on :func:`solver_agreement` ``a`` over the runs ``what``."""
+    if not a["points"]:
+        return f"{what}: no run is both converged and resolved by the solver."
+    dev = [abs(q - 1) for q in a["ratios"]]
+    w = a["worst"]
+    text = (f"{what}: {a['points']} runs converged with the solver's tail resolved; solver / simulation "
+            f"{spread(a['ratios'])}, {a['within']} of {a['points']} within {100 * SOLVER_AGREEMENT:g}\\% (median deviation "
+            f"{latex.number(float(np.median(dev)), 2)}; largest at $\\eta = {w['config']['eta']:.4g}$, "
+            f"$\\epsilon = {w['config']['eps']:g}$, $\\delta = {w['config']['delta']:g}$, run error estimate "
+            f"{latex.number(w['error'], 2)}).")
+    if a["unresolved"]:
+        text += f" {a['unresolved']} tails below the solver's floor (double, then long double)."
+    if a["failed"]:
+        text += f" The solver gave no wave at {len(a['failed'])} runs: {latex.escape(a['failed'][0])}."
+    if a["wall_s"] is not None:
+        text += f" Median solver time {a['wall_s']:.2f} s a point."
+    return text

@@ -12,7 +12,8 @@ from nanoptera import paper
 from .. import antiresonance, latex
 from ..registry import DIATOMIC, FIGURE_RUN
 from ..sweep import Job, Search, gather
-from .base import QUICK_RUN, Output, coefficient_table, panels, plan_note, save, scene
+from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, panels, plan_note, save,
+                   scene, solver_agreement, spread)
 
 
 @scene("diatomic-derivation", "s:diatomic", "diatomic", "every step of the diatomic derivation and its far field")
@@ -148,7 +149,8 @@ def diatomic_jobs(quick: bool, deltas: tuple[float, ...] | None = None) -> list[
 
 DIATOMIC_MEASURES = ("amplitude_v", "raw_amplitude_v", "noise_floor", "resolved", "steady",
                      "converged", "error", "sites", "eps_measured", "predicted_amplitude", "amplitude_v_sites",
-                     "measurements_difference", "measurements_agree")
+                     "measurements_difference", "measurements_agree", "speed", "solver_raw_amplitude_v",
+                     "solver_resolved", "solver_phase", "solver_ratio", "solver_floor", "solver_error")
 
 
 def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
@@ -161,10 +163,14 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
             rows = [r for r in results if r["config"]["eps"] == e and r["config"]["delta"] == d]
             ok = [r for r in rows if r["amplitude_v"] is not None]
             x = [r["config"]["eta"] for r in ok]
+            solved = [r for r in rows if r["solver_resolved"]]
+            xs = [r["config"]["eta"] for r in solved]
             if ratios:
                 ax.semilogy(x, [abs(r["predicted_amplitude"]) / r["amplitude_v"] for r in ok], "o-", label="nominal")
                 ax.semilogy(x, [abs(DIATOMIC.predict(DIATOMIC.config(d, r["eps_measured"], r["config"]["eta"]))["amplitude"])
                                 / r["amplitude_v"] for r in ok], "s--", mfc="none", label=r"measured $\epsilon$")
+                ax.semilogy(xs, [abs(r["predicted_amplitude"]) / r["solver_raw_amplitude_v"] for r in solved], "kx:",
+                            lw=0.8, label="nominal / solver")
                 ax.axhline(1, color="k", lw=0.5)
             else:
                 fine = np.linspace(etas.min(), etas.max(), 400)
@@ -173,6 +179,7 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
                 ax.semilogy(fine, [abs(p["amplitude_paper_phase"]) for p in preds], "C1:", lw=0.8, label="paper's phase")
                 bad = [r for r in rows if r["amplitude_v"] is None]
                 ax.semilogy(x, [r["amplitude_v"] for r in ok], "ko", ms=4, label="measured")
+                ax.semilogy(xs, [r["solver_raw_amplitude_v"] for r in solved], "C3x:", lw=0.8, label="solver")
                 ax.semilogy([r["config"]["eta"] for r in bad], [max(r["noise_floor"], r["raw_amplitude_v"]) for r in bad],
                             "kv", mfc="none", ms=4, label="unresolved")
             for h in DIATOMIC.predicted_antiresonances(d, e, etas.min(), etas.max())["derived"]:
@@ -185,12 +192,14 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
     path = save(fig, f"diatomic_{'ratios' if ratios else 'amplitude'}")
     if ratios:
         cap = ("(F:Diatomic, ratios) $|$e:diatomicamp$|$ over the measured tail: at nominal $\\epsilon$ (filled) and "
-               "at the $\\epsilon$ measured from the pulse (open); the ratio diverges at the predicted "
+               "at the $\\epsilon$ measured from the pulse (open); crosses, at nominal $\\epsilon$ over the "
+               "nanopteron solver's exact tail at the run's measured speed; the ratio diverges at the predicted "
                "anti-resonances (dashed).")
     else:
         cap = ("(F:Diatomic) Tail amplitude of $v$: solid, e:diatomicamp with the derived phase $-\\pi/4$; dotted, "
                "with the paper's $+\\pi/4$; dots, runs converged to their target; open triangles, unresolved "
-               "or unconverged runs (at their floor or raw amplitude); dashed, derived anti-resonances.")
+               "or unconverged runs (at their floor or raw amplitude); red crosses, the nanopteron solver at each "
+               "run's measured speed; dashed, derived anti-resonances.")
     return Output(latex.figure(path, cap + " " + plan_note(results)), [path])
 
 
@@ -229,16 +238,29 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
         pred = DIATOMIC.predicted_antiresonances(ANTI_DELTA, e, lo, hi)
         found_by_eps[e] = [r["eta"] for r in found["roots"]]
         rows.append([f"${e}$", _etas(pred["derived"]), _etas(pred["paper_e_ortho0"]),
-                     "; ".join(_root(r) for r in found["roots"]) or "none found"])
+                     "; ".join(_root(r) for r in found["roots"]) or "none found",
+                     "; ".join(_solver_root(r) for r in found["roots"]) or "--"])
     cap = (f"Anti-resonant $\\eta$ in $[{lo}, {hi}]$ at $\\delta = {ANTI_DELTA:g}$: zeros of the derived bracket "
            "(phase $-\\pi/4$), of e:ortho0 (the paper's $+\\pi/4$), and sign changes of the measured tail "
            "(bracket midpoint $\\pm$ half width; in brackets the larger noise floor of the bracket's two ends and "
            "their larger time-step error estimate; L: an end run with the state in long double). The paper "
            f"observes $\\eta \\approx {_etas(list(PAPER_ANTIRESONANCES))}$ in every panel of F:Diatomic and says "
            "e:ortho captures every second one. " + _root_pattern(found_by_eps))
+    offsets = [abs(r["solver_eta"] - r["eta"]) for found in results for r in found["roots"] if r["solver_eta"] is not None]
+    missing = sum(r["solver_eta"] is None for found in results for r in found["roots"])
+    if offsets:
+        cap += (f" Solver: the nanopteron solver's zero in each bracket, its tail at the ends' measured speeds "
+                f"interpolated; it lies within {max(offsets):.4f} of the measured midpoint "
+                f"({sum(o <= 0.002 for o in offsets)} of {len(offsets)} within 0.002)"
+                + (f", and changes sign in {len(offsets)} of {len(offsets) + missing} brackets." if missing else "."))
     return Output("\\section{Anti-resonances}\n" + latex.table(
-        [r"$\epsilon$", "derived", "paper's e:ortho0", "measured"], rows, cap),
-        facts={"roots": {str(e): v for e, v in found_by_eps.items()}})
+        [r"$\epsilon$", "derived", "paper's e:ortho0", "measured", "solver"], rows, cap),
+        facts={"roots": {str(e): v for e, v in found_by_eps.items()}, "solver_offsets": offsets})
+
+
+def _solver_root(root: dict) -> str:
+    """The solver's zero in a measured bracket (``antiresonance.solver_zero``), or why there is none."""
+    return "no sign change" if root["solver_eta"] is None else f"${root['solver_eta']:.4f}$"
 
 
 def _root(root: dict) -> str:
@@ -304,3 +326,50 @@ def diatomic_discrepancies(quick: bool, results: list[dict]) -> Output:
         f"Term {last + 1} over term 1 at $|\\bar\\xi| = 100$: {latex.number(term(last, 100) / term(0, 100), 2)}; "
         f"at $|\\bar\\xi| = 0.01$: {latex.number(term(last, 0.01) / term(0, 0.01), 2)}.\n")
     return Output(text, facts={"lambda": float(lam.value), "crossing": crossing})
+
+
+VALIDATION = {"delta": 5.0, "eps": 0.5, "eta": (0.22, 0.45)}  # the solver's validation set on F:Diatomic
+
+
+@scene("diatomic-nanopteron", "F:Diatomic", "diatomic",
+       "nanopteron solver vs converged runs and vs the formula over the F:Diatomic grid",
+       diatomic_jobs, DIATOMIC_MEASURES)
+def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
+    grid = _diatomic_params(quick)[0]
+    lo, hi = VALIDATION["eta"]
+    chosen = [r for r in results if r["config"]["delta"] == VALIDATION["delta"] and r["config"]["eps"] == VALIDATION["eps"]
+              and lo <= r["config"]["eta"] <= hi]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), constrained_layout=True)
+    for n, d in enumerate(grid["delta"]):
+        rows = [r for r in results if r["config"]["delta"] == d]
+        both = [r for r in rows if r["converged"] and r["solver_resolved"]]
+        axes[0].plot([r["config"]["eta"] for r in both], [r["solver_raw_amplitude_v"] / r["raw_amplitude_v"] for r in both],
+                     "os^v"[n % 4], mfc="none", color=f"C{n}", label=fr"$\delta = {d:g}$")
+        solved = [r for r in rows if r["solver_resolved"]]
+        axes[1].semilogy([r["config"]["eta"] for r in solved],
+                         [abs(r["predicted_amplitude"]) / r["solver_raw_amplitude_v"] for r in solved],
+                         "os^v"[n % 4], mfc="none", color=f"C{n}", label=fr"$\delta = {d:g}$")
+    for ax in axes:
+        ax.set_xlabel(r"$\eta$")
+        ax.legend(fontsize=7)
+    axes[0].axhspan(1 - SOLVER_AGREEMENT, 1 + SOLVER_AGREEMENT, color="0.9")
+    axes[0].set(ylabel="solver / simulation", title="exact tail: solver against converged runs")
+    axes[1].axhline(1, color="k", lw=0.5)
+    axes[1].set(ylabel="|formula| / solver", title="e:diatomicamp against the exact tail")
+    path = save(fig, "diatomic_nanopteron")
+    solved = [r for r in results if r["solver_resolved"]]
+    q = [abs(r["predicted_amplitude"]) / r["solver_raw_amplitude_v"] for r in solved]
+    text = [agreement_text(f"The validation set ($\\delta = {VALIDATION['delta']:g}$, $\\epsilon = {VALIDATION['eps']:g}$, "
+                           f"$\\eta \\in [{lo:g}, {hi:g}]$)", solver_agreement(chosen)),
+            agreement_text("Every F:Diatomic run", solver_agreement(results))]
+    if q:
+        text.append(f"The formula (e:diatomicamp, nominal $\\epsilon$) over the solver's exact tail: {spread(q)} over "
+                    f"{len(q)} points, {sum(abs(v - 1) <= 0.1 for v in q)} within 10\\%, "
+                    f"{sum(0.5 <= v <= 2 for v in q)} within a factor 2 (it vanishes at e:ortho's zeros, not at the "
+                    "solver's: see the anti-resonance table).")
+    cap = ("(F:Diatomic) Left: the nanopteron solver's one-sided tail at each converged run's measured speed over the "
+           f"run's tail (shaded: $\\pm {100 * SOLVER_AGREEMENT:g}\\%$); right: $|$e:diatomicamp$|$ at nominal "
+           "$\\epsilon$ over the solver's tail.")
+    a = solver_agreement(chosen)
+    return Output("\\section{The exact tail: nanopteron solver}\n" + "\n\n".join(text) + "\n\n" + latex.figure(path, cap),
+                  [path], {"validation_points": a["points"], "validation_within": a["within"]})

@@ -9,7 +9,8 @@ import numpy as np
 from .. import latex
 from ..registry import FIGURE_RUN, WOODPILE
 from ..sweep import Job
-from .base import QUICK_RUN, Output, coefficient_table, panels, plan_note, save, scene, spread
+from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, panels, plan_note, save,
+                   scene, solver_agreement, spread)
 
 
 @scene("woodpile-derivation", "s:woodpile", "woodpile", "every step of the woodpile derivation, printed by SymPy")
@@ -123,7 +124,8 @@ def woodpile_jobs(grid: WoodpileGrid, quick: bool) -> list[Job]:
 
 WOODPILE_MEASURES = ("amplitude_v", "resolved", "converged", "error", "sites", "noise_floor", "ratio_nominal",
                      "ratio_measured", "amplitude_v_sites", "measurements_difference", "measurements_agree",
-                     "wavenumber", "wavenumber_formula", "wavenumber_optical")
+                     "wavenumber", "wavenumber_formula", "wavenumber_optical", "predicted_measured",
+                     "solver_raw_amplitude_v", "solver_resolved", "solver_ratio", "solver_floor", "solver_error", "speed")
 
 
 def _by_panel(results: list[dict]) -> dict[tuple[float, float], list[dict]]:
@@ -149,9 +151,12 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
                 col, rows = f"C{n}", [r for r in by_panel.get((a, d), []) if r["config"]["eps"] == e]
                 ok = [r for r in rows if r["resolved"]]
                 x = lambda rs: [r["config"]["eta"] for r in rs]
+                solved = [r for r in rows if r["solver_resolved"]]
                 if ratios:
                     ax.semilogy(x(ok), [r["ratio_nominal"] for r in ok], "o-", color=col, label=fr"$\epsilon={e}$")
                     ax.semilogy(x(ok), [r["ratio_measured"] for r in ok], "s--", mfc="none", color=col)
+                    ax.semilogy(x(solved), [r["predicted_measured"] / r["solver_raw_amplitude_v"] for r in solved],
+                                "x:", color=col, lw=0.8)
                     continue
                 lo, hi = eta_window(a, d, e, grid, quick)
                 if lo < hi:
@@ -161,6 +166,7 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
                 bad = [r for r in rows if not r["resolved"]]
                 ax.semilogy(x(ok), [r["amplitude_v"] for r in ok], "o", color=col)
                 ax.semilogy(x(bad), [r["noise_floor"] for r in bad], "v", mfc="none", color=col)
+                ax.semilogy(x(solved), [r["solver_raw_amplitude_v"] for r in solved], "x:", color=col, lw=0.8)
             ax.axvline(np.sqrt(grid.k) / band_edge(a, d, grid.k), color="k", ls=":", lw=0.8)
             if ratios:
                 ax.axhline(1, color="k", lw=0.5)
@@ -173,12 +179,14 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
     path = save(fig, f"woodpile_{'ratios' if ratios else 'amplitude'}_{grid.name}")
     if ratios:
         cap = (f"(F:Woodpile, ratios) Formula (e:woodpile\\_sn) over measured tail, {_grid_caption(grid)}; "
-               "filled: at nominal $c_\\epsilon$, open: at the measured speed and $\\epsilon$. Dotted: "
+               "filled: at nominal $c_\\epsilon$, open: at the measured speed and $\\epsilon$; crosses: the formula "
+               "at the measured speed over the nanopteron solver's exact tail at that speed. Dotted vertical: "
                "$\\sqrt{k}/\\eta$ at the band edge.")
     else:
         cap = (f"(F:Woodpile) Tail amplitude of $v$, {_grid_caption(grid)}: lines, the asymptotic "
                "prediction (e:woodpile\\_sn); filled, resolved measurements; open triangles, unresolved runs "
-               "(at the noise floor). Dotted: $\\sqrt{k}/\\eta$ at the band edge.")
+               "(at the noise floor); crosses, the nanopteron solver (numerics.nanopteron) at each run's "
+               "measured speed. Dotted vertical: $\\sqrt{k}/\\eta$ at the band edge.")
     return Output(latex.figure(path, cap + " " + plan_note(results)), [path])
 
 
@@ -216,3 +224,51 @@ def woodpile_discrepancies(quick: bool, results: list[dict]) -> Output:
     return Output(text, facts={"ratio_range": [min(ratios), max(ratios)] if ratios else None})
 
 
+
+
+def _formula_failure(rows: list[dict]) -> str:
+    """Where the formula fails against the solver: formula (at the measured speed) / solver over the
+    points the solver resolved, and how many are within 10% and within a factor 2."""
+    q = [r["predicted_measured"] / r["solver_raw_amplitude_v"] for r in rows if r["solver_resolved"]]
+    if not q:
+        return "no point resolved by the solver"
+    near = sum(abs(v - 1) <= 0.1 for v in q)
+    within2 = sum(0.5 <= v <= 2 for v in q)
+    return f"{spread(q)} over {len(q)} points; {near} within 10\\%, {within2} within a factor 2"
+
+
+@scene("woodpile-nanopteron", "F:Woodpile", "woodpile",
+       "nanopteron solver vs converged runs and vs the formula over both F:Woodpile grids",
+       lambda quick: [j for g in WOODPILE_GRIDS for j in woodpile_jobs(g, quick)], WOODPILE_MEASURES)
+def woodpile_nanopteron(quick: bool, results: list[dict]) -> Output:
+    sizes = [len(woodpile_jobs(g, quick)) for g in WOODPILE_GRIDS]
+    parts = np.split(np.arange(len(results)), np.cumsum(sizes)[:-1])
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), constrained_layout=True)
+    text, facts = [], {}
+    for n, (g, idx) in enumerate(zip(WOODPILE_GRIDS, parts)):
+        rows = [results[i] for i in idx]
+        a = solver_agreement(rows)
+        both = [r for r in rows if r["converged"] and r["solver_resolved"]]
+        axes[0].plot([r["config"]["eta"] for r in both], a["ratios"], "o" if n == 0 else "s", mfc="none",
+                     label=f"k = {g.k:g}")
+        solved = [r for r in rows if r["solver_resolved"]]
+        axes[1].semilogy([r["config"]["eta"] for r in solved],
+                         [r["predicted_measured"] / r["solver_raw_amplitude_v"] for r in solved],
+                         "o" if n == 0 else "s", mfc="none", label=f"k = {g.k:g}")
+        text.append(agreement_text(f"$k = {g.k:g}$ ({_grid_caption(g)})", a))
+        text.append(f"Formula (e:woodpile\\_sn, at the measured speed) / solver at $k = {g.k:g}$: {_formula_failure(rows)}.")
+        facts[g.name] = {"points": a["points"], "within": a["within"],
+                         "ratio_range": [min(a["ratios"]), max(a["ratios"])] if a["ratios"] else None}
+    for ax in axes:
+        ax.set_xlabel(r"$\eta$")
+        ax.legend(fontsize=7)
+    axes[0].axhspan(1 - SOLVER_AGREEMENT, 1 + SOLVER_AGREEMENT, color="0.9")
+    axes[0].set(ylabel="solver / simulation", title="exact tail: solver against converged runs")
+    axes[1].axhline(1, color="k", lw=0.5)
+    axes[1].set(ylabel="formula / solver", title="e:woodpile_sn against the exact tail")
+    path = save(fig, "woodpile_nanopteron")
+    cap = ("(F:Woodpile) Left: the nanopteron solver's one-sided tail at each converged run's measured speed over "
+           f"the run's tail (shaded: $\\pm {100 * SOLVER_AGREEMENT:g}\\%$); right: the formula at the same speed over "
+           "the solver's tail, at every point the solver resolves.")
+    body = "\\section{The exact tail: nanopteron solver}\n" + "\n\n".join(text) + "\n\n" + latex.figure(path, cap)
+    return Output(body, [path], facts)

@@ -1,0 +1,218 @@
+"""The nanopteron solver (numerics/nanopteron.py) and the travelling-wave systems it solves
+(derive/travelling_wave.py): the systems against the simulator's own lattice kernels, the Newton
+matrix against finite differences, the eta = 0 core against the KdV wave (its order by a slope fit),
+the one-sided tail against converged simulations, and the hard cases."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from nanoptera.derive.numeric import travelling_wave
+from nanoptera.numerics import nanopteron as tw
+from nanoptera.numerics.chains import Diatomic, Woodpile
+from nanoptera.reports.registry import chain
+
+WOOD = chain("woodpile")
+DIA = chain("diatomic")
+
+
+def bump(x: np.ndarray, centre: float, width: float) -> np.ndarray:
+    return -0.3 * np.exp(-((x - centre) / width) ** 2)
+
+
+def rhs_on_grid(system: tw.AdvanceDelay, grid: tw.Grid, y: np.ndarray) -> np.ndarray:
+    """The right-hand sides ``c^2 r'' - E`` of the generated system at ``c = 0`` (``-E``)."""
+    return -tw.Collocation(system, grid).residual(y)
+
+
+@pytest.mark.parametrize("name", ["woodpile", "diatomic"])
+def test_generated_system_is_the_simulators_lattice(name):
+    """At c = 0 the travelling-wave system's right-hand side, sampled at the bonds, is the acceleration
+    the simulator's own relative-coordinate kernel (numerics.chains, written by hand) gives for the
+    same strains: the derived equations are the lattice's, shifts and forces included."""
+    M = 128  # sites; the solver's grid has h = 1/2, so that every bond midpoint lies on it
+    a, d, eta, k = (2.5, 10.0, 0.3, 1.7) if name == "woodpile" else (1.5, 5.0, 0.3, 1.0)
+    ad = chain(name)
+    problem = ad.travelling_wave(d, eta, 1.0, a if name == "woodpile" else None, k)
+    system = problem.family(eta, 0.0)
+    grid = tw.Grid(2 * M, 0.5)
+    x = grid.x
+    y = np.stack([bump(x, M / 2, 4.0), bump(x, M / 2 + 0.7, 3.0)])
+    rhs = rhs_on_grid(system, grid, y)
+    if name == "woodpile":  # r1, r2 of cell n sit at the bond midpoint n + 1/2
+        bonds = np.arange(M) * 2 + 1
+        state = y[:, bonds]
+        accel = Woodpile(a, d, k, eta).relative(state)
+        expected = rhs[:, bonds]
+    else:  # r(2m) at 2m + 1/2, r(2m+1) at 2m + 3/2
+        m = np.arange(M // 2)
+        state = np.stack([y[0, 4 * m + 1], y[1, 4 * m + 3]])
+        accel = Diatomic(a, d, eta).relative(state)
+        expected = np.stack([rhs[0, 4 * m + 1], rhs[1, 4 * m + 3]])
+    # the bumps are smooth on the half-site grid (their spectrum below 1e-30 at its Nyquist
+    # wavenumber), so the Fourier shifts are exact to round-off of the O(10^2) forces
+    assert np.max(np.abs(accel - expected)) < 1e-10 * np.max(np.abs(accel))
+
+
+@pytest.mark.parametrize("name", ["woodpile", "diatomic"])
+def test_newton_matrix_is_the_residuals_derivative(name):
+    """The bordered Newton matrix's collocation block equals central differences of the folded residual
+    (step 1e-6: error ~1e-12 relative to the O(1e3) entries, the stiff light equations')."""
+    a, d, eta = (2.5, 10.0, 0.2) if name == "woodpile" else (None, 5.0, 0.3)
+    ad = chain(name)
+    problem = ad.travelling_wave(d, eta, 2.0 if name == "diatomic" else 9.0, a)
+    col = tw.Collocation(problem.system, tw.Grid(64, 0.5))
+    y = col.unfold(col.fold(np.stack([bump(tw._centred(col.grid), 0.0, 3.0)] * 2)))
+    J = col.matrix(y, tw.far_window(col.grid, 10.0))[:-1, :-1]
+    z = col.fold(y)
+    fd = np.stack([(col.fold(col.residual(col.unfold(z + e))) - col.fold(col.residual(col.unfold(z - e)))) / 2e-6
+                   for e in np.eye(z.size) * 1e-6], axis=1)
+    assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(fd))
+
+
+def test_residual_is_mirror_symmetric():
+    """A mirror-symmetric wave's residual is mirror-symmetric (the diatomic mirror swaps the bonds),
+    so that Newton's method on the orbit representatives solves every equation."""
+    problem = DIA.travelling_wave(5.0, 0.3, 2.6)
+    col = tw.Collocation(problem.system, tw.Grid(128, 0.5))
+    y = col.unfold(col.fold(np.stack([bump(tw._centred(col.grid), 0.0, 3.0), bump(tw._centred(col.grid), 0.5, 2.0)])))
+    r = col.residual(y)
+    assert np.max(np.abs(col.unfold(col.fold(r)) - r)) < 1e-13 * np.max(np.abs(r))
+
+
+@pytest.mark.parametrize("name,alpha", [("woodpile", 2.5), ("diatomic", None)])
+def test_eta0_core_converges_to_kdv_at_second_order(name, alpha):
+    """The exact eta = 0 solitary wave at c_eps(eps) against the KdV strain (1:u0, e:leading): their
+    relative difference falls as eps^2 (the long-wave expansion's first correction is O(eps^2));
+    slope fitted over eps = 0.05 .. 0.2, within 0.25 of 2 (the O(eps^4) terms bend it at the top)."""
+    ad = chain(name)
+    f = travelling_wave(name)
+    d = 10.0 if name == "woodpile" else 5.0
+    eps = np.array([0.05, 0.1, 0.2])
+    errors = []
+    for e in eps:
+        c = ad.speed(d, e, alpha)
+        problem = ad.travelling_wave(d, 0.1, c, alpha)
+        lam = tw.core_decay(problem.effective(c))
+        start = 1.15 * np.log(1e16) / lam
+        grid = tw._grid(0.25, 3 * start, np.float64)  # a far field as long as the core
+        core = tw.effective_core(problem, c, grid, start, 1e-15)
+        kdv = f.kdv(tw._centred(grid), alpha or 1.5, d, e)
+        errors.append(np.max(np.abs(core.y[0] - kdv)) / np.max(np.abs(kdv)))
+    slope = np.polyfit(np.log(eps), np.log(errors), 1)[0]
+    assert abs(slope - 2) < 0.25, (errors, slope)
+
+
+def test_tail_wavenumber_is_the_optical_crossing():
+    """The solver's tail wavenumber is where omega = c q meets the optical branch of the linear chain,
+    computed from the separately generated dispersion relation (derive/dispersion.py)."""
+    for ad, args, speed in ((WOOD, (10.0, 0.06, 2.5, 1.0), 8.9666), (DIA, (5.0, 0.3, None, 1.0), 2.5789)):
+        d, eta, a, k = args
+        q = tw.tail_wavenumbers(ad.travelling_wave(d, eta, speed, a, k).system, 40.0)
+        cfg = ad.config(d, 0.25, eta, a, k)
+        assert len(q) == 1
+        assert q[0] == pytest.approx(ad.branch(cfg).crossing(speed), rel=1e-8)
+
+
+@pytest.mark.parametrize("precision", ["double", "long"])
+def test_grid_and_domain_convergence(precision, monkeypatch):
+    """The tail does not change when the grid step is halved and the far field doubled (relative
+    change within 1e-6: far below the 2% the validation asks, above the floor's ~1e-9 of this tail)."""
+    args = (5.0, 0.3, 2.5789)
+    base = DIA.nanopteron(*args, precision=precision)
+    monkeypatch.setattr(tw, "SPECTRAL_MARGIN", 2 * tw.SPECTRAL_MARGIN)
+    monkeypatch.setattr(tw, "TAIL_WAVELENGTHS", 2 * tw.TAIL_WAVELENGTHS)
+    fine = DIA.nanopteron(*args, precision=precision)
+    assert fine["points"] > 1.9 * base["points"]
+    assert fine["amplitude_v"] == pytest.approx(base["amplitude_v"], rel=1e-6)
+
+
+def test_long_double_lowers_the_floor():
+    """Near the anti-resonance at eta ~ 0.2494 the tail (~4e-12) lies a few times above the double
+    floor; in long double the floor falls by more than 100x and the two agree within the double floor."""
+    args = (5.0, 0.25, 2.6094747)
+    double, long = DIA.nanopteron(*args), DIA.nanopteron(*args, precision="long")
+    assert long["floor"] < double["floor"] / 100
+    assert long["resolved"]
+    assert abs(double["raw_amplitude_v"] - long["raw_amplitude_v"]) < 2 * double["floor"]
+
+
+def test_sign_changes_through_a_zero():
+    """Across the anti-resonance near eta = 0.2494 the signed tail goes through zero continuously: it
+    changes sign between 0.244 and 0.254, and 0.0004 from the zero it is below a fifth of either end
+    (a tail jumping by pi in phase without vanishing would keep its size there)."""
+    speed = lambda eta: 2.6094747 - 0.61 * (eta - 0.25)  # the measured speeds near 0.25 (slope from 0.25-0.3 runs)
+    etas = [0.244, 0.249, 0.254]
+    amps = [DIA.nanopteron(5.0, h, speed(h), precision="long")["amplitude_v"] for h in etas]
+    assert amps[0] * amps[2] < 0
+    assert abs(amps[1]) < 0.2 * min(abs(amps[0]), abs(amps[2]))
+
+
+@pytest.mark.parametrize("name,args", [
+    ("woodpile", (10.0, 0.25, 0.06, 2.5, 1.0)),  # resonance inside the acoustic band
+    ("woodpile", (10.0, 0.3, 0.0775, 2.5, 4.0)),  # above it
+    ("diatomic", (5.0, 0.5, 0.3, None, 1.0)),
+    ("diatomic", (5.0, 0.5, 0.35, None, 1.0)),
+])
+def test_solver_gives_the_tail_a_simulation_leaves_behind(name, args, tmp_path, monkeypatch):
+    """The one-sided tail (twice the smallest symmetric member's, numerics.nanopteron) against a run
+    planned to 1% (numerics.control), at the run's measured speed: within 2%, the issue's bound
+    (the run's own error estimate is ~0.1-0.5% at these points)."""
+    monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path))
+    ad = chain(name)
+    d, e, eta, a, k = args
+    cfg = ad.config(d, e, eta, a, k, integrator="blanes_moan4", dt_per_period=3.0, t_final=400.0, sites=0,
+                    target=1e-2)
+    run = ad.measure(cfg, progress=False, use_cache=False)
+    assert run["converged"], run["stopped"]
+    solved = ad.nanopteron(d, eta, run["speed"], a, k)
+    assert solved["resolved"]
+    assert abs(solved["raw_amplitude_v"] / run["raw_amplitude_v"] - 1) < 0.02
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["diatomic", "--delta", "5", "--eta", "0.3", "--speed", "1"], "sound speed"),
+    (["woodpile", "--alpha", "2.5", "--delta", "10", "--eta", "0.001", "--eps", "0.25"], "no tail"),
+    (["woodpile", "--alpha", "2.5", "--delta", "10", "--eta", "0.06", "--speed", "40"], "solitary wave"),
+    (["diatomic", "--delta", "5", "--eta", "0.3", "--eps", "0.5", "--k", "2"], "resonator spring"),
+    (["woodpile", "--delta", "10", "--eta", "0.1", "--eps", "0.25"], "needs alpha"),
+    (["diatomic", "--delta", "5", "--eta", "0.3"], "one of the arguments --speed --eps is required"),
+    (["diatomic", "--delta", "5", "--eta", "0.3", "--eps", "0.5", "--profile", "/nonexistent/x.csv"], "cannot write"),
+])
+def test_hard_cases_are_one_line(argv, message):
+    """Bad input and waves the solver cannot give: one line on stderr, exit status 2, no traceback."""
+    p = subprocess.run([sys.executable, "-m", "nanoptera", "nanopteron", *argv], capture_output=True, text=True)
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], p.stderr
+
+
+def test_contacts_opening_is_refused():
+    """A wave whose strain reaches delta somewhere (a contact opens: [delta - r]_+ has a kink there,
+    numerics.chains.contact) is refused in one line, not solved with a force law it does not have."""
+    problem = DIA.travelling_wave(5.0, 0.3, 2.6)
+    col = tw.Collocation(problem.system, tw.Grid(128, 0.5))
+    y = np.stack([bump(tw._centred(col.grid), 0.0, 3.0)] * 2)
+    y[:, 10] = 5.5  # tension past the precompression at one point
+    with pytest.raises(tw.SolverError, match="contacts open"):
+        tw.newton(col, col.unfold(col.fold(y)), tw.far_window(col.grid, 20.0), 1e-15)
+
+
+def test_cli_json_and_profile(tmp_path):
+    """``nanoptera nanopteron ... --json --profile``: strict JSON with the issue's keys, the profile a
+    CSV whose far field holds the tail the JSON reports (its half, the symmetric member's, or more)."""
+    out = tmp_path / "p.csv"
+    p = subprocess.run([sys.executable, "-m", "nanoptera", "nanopteron", "diatomic", "--delta", "5", "--eta", "0.35",
+                        "--speed", "2.5495", "--json", "--profile", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    r = json.loads(p.stdout)
+    for key in ("speed", "amplitude_v", "wavenumber", "phase", "residual", "floor", "resolved", "iterations", "wall_s"):
+        assert key in r
+    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert table.shape[1] == 4  # x, r1, r2, r_eta0
+    far = np.abs(table[:, 0]) > 0.8 * table[:, 0].max()
+    assert np.max(np.abs(table[far, 1])) > 0.2 * abs(r["amplitude_v"])
