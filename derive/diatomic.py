@@ -13,7 +13,7 @@ from functools import lru_cache
 import mpmath
 import sympy as sp
 
-from . import inner, late_order, leading_order, singularities, stokes
+from . import inner, late_order, leading_order, singularities, stokes, travelling_wave
 from .method import shared_steps
 from .models import c, delta, diatomic, eta, xi
 from .steps import print_steps
@@ -57,7 +57,7 @@ class DiatomicDerivation:
             ("e:V", "prefactor equation", sp.Eq(self.balance.prefactor_equation, 0)),
             ("e:V", "prefactor V", sp.Eq(sp.Symbol("V"), self.prefactor)),
             ("e:v_outer", "beta_2 from the local behaviour", self.beta2),
-        ]
+        ] + travelling_wave.derivation_steps(model, "e:diatomic1", "e:diatomic12")
 
     def far_field_steps(self) -> list[tuple[str, str, sp.Basic]]:
         ff = far_field()

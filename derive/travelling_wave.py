@@ -310,10 +310,11 @@ def force_law(exponent: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     return force, sp.diff((delta - y) ** exponent, y)
 
 
-def derivation_steps(model: ChainModel) -> list[tuple[str, str, sp.Basic]]:
-    """The travelling-wave equations as derivation steps (finite eta and the eta = 0 wave)."""
+def derivation_steps(model: ChainModel, lattice_label: str, effective_label: str) -> list[tuple[str, str, sp.Basic]]:
+    """The travelling-wave equations as derivation steps: each strain's at finite eta (labelled with
+    the lattice equations' ``lattice_label``) and the eta = 0 effective chain's (``effective_label``)."""
     tw, eff = travelling_wave(model), effective_travelling_wave(model)
-    steps = [("1:gov1-1:gov2" if model.spacing == 1 else "e:diatomic1-e:diatomic2",
-              f"travelling wave, strain r{i + 1}(x), x = bond midpoint - c t", eq) for i, eq in enumerate(tw.equations)]
-    return steps + [("1:woodpile12" if model.spacing == 1 else "e:diatomic12",
-                     "eta = 0: strain between heavy neighbours", eff.system.equations[0])]
+    steps = [(lattice_label, f"travelling wave, strain r{i + 1}(x) (x: bond midpoint - c t)", eq)
+             for i, eq in enumerate(tw.equations)]
+    return steps + [(effective_label, "travelling wave at eta = 0: strain r1(x) between heavy neighbours",
+                     eff.system.equations[0])]

@@ -11,7 +11,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from . import inner, late_order, leading_order, singularities, stokes
+from . import inner, late_order, leading_order, singularities, stokes, travelling_wave
 from .dispersion import dispersion_branches, q
 from .method import shared_steps
 from .models import alpha, eta, woodpile, xi
@@ -73,7 +73,7 @@ class WoodpileDerivation:
             ("e:woodpile_sn", "far-field amplitude of v (one-sided)", self.amplitude),
             ("e:woodpile_sn", "far-field amplitude (two-sided nanopteron)", self.amplitude_two_sided),
             ("e:woodpile_sn", "wavenumber", self.wavenumber),
-        ]
+        ] + travelling_wave.derivation_steps(woodpile(), "1:gov1", "1:woodpile12")
 
 
 @lru_cache(maxsize=1)

@@ -49,7 +49,6 @@ ACCEPT = 1e-9  # a residual that stops falling above this is no solution
 WAVENUMBER_REACH = 40.0  # tails are sought up to q = 40 (eta >= ~0.02 at the chains' speeds)
 MAX_STEP = 0.5  # grid step at most half a site: the core's spectrum ends near pi/0.5
 MAX_POINTS = 12000  # unknowns (strains x points): the dense Newton matrix, half that squared, is ~300 MB
-LU_REFRESH = 3  # Newton iterations with a fresh matrix; later ones reuse it (chord steps)
 # the domains' lengths, in the fastest tail's wavelengths past the first: three a third apart, then
 # three more between them, tried where one of the first is too close to the singular member
 DOMAIN_PHASES = (0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0 / 6.0, 1.0 / 2.0, 5.0 / 6.0)
@@ -58,7 +57,7 @@ MEMBERS = 3
 # from 0.4 eta in 10
 CONTINUATION = ((1.0, 0), (0.6, 4), (0.4, 10))
 CORE_STEPS = (0, 4, 12)  # the eta = 0 core: directly, or from nearer the sound speed in 4 or 12 steps
-SOUND_DECAY = 1e-3  # the speed whose core decays this slowly stands for the sound speed  # domain lengths a third of a tail wavelength apart (in pi)
+SOUND_DECAY = 1e-3  # the speed whose core decays this slowly stands for the sound speed
 
 
 class SolverError(ValueError):

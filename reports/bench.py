@@ -400,26 +400,45 @@ def table(result: dict) -> str:
 
 
 def figure(result: dict) -> list:
-    """Error against force evaluations (top) and wall time (bottom), one column per case; a scheme
-    has one colour in every column (its compiled kernel dashed, in the same colour: the same errors at
-    the same evaluations, in less time), and the legend lists every curve."""
+    """Relative error of the tail amplitude against force evaluations (top row) and wall time (bottom
+    row), one column per case, the rows sharing their error axis. A scheme has one colour in every
+    panel; its compiled kernel (same errors at the same evaluations, bit for bit) is drawn only
+    against wall time, dashed; the batched runs are their own labelled series. One legend for the
+    figure, outside the panels; the layout checked (reports.layout)."""
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import LogLocator, NullFormatter
+
+    from . import layout
     names = sorted({p["case"] for p in result["points"]})
-    colour = {s: f"C{i}" for i, s in enumerate(sorted({p["scheme"] for p in result["points"]}))}
+    colour = {s: f"C{i % 10}" for i, s in enumerate(sorted({p["scheme"] for p in result["points"]}))}
     every = {series(p): p["scheme"] for p in result["points"]}  # a curve's scheme: its colour
-    fig, axes = plt.subplots(2, len(names), figsize=(4 * len(names), 7), squeeze=False)
+    fig, axes = plt.subplots(2, len(names), figsize=(3.6 * len(names) + 2.2, 6.4), squeeze=False, sharey="row",
+                             layout="constrained")
     for j, case in enumerate(names):
-        for scheme in sorted({series(p) for p in result["points"] if p["case"] == case}):
-            pts = [p for p in result["points"] if p["case"] == case and series(p) == scheme and p["error"] > 0]
-            style = "s--" if scheme.endswith("-compiled") else "o-"
+        for curve in sorted({series(p) for p in result["points"] if p["case"] == case}):
+            pts = [p for p in result["points"] if p["case"] == case and series(p) == curve and p["error"] > 0]
+            batched = "batched" in curve
+            style = "D" if batched else ("s--" if curve.endswith("-compiled") else "o-")
+            label = f"{curve} (per run)" if batched else curve
             for row, key in enumerate(("force_evals", "wall_s")):
-                axes[row, j].loglog([p[key] for p in pts], [p["error"] for p in pts], style, label=scheme, ms=3,
-                                    color=colour[every[scheme]])
-        axes[0, j].set(title=case, xlabel="force evaluations", ylabel="error")
-        axes[1, j].set(xlabel="wall time (s)", ylabel="error")
-        axes[0, j].axhline(TARGET, color="0.7", lw=0.8)
-    lines = {ln.get_label(): ln for ax in axes[0] for ln in ax.get_lines() if ln.get_label() in every}
-    axes[0, 0].legend([lines[s] for s in sorted(lines)], sorted(lines), fontsize=7)
+                if row == 0 and curve.endswith("-compiled"):
+                    continue  # the numpy curve's points exactly
+                axes[row, j].loglog([p[key] for p in pts], [p["error"] for p in pts], style, label=label, ms=3,
+                                    color=colour[every[curve]])
+        axes[0, j].set(title=case, xlabel="force evaluations")
+        axes[1, j].set(xlabel="wall time (s)")
+        for ax in axes[:, j]:
+            ax.axhline(TARGET, color="0.7", lw=0.8)
+            ax.xaxis.set_major_locator(LogLocator(base=10, numticks=4))
+            ax.xaxis.set_minor_formatter(NullFormatter())
+    for ax in axes[:, 0]:
+        ax.set_ylabel("relative error of the tail amplitude")
+    handles: dict[str, object] = {}
+    for ax in axes.flat:
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, h)
+    fig.legend(list(handles.values()), list(handles), loc="outside right upper", fontsize=7)
+    layout.check(fig, "bench_work_precision")
     BUILD.mkdir(parents=True, exist_ok=True)
     paths = [BUILD / f"bench_work_precision.{ext}" for ext in ("pdf", "png")]
     for path in paths:

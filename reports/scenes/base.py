@@ -30,7 +30,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import sympy as sp  # noqa: E402
 
-from .. import latex  # noqa: E402
+from .. import latex, layout  # noqa: E402
 from ... import paper  # noqa: E402
 from ..sweep import Failure, Job, Pool, Search, SweepStats, search, sweep  # noqa: E402
 
@@ -149,6 +149,9 @@ def build(name: str, quick: bool, pool: Pool, progress: bool = True) -> SceneRun
 
 
 def save(fig, stem: str) -> Path:
+    """Write ``fig`` as PDF and PNG under ``BUILD``, once it passes the layout checks
+    (:func:`reports.layout.check`: tick labels apart, legends off the data, every row's y axis named)."""
+    layout.check(fig, stem)
     BUILD.mkdir(parents=True, exist_ok=True)
     for ext in ("pdf", "png"):
         fig.savefig(BUILD / f"{stem}.{ext}", dpi=150, bbox_inches="tight")
@@ -179,8 +182,30 @@ def coefficient_table(rows: list[tuple[str, str, str, sp.Expr]], caption: str, n
 
 
 def panels(rows: int, cols: int, sharey: bool = False):
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False, sharey=sharey)
+    """A grid of panels in constrained layout, with room on the right for the figure's one legend."""
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols + 1.8, 2.6 * rows), squeeze=False, sharey=sharey,
+                             layout="constrained")
     return fig, axes
+
+
+def finish_panels(fig, axes, xlabel: str, ylabel: str) -> None:
+    """Name every row's y axis and the bottom row's x axes; one legend for the figure (:func:`figure_legend`)."""
+    for row in axes:
+        row[0].set_ylabel(ylabel)
+    for ax in axes[-1]:
+        ax.set_xlabel(xlabel)
+    figure_legend(fig, axes.flat)
+
+
+def figure_legend(fig, axes) -> None:
+    """One legend for the figure, outside its panels (right, top), each label once though its series
+    repeats across panels."""
+    handles: dict[str, object] = {}
+    for ax in axes:
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, h)
+    if handles:
+        fig.legend(list(handles.values()), list(handles), loc="outside right upper", fontsize=7)
 
 
 QUICK_RUN = {"t_max": 3200.0}  # quick runs are extended once at most; their steady flag says whether that sufficed
@@ -246,8 +271,8 @@ def agreement_text(what: str, a: dict) -> str:
         return f"{what}: no run is both converged and resolved by the solver."
     dev = [abs(q - 1) for q in a["ratios"]]
     w = a["worst"]
-    text = (f"{what}: {a['points']} runs converged with the solver's tail resolved; solver / simulation "
-            f"{spread(a['ratios'])}, {a['within']} of {a['points']} within {100 * SOLVER_AGREEMENT:g}\\% (median deviation "
+    text = (f"{what}: {a['points']} converged runs with the solver's tail resolved; solver / simulation "
+            f"{min(a['ratios']):.4f} to {max(a['ratios']):.4f}, {a['within']} of {a['points']} within {100 * SOLVER_AGREEMENT:g}\\% (median deviation "
             f"{latex.number(float(np.median(dev)), 2)}; largest at $\\eta = {w['config']['eta']:.4g}$, "
             f"$\\epsilon = {w['config']['eps']:g}$, $\\delta = {w['config']['delta']:g}$, run error estimate "
             f"{latex.number(w['error'], 2)}).")

@@ -12,8 +12,8 @@ from nanoptera import paper
 from .. import antiresonance, latex
 from ..registry import DIATOMIC, FIGURE_RUN
 from ..sweep import Job, Search, gather
-from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, panels, plan_note, save,
-                   scene, solver_agreement, spread)
+from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, figure_legend,
+                   finish_panels, panels, plan_note, save, scene, solver_agreement, spread)
 
 
 @scene("diatomic-derivation", "s:diatomic", "diatomic", "every step of the diatomic derivation and its far field")
@@ -61,7 +61,7 @@ def diatomic_singularities(quick: bool, results: list[dict]) -> Output:
     from nanoptera.derive.models import eps as eps_sym
     e = 0.5
     zeros, _ = singulant.quartic_zeros_and_poles(singulant.derive_singulant().quartic, e)
-    fig, ax = plt.subplots(figsize=(5, 4))
+    fig, ax = plt.subplots(figsize=(6.5, 4), layout="constrained")
     for s in derive_diatomic().singularities:
         z = complex(s.location.subs(eps_sym, e))
         ax.plot(z.real, z.imag, "kx", ms=9)
@@ -71,7 +71,7 @@ def diatomic_singularities(quick: bool, results: list[dict]) -> Output:
     ax.plot([], [], "o", mfc="none", color="C1", label=r"zeros of $\chi'^4$ (branch points)")
     ax.axhline(0, color="k", lw=0.6)
     ax.set(xlabel=r"Re $\xi$", ylabel=r"Im $\xi$", title=r"poles of $v_0$ (e:xi), $\epsilon = 0.5$")
-    ax.legend(fontsize=7, loc="center right")
+    figure_legend(fig, [ax])
     path = save(fig, "diatomic_singularities")
     cap = "(f:singularity) Poles of $v_0$ (e:xi) nearest the real axis and zeros of $\\chi'^4$, $\\epsilon = 0.5$."
     return Output("\\section{Singularities and singulant}\n" + latex.figure(path, cap, r"0.55\textwidth"), [path])
@@ -117,7 +117,7 @@ def diatomic_lambda(quick: bool, results: list[dict]) -> Output:
     ax.plot(j, [float(p) for p in parts], ".", ms=3, label=r"$\Lambda_{\rm approx} c^2/\delta^{3/2}$ (e:Lambda)")
     ax.axhline(float(est.value), color="k", ls="--", label=f"Richardson limit {float(est.value):.10f}")
     ax.axhline(float(PAPER_LAMBDA), color="C3", ls=":", label=f"paper: {float(PAPER_LAMBDA)}")
-    ax.set(xlabel="$j$", ylim=(float(est.value) - 0.1, float(est.value) + 0.3),
+    ax.set(xlabel="$j$", ylabel=r"$\Lambda_{1-} c^2/\delta^{3/2}$", ylim=(float(est.value) - 0.1, float(est.value) + 0.3),
            title="convergence of the inner-problem constant")
     ax.legend(fontsize=7)
     path = save(fig, "diatomic_lambda")
@@ -186,9 +186,7 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
                 ax.axvline(h, color="C0", lw=0.5, ls="--")
             ax.set_title(fr"$\delta={d},\ \epsilon={e}$", fontsize=8)
             ax.tick_params(labelsize=7)
-    axes[0, 0].legend(fontsize=6)
-    for ax in axes[-1]:
-        ax.set_xlabel(r"$\eta$")
+    finish_panels(fig, axes, r"$\eta$", "|formula| / simulation" if ratios else "tail amplitude of $v$")
     path = save(fig, f"diatomic_{'ratios' if ratios else 'amplitude'}")
     if ratios:
         cap = ("(F:Diatomic, ratios) $|$e:diatomicamp$|$ over the measured tail: at nominal $\\epsilon$ (filled) and "
@@ -339,7 +337,7 @@ def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
     lo, hi = VALIDATION["eta"]
     chosen = [r for r in results if r["config"]["delta"] == VALIDATION["delta"] and r["config"]["eps"] == VALIDATION["eps"]
               and lo <= r["config"]["eta"] <= hi]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.4), layout="constrained")
     for n, d in enumerate(grid["delta"]):
         rows = [r for r in results if r["config"]["delta"] == d]
         both = [r for r in rows if r["converged"] and r["solver_resolved"]]
@@ -351,7 +349,7 @@ def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
                          "os^v"[n % 4], mfc="none", color=f"C{n}", label=fr"$\delta = {d:g}$")
     for ax in axes:
         ax.set_xlabel(r"$\eta$")
-        ax.legend(fontsize=7)
+    figure_legend(fig, axes)
     axes[0].axhspan(1 - SOLVER_AGREEMENT, 1 + SOLVER_AGREEMENT, color="0.9")
     axes[0].set(ylabel="solver / simulation", title="exact tail: solver against converged runs")
     axes[1].axhline(1, color="k", lw=0.5)

@@ -9,8 +9,8 @@ import numpy as np
 from .. import latex
 from ..registry import FIGURE_RUN, WOODPILE
 from ..sweep import Job
-from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, panels, plan_note, save,
-                   scene, solver_agreement, spread)
+from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, figure_legend, finish_panels, panels,
+                   plan_note, save, scene, solver_agreement, spread)
 
 
 @scene("woodpile-derivation", "s:woodpile", "woodpile", "every step of the woodpile derivation, printed by SymPy")
@@ -172,10 +172,7 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
                 ax.axhline(1, color="k", lw=0.5)
             ax.set_title(fr"$\alpha={a},\ \delta={d}$", fontsize=8)
             ax.tick_params(labelsize=7)
-    axes[0, 0].legend(fontsize=6)
-    for ax in axes[-1]:
-        ax.set_xlabel(r"$\eta$")
-    axes[0, 0].set_ylabel("formula / simulation" if ratios else "tail amplitude of $v$")
+    finish_panels(fig, axes, r"$\eta$", "formula / simulation" if ratios else "tail amplitude of $v$")
     path = save(fig, f"woodpile_{'ratios' if ratios else 'amplitude'}_{grid.name}")
     if ratios:
         cap = (f"(F:Woodpile, ratios) Formula (e:woodpile\\_sn) over measured tail, {_grid_caption(grid)}; "
@@ -243,7 +240,7 @@ def _formula_failure(rows: list[dict]) -> str:
 def woodpile_nanopteron(quick: bool, results: list[dict]) -> Output:
     sizes = [len(woodpile_jobs(g, quick)) for g in WOODPILE_GRIDS]
     parts = np.split(np.arange(len(results)), np.cumsum(sizes)[:-1])
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.4), layout="constrained")
     text, facts = [], {}
     for n, (g, idx) in enumerate(zip(WOODPILE_GRIDS, parts)):
         rows = [results[i] for i in idx]
@@ -255,13 +252,13 @@ def woodpile_nanopteron(quick: bool, results: list[dict]) -> Output:
         axes[1].semilogy([r["config"]["eta"] for r in solved],
                          [r["predicted_measured"] / r["solver_raw_amplitude_v"] for r in solved],
                          "o" if n == 0 else "s", mfc="none", label=f"k = {g.k:g}")
-        text.append(agreement_text(f"$k = {g.k:g}$ ({_grid_caption(g)})", a))
+        text.append(agreement_text(_grid_caption(g), a))
         text.append(f"Formula (e:woodpile\\_sn, at the measured speed) / solver at $k = {g.k:g}$: {_formula_failure(rows)}.")
         facts[g.name] = {"points": a["points"], "within": a["within"],
                          "ratio_range": [min(a["ratios"]), max(a["ratios"])] if a["ratios"] else None}
     for ax in axes:
         ax.set_xlabel(r"$\eta$")
-        ax.legend(fontsize=7)
+    figure_legend(fig, axes)
     axes[0].axhspan(1 - SOLVER_AGREEMENT, 1 + SOLVER_AGREEMENT, color="0.9")
     axes[0].set(ylabel="solver / simulation", title="exact tail: solver against converged runs")
     axes[1].axhline(1, color="k", lw=0.5)

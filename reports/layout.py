@@ -1,0 +1,70 @@
+"""Checks of a drawn figure that a reader would otherwise have to catch by eye, from matplotlib's own
+bounding boxes: tick labels that run into each other, a legend over plotted data, an axis without a
+label. Every figure the report and the bench save goes through :func:`problems`
+(``scenes.base.save``, ``bench.figure``); a figure with a problem is not saved silently."""
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+
+class LayoutError(ValueError):
+    """A figure a reader cannot read at a glance: one line per problem."""
+
+
+def _tick_overlaps(ax, renderer) -> list[str]:
+    out = []
+    for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
+        boxes = sorted((t.get_window_extent(renderer) for t in axis.get_ticklabels()
+                        if t.get_visible() and t.get_text()), key=lambda b: (b.x0, b.y0))
+        for a, b in zip(boxes, boxes[1:]):
+            if a.overlaps(b):
+                out.append(f"{name} tick labels overlap")
+                break
+    return out
+
+
+def _points(ax) -> np.ndarray:
+    """Display coordinates of every plotted data point of ``ax`` inside its axes box."""
+    pts = [ax.transData.transform(np.column_stack(line.get_data()).astype(float))
+           for line in ax.get_lines() if line.get_visible() and len(line.get_xdata())]
+    pts += [ax.transData.transform(c.get_offsets()) for c in ax.collections if len(c.get_offsets())]
+    if not pts:
+        return np.zeros((0, 2))
+    p = np.concatenate(pts)
+    p = p[np.all(np.isfinite(p), axis=1)]
+    box = ax.get_window_extent()
+    inside = (p[:, 0] >= box.x0) & (p[:, 0] <= box.x1) & (p[:, 1] >= box.y0) & (p[:, 1] <= box.y1)
+    return p[inside]
+
+
+def _covered(box, points: np.ndarray) -> int:
+    return int(np.count_nonzero((points[:, 0] > box.x0) & (points[:, 0] < box.x1)
+                                & (points[:, 1] > box.y0) & (points[:, 1] < box.y1)))
+
+
+def problems(fig: Figure) -> list[str]:
+    """What a reader would trip over in ``fig``, one line each (none: it reads)."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    out = []
+    axes = [ax for ax in fig.axes if ax.get_visible() and ax.has_data()]
+    legends = [(ax.get_legend(), ax) for ax in axes if ax.get_legend() is not None] + [(lg, None) for lg in fig.legends]
+    for i, ax in enumerate(axes):
+        where = ax.get_title() or f"panel {i + 1}"
+        out += [f"{where}: {p}" for p in _tick_overlaps(ax, renderer)]
+        if not ax.get_ylabel() and not any(other.get_ylabel() for other in axes if other.get_subplotspec()
+                                           and ax.get_subplotspec() and other.get_subplotspec().rowspan == ax.get_subplotspec().rowspan):
+            out.append(f"{where}: no y label in its row")
+        for legend, owner in legends:
+            covered = _covered(legend.get_window_extent(renderer), _points(ax))
+            if covered and (owner is None or owner is ax):
+                out.append(f"{where}: the legend covers {covered} plotted points")
+    return out
+
+
+def check(fig: Figure, name: str) -> None:
+    """Raise :class:`LayoutError` naming ``name`` and every problem of ``fig``."""
+    found = problems(fig)
+    if found:
+        raise LayoutError(f"figure {name}: " + "; ".join(found))
