@@ -57,6 +57,7 @@ MEMBERS = 3
 # from 0.4 eta in 10
 CONTINUATION = ((1.0, 0), (0.6, 4), (0.4, 10))
 CORE_STEPS = (0, 4, 12)  # the eta = 0 core: directly, or from nearer the sound speed in 4 or 12 steps
+REST_FRACTION = 0.05  # a wave whose largest strain is 5% of its guess's has fallen onto the rest state
 SOUND_DECAY = 1e-3  # the speed whose core decays this slowly stands for the sound speed
 
 
@@ -493,6 +494,7 @@ def solve(problem: Problem, precision: str = "double") -> Nanopteron:
         try:  # from the previous member, stretched, else from the core again
             try:
                 y_new, steps, res = newton(col, y, far_window(grid, start), tol)
+                off_rest(y_new, float(np.max(np.abs(y))))
             except SolverError:
                 y_new, _, steps = continued(problem, grid, start, tol)
                 res = newton(col, y_new, far_window(grid, start), tol)[2]
@@ -546,13 +548,22 @@ def continued(problem: Problem, grid: Grid, start: float, tol: float) -> tuple[n
             first = problem.at(float(path[0])) if path[0] != problem.eta else problem
             core = effective_core(first, first.loaded_speed(), grids[0], min(start, 0.3 * grids[0].L), tol)
             y, total = _lift(problem, Collocation(systems[0], grids[0]), core.y), core.iterations
+            size = float(np.max(np.abs(y)))
             for system, g in zip(systems, grids):
                 y, it, _ = newton(Collocation(system, g), y, far_window(g, min(start, 0.3 * g.L)), tol)
                 total += it
+                off_rest(y, size)
             return y, core, total
         except SolverError as exc:
             last = exc
     raise SolverError(f"{last} (also by continuation in eta from {problem.eta * CONTINUATION[-1][0]:g})")
+
+
+def off_rest(y: np.ndarray, size: float) -> None:
+    """SolverError where Newton's method has fallen onto the rest state (a solution too, with no core):
+    the strains' largest is below ``REST_FRACTION`` of the guess's ``size``."""
+    if not float(np.max(np.abs(y))) > REST_FRACTION * size:
+        raise SolverError("Newton's method fell onto the rest state, not the travelling wave")
 
 
 def effective_core(problem: Problem, speed: float, grid: Grid, start: float, tol: float) -> Solution:

@@ -172,6 +172,7 @@ def test_solver_gives_the_tail_a_simulation_leaves_behind(name, args, tmp_path, 
     solved = ad.nanopteron(d, eta, run["speed"], a, k)
     assert solved["resolved"]
     assert abs(solved["raw_amplitude_v"] / run["raw_amplitude_v"] - 1) < 0.02
+    assert run["solver_ratio"] == pytest.approx(solved["raw_amplitude_v"] / run["raw_amplitude_v"], rel=1e-6)
 
 
 @pytest.mark.parametrize("argv,message", [
@@ -216,3 +217,21 @@ def test_cli_json_and_profile(tmp_path):
     assert table.shape[1] == 4  # x, r1, r2, r_eta0
     far = np.abs(table[:, 0]) > 0.8 * table[:, 0].max()
     assert np.max(np.abs(table[far, 1])) > 0.2 * abs(r["amplitude_v"])
+
+
+def test_solver_zero_in_a_bracket():
+    """The solver's zero between two bracket ends (reports.antiresonance.solver_zero): where its tail's
+    phasors point opposite ways, the zero of the line through their projections; none where they do not."""
+    from nanoptera.reports.antiresonance import solver_zero
+    end = lambda eta, amp, phase: {"eta": eta, "solver_raw_amplitude_v": amp, "solver_phase": phase, "solver_resolved": True}
+    assert solver_zero(end(0.30, 1.0, 0.2), end(0.31, 3.0, 0.2 + np.pi)) == pytest.approx(0.3025)
+    assert solver_zero(end(0.30, 1.0, 0.2), end(0.31, 3.0, 0.5)) is None
+    assert solver_zero(end(0.30, 1.0, 0.2), end(0.31, 3.0, 0.2 + np.pi) | {"solver_resolved": False}) is None
+
+
+def test_a_wave_that_falls_onto_the_rest_state_is_refused():
+    """The rest state solves the travelling-wave equations too: a Newton iterate that has lost its core
+    is refused (numerics.nanopteron.off_rest), not read as a wave without a tail."""
+    with pytest.raises(tw.SolverError, match="rest state"):
+        tw.off_rest(np.zeros((2, 8)), 1.0)
+    tw.off_rest(np.full((2, 8), 0.5), 1.0)

@@ -172,6 +172,15 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
                 ax.axhline(1, color="k", lw=0.5)
             ax.set_title(fr"$\alpha={a},\ \delta={d}$", fontsize=8)
             ax.tick_params(labelsize=7)
+    key = axes[0, 0]  # what the markers mean, once for the figure (the colours are eps)
+    if ratios:
+        key.plot([], [], "ko-", label=r"at nominal $c_\epsilon$")
+        key.plot([], [], "ks--", mfc="none", label=r"at the measured speed and $\epsilon$")
+        key.plot([], [], "kx:", label="formula / solver")
+    else:
+        key.plot([], [], "ko", label="measured, resolved")
+        key.plot([], [], "kv", mfc="none", label="unresolved (its floor)")
+        key.plot([], [], "kx:", label="solver at the measured speed")
     finish_panels(fig, axes, r"$\eta$", "formula / simulation" if ratios else "tail amplitude of $v$")
     path = save(fig, f"woodpile_{'ratios' if ratios else 'amplitude'}_{grid.name}")
     if ratios:
