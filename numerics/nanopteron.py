@@ -39,6 +39,9 @@ from scipy.optimize import brentq
 Symbol = Callable[[np.ndarray], np.ndarray]  # kappa -> (rows, columns, len(kappa)) complex
 
 RESOLVED_FACTOR = 10.0  # a tail counts above 10x its floor (the floor is an rms misfit, not a bound)
+# the residual's share of the floor: 10x the tail error it leaves (the next Newton correction's
+# far-field tail), so a resolved tail is 100x above what the residual can move
+RESIDUAL_MARGIN = 10.0
 FAR_MARGIN = 1.15  # the far field starts where the core has decayed 15% past the working precision
 TAIL_WAVELENGTHS = 12  # wavelengths of the slowest tail in the far field on each side
 SPECTRAL_MARGIN = 3.0  # grid wavenumbers reach 3x the largest tail wavenumber (its square's harmonic at 2q)
@@ -161,6 +164,7 @@ class Collocation:
         self.rep = np.unique(np.minimum(full, mirror))
         self.partner = mirror[self.rep]
         self.level = self._level_vector()
+        self.lu = None  # the last Newton matrix factorised on this grid (newton sets it)
 
     def _level_vector(self) -> np.ndarray:
         """The combination of equations that vanishes identically (left null vector at kappa = 0)."""
@@ -231,7 +235,8 @@ def far_window(grid: Grid, start: float) -> np.ndarray:
 class Solution:
     """A symmetric travelling wave on one domain: strains ``y`` (n, N), Newton iterations, the final
     residual (max norm, relative to the largest force term), each strain's far-field phasors ``Z``
-    (strains x tail wavenumbers) and rms ``misfit`` (:func:`tail_phasors`)."""
+    (strains x tail wavenumbers) and rms ``misfit`` (:func:`tail_phasors`), and the size of the
+    tail's error from the residual (``correction``, strains x wavenumbers, :func:`residual_error`)."""
 
     grid: Grid
     y: np.ndarray
@@ -239,6 +244,7 @@ class Solution:
     residual: float
     Z: np.ndarray
     misfit: np.ndarray
+    correction: np.ndarray
 
 
 def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float) -> tuple[np.ndarray, int, float]:
@@ -265,7 +271,7 @@ def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float) -> 
             return y, it - 1, err
         fresh = refresh or lu is None
         if fresh:
-            lu = lu_factor(col.matrix(y, weight))
+            lu = col.lu = lu_factor(col.matrix(y, weight))
         rhs = np.concatenate([col.fold(r).astype(float), [float(levels @ y.reshape(-1).astype(float))]])
         step = col.unfold(lu_solve(lu, -rhs)[:-1].astype(col.grid.dtype))
         for t in LINE_SEARCH:
@@ -287,6 +293,18 @@ def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float) -> 
     if err <= ACCEPT:
         return y, MAX_NEWTON, err
     raise SolverError(f"Newton's method does not converge in {MAX_NEWTON} steps (relative residual {err:.1e})")
+
+
+def residual_error(col: Collocation, y: np.ndarray, weight: np.ndarray, q: list[float], start: float) -> np.ndarray:
+    """How far the residual left at ``y`` moves the tail: the next Newton correction (with the last
+    matrix Newton's method factorised), fitted in the far field as the tail is: the size of its phasor
+    per strain and wavenumber (strains x wavenumbers)."""
+    r = col.residual(y)
+    levels = np.tile(weight, col.system.size)
+    rhs = np.concatenate([col.fold(r).astype(float), [float(levels @ y.reshape(-1).astype(float))]])
+    lu = col.lu if col.lu is not None else lu_factor(col.matrix(y, weight))
+    step = col.unfold(lu_solve(lu, -rhs)[:-1])
+    return np.abs(tail_phasors(col, step, q, start)[0])
 
 
 def tail_phasors(col: Collocation, y: np.ndarray, q: list[float], start: float) -> tuple[np.ndarray, np.ndarray]:
@@ -503,7 +521,7 @@ def solve(problem: Problem, precision: str = "double") -> Nanopteron:
             continue
         y = y_new
         Z, misfit = tail_phasors(col, y, q, start)
-        members.append(Solution(grid, y, steps + it, res, Z, misfit))
+        members.append(Solution(grid, y, steps + it, res, Z, misfit, residual_error(col, y, far_window(grid, start), q, start)))
         it = 0
         if len(members) == MEMBERS:
             break
@@ -512,7 +530,8 @@ def solve(problem: Problem, precision: str = "double") -> Nanopteron:
     tails = []
     for k, qk in enumerate(q):
         signals = [signal_phasor(problem.tail, m.Z, m.misfit, qk, k) for m in members]
-        floor = max(f for _, f in signals)
+        from_residual = max(signal_phasor(problem.tail, m.Z, m.correction[:, k], qk, k)[1] for m in members)
+        floor = max(max(f for _, f in signals), RESIDUAL_MARGIN * from_residual)
         Zk = np.array([z for z, _ in signals])
         found = one_sided(Zk, floor, free_direction(problem.system, problem.tail, qk))
         if found is None:  # below the floor: the smallest member's tail bounds the line's distance
@@ -586,7 +605,7 @@ def effective_core(problem: Problem, speed: float, grid: Grid, start: float, tol
             continue
         if not np.max(np.abs(y)) > 1e-3 * np.max(np.abs(problem.guess(x, speed))):
             raise SolverError("Newton's method fell onto the rest state, not the eta = 0 solitary wave")
-        return Solution(grid, y, total, res, np.zeros((1, 0), complex), np.zeros(1))
+        return Solution(grid, y, total, res, np.zeros((1, 0), complex), np.zeros(1), np.zeros((1, 0)))
     raise SolverError(f"no eta = 0 solitary wave at speed {speed:.6g}: {last}")
 
 
