@@ -1,5 +1,5 @@
-"""Fuzz of the command line (hypothesis): every numeric option of ``predict`` and ``simulate`` on
-both chains, drawn from valid values, edges (0, negatives, 1e308, NaN, inf, the limits) and strings.
+"""Fuzz of the command line (hypothesis): every numeric option of ``predict``, ``simulate`` and
+``nanopteron`` on both chains, drawn from valid values, edges (0, negatives, 1e308, NaN, inf, the limits) and strings.
 Whatever is drawn, the command ends with exit status 0 and strict JSON (RFC 8259: no NaN, no
 Infinity) or with exit status 2 and exactly one line on stderr; never a traceback, never a hang.
 
@@ -36,6 +36,10 @@ SIMULATE = {"woodpile": PREDICT["woodpile"] | {"eps": ["0.4", "0.5"], "k": [None
                                                "dt-per-period": [None, "20"], "target": [None]},
             "diatomic": PREDICT["diatomic"] | {"eps": ["0.5"], "eta": ["0.4"], "sites": ["384"], "t-final": ["100"],
                                                "t-max": ["100"], "dt-per-period": [None, "20"], "target": [None]}}
+NANOPTERON = {"woodpile": {"alpha": ["2.5"], "delta": ["10"], "eta": ["0.06", "0.1"], "k": [None, "1"],
+                           "eps": ["0.25"], "speed": [None]},
+              "diatomic": {"alpha": [None, "1.5"], "delta": ["5"], "eta": ["0.3", "0.35"], "k": [None, "1"],
+                           "eps": [None], "speed": ["2.58"]}}
 TINY_WORK = 3e6  # cell-steps: a few of the tiny runs above (each ~1e6); anything more is refused up front
 HANG_S = 60  # an example still running after this long has hung
 
@@ -52,7 +56,7 @@ def _alarm(signum, frame):
 def argv(draw, command: str) -> list[str]:
     """One command line: each option valid, except a few drawn from anything (or left out)."""
     chain = draw(st.sampled_from(["woodpile", "diatomic"]))
-    options = (PREDICT if command == "predict" else SIMULATE)[chain]
+    options = {"predict": PREDICT, "simulate": SIMULATE, "nanopteron": NANOPTERON}[command][chain]
     wild = draw(st.sets(st.sampled_from(sorted(options)), max_size=3))
     args = [command, chain]
     for name in draw(st.permutations(sorted(options))):
@@ -111,4 +115,10 @@ def tiny_work(monkeypatch):
 @settings(max_examples=100, deadline=timedelta(seconds=20), **FUZZ)
 @given(args=argv("simulate"))
 def test_simulate_fuzz(args, capsys, tiny_work):
+    check(args, capsys)
+
+
+@settings(max_examples=60, deadline=timedelta(seconds=30), **FUZZ)
+@given(args=argv("nanopteron"))
+def test_nanopteron_fuzz(args, capsys):
     check(args, capsys)
