@@ -8,19 +8,28 @@ import numpy as np
 from matplotlib.figure import Figure
 
 
+TICK_GAP = 0.5  # neighbouring tick labels at least half a label's height apart
+
+
 class LayoutError(ValueError):
     """A figure a reader cannot read at a glance: one line per problem."""
 
 
 def _tick_overlaps(ax, renderer) -> list[str]:
+    """Tick labels closer than ``TICK_GAP`` of their height (x axis: side by side; y axis: stacked):
+    labels that touch read as one number."""
     out = []
+    box = ax.get_window_extent(renderer)
     for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
-        boxes = sorted((t.get_window_extent(renderer) for t in axis.get_ticklabels()
-                        if t.get_visible() and t.get_text()), key=lambda b: (b.x0, b.y0))
-        for a, b in zip(boxes, boxes[1:]):
-            if a.overlaps(b):
-                out.append(f"{name} tick labels overlap")
-                break
+        labels = [t.get_window_extent(renderer) for t in axis.get_ticklabels() if t.get_visible() and t.get_text()]
+        if name == "x":  # only those under the axes: matplotlib does not draw the others
+            labels = sorted((b for b in labels if box.x0 - 1 <= (b.x0 + b.x1) / 2 <= box.x1 + 1), key=lambda b: b.x0)
+            gaps = [(b.x0 - a.x1) / a.height for a, b in zip(labels, labels[1:])]
+        else:
+            labels = sorted((b for b in labels if box.y0 - 1 <= (b.y0 + b.y1) / 2 <= box.y1 + 1), key=lambda b: b.y0)
+            gaps = [(b.y0 - a.y1) / a.height for a, b in zip(labels, labels[1:])]
+        if any(g < TICK_GAP for g in gaps):
+            out.append(f"{name} tick labels run into each other")
     return out
 
 

@@ -17,7 +17,7 @@ def test_overlapping_tick_labels_are_caught():
     ax.plot(np.arange(100), np.arange(100))
     ax.set_xticks(np.arange(0, 100, 5), [f"{v}000000" for v in range(0, 100, 5)])
     ax.set_ylabel("y")
-    assert any("x tick labels overlap" in p for p in layout.problems(fig))
+    assert any("x tick labels run into each other" in p for p in layout.problems(fig))
     plt.close(fig)
 
 

@@ -27,6 +27,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 import sympy as sp  # noqa: E402
 
@@ -194,6 +195,8 @@ def finish_panels(fig, axes, xlabel: str, ylabel: str) -> None:
         row[0].set_ylabel(ylabel)
     for ax in axes[-1]:
         ax.set_xlabel(xlabel)
+    for ax in axes.flat:  # a panel 3 inches wide holds 5 tick labels of 5 characters
+        ax.xaxis.set_major_locator(MaxNLocator(5))
     figure_legend(fig, axes.flat)
 
 
@@ -283,3 +286,27 @@ def agreement_text(what: str, a: dict) -> str:
     if a["wall_s"] is not None:
         text += f" Median solver time {a['wall_s']:.2f} s a point."
     return text
+
+
+def validation_figure(groups: list[tuple[str, list[dict]]], formula: Callable[[dict], float], formula_name: str,
+                      stem: str) -> Path:
+    """Left: the solver over the run at every converged run the solver resolves (shaded:
+    ``SOLVER_AGREEMENT``); right: ``formula(run)`` over the solver at every point it resolves; a
+    series per ``(label, runs)`` group, one legend for the figure."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.4), layout="constrained")
+    for n, (label, rows) in enumerate(groups):
+        style = dict(marker="os^v"[n % 4], ls="none", mfc="none", color=f"C{n}", label=label)
+        both = [r for r in rows if r["converged"] and r["solver_resolved"]]
+        axes[0].plot([r["config"]["eta"] for r in both],
+                     [r["solver_raw_amplitude_v"] / r["raw_amplitude_v"] for r in both], **style)
+        solved = [r for r in rows if r["solver_resolved"]]
+        axes[1].semilogy([r["config"]["eta"] for r in solved],
+                         [formula(r) / r["solver_raw_amplitude_v"] for r in solved], **style)
+    for ax in axes:
+        ax.set_xlabel(r"$\eta$")
+    figure_legend(fig, axes)
+    axes[0].axhspan(1 - SOLVER_AGREEMENT, 1 + SOLVER_AGREEMENT, color="0.9")
+    axes[0].set(ylabel="solver / simulation", title="exact tail: solver against converged runs")
+    axes[1].axhline(1, color="k", lw=0.5)
+    axes[1].set(ylabel=f"{formula_name} / solver", title="the formula against the exact tail")
+    return save(fig, stem)

@@ -13,7 +13,8 @@ from .. import antiresonance, latex
 from ..registry import DIATOMIC, FIGURE_RUN
 from ..sweep import Job, Search, gather
 from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, figure_legend,
-                   finish_panels, panels, plan_note, save, scene, solver_agreement, spread)
+                   finish_panels, panels, plan_note, save, scene, solver_agreement, spread,
+                   validation_figure)
 
 
 @scene("diatomic-derivation", "s:diatomic", "diatomic", "every step of the diatomic derivation and its far field")
@@ -337,24 +338,8 @@ def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
     lo, hi = VALIDATION["eta"]
     chosen = [r for r in results if r["config"]["delta"] == VALIDATION["delta"] and r["config"]["eps"] == VALIDATION["eps"]
               and lo <= r["config"]["eta"] <= hi]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 3.4), layout="constrained")
-    for n, d in enumerate(grid["delta"]):
-        rows = [r for r in results if r["config"]["delta"] == d]
-        both = [r for r in rows if r["converged"] and r["solver_resolved"]]
-        axes[0].plot([r["config"]["eta"] for r in both], [r["solver_raw_amplitude_v"] / r["raw_amplitude_v"] for r in both],
-                     "os^v"[n % 4], mfc="none", color=f"C{n}", label=fr"$\delta = {d:g}$")
-        solved = [r for r in rows if r["solver_resolved"]]
-        axes[1].semilogy([r["config"]["eta"] for r in solved],
-                         [abs(r["predicted_amplitude"]) / r["solver_raw_amplitude_v"] for r in solved],
-                         "os^v"[n % 4], mfc="none", color=f"C{n}", label=fr"$\delta = {d:g}$")
-    for ax in axes:
-        ax.set_xlabel(r"$\eta$")
-    figure_legend(fig, axes)
-    axes[0].axhspan(1 - SOLVER_AGREEMENT, 1 + SOLVER_AGREEMENT, color="0.9")
-    axes[0].set(ylabel="solver / simulation", title="exact tail: solver against converged runs")
-    axes[1].axhline(1, color="k", lw=0.5)
-    axes[1].set(ylabel="|formula| / solver", title="e:diatomicamp against the exact tail")
-    path = save(fig, "diatomic_nanopteron")
+    groups = [(fr"$\delta = {d:g}$", [r for r in results if r["config"]["delta"] == d]) for d in grid["delta"]]
+    path = validation_figure(groups, lambda r: abs(r["predicted_amplitude"]), "|formula|", "diatomic_nanopteron")
     solved = [r for r in results if r["solver_resolved"]]
     q = [abs(r["predicted_amplitude"]) / r["solver_raw_amplitude_v"] for r in solved]
     text = [agreement_text(f"The validation set ($\\delta = {VALIDATION['delta']:g}$, $\\epsilon = {VALIDATION['eps']:g}$, "

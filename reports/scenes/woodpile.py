@@ -10,7 +10,7 @@ from .. import latex
 from ..registry import FIGURE_RUN, WOODPILE
 from ..sweep import Job
 from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, figure_legend, finish_panels, panels,
-                   plan_note, save, scene, solver_agreement, spread)
+                   plan_note, save, scene, solver_agreement, spread, validation_figure)
 
 
 @scene("woodpile-derivation", "s:woodpile", "woodpile", "every step of the woodpile derivation, printed by SymPy")
@@ -249,30 +249,16 @@ def _formula_failure(rows: list[dict]) -> str:
 def woodpile_nanopteron(quick: bool, results: list[dict]) -> Output:
     sizes = [len(woodpile_jobs(g, quick)) for g in WOODPILE_GRIDS]
     parts = np.split(np.arange(len(results)), np.cumsum(sizes)[:-1])
-    fig, axes = plt.subplots(1, 2, figsize=(11, 3.4), layout="constrained")
-    text, facts = [], {}
-    for n, (g, idx) in enumerate(zip(WOODPILE_GRIDS, parts)):
+    text, facts, groups = [], {}, []
+    for g, idx in zip(WOODPILE_GRIDS, parts):
         rows = [results[i] for i in idx]
         a = solver_agreement(rows)
-        both = [r for r in rows if r["converged"] and r["solver_resolved"]]
-        axes[0].plot([r["config"]["eta"] for r in both], a["ratios"], "o" if n == 0 else "s", mfc="none",
-                     label=f"k = {g.k:g}")
-        solved = [r for r in rows if r["solver_resolved"]]
-        axes[1].semilogy([r["config"]["eta"] for r in solved],
-                         [r["predicted_measured"] / r["solver_raw_amplitude_v"] for r in solved],
-                         "o" if n == 0 else "s", mfc="none", label=f"k = {g.k:g}")
+        groups.append((f"k = {g.k:g}", rows))
         text.append(agreement_text(_grid_caption(g), a))
         text.append(f"Formula (e:woodpile\\_sn, at the measured speed) / solver at $k = {g.k:g}$: {_formula_failure(rows)}.")
         facts[g.name] = {"points": a["points"], "within": a["within"],
                          "ratio_range": [min(a["ratios"]), max(a["ratios"])] if a["ratios"] else None}
-    for ax in axes:
-        ax.set_xlabel(r"$\eta$")
-    figure_legend(fig, axes)
-    axes[0].axhspan(1 - SOLVER_AGREEMENT, 1 + SOLVER_AGREEMENT, color="0.9")
-    axes[0].set(ylabel="solver / simulation", title="exact tail: solver against converged runs")
-    axes[1].axhline(1, color="k", lw=0.5)
-    axes[1].set(ylabel="formula / solver", title="e:woodpile_sn against the exact tail")
-    path = save(fig, "woodpile_nanopteron")
+    path = validation_figure(groups, lambda r: r["predicted_measured"], "formula", "woodpile_nanopteron")
     cap = ("(F:Woodpile) Left: the nanopteron solver's one-sided tail at each converged run's measured speed over "
            f"the run's tail (shaded: $\\pm {100 * SOLVER_AGREEMENT:g}\\%$); right: the formula at the same speed over "
            "the solver's tail, at every point the solver resolves.")
