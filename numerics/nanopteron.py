@@ -165,6 +165,7 @@ class Collocation:
         self.partner = mirror[self.rep]
         self.level = self._level_vector()
         self.lu = None  # the last Newton matrix factorised on this grid (newton sets it)
+        self._cached_blocks: tuple[np.ndarray, list[np.ndarray]] | None = None
 
     def _level_vector(self) -> np.ndarray:
         """The combination of equations that vanishes identically (left null vector at kappa = 0)."""
@@ -192,29 +193,43 @@ class Collocation:
         eh = np.einsum("ijk,jk->ik", self.A, yh) + np.einsum("ifk,fk->ik", self.B, gh)
         return np.fft.irfft(eh, n=N, axis=-1)
 
+    def _blocks(self) -> tuple[np.ndarray, list[np.ndarray]]:
+        """The Newton matrix's parts that do not change with the wave, built once per grid: the linear
+        symbol's block and, per force, its symbol's block over the columns of its strain (a column
+        sums an orbit's two points, whose strains are equal on a symmetric wave)."""
+        if self._cached_blocks is None:
+            N = self.grid.N
+            ri, rl = np.divmod(self.rep, N)
+            keep = self.partner != self.rep
+            linear = np.zeros((self.rep.size, self.rep.size))
+            forces = [np.zeros_like(linear) for _ in self.system.forces]
+            for cols, mask in ((self.rep, None), (self.partner, keep)):
+                cj, cl = np.divmod(cols, N)
+                idx = (rl[:, None] - cl[None, :]) % N
+                on = np.ones(cols.size, bool) if mask is None else mask
+                linear += self.a[ri[:, None], cj[None, :], idx] * on[None, :]
+                for f, (j, _) in enumerate(self.system.forces):
+                    sel = (cj == j) & on
+                    forces[f][:, sel] += self.b[ri[:, None], f, idx[:, sel]]
+            self._cached_blocks = (linear, forces)
+        return self._cached_blocks
+
     def matrix(self, y: np.ndarray, weight: np.ndarray) -> np.ndarray:
         """The bordered Newton matrix on the symmetric strains: the rows and columns of the orbit
-        representatives (a column sums the orbit's two points), the identically vanishing
-        combination of equations as an extra column, the far-field level ``weight`` as an extra row."""
-        N = self.grid.N
-        ri, rl = np.divmod(self.rep, N)
-        distinct = self.partner != self.rep
+        representatives, the identically vanishing combination of equations as an extra column, the
+        far-field level ``weight`` as an extra row."""
+        linear, forces = self._blocks()
         m = self.rep.size
-        J = np.zeros((m + 1, m + 1))
-        for cols, keep in ((self.rep, None), (self.partner, distinct)):
-            cj, cl = np.divmod(cols, N)
-            idx = (rl[:, None] - cl[None, :]) % N
-            block = self.a[ri[:, None], cj[None, :], idx]
-            for f, (j, scale) in enumerate(self.system.forces):
-                dfor = scale * np.asarray(self.system.dforce(scale * y[j]), dtype=float)
-                sel = cj == j
-                block[:, sel] += self.b[ri[:, None], f, idx[:, sel]] * dfor[cl[sel]][None, :]
-            if keep is not None:
-                block[:, ~keep] = 0.0
-            J[:m, :m] += block
-        J[:m, m] = self.level[ri] * np.where(distinct, 2.0, 1.0)
+        z = self.fold(y).astype(float)
+        J = np.empty((m + 1, m + 1))
+        J[:m, :m] = linear
+        for block, (_, scale) in zip(forces, self.system.forces):
+            J[:m, :m] += block * (scale * np.asarray(self.system.dforce(scale * z), dtype=float))[None, :]
+        distinct = self.partner != self.rep
+        J[:m, m] = self.level[self.rep // self.grid.N] * np.where(distinct, 2.0, 1.0)
         wfull = np.tile(weight, self.system.size)
         J[m, :m] = wfull[self.rep] + np.where(distinct, wfull[self.partner], 0.0)
+        J[m, m] = 0.0
         return J
 
     def opened(self, y: np.ndarray) -> bool:
@@ -247,12 +262,14 @@ class Solution:
     correction: np.ndarray
 
 
-def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float) -> tuple[np.ndarray, int, float]:
+def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float,
+           lu: tuple | None = None) -> tuple[np.ndarray, int, float]:
     """Newton's method from ``y0`` (made exactly symmetric), bordered, with a backtracking line search
     on the residual's max norm. The matrix is reused while a step still divides the residual by 4
     (chord steps) and refreshed when not. It stops at a relative residual below ``tol``, or where a
     fresh step no longer divides it by 4 below ``ACCEPT`` (the round-off floor). Returns the strains,
-    the steps taken and the relative residual (max norm over the largest force)."""
+    the steps taken and the relative residual (max norm over the largest force). ``lu``: a
+    factorised matrix of a neighbouring problem (the previous domain's) to start with chord steps."""
     y = col.unfold(col.fold(np.asarray(y0, dtype=col.grid.dtype)))
     scale = max(float(np.max(np.abs(col.forces(y)))), 1e-300)
     levels = np.tile(weight, col.system.size)
@@ -265,7 +282,7 @@ def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float) -> 
         return r, e if math.isfinite(e) else math.inf
 
     r, err = error(y)
-    lu, refresh = None, True
+    refresh, col.lu = lu is None, lu
     for it in range(1, MAX_NEWTON + 1):
         if err <= tol:
             return y, it - 1, err
@@ -282,6 +299,9 @@ def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float) -> 
             if err_new < err:
                 break
         else:
+            if not fresh:  # a matrix from another point or grid: factorise this one's and try again
+                refresh = True
+                continue
             if err <= ACCEPT:  # no step lowers the residual: round-off
                 return y, it - 1, err
             raise SolverError(f"Newton's method does not converge (relative residual {err:.1e} after {it - 1} steps)")
@@ -505,13 +525,13 @@ def solve(problem: Problem, precision: str = "double") -> Nanopteron:
     q, start, h, base = layout(problem, precision)
     first = _grid(h, base, dtype)
     y, core, it = continued(problem, first, start, tol)
-    members, last = [], None
+    members, last, previous = [], None, None
     for phase in DOMAIN_PHASES:
         grid = Grid(first.N, (first.L + 2 * np.pi * phase / max(q)) / first.N, dtype)
         col = Collocation(problem.system, grid)
-        try:  # from the previous member, stretched, else from the core again
+        try:  # from the previous member, stretched, with its matrix; else from the core again
             try:
-                y_new, steps, res = newton(col, y, far_window(grid, start), tol)
+                y_new, steps, res = newton(col, y, far_window(grid, start), tol, previous)
                 off_rest(y_new, float(np.max(np.abs(y))))
             except SolverError:
                 y_new, _, steps = continued(problem, grid, start, tol)
@@ -519,7 +539,7 @@ def solve(problem: Problem, precision: str = "double") -> Nanopteron:
         except SolverError as exc:  # a domain near the singular member (its tail unbounded): the next one
             last = exc
             continue
-        y = y_new
+        y, previous = y_new, col.lu
         Z, misfit = tail_phasors(col, y, q, start)
         members.append(Solution(grid, y, steps + it, res, Z, misfit, residual_error(col, y, far_window(grid, start), q, start)))
         it = 0
