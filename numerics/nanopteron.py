@@ -282,13 +282,18 @@ def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float,
         return r, e if math.isfinite(e) else math.inf
 
     r, err = error(y)
+    if not math.isfinite(err):
+        raise SolverError("Newton's method started from a wave that is not finite")
     refresh, col.lu = lu is None, lu
     for it in range(1, MAX_NEWTON + 1):
         if err <= tol:
             return y, it - 1, err
         fresh = refresh or lu is None
         if fresh:
-            lu = col.lu = lu_factor(col.matrix(y, weight))
+            J = col.matrix(y, weight)
+            if not np.all(np.isfinite(J)):
+                raise SolverError("the Newton matrix is not finite (a strain at the contact limit, or a diverged iterate)")
+            lu = col.lu = lu_factor(J, check_finite=False)
         rhs = np.concatenate([col.fold(r).astype(float), [float(levels @ y.reshape(-1).astype(float))]])
         step = col.unfold(lu_solve(lu, -rhs)[:-1].astype(col.grid.dtype))
         for t in LINE_SEARCH:
