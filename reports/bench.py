@@ -522,15 +522,17 @@ def solver_against_runs(quick: bool) -> dict:
     for case in cases(quick):
         ad = chain(case.cfg.chain)
         cfg = replace(case.cfg, **FIGURE_RUN)
+        start = time.perf_counter()  # the whole planned run, every trial of its plan
         run = ad.measure(cfg, progress=False, use_cache=False)
+        run_wall = time.perf_counter() - start
         solved = ad.nanopteron(cfg.delta, cfg.eta, run["speed"], cfg.alpha, cfg.k)
         if not solved["resolved"]:
             solved = ad.nanopteron(cfg.delta, cfg.eta, run["speed"], cfg.alpha, cfg.k, "long")
-        out[case.name] = {"simulation_wall_s": run["wall_s"], "simulation_error": run["error"],
+        out[case.name] = {"simulation_wall_s": run_wall, "simulation_error": run["error"],
                           "simulation_converged": run["converged"], "solver_wall_s": solved["wall_s"],
                           "solver_floor": solved["floor"], "solver_precision": solved["precision"],
                           "relative_difference": abs(solved["raw_amplitude_v"] / run["raw_amplitude_v"] - 1),
-                          "speedup": run["wall_s"] / solved["wall_s"]}
+                          "speedup": run_wall / solved["wall_s"]}
     return out
 
 
