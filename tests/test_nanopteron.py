@@ -199,7 +199,7 @@ def test_contacts_opening_is_refused():
     col = tw.Collocation(problem.system, tw.Grid(128, 0.5))
     y = np.stack([bump(tw._centred(col.grid), 0.0, 3.0)] * 2)
     y[:, 10] = 5.5  # tension past the precompression at one point
-    with pytest.raises(tw.SolverError, match="contacts open"):
+    with pytest.raises(tw.SolverError, match="contacts open"), np.errstate(invalid="ignore"):  # the open bond's force
         tw.newton(col, col.unfold(col.fold(y)), tw.far_window(col.grid, 20.0), 1e-15)
 
 
