@@ -418,13 +418,15 @@ def figure(result: dict) -> list:
         for curve in sorted({series(p) for p in result["points"] if p["case"] == case}):
             pts = [p for p in result["points"] if p["case"] == case and series(p) == curve and p["error"] > 0]
             batched = "batched" in curve
-            style = "D" if batched else ("s--" if curve.endswith("-compiled") else "o-")
+            compiled = curve.endswith("-compiled")
+            style = "D" if batched else ("s--" if compiled else "o-")
             label = f"{curve} (per run)" if batched else curve
             for row, key in enumerate(("force_evals", "wall_s")):
-                if row == 0 and curve.endswith("-compiled"):
+                if row == 0 and compiled:
                     continue  # the numpy curve's points exactly
-                axes[row, j].loglog([p[key] for p in pts], [p["error"] for p in pts], style, label=label, ms=3,
-                                    color=colour[every[curve]])
+                axes[row, j].loglog([p[key] for p in pts], [p["error"] for p in pts], style, label=label,
+                                    ms=5 if batched else 3, color=colour[every[curve]],
+                                    mfc="none" if batched and compiled else None)
         axes[0, j].set(title=case, xlabel="force evaluations")
         axes[1, j].set(xlabel="wall time (s)")
         for ax in axes[:, j]:
