@@ -245,11 +245,13 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
            "their larger time-step error estimate; L: an end run with the state in long double). The paper "
            f"observes $\\eta \\approx {_etas(list(PAPER_ANTIRESONANCES))}$ in every panel of F:Diatomic and says "
            "e:ortho captures every second one. " + _root_pattern(found_by_eps))
-    offsets = [abs(r["solver_eta"] - r["eta"]) for found in results for r in found["roots"] if r["solver_eta"] is not None]
+    located = [r for found in results for r in found["roots"] if r["solver_eta"] is not None]
+    offsets = [abs(r["solver_eta"] - r["eta"]) for r in located]
     missing = sum(r["solver_eta"] is None for found in results for r in found["roots"])
     if offsets:
         cap += (f" Solver: the nanopteron solver's zero in each bracket, its tail at the ends' measured speeds "
-                f"interpolated; it lies within {max(offsets):.4f} of the measured midpoint "
+                f"interpolated; it lies within {max(offsets):.4f} of the measured midpoint, whose half widths are "
+                f"{min(r['uncertainty'] for r in located):.4f} to {max(r['uncertainty'] for r in located):.4f} "
                 f"({sum(o <= 0.002 for o in offsets)} of {len(offsets)} within 0.002)"
                 + (f", and changes sign in {len(offsets)} of {len(offsets) + missing} brackets." if missing else "."))
     return Output("\\section{Anti-resonances}\n" + latex.table(
