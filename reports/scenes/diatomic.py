@@ -350,8 +350,8 @@ def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
     if q:
         text.append(f"The formula (e:diatomicamp, nominal $\\epsilon$) over the solver's exact tail: {spread(q)} over "
                     f"{len(q)} points, {sum(abs(v - 1) <= 0.1 for v in q)} within 10\\%, "
-                    f"{sum(0.5 <= v <= 2 for v in q)} within a factor 2 (it vanishes at e:ortho's zeros, not at the "
-                    "solver's: see the anti-resonance table).")
+                    f"{sum(0.5 <= v <= 2 for v in q)} within a factor 2 (the formula vanishes at the zeros of its "
+                    "interference factor; the anti-resonance table sets them beside the measured and the solver's).")
     cap = ("(F:Diatomic) Left: the nanopteron solver's one-sided tail at each converged run's measured speed over the "
            f"run's tail (shaded: $\\pm {100 * SOLVER_AGREEMENT:g}\\%$); right: $|$e:diatomicamp$|$ at nominal "
            "$\\epsilon$ over the solver's tail.")
