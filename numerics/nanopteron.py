@@ -475,12 +475,12 @@ class Nanopteron:
     precision: str
 
 
-def _grid(h: float, length: float, dtype) -> Grid:
+def grid_for(h: float, length: float, dtype) -> Grid:
     N = int(math.ceil(length / h / 2)) * 2
     return Grid(N, length / N, dtype)
 
 
-def _centred(grid: Grid) -> np.ndarray:
+def centred(grid: Grid) -> np.ndarray:
     x = grid.x.astype(float)
     return np.where(x > grid.L / 2, x - grid.L, x)
 
@@ -488,7 +488,7 @@ def _centred(grid: Grid) -> np.ndarray:
 def _resample(sol: Solution, grid: Grid) -> np.ndarray:
     """``sol``'s strains on another grid: trigonometric interpolation at each point's nearest image
     of the origin, zero past the old domain's half (where the core has decayed)."""
-    old, x = sol.grid, _centred(grid)
+    old, x = sol.grid, centred(grid)
     coef = np.fft.rfft(sol.y.astype(float), axis=-1) / old.N
     weight = np.full(coef.shape[-1], 2.0)
     weight[0] = 1.0
@@ -528,7 +528,7 @@ def solve(problem: Problem, precision: str = "double") -> Nanopteron:
     dtype = np.longdouble if precision == "long" else np.float64
     tol = NEWTON_TOL * float(np.finfo(dtype).eps)
     q, start, h, base = layout(problem, precision)
-    first = _grid(h, base, dtype)
+    first = grid_for(h, base, dtype)
     y, core, it = continued(problem, first, start, tol)
     members, last, previous = [], None, None
     for phase in DOMAIN_PHASES:
@@ -591,7 +591,7 @@ def continued(problem: Problem, grid: Grid, start: float, tol: float) -> tuple[n
                 grids.append(Grid(grid.N, grid.h * q_end / max(q), grid.dtype))
             first = problem.at(float(path[0])) if path[0] != problem.eta else problem
             core = effective_core(first, first.loaded_speed(), grids[0], min(start, 0.3 * grids[0].L), tol)
-            y, total = _lift(problem, Collocation(systems[0], grids[0]), core.y), core.iterations
+            y, total = lift_core(problem, Collocation(systems[0], grids[0]), core.y), core.iterations
             size = float(np.max(np.abs(y)))
             for system, g in zip(systems, grids):
                 y, it, _ = newton(Collocation(system, g), y, far_window(g, min(start, 0.3 * g.L)), tol)
@@ -615,7 +615,7 @@ def effective_core(problem: Problem, speed: float, grid: Grid, start: float, tol
     problem's ``guess`` (the KdV leading order) at ``speed``, else by continuation in the speed from
     nearer the sound speed, where the KdV wave is closer to the exact one (``CORE_STEPS``)."""
     weight = far_window(grid, start)
-    x = _centred(grid)
+    x = centred(grid)
     sound = same_decay(problem.effective, SOUND_DECAY, speed)
     last: SolverError | None = None
     for steps in CORE_STEPS:
@@ -634,7 +634,7 @@ def effective_core(problem: Problem, speed: float, grid: Grid, start: float, tol
     raise SolverError(f"no eta = 0 solitary wave at speed {speed:.6g}: {last}")
 
 
-def _lift(problem: Problem, col: Collocation, core: np.ndarray) -> np.ndarray:
+def lift_core(problem: Problem, col: Collocation, core: np.ndarray) -> np.ndarray:
     """The finite-eta strains of the eta = 0 wave on ``col``'s grid."""
     k = col.grid.kappa.astype(float)
     G = np.asarray(np.broadcast_to(problem.lift(k), (col.system.size, k.size)))
@@ -646,7 +646,7 @@ def profile_table(sol: Nanopteron) -> tuple[str, np.ndarray]:
     strain of the symmetric member whose tail is smallest (its far field holds that member's
     two-sided tail) and the eta = 0 core's heavy strain on the same grid."""
     member = min(sol.members, key=lambda m: float(np.max(np.abs(m.Z))) if m.Z.size else 0.0)
-    x = _centred(member.grid)
+    x = centred(member.grid)
     order = np.argsort(x)
     core = _resample(sol.core, member.grid)[0]
     cols = [x] + [row.astype(float) for row in member.y] + [core]

@@ -16,7 +16,7 @@ from dataclasses import replace
 import numpy as np
 
 from nanoptera.derive.numeric import travelling_wave
-from nanoptera.numerics import nanopteron as tw
+from nanoptera.numerics import asymptotics, nanopteron as tw
 from nanoptera.numerics.control import MAX_REFINEMENTS, MAX_SITES, Measured, Profiles, RunController
 from nanoptera.numerics.measure import MIN_SEGMENT, TailBranch, smallest_domain, tail_segment
 from nanoptera.numerics.simulate import Footprint, SimulationConfig, footprint
@@ -36,6 +36,15 @@ LIMITS: dict[str, tuple[float, float]] = {"alpha": (1.0, ALPHA_MAX), "delta": SC
 SMALL = 1.0  # eps and eta are the asymptotics' small parameters: at 1 or above they are not small
 MIN_EXPONENT = 1.0  # the tail exp(-exponent) is exponentially small only for an exponent well above 1
 UNDERFLOW_EXPONENT = 745.0  # exp(-745) is below the smallest double: the predicted tail underflows to 0
+
+
+# the predictions on the exact core every measured run carries (Chain.exact_check): key -> corrections
+EXACT_VARIANTS = {
+    "exact_amplitude_v": asymptotics.Corrections(),
+    "exact_without_loaded_speed": asymptotics.Corrections(loaded_speed=False),
+    "exact_without_matched_wavenumber": asymptotics.Corrections(matched_wavenumber=False),
+    "exact_without_both": asymptotics.Corrections(loaded_speed=False, matched_wavenumber=False),
+}
 
 
 class Chain(ABC):
@@ -196,7 +205,22 @@ class Chain(ABC):
         prof, branch = self.profiles(cfg), self.branch(cfg)
         m = RunController(prof, branch, progress).run(cfg)
         out = m.summary() | {"config": cfg.key(), "c_eps": prof.c} | self.compare(cfg, m, branch)
-        return out | self.solver_check(cfg, m.pulse.speed, out) | {"warnings": contact_warnings(m)}
+        return (out | self.solver_check(cfg, m.pulse.speed, out) | self.exact_check(cfg, m.pulse.speed)
+                | {"warnings": contact_warnings(m)})
+
+    def exact_check(self, cfg: SimulationConfig, speed: float) -> dict:
+        """The prediction on the exact core (:meth:`predict_exact`) at the run's measured speed, with
+        every combination of its finite-eta corrections (``exact_amplitude_v``: both on;
+        ``exact_without_...``), so a report can show what each buys. A variant that cannot be
+        computed is None, with its reason in ``exact_errors`` (e.g. without the loaded speed, the
+        eta = 0 core at a speed below its sound speed does not exist)."""
+        out, errors = {}, {}
+        for name, corrections in EXACT_VARIANTS.items():
+            try:
+                out[name] = self.predict_exact(cfg, speed, corrections)["amplitude"]
+            except ValueError as exc:  # SolverError, or no formula wavenumber to switch the matching off
+                out[name], errors[name] = None, str(exc)
+        return out | {"exact_errors": errors}
 
     def solver_check(self, cfg: SimulationConfig, speed: float, measured: dict) -> dict:
         """The nanopteron solver at the run's measured speed, next to its measured tail: the second
@@ -213,6 +237,28 @@ class Chain(ABC):
         return {"solver_error": None, **{f"solver_{k}": solved[k] for k in keys},
                 "solver_ratio": solved["raw_amplitude_v"] / measured["raw_amplitude_v"] if both else None}
 
+
+    def predict_exact(self, cfg: SimulationConfig, c: float | None = None,
+                      corrections: asymptotics.Corrections = asymptotics.Corrections(),
+                      precision: str = "double") -> dict:
+        """The tail predicted on the exact eta = 0 core (numerics.asymptotics): the Stokes jump as the
+        resonant residue of the response the core drives, at speed ``c`` (default ``c_eps``), with the
+        finite-eta ``corrections`` switched as given. The keys of :meth:`predict` that it computes
+        (``c``, ``wavenumber``, ``frequency``, ``amplitude``), the core's speed, the formula's wavenumber, every resonance's tail, and which corrections were on."""
+        speed = self.speed(cfg.delta, cfg.eps, cfg.alpha) if c is None else c
+        try:
+            q_formula = self.branch(cfg)(speed)[0]
+        except ValueError:  # the formula's wavenumber lies past the branch search: needed only without matching
+            q_formula = None
+        problem = self.travelling_wave(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, precision)
+        tails = asymptotics.stokes_tails(problem, corrections, q_formula, precision)
+        main = max(tails, key=lambda t: t.amplitude)
+        return {"c": speed, "wavenumber": main.q, "frequency": speed * main.q, "amplitude": main.amplitude,
+                "core": "exact", "core_speed": main.core_speed,
+                "wavenumber_formula": q_formula, "transform_wavenumber": main.transform_q,
+                "tails": [{"wavenumber": t.q, "amplitude": t.amplitude} for t in tails],
+                "corrections": {"loaded_speed": corrections.loaded_speed,
+                                "matched_wavenumber": corrections.matched_wavenumber}}
 
     def speed(self, delta: float, eps: float, alpha: float | None = None) -> float:
         """The speed that eps stands for: ``c_eps`` (1:u00, e:leading), generated."""

@@ -18,6 +18,8 @@ import warnings as pywarnings
 import numpy as np
 
 from nanoptera.numerics import compiled
+from nanoptera.numerics.asymptotics import Corrections
+from nanoptera.numerics.nanopteron import SolverError
 from nanoptera.numerics.integrators import SCHEMES, SPLITTINGS
 from nanoptera.numerics.control import PLANNED_START
 from nanoptera.numerics.simulate import PRECISIONS
@@ -26,6 +28,10 @@ from . import cache, registry
 from .output import emit
 from .registry import FIGURE_RUN
 from .sweep import MissingExtra
+
+
+# --without's names for the finite-eta corrections of --core exact (numerics.asymptotics.Corrections)
+CORRECTIONS = {"loaded-speed": "loaded_speed", "matched-wavenumber": "matched_wavenumber"}
 
 
 class CliError(Exception):
@@ -103,6 +109,11 @@ def build_parser() -> Parser:
     p.add_argument("chain", choices=list(registry.CHAINS))
     _wave_args(p)
     p.add_argument("--two-sided", action="store_true", help="symmetric two-sided nanopteron (half amplitude)")
+    p.add_argument("--core", choices=("kdv", "exact"), default="kdv",
+                   help="kdv (default): the published formula on the KdV leading order; exact: the Stokes jump "
+                        "on the exact eta = 0 core (numerics.asymptotics)")
+    p.add_argument("--without", choices=CORRECTIONS, action="append", default=[],
+                   help="with --core exact: switch a finite-eta correction off (repeatable)")
 
     s = sub.add_parser("simulate", help="simulate, measure the tail and compare with the prediction")
     s.add_argument("chain", choices=list(registry.CHAINS))
@@ -210,14 +221,29 @@ def run(args: argparse.Namespace) -> int:
     if args.command == "predict":
         if args.two_sided and "two-sided" not in chain.commands:
             raise CliError(f"--two-sided: the {chain.name} asymptotics are one-sided")
-        options = {"two_sided": True} if args.two_sided else {}
         cfg = chain.config(args.delta, args.eps, args.eta, args.alpha, args.k)
-        emit(chain.predict(cfg, **options), args.json, chain.assumptions(cfg))
+        emit(prediction(chain, cfg, args), args.json, chain.assumptions(cfg))
         return 0
     cfg = simulation(chain, args)
     out = chain.measure(cfg, progress=True, use_cache=not args.no_cache)
     emit(out | chain.extras(cfg), args.json, chain.assumptions(cfg))
     return 0
+
+
+def prediction(chain, cfg, args: argparse.Namespace) -> dict:
+    """``nanoptera predict``: the published formula (``--core kdv``) or the Stokes jump on the exact
+    core with the corrections not named in ``--without``."""
+    if args.core == "kdv":
+        if args.without:
+            raise CliError("--without switches corrections of --core exact; the published formula has none")
+        return chain.predict(cfg, **({"two_sided": True} if args.two_sided else {}))
+    if args.two_sided:
+        raise CliError("--two-sided: --core exact predicts the one-sided tail")
+    off = {CORRECTIONS[name]: False for name in args.without}
+    try:
+        return chain.predict_exact(cfg, corrections=Corrections(**off))
+    except SolverError as exc:
+        raise CliError(f"--core exact: {exc}") from None
 
 
 def antiresonances(chain, args: argparse.Namespace) -> int:

@@ -1,5 +1,5 @@
-"""Fuzz of the command line (hypothesis): every numeric option of ``predict``, ``simulate`` and
-``nanopteron`` on both chains, drawn from valid values, edges (0, negatives, 1e308, NaN, inf, the limits) and strings.
+"""Fuzz of the command line (hypothesis): every numeric option of ``predict`` (with ``--core
+kdv`` and ``--core exact``), ``simulate`` and ``nanopteron`` on both chains, drawn from valid values, edges (0, negatives, 1e308, NaN, inf, the limits) and strings.
 Whatever is drawn, the command ends with exit status 0 and strict JSON (RFC 8259: no NaN, no
 Infinity) or with exit status 2 and exactly one line on stderr; never a traceback, never a hang.
 
@@ -56,15 +56,18 @@ def _alarm(signum, frame):
 def argv(draw, command: str) -> list[str]:
     """One command line: each option valid, except a few drawn from anything (or left out)."""
     chain = draw(st.sampled_from(["woodpile", "diatomic"]))
-    options = {"predict": PREDICT, "simulate": SIMULATE, "nanopteron": NANOPTERON}[command][chain]
+    options = {"predict": PREDICT, "exact": PREDICT, "simulate": SIMULATE, "nanopteron": NANOPTERON}[command][chain]
     wild = draw(st.sets(st.sampled_from(sorted(options)), max_size=3))
-    args = [command, chain]
+    args = ["predict", chain, "--core", "exact"] if command == "exact" else [command, chain]
     for name in draw(st.permutations(sorted(options))):
         value = draw(st.one_of(st.none(), ANY) if name in wild else st.sampled_from(options[name]))
         if value is not None:
             args += [f"--{name}", value]
     if command == "simulate":
         args += ["--kernel", "numpy", "--no-cache"]  # no numba compile in an example; nothing written to the cache
+    if command == "exact":  # each correction switched off or not; --two-sided refused
+        args += draw(st.sampled_from([[], ["--without", "loaded-speed"], ["--without", "matched-wavenumber"],
+                                      ["--two-sided"]]))
     return args + draw(st.sampled_from([["--json"], ["--json", "--two-sided"]] if command == "predict" else [["--json"]]))
 
 
@@ -104,6 +107,12 @@ FUZZ = dict(database=None, suppress_health_check=[HealthCheck.function_scoped_fi
 @settings(max_examples=300, deadline=timedelta(seconds=5), **FUZZ)
 @given(args=argv("predict"))
 def test_predict_fuzz(args, capsys):
+    check(args, capsys)
+
+
+@settings(max_examples=40, deadline=timedelta(seconds=20), **FUZZ)
+@given(args=argv("exact"))
+def test_predict_exact_core_fuzz(args, capsys):
     check(args, capsys)
 
 

@@ -66,7 +66,7 @@ def test_newton_matrix_is_the_residuals_derivative(name):
     ad = chain(name)
     problem = ad.travelling_wave(d, eta, 2.0 if name == "diatomic" else 9.0, a)
     col = tw.Collocation(problem.system, tw.Grid(64, 0.5))
-    y = col.unfold(col.fold(np.stack([bump(tw._centred(col.grid), 0.0, 3.0)] * 2)))
+    y = col.unfold(col.fold(np.stack([bump(tw.centred(col.grid), 0.0, 3.0)] * 2)))
     J = col.matrix(y, tw.far_window(col.grid, 10.0))[:-1, :-1]
     z = col.fold(y)
     fd = np.stack([(col.fold(col.residual(col.unfold(z + e))) - col.fold(col.residual(col.unfold(z - e)))) / 2e-6
@@ -79,7 +79,7 @@ def test_residual_is_mirror_symmetric():
     so that Newton's method on the orbit representatives solves every equation."""
     problem = DIA.travelling_wave(5.0, 0.3, 2.6)
     col = tw.Collocation(problem.system, tw.Grid(128, 0.5))
-    y = col.unfold(col.fold(np.stack([bump(tw._centred(col.grid), 0.0, 3.0), bump(tw._centred(col.grid), 0.5, 2.0)])))
+    y = col.unfold(col.fold(np.stack([bump(tw.centred(col.grid), 0.0, 3.0), bump(tw.centred(col.grid), 0.5, 2.0)])))
     r = col.residual(y)
     assert np.max(np.abs(col.unfold(col.fold(r)) - r)) < 1e-13 * np.max(np.abs(r))
 
@@ -99,9 +99,9 @@ def test_eta0_core_converges_to_kdv_at_second_order(name, alpha):
         problem = ad.travelling_wave(d, 0.1, c, alpha)
         lam = tw.core_decay(problem.effective(c))
         start = 1.15 * np.log(1e16) / lam
-        grid = tw._grid(0.25, 3 * start, np.float64)  # a far field as long as the core
+        grid = tw.grid_for(0.25, 3 * start, np.float64)  # a far field as long as the core
         core = tw.effective_core(problem, c, grid, start, 1e-15)
-        kdv = f.kdv(tw._centred(grid), alpha or 1.5, d, e)
+        kdv = f.kdv(tw.centred(grid), alpha or 1.5, d, e)
         errors.append(np.max(np.abs(core.y[0] - kdv)) / np.max(np.abs(kdv)))
     slope = np.polyfit(np.log(eps), np.log(errors), 1)[0]
     assert abs(slope - 2) < 0.25, (errors, slope)
@@ -197,7 +197,7 @@ def test_contacts_opening_is_refused():
     numerics.chains.contact) is refused in one line, not solved with a force law it does not have."""
     problem = DIA.travelling_wave(5.0, 0.3, 2.6)
     col = tw.Collocation(problem.system, tw.Grid(128, 0.5))
-    y = np.stack([bump(tw._centred(col.grid), 0.0, 3.0)] * 2)
+    y = np.stack([bump(tw.centred(col.grid), 0.0, 3.0)] * 2)
     y[:, 10] = 5.5  # tension past the precompression at one point
     with pytest.raises(tw.SolverError, match="contacts open"), np.errstate(invalid="ignore"):  # the open bond's force
         tw.newton(col, col.unfold(col.fold(y)), tw.far_window(col.grid, 20.0), 1e-15)

@@ -310,3 +310,98 @@ def validation_figure(groups: list[tuple[str, list[dict]]], formula: Callable[[d
     axes[1].axhline(1, color="k", lw=0.5)
     axes[1].set(ylabel=f"{formula_name} / solver", title="the formula against the exact tail")
     return save(fig, stem)
+
+
+PREDICTION_TARGET = 0.10  # the exact-core prediction's target against the solver's tail (10%)
+EXACT_ETA_MAX = 0.25  # the target holds for eta up to 0.25 (the asymptotics' small parameter)
+# the predictions set beside the solver's tail: label -> the run's key (every run carries them,
+# reports.adapter.EXACT_VARIANTS), the published formula at the measured speed first
+EXACT_COLUMNS = {"exact core, no finite-$\\eta$ correction": "exact_without_both",
+                 "+ mass-loaded speed": "exact_without_matched_wavenumber",
+                 "+ matched wavenumber": "exact_without_loaded_speed",
+                 "+ both (the corrected prediction)": "exact_amplitude_v"}
+EXACT_MEASURES = ("solver_raw_amplitude_v", "solver_resolved", "exact_errors", *EXACT_COLUMNS.values())
+
+
+def exact_rows(results: list[dict], eta_max: float | None = EXACT_ETA_MAX) -> list[dict]:
+    """The runs whose tail the solver resolved, at ``eta <= eta_max``."""
+    return [r for r in results if r["solver_resolved"] and (eta_max is None or r["config"]["eta"] <= eta_max)]
+
+
+def over_solver(rows: list[dict], key: str) -> list[float]:
+    """``key``'s prediction over the solver's tail, where that prediction exists."""
+    return [r[key] / r["solver_raw_amplitude_v"] for r in rows if r[key] is not None]
+
+
+def prediction_row(label: str, ratios: list[float]) -> list[str]:
+    """A table row: prediction / solver's range, median |ratio - 1|, and how many within the target."""
+    dev = [abs(q - 1) for q in ratios]
+    return [label, spread(ratios), latex.number(float(np.median(dev)), 2) if dev else "--",
+            f"{sum(d <= PREDICTION_TARGET for d in dev)} of {len(dev)}"]
+
+
+def exact_core_table(groups: list[tuple[str, list[dict]]], formula: Callable[[dict], float], formula_name: str,
+                     eta_max: float | None = EXACT_ETA_MAX) -> str:
+    """What each correction buys: per group of runs (resolved by the solver, ``eta <= eta_max``)
+    the published formula, the exact-core prediction with each combination of corrections, and the
+    converged simulations, each over the solver's tail."""
+    rows = []
+    for label, runs in groups:
+        chosen = exact_rows(runs, eta_max)
+        rows.append([f"\\textit{{{label}}}", "", "", ""])
+        rows.append(prediction_row(formula_name, [formula(r) / r["solver_raw_amplitude_v"] for r in chosen]))
+        rows += [prediction_row(name, over_solver(chosen, key)) for name, key in EXACT_COLUMNS.items()]
+        rows.append(prediction_row("converged simulation", [r["raw_amplitude_v"] / r["solver_raw_amplitude_v"]
+                                                            for r in chosen if r["converged"]]))
+    where = "" if eta_max is None else f" with $\\eta \\le {eta_max:g}$"
+    cap = (f"Predictions over the solver's exact tail at every point it resolves{where}: "
+           "range, median deviation, and how many are within "
+           f"{100 * PREDICTION_TARGET:g}\\%. The exact core is the $\\eta = 0$ solitary wave solved directly; the "
+           "mass-loaded speed puts it at the speed of the $\\eta = 0$ wave as wide as the finite-$\\eta$ one, the "
+           "matched wavenumber takes the residue at the crossing of $\\omega = c q$ with the optical branch. A "
+           "prediction that does not exist at a point (the $\\eta = 0$ core at a speed below its sound speed) is "
+           "left out of its row.")
+    return latex.table(["prediction", "/ solver", "median $|\\cdot - 1|$", f"within {100 * PREDICTION_TARGET:g}\\%"],
+                       rows, cap, "lrrr")
+
+
+def misses_text(groups: list[tuple[str, list[dict]]], eta_max: float | None = EXACT_ETA_MAX) -> str:
+    """Where the corrected prediction misses the target, in numbers: how many points, how far, and
+    the solver's tails there against those where it holds (the misses' tails are the large ones)."""
+    text = []
+    for label, runs in groups:
+        chosen = [r for r in exact_rows(runs, eta_max) if r["exact_amplitude_v"] is not None]
+        miss = [r for r in chosen if abs(r["exact_amplitude_v"] / r["solver_raw_amplitude_v"] - 1) > PREDICTION_TARGET]
+        hit = [r for r in chosen if r not in miss]
+        if not chosen:
+            text.append(f"{label}: no point resolved by the solver.")
+            continue
+        if not miss:
+            text.append(f"{label}: the corrected prediction is within {100 * PREDICTION_TARGET:g}\\% at all {len(chosen)} points.")
+            continue
+        text.append(f"{label}: {len(miss)} of {len(chosen)} points miss {100 * PREDICTION_TARGET:g}\\%, by a factor "
+                    f"{spread([r['exact_amplitude_v'] / r['solver_raw_amplitude_v'] for r in miss])}; their solver tails are "
+                    f"{spread([r['solver_raw_amplitude_v'] for r in miss])}, against "
+                    f"{spread([r['solver_raw_amplitude_v'] for r in hit])} where it holds, and their $\\eta$ "
+                    f"{spread([r['config']['eta'] for r in miss])}.")
+    return " ".join(text)
+
+
+def exact_core_figure(groups: list[tuple[str, list[dict]]], stem: str) -> Path:
+    """The corrected prediction over the solver's tail against eta (every point the solver resolves,
+    shaded: the target), and the same without each correction."""
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.4), layout="constrained", sharey=True)
+    panels_ = (("exact_amplitude_v", "corrected prediction"), ("exact_without_loaded_speed", "without the loaded speed"),
+               ("exact_without_matched_wavenumber", "without the matched wavenumber"))
+    for ax, (key, title) in zip(axes, panels_):
+        for n, (label, runs) in enumerate(groups):
+            rows = [r for r in exact_rows(runs, None) if r[key] is not None]
+            ax.semilogy([r["config"]["eta"] for r in rows], over_solver(rows, key),
+                        marker="os^v"[n % 4], ls="none", mfc="none", color=f"C{n}", label=label)
+        ax.axhspan(1 - PREDICTION_TARGET, 1 + PREDICTION_TARGET, color="0.85")
+        ax.axvline(EXACT_ETA_MAX, color="k", ls=":", lw=0.8)
+        ax.set(title=title, xlabel=r"$\eta$")
+        ax.xaxis.set_major_locator(MaxNLocator(5))
+    axes[0].set_ylabel("prediction / solver")
+    figure_legend(fig, axes)
+    return save(fig, stem)

@@ -12,9 +12,9 @@ from nanoptera import paper
 from .. import antiresonance, latex
 from ..registry import DIATOMIC, FIGURE_RUN
 from ..sweep import Job, Search, gather
-from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, figure_legend,
-                   finish_panels, panels, plan_note, save, scene, solver_agreement, spread,
-                   validation_figure)
+from .base import (EXACT_MEASURES, QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table,
+                   exact_core_figure, exact_core_table, figure_legend, finish_panels, misses_text, panels, plan_note,
+                   save, scene, solver_agreement, spread, validation_figure)
 
 
 @scene("diatomic-derivation", "s:diatomic", "diatomic", "every step of the diatomic derivation and its far field")
@@ -358,3 +358,23 @@ def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
     a = solver_agreement(chosen)
     return Output("\\section{The exact tail: nanopteron solver}\n" + "\n\n".join(text) + "\n\n" + latex.figure(path, cap),
                   [path], {"validation_points": a["points"], "validation_within": a["within"]})
+
+
+@scene("diatomic-exact-core", "F:Diatomic", "diatomic",
+       "the exact-core residue vs the solver on the F:Diatomic grid: where a linear Stokes jump fails",
+       diatomic_jobs, DIATOMIC_MEASURES + EXACT_MEASURES)
+def diatomic_exact_core(quick: bool, results: list[dict]) -> Output:
+    grid = _diatomic_params(quick)[0]
+    groups = [(f"$\\delta = {d:g}$", [r for r in results if r["config"]["delta"] == d]) for d in grid["delta"]]
+    path = exact_core_figure(groups, "diatomic_exact_core")
+    intro = ("The same residue on the exact $\\eta = 0$ core as for the woodpile. In the diatomic chain the light "
+             "particles' own equation is nonlinear (e:diatomic1): their frequency follows the core's compression, "
+             "so the singulant is not linear in $\\xi$ and the inner problem at its singularity is nonlinear "
+             "(e:Lambda). A residue of the response linearised about the rest state does not hold that, and the "
+             "table shows by how much it misses.")
+    cap = ("(F:Diatomic) The exact-core residue over the solver's tail at every point the solver resolves "
+           "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with both finite-$\\eta$ corrections and without each.")
+    body = ("\\section{The exact core and the diatomic tail}\n" + intro + "\n\n"
+            + exact_core_table(groups, lambda r: abs(r["predicted_amplitude"]), "$|$formula$|$ (e:diatomicamp)", None)
+            + "\n\n" + misses_text(groups, None) + "\n\n" + latex.figure(path, cap))
+    return Output(body, [path], {})

@@ -9,8 +9,9 @@ import numpy as np
 from .. import latex
 from ..registry import FIGURE_RUN, WOODPILE
 from ..sweep import Job
-from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, figure_legend, finish_panels, panels,
-                   plan_note, save, scene, solver_agreement, spread, validation_figure)
+from .base import (EXACT_MEASURES, QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, exact_core_figure,
+                   exact_core_table, figure_legend, finish_panels, misses_text, panels, plan_note, save, scene,
+                   solver_agreement, spread, validation_figure)
 
 
 @scene("woodpile-derivation", "s:woodpile", "woodpile", "every step of the woodpile derivation, printed by SymPy")
@@ -264,3 +265,22 @@ def woodpile_nanopteron(quick: bool, results: list[dict]) -> Output:
            "the solver's tail, at every point the solver resolves.")
     body = "\\section{The exact tail: nanopteron solver}\n" + "\n\n".join(text) + "\n\n" + latex.figure(path, cap)
     return Output(body, [path], facts)
+
+
+@scene("woodpile-exact-core", "F:Woodpile", "woodpile",
+       "exponential asymptotics on the exact core vs the solver, and what each finite-eta correction buys",
+       lambda quick: [j for g in WOODPILE_GRIDS for j in woodpile_jobs(g, quick)], WOODPILE_MEASURES + EXACT_MEASURES)
+def woodpile_exact_core(quick: bool, results: list[dict]) -> Output:
+    sizes = [len(woodpile_jobs(g, quick)) for g in WOODPILE_GRIDS]
+    parts = np.split(np.arange(len(results)), np.cumsum(sizes)[:-1])
+    groups = [(f"$k = {g.k:g}$", [results[i] for i in idx]) for g, idx in zip(WOODPILE_GRIDS, parts)]
+    path = exact_core_figure(groups, "woodpile_exact_core")
+    intro = ("The Stokes jump of 3:Seq is the residue, at the resonance, of the response the core drives "
+             "(numerics.asymptotics): for one light oscillator driven by a core with a simple pole (the formula's model) "
+             "it is e:woodpile\\_sn; here it is built on the exact $\\eta = 0$ solitary wave, at every run's measured speed.")
+    cap = ("(F:Woodpile) The exact-core prediction over the solver's tail at every point the solver resolves "
+           "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with both finite-$\\eta$ corrections and without each.")
+    body = ("\\section{Exponential asymptotics on the exact core}\n" + intro + "\n\n"
+            + exact_core_table(groups, lambda r: r["predicted_measured"], "formula (e:woodpile\\_sn)") + "\n\n"
+            + misses_text(groups) + "\n\n" + latex.figure(path, cap))
+    return Output(body, [path], {})
