@@ -148,7 +148,9 @@ class TravellingWaveFunctions:
     * ``lift[j](kappa, ...)``: ``r_j^ / r^`` at eta = 0 (the finite-eta strains of the eta = 0 wave);
     * ``tail[j](kappa, ...)``: the measured tail signal's symbol per strain (``tail^ = sum_j T_j r_j^``);
     * ``kdv(x, alpha, delta, eps)``: the KdV leading order's heavy strain (1:u0, e:leading);
-    * ``c_eps(alpha, delta, eps)``: the speed eps stands for (1:u00, e:leading).
+    * ``c_eps(alpha, delta, eps)``: the speed eps stands for (1:u00, e:leading);
+    * ``outer``: the outer expansion in eta^2 (:class:`.travelling_wave.OuterSeries`), None where
+      no strain's equation is free of contact forces.
     """
 
     system: AdvanceDelayFunctions
@@ -157,3 +159,16 @@ class TravellingWaveFunctions:
     tail: list
     kdv: Fn
     c_eps: Fn
+    outer: "OuterSeriesFunctions | None"
+
+
+@dataclass(frozen=True)
+class OuterSeriesFunctions:
+    """Generated :class:`.travelling_wave.OuterSeries`: ``system`` (the kept strains, ``linear`` the
+    base symbol), ``coupling`` and ``ratio`` ``(kappa, c, alpha, delta, eta, k)``: the kept strains'
+    symbol is ``base + coupling * sum_m ratio^m``; ``kept``: their indices among the finite-eta strains."""
+
+    system: AdvanceDelayFunctions
+    coupling: Fn
+    ratio: Fn
+    kept: tuple

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 from . import cache
 from .generate import (AdvanceDelayFunctions, AmplitudeFunctions, DiatomicProfiles, Fn, LambdaEstimate,
-                       SingulantFunctions, TravellingWaveFunctions, WoodpileFunctions, function)
+                       OuterSeriesFunctions, SingulantFunctions, TravellingWaveFunctions, WoodpileFunctions, function)
 
 if TYPE_CHECKING:
     from .woodpile import WoodpileDerivation
@@ -211,15 +211,19 @@ def travelling_wave(chain: str) -> TravellingWaveFunctions:
     def build() -> TravellingWaveFunctions:
         from .leading_order import derive_leading_order
         from .models import MODELS, alpha, c, delta, eps, eta, k
-        from .travelling_wave import effective_travelling_wave, kappa, tail_symbol, travelling_wave as system, x
+        from .travelling_wave import (effective_travelling_wave, kappa, outer_series, tail_symbol,
+                                      travelling_wave as system, x)
 
         model = MODELS[chain]()
-        eff = effective_travelling_wave(model)
+        eff, outer = effective_travelling_wave(model), outer_series(model)
         args = (kappa, c, alpha, delta, eta, k)
         return TravellingWaveFunctions(_advance_delay(system(model)), _advance_delay(eff.system),
                                        [function(args, e) for e in eff.lift],
                                        [function(args, e) for e in tail_symbol(model)],
                                        function((x, alpha, delta, eps), eff.kdv),
-                                       function((alpha, delta, eps), derive_leading_order(model).c_eps))
+                                       function((alpha, delta, eps), derive_leading_order(model).c_eps),
+                                       None if outer is None else OuterSeriesFunctions(
+                                           _advance_delay(outer.system), function(args, outer.coupling),
+                                           function(args, outer.ratio), outer.kept))
 
     return cache.cached(f"{chain}-travelling-wave", build)

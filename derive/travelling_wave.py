@@ -25,7 +25,7 @@ from sympy.codegen.cfunctions import expm1, log1p
 from sympy.core.function import AppliedUndef
 
 from .leading_order import derive_leading_order
-from .models import ChainModel, c, delta, n, t, u, v, xi
+from .models import ChainModel, c, delta, eta, n, t, u, v, xi
 
 x = sp.Symbol("x", real=True)
 kappa = sp.Symbol("kappa", real=True)
@@ -303,6 +303,58 @@ def tail_symbol(model: ChainModel) -> tuple[sp.Expr, ...]:
     return tuple(cancel_phases(tail.coeff(r)) for r in rs)
 
 
+@dataclass(frozen=True)
+class OuterSeries:
+    """The finite-eta system with its force-free strains eliminated: their rows are linear (the light
+    particles' equations, 1:gov2), so their strains follow the kept ones through a symbol, and its
+    expansion in eta^2 is the outer expansion of 2:govser1-2:govser2. For the kept strains,
+
+        A(kappa) = base + coupling * sum_{m >= 0} ratio^m,   ratio = O(eta^2),
+
+    summed to all orders it is the exact Schur complement, resonant where ``ratio = 1`` (the tail's
+    wavenumber); truncated after ``M`` terms of the sum it is the outer expansion to ``eta^(2M)``,
+    with no resonance. ``system`` holds the kept strains with ``linear = base`` and the kept rows'
+    forces (which involve kept strains only); ``kept`` their indices in the finite-eta system."""
+
+    system: TravellingWaveSystem
+    coupling: sp.Expr
+    ratio: sp.Expr
+    kept: tuple[int, ...]
+
+
+@lru_cache(maxsize=4)
+def outer_series(model: ChainModel) -> OuterSeries | None:
+    """The outer expansion of the finite-eta system (:class:`OuterSeries`), or None where every
+    strain's equation carries a contact force (the diatomic chain's light particles sit between two
+    contacts, e:diatomic1: their equations are nonlinear and cannot be eliminated)."""
+    tw = travelling_wave(model)
+    free = [i for i in range(len(tw.strains)) if all(e == 0 for e in tw.nonlinear.row(i))]
+    if not free:
+        return None
+    if len(free) != 1 or any(f.strain in free for f in tw.forces):
+        raise ArithmeticError("only one force-free strain that no force involves can be eliminated")
+    (e,) = free
+    kept = tuple(i for i in range(len(tw.strains)) if i != e)
+    eta2 = sp.Symbol("eta2", positive=True)
+    row = (tw.linear.row(e) * eta**2).applyfunc(lambda a: sp.expand(sp.simplify(a)).subs(eta, sp.sqrt(eta2)))
+    if any(sp.degree(a, eta2) > 1 for a in row if a.has(eta2)):
+        raise ArithmeticError("the force-free equation is not linear in eta^2")
+    diag = row[e]
+    e0, e1 = diag.subs(eta2, 0), diag.diff(eta2)
+    back = lambda a: sp.simplify(a.subs(eta2, eta**2))
+    ratio = back(-eta2 * e1 / e0)
+    coupling = sp.Matrix([[back(-tw.linear[i, e] * row[j] / e0) for j in kept] for i in kept])
+    if coupling.shape != (1, 1):
+        raise ArithmeticError("the outer series is written for one kept strain")
+    forces = tuple(Force(kept.index(f.strain), f.scale) for f in tw.forces)
+    used = [col for col in range(len(tw.forces)) if any(tw.nonlinear[i, col] != 0 for i in kept)]
+    system = TravellingWaveSystem(tuple(tw.strains[i] for i in kept), tuple(tw.equations[i] for i in kept),
+                                  tuple(forces[col] for col in used), tw.linear.extract(list(kept), list(kept)),
+                                  tw.nonlinear.extract(list(kept), used), tw.exponent,
+                                  tuple(kept.index(tw.mirror[i]) for i in kept))
+    return OuterSeries(system, coupling[0, 0], ratio, kept)
+
+
 def force_law(exponent: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     """``F(delta - y) - F(delta)`` (written with expm1/log1p, so that it keeps its relative precision
     for a small strain ``y``) and its derivative in ``y``, ``F(z) = z^exponent`` (e:potential)."""
@@ -313,8 +365,14 @@ def force_law(exponent: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
 def derivation_steps(model: ChainModel, lattice_label: str, effective_label: str) -> list[tuple[str, str, sp.Basic]]:
     """The travelling-wave equations as derivation steps: each strain's at finite eta (labelled with
     the lattice equations' ``lattice_label``) and the eta = 0 effective chain's (``effective_label``)."""
-    tw, eff = travelling_wave(model), effective_travelling_wave(model)
+    tw, eff, outer = travelling_wave(model), effective_travelling_wave(model), outer_series(model)
     steps = [(lattice_label, f"travelling wave, strain r{i + 1}(x) (x: bond midpoint - c t)", eq)
              for i, eq in enumerate(tw.equations)]
-    return steps + [(effective_label, "travelling wave at eta = 0: strain r1(x) between heavy neighbours",
-                     eff.system.equations[0])]
+    steps.append((effective_label, "travelling wave at eta = 0: strain r1(x) between heavy neighbours",
+                  eff.system.equations[0]))
+    if outer is not None:
+        m = sp.Symbol("m", integer=True, nonnegative=True)
+        symbol = outer.system.linear[0, 0] + outer.coupling * sp.Sum(outer.ratio**m, (m, 0, sp.oo))
+        steps.append(("2:govser2", "outer expansion: the force-free strain eliminated, symbol of the kept strain "
+                      "(kappa: wavenumber)", symbol))
+    return steps

@@ -19,13 +19,20 @@ would give a residue of its own truncation error). The finite-eta corrections: t
 phase-matched ``q`` (where ``omega = c q`` meets the optical branch) and the core at the mass-loaded
 speed, each switchable (:class:`Corrections`).
 
-What it leaves out: the core's own O(eta^2) correction (u_1 of 2:govser1) and the core's scattering
-of the tail; where the light particles' equation is nonlinear (the diatomic chain, e:diatomic1) the
-inner problem at the singularity is nonlinear too, which a residue on the core does not capture.
+The tail is exponentially sensitive to the core (a 0.1% change in the core's speed moves it by ~15%
+at eta = 0.2), so the core's finite-eta corrections count to all orders: where the light particles'
+equations are linear (the woodpile, 1:gov2) the outer expansion of the light response
+(derive.travelling_wave.OuterSeries) gives the core at every order ``M`` in eta^2 as a system with
+no resonance; the residue is taken on it at successive orders and the series truncated optimally,
+where successive orders differ least (the smallest term, Boyd 1999), that difference its error
+estimate. Where they are not (the diatomic chain, e:diatomic1: each light particle sits between two
+contacts) the core is the eta = 0 wave at the mass-loaded speed, and the residue, linearised about
+the rest state, misses the inner problem at the singularity, which is nonlinear (e:Lambda).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -34,44 +41,110 @@ from . import nanopteron as tw
 DERIVATIVE_STEP = 1e-6  # relative step of the central difference for L'(q): error ~1e-12 relative
 
 
+DERIVATIVE_STEP = 1e-6  # relative step of the central difference for L'(q): error ~1e-12 relative
+MAX_ORDER = 24  # outer orders tried: past the optimal truncation N_opt = |chi| / (2 eta) (e:optimal_result) of
+# the tails the solver resolves (|chi| / eta up to ~40)
+PAST_OPTIMAL = 2  # orders whose differences grow in a row: the series is past its smallest term
+
+
 @dataclass(frozen=True)
 class Corrections:
     """The finite-eta corrections of the prediction, each switchable.
 
-    ``loaded_speed``: the core at the speed of the eta = 0 wave as wide as the finite-eta one (the
-    light masses' loading, ``Problem.loaded_speed``), else at the wave's own speed;
+    ``outer``: the core from the outer expansion in eta^2, optimally truncated (where the chain has
+    one), else the eta = 0 core; ``loaded_speed``: the eta = 0 core at the speed of the eta = 0 wave
+    as wide as the finite-eta one (``Problem.loaded_speed``), else at the wave's own speed;
     ``matched_wavenumber``: the transform at the resonance ``det L(q) = 0``, else at the formula's
     wavenumber (the residue's other factors stay at the resonance)."""
 
+    outer: bool = True
     loaded_speed: bool = True
     matched_wavenumber: bool = True
 
 
 @dataclass(frozen=True)
+class OuterSystem:
+    """The outer expansion (derive.travelling_wave.OuterSeries) with the wave's parameters bound:
+    the kept strains' system at base symbol ``base``, ``coupling`` and ``ratio`` (kappa -> array), and
+    the kept strains' indices among the finite-eta strains."""
+
+    base: tw.AdvanceDelay
+    coupling: tw.Symbol
+    ratio: tw.Symbol
+    kept: tuple[int, ...]
+
+    def truncated(self, order: int) -> tw.AdvanceDelay:
+        """The kept strains' system with the light response summed to ``ratio^order``: the outer
+        expansion to eta^(2 order)."""
+        def linear(kappa: np.ndarray) -> np.ndarray:
+            x = np.asarray(self.ratio(kappa))
+            return np.asarray(self.base.linear(kappa)) + np.asarray(self.coupling(kappa)) * sum(x**m for m in range(order + 1))
+        return replace(self.base, linear=linear)
+
+
+@dataclass(frozen=True)
 class StokesTail:
     """The predicted one-sided tail at one resonant wavenumber: the tail signal's ``amplitude`` and
-    complex ``phasor`` (``Re(phasor e^{i q x})`` behind the core, ``x`` from the core's centre), the
-    wavenumber ``q``, the one the core's transform was taken at (``transform_q``), the core's speed."""
+    complex ``phasor``, the wavenumber ``q`` and the one the core's transform was taken at
+    (``transform_q``), the core's speed, the outer order it was truncated at (None: the eta = 0 core)
+    and the truncation's error estimate (the last two orders' difference; None without the outer
+    expansion)."""
 
     amplitude: float
     phasor: complex
     q: float
     transform_q: float
     core_speed: float
+    order: int | None
+    truncation_error: float | None
 
 
-def core_strains(problem: tw.Problem, speed: float, precision: str = "double") -> tuple[np.ndarray, np.ndarray, float]:
-    """The finite-eta strains of the exact eta = 0 solitary wave at ``speed`` on the solver's grid
-    (centred ``x``, strains (n, N), grid step): Newton as in the solver, lifted by the generated map
-    (``Problem.lift``)."""
+@dataclass(frozen=True)
+class Core:
+    """A core on the solver's grid: centred ``x``, the finite-eta forces' strains ``strains`` (only
+    the strains some force reads are filled), grid step ``h``."""
+
+    x: np.ndarray
+    strains: np.ndarray
+    h: float
+
+
+def solver_grid(problem: tw.Problem, precision: str) -> tuple[tw.Grid, float, float]:
+    """The grid the solver would use for ``problem``'s first domain, its far-field start and the
+    Newton tolerance of ``precision``."""
     dtype = np.longdouble if precision == "long" else np.float64
     _, start, h, length = tw.layout(problem, precision)
-    grid = tw.grid_for(h, length, dtype)
-    x = tw.centred(grid)
-    tol = tw.NEWTON_TOL * float(np.finfo(dtype).eps)
+    return tw.grid_for(h, length, dtype), start, tw.NEWTON_TOL * float(np.finfo(dtype).eps)
+
+
+def eta0_core(problem: tw.Problem, speed: float, precision: str = "double") -> Core:
+    """The exact eta = 0 solitary wave at ``speed`` on the solver's grid, lifted to the finite-eta
+    strains by the generated map (``Problem.lift``)."""
+    grid, start, tol = solver_grid(problem, precision)
     eta0 = tw.effective_core(problem, speed, grid, start, tol).y
-    lifted = tw.lift_core(problem, tw.Collocation(problem.system, grid), eta0)
-    return x, lifted, float(grid.h)
+    return Core(tw.centred(grid), tw.lift_core(problem, tw.Collocation(problem.system, grid), eta0), float(grid.h))
+
+
+def outer_cores(problem: tw.Problem, outer: OuterSystem, precision: str = "double"):
+    """The outer expansion's core at orders 1, 2, ... ``MAX_ORDER`` at the wave's speed (a generator
+    of ``(order, Core)``; order 0, the eta = 0 wave at the wave's own speed, need not exist), each by
+    Newton from the previous order's (the first from the eta = 0 core at the loaded speed). It ends
+    early where Newton's method fails at an order."""
+    grid, start, tol = solver_grid(problem, precision)
+    weight = tw.far_window(grid, start)
+    first = tw.effective_core(problem, problem.loaded_speed(), grid, start, tol).y
+    y = tw.lift_core(problem, tw.Collocation(problem.system, grid), first)[list(outer.kept)]
+    full = np.zeros((problem.system.size, grid.N), dtype=y.dtype)
+    lu = None
+    for order in range(1, MAX_ORDER + 1):
+        col = tw.Collocation(outer.truncated(order), grid)
+        try:
+            y, _, _ = tw.newton(col, y, weight, tol, lu)
+        except tw.SolverError:
+            return
+        lu = col.lu
+        full[list(outer.kept)] = y
+        yield order, Core(tw.centred(grid), full.copy(), float(grid.h))
 
 
 def nonlinear_remainder(system: tw.AdvanceDelay, strains: np.ndarray) -> np.ndarray:
@@ -98,21 +171,50 @@ def resonant_residue(system: tw.AdvanceDelay, tail: tw.Symbol, forcing: np.ndarr
     return complex(2j * (T @ rho) * (left.conj() @ (-B @ forcing)) / (left.conj() @ dL @ rho))
 
 
-def stokes_tails(problem: tw.Problem, corrections: Corrections = Corrections(),
-                 formula_wavenumber: float | None = None, precision: str = "double") -> list[StokesTail]:
+def core_residues(problem: tw.Problem, core: Core, wavenumbers: list[tuple[float, float]]) -> list[complex]:
+    """The residue at each resonance ``q`` of the response ``core`` drives, its transform taken at
+    ``q_t`` (``wavenumbers``: pairs ``(q, q_t)``)."""
+    N = nonlinear_remainder(problem.system, core.strains)
+    x = core.x.astype(float)
+    return [resonant_residue(problem.system, problem.tail, core.h * (N @ np.exp(-1j * qt * x)), q) for q, qt in wavenumbers]
+
+
+def optimal_truncation(orders) -> tuple[int, list[complex], list[float]]:
+    """From ``(order, residues)`` at successive orders: the order where successive orders' residues
+    differ least (summed over the wavenumbers), its residues and that difference per wavenumber.
+    It stops ``PAST_OPTIMAL`` orders after the differences start to grow."""
+    best, previous, last_change, growing = None, None, math.inf, 0
+    for order, values in orders:
+        if previous is not None:
+            diff = [abs(a - b) for a, b in zip(values, previous)]
+            change = sum(diff)
+            if best is None or change < best[3]:
+                best = (order, values, diff, change)
+            growing = growing + 1 if change > last_change else 0
+            last_change = change
+            if growing >= PAST_OPTIMAL:
+                break
+        previous = values
+    if best is None:
+        raise tw.SolverError("the outer expansion gave fewer than two orders: no truncation to choose")
+    return best[0], best[1], best[2]
+
+
+def stokes_tails(problem: tw.Problem, corrections: Corrections = Corrections(), formula_wavenumber: float | None = None,
+                 precision: str = "double", outer: OuterSystem | None = None) -> list[StokesTail]:
     """The predicted one-sided tail at every resonance of ``problem`` (the solver's wavenumbers):
     the residue of the response driven by the core's nonlinear remainder, with the corrections
-    switched as ``corrections`` says (``formula_wavenumber`` is needed where the matched one is off)."""
+    switched as ``corrections`` says (``formula_wavenumber`` is needed where the matched one is off;
+    ``outer``, the chain's outer expansion, where it has one)."""
     if not corrections.matched_wavenumber and formula_wavenumber is None:
         raise ValueError("the formula's wavenumber is needed where the matched wavenumber is switched off")
     system = problem.system
+    qs = tw.tail_wavenumbers(system, tw.WAVENUMBER_REACH)
+    pairs = [(q, q if corrections.matched_wavenumber else float(formula_wavenumber)) for q in qs]
+    if corrections.outer and outer is not None:
+        order, values, errors = optimal_truncation((m, core_residues(problem, core, pairs))
+                                                   for m, core in outer_cores(problem, outer, precision))
+        return [StokesTail(abs(P), P, q, qt, problem.speed, order, err) for (q, qt), P, err in zip(pairs, values, errors)]
     speed = problem.loaded_speed() if corrections.loaded_speed else problem.speed
-    x, strains, h = core_strains(problem, speed, precision)
-    N = nonlinear_remainder(system, strains)
-    out = []
-    for q in tw.tail_wavenumbers(system, tw.WAVENUMBER_REACH):
-        qt = q if corrections.matched_wavenumber else float(formula_wavenumber)
-        forcing = h * (N @ np.exp(-1j * qt * x.astype(float)))
-        phasor = resonant_residue(system, problem.tail, forcing, q)
-        out.append(StokesTail(abs(phasor), phasor, q, qt, speed))
-    return out
+    values = core_residues(problem, eta0_core(problem, speed, precision), pairs)
+    return [StokesTail(abs(P), P, q, qt, speed, None, None) for (q, qt), P in zip(pairs, values)]

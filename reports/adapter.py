@@ -39,11 +39,13 @@ UNDERFLOW_EXPONENT = 745.0  # exp(-745) is below the smallest double: the predic
 
 
 # the predictions on the exact core every measured run carries (Chain.exact_check): key -> corrections
+# (cumulative: the eta = 0 core at the wave's speed, + the loaded speed, + the matched wavenumber,
+# + the outer expansion = every correction)
 EXACT_VARIANTS = {
+    "exact_eta0_core": asymptotics.Corrections(outer=False, loaded_speed=False, matched_wavenumber=False),
+    "exact_loaded_speed": asymptotics.Corrections(outer=False, matched_wavenumber=False),
+    "exact_matched_wavenumber": asymptotics.Corrections(outer=False),
     "exact_amplitude_v": asymptotics.Corrections(),
-    "exact_without_loaded_speed": asymptotics.Corrections(loaded_speed=False),
-    "exact_without_matched_wavenumber": asymptotics.Corrections(matched_wavenumber=False),
-    "exact_without_both": asymptotics.Corrections(loaded_speed=False, matched_wavenumber=False),
 }
 
 
@@ -251,13 +253,17 @@ class Chain(ABC):
         except ValueError:  # the formula's wavenumber lies past the branch search: needed only without matching
             q_formula = None
         problem = self.travelling_wave(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, precision)
-        tails = asymptotics.stokes_tails(problem, corrections, q_formula, precision)
+        outer = self.outer_system(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, precision)
+        tails = asymptotics.stokes_tails(problem, corrections, q_formula, precision, outer)
         main = max(tails, key=lambda t: t.amplitude)
         return {"c": speed, "wavenumber": main.q, "frequency": speed * main.q, "amplitude": main.amplitude,
-                "core": "exact", "core_speed": main.core_speed,
+                "core": "exact", "core_speed": main.core_speed, "outer_order": main.order,
+                "truncation_error": main.truncation_error,
                 "wavenumber_formula": q_formula, "transform_wavenumber": main.transform_q,
-                "tails": [{"wavenumber": t.q, "amplitude": t.amplitude} for t in tails],
-                "corrections": {"loaded_speed": corrections.loaded_speed,
+                "tails": [{"wavenumber": t.q, "amplitude": t.amplitude, "truncation_error": t.truncation_error}
+                          for t in tails],
+                "corrections": {"outer": corrections.outer and outer is not None,
+                                "loaded_speed": corrections.loaded_speed if not (corrections.outer and outer) else None,
                                 "matched_wavenumber": corrections.matched_wavenumber}}
 
     def speed(self, delta: float, eps: float, alpha: float | None = None) -> float:
@@ -279,6 +285,19 @@ class Chain(ABC):
                           eta, lambda s: _bound(f.effective, real(s), ra, rd, real(0), rk),
                           symbols(f.lift), symbols(f.tail),
                           lambda x, s: f.kdv(x, a, delta, _eps_of(f.c_eps, a, delta, s)), speed)
+
+    def outer_system(self, delta: float, eta: float, speed: float, alpha: float | None = None, k: float = 1.0,
+                     precision: str = "double") -> asymptotics.OuterSystem | None:
+        """The chain's outer expansion in eta^2 (derive.travelling_wave.OuterSeries) with the
+        parameters bound, None where the chain has none."""
+        f = travelling_wave(self.name).outer
+        if f is None:
+            return None
+        a = self.alpha or alpha
+        real = np.longdouble if precision == "long" else np.float64
+        symbol = lambda g: (lambda kap: np.broadcast_to(g(kap, speed, a, delta, eta, k), np.shape(kap)))
+        return asymptotics.OuterSystem(_bound(f.system, real(speed), real(a), real(delta), real(eta), real(k)),
+                                       symbol(f.coupling), symbol(f.ratio), tuple(f.kept))
 
     def nanopteron(self, delta: float, eta: float, speed: float, alpha: float | None = None, k: float = 1.0,
                    precision: str = "double", solution: bool = False) -> dict:

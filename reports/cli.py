@@ -31,7 +31,7 @@ from .sweep import MissingExtra
 
 
 # --without's names for the finite-eta corrections of --core exact (numerics.asymptotics.Corrections)
-CORRECTIONS = {"loaded-speed": "loaded_speed", "matched-wavenumber": "matched_wavenumber"}
+CORRECTIONS = {"outer": "outer", "loaded-speed": "loaded_speed", "matched-wavenumber": "matched_wavenumber"}
 
 
 class CliError(Exception):

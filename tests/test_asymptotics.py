@@ -1,6 +1,7 @@
 """Exponential asymptotics on the exact core (numerics/asymptotics.py): the resonant residue against
-an oscillator integrated directly, the prediction against the nanopteron solver's exact tail, the
-corrections' switches, and the command line."""
+an oscillator integrated directly, the generated outer expansion against the system it comes from,
+the prediction against the nanopteron solver's exact tail, the corrections' switches, and the
+command line."""
 from __future__ import annotations
 
 import json
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from nanoptera.derive.numeric import travelling_wave
 from nanoptera.numerics import asymptotics, nanopteron as tw
 from nanoptera.reports.cli import main
 from nanoptera.reports.registry import chain
@@ -39,33 +41,56 @@ def test_residue_is_the_tail_of_the_driven_oscillator():
     assert predicted == pytest.approx(float(np.hypot(r, dr / q)), rel=1e-8)
 
 
+def test_outer_series_sums_to_the_elimination():
+    """The generated outer expansion (derive.travelling_wave.outer_series) against the finite-eta
+    system's own symbol: summed to all orders it is the Schur complement of the force-free strain;
+    at order 0 it is the eta = 0 effective chain's symbol (1:woodpile12)."""
+    f = travelling_wave("woodpile")
+    kap = np.linspace(0.1, 6.0, 7)
+    args = (2.2, 1.5, 10.0, 0.2, 4.0)  # c, alpha, delta, eta, k
+    A = [[np.broadcast_to(g(kap, *args), kap.shape).astype(complex) for g in row] for row in f.system.linear]
+    (keep,), (drop,) = f.outer.kept, [j for j in range(2) if j not in f.outer.kept]
+    schur = A[keep][keep] - A[keep][drop] * A[drop][keep] / A[drop][drop]
+    base = np.broadcast_to(f.outer.system.linear[0][0](kap, *args), kap.shape)
+    coupling, ratio = f.outer.coupling(kap, *args), f.outer.ratio(kap, *args)
+    assert np.allclose(base + coupling / (1 - ratio), schur, rtol=1e-12)  # a geometric series, summed
+    effective = np.broadcast_to(f.effective.linear[0][0](kap, *args), kap.shape)
+    assert np.allclose(base + coupling, effective, rtol=1e-12)
+    assert travelling_wave("diatomic").outer is None  # its light particles sit between two contacts
+
+
 @pytest.mark.parametrize("delta, eps, k", [(10.0, 0.5, 4.0), (1.0, 0.5, 1.0)])
-def test_exact_core_within_ten_percent_of_the_solver(delta, eps, k):
-    """At eta 0.125 to 0.2 (tails 1e-11 to 1e-4, each resolved by the solver) the corrected
-    prediction is within the issue's 10% target of the solver's exact tail, and its error grows
-    with eta (it leaves out the core's O(eta^2) correction)."""
-    etas = (0.125, 0.15, 0.175, 0.2)
-    devs = []
-    for eta in etas:
+def test_exact_core_against_the_solver(delta, eps, k):
+    """At eta 0.125 to 0.25 (tails 1e-10 to 1e-3, each resolved by the solver) the prediction with
+    every correction is within 3% of the solver's exact tail (measured: at most 2.1%), and within 4x
+    its truncation estimate (measured: up to 3x: the orders converge algebraically, so the last
+    order's change underestimates what is left); without the outer expansion it is off by more
+    (measured: 4% to 9% at eta 0.15 to 0.2)."""
+    for eta in (0.125, 0.15, 0.2, 0.25):
         solved = WOOD.nanopteron(delta, eta, WOOD.speed(delta, eps, 1.5), 1.5, k)
         assert solved["resolved"]
-        predicted = WOOD.predict_exact(WOOD.config(delta, eps, eta, 1.5, k))["amplitude"]
-        devs.append(abs(predicted / solved["raw_amplitude_v"] - 1))
-    assert max(devs) < 0.10
-    assert devs[-1] > devs[1]  # measured: 5% at 0.15, 9% at 0.2
+        cfg = WOOD.config(delta, eps, eta, 1.5, k)
+        p = WOOD.predict_exact(cfg)
+        error = abs(p["amplitude"] - solved["raw_amplitude_v"])
+        assert error < 0.03 * solved["raw_amplitude_v"]
+        assert error < 4 * p["truncation_error"]
+        if eta in (0.15, 0.2):
+            loaded = WOOD.predict_exact(cfg, corrections=asymptotics.Corrections(outer=False))["amplitude"]
+            assert abs(loaded - solved["raw_amplitude_v"]) > 2 * error
 
 
 def test_corrections_switch_and_matter():
     """Each correction switched off changes the prediction; without the loaded speed the eta = 0
     core sits at the wave's own speed, nearer its own (higher) sound speed: wider, a smaller tail."""
     cfg = WOOD.config(10.0, 0.5, 0.15, 1.5, 4.0)
-    on = WOOD.predict_exact(cfg)
-    unloaded = WOOD.predict_exact(cfg, corrections=asymptotics.Corrections(loaded_speed=False))
-    unmatched = WOOD.predict_exact(cfg, corrections=asymptotics.Corrections(matched_wavenumber=False))
+    off = lambda **kw: WOOD.predict_exact(cfg, corrections=asymptotics.Corrections(outer=False, **kw))
+    on, unloaded, unmatched = off(), off(loaded_speed=False), off(matched_wavenumber=False)
     assert on["core_speed"] != on["c"] and unloaded["core_speed"] == unloaded["c"]
     assert unmatched["transform_wavenumber"] == unmatched["wavenumber_formula"] != unmatched["wavenumber"]
     assert unloaded["amplitude"] < 0.5 * on["amplitude"]  # measured: 0.12 of it
     assert unmatched["amplitude"] != pytest.approx(on["amplitude"], rel=0.01)
+    full = WOOD.predict_exact(cfg)
+    assert full["corrections"]["outer"] and full["outer_order"] >= 2 and on["outer_order"] is None
 
 
 def test_predict_exact_core_json(capsys):
@@ -73,9 +98,10 @@ def test_predict_exact_core_json(capsys):
     assert main([*args, "--core", "exact", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert {"c", "wavenumber", "frequency", "amplitude", "core_speed", "corrections", "tails"} <= out.keys()
-    assert out["corrections"] == {"loaded_speed": True, "matched_wavenumber": True}
-    assert main([*args, "--core", "exact", "--without", "loaded-speed", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["corrections"]["loaded_speed"] is False
+    assert out["corrections"] == {"outer": True, "loaded_speed": None, "matched_wavenumber": True}
+    assert main([*args, "--core", "exact", "--without", "outer", "--without", "loaded-speed", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["corrections"] == {"outer": False, "loaded_speed": False,
+                                                                  "matched_wavenumber": True}
 
 
 @pytest.mark.parametrize("extra", [["--without", "loaded-speed"], ["--core", "exact", "--two-sided"],

@@ -316,10 +316,10 @@ PREDICTION_TARGET = 0.10  # the exact-core prediction's target against the solve
 EXACT_ETA_MAX = 0.25  # the target holds for eta up to 0.25 (the asymptotics' small parameter)
 # the predictions set beside the solver's tail: label -> the run's key (every run carries them,
 # reports.adapter.EXACT_VARIANTS), the published formula at the measured speed first
-EXACT_COLUMNS = {"exact core, no finite-$\\eta$ correction": "exact_without_both",
-                 "+ mass-loaded speed": "exact_without_matched_wavenumber",
-                 "+ matched wavenumber": "exact_without_loaded_speed",
-                 "+ both (the corrected prediction)": "exact_amplitude_v"}
+EXACT_COLUMNS = {"exact $\\eta = 0$ core at the wave's speed": "exact_eta0_core",
+                 "+ mass-loaded speed": "exact_loaded_speed",
+                 "+ matched wavenumber": "exact_matched_wavenumber",
+                 "+ outer expansion (every correction)": "exact_amplitude_v"}
 EXACT_MEASURES = ("solver_raw_amplitude_v", "solver_resolved", "exact_errors", *EXACT_COLUMNS.values())
 
 
@@ -356,11 +356,12 @@ def exact_core_table(groups: list[tuple[str, list[dict]]], formula: Callable[[di
     where = "" if eta_max is None else f" with $\\eta \\le {eta_max:g}$"
     cap = (f"Predictions over the solver's exact tail at every point it resolves{where}: "
            "range, median deviation, and how many are within "
-           f"{100 * PREDICTION_TARGET:g}\\%. The exact core is the $\\eta = 0$ solitary wave solved directly; the "
-           "mass-loaded speed puts it at the speed of the $\\eta = 0$ wave as wide as the finite-$\\eta$ one, the "
-           "matched wavenumber takes the residue at the crossing of $\\omega = c q$ with the optical branch. A "
-           "prediction that does not exist at a point (the $\\eta = 0$ core at a speed below its sound speed) is "
-           "left out of its row.")
+           f"{100 * PREDICTION_TARGET:g}\\%. Each row adds one correction to the one above: the exact $\\eta = 0$ "
+           "solitary wave solved directly, at the wave's own speed; at the mass-loaded speed (the $\\eta = 0$ wave "
+           "as wide as the finite-$\\eta$ one); the residue's transform at the crossing of $\\omega = c q$ with the "
+           "optical branch; the core from the outer expansion of the light response in $\\eta^2$, truncated where "
+           "its orders stop converging (where the chain has one; else as the row above). A prediction that does "
+           "not exist at a point (the $\\eta = 0$ core at a speed below its sound speed) is left out of its row.")
     return latex.table(["prediction", "/ solver", "median $|\\cdot - 1|$", f"within {100 * PREDICTION_TARGET:g}\\%"],
                        rows, cap, "lrrr")
 
@@ -389,10 +390,10 @@ def misses_text(groups: list[tuple[str, list[dict]]], eta_max: float | None = EX
 
 def exact_core_figure(groups: list[tuple[str, list[dict]]], stem: str) -> Path:
     """The corrected prediction over the solver's tail against eta (every point the solver resolves,
-    shaded: the target), and the same without each correction."""
+    shaded: the target), and the same with the corrections taken off one by one."""
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.4), layout="constrained", sharey=True)
-    panels_ = (("exact_amplitude_v", "corrected prediction"), ("exact_without_loaded_speed", "without the loaded speed"),
-               ("exact_without_matched_wavenumber", "without the matched wavenumber"))
+    panels_ = (("exact_amplitude_v", "every correction"), ("exact_matched_wavenumber", "without the outer expansion"),
+               ("exact_loaded_speed", "nor the matched wavenumber"))
     for ax, (key, title) in zip(axes, panels_):
         for n, (label, runs) in enumerate(groups):
             rows = [r for r in exact_rows(runs, None) if r[key] is not None]

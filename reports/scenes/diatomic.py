@@ -373,7 +373,7 @@ def diatomic_exact_core(quick: bool, results: list[dict]) -> Output:
              "(e:Lambda). A residue of the response linearised about the rest state does not hold that, and the "
              "table shows by how much it misses.")
     cap = ("(F:Diatomic) The exact-core residue over the solver's tail at every point the solver resolves "
-           "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with both finite-$\\eta$ corrections and without each.")
+           "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with every correction and with the corrections taken off one by one.")
     body = ("\\section{The exact core and the diatomic tail}\n" + intro + "\n\n"
             + exact_core_table(groups, lambda r: abs(r["predicted_amplitude"]), "$|$formula$|$ (e:diatomicamp)", None)
             + "\n\n" + misses_text(groups, None) + "\n\n" + latex.figure(path, cap))

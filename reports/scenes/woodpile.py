@@ -279,7 +279,7 @@ def woodpile_exact_core(quick: bool, results: list[dict]) -> Output:
              "(numerics.asymptotics): for one light oscillator driven by a core with a simple pole (the formula's model) "
              "it is e:woodpile\\_sn; here it is built on the exact $\\eta = 0$ solitary wave, at every run's measured speed.")
     cap = ("(F:Woodpile) The exact-core prediction over the solver's tail at every point the solver resolves "
-           "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with both finite-$\\eta$ corrections and without each.")
+           "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with every correction and with the corrections taken off one by one.")
     body = ("\\section{Exponential asymptotics on the exact core}\n" + intro + "\n\n"
             + exact_core_table(groups, lambda r: r["predicted_measured"], "formula (e:woodpile\\_sn)") + "\n\n"
             + misses_text(groups) + "\n\n" + latex.figure(path, cap))
