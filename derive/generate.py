@@ -150,7 +150,8 @@ class TravellingWaveFunctions:
     * ``kdv(x, alpha, delta, eps)``: the KdV leading order's heavy strain (1:u0, e:leading);
     * ``c_eps(alpha, delta, eps)``: the speed eps stands for (1:u00, e:leading);
     * ``outer``: the outer expansion in eta^2 (:class:`.travelling_wave.OuterSeries`), None where
-      no strain's equation is free of contact forces.
+      no strain's equation is free of contact forces;
+    * ``spacing``: the heavy spacing in sites, over which the eta = 0 strain is taken.
     """
 
     system: AdvanceDelayFunctions
@@ -160,6 +161,7 @@ class TravellingWaveFunctions:
     kdv: Fn
     c_eps: Fn
     outer: "OuterSeriesFunctions | None"
+    spacing: int
 
 
 @dataclass(frozen=True)

@@ -224,6 +224,7 @@ def travelling_wave(chain: str) -> TravellingWaveFunctions:
                                        function((alpha, delta, eps), derive_leading_order(model).c_eps),
                                        None if outer is None else OuterSeriesFunctions(
                                            _advance_delay(outer.system), function(args, outer.coupling),
-                                           function(args, outer.ratio), outer.kept))
+                                           function(args, outer.ratio), outer.kept),
+                                       model.spacing)
 
     return cache.cached(f"{chain}-travelling-wave", build)

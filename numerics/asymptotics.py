@@ -19,13 +19,15 @@ would give a residue of its own truncation error). The finite-eta corrections: t
 phase-matched ``q`` (where ``omega = c q`` meets the optical branch) and the core at the mass-loaded
 speed, each switchable (:class:`Corrections`).
 
-The tail is exponentially sensitive to the core (a 0.1% change in the core's speed moves it by ~15%
-at eta = 0.2), so the core's finite-eta corrections count to all orders: where the light particles'
-equations are linear (the woodpile, 1:gov2) the outer expansion of the light response
-(derive.travelling_wave.OuterSeries) gives the core at every order ``M`` in eta^2 as a system with
-no resonance; the residue is taken on it at successive orders and the series truncated optimally,
-where successive orders differ least (the smallest term, Boyd 1999), that difference its error
-estimate. Where they are not (the diatomic chain, e:diatomic1: each light particle sits between two
+The tail is exponentially sensitive to the core (a 0.13% change in the core's speed moves it by 15%
+at alpha 1.5, delta 10, eps 0.5, eta 0.2, k 4), so the core's finite-eta corrections count to all
+orders: where the light particles' equations are linear (the woodpile, 1:gov2) the outer expansion
+of the light response (derive.travelling_wave.OuterSeries) gives the core at every order ``M`` in
+eta^2 as a system with no resonance. The residue is taken on it at successive orders until their
+differences grow (past the series' smallest term, Boyd 1999) or Newton's method fails at the next
+order (the truncated symbol grows as ratio^M at short wavelengths); the smallest difference is the
+error estimate. The orders converge algebraically, so what is left is larger than that difference
+(up to ~3x, measured against the solver). Where they are not (the diatomic chain, e:diatomic1: each light particle sits between two
 contacts) the core is the eta = 0 wave at the mass-loaded speed, and the residue, linearised about
 the rest state, misses the inner problem at the singularity, which is nonlinear (e:Lambda).
 """
@@ -39,20 +41,21 @@ import numpy as np
 from . import nanopteron as tw
 
 DERIVATIVE_STEP = 1e-6  # relative step of the central difference for L'(q): error ~1e-12 relative
-
-
-DERIVATIVE_STEP = 1e-6  # relative step of the central difference for L'(q): error ~1e-12 relative
 MAX_ORDER = 24  # outer orders tried: past the optimal truncation N_opt = |chi| / (2 eta) (e:optimal_result) of
 # the tails the solver resolves (|chi| / eta up to ~40)
 PAST_OPTIMAL = 2  # orders whose differences grow in a row: the series is past its smallest term
+# no prediction where the chosen order still changes the tail by more than 3% of it: what is left is up
+# to ~3x the last change (the orders converge algebraically; tests/test_asymptotics), so 3% keeps the
+# prediction's error within the 10% it is held to
+UNCONVERGED = 0.03
 
 
 @dataclass(frozen=True)
 class Corrections:
     """The finite-eta corrections of the prediction, each switchable.
 
-    ``outer``: the core from the outer expansion in eta^2, optimally truncated (where the chain has
-    one), else the eta = 0 core; ``loaded_speed``: the eta = 0 core at the speed of the eta = 0 wave
+    ``outer``: the core from the outer expansion in eta^2, truncated where its orders stop converging
+    (where the chain has one), else the eta = 0 core; ``loaded_speed``: the eta = 0 core at the speed of the eta = 0 wave
     as wide as the finite-eta one (``Problem.loaded_speed``), else at the wave's own speed;
     ``matched_wavenumber``: the transform at the resonance ``det L(q) = 0``, else at the formula's
     wavenumber (the residue's other factors stay at the resonance)."""
@@ -129,17 +132,18 @@ def outer_cores(problem: tw.Problem, outer: OuterSystem, precision: str = "doubl
     """The outer expansion's core at orders 1, 2, ... ``MAX_ORDER`` at the wave's speed (a generator
     of ``(order, Core)``; order 0, the eta = 0 wave at the wave's own speed, need not exist), each by
     Newton from the previous order's (the first from the eta = 0 core at the loaded speed). It ends
-    early where Newton's method fails at an order."""
+    early where Newton's method fails at an order or falls onto the rest state."""
     grid, start, tol = solver_grid(problem, precision)
     weight = tw.far_window(grid, start)
     first = tw.effective_core(problem, problem.loaded_speed(), grid, start, tol).y
     y = tw.lift_core(problem, tw.Collocation(problem.system, grid), first)[list(outer.kept)]
     full = np.zeros((problem.system.size, grid.N), dtype=y.dtype)
-    lu = None
+    size, lu = float(np.max(np.abs(y))), None
     for order in range(1, MAX_ORDER + 1):
         col = tw.Collocation(outer.truncated(order), grid)
         try:
             y, _, _ = tw.newton(col, y, weight, tol, lu)
+            tw.off_rest(y, size)
         except tw.SolverError:
             return
         lu = col.lu
@@ -196,7 +200,8 @@ def optimal_truncation(orders) -> tuple[int, list[complex], list[float]]:
                 break
         previous = values
     if best is None:
-        raise tw.SolverError("the outer expansion gave fewer than two orders: no truncation to choose")
+        raise tw.SolverError("the outer expansion's core exists at fewer than two orders (Newton's method fails "
+                             "past the first): the tail is not exponentially small here")
     return best[0], best[1], best[2]
 
 
@@ -214,7 +219,83 @@ def stokes_tails(problem: tw.Problem, corrections: Corrections = Corrections(), 
     if corrections.outer and outer is not None:
         order, values, errors = optimal_truncation((m, core_residues(problem, core, pairs))
                                                    for m, core in outer_cores(problem, outer, precision))
+        worst = max(e / abs(v) for e, v in zip(errors, values))
+        if not worst < UNCONVERGED:
+            raise tw.SolverError(f"the outer expansion does not converge: its last orders change the tail by "
+                                 f"{worst:.0%} (the tail is not exponentially small here)")
         return [StokesTail(abs(P), P, q, qt, problem.speed, order, err) for (q, qt), P, err in zip(pairs, values, errors)]
     speed = problem.loaded_speed() if corrections.loaded_speed else problem.speed
     values = core_residues(problem, eta0_core(problem, speed, precision), pairs)
     return [StokesTail(abs(P), P, q, qt, speed, None, None) for (q, qt), P in zip(pairs, values)]
+
+
+AAA_STABLE = 1e-3  # a pole that moves less than 1e-3 (relative) under resampling and halving the domain
+SPECTRUM_DROP = 1e-3  # the decay fit starts where the spectrum has fallen 1e3 below its low-wavenumber value
+PLATEAU = 1e3  # and stops where it is within 1e3 of its round-off plateau (the top 5% of wavenumbers)
+
+
+@dataclass(frozen=True)
+class FourierSingularity:
+    """The nearest singularities' distance from the real axis from the decay of the displacement's
+    spectrum, ``|U^(kappa)| ~ C kappa^power exp(-distance kappa)`` (a pole of order m: power m - 1),
+    fitted over ``band``, with the fit's rms residual in ``log |U^|``."""
+
+    distance: float
+    power: float
+    band: tuple[float, float]
+    residual: float
+
+
+@dataclass(frozen=True)
+class AAASingularity:
+    """The AAA pole of the strain nearest the real axis in the upper half plane (``pole``), its
+    relative ``spread`` across the samplings tried (every sample, every 2nd, every 3rd, half the
+    domain) and whether that is below ``AAA_STABLE`` (an isolated pole stays put; a branch point
+    shows as a line of poles along its cut, whose nearest end moves with the sampling)."""
+
+    pole: complex
+    spread: float
+    stable: bool
+
+
+def fourier_singularity(x: np.ndarray, strain: np.ndarray, spacing: float) -> FourierSingularity:
+    """:class:`FourierSingularity` of a strain over one heavy ``spacing`` sampled on a periodic grid:
+    its spectrum divided by the lattice factor ``2 sin(kappa spacing / 2)`` (the strain of a
+    displacement ``U``: ``U(x + h/2) - U(x - h/2)``), whose zeros would otherwise cut the band."""
+    h = float(x[1] - x[0]) if x[1] > x[0] else float(np.diff(np.sort(x))[0])
+    Y = np.abs(np.fft.rfft(np.asarray(strain)[np.argsort(x)].astype(float))) * h
+    kappa = 2 * np.pi * np.fft.rfftfreq(Y.size * 2 - 2, h)[: Y.size]
+    with np.errstate(divide="ignore"):
+        U = Y / np.abs(2 * np.sin(kappa * spacing / 2))
+    floor = float(np.median(U[-max(U.size // 20, 4):]))
+    good = np.nonzero((U > PLATEAU * floor) & (kappa > 0))[0]
+    top = kappa[good.max()]
+    start = kappa[np.nonzero((U < SPECTRUM_DROP * U[1]) & (kappa > 0))[0].min()]
+    band = (kappa >= start) & (kappa <= top) & np.isfinite(U)
+    A = np.column_stack([np.ones(band.sum()), np.log(kappa[band]), -kappa[band]])
+    coef, *_ = np.linalg.lstsq(A, np.log(U[band]), rcond=None)
+    residual = float(np.sqrt(np.mean((A @ coef - np.log(U[band])) ** 2)))
+    return FourierSingularity(float(coef[2]), float(coef[1]), (float(start), float(top)), residual)
+
+
+def _nearest_pole(x: np.ndarray, y: np.ndarray) -> complex:
+    from scipy.interpolate import AAA
+
+    poles = AAA(x, y, rtol=1e-13).poles()
+    upper = poles[(poles.imag > 1e-9) & (poles.real >= -1e-9)]
+    if not upper.size:
+        raise tw.SolverError("AAA found no pole in the upper half plane")
+    return complex(upper[np.argmin(upper.imag)])
+
+
+def aaa_singularity(x: np.ndarray, strain: np.ndarray, width: float) -> AAASingularity:
+    """:class:`AAASingularity` of a strain from its samples within ``width`` of the core's centre
+    (``scipy.interpolate.AAA``, Nakatsukasa, Sete & Trefethen 2018)."""
+    order = np.argsort(x)
+    xs, ys = np.asarray(x, float)[order], np.asarray(strain, float)[order]
+    near = np.abs(xs) <= width
+    xs, ys = xs[near], ys[near]
+    half = np.abs(xs) <= width / 2
+    samples = [_nearest_pole(xs[::s], ys[::s]) for s in (1, 2, 3)] + [_nearest_pole(xs[half], ys[half])]
+    spread = max(abs(p - samples[0]) for p in samples) / abs(samples[0])
+    return AAASingularity(samples[0], float(spread), spread < AAA_STABLE)

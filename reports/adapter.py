@@ -286,6 +286,28 @@ class Chain(ABC):
                           symbols(f.lift), symbols(f.tail),
                           lambda x, s: f.kdv(x, a, delta, _eps_of(f.c_eps, a, delta, s)), speed)
 
+    def core_structure(self, cfg: SimulationConfig, c: float | None = None) -> dict:
+        """The analytic structure of the eta = 0 core at the loaded speed of the wave at ``cfg`` (at
+        speed ``c``, default ``c_eps``), exact and KdV (1:u0, e:leading) side by side: the nearest
+        singularities' distance and power from the spectrum's decay, and the nearest AAA pole with its
+        spread under resampling (numerics.asymptotics)."""
+        speed = self.speed(cfg.delta, cfg.eps, cfg.alpha) if c is None else c
+        problem = self.travelling_wave(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, "long")
+        loaded = problem.loaded_speed()
+        grid, start, tol = asymptotics.solver_grid(problem, "long")
+        x = tw.centred(grid)
+        cores = {"exact": tw.effective_core(problem, loaded, grid, start, tol).y[0],
+                 "kdv": np.asarray(problem.guess(x.astype(float), loaded), dtype=grid.dtype)}
+        spacing = travelling_wave(self.name).spacing
+        out = {"loaded_speed": loaded}
+        for name, y in cores.items():
+            width = float(np.max(np.abs(x[np.abs(y) > 1e-10 * np.max(np.abs(y))])))
+            f = asymptotics.fourier_singularity(x.astype(float), y, spacing)
+            a = asymptotics.aaa_singularity(x, y, width)
+            out[name] = {"distance": f.distance, "power": f.power, "band": list(f.band), "fit_residual": f.residual,
+                         "aaa_pole": a.pole, "aaa_spread": a.spread, "aaa_stable": a.stable}
+        return out
+
     def outer_system(self, delta: float, eta: float, speed: float, alpha: float | None = None, k: float = 1.0,
                      precision: str = "double") -> asymptotics.OuterSystem | None:
         """The chain's outer expansion in eta^2 (derive.travelling_wave.OuterSeries) with the

@@ -47,7 +47,7 @@ from nanoptera.numerics.control import Profiles
 from .cache import plain
 from .output import strict
 from .registry import DIATOMIC, WOODPILE, chain
-from .scenes.base import BUILD
+from .scenes.base import BUILD, EXACT_ETA_MAX
 
 REF_STEPS = 48.0  # Blanes-Moan steps a period for the reference (its error: module docstring)
 TARGET = 1e-4  # tail-amplitude error at which force evaluations are compared
@@ -481,20 +481,44 @@ QUICK_GRID = 24  # grid points per figure timed by the quick bench
 
 
 def _solve_point(point: tuple) -> dict:
-    """The solver at one grid point (a pool task): its wall time, resolved or not, or its error line."""
+    """The solver at one grid point (a pool task): its wall time, resolved or not, or its error line;
+    and the exact-core prediction there (``predict_exact``, every correction): its wall time and
+    its ratio to the solver's tail (None where either gives none)."""
     name, d, e, h, a, k = point
     ad = chain(name)
     start = time.perf_counter()
     try:
         r = ad.nanopteron(d, h, ad.speed(d, e, a), a, k)
-        return {"wall_s": time.perf_counter() - start, "resolved": r["resolved"], "error": None}
+        out = {"wall_s": time.perf_counter() - start, "resolved": r["resolved"], "error": None}
     except ValueError as exc:
-        return {"wall_s": time.perf_counter() - start, "resolved": False, "error": str(exc)}
+        return {"wall_s": time.perf_counter() - start, "resolved": False, "error": str(exc), "exact_wall_s": None,
+                "exact_ratio": None, "eta": h}
+    start = time.perf_counter()
+    try:
+        p = ad.predict_exact(ad.config(d, e, h, a, k))["amplitude"]
+    except ValueError:
+        p = None
+    ratio = p / r["raw_amplitude_v"] if p is not None and r["resolved"] else None
+    return out | {"exact_wall_s": time.perf_counter() - start, "exact_ratio": ratio, "eta": h}
+
+
+def exact_summary(done: list[dict]) -> dict:
+    """The exact-core prediction over a figure's points the solver resolves at eta <= 0.25: how many
+    it predicts, how many within 10% and 2% of the solver, the largest and median deviation, and its
+    median time a point."""
+    resolved = [r for r in done if r["resolved"] and r["eta"] <= EXACT_ETA_MAX]
+    dev = [abs(r["exact_ratio"] - 1) for r in resolved if r["exact_ratio"] is not None]
+    walls = [r["exact_wall_s"] for r in done if r["exact_wall_s"] is not None]
+    return {"points": len(resolved), "predicted": len(dev), "within_10pct": sum(d <= 0.1 for d in dev),
+            "within_2pct": sum(d <= 0.02 for d in dev), "max_deviation": max(dev) if dev else None,
+            "median_deviation": float(np.median(dev)) if dev else None,
+            "per_point_s": float(np.median(walls)) if walls else None}
 
 
 def solver_grid(quick: bool) -> dict:
     """The solver over every point of the F:Woodpile grids and F:Diatomic (nominal speeds), timed
-    on ``SOLVER_WORKERS`` processes: total wall time, per point, resolved and failed counts."""
+    on ``SOLVER_WORKERS`` processes: total wall time, per point, resolved and failed counts; and the
+    exact-core prediction against it (:func:`exact_summary`)."""
     from concurrent.futures import ProcessPoolExecutor
 
     from .scenes.diatomic import diatomic_jobs
@@ -512,7 +536,7 @@ def solver_grid(quick: bool) -> dict:
             total = time.perf_counter() - start
             out[label] = {"points": len(pts), "wall_s": total, "per_point_s": float(np.median([r["wall_s"] for r in done])),
                           "resolved": sum(r["resolved"] for r in done), "failed": sum(r["error"] is not None for r in done),
-                          "errors": sorted({r["error"] for r in done if r["error"]})[:3]}
+                          "errors": sorted({r["error"] for r in done if r["error"]})[:3], "exact_core": exact_summary(done)}
     return out
 
 

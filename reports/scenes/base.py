@@ -406,3 +406,33 @@ def exact_core_figure(groups: list[tuple[str, list[dict]]], stem: str) -> Path:
     axes[0].set_ylabel("prediction / solver")
     figure_legend(fig, axes)
     return save(fig, stem)
+
+
+STRUCTURE_CAPTION = (
+    "The $\\eta = 0$ core's nearest complex singularities (upper half plane), at the mass-loaded speed of "
+    "$\\eta = 0.15$ (woodpile, $k = 1$) or $0.3$ (diatomic), by two methods: the nearest pole of the AAA rational "
+    "approximant of the strain sampled on the real line (scipy.interpolate.AAA), with its relative spread under "
+    "resampling (every 2nd and 3rd sample) and halving the domain, stable below $10^{-3}$; and the decay of the "
+    "displacement's spectrum, $|\\hat U(\\kappa)| \\sim C \\kappa^{p} e^{-d \\kappa}$ (a simple pole: $p = 0$), "
+    "fitted between a $10^{-3}$ fall from its low-wavenumber value and $10^{3}$ above the long-double round-off "
+    "plateau. On the KdV core both give its poles (1:u0, e:leading); on the exact core AAA does not settle and "
+    "the spectrum is not a clean power law: its nearest singularities are not isolated poles.")
+
+
+def structure_table(chain, configs: list, caption: str) -> str:
+    """The analytic structure of the eta = 0 core (``Chain.core_structure``) at each configuration:
+    the KdV and the exact core's nearest AAA pole (and its spread under resampling), and the
+    distance and power of their spectra's decay."""
+    rows = []
+    for cfg in configs:
+        s = chain.core_structure(cfg)
+        where = f"$\\alpha = {cfg.alpha:g}$, $\\delta = {cfg.delta:g}$, $\\epsilon = {cfg.eps:g}$"
+        for name in ("kdv", "exact"):
+            c = s[name]
+            pole = c["aaa_pole"]
+            rows.append([where if name == "kdv" else "", "KdV" if name == "kdv" else "exact",
+                         f"${pole.real:.4f} + {pole.imag:.4f}\\,i$", latex.number(c["aaa_spread"], 2),
+                         "yes" if c["aaa_stable"] else "no", f"{c['distance']:.4f}", f"{c['power']:.2f}",
+                         latex.number(c["fit_residual"], 2)])
+    return latex.table(["wave", "core", "nearest AAA pole", "spread", "stable", "decay distance", "power",
+                        "fit rms"], rows, caption, "llrrrrrr")

@@ -12,9 +12,9 @@ from nanoptera import paper
 from .. import antiresonance, latex
 from ..registry import DIATOMIC, FIGURE_RUN
 from ..sweep import Job, Search, gather
-from .base import (EXACT_MEASURES, QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table,
-                   exact_core_figure, exact_core_table, figure_legend, finish_panels, misses_text, panels, plan_note,
-                   save, scene, solver_agreement, spread, validation_figure)
+from .base import (EXACT_MEASURES, Output, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text,
+                   coefficient_table, exact_core_figure, exact_core_table, figure_legend, finish_panels, misses_text,
+                   panels, plan_note, save, scene, solver_agreement, spread, structure_table, validation_figure)
 
 
 @scene("diatomic-derivation", "s:diatomic", "diatomic", "every step of the diatomic derivation and its far field")
@@ -374,6 +374,8 @@ def diatomic_exact_core(quick: bool, results: list[dict]) -> Output:
              "table shows by how much it misses.")
     cap = ("(F:Diatomic) The exact-core residue over the solver's tail at every point the solver resolves "
            "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with every correction and with the corrections taken off one by one.")
+    structure = structure_table(DIATOMIC, [DIATOMIC.config(5.0, e, 0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))],
+                                STRUCTURE_CAPTION)
     body = ("\\section{The exact core and the diatomic tail}\n" + intro + "\n\n"
             + exact_core_table(groups, lambda r: abs(r["predicted_amplitude"]), "$|$formula$|$ (e:diatomicamp)", None)
             + "\n\n" + misses_text(groups, None) + "\n\n" + latex.figure(path, cap))

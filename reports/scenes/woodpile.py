@@ -9,9 +9,9 @@ import numpy as np
 from .. import latex
 from ..registry import FIGURE_RUN, WOODPILE
 from ..sweep import Job
-from .base import (EXACT_MEASURES, QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, coefficient_table, exact_core_figure,
-                   exact_core_table, figure_legend, finish_panels, misses_text, panels, plan_note, save, scene,
-                   solver_agreement, spread, validation_figure)
+from .base import (EXACT_MEASURES, Output, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text,
+                   coefficient_table, exact_core_figure, exact_core_table, figure_legend, finish_panels, misses_text,
+                   panels, plan_note, save, scene, solver_agreement, spread, structure_table, validation_figure)
 
 
 @scene("woodpile-derivation", "s:woodpile", "woodpile", "every step of the woodpile derivation, printed by SymPy")
@@ -280,7 +280,9 @@ def woodpile_exact_core(quick: bool, results: list[dict]) -> Output:
              "it is e:woodpile\\_sn; here it is built on the exact $\\eta = 0$ solitary wave, at every run's measured speed.")
     cap = ("(F:Woodpile) The exact-core prediction over the solver's tail at every point the solver resolves "
            "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with every correction and with the corrections taken off one by one.")
+    alphas = (1.5,) if quick else WOODPILE_FULL["alpha"]
+    structure = structure_table(WOODPILE, [WOODPILE.config(10.0, 0.3, 0.15, a, 1.0) for a in alphas], STRUCTURE_CAPTION)
     body = ("\\section{Exponential asymptotics on the exact core}\n" + intro + "\n\n"
             + exact_core_table(groups, lambda r: r["predicted_measured"], "formula (e:woodpile\\_sn)") + "\n\n"
-            + misses_text(groups) + "\n\n" + latex.figure(path, cap))
+            + misses_text(groups) + "\n\n" + latex.figure(path, cap) + "\n\n" + structure)
     return Output(body, [path], {})
