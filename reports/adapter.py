@@ -49,6 +49,9 @@ EXACT_VARIANTS = {
 }
 
 
+LATE_ORDERS = 12  # late-order terms shown: in long double the spectrum resolves them to ~1e-3 up to j ~ 9
+
+
 class Chain(ABC):
     """A chain's adapter. ``name``: what configurations and the command line call it; ``title``: its
     part of the report; ``alpha``: the contact exponent where the chain's asymptotics fix it (None
@@ -307,6 +310,31 @@ class Chain(ABC):
             out[name] = {"distance": f.distance, "power": f.power, "band": list(f.band), "fit_residual": f.residual,
                          "aaa_pole": a.pole, "aaa_spread": a.spread, "aaa_stable": a.stable}
         return out
+
+    def late_order_terms(self, cfg: SimulationConfig, orders: int = LATE_ORDERS) -> dict | None:
+        """The outer expansion's late-order terms at the core's centre (numerics.asymptotics.outer_terms)
+        on the KdV and the exact eta = 0 core at the loaded speed of the wave at ``cfg`` (nominal
+        speed, long double), each over the factorial-over-power form of simple poles at the KdV
+        core's AAA pole (2:ansatz, beta = 1): constant where that form holds (for the KdV core its
+        residue, delta/(alpha - 1) for the woodpile, 1:u0loc). None where the chain has no outer
+        expansion."""
+        speed = self.speed(cfg.delta, cfg.eps, cfg.alpha)
+        outer = self.outer_system(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, "long")
+        if outer is None:
+            return None
+        problem = self.travelling_wave(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, "long")
+        loaded = problem.loaded_speed()
+        grid, start, tol = asymptotics.solver_grid(problem, "long")
+        x = tw.centred(grid)
+        kdv = np.asarray(problem.guess(x.astype(float), loaded), dtype=grid.dtype)
+        exact = tw.effective_core(problem, loaded, grid, start, tol).y[0]
+        width = float(np.max(np.abs(x[np.abs(kdv) > 1e-10 * np.max(np.abs(kdv))])))
+        pole = asymptotics.aaa_singularity(x, kdv, width).pole
+        scale = float(np.real(outer.ratio(np.array([1.0]))[0])) / cfg.eta**2
+        form = asymptotics.simple_pole_terms(pole, scale, orders)
+        terms = {name: asymptotics.outer_terms(y, grid, outer.ratio, cfg.eta, orders) / form
+                 for name, y in (("kdv", kdv), ("exact", exact))}
+        return {"orders": list(range(1, orders + 1)), "pole": pole, **{k: [float(t) for t in v] for k, v in terms.items()}}
 
     def outer_system(self, delta: float, eta: float, speed: float, alpha: float | None = None, k: float = 1.0,
                      precision: str = "double") -> asymptotics.OuterSystem | None:

@@ -111,3 +111,36 @@ def test_predict_exact_core_bad_input(capsys, extra):
     assert main([*args, *extra]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("nanoptera: error: ")
+
+
+def test_singularity_methods_find_the_kdv_poles():
+    """On the KdV core both methods find its poles: the strain u_0(x + 1/2) - u_0(x - 1/2) of 1:u0
+    has simple poles at +-1/2 + i pi / (2 eps) (1:u0loc), eps the one whose c_eps is the core's
+    speed. AAA to 1e-6 and stable under resampling; the spectrum's decay distance to 1e-3 and its
+    power 0 (a simple pole) to 0.01 (the fit's band ends 1e3 above the long-double plateau)."""
+    from nanoptera.reports.adapter import _eps_of
+
+    cfg = WOOD.config(10.0, 0.3, 0.15, 1.5, 1.0)
+    s = WOOD.core_structure(cfg)
+    eps = _eps_of(travelling_wave("woodpile").c_eps, 1.5, 10.0, s["loaded_speed"])
+    pole = 0.5 + 1j * np.pi / (2 * eps)
+    kdv = s["kdv"]
+    assert abs(kdv["aaa_pole"] - pole) < 1e-6 and kdv["aaa_stable"]
+    assert kdv["distance"] == pytest.approx(pole.imag, rel=1e-3)
+    assert abs(kdv["power"]) < 0.01
+
+
+def test_late_order_terms_grow_as_the_ansatz_on_the_kdv_core():
+    """2:ansatz with beta = 1 on the KdV core: its outer expansion's j-th term over the
+    factorial-over-power form of simple poles at its (AAA) pole is the poles' residue, the paper's
+    1:u0loc residue with its sign turned (the strain u_0(x + 1/2) - u_0(x - 1/2) has +delta/(alpha - 1)
+    at the pole with Re = +1/2), for j = 2..7 to 2e-3 (measured: 1.6e-3; below j = 2 the next poles,
+    3x farther, still add; past j ~ 8 the spectrum's round-off cut does). The exact core's terms do
+    not: they fall below that form (here to a sixth of it by j = 7)."""
+    from nanoptera import paper
+    from nanoptera.derive.models import alpha, delta
+
+    terms = WOOD.late_order_terms(WOOD.config(10.0, 0.3, 0.15, 1.5, 1.0))
+    residue = -float(paper.printed("1:u0loc", "residue").subs({delta: 10.0, alpha: 1.5}))
+    assert np.allclose(terms["kdv"][1:7], residue, rtol=2e-3)
+    assert abs(terms["exact"][6]) < residue / 4

@@ -336,7 +336,7 @@ def over_solver(rows: list[dict], key: str) -> list[float]:
 def prediction_row(label: str, ratios: list[float]) -> list[str]:
     """A table row: prediction / solver's range, median |ratio - 1|, and how many within the target."""
     dev = [abs(q - 1) for q in ratios]
-    return [label, spread(ratios), latex.number(float(np.median(dev)), 2) if dev else "--",
+    return [label, spread(ratios) if ratios else "-- (none given)", latex.number(float(np.median(dev)), 2) if dev else "--",
             f"{sum(d <= PREDICTION_TARGET for d in dev)} of {len(dev)}"]
 
 
@@ -436,3 +436,15 @@ def structure_table(chain, configs: list, caption: str) -> str:
                          latex.number(c["fit_residual"], 2)])
     return latex.table(["wave", "core", "nearest AAA pole", "spread", "stable", "decay distance", "power",
                         "fit rms"], rows, caption, "llrrrrrr")
+
+
+def late_order_figure(terms: dict, stem: str) -> Path:
+    """The outer expansion's late-order terms over the simple-pole factorial-over-power form at the
+    KdV pole (``Chain.late_order_terms``), against the order, for the KdV and the exact core."""
+    fig, ax = plt.subplots(figsize=(6.5, 3.2), layout="constrained")
+    for n, (name, label) in enumerate((("kdv", "KdV core"), ("exact", "exact core"))):
+        ax.semilogy(terms["orders"], np.abs(terms[name]), marker="os"[n], mfc="none", color=f"C{n}", label=label)
+    ax.set(xlabel="order $j$", ylabel="term / simple-pole form")
+    ax.xaxis.set_major_locator(MaxNLocator(6, integer=True))
+    figure_legend(fig, [ax])
+    return save(fig, stem)

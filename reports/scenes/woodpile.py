@@ -9,7 +9,7 @@ import numpy as np
 from .. import latex
 from ..registry import FIGURE_RUN, WOODPILE
 from ..sweep import Job
-from .base import (EXACT_MEASURES, Output, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text,
+from .base import (EXACT_MEASURES, late_order_figure, Output, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text,
                    coefficient_table, exact_core_figure, exact_core_table, figure_legend, finish_panels, misses_text,
                    panels, plan_note, save, scene, solver_agreement, spread, structure_table, validation_figure)
 
@@ -282,7 +282,21 @@ def woodpile_exact_core(quick: bool, results: list[dict]) -> Output:
            "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with every correction and with the corrections taken off one by one.")
     alphas = (1.5,) if quick else WOODPILE_FULL["alpha"]
     structure = structure_table(WOODPILE, [WOODPILE.config(10.0, 0.3, 0.15, a, 1.0) for a in alphas], STRUCTURE_CAPTION)
+    terms = WOODPILE.late_order_terms(WOODPILE.config(10.0, 0.3, 0.15, 1.5, 1.0))
+    late = late_order_figure(terms, "woodpile_late_order")
+    pole, kdv = terms["pole"], terms["kdv"]
+    cut = next((j for j, v in zip(terms["orders"], kdv) if j > 4 and abs(v / kdv[3] - 1) > 0.01), terms["orders"][-1])
+    late_cap = ("The late-order terms of the outer expansion (2:govser2: the light strain's $j$-th term at the core's "
+                "centre, from the core's spectrum in long double) over the factorial-over-power form of 2:ansatz with "
+                f"$\\beta = 1$ for simple poles at the KdV core's AAA pole ${pole.real:.4f} + {pole.imag:.4f}\\,i$ "
+                "and its images ($\\alpha = 1.5$, $\\delta = 10$, $\\epsilon = 0.3$, $k = 1$). Constant where the "
+                f"ansatz holds: for the KdV core {terms['kdv'][3]:.4f} at $j = 4$ (its poles' residue, 1:u0loc), "
+                f"to 1\\% up to $j = {cut - 1}$, where the spectrum's round-off cut reaches the terms; the exact core's "
+                f"terms fall below that form, {abs(terms['exact'][0]):.3g} at $j = 1$ to "
+                f"{abs(terms['exact'][cut - 2]):.3g} at $j = {cut - 1}$: "
+                "its nearest singularities are not simple poles at the KdV core's.")
     body = ("\\section{Exponential asymptotics on the exact core}\n" + intro + "\n\n"
             + exact_core_table(groups, lambda r: r["predicted_measured"], "formula (e:woodpile\\_sn)") + "\n\n"
-            + misses_text(groups) + "\n\n" + latex.figure(path, cap) + "\n\n" + structure)
-    return Output(body, [path], {})
+            + misses_text(groups) + "\n\n" + latex.figure(path, cap) + "\n\n" + structure + "\n\n"
+            + latex.figure(late, late_cap, r"0.6\\textwidth"))
+    return Output(body, [path, late], {})
