@@ -265,6 +265,10 @@ class Chain(ABC):
                 "wavenumber_formula": q_formula, "transform_wavenumber": main.transform_q,
                 "tails": [{"wavenumber": t.q, "amplitude": t.amplitude, "truncation_error": t.truncation_error}
                           for t in tails],
+                "warnings": [] if outer is not None else [
+                    f"every equation of the {self.name} chain carries a contact force: no outer expansion, and the "
+                    "residue, linearised about the rest state, misses the light particles' nonlinear inner problem; "
+                    "the exact tail is `nanoptera nanopteron`'s"],
                 "corrections": {"outer": corrections.outer and outer is not None,
                                 "loaded_speed": corrections.loaded_speed if not (corrections.outer and outer) else None,
                                 "matched_wavenumber": corrections.matched_wavenumber}}
