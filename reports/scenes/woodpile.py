@@ -298,5 +298,5 @@ def woodpile_exact_core(quick: bool, results: list[dict]) -> Output:
     body = ("\\section{Exponential asymptotics on the exact core}\n" + intro + "\n\n"
             + exact_core_table(groups, lambda r: r["predicted_measured"], "formula (e:woodpile\\_sn)") + "\n\n"
             + misses_text(groups) + "\n\n" + latex.figure(path, cap) + "\n\n" + structure + "\n\n"
-            + latex.figure(late, late_cap, r"0.6\\textwidth"))
+            + latex.figure(late, late_cap, r"0.6\textwidth"))
     return Output(body, [path, late], {})
