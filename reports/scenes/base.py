@@ -415,17 +415,18 @@ STRUCTURE_CAPTION = (
     "resampling (every 2nd and 3rd sample) and halving the domain, stable below $10^{-3}$; and the decay of the "
     "displacement's spectrum, $|\\hat U(\\kappa)| \\sim C \\kappa^{p} e^{-d \\kappa}$ (a simple pole: $p = 0$), "
     "fitted between a $10^{-3}$ fall from its low-wavenumber value and $10^{3}$ above the long-double round-off "
-    "plateau. On the KdV core both give its poles (1:u0, e:leading); on the exact core AAA does not settle and "
-    "the spectrum is not a clean power law: its nearest singularities are not isolated poles.")
+    "plateau.")
 
 
 def structure_table(chain, configs: list, caption: str) -> str:
     """The analytic structure of the eta = 0 core (``Chain.core_structure``) at each configuration:
     the KdV and the exact core's nearest AAA pole (and its spread under resampling), and the
     distance and power of their spectra's decay."""
-    rows = []
+    rows, found = [], {"kdv": [], "exact": []}
     for cfg in configs:
         s = chain.core_structure(cfg)
+        for name in found:
+            found[name].append(s[name])
         where = f"$\\alpha = {cfg.alpha:g}$, $\\delta = {cfg.delta:g}$, $\\epsilon = {cfg.eps:g}$"
         for name in ("kdv", "exact"):
             c = s[name]
@@ -434,8 +435,13 @@ def structure_table(chain, configs: list, caption: str) -> str:
                          f"${pole.real:.4f} + {pole.imag:.4f}\\,i$", latex.number(c["aaa_spread"], 2),
                          "yes" if c["aaa_stable"] else "no", f"{c['distance']:.4f}", f"{c['power']:.2f}",
                          latex.number(c["fit_residual"], 2)])
+    summary = " ".join(
+        f"{label}: AAA stable at {sum(c['aaa_stable'] for c in found[name])} of {len(configs)} (spread "
+        f"{spread([c['aaa_spread'] for c in found[name]])}), decay power {spread([c['power'] for c in found[name]])}, "
+        f"fit rms {spread([c['fit_residual'] for c in found[name]])}."
+        for name, label in (("kdv", "KdV core (simple poles: power 0)"), ("exact", "Exact core")))
     return latex.table(["wave", "core", "nearest AAA pole", "spread", "stable", "decay distance", "power",
-                        "fit rms"], rows, caption, "llrrrrrr")
+                        "fit rms"], rows, caption + " " + summary, "llrrrrrr")
 
 
 def late_order_figure(terms: dict, stem: str) -> Path:
