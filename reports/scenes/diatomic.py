@@ -370,13 +370,14 @@ def diatomic_exact_core(quick: bool, results: list[dict]) -> Output:
     intro = ("The same residue on the exact $\\eta = 0$ core as for the woodpile. In the diatomic chain the light "
              "particles' own equation is nonlinear (e:diatomic1): their frequency follows the core's compression, "
              "so the singulant is not linear in $\\xi$ and the inner problem at its singularity is nonlinear "
-             "(e:Lambda). A residue of the response linearised about the rest state does not hold that, and the "
-             "table shows by how much it misses.")
+             "(e:Lambda); the chain has no outer expansion of the woodpile's kind (every equation carries a "
+             "contact force). A residue of the response linearised about the rest state does not hold that, and "
+             "the table shows by how much it misses.")
     cap = ("(F:Diatomic) The exact-core residue over the solver's tail at every point the solver resolves "
            "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with every correction and with the corrections taken off one by one.")
     structure = structure_table(DIATOMIC, [DIATOMIC.config(5.0, e, 0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))],
                                 STRUCTURE_CAPTION)
     body = ("\\section{The exact core and the diatomic tail}\n" + intro + "\n\n"
             + exact_core_table(groups, lambda r: abs(r["predicted_amplitude"]), "$|$formula$|$ (e:diatomicamp)", None)
-            + "\n\n" + misses_text(groups, None) + "\n\n" + latex.figure(path, cap))
+            + "\n\n" + misses_text(groups, None) + "\n\n" + latex.figure(path, cap) + "\n\n" + structure)
     return Output(body, [path], {})

@@ -9,8 +9,8 @@ import numpy as np
 from .. import latex
 from ..registry import FIGURE_RUN, WOODPILE
 from ..sweep import Job
-from .base import (EXACT_MEASURES, late_order_figure, Output, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text,
-                   coefficient_table, exact_core_figure, exact_core_table, figure_legend, finish_panels, misses_text,
+from .base import (EXACT_MEASURES, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text, coefficient_table,
+                   exact_core_figure, exact_core_table, finish_panels, late_order_figure, misses_text, Output,
                    panels, plan_note, save, scene, solver_agreement, spread, structure_table, validation_figure)
 
 
