@@ -144,3 +144,14 @@ def test_late_order_terms_grow_as_the_ansatz_on_the_kdv_core():
     residue = -float(paper.printed("1:u0loc", "residue").subs({delta: 10.0, alpha: 1.5}))
     assert np.allclose(terms["kdv"][1:7], residue, rtol=2e-3)
     assert abs(terms["exact"][6]) < residue / 4
+
+
+def test_no_outer_expansion_is_said(capsys):
+    """Where every equation carries a contact force (the diatomic chain) the prediction has no outer
+    expansion and says so: a warning in the JSON and on stderr, the corrections reporting it off."""
+    assert main(["predict", "diatomic", "--delta", "5", "--eps", "0.5", "--eta", "0.3", "--core", "exact", "--json"]) == 0
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert out["corrections"]["outer"] is False and out["outer_order"] is None
+    assert any("no outer expansion" in w for w in out["warnings"])
+    assert "nanoptera: warning: " in captured.err
