@@ -391,7 +391,7 @@ def misses_text(groups: list[tuple[str, list[dict]]], eta_max: float | None = EX
 def exact_core_figure(groups: list[tuple[str, list[dict]]], stem: str) -> Path:
     """The corrected prediction over the solver's tail against eta (every point the solver resolves,
     shaded: the target), and the same with the corrections taken off one by one."""
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.4), layout="constrained", sharey=True)
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.4), layout="constrained")  # own scales: per cent vs decades
     panels_ = (("exact_amplitude_v", "every correction"), ("exact_matched_wavenumber", "without the outer expansion"),
                ("exact_loaded_speed", "nor the matched wavenumber"))
     for ax, (key, title) in zip(axes, panels_):
