@@ -128,15 +128,15 @@ def eta0_core(problem: tw.Problem, speed: float, precision: str = "double") -> C
     return Core(tw.centred(grid), tw.lift_core(problem, tw.Collocation(problem.system, grid), eta0), float(grid.h))
 
 
-def outer_cores(problem: tw.Problem, outer: OuterSystem, precision: str = "double"):
+def outer_cores(problem: tw.Problem, outer: OuterSystem, first: Core, precision: str = "double"):
     """The outer expansion's core at orders 1, 2, ... ``MAX_ORDER`` at the wave's speed (a generator
     of ``(order, Core)``; order 0, the eta = 0 wave at the wave's own speed, need not exist), each by
-    Newton from the previous order's (the first from the eta = 0 core at the loaded speed). It ends
-    early where Newton's method fails at an order or falls onto the rest state."""
+    Newton from the previous order's, the first from ``first`` (the eta = 0 core at the loaded speed,
+    on the same grid). It ends early where Newton's method fails at an order or falls onto the rest
+    state."""
     grid, start, tol = solver_grid(problem, precision)
     weight = tw.far_window(grid, start)
-    first = tw.effective_core(problem, problem.loaded_speed(), grid, start, tol).y
-    y = tw.lift_core(problem, tw.Collocation(problem.system, grid), first)[list(outer.kept)]
+    y = first.strains[list(outer.kept)]
     full = np.zeros((problem.system.size, grid.N), dtype=y.dtype)
     size, lu = float(np.max(np.abs(y))), None
     for order in range(1, MAX_ORDER + 1):
@@ -205,28 +205,60 @@ def optimal_truncation(orders) -> tuple[int, list[complex], list[float]]:
     return best[0], best[1], best[2]
 
 
-def stokes_tails(problem: tw.Problem, corrections: Corrections = Corrections(), formula_wavenumber: float | None = None,
-                 precision: str = "double", outer: OuterSystem | None = None) -> list[StokesTail]:
-    """The predicted one-sided tail at every resonance of ``problem`` (the solver's wavenumbers):
-    the residue of the response driven by the core's nonlinear remainder, with the corrections
-    switched as ``corrections`` says (``formula_wavenumber`` is needed where the matched one is off;
-    ``outer``, the chain's outer expansion, where it has one)."""
-    if not corrections.matched_wavenumber and formula_wavenumber is None:
-        raise ValueError("the formula's wavenumber is needed where the matched wavenumber is switched off")
-    system = problem.system
-    qs = tw.tail_wavenumbers(system, tw.WAVENUMBER_REACH)
-    pairs = [(q, q if corrections.matched_wavenumber else float(formula_wavenumber)) for q in qs]
-    if corrections.outer and outer is not None:
-        order, values, errors = optimal_truncation((m, core_residues(problem, core, pairs))
-                                                   for m, core in outer_cores(problem, outer, precision))
-        worst = max(e / abs(v) for e, v in zip(errors, values))
-        if not worst < UNCONVERGED:
-            raise tw.SolverError(f"the outer expansion does not converge: its last orders change the tail by "
-                                 f"{worst:.0%} (the tail is not exponentially small here)")
-        return [StokesTail(abs(P), P, q, qt, problem.speed, order, err) for (q, qt), P, err in zip(pairs, values, errors)]
-    speed = problem.loaded_speed() if corrections.loaded_speed else problem.speed
-    values = core_residues(problem, eta0_core(problem, speed, precision), pairs)
-    return [StokesTail(abs(P), P, q, qt, speed, None, None) for (q, qt), P in zip(pairs, values)]
+class StokesPredictor:
+    """The predicted one-sided tails of one wave (``problem``) with any choice of corrections, each
+    core computed once however many choices ask for it: the wave's resonances, the loaded speed, the
+    eta = 0 core at each speed and the outer expansion's orders at each transform wavenumber.
+    ``formula_wavenumber`` is needed where the matched wavenumber is switched off; ``outer``, the
+    chain's outer expansion, where it has one."""
+
+    def __init__(self, problem: tw.Problem, formula_wavenumber: float | None = None, precision: str = "double",
+                 outer: OuterSystem | None = None):
+        self.problem, self.formula_wavenumber, self.precision, self.outer = problem, formula_wavenumber, precision, outer
+        self.resonances = tw.tail_wavenumbers(problem.system, tw.WAVENUMBER_REACH)
+        self._loaded: float | None = None
+        self._cores: dict[float, Core] = {}
+        self._outer: dict[tuple, tuple] = {}
+
+    @property
+    def loaded_speed(self) -> float:
+        if self._loaded is None:
+            self._loaded = self.problem.loaded_speed()
+        return self._loaded
+
+    def core(self, speed: float) -> Core:
+        """The eta = 0 core at ``speed`` (:func:`eta0_core`), once."""
+        if speed not in self._cores:
+            self._cores[speed] = eta0_core(self.problem, speed, self.precision)
+        return self._cores[speed]
+
+    def _truncated(self, pairs: tuple) -> tuple:
+        """The outer expansion's residues at its chosen order, once per transform wavenumbers."""
+        if pairs not in self._outer:
+            start = self.core(self.loaded_speed)
+            self._outer[pairs] = optimal_truncation(
+                (m, core_residues(self.problem, core, list(pairs)))
+                for m, core in outer_cores(self.problem, self.outer, start, self.precision))
+        return self._outer[pairs]
+
+    def tails(self, corrections: Corrections = Corrections()) -> list[StokesTail]:
+        """The tail at every resonance: the residue of the response driven by the core's nonlinear
+        remainder, with the corrections switched as ``corrections`` says."""
+        if not corrections.matched_wavenumber and self.formula_wavenumber is None:
+            raise ValueError("the formula's wavenumber is needed where the matched wavenumber is switched off")
+        pairs = tuple((q, q if corrections.matched_wavenumber else float(self.formula_wavenumber))
+                      for q in self.resonances)
+        if corrections.outer and self.outer is not None:
+            order, values, errors = self._truncated(pairs)
+            worst = max(e / abs(v) for e, v in zip(errors, values))
+            if not worst < UNCONVERGED:
+                raise tw.SolverError(f"the outer expansion does not converge: its last orders change the tail by "
+                                     f"{worst:.0%} (the tail is not exponentially small here)")
+            return [StokesTail(abs(P), P, q, qt, self.problem.speed, order, err)
+                    for (q, qt), P, err in zip(pairs, values, errors)]
+        speed = self.loaded_speed if corrections.loaded_speed else self.problem.speed
+        values = core_residues(self.problem, self.core(speed), list(pairs))
+        return [StokesTail(abs(P), P, q, qt, speed, None, None) for (q, qt), P in zip(pairs, values)]
 
 
 AAA_STABLE = 1e-3  # a pole that moves less than 1e-3 (relative) under resampling and halving the domain
@@ -262,9 +294,9 @@ def fourier_singularity(x: np.ndarray, strain: np.ndarray, spacing: float) -> Fo
     """:class:`FourierSingularity` of a strain over one heavy ``spacing`` sampled on a periodic grid:
     its spectrum divided by the lattice factor ``2 sin(kappa spacing / 2)`` (the strain of a
     displacement ``U``: ``U(x + h/2) - U(x - h/2)``), whose zeros would otherwise cut the band."""
-    h = float(x[1] - x[0]) if x[1] > x[0] else float(np.diff(np.sort(x))[0])
+    h = float(np.diff(np.sort(x))[0])
     Y = np.abs(np.fft.rfft(np.asarray(strain)[np.argsort(x)].astype(float))) * h
-    kappa = 2 * np.pi * np.fft.rfftfreq(Y.size * 2 - 2, h)[: Y.size]
+    kappa = 2 * np.pi * np.fft.rfftfreq(len(x), h)
     with np.errstate(divide="ignore"):
         U = Y / np.abs(2 * np.sin(kappa * spacing / 2))
     floor = float(np.median(U[-max(U.size // 20, 4):]))

@@ -215,14 +215,18 @@ class Chain(ABC):
 
     def exact_check(self, cfg: SimulationConfig, speed: float) -> dict:
         """The prediction on the exact core (:meth:`predict_exact`) at the run's measured speed, with
-        every combination of its finite-eta corrections (``exact_amplitude_v``: both on;
-        ``exact_without_...``), so a report can show what each buys. A variant that cannot be
-        computed is None, with its reason in ``exact_errors`` (e.g. without the loaded speed, the
-        eta = 0 core at a speed below its sound speed does not exist)."""
+        the corrections added one at a time (``EXACT_VARIANTS``; ``exact_amplitude_v``: every one),
+        so a report can show what each buys; one predictor, so each core is solved once. A variant
+        that cannot be computed is None, with its reason in ``exact_errors`` (e.g. without the loaded
+        speed, the eta = 0 core at a speed below its sound speed does not exist)."""
         out, errors = {}, {}
+        try:
+            predictor = self.stokes_predictor(cfg, speed)
+        except ValueError as exc:  # no resonance, no solitary wave at this speed
+            return {name: None for name in EXACT_VARIANTS} | {"exact_errors": {name: str(exc) for name in EXACT_VARIANTS}}
         for name, corrections in EXACT_VARIANTS.items():
             try:
-                out[name] = self.predict_exact(cfg, speed, corrections)["amplitude"]
+                out[name] = max(t.amplitude for t in predictor.tails(corrections))
             except ValueError as exc:  # SolverError, or no formula wavenumber to switch the matching off
                 out[name], errors[name] = None, str(exc)
         return out | {"exact_errors": errors}
@@ -243,34 +247,44 @@ class Chain(ABC):
                 "solver_ratio": solved["raw_amplitude_v"] / measured["raw_amplitude_v"] if both else None}
 
 
+    def stokes_predictor(self, cfg: SimulationConfig, speed: float,
+                         precision: str = "double") -> asymptotics.StokesPredictor:
+        """The exact-core predictor (numerics.asymptotics) of the wave at ``cfg`` moving at ``speed``:
+        its travelling-wave problem, the formula's wavenumber (None where it lies past the branch
+        search: needed only without the matched wavenumber) and the chain's outer expansion."""
+        try:
+            q_formula = self.branch(cfg)(speed)[0]
+        except ValueError:
+            q_formula = None
+        problem = self.travelling_wave(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, precision)
+        outer = self.outer_system(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, precision)
+        return asymptotics.StokesPredictor(problem, q_formula, precision, outer)
+
     def predict_exact(self, cfg: SimulationConfig, c: float | None = None,
                       corrections: asymptotics.Corrections = asymptotics.Corrections(),
                       precision: str = "double") -> dict:
         """The tail predicted on the exact eta = 0 core (numerics.asymptotics): the Stokes jump as the
         resonant residue of the response the core drives, at speed ``c`` (default ``c_eps``), with the
         finite-eta ``corrections`` switched as given. The keys of :meth:`predict` that it computes
-        (``c``, ``wavenumber``, ``frequency``, ``amplitude``), the core's speed, the formula's wavenumber, every resonance's tail, and which corrections were on."""
+        (``c``, ``wavenumber``, ``frequency``, ``amplitude``), the core's speed, the outer order and
+        its truncation estimate, the formula's wavenumber, every resonance's tail, and which
+        corrections were on."""
         speed = self.speed(cfg.delta, cfg.eps, cfg.alpha) if c is None else c
-        try:
-            q_formula = self.branch(cfg)(speed)[0]
-        except ValueError:  # the formula's wavenumber lies past the branch search: needed only without matching
-            q_formula = None
-        problem = self.travelling_wave(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, precision)
-        outer = self.outer_system(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, precision)
-        tails = asymptotics.stokes_tails(problem, corrections, q_formula, precision, outer)
+        predictor = self.stokes_predictor(cfg, speed, precision)
+        tails = predictor.tails(corrections)
         main = max(tails, key=lambda t: t.amplitude)
+        outer = corrections.outer and predictor.outer is not None
         return {"c": speed, "wavenumber": main.q, "frequency": speed * main.q, "amplitude": main.amplitude,
                 "core": "exact", "core_speed": main.core_speed, "outer_order": main.order,
                 "truncation_error": main.truncation_error,
-                "wavenumber_formula": q_formula, "transform_wavenumber": main.transform_q,
+                "wavenumber_formula": predictor.formula_wavenumber, "transform_wavenumber": main.transform_q,
                 "tails": [{"wavenumber": t.q, "amplitude": t.amplitude, "truncation_error": t.truncation_error}
                           for t in tails],
-                "warnings": [] if outer is not None else [
+                "warnings": [] if predictor.outer is not None else [
                     f"every equation of the {self.name} chain carries a contact force: no outer expansion, and the "
                     "residue, linearised about the rest state, misses the light particles' nonlinear inner problem; "
                     "the exact tail is `nanoptera nanopteron`'s"],
-                "corrections": {"outer": corrections.outer and outer is not None,
-                                "loaded_speed": corrections.loaded_speed if not (corrections.outer and outer) else None,
+                "corrections": {"outer": outer, "loaded_speed": None if outer else corrections.loaded_speed,
                                 "matched_wavenumber": corrections.matched_wavenumber}}
 
     def speed(self, delta: float, eps: float, alpha: float | None = None) -> float:
@@ -293,24 +307,29 @@ class Chain(ABC):
                           symbols(f.lift), symbols(f.tail),
                           lambda x, s: f.kdv(x, a, delta, _eps_of(f.c_eps, a, delta, s)), speed)
 
+    def _cores(self, cfg: SimulationConfig, speed: float) -> tuple:
+        """The KdV and the exact eta = 0 core at the loaded speed of the wave at ``cfg`` moving at
+        ``speed``, on the solver's long-double grid: ``(loaded speed, grid, centred x, {"kdv": ...,
+        "exact": ...})``."""
+        problem = self.travelling_wave(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, "long")
+        loaded = problem.loaded_speed()
+        grid, start, tol = asymptotics.solver_grid(problem, "long")
+        x = tw.centred(grid)
+        return loaded, grid, x, {"kdv": np.asarray(problem.guess(x.astype(float), loaded), dtype=grid.dtype),
+                         "exact": tw.effective_core(problem, loaded, grid, start, tol).y[0]}
+
     def core_structure(self, cfg: SimulationConfig, c: float | None = None) -> dict:
         """The analytic structure of the eta = 0 core at the loaded speed of the wave at ``cfg`` (at
         speed ``c``, default ``c_eps``), exact and KdV (1:u0, e:leading) side by side: the nearest
         singularities' distance and power from the spectrum's decay, and the nearest AAA pole with its
         spread under resampling (numerics.asymptotics)."""
         speed = self.speed(cfg.delta, cfg.eps, cfg.alpha) if c is None else c
-        problem = self.travelling_wave(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, "long")
-        loaded = problem.loaded_speed()
-        grid, start, tol = asymptotics.solver_grid(problem, "long")
-        x = tw.centred(grid)
-        cores = {"exact": tw.effective_core(problem, loaded, grid, start, tol).y[0],
-                 "kdv": np.asarray(problem.guess(x.astype(float), loaded), dtype=grid.dtype)}
+        loaded, grid, x, cores = self._cores(cfg, speed)
         spacing = travelling_wave(self.name).spacing
         out = {"loaded_speed": loaded}
         for name, y in cores.items():
-            width = float(np.max(np.abs(x[np.abs(y) > 1e-10 * np.max(np.abs(y))])))
             f = asymptotics.fourier_singularity(x.astype(float), y, spacing)
-            a = asymptotics.aaa_singularity(x, y, width)
+            a = asymptotics.aaa_singularity(x, y, _core_width(x, y))
             out[name] = {"distance": f.distance, "power": f.power, "band": list(f.band), "fit_residual": f.residual,
                          "aaa_pole": a.pole, "aaa_spread": a.spread, "aaa_stable": a.stable}
         return out
@@ -326,18 +345,11 @@ class Chain(ABC):
         outer = self.outer_system(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, "long")
         if outer is None:
             return None
-        problem = self.travelling_wave(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, "long")
-        loaded = problem.loaded_speed()
-        grid, start, tol = asymptotics.solver_grid(problem, "long")
-        x = tw.centred(grid)
-        kdv = np.asarray(problem.guess(x.astype(float), loaded), dtype=grid.dtype)
-        exact = tw.effective_core(problem, loaded, grid, start, tol).y[0]
-        width = float(np.max(np.abs(x[np.abs(kdv) > 1e-10 * np.max(np.abs(kdv))])))
-        pole = asymptotics.aaa_singularity(x, kdv, width).pole
+        _, grid, x, cores = self._cores(cfg, speed)
+        pole = asymptotics.aaa_singularity(x, cores["kdv"], _core_width(x, cores["kdv"])).pole
         scale = float(np.real(outer.ratio(np.array([1.0]))[0])) / cfg.eta**2
         form = asymptotics.simple_pole_terms(pole, scale, orders)
-        terms = {name: asymptotics.outer_terms(y, grid, outer.ratio, cfg.eta, orders) / form
-                 for name, y in (("kdv", kdv), ("exact", exact))}
+        terms = {name: asymptotics.outer_terms(y, grid, outer.ratio, cfg.eta, orders) / form for name, y in cores.items()}
         return {"orders": list(range(1, orders + 1)), "pole": pole, **{k: [float(t) for t in v] for k, v in terms.items()}}
 
     def outer_system(self, delta: float, eta: float, speed: float, alpha: float | None = None, k: float = 1.0,
@@ -368,6 +380,11 @@ class Chain(ABC):
                "iterations": sol.iterations, "decay": sol.decay, "points": sol.members[0].grid.N,
                "domain": sol.members[0].grid.L, "precision": precision, "wall_s": sol.wall_s}
         return out | ({"solution": sol} if solution else {})
+
+
+def _core_width(x: np.ndarray, y: np.ndarray) -> float:
+    """How far from the centre the core stands above 1e-10 of its peak (the samples AAA is given)."""
+    return float(np.max(np.abs(x[np.abs(y) > 1e-10 * np.max(np.abs(y))])))
 
 
 def _bound(ad, c, a, d, eta, k) -> tw.AdvanceDelay:

@@ -410,7 +410,7 @@ def exact_core_figure(groups: list[tuple[str, list[dict]]], stem: str) -> Path:
 
 STRUCTURE_CAPTION = (
     "The $\\eta = 0$ core's nearest complex singularities (upper half plane), at the mass-loaded speed of "
-    "$\\eta = 0.15$ (woodpile, $k = 1$) or $0.3$ (diatomic), by two methods: the nearest pole of the AAA rational "
+    "the wave at the $\\eta$ given, by two methods: the nearest pole of the AAA rational "
     "approximant of the strain sampled on the real line (scipy.interpolate.AAA), with its relative spread under "
     "resampling (every 2nd and 3rd sample) and halving the domain, stable below $10^{-3}$; and the decay of the "
     "displacement's spectrum, $|\\hat U(\\kappa)| \\sim C \\kappa^{p} e^{-d \\kappa}$ (a simple pole: $p = 0$), "
@@ -427,7 +427,8 @@ def structure_table(chain, configs: list, caption: str) -> str:
         s = chain.core_structure(cfg)
         for name in found:
             found[name].append(s[name])
-        where = f"$\\alpha = {cfg.alpha:g}$, $\\delta = {cfg.delta:g}$, $\\epsilon = {cfg.eps:g}$"
+        where = (f"$\\alpha = {cfg.alpha:g}$, $\\delta = {cfg.delta:g}$, $\\epsilon = {cfg.eps:g}$, "
+                 f"$\\eta = {cfg.eta:g}$" + (f", $k = {cfg.k:g}$" if chain.alpha is None else ""))
         for name in ("kdv", "exact"):
             c = s[name]
             pole = c["aaa_pole"]
