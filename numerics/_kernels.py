@@ -135,7 +135,8 @@ def span(chain, x, p, a, params, whole, half, kicks, drifts, joined, steps, tabl
     for step in range(steps):
         for i in range(last + 1):
             axpy(x, drifts[i], p)
-            if i == last and windowed:
-                window(x, p, table, sites, rows, at, w)
             force(chain, x, a, params, whole, half, work)
             axpy(p, joined if i == last and step < steps - 1 else kicks[i + 1], a)
+    if windowed:
+        window(x, p, table, sites, rows, at, w)
+        force(chain, x, a, params, whole, half, work)

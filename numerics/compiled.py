@@ -84,7 +84,7 @@ def _parameters(chain, members: int) -> np.ndarray:
 class CompiledScheme:
     """A fixed-step splitting on one chain as a :class:`~numerics.integrators.Scheme`: called like
     the numpy schemes, it counts its force evaluations on the :class:`Counter` it is handed, and
-    applies ``window`` where the numpy scheme's ``after_step`` hook would (when one is handed)."""
+    applies ``window`` where the numpy scheme's ``after_span`` hook would (when one is handed)."""
 
     def __init__(self, split: Splitting, chain, window: MovingWindow) -> None:
         self.kernels = kernels()
@@ -102,7 +102,7 @@ class CompiledScheme:
         self.kicks = self.drifts = np.empty(0)
 
     def __call__(self, accel: Counter, x: np.ndarray, p: np.ndarray, span: float, dt: float,
-                 after_step: Hook | None = None, a: np.ndarray | None = None) -> Advanced:
+                 after_span: Hook | None = None, a: np.ndarray | None = None) -> Advanced:
         steps = max(1, int(round(span / dt)))
         view = lambda y: y.reshape(2, -1, y.shape[-1])  # one run is a batch of one (a view: in place)
         xs, ps = view(x), view(p)
@@ -120,8 +120,8 @@ class CompiledScheme:
         joined = self.kicks[-1] + self.kicks[0]
         self.kernels.span(self.code, xs, ps, view(a), self.params, self.whole, self.half, self.kicks,
                           self.drifts, joined, steps, self.window.table, self.sites, self.rows, self.at, self.w,
-                          after_step is not None)
-        evals = steps * self.split.evaluations + int(first)
+                          after_span is not None)
+        evals = steps * self.split.evaluations + int(first) + int(after_span is not None)
         accel.calls += evals
         return x, p, evals, a
 

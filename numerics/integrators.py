@@ -1,7 +1,7 @@
 """Time integrators, registered in one place.
 
-Every scheme advances ``x'' = a(x)`` from ``(x, p)`` by a span of time and calls ``after_step``
-(the moving window) between steps or chunks; it returns ``(x, p, force_evaluations, a)``, ``a``
+Every scheme advances ``x'' = a(x)`` from ``(x, p)`` by a span of time and calls ``after_span``
+(the moving window) once, at the span's end; it returns ``(x, p, force_evaluations, a)``, ``a``
 the force at the returned state (``None`` from ``solve_ivp``). Handed back as ``a`` to the next call,
 it saves the fixed-step schemes the force that would start it (one evaluation per sample). Schemes:
 
@@ -22,8 +22,7 @@ it saves the fixed-step schemes the force that would start it (one evaluation pe
     evaluation a step), ``resonator4`` its Yoshida composition (4th order, three). They need a
     :class:`Counter` carrying the ``flow`` (see :func:`force_for`).
 ``dop853``, ``rk45``
-    scipy's ``solve_ivp`` on the first-order system, independent references. They are advanced in
-    chunks of ``chunk`` time units, and ``after_step`` acts between chunks.
+    scipy's ``solve_ivp`` on the first-order system, independent references.
 
 All fixed-step schemes are one generic kick-drift composition (:func:`compose`) of a
 :class:`Splitting`; :func:`stability_limit` gives, from the coefficients alone, the largest
@@ -46,7 +45,7 @@ Advanced = tuple[np.ndarray, np.ndarray, int, np.ndarray | None]  # x, p, force 
 
 class Scheme(Protocol):
     def __call__(self, accel: Accel, x: np.ndarray, p: np.ndarray, span: float, dt: float,
-                 after_step: Hook | None, a: np.ndarray | None = None) -> Advanced: ...
+                 after_span: Hook | None, a: np.ndarray | None = None) -> Advanced: ...
 
 
 SCHEMES: dict[str, Scheme] = {}
@@ -134,12 +133,14 @@ def drift(x: np.ndarray, p: np.ndarray, h: float) -> None:
 
 
 def compose(split: Splitting, accel: Accel, x: np.ndarray, p: np.ndarray, span: float, dt: float,
-            after_step: Hook | None = None, a: np.ndarray | None = None,
+            after_span: Hook | None = None, a: np.ndarray | None = None,
             flow: Flow = drift) -> Advanced:
     """Apply ``split`` over ``round(span/dt)`` steps of ``dt``, in place; ``flow`` replaces the drift.
 
-    ``after_step`` acts after the last drift of each step, before the force that ends it, so that
-    the force sees what the window left. A step's last kick and the next step's first act on the
+    ``after_span`` acts once, on the state at the span's end, and the force is then evaluated
+    again at what it left (one evaluation a span), so the windowed state's force is handed on as ``a``:
+    acting inside a step (on ``x`` before the last kick) would leave that kick with the unwindowed
+    force, an error of first order in ``dt``. A step's last kick and the next step's first act on the
     same force and are applied as one (one pass over ``p`` a step fewer); the span ends on a whole
     step. ``a``, when given, is the force at ``x`` (what the previous call returned). Returns
     ``(x, p, force_evaluations, a)``.
@@ -155,18 +156,19 @@ def compose(split: Splitting, accel: Accel, x: np.ndarray, p: np.ndarray, span: 
     for step in range(steps):
         for i, h in enumerate(drifts):
             flow(x, p, h)
-            if i == last and after_step is not None:
-                after_step(x, p)
             a = accel(x)
             p += (joined if i == last and step < steps - 1 else kicks[i + 1]) * a
-    return x, p, steps * split.evaluations + first, a
+    if after_span is not None:
+        after_span(x, p)
+        a = accel(x)
+    return x, p, steps * split.evaluations + first + (after_span is not None), a
 
 
 def _fixed_step(name: str) -> Scheme:
     split = SPLITTINGS[name]
 
-    def scheme(accel, x, p, span, dt, after_step=None, a=None):
-        return compose(split, accel, x, p, span, dt, after_step, a)
+    def scheme(accel, x, p, span, dt, after_span=None, a=None):
+        return compose(split, accel, x, p, span, dt, after_span, a)
     scheme.__doc__ = f"{split.source} ({split.order}th order, {split.evaluations} evaluations a step)."
     return scheme
 
@@ -174,11 +176,11 @@ def _fixed_step(name: str) -> Scheme:
 def _exact_linear(name: str) -> Scheme:
     split = SPLITTINGS[name]
 
-    def scheme(accel, x, p, span, dt, after_step=None, a=None):
+    def scheme(accel, x, p, span, dt, after_span=None, a=None):
         flow = getattr(accel, "flow", None)
         if flow is None:
             raise ValueError(f"scheme {name!r} needs a Counter with the exact linear flow (force_for)")
-        return compose(split, accel, x, p, span, dt, after_step, a, flow)
+        return compose(split, accel, x, p, span, dt, after_span, a, flow)
     scheme.__doc__ = f"{split.source} with the linear part exact ({split.order}th order)."
     return scheme
 
@@ -219,44 +221,32 @@ def stability_limit(split: Splitting, resolution: float = 1e-3) -> float:
 
 
 def solve_ivp_scheme(method: str, accel: Accel, x: np.ndarray, p: np.ndarray, span: float,
-                     after_step: Hook | None = None, rtol: float = 1e-11, atol: float = 1e-13,
-                     chunk: float = 1.0) -> Advanced:
-    """``solve_ivp(method=method)`` on the first-order system in chunks of ``chunk`` time units,
-    ``after_step`` between chunks; returns ``(x, p, force_evaluations, None)``."""
+                     after_span: Hook | None = None, rtol: float = 1e-11, atol: float = 1e-13) -> Advanced:
+    """``solve_ivp(method=method)`` on the first-order system over ``span``, then ``after_span``;
+    returns ``(x, p, force_evaluations, None)``."""
     from scipy.integrate import solve_ivp  # here, not at import: scipy.integrate costs ~0.4 s to load
-    shape = x.shape
-    size = x.size
-    evals = 0
+    shape, size = x.shape, x.size
 
     def rhs(_t, y):
         return np.concatenate([y[size:], accel(y[:size].reshape(shape)).ravel()])
 
-    y = np.concatenate([x.ravel(), p.ravel()])
-    done = 0.0
-    while done < span - 1e-12:
-        h = min(chunk, span - done)
-        sol = solve_ivp(rhs, (0.0, h), y, method=method, rtol=rtol, atol=atol)
-        if not sol.success:
-            raise RuntimeError(f"{method} failed: {sol.message}")
-        evals += sol.nfev
-        y = sol.y[:, -1].copy()
-        done += h
-        if after_step is not None:
-            xs, ps = y[:size].reshape(shape), y[size:].reshape(shape)
-            after_step(xs, ps)
-            y = np.concatenate([xs.ravel(), ps.ravel()])
-    x[...] = y[:size].reshape(shape)
-    p[...] = y[size:].reshape(shape)
-    return x, p, evals, None
+    sol = solve_ivp(rhs, (0.0, span), np.concatenate([x.ravel(), p.ravel()]), method=method, rtol=rtol, atol=atol)
+    if not sol.success:
+        raise RuntimeError(f"{method} failed: {sol.message}")
+    x[...] = sol.y[:size, -1].reshape(shape)
+    p[...] = sol.y[size:, -1].reshape(shape)
+    if after_span is not None:
+        after_span(x, p)
+    return x, p, sol.nfev, None
 
 
 @register("dop853")
-def dop853(accel, x, p, span, dt, after_step=None, a=None, rtol=1e-11, atol=1e-13, chunk=1.0):
-    """``solve_ivp(method='DOP853')`` in chunks of ``chunk`` time units; ``dt`` and ``a`` are unused."""
-    return solve_ivp_scheme("DOP853", accel, x, p, span, after_step, rtol, atol, chunk)
+def dop853(accel, x, p, span, dt, after_span=None, a=None, rtol=1e-11, atol=1e-13):
+    """``solve_ivp(method='DOP853')`` over the span; ``dt`` and ``a`` are unused."""
+    return solve_ivp_scheme("DOP853", accel, x, p, span, after_span, rtol, atol)
 
 
 @register("rk45")
-def rk45(accel, x, p, span, dt, after_step=None, a=None, rtol=1e-8, atol=1e-10, chunk=1.0):
-    """``solve_ivp(method='RK45')`` (Dormand-Prince 5(4)) in chunks; ``dt`` and ``a`` are unused."""
-    return solve_ivp_scheme("RK45", accel, x, p, span, after_step, rtol, atol, chunk)
+def rk45(accel, x, p, span, dt, after_span=None, a=None, rtol=1e-8, atol=1e-10):
+    """``solve_ivp(method='RK45')`` (Dormand-Prince 5(4)) over the span; ``dt`` and ``a`` are unused."""
+    return solve_ivp_scheme("RK45", accel, x, p, span, after_span, rtol, atol)

@@ -336,7 +336,7 @@ class Run:
         self.max_strain = np.maximum(self.max_strain, np.max(strain, axis=-1))
 
     def _window(self, xs: np.ndarray, ps: np.ndarray) -> None:
-        """Each member's window (e:window) about its own strain minimum."""
+        """Each member's window (e:window) about its own strain minimum, once a sample (:mod:`numerics.window`)."""
         positions, strain = self.chain.strain(xs)
         w = self.moving_window(positions[np.argmin(strain, axis=-1)])
         xs *= w

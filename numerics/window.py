@@ -1,4 +1,12 @@
-"""The moving window (e:window) that keeps the far field from wrapping round the periodic domain."""
+"""The moving window (e:window) that keeps the far field from wrapping round the periodic domain.
+
+The window multiplies the state once a sample interval (``SimulationConfig.sample_dt``), at the end
+of each span the schemes advance, not at every time step as in the paper (s:woodnum): applied every
+step, the damping it does in its ramp per unit time grows with the number of steps, so a time-step
+refinement changes the absorber with the scheme and converges to no one problem. Once a sample, every
+scheme and every step solves the same windowed problem (and DOP853's adaptive steps no longer differ
+from the fixed-step schemes in how often they are windowed).
+"""
 from __future__ import annotations
 
 import numpy as np

@@ -104,7 +104,8 @@ def test_batch_member_is_a_lone_simulation_at_the_batch_dt(chain, scheme, member
 @pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("scheme", list(SPLITTINGS))
 def test_force_evaluations_are_steps_times_evaluations_a_step(scheme, kernel):
-    """One force starts the run; after it each step costs the splitting's evaluations, the force being
+    """One force starts the run; after it each step costs the splitting's evaluations and each sample
+    one more (the force at the state the window left, :mod:`numerics.window`), the force being
     carried from one sample, and from one ``advance``, to the next (first same as last)."""
     if kernel == "compiled" and scheme not in compiled.SCHEMES:
         pytest.skip(f"{scheme} has no compiled kernel")
@@ -114,6 +115,7 @@ def test_force_evaluations_are_steps_times_evaluations_a_step(scheme, kernel):
     sim.advance(6.0, progress=False)
     rec = sim.record()
     assert rec.steps == round(cfg.t_final / rec.dt) == round(cfg.sample_dt / rec.dt) * (len(rec.times) - 1)
-    assert rec.force_evals == rec.steps * SPLITTINGS[scheme].evaluations + 1
+    spans = len(rec.times) - 1
+    assert rec.force_evals == rec.steps * SPLITTINGS[scheme].evaluations + spans + 1
     _, (member, _) = batch([cfg, replace(cfg, delta=4.0)])  # each batched evaluation covers every member
-    assert member.force_evals == member.steps * SPLITTINGS[scheme].evaluations + 1
+    assert member.force_evals == member.steps * SPLITTINGS[scheme].evaluations + len(member.times) - 1 + 1

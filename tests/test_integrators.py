@@ -160,3 +160,25 @@ def test_force_carried_between_spans_changes_nothing_and_saves_an_evaluation(nam
     x2, p2, m2, _ = scheme(carried, x2, p2, 0.5, 0.05, None, a=a)
     assert np.array_equal(x1, x2) and np.array_equal(p1, p2)
     assert fresh.calls == n1 + n2 == carried.calls + 1 == m1 + m2 + 1
+
+
+@pytest.mark.parametrize("name, kernel", [("verlet", "numpy"), ("blanes_moan4", "numpy"), ("blanes_moan4", "compiled")])
+def test_windowed_run_converges_at_the_schemes_order(name, kernel):
+    """The moving window acts once a sample interval, so the windowed problem is one problem whatever
+    the step: the run converges to DOP853's at the scheme's order. (Windowed at every step, the
+    absorption in the ramp grows with the number of steps and the differences do not fall.)"""
+    if kernel == "compiled":
+        pytest.importorskip("numba")
+    from conftest import wave
+    from nanoptera.numerics.simulate import Simulation
+    cfg = woodpile(sites=48, t_final=4.0, integrator=name, kernel=kernel)  # 48 cells: the ramp holds the pulse's flanks
+    def final(**change):
+        sim = Simulation.start(replace(cfg, **change), *wave(cfg))
+        sim.advance(cfg.t_final, progress=False)
+        return sim.x
+    ref = final(integrator="dop853", rtol=1e-13, kernel="numpy")
+    # each divides sample_dt; errors between ~1e-11 and 1e-4, as DTS and DTS_BM
+    dts = cfg.sample_dt / np.array([4, 8, 16, 32] if name == "blanes_moan4" else [25, 50, 100, 200])
+    errs = [np.max(np.abs(final(dt=dt) - ref)) for dt in dts]
+    slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+    assert slope == pytest.approx(ORDER[name], abs=0.15)  # as in test_convergence_order_by_slope_fit
