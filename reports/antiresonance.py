@@ -144,16 +144,21 @@ def _end(eta_: float, result: dict, axis: float) -> Search[dict]:
     """What a root's bracket end measured: the signed tail, its floor, its time-step error (a planned
     run's own estimate; for a run without one, against the same run at twice the steps a period,
     Richardson at the scheme's order; None where that run failed, its line under ``dt_check_failed``),
-    the precision. (An end's own run is one whose sign is known, so never a failed one.)"""
-    dt_error, check = result["dt_error"], {}
+    the precision; and for an end with that finer run, whether its sign held there
+    (``sign_at_finer_step``: the finer run's phase within pi/2 of the end's; None without one). Near a
+    zero the tail's relative time-step error grows as the tail falls, but the zero stays in its
+    bracket while each end keeps its sign. (An end's own run is one whose sign is known, so never a
+    failed one.)"""
+    dt_error, check = result["dt_error"], {"sign_at_finer_step": None}
     if dt_error is None:
         cfg = SimulationConfig(**result["config"])
         fine = yield from run_once(replace(cfg, dt_per_period=2 * cfg.dt_per_period))
         gain = 2 ** SPLITTINGS[cfg.integrator].order
         if failed(fine):
-            check = {"dt_check_failed": fine.line()}
+            check = {"dt_check_failed": fine.line(), "sign_at_finer_step": None}
         else:
             dt_error = abs(result["raw_amplitude_v"] - fine["raw_amplitude_v"]) / fine["raw_amplitude_v"] * gain / (gain - 1)
+            check["sign_at_finer_step"] = bool(_sign_known(fine) and np.cos(fine["phase"] - result["phase"]) > 0)
     return check | {
             "eta": float(eta_), "signed_amplitude": _signed(result, axis), "noise_floor": result["noise_floor"],
             "dt_error": dt_error, "error": result["error"], "converged": result["converged"],
@@ -173,7 +178,15 @@ def _merge(brackets: list[tuple[Point, Point]], axis: float) -> Search[list[dict
             merged.append([lo, hi])
     ends = yield from gather([_end(*point, axis) for pair in merged for point in pair])
     return [{"eta": 0.5 * (lo[0] + hi[0]), "uncertainty": 0.5 * (hi[0] - lo[0]), "ends": ends[2 * i:2 * i + 2],
-             "solver_eta": solver_zero(*ends[2 * i:2 * i + 2])} for i, (lo, hi) in enumerate(merged)]
+             "solver_eta": solver_zero(*ends[2 * i:2 * i + 2]), "held_at_finer_step": _held(ends[2 * i:2 * i + 2])}
+            for i, (lo, hi) in enumerate(merged)]
+
+
+def _held(ends: list[dict]) -> bool | None:
+    """Whether the bracket holds its zero at twice the steps a period: every end that has a finer
+    run kept its sign there (None where neither has one: planned ends, whose step error is their plan's)."""
+    checked = [e["sign_at_finer_step"] for e in ends if e["sign_at_finer_step"] is not None]
+    return all(checked) if checked else None
 
 
 def solver_zero(lo: dict, hi: dict) -> float | None:

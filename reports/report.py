@@ -103,6 +103,8 @@ def provenance(runs: list[scenes.SceneRun], quick: bool, pool: Pool, wall_s: flo
         f"cached results): \\texttt{{{cache.code_version()}}}; Python {platform.python_version()}\n"
         f"\\item executor: {latex.escape(pool.describe())}; built in {wall_s:.0f} s\n"
         f"\\item simulation kernel: {latex.escape(compiled.describe())}\n"
+        "\\item moving window (e:window): applied once a sample interval, not at every time step as in the "
+        "paper, so that a time-step refinement keeps the absorber fixed (\\texttt{numerics/window.py})\n"
         f"\\item distinct simulations: {len(quick_jobs)} in the quick version, {len(full_jobs)} in the full one; "
         f"the full version takes {estimate}\n" + failed + "\\end{itemize}\n" + table +
         "\\section{Parameters of every run}\n{\\scriptsize\\begin{itemize}\n" + params + "\n\\end{itemize}}\n")

@@ -168,6 +168,22 @@ def test_the_root_search_takes_a_failed_run_as_one_whose_sign_is_unknown():
     json.dumps(out)  # what `antiresonance --numerical --json` prints
 
 
+def test_a_zero_holds_in_its_bracket_only_where_its_ends_keep_their_sign_at_twice_the_steps():
+    from nanoptera.reports import antiresonance
+    # unplanned ends (no step error of their own) get a run at twice the steps a period; a finer run
+    # at an end whose phase turns by pi has lost the end's sign, so the zero may have left the bracket
+    unplanned = lambda h, zero: _tail(h, zero) | {"dt_error": None, "error": None}
+    for zero_when_fine, held in ((0.5, True), (0.45, False)):
+        def run(cfgs):
+            return [_tail(c.eta, zero_when_fine) if c.dt_per_period > 40 else unplanned(c.eta, 0.5) for c in cfgs]
+        lo, hi = (0.4, unplanned(0.4, 0.5)), (0.47, unplanned(0.47, 0.5))  # at the finer step the zero is at 0.45
+        (root,) = sweep.drive(antiresonance._merge([(lo, hi)], 0.0), run)
+        assert root["held_at_finer_step"] is held
+        assert [e["sign_at_finer_step"] for e in root["ends"]] == [True, held]
+    planned = sweep.drive(antiresonance._merge([((0.4, _tail(0.4)), (0.6, _tail(0.6)))], 0.0), lambda cfgs: [])
+    assert planned[0]["held_at_finer_step"] is None  # planned ends carry their plan's own step error
+
+
 def test_an_unreachable_scheduler_is_one_line_at_once():
     pytest.importorskip("distributed", reason="dask.distributed not installed: pip install '.[cluster]'")
     import time

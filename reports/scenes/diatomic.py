@@ -242,7 +242,8 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
     cap = (f"Anti-resonant $\\eta$ in $[{lo}, {hi}]$ at $\\delta = {ANTI_DELTA:g}$: zeros of the derived bracket "
            "(phase $-\\pi/4$), of e:ortho0 (the paper's $+\\pi/4$), and sign changes of the measured tail "
            "(bracket midpoint $\\pm$ half width; in brackets the larger noise floor of the bracket's two ends and "
-           "their larger time-step error estimate; L: an end run with the state in long double). The paper "
+           "their larger time-step error estimate; L: an end run with the state in long double; S: both ends "
+           "keep their sign at twice the steps a period, so the zero stays in its bracket). The paper "
            f"observes $\\eta \\approx {_etas(list(PAPER_ANTIRESONANCES))}$ in every panel of F:Diatomic and says "
            "e:ortho captures every second one. " + _root_pattern(found_by_eps))
     located = [r for found in results for r in found["roots"] if r["solver_eta"] is not None]
@@ -271,7 +272,8 @@ def _root(root: dict) -> str:
     dt_error = max((e["dt_error"] for e in ends if e["dt_error"] is not None), default=None)
     long = "L" if any(e["precision"] == "longdouble" for e in ends) else ""
     dt = "" if dt_error is None else f", {latex.number(dt_error, 1)}"
-    return f"${root['eta']:.4f} \\pm {root['uncertainty']:.4f}$ ({latex.number(floor, 1)}{dt}{long})"
+    held = {True: ", S", False: ", sign lost at 2x steps", None: ""}[root["held_at_finer_step"]]
+    return f"${root['eta']:.4f} \\pm {root['uncertainty']:.4f}$ ({latex.number(floor, 1)}{dt}{long}{held})"
 
 
 def _root_pattern(found: dict[float, list[float]]) -> str:
