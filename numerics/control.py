@@ -159,7 +159,8 @@ class RunController:
         rec, prof = sim.record(), self.prof
         pulse = measure_pulse(rec, prof.strain, sim.cfg.eps)
         tail = measure_tail(rec.until(fraction) if fraction < 1 else rec, self.branch(pulse.speed), pulse.speed,
-                            prof.width, sim.chain.tail_to_v, prof.settle, prof.bandwidth)
+                            prof.width, sim.chain.tail_to_v, prof.settle, prof.bandwidth,
+                            self.branch.resonance(pulse.speed))
         if self._planning and fraction == 1.0:
             self.trials.append({"sites": sim.cfg.sites, "dt_per_period": sim.cfg.dt_per_period, "t": sim.t,
                                 "amplitude_v": tail.amplitude_v, "noise_floor": tail.noise_floor,

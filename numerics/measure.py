@@ -148,7 +148,7 @@ def smallest_domain(pulse_width: float, bandpassed: bool, segment: float = SEGME
 
 def measure_tail(record: Record, candidates: list[float], speed: float, pulse_width: float,
                  to_v: Callable[[float], float], settle: float = 0.75,
-                 bandwidth: float | None = None) -> TailMeasurement:
+                 bandwidth: float | None = None, resonance: float | None = None) -> TailMeasurement:
     """Spectral fit of the tail (module docstring) over the samples after ``settle`` of the run.
 
     The line is the largest time-averaged demodulated amplitude within 10% of the candidate
@@ -159,6 +159,13 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
     of ``v``. With ``bandwidth``, each site's signal is first band-passed to within ``bandwidth`` of
     the candidate frequencies ``speed * q``; the segment then starts 40 sites inside the window's
     zero zone and the last ``FILTER_SETTLE`` time units are dropped, where the filter rings.
+
+    The phase is taken at ``resonance`` where it is given and lies within one bin of the line: the
+    crossing of ``omega = speed q`` with the tail's branch at the measured speed, the tail's exact
+    wavenumber (the far field is linear and stationary in the pulse frame). The phase is referred from
+    the segment to the pulse, hundreds of sites, so a wavenumber off by ``dq`` turns it by ``dq`` times
+    the segment's distance: the fitted peak scatters by ~1e-3 where the tail is a few tens of times its
+    floor, half a radian, while the amplitude, at the top of the window's main lobe, is not moved.
     """
     L = record.length
     lo, hi = tail_segment(L, pulse_width, bool(bandwidth))
@@ -183,9 +190,12 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
     a, b, c = np.log(spectrum[i - 1: i + 2] + 1e-300)
     q = float(band[i] + 0.5 * (a - c) / (a - 2 * b + c) * (band[1] - band[0]))
     offsets = np.array(FLOOR_OFFSETS, float)
-    qs = np.concatenate([[q], q + offsets * bin_width, q - offsets * bin_width])
+    at_resonance = resonance is not None and abs(resonance - q) < bin_width
+    qs = np.concatenate([[q], q + offsets * bin_width, q - offsets * bin_width, [resonance if at_resonance else q]])
     Z = _demodulate(record, signal, samples, lo, hi, qs)
     mean = _time_average(Z)
+    phase = float(np.angle(mean[-1]))
+    mean = mean[:-1]
     half = len(samples) // 2
     first, second = abs(_time_average(Z[:half, :1])[0]), abs(_time_average(Z[half:, :1])[0])
     amp = float(abs(mean[0]))
@@ -199,7 +209,7 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
         wavenumber=q,
         frequency=speed * q,
         drift=float(abs(second - first) / max(second, 1e-300)),
-        phase=float(np.angle(mean[0])),
+        phase=phase,
         segment=(lo, hi),
     )
 
@@ -368,6 +378,13 @@ class TailBranch:
     def crossing(self, speed: float) -> float:
         """The tail's wavenumber: where ``omega = speed q`` meets the branch."""
         return resonant_wavenumber(self.branch, speed, self.q_max)
+
+    def resonance(self, speed: float) -> float | None:
+        """:meth:`crossing`, or None where the line misses the branch (where a tail's phase is measured)."""
+        try:
+            return self.crossing(speed)
+        except ValueError:
+            return None
 
     def group_velocity(self, q: float, step: float = 1e-5) -> float:
         """``d omega / d q`` on the branch at ``q`` (central difference of ``sqrt(branch)``; it is

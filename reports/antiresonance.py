@@ -136,7 +136,7 @@ def _bisect(lo: Point, hi: Point, refine: int, tail: Callable[[float], Search[di
 def _flips(a: dict, b: dict) -> bool:
     """The tail changes sign between two runs whose signs are known: their phases against the pulse
     differ by more than pi/2 (neighbours, not a sweep-wide axis, so a phase that drifts slowly with
-    eta, as it does below eta ~ 0.2, does not read as a sign change)."""
+    eta does not read as a sign change)."""
     return _sign_known(a) and _sign_known(b) and np.cos(b["phase"] - a["phase"]) < 0
 
 

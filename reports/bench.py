@@ -113,8 +113,9 @@ def tail(cfg: SimulationConfig, rec: Record) -> TailMeasurement:
     """The tail of ``v`` on a whole run, measured as ``numerics.control.RunController.run_until_steady`` does."""
     prof = wave(cfg)[0]
     pulse = measure_pulse(rec, prof.strain, cfg.eps)
-    return measure_tail(rec, candidates(cfg)(pulse.speed), pulse.speed, prof.width, cfg.lattice().tail_to_v,
-                        prof.settle, prof.bandwidth)
+    branch = candidates(cfg)
+    return measure_tail(rec, branch(pulse.speed), pulse.speed, prof.width, cfg.lattice().tail_to_v,
+                        prof.settle, prof.bandwidth, branch.resonance(pulse.speed))
 
 
 def tail_sites(cfg: SimulationConfig, rec: Record) -> SiteTailMeasurement:

@@ -4,6 +4,8 @@ A measurement is checked with what the code computes in use: the locator's own p
 never the exact ones; and one measurement against the other, which shares none of its inputs but
 the record (``numerics.measure.measure_tail_sites`` uses no pulse position and no spatial window).
 """
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from conftest import line_deviation, measured
@@ -87,6 +89,26 @@ def test_tail_measured_behind_a_located_pulse(spacing):
     # the frequency of a stationary tail is c q; the site-by-site line over 1600 time units resolves it to 1e-4
     assert sites_tail.frequency == pytest.approx(SPEED * Q, rel=1e-4)
     assert tail.resolved and sites_tail.resolved
+
+
+def test_tail_phase_is_taken_at_the_exact_wavenumber():
+    """A tail ~30x its floor (white noise added): the fitted peak's wavenumber scatters by ~4e-4, which
+    over the ~250 sites from the segment to the pulse turns the phase by ~0.1 rad; taken at the
+    resonance (the branch's crossing in use), the phase error is what the floor leaves, ~floor/amplitude."""
+    rec = synthetic_record(1, located=False)
+    fitted, exact, noise = [], [], []
+    for seed in range(12):
+        noisy = replace(rec, signal=rec.signal + 1.5e-5 * np.random.default_rng(seed).standard_normal(rec.signal.shape))
+        at_peak = measure_tail(noisy, [Q * 1.02], SPEED, WIDTH, lambda _: 1.0)
+        at_q = measure_tail(noisy, [Q * 1.02], SPEED, WIDTH, lambda _: 1.0, resonance=Q)
+        fitted.append(np.angle(np.exp(1j * (at_peak.phase - PHI))))
+        exact.append(np.angle(np.exp(1j * (at_q.phase - PHI))))
+        noise.append(at_q.noise_floor / at_q.amplitude_v)
+        assert at_q.amplitude_v == at_peak.amplitude_v  # the amplitude stays the peak's
+    rms = lambda e: float(np.sqrt(np.mean(np.square(e))))
+    # a noise phasor of the floor's size turns the line by up to floor/amplitude: 1.5x its rms for 12 draws
+    assert rms(exact) < 1.5 * rms(noise)
+    assert rms(fitted) > 2 * rms(exact)  # this code: 0.08 against 0.03
 
 
 @pytest.mark.parametrize("chain,eta", [("woodpile", None), ("diatomic", 0.23), ("diatomic", 0.3), ("diatomic", 0.4)])
