@@ -44,8 +44,8 @@ def bandpass(signal: np.ndarray, dt: float, lo: float, hi: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class PulseMeasurement:
-    """Propagating pulse: speed (slope of position over the late run), its standard error, and the
-    ``eps`` whose leading-order profile fits the late r1 profile best."""
+    """Propagating pulse: speed (slope of position over the late run, :func:`measure_pulse`), its
+    standard error, and the ``eps`` whose leading-order profile fits the late r1 profile best."""
 
     speed: float
     speed_stderr: float
@@ -82,9 +82,7 @@ def measure_pulse(record: Record, r1_model: Callable[[np.ndarray, float], np.nda
     """Speed from a line through the pulse positions of the last ``late`` fraction of the run, and
     ``eps`` by least squares of the last bond strains against ``r1_model(zeta, eps)`` (the
     leading-order strain of a bond at pulse-frame position ``zeta``)."""
-    s0 = int(len(record.times) * (1 - late))
-    tt, xx = record.times[s0:], record.pulse[s0:]
-    coef, cov = np.polyfit(tt, xx, 1, cov=True)
+    speed, stderr = pulse_speed(record, late)
     zeta = frame(record.strain_sites, record.pulse[-1], record.length)
     near = np.abs(zeta) < 8 / eps_guess
     r1 = record.strain[near]
@@ -93,7 +91,15 @@ def measure_pulse(record: Record, r1_model: Callable[[np.ndarray, float], np.nda
         return r1_model(zeta[near] - par[1], par[0]) - r1
 
     fit = least_squares(resid, x0=[eps_guess, 0.0], x_scale=[eps_guess, 1.0])
-    return PulseMeasurement(float(coef[0]), float(np.sqrt(cov[0, 0])), float(fit.x[0]))
+    return PulseMeasurement(speed, stderr, float(fit.x[0]))
+
+
+def pulse_speed(record: Record, late: float) -> tuple[float, float]:
+    """Slope of a line through the pulse positions of the last ``late`` fraction of the record, and
+    its standard error."""
+    s0 = int(len(record.times) * (1 - late))
+    coef, cov = np.polyfit(record.times[s0:], record.pulse[s0:], 1, cov=True)
+    return float(coef[0]), float(np.sqrt(cov[0, 0]))
 
 
 def _demodulate(record: Record, signal: np.ndarray, samples: np.ndarray, lo: float, hi: float,

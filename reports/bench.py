@@ -112,7 +112,7 @@ def candidates(cfg: SimulationConfig) -> TailBranch:
 def tail(cfg: SimulationConfig, rec: Record) -> TailMeasurement:
     """The tail of ``v`` on a whole run, measured as ``numerics.control.RunController.run_until_steady`` does."""
     prof = wave(cfg)[0]
-    pulse = measure_pulse(rec, prof.strain, cfg.eps)
+    pulse = measure_pulse(rec, prof.strain, cfg.eps, 1 - prof.settle)
     branch = candidates(cfg)
     return measure_tail(rec, branch(pulse.speed), pulse.speed, prof.width, cfg.lattice().tail_to_v,
                         prof.settle, prof.bandwidth, branch.resonance(pulse.speed))
