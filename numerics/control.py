@@ -154,23 +154,30 @@ class RunController:
         return Simulation.start(cfg, prof.u0, prof.du0, prof.v0, prof.dv0, prof.c)
 
     def measure(self, sim: Simulation, fraction: float = 1.0) -> tuple[PulseMeasurement, TailMeasurement]:
-        """Pulse and tail of ``sim`` so far (of its first ``fraction``); a planned run's whole-run
-        measurement is a trial (:attr:`trials`). The pulse's speed is fitted over the samples the tail
-        is averaged over: a pulse that radiates a large tail slows as it goes (e.g. 12.180 to 12.159
-        over t = 1300-5300 at alpha 2.5, delta 15, eps 0.3, eta 0.071), and its tail, exponentially
-        sensitive to the speed, follows the speed of the same samples (within 0.5% of the solver's there
-        at every check), not of a longer stretch (8% at the last half)."""
-        rec, prof = sim.record(), self.prof
-        pulse = measure_pulse(rec, prof.strain, sim.cfg.eps, 1 - prof.settle)  # over the tail's samples
-        if fraction < 1:
-            rec = rec.until(fraction)
-        speed = pulse.speed if fraction == 1 else pulse_speed(rec, 1 - prof.settle)[0]
-        tail = measure_tail(rec, self.branch(speed), speed, prof.width, sim.chain.tail_to_v, prof.settle,
-                            prof.bandwidth, self.branch.resonance(speed))
+        """Pulse and tail of ``sim`` so far (of its first ``fraction``, :meth:`measure_record`); a
+        planned run's whole-run measurement is a trial (:attr:`trials`)."""
+        pulse, tail = self.measure_record(sim.record(), sim.cfg.eps, sim.chain.tail_to_v, fraction)
         if self._planning and fraction == 1.0:
             self.trials.append({"sites": sim.cfg.sites, "dt_per_period": sim.cfg.dt_per_period, "t": sim.t,
                                 "amplitude_v": tail.amplitude_v, "noise_floor": tail.noise_floor,
                                 "wall_s": sim.wall_s})
+        return pulse, tail
+
+    def measure_record(self, rec: Record, eps: float, to_v: Callable[[float], float],
+                       fraction: float = 1.0) -> tuple[PulseMeasurement, TailMeasurement]:
+        """Pulse and tail of a record (the tail of its first ``fraction``), ``to_v`` the chain's
+        conversion of a signal amplitude to one of ``v``. The pulse's speed is fitted over the samples
+        the tail is averaged over: a pulse that radiates a large tail slows as it goes (e.g. 12.180 to
+        12.159 over t = 1300-5300 at alpha 2.5, delta 15, eps 0.3, eta 0.071), and its tail,
+        exponentially sensitive to the speed, follows the speed of the same samples (within 0.5% of
+        the solver's there at every check), not of a longer stretch (8% at the last half)."""
+        prof = self.prof
+        pulse = measure_pulse(rec, prof.strain, eps, 1 - prof.settle)  # over the tail's samples
+        if fraction < 1:
+            rec = rec.until(fraction)
+        speed = pulse.speed if fraction == 1 else pulse_speed(rec, 1 - prof.settle)[0]
+        tail = measure_tail(rec, self.branch(speed), speed, prof.width, to_v, prof.settle,
+                            prof.bandwidth, self.branch.resonance(speed))
         return pulse, tail
 
     def sites(self, sim: Simulation) -> SiteTailMeasurement | None:

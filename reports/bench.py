@@ -3,8 +3,8 @@
 For each case (the woodpile and the diatomic chain, an easy and a hard parameter set) every scheme
 runs at several steps (``solve_ivp`` at several tolerances) from the same leading-order wave, and
 each point records its error, wall time and force evaluations. The error is the relative error of
-the measured tail amplitude of ``v`` (``numerics.measure.measure_tail`` with the chain's candidate
-wavenumbers, settle fraction and band-pass, as ``numerics.control.RunController`` calls it;
+the measured tail amplitude of ``v`` (``numerics.control.RunController.measure_record``, the
+measurement every run gets;
 for the diatomic chain the magnitude ``amplitude_v``, as the report's amplitude, not its sign) and,
 separately, the largest energy error of a short run in absolute coordinates without the window. The
 reference is Blanes-Moan at ``REF_STEPS`` steps a period; its error is estimated from the same run at
@@ -38,11 +38,9 @@ from nanoptera.numerics import compiled
 from nanoptera.numerics.batch import Batch
 from nanoptera.numerics.chains import Diatomic, Woodpile
 from nanoptera.numerics.integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, force_for
-from nanoptera.numerics.measure import (SiteTailMeasurement, TailBranch, TailMeasurement, measure_pulse, measure_tail,
-                              measure_tail_sites)
+from nanoptera.numerics.control import Profiles, RunController
+from nanoptera.numerics.measure import SiteTailMeasurement, TailBranch, TailMeasurement, measure_tail_sites
 from nanoptera.numerics.simulate import Record, Simulation, SimulationConfig
-
-from nanoptera.numerics.control import Profiles
 
 from .cache import plain
 from .output import strict
@@ -111,11 +109,7 @@ def candidates(cfg: SimulationConfig) -> TailBranch:
 
 def tail(cfg: SimulationConfig, rec: Record) -> TailMeasurement:
     """The tail of ``v`` on a whole run, measured as ``numerics.control.RunController.run_until_steady`` does."""
-    prof = wave(cfg)[0]
-    pulse = measure_pulse(rec, prof.strain, cfg.eps, 1 - prof.settle)
-    branch = candidates(cfg)
-    return measure_tail(rec, branch(pulse.speed), pulse.speed, prof.width, cfg.lattice().tail_to_v,
-                        prof.settle, prof.bandwidth, branch.resonance(pulse.speed))
+    return RunController(wave(cfg)[0], candidates(cfg), False).measure_record(rec, cfg.eps, cfg.lattice().tail_to_v)[1]
 
 
 def tail_sites(cfg: SimulationConfig, rec: Record) -> SiteTailMeasurement:

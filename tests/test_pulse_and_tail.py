@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from conftest import line_deviation, measured
 
-from nanoptera.numerics.measure import frame, measure_tail, measure_tail_sites
+from nanoptera.numerics.measure import TailBranch, frame, measure_tail, measure_tail_sites, pulse_speed
 from nanoptera.numerics.simulate import PulseLocator, Record
 from nanoptera.numerics.control import RunController
 from nanoptera.reports import antiresonance
@@ -94,13 +94,17 @@ def test_tail_measured_behind_a_located_pulse(spacing):
 def test_tail_phase_is_taken_at_the_exact_wavenumber():
     """A tail ~30x its floor (white noise added): the fitted peak's wavenumber scatters by ~4e-4, which
     over the ~250 sites from the segment to the pulse turns the phase by ~0.1 rad; taken at the
-    resonance (the branch's crossing in use), the phase error is what the floor leaves, ~floor/amplitude."""
-    rec = synthetic_record(1, located=False)
+    resonance, the phase error is what the floor leaves, ~floor/amplitude. As in use: the locator's
+    track, the speed fitted to it over the tail's samples, the resonance the crossing of omega = c q
+    with a branch (flat, omega = SPEED Q, as the woodpile's resonator far above the band)."""
+    rec = synthetic_record(1, located=True)
+    speed = pulse_speed(rec, 0.25)[0]
+    branch = TailBranch(lambda c: [Q * 1.02], lambda q: np.full(np.shape(q), (SPEED * Q) ** 2))
     fitted, exact, noise = [], [], []
     for seed in range(12):
         noisy = replace(rec, signal=rec.signal + 1.5e-5 * np.random.default_rng(seed).standard_normal(rec.signal.shape))
-        at_peak = measure_tail(noisy, [Q * 1.02], SPEED, WIDTH, lambda _: 1.0)
-        at_q = measure_tail(noisy, [Q * 1.02], SPEED, WIDTH, lambda _: 1.0, resonance=Q)
+        at_peak = measure_tail(noisy, branch(speed), speed, WIDTH, lambda _: 1.0)
+        at_q = measure_tail(noisy, branch(speed), speed, WIDTH, lambda _: 1.0, resonance=branch.resonance(speed))
         fitted.append(np.angle(np.exp(1j * (at_peak.phase - PHI))))
         exact.append(np.angle(np.exp(1j * (at_q.phase - PHI))))
         noise.append(at_q.noise_floor / at_q.amplitude_v)
