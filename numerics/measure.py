@@ -246,19 +246,26 @@ def bandpass_gain(omega: np.ndarray | float, lo: float, hi: float) -> np.ndarray
 def _visits(record: Record, lo: float, hi: float, first: int, last: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float]:
     """Every pass of a signal site through the segment ``lo <= zeta <= hi`` that lies whole within
     samples ``first..last``: its column, its first sample and the time it entered, the samples a
-    pass lasts, and the pulse speed.
+    pass lasts, and the pulse speed (at the middle of those samples).
 
-    Where the pulse is comes from a straight line through the most compressed bond's midpoint
-    (``record.minimum``) over those samples, never from the locator. A site at ``n`` enters at
-    ``zeta = hi``, when the pulse reaches ``n - hi`` (plus whole laps)."""
+    Where the pulse is comes from a parabola through the most compressed bond's midpoint
+    (``record.minimum``) over those samples, never from the locator: a pulse that radiates a large
+    tail slows as it goes, and a straight line misses its track by up to ``a W^2 / 12`` at the ends
+    of a span ``W`` (deceleration ``a``; alpha 2.5, delta 15, eps 0.3, eta 0.071: 0.7 sites over the
+    last quarter of t = 5300), a phase error ``q`` times that, which left the passes' mean 4.2% under
+    the spectral fit (0.14% on the parabola). A site at ``n`` enters at ``zeta = hi``, when the pulse reaches
+    ``n - hi`` (plus whole laps)."""
     t = record.times
-    speed, offset = np.polyfit(t[first:last + 1], record.minimum[first:last + 1], 1)
+    mid = 0.5 * (t[first] + t[last])
+    half_accel, speed, x_mid = np.polyfit(t[first:last + 1] - mid, record.minimum[first:last + 1], 2)
     dt = t[1] - t[0]
     length = int(np.floor((hi - lo) / speed / dt))
-    X0, X1 = np.polyval([speed, offset], [t[first], t[last]])
+    X0, X1 = np.polyval([half_accel, speed, x_mid], [t[first] - mid, t[last] - mid])
     n = record.signal_sites
     laps = np.arange(np.floor((X0 - n.max() + hi) / record.length), np.ceil((X1 - n.min() + hi) / record.length) + 1)
-    entry = (n[:, None] + laps[None, :] * record.length - hi - offset) / speed
+    ahead = n[:, None] + laps[None, :] * record.length - hi - x_mid  # how far the pulse has to go from x_mid
+    # the parabola's root nearest mid, in the form that stays exact as the deceleration goes to 0
+    entry = mid + 2 * ahead / (speed + np.sqrt(np.maximum(speed**2 + 4 * half_accel * ahead, 0.0)))
     start = np.ceil((entry - t[0]) / dt - 1e-9).astype(int)
     column = np.broadcast_to(np.arange(n.size)[:, None], start.shape)
     keep = (start >= first) & (start + length - 1 <= last)
@@ -283,8 +290,8 @@ def measure_tail_sites(record: Record, candidates: Callable[[float], list[float]
     the same phase of it: every pass reads the same complex amplitude ``Z`` with ``|Z| = a``, and
     their mean keeps it while what is not stationary in the pulse frame at ``omega`` (acoustic
     waves of another wavenumber at the same frequency, start-up ringing) averages out. The entry
-    times come from a straight line through the most compressed bond (:func:`_visits`), whose slope
-    ``c`` also converts ``omega`` to ``q``. ``omega`` is where the passes' mean amplitude peaks
+    times come from a parabola through the most compressed bond's track (:func:`_visits`), whose
+    slope ``c`` at the middle of the samples also converts ``omega`` to ``q``. ``omega`` is where the passes' mean amplitude peaks
     within 10% of ``c q`` for the candidate wavenumbers. The
     floor is the same mean just off the line (``FLOOR_OFFSETS`` bins of one pass); ``noise_floor``
     is one pass's, ``stderr`` the scatter of the passes over the root of their number. With

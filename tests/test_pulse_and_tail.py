@@ -125,6 +125,23 @@ def test_both_measurements_agree_on_real_runs(chain, eta):
     assert r["converged"]
 
 
+def test_both_measurements_agree_on_a_decelerating_pulse():
+    """A pulse radiating a large tail (~0.05: alpha 2.5, delta 15, eps 0.3, eta 0.071) slows as it goes
+    and its tail falls with it; the site-by-site measurement, whose entry times follow a parabola
+    through the minimum's track, agrees with the spectral fit behind the locator's track."""
+    chain = CHAINS["woodpile"]
+    cfg = chain.config(15.0, 0.3, 0.0713, 2.5, integrator="blanes_moan4", sites=640, dt_per_period=3.0,
+                       t_final=5328.0)
+    controller = RunController(chain.profiles(cfg), chain.branch(cfg), progress=False)
+    sim = controller.start(cfg)
+    sim.advance(cfg.t_final, progress=False)
+    tail, before = controller.measure(sim)[1], controller.measure(sim, 0.75)[1]
+    assert before.amplitude_v > 1.1 * tail.amplitude_v  # this run: 14% in its last quarter
+    sites = controller.sites(sim)
+    # 0.5% as in test_both_measurements_agree_on_real_runs (this code: 0.14%; on a straight line, 4.2%)
+    assert sites.amplitude_v == pytest.approx(tail.amplitude_v, rel=5e-3)
+
+
 def test_diatomic_tail_against_a_finer_step_run():
     """The diatomic tail, both measurements, at 40 against 80 Verlet steps a period (the woodpile's is
     in test_tail_measurement.py)."""
