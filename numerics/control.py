@@ -13,6 +13,8 @@ import math
 from dataclasses import dataclass, replace
 from typing import Callable
 
+import numpy as np
+
 from .chains import Profile
 from .integrators import SPLITTINGS
 from .measure import (PulseMeasurement, SiteTailMeasurement, TailBranch, TailMeasurement, measure_pulse,
@@ -43,6 +45,8 @@ STEADY_CHANGE = 0.01  # unplanned runs: steady when the run cut at 3/4 of its le
 BUDGET = {"run_length": 0.5, "time_step": 0.25, "floor": 0.25}
 MAX_SITES = 2048  # the largest domain a planned run grows to (twice the paper's M = 1024)
 MAX_REFINEMENTS = 3  # time-step halvings a planned run may take
+FOLLOW_CUTS = 4  # cuts of a run (at (3/4)^k of its length) the speed-following test reads: three predict the fourth
+SPEED_RESOLVED = 10.0  # a slowing pulse: each cut's speed under the one before by this many standard errors (the larger)
 # where a planned run starts (run_to_target grows it from here): Blanes-Moan, the best scheme of
 # `nanoptera bench`, from 3 steps a period, a first check at t = 400 at the earliest (later where the
 # start-up's tail has not yet left the segment, see first_check) and the smallest domain that holds
@@ -51,12 +55,54 @@ PLANNED_START = {"integrator": "blanes_moan4", "dt_per_period": 3.0, "t_final": 
 
 
 @dataclass(frozen=True)
+class Cut:
+    """A run measured on its first part (or whole): the time that part ends, the pulse's speed
+    fitted over the samples its tail is averaged over, with its standard error, and the tail."""
+
+    t: float
+    speed: float
+    speed_stderr: float
+    tail: TailMeasurement
+
+
+def follow_error(cuts: list[Cut]) -> float | None:
+    """How far the last of successive cuts of a run is from following its slowing pulse's speed:
+    ``ln A`` on the parabola in the speed through the three cuts before it, at the last one's speed,
+    against its own (relative). None where a cut is unresolved or the speed does not fall from each
+    cut to the next by ``SPEED_RESOLVED`` standard errors of either.
+
+    A pulse that radiates a large tail slows as it goes and its tail, the travelling wave's at the
+    pulse's speed, falls with it: no run length makes it steady, but the tail of each quarter of the
+    run is the tail at that quarter's speed. The cuts at ``(3/4)^k`` of a run are each averaged over
+    their own last quarter, so their samples follow each other without overlap. Alpha 2.5, delta
+    15, eps 0.3, eta 0.071: the tail falls by 14% a quarter, the parabola predicts it within 5e-4 (a
+    straight line through the two before within 6e-3). Only a slowing pulse is asked: radiation
+    takes energy from it, and a solitary wave of these chains carries more the faster it goes. A
+    pulse whose speed rises is still relaxing from its start: the woodpile's small tails at eta
+    0.27-0.47 (~1e-8, changing by 1-10% a quarter while the speed rises by 1e-6 to 1e-5) mostly miss
+    the parabola by 0.6-6%, but at alpha 1.5, delta 5, eps 0.2, eta 0.267 one met it to 0.5% while 5%
+    off the travelling wave (the nanopteron solver's tail at the run's speed)."""
+    cuts = cuts[-FOLLOW_CUTS:]
+    if len(cuts) < FOLLOW_CUTS or not all(c.tail.resolved and math.isfinite(c.tail.amplitude_v) for c in cuts):
+        return None
+    slowing = [b.speed < a.speed - SPEED_RESOLVED * max(a.speed_stderr, b.speed_stderr) for a, b in zip(cuts, cuts[1:])]
+    if not all(slowing):
+        return None
+    speeds, logs = np.array([c.speed for c in cuts]), np.log([c.tail.amplitude_v for c in cuts])
+    x, known = speeds[-1], speeds[:-1]  # Lagrange's form: exact where the speeds differ by only 1e-7
+    weights = [np.prod([(x - b) / (a - b) for j, b in enumerate(known) if j != i]) for i, a in enumerate(known)]
+    return float(abs(np.expm1(np.dot(weights, logs[:-1]) - logs[-1])))
+
+
+@dataclass(frozen=True)
 class Measured:
     """A finished run: its record, pulse and tail, run length, and the error estimates of its tail
-    amplitude: ``change``, between the whole run and its first 3/4 (run length); ``dt_error``, of
-    the time step (planned runs only, else None); ``floor_error``, noise floor over amplitude.
-    ``sites`` is the second, independent measurement of the tail (site by site in time, without
-    the pulse position; None where the run is too short for it); ``stopped`` says why the run
+    amplitude: of the run length, ``change``, between the whole run and its first 3/4, or, for a
+    tail that follows its slowing pulse, ``follow_error`` (:func:`follow_error`; None where not
+    asked or not applicable); ``dt_error``, of the time step (planned runs only, else None);
+    ``floor_error``, noise floor over amplitude. ``cuts`` are the parts of the run measured, oldest
+    first (the whole run last). ``sites`` is the second, independent measurement of the tail (site
+    by site in time, without the pulse position; None where the run is too short for it); ``stopped`` says why the run
     ended. ``cfg`` is the configuration it ran with (a planned run's chosen domain and step);
     ``plan``, for a planned run, every trial it made (domain, steps a period, run length,
     amplitude, floor)."""
@@ -71,6 +117,8 @@ class Measured:
     plan: tuple[dict, ...] = ()
     sites: SiteTailMeasurement | None = None
     stopped: str = ""
+    follow_error: float | None = None
+    cuts: tuple[Cut, ...] = ()
 
     @property
     def floor_error(self) -> float:
@@ -96,13 +144,26 @@ class Measured:
     @property
     def error(self) -> float | None:
         """Sum of the three estimates (planned runs), an estimate of the amplitude's relative error."""
-        return None if self.dt_error is None else self.change + self.dt_error + self.floor_error
+        return None if self.dt_error is None else self.run_length_error + self.dt_error + self.floor_error
+
+    @property
+    def within_target(self) -> bool:
+        """A planned run's :attr:`error` within its target (an unplanned run has none: True)."""
+        return self.error is None or self.error <= self.cfg.target
+
+    @property
+    def run_length_error(self) -> float:
+        """What a longer run would still change: ``follow_error`` for a tail that follows its pulse's
+        speed (and is not steady), else ``change``."""
+        return self.follow_error if self.follows_speed and not self.steady else self.change
 
     def summary(self) -> dict:
         """The run's measurements and error estimates as a plain dict (what a cached result holds)."""
         tail, pulse, rec = self.tail, self.pulse, self.record
         return {"raw_amplitude_v": tail.amplitude_v, "resolved": tail.resolved, "noise_floor": tail.noise_floor,
                 "drift": tail.drift, "steady": self.steady, "change": self.change, "dt_error": self.dt_error,
+                "follows_speed": self.follows_speed, "follow_error": self.follow_error,
+                "cuts": [{"t": c.t, "speed": c.speed, "amplitude_v": c.tail.amplitude_v} for c in self.cuts],
                 "floor_error": self.floor_error, "error": self.error, "converged": self.converged,
                 "sites": self.cfg.sites, "dt_per_period": self.cfg.dt_per_period, "plan": list(self.plan),
                 "t_run": self.t_run, "stopped": self.stopped, "phase": tail.phase, "wavenumber": tail.wavenumber,
@@ -116,16 +177,26 @@ class Measured:
                 "wall_s": rec.wall_s}
 
     @property
+    def run_length_tolerance(self) -> float:
+        """1%, or a planned run's share of its target."""
+        return STEADY_CHANGE if self.cfg.target is None else BUDGET["run_length"] * self.cfg.target
+
+    @property
     def steady(self) -> bool:
-        """The run-length estimate within its tolerance (1%, or a planned run's share of its target)."""
-        tol = STEADY_CHANGE if self.cfg.target is None else BUDGET["run_length"] * self.cfg.target
-        return self.change < tol
+        """The change between the run and its first 3/4 within :attr:`run_length_tolerance`."""
+        return self.change < self.run_length_tolerance
+
+    @property
+    def follows_speed(self) -> bool:
+        """The tail follows the pulse's changing speed within :attr:`run_length_tolerance`
+        (:func:`follow_error`)."""
+        return self.follow_error is not None and self.follow_error < self.run_length_tolerance
 
     @property
     def converged(self) -> bool:
-        """Resolved, within its target (planned runs) or steady (unplanned), and the two independent
-        measurements agree within the same tolerance."""
-        within = self.steady if self.cfg.target is None else self.error <= self.cfg.target
+        """Resolved, within its target (planned runs) or steady or following its speed (unplanned), and
+        the two independent measurements agree within the same tolerance."""
+        within = (self.steady or self.follows_speed) if self.cfg.target is None else self.error <= self.cfg.target
         return self.tail.resolved and within and self.agree
 
 
@@ -165,9 +236,10 @@ class RunController:
 
     def measure_record(self, rec: Record, eps: float, to_v: Callable[[float], float],
                        fraction: float = 1.0) -> tuple[PulseMeasurement, TailMeasurement]:
-        """Pulse and tail of a record (the tail of its first ``fraction``), ``to_v`` the chain's
-        conversion of a signal amplitude to one of ``v``. The pulse's speed is fitted over the samples
-        the tail is averaged over: a pulse that radiates a large tail slows as it goes (e.g. 12.180 to
+        """Pulse and tail of a record (of its first ``fraction``: the speed is that part's, the eps the
+        record's last strain profile's, the one a record keeps), ``to_v`` the chain's conversion of a
+        signal amplitude to one of ``v``. The pulse's speed is fitted over the samples the tail is
+        averaged over: a pulse that radiates a large tail slows as it goes (e.g. 12.180 to
         12.159 over t = 1300-5300 at alpha 2.5, delta 15, eps 0.3, eta 0.071), and its tail,
         exponentially sensitive to the speed, follows the speed of the same samples (within 0.5% of
         the solver's there at every check), not of a longer stretch (8% at the last half)."""
@@ -175,10 +247,15 @@ class RunController:
         pulse = measure_pulse(rec, prof.strain, eps, 1 - prof.settle)  # over the tail's samples
         if fraction < 1:
             rec = rec.until(fraction)
-        speed = pulse.speed if fraction == 1 else pulse_speed(rec, 1 - prof.settle)[0]
-        tail = measure_tail(rec, self.branch(speed), speed, prof.width, to_v, prof.settle,
-                            prof.bandwidth, self.branch.resonance(speed))
+            pulse = replace(pulse, **dict(zip(("speed", "speed_stderr"), pulse_speed(rec, 1 - prof.settle))))
+        tail = measure_tail(rec, self.branch(pulse.speed), pulse.speed, prof.width, to_v, prof.settle,
+                            prof.bandwidth, self.branch.resonance(pulse.speed))
         return pulse, tail
+
+    def cut(self, sim: Simulation, fraction: float) -> Cut:
+        """``sim`` so far measured on its first ``fraction``, as a :class:`Cut`."""
+        pulse, tail = self.measure(sim, fraction)
+        return Cut(sim.record().until(fraction).times[-1], pulse.speed, pulse.speed_stderr, tail)
 
     def sites(self, sim: Simulation) -> SiteTailMeasurement | None:
         """The second measurement of ``sim``'s tail (:func:`~numerics.measure.measure_tail_sites`), None
@@ -192,28 +269,40 @@ class RunController:
 
     def extend_until_steady(self, sim: Simulation, tolerance: float, dt_error: float | None = None,
                             measured: tuple[PulseMeasurement, TailMeasurement] | None = None) -> Measured:
-        """Extend ``sim`` by a third of its length while its tail is resolved but not steady to
-        ``tolerance``, or unresolved (a longer average lowers the floor, and the start-up's tail leaves
-        the segment), as long as the run stays within ``t_max``. Steady: the amplitude of the whole run
-        against that of its first 3/4, which after an extension by a third is the run measured before
-        it (before the first extension, the run cut at 3/4). ``measured``: ``sim``'s pulse and tail as
-        they stand, when already measured. The result carries the second measurement of the tail and
-        why the run stopped."""
+        """Extend ``sim`` by a third of its length while its tail is resolved but neither steady to
+        ``tolerance`` nor following its pulse's speed to it, or unresolved (a longer average lowers the
+        floor, and the start-up's tail leaves the segment), as long as the run stays within ``t_max``.
+        Steady: the amplitude of the whole run against that of its first 3/4, which after an extension
+        by a third is the run measured before it (before the first extension, the run cut at 3/4).
+        Following its speed (:func:`follow_error`, asked of a resolved tail that is not steady): the
+        whole run against the three cuts before it, at 27/64 and 9/16 of the run measured once where
+        the extensions have not yet made them. ``measured``: ``sim``'s pulse and tail as they stand,
+        when already measured. The result carries the second measurement of the tail and why the run
+        stopped."""
         cfg = sim.cfg
         pulse, tail = measured or self.measure(sim)
-        before = self.measure(sim, 0.75)[1]
+        cuts = [self.cut(sim, 0.75), Cut(sim.t, pulse.speed, pulse.speed_stderr, tail)]
         while True:
-            change = _relative(before, tail)
+            change = _relative(cuts[-2].tail, tail)
             # a NaN change (the 3/4 cut holds no samples to average: a run of ~100 on the diatomic
             # chain, whose band-pass drops its last 40) is not below the tolerance: not steady, extended
             steady = tail.resolved and change < tolerance
+            following = None
+            if tail.resolved and not steady:
+                cuts = [self.cut(sim, 0.75**k) for k in range(FOLLOW_CUTS - 1, len(cuts) - 1, -1)] + cuts
+                following = follow_error(cuts)
+            settled = steady or (following is not None and following < tolerance)
             m = Measured(cfg, sim.record(), pulse, tail, sim.t, change, dt_error, tuple(self.trials),
-                         self.sites(sim) if steady else None)
-            done = steady and m.agree  # a longer run averages both measurements further
+                         self.sites(sim) if settled else None, follow_error=following, cuts=tuple(cuts))
+            # a longer run averages both measurements further, and lowers a floor over its share:
+            # alpha 2.5, delta 5, eps 0.25, eta 0.054 is steady at t = 400 with its floor at 0.54% of
+            # the tail and a doubled domain keeps it there, while by t = 2000 it is at 6e-5
+            done = settled and m.agree and m.within_target
             if done or 4 * sim.t / 3 > cfg.t_max + 1e-9:
-                return replace(m, sites=m.sites or self.sites(sim), stopped=_stop_reason(m, steady, done))
+                return replace(m, sites=m.sites or self.sites(sim), stopped=_stop_reason(m, done))
             sim.advance(sim.t / 3, self.progress)
-            before, (pulse, tail) = tail, self.measure(sim)
+            pulse, tail = self.measure(sim)
+            cuts.append(Cut(sim.t, pulse.speed, pulse.speed_stderr, tail))
 
     def run_until_steady(self, cfg: SimulationConfig) -> Measured:
         """Run ``t_final``, then extend until the tail is steady to ``STEADY_CHANGE`` (an unplanned run:
@@ -284,8 +373,10 @@ class RunController:
 
         Domain: from ``cfg.sites`` (at least the smallest whose tail segment holds
         ``numerics.measure.SEGMENT_SITES``), doubled while a resolved tail misses the target with its
-        noise floor over its share, up to ``MAX_SITES`` (a doubling restarts the run: the floor estimate
-        scatters by ~2x between checks, so it is not grown for a floor that still fits the target).
+        noise floor over its share, or not settled (steady or following its speed) by ``t_max``, up to
+        ``MAX_SITES`` (a doubling restarts the run: the floor estimate scatters by ~2x between checks,
+        so it is not grown for a floor that still fits the target); the result is the best of the
+        domains run (converged, else resolved, else the smallest error), its plan every trial.
         Time step: :meth:`converge_time_step`. Run length: extended until the amplitude is steady to its
         share of the target (:meth:`extend_until_steady`). The shares are ``BUDGET``; the run's
         :attr:`Measured.error` adds the three estimates, and :attr:`Measured.plan` lists every trial.
@@ -297,32 +388,52 @@ class RunController:
         sites = max(cfg.sites, smallest_domain(self.prof.width, bool(self.prof.bandwidth)))
         sites += sites % 2  # the diatomic chain needs an even number of particles
         self.trials, self._planning = [], True
+        runs: list[Measured] = []
         while True:
-            m = self.planned_run(replace(cfg, sites=sites))
-            # a longer segment lowers a resolved tail's floor (an unresolved one has had its run extended):
-            # grown only when the run misses its target and the floor is over its share
-            floor_bound = m.tail.resolved and not m.converged and m.floor_error > BUDGET["floor"] * cfg.target
-            if not floor_bound or 2 * sites > MAX_SITES:
-                return m
+            runs.append(self.planned_run(replace(cfg, sites=sites)))
+            m = runs[-1]
+            # a longer segment lowers a resolved tail's floor (an unresolved one has had its run extended),
+            # and a larger domain clears what the start-up leaves in it at another pace (alpha 1.5, delta
+            # 5, eps 0.25, eta 0.154: 12% from the 3/4 cut at t = 22454 on 640 sites, steady by t = 7908
+            # on 1280): grown when the run misses its target with its floor over its share or its tail
+            # neither steady nor following its speed by t_max
+            unsettled = not (m.steady or m.follows_speed)
+            grow = m.tail.resolved and not m.converged and (m.floor_error > BUDGET["floor"] * cfg.target or unsettled)
+            if not grow or 2 * sites > MAX_SITES:
+                best = min(runs, key=lambda r: (not r.converged, not r.tail.resolved, _or_inf(r.error)))
+                return replace(best, plan=tuple(self.trials))
             sites *= 2
+
+
+def _or_inf(error: float | None) -> float:
+    return math.inf if error is None or math.isnan(error) else error
 
 
 def _relative(a: TailMeasurement, b: TailMeasurement) -> float:
     return abs(a.amplitude_v - b.amplitude_v) / max(b.amplitude_v, 1e-300)
 
 
-def _stop_reason(m: Measured, steady: bool, done: bool) -> str:
-    """Why :meth:`RunController.extend_until_steady` stopped ``m``: steady with both measurements
-    agreeing, or what was still missing when one more third would have passed ``t_max``."""
-    if done:
+def _stop_reason(m: Measured, done: bool) -> str:
+    """Why :meth:`RunController.extend_until_steady` stopped ``m``: steady or following its speed with
+    both measurements agreeing, or what was still missing when one more third would have passed
+    ``t_max``."""
+    steady = m.tail.resolved and m.steady
+    if done and steady:
         return "steady, both measurements agree"
+    if done:
+        first, last = m.cuts[-FOLLOW_CUTS], m.cuts[-1]
+        return (f"follows its speed (changed by {m.change:.2g} since 3/4 of the run, its speed by "
+                f"{last.speed / first.speed - 1:.2g} from t = {first.t:.6g}), both measurements agree")
     if not m.tail.resolved:
         missing = "unresolved"
-    elif not steady:
-        missing = (f"not steady (changed by {m.change:.2g})" if not math.isnan(m.change)
-                   else "not steady (the run cut at 3/4 is too short to compare)")
+    elif not (steady or m.follows_speed):
+        missing = (f"not steady (changed by {m.change:.2g}"
+                   + ("" if m.follow_error is None else f", its speed's trend missed by {m.follow_error:.2g}") + ")"
+                   if not math.isnan(m.change) else "not steady (the run cut at 3/4 is too short to compare)")
     elif m.sites is None:
         missing = "too short for the site-by-site measurement"
-    else:
+    elif not m.agree:
         missing = f"the two measurements differ by {m.disagreement:.2g}"
+    else:
+        missing = f"error {m.error:.2g} over the target {m.cfg.target:g} (its floor {m.floor_error:.2g})"
     return f"{missing} at t = {m.t_run:.6g}: one more third would pass t_max = {m.cfg.t_max:g}"

@@ -6,11 +6,11 @@ itself; the domain it picks against the tail segment's geometry.
 
 import numpy as np
 import pytest
-from conftest import wave
+from conftest import measured, wave
 from conftest import woodpile_controller as controller
 
 from nanoptera.numerics.integrators import SCHEMES
-from nanoptera.numerics.measure import SEGMENT_SITES, smallest_domain, tail_segment
+from nanoptera.numerics.measure import SEGMENT_SITES, TailMeasurement, smallest_domain, tail_segment
 from nanoptera.numerics.simulate import Simulation, SimulationConfig
 from nanoptera.numerics import control
 
@@ -99,3 +99,62 @@ def test_longdouble_needs_a_fixed_step_scheme():
     cfg = SimulationConfig(1.5, 5.0, 0.3, 0.2, K, sites=256, precision="longdouble", integrator="dop853")
     with pytest.raises(ValueError, match="fixed-step"):
         Simulation.start(cfg, *wave(cfg))
+
+
+def cut(speed: float, amplitude: float, stderr: float = 1e-7, resolved: bool = True) -> control.Cut:
+    """A cut of a run whose tail has ``amplitude`` at pulse speed ``speed``."""
+    tail = TailMeasurement(amplitude, amplitude, 1e-6 * amplitude, resolved, 1.0, 1.0, 0.0, 0.0, (-272.0, -53.0))
+    return control.Cut(0.0, speed, stderr, tail)
+
+
+def test_follow_error_is_the_miss_of_a_parabola_in_the_speed():
+    """ln A a parabola in the speed is followed to round-off; a cubic term ``k (c - c0)^3`` is missed
+    by the interpolation error of three points, ``k (c4 - c1)(c4 - c2)(c4 - c3)`` (the cubic's
+    coefficient times the nodal polynomial); a pulse whose speed rises, or falls by less than the
+    resolved step, or a cut with an unresolved tail: not asked (None)."""
+    c0 = 12.19
+    speeds = c0 - np.array([0.0, 1.0, 2.2, 3.5]) * 1e-3  # falling, unevenly
+    parabola = lambda c: -3.0 + 25.0 * (c - c0) + 400.0 * (c - c0) ** 2
+    assert control.follow_error([cut(c, np.exp(parabola(c))) for c in speeds]) < 1e-9
+    k = 2e5
+    cubic = [cut(c, np.exp(parabola(c) + k * (c - c0) ** 3)) for c in speeds]
+    miss = abs(np.expm1(-k * np.prod(speeds[3] - speeds[:3])))
+    assert control.follow_error(cubic) == pytest.approx(miss, rel=1e-6)
+    assert control.follow_error([cut(c, np.exp(parabola(c))) for c in speeds[::-1]]) is None  # speeding up
+    step = speeds[0] - speeds[1]
+    assert control.follow_error([cut(c, 1e-2, stderr=step / control.SPEED_RESOLVED) for c in speeds]) is None
+    assert control.follow_error([cut(c, 1e-2, resolved=i != 1) for i, c in enumerate(speeds)]) is None
+
+
+def woodpile_measured(alpha: float, delta: float, eps: float, eta: float, **run) -> dict:
+    """The adapter's planned run to 1% of a woodpile wave, with the nanopteron solver's tail at its speed."""
+    from nanoptera.reports.registry import WOODPILE
+    return measured(WOODPILE.config(delta, eps, eta, alpha, K, **(PLANNED | {"target": TARGET} | run)))
+
+
+def test_a_slowing_pulse_converges_following_its_speed():
+    """A tail of ~0.1 (alpha 2.5, delta 15, eps 0.3, eta 0.071) slows its pulse and falls with it, by
+    2.5% a quarter at t = 400: never steady, but converged where it follows the speed; the solver at
+    the run's speed (nothing shared but the speed) agrees within the target."""
+    r = woodpile_measured(2.5, 15.0, 0.3, 0.0713)
+    assert not r["steady"] and r["follows_speed"] and r["converged"]
+    assert r["cuts"][-1]["speed"] < r["cuts"][0]["speed"]
+    assert r["solver_ratio"] == pytest.approx(1.0, abs=TARGET)  # this code: 1.006
+
+
+def test_a_tail_following_a_rising_speed_is_not_converged():
+    """Alpha 1.5, delta 5, eps 0.2, eta 0.267: a small tail (7e-8) still relaxing from the start while
+    the pulse speeds up by 5e-5; its tail met a parabola in the speed to 0.5% at t = 2166 while 5% off
+    the solver's. A rising speed is not radiation's: the run is not taken to follow it."""
+    r = woodpile_measured(1.5, 5.0, 0.2, 0.2674, t_max=2200.0)
+    assert abs(r["solver_ratio"] - 1) > 2 * TARGET  # not yet the travelling wave's tail
+    assert r["follow_error"] is None and not r["converged"]
+
+
+def test_a_floor_over_its_share_is_averaged_down():
+    """Alpha 2.5, delta 5, eps 0.25, eta 0.054: steady at t = 400 with its floor at 0.5% of the tail
+    (over its quarter of the target), which a doubled domain keeps; the run is extended until it fits."""
+    r = woodpile_measured(2.5, 5.0, 0.25, 0.0535)
+    assert r["converged"] and r["t_run"] > PLANNED["t_final"]
+    assert r["floor_error"] <= control.BUDGET["floor"] * TARGET
+    assert r["solver_ratio"] == pytest.approx(1.0, abs=TARGET)

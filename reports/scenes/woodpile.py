@@ -110,9 +110,16 @@ def _woodpile_params(grid: WoodpileGrid, quick: bool) -> dict:
     return {"alpha": (1.5,), "delta": (10.0,), "eps": grid.quick_eps} if quick else WOODPILE_FULL
 
 
+# the full grid's runs may go on to t = 25600: where the tail is small (1e-8 to 1e-7, eta 0.27-0.47)
+# what the start-up leaves in the periodic domain takes that long to be absorbed (alpha 2, delta 7.5,
+# eps 0.2, eta 0.30 at 640 sites: floor at 0.2 of the tail until t ~ 16000, then 1e-4 of it by 25000,
+# the tail within 1e-4 of the nanopteron solver's); a run stops once converged, so only the others pay
+WOODPILE_RUN = {"t_max": 25600.0}
+
+
 def woodpile_jobs(grid: WoodpileGrid, quick: bool) -> list[Job]:
     p = _woodpile_params(grid, quick)
-    extra = FIGURE_RUN | (QUICK_RUN if quick else {})
+    extra = FIGURE_RUN | (QUICK_RUN if quick else WOODPILE_RUN)
     jobs = []
     for a in p["alpha"]:
         for d in p["delta"]:
