@@ -43,3 +43,18 @@ def test_a_search_scene_reads_only_keys_its_search_returns(sc):
 def test_every_run_scene_declares_what_it_reads():
     assert all(sc.measures for sc in RUN_SCENES)
     assert {chain(first_job(sc).cfg.chain).name for sc in RUN_SCENES} == {"woodpile", "diatomic"}
+
+
+def test_plan_note_counts_the_runs_that_follow_a_slowing_pulse():
+    """The caption says how many converged runs were not steady but followed their slowing pulse, and
+    within what: the numbers of the runs it is handed."""
+    from nanoptera.reports.scenes.base import plan_note
+    base = {"config": {"target": 1e-2, "integrator": "blanes_moan4"}, "resolved": True, "converged": True,
+            "sites": 640, "dt_per_period": 3.0, "t_run": 400.0, "measurements_difference": 1e-4,
+            "measurements_agree": True, "error": 2e-3, "amplitude_v": 0.05}
+    runs = [base | {"steady": True, "follows_speed": False, "follow_error": None},
+            base | {"steady": False, "follows_speed": True, "follow_error": 4e-4},
+            base | {"steady": False, "follows_speed": True, "follow_error": 9e-4, "amplitude_v": 0.01}]
+    note = plan_note(runs)
+    assert "3 of 3 converged" in note and "2 converged runs are not steady" in note
+    assert "tails $0.01$ to $0.05$" in note and "within $0.0004$ to $0.0009$" in note

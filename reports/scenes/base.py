@@ -235,12 +235,19 @@ def plan_note(results: list[dict]) -> str:
             "and the site-by-site measurement agreeing with it to the target), "
             f"{sum(not r['resolved'] for r in results)} unresolved.")
     if short:
-        text += f" {len(short)} resolved runs did not reach the target (error estimates {spread([r['error'] for r in short])}"
+        text += (f" {len(short)} resolved {'run' if len(short) == 1 else 'runs'} did not reach the target "
+                 f"(error {'estimate' if len(short) == 1 else 'estimates'} {spread([r['error'] for r in short])}")
         unconfirmed = [r for r in short if not r.get("measurements_agree")]
         if unconfirmed:
             text += (f"; in {len(unconfirmed)} the two measurements differ by "
                      f"{spread([r['measurements_difference'] for r in unconfirmed if r['measurements_difference'] is not None])}")
         text += ")."
+    following = [r for r in results if r["converged"] and r["follows_speed"] and not r["steady"]]
+    if following:
+        text += (f" {len(following)} converged runs are not steady: their pulses slow as they radiate (tails "
+                 f"{spread([r['amplitude_v'] for r in following])}) and each quarter of the run's tail follows "
+                 f"the speed of the three before it ($\\ln A$ on a parabola in the speed) within "
+                 f"{spread([r['follow_error'] for r in following])}; the tail is the one at the speed of its samples.")
     agreeing = [r["measurements_difference"] for r in results if r["converged"]]
     if agreeing:
         text += f" Converged runs: the two measurements differ by at most {latex.number(max(agreeing), 2)} (median {latex.number(float(np.median(agreeing)), 2)})."
@@ -248,7 +255,11 @@ def plan_note(results: list[dict]) -> str:
 
 
 def spread(values: list[float]) -> str:
-    return f"{latex.number(min(values), 3)} to {latex.number(max(values), 3)}" if values else "-- (none resolved)"
+    """``lo to hi`` of ``values``, one number where they are one."""
+    if not values:
+        return "-- (none resolved)"
+    lo, hi = latex.number(min(values), 3), latex.number(max(values), 3)
+    return lo if lo == hi else f"{lo} to {hi}"
 
 
 SOLVER_AGREEMENT = 0.02  # the nanopteron solver against converged runs: within 2% (the runs' targets are 1%)

@@ -148,7 +148,7 @@ def diatomic_jobs(quick: bool, deltas: tuple[float, ...] | None = None) -> list[
             for d in deltas or grid["delta"] for e in grid["eps"] for h in diatomic_etas(quick)]
 
 
-DIATOMIC_MEASURES = ("amplitude_v", "raw_amplitude_v", "noise_floor", "resolved", "steady",
+DIATOMIC_MEASURES = ("amplitude_v", "raw_amplitude_v", "noise_floor", "resolved", "steady", "follows_speed", "follow_error",
                      "converged", "error", "sites", "eps_measured", "predicted_amplitude", "amplitude_v_sites",
                      "measurements_difference", "measurements_agree", "speed", "solver_raw_amplitude_v",
                      "solver_resolved", "solver_phase", "solver_ratio", "solver_floor", "solver_error")

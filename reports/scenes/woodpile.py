@@ -130,7 +130,7 @@ def woodpile_jobs(grid: WoodpileGrid, quick: bool) -> list[Job]:
     return jobs
 
 
-WOODPILE_MEASURES = ("amplitude_v", "resolved", "converged", "error", "sites", "noise_floor", "ratio_nominal",
+WOODPILE_MEASURES = ("amplitude_v", "resolved", "converged", "steady", "follows_speed", "follow_error", "error", "sites", "noise_floor", "ratio_nominal",
                      "ratio_measured", "amplitude_v_sites", "measurements_difference", "measurements_agree",
                      "wavenumber", "wavenumber_formula", "wavenumber_optical", "predicted_measured",
                      "solver_raw_amplitude_v", "solver_resolved", "solver_ratio", "solver_floor", "solver_error", "speed")
