@@ -10,7 +10,8 @@ from conftest import measured, wave
 from conftest import woodpile_controller as controller
 
 from nanoptera.numerics.integrators import SCHEMES
-from nanoptera.numerics.measure import SEGMENT_SITES, TailMeasurement, smallest_domain, tail_segment
+from nanoptera.numerics.measure import (SEGMENT_SITES, PulseMeasurement, SiteTailMeasurement, TailMeasurement,
+                                        smallest_domain, tail_segment)
 from nanoptera.numerics.simulate import Simulation, SimulationConfig
 from nanoptera.numerics import control
 
@@ -158,3 +159,26 @@ def test_a_floor_over_its_share_is_averaged_down():
     assert r["converged"] and r["t_run"] > PLANNED["t_final"]
     assert r["floor_error"] <= control.BUDGET["floor"] * TARGET
     assert r["solver_ratio"] == pytest.approx(1.0, abs=TARGET)
+
+
+def planned_stub(cfg: SimulationConfig, change: float) -> control.Measured:
+    """A finished planned run of ``cfg`` whose tail (1e-8, floor 1e-12, both measurements agreeing) moved
+    by ``change`` since 3/4 of the run: what run_to_target decides on."""
+    tail = TailMeasurement(1e-8, 1e-8, 1e-12, True, 1.0, 1.0, 0.0, 0.0, (-272.0, -53.0))
+    sites = SiteTailMeasurement(1e-8, 1e-10, 1e-12, True, 1.0, 100, 20.0)
+    return control.Measured(cfg, None, PulseMeasurement(1.9, 1e-8, E), tail, cfg.t_max, change, 1e-4, sites=sites)
+
+
+@pytest.mark.parametrize("changes,expected", [((0.03, 0.001), 1), ((0.02, 0.05), 0)])
+def test_a_tail_not_settled_by_t_max_grows_the_domain(monkeypatch, changes, expected):
+    """A resolved tail that moved by 3% at t_max on the smallest domain is run again on twice the
+    sites (what the start-up leaves clears at another pace there); the result is the better of the two
+    (the converged one, else the smaller error), its plan every trial."""
+    cfg = SimulationConfig(A, D, E, H, K, target=TARGET, **PLANNED)
+    ctl = controller(cfg)
+    runs = iter(changes)
+    monkeypatch.setattr(ctl, "planned_run", lambda c: planned_stub(c, next(runs)))
+    m = ctl.run_to_target(cfg)
+    smallest = smallest_domain(1 / E, False)
+    assert m.cfg.sites == smallest * 2**expected and m.change == changes[expected]
+    assert m.converged == (min(changes) < control.BUDGET["run_length"] * TARGET)
