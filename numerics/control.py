@@ -375,8 +375,10 @@ class RunController:
         ``numerics.measure.SEGMENT_SITES``), doubled while a resolved tail misses the target with its
         noise floor over its share, or not settled (steady or following its speed) by ``t_max``, up to
         ``MAX_SITES`` (a doubling restarts the run: the floor estimate scatters by ~2x between checks,
-        so it is not grown for a floor that still fits the target); the result is the best of the
-        domains run (converged, else resolved, else the smallest error), its plan every trial.
+        so it is not grown for a floor that still fits the target); the result is the last domain's
+        run (the first converged, else the largest: an unconverged run's error estimate says little,
+        e.g. 63 on 704 sites at delta 5, eps 0.5, eta 0.188, a tail of 5e-16 read as 2e-14), its plan
+        every trial.
         Time step: :meth:`converge_time_step`. Run length: extended until the amplitude is steady to its
         share of the target (:meth:`extend_until_steady`). The shares are ``BUDGET``; the run's
         :attr:`Measured.error` adds the three estimates, and :attr:`Measured.plan` lists every trial.
@@ -388,10 +390,8 @@ class RunController:
         sites = max(cfg.sites, smallest_domain(self.prof.width, bool(self.prof.bandwidth)))
         sites += sites % 2  # the diatomic chain needs an even number of particles
         self.trials, self._planning = [], True
-        runs: list[Measured] = []
         while True:
-            runs.append(self.planned_run(replace(cfg, sites=sites)))
-            m = runs[-1]
+            m = self.planned_run(replace(cfg, sites=sites))
             # a longer segment lowers a resolved tail's floor (an unresolved one has had its run extended),
             # and a larger domain clears what the start-up leaves in it at another pace (alpha 1.5, delta
             # 5, eps 0.25, eta 0.154: 12% from the 3/4 cut at t = 22454 on 640 sites, steady by t = 7908
@@ -400,13 +400,8 @@ class RunController:
             unsettled = not (m.steady or m.follows_speed)
             grow = m.tail.resolved and not m.converged and (m.floor_error > BUDGET["floor"] * cfg.target or unsettled)
             if not grow or 2 * sites > MAX_SITES:
-                best = min(runs, key=lambda r: (not r.converged, not r.tail.resolved, _or_inf(r.error)))
-                return replace(best, plan=tuple(self.trials))
+                return replace(m, plan=tuple(self.trials))
             sites *= 2
-
-
-def _or_inf(error: float | None) -> float:
-    return math.inf if error is None or math.isnan(error) else error
 
 
 def _relative(a: TailMeasurement, b: TailMeasurement) -> float:

@@ -169,11 +169,11 @@ def planned_stub(cfg: SimulationConfig, change: float) -> control.Measured:
     return control.Measured(cfg, None, PulseMeasurement(1.9, 1e-8, E), tail, cfg.t_max, change, 1e-4, sites=sites)
 
 
-@pytest.mark.parametrize("changes,expected", [((0.03, 0.001), 1), ((0.02, 0.05), 0)])
+@pytest.mark.parametrize("changes,expected", [((0.03, 0.001), 1), ((0.02, 0.05), 1), ((0.001,), 0)])
 def test_a_tail_not_settled_by_t_max_grows_the_domain(monkeypatch, changes, expected):
-    """A resolved tail that moved by 3% at t_max on the smallest domain is run again on twice the
-    sites (what the start-up leaves clears at another pace there); the result is the better of the two
-    (the converged one, else the smaller error), its plan every trial."""
+    """A resolved tail that moved by 2-3% at t_max on the smallest domain is run again on twice the
+    sites (what the start-up leaves clears at another pace there); the result is the converged run,
+    else the largest domain's (MAX_SITES stops a third), not the one with the smaller estimate."""
     cfg = SimulationConfig(A, D, E, H, K, target=TARGET, **PLANNED)
     ctl = controller(cfg)
     runs = iter(changes)
