@@ -47,6 +47,7 @@ MAX_SITES = 2048  # the largest domain a planned run grows to (twice the paper's
 MAX_REFINEMENTS = 3  # time-step halvings a planned run may take
 FOLLOW_CUTS = 4  # cuts of a run (at (3/4)^k of its length) the speed-following test reads: three predict the fourth
 SPEED_RESOLVED = 10.0  # a slowing pulse: each cut's speed under the one before by this many standard errors (the larger)
+RADIATION_SPREAD = 0.5  # a pulse slowed by its tail: deceleration / A^2 the same between the cuts within 50%
 # where a planned run starts (run_to_target grows it from here): Blanes-Moan, the best scheme of
 # `nanoptera bench`, from 3 steps a period, a first check at t = 400 at the earliest (later where the
 # start-up's tail has not yet left the segment, see first_check) and the smallest domain that holds
@@ -56,10 +57,12 @@ PLANNED_START = {"integrator": "blanes_moan4", "dt_per_period": 3.0, "t_final": 
 
 @dataclass(frozen=True)
 class Cut:
-    """A run measured on its first part (or whole): the time that part ends, the pulse's speed
-    fitted over the samples its tail is averaged over, with its standard error, and the tail."""
+    """A run measured on its first part (or whole): the time that part ends and the middle of the
+    samples its tail is averaged over, the pulse's speed fitted over those samples, with its standard
+    error, and the tail."""
 
     t: float
+    t_mid: float
     speed: float
     speed_stderr: float
     tail: TailMeasurement
@@ -81,17 +84,35 @@ def follow_error(cuts: list[Cut]) -> float | None:
     pulse whose speed rises is still relaxing from its start: the woodpile's small tails at eta
     0.27-0.47 (~1e-8, changing by 1-10% a quarter while the speed rises by 1e-6 to 1e-5) mostly miss
     the parabola by 0.6-6%, but at alpha 1.5, delta 5, eps 0.2, eta 0.267 one met it to 0.5% while 5%
-    off the travelling wave (the nanopteron solver's tail at the run's speed)."""
+    off the travelling wave (the nanopteron solver's tail at the run's speed). Nor is every slowing
+    radiation's: the diatomic pulse slows by ~1e-4 as it relaxes from its start while its tail is
+    1e-14 to 1e-9, and there the parabola met 9 runs to 0.15-0.5%, two of them 1.9% and 2.3% off the
+    solver. So the slowing must be the tail's (:func:`radiation_spread`)."""
     cuts = cuts[-FOLLOW_CUTS:]
     if len(cuts) < FOLLOW_CUTS or not all(c.tail.resolved and math.isfinite(c.tail.amplitude_v) for c in cuts):
         return None
     slowing = [b.speed < a.speed - SPEED_RESOLVED * max(a.speed_stderr, b.speed_stderr) for a, b in zip(cuts, cuts[1:])]
-    if not all(slowing):
+    if not all(slowing) or radiation_spread(cuts) > RADIATION_SPREAD:
         return None
     speeds, logs = np.array([c.speed for c in cuts]), np.log([c.tail.amplitude_v for c in cuts])
     x, known = speeds[-1], speeds[:-1]  # Lagrange's form: exact where the speeds differ by only 1e-7
     weights = [np.prod([(x - b) / (a - b) for j, b in enumerate(known) if j != i]) for i, a in enumerate(known)]
     return float(abs(np.expm1(np.dot(weights, logs[:-1]) - logs[-1])))
+
+
+def radiation_spread(cuts: list[Cut]) -> float:
+    """How far the pulse's deceleration between successive cuts is from following its tail's square:
+    ``max/min - 1`` of ``(c_k - c_{k+1}) / (tau_{k+1} - tau_k) / (A_k A_{k+1})``, ``tau`` the middle of
+    each cut's averaged samples. The far field is linear, so the energy the tail
+    carries off is ``A^2`` times what the chain's linear wave and the pulse's speed set, and the pulse
+    loses it at ``E'(c)`` per unit of speed; over a run whose speed moves by 1e-3 those hardly change,
+    so a pulse slowed by its tail decelerates as ``A^2``: the woodpile's 18 decaying runs at k = 1 to
+    1.6-12%. A pulse relaxing from its start decelerates at the relaxation's pace instead: 350% to
+    5300% on the diatomic chain (its tail changing by 1-2% while the deceleration falls 5x)."""
+    mid = np.array([c.t_mid for c in cuts])
+    speeds, amps = np.array([c.speed for c in cuts]), np.array([c.tail.amplitude_v for c in cuts])
+    rate = -np.diff(speeds) / np.diff(mid) / (amps[:-1] * amps[1:])
+    return float(rate.max() / rate.min() - 1)
 
 
 @dataclass(frozen=True)
@@ -252,10 +273,13 @@ class RunController:
                             prof.bandwidth, self.branch.resonance(pulse.speed))
         return pulse, tail
 
-    def cut(self, sim: Simulation, fraction: float) -> Cut:
-        """``sim`` so far measured on its first ``fraction``, as a :class:`Cut`."""
-        pulse, tail = self.measure(sim, fraction)
-        return Cut(sim.record().until(fraction).times[-1], pulse.speed, pulse.speed_stderr, tail)
+    def cut(self, sim: Simulation, fraction: float = 1.0,
+            measured: tuple[PulseMeasurement, TailMeasurement] | None = None) -> Cut:
+        """``sim`` so far measured on its first ``fraction`` (``measured``: its whole-run pulse and
+        tail, when already measured), as a :class:`Cut`."""
+        pulse, tail = measured or self.measure(sim, fraction)
+        t = sim.record().until(fraction).times[-1] if fraction < 1 else sim.t
+        return Cut(t, t * (1 + self.prof.settle) / 2, pulse.speed, pulse.speed_stderr, tail)
 
     def sites(self, sim: Simulation) -> SiteTailMeasurement | None:
         """The second measurement of ``sim``'s tail (:func:`~numerics.measure.measure_tail_sites`), None
@@ -281,7 +305,7 @@ class RunController:
         stopped."""
         cfg = sim.cfg
         pulse, tail = measured or self.measure(sim)
-        cuts = [self.cut(sim, 0.75), Cut(sim.t, pulse.speed, pulse.speed_stderr, tail)]
+        cuts = [self.cut(sim, 0.75), self.cut(sim, measured=(pulse, tail))]
         while True:
             change = _relative(cuts[-2].tail, tail)
             # a NaN change (the 3/4 cut holds no samples to average: a run of ~100 on the diatomic
@@ -302,7 +326,7 @@ class RunController:
                 return replace(m, sites=m.sites or self.sites(sim), stopped=_stop_reason(m, done))
             sim.advance(sim.t / 3, self.progress)
             pulse, tail = self.measure(sim)
-            cuts.append(Cut(sim.t, pulse.speed, pulse.speed_stderr, tail))
+            cuts.append(self.cut(sim, measured=(pulse, tail)))
 
     def run_until_steady(self, cfg: SimulationConfig) -> Measured:
         """Run ``t_final``, then extend until the tail is steady to ``STEADY_CHANGE`` (an unplanned run:

@@ -102,29 +102,41 @@ def test_longdouble_needs_a_fixed_step_scheme():
         Simulation.start(cfg, *wave(cfg))
 
 
-def cut(speed: float, amplitude: float, stderr: float = 1e-7, resolved: bool = True) -> control.Cut:
-    """A cut of a run whose tail has ``amplitude`` at pulse speed ``speed``."""
+def cut(speed: float, amplitude: float, t_mid: float, stderr: float = 1e-7, resolved: bool = True) -> control.Cut:
+    """A cut of a run whose tail has ``amplitude`` at pulse speed ``speed``, averaged about ``t_mid``."""
     tail = TailMeasurement(amplitude, amplitude, 1e-6 * amplitude, resolved, 1.0, 1.0, 0.0, 0.0, (-272.0, -53.0))
-    return control.Cut(0.0, speed, stderr, tail)
+    return control.Cut(t_mid / 0.875, t_mid, speed, stderr, tail)
 
 
 def test_follow_error_is_the_miss_of_a_parabola_in_the_speed():
-    """ln A a parabola in the speed is followed to round-off; a cubic term ``k (c - c0)^3`` is missed
-    by the interpolation error of three points, ``k (c4 - c1)(c4 - c2)(c4 - c3)`` (the cubic's
-    coefficient times the nodal polynomial); a pulse whose speed rises, or falls by less than the
-    resolved step, or a cut with an unresolved tail: not asked (None)."""
+    """ln A a parabola in the speed, the pulse decelerating as A^2, is followed to round-off; a cubic
+    term ``k (c - c0)^3`` is missed by the interpolation error of three points,
+    ``k (c4 - c1)(c4 - c2)(c4 - c3)`` (the cubic's coefficient times the nodal polynomial); a pulse
+    whose speed rises, or falls by less than the resolved step, or not as A^2, or a cut with an
+    unresolved tail: not asked (None)."""
     c0 = 12.19
     speeds = c0 - np.array([0.0, 1.0, 2.2, 3.5]) * 1e-3  # falling, unevenly
     parabola = lambda c: -3.0 + 25.0 * (c - c0) + 400.0 * (c - c0) ** 2
-    assert control.follow_error([cut(c, np.exp(parabola(c))) for c in speeds]) < 1e-9
+    amps = np.exp(parabola(speeds))
+    # the times that make the deceleration exactly A^2 (a pulse slowed by its tail): tau_{k+1} - tau_k
+    # = (c_k - c_{k+1}) / (A_k A_{k+1}), from tau = 1000
+    mids = 1000.0 + np.concatenate([[0.0], np.cumsum(-np.diff(speeds) / (amps[:-1] * amps[1:]))])
+    cuts = lambda logs, s=speeds, t=mids, **kw: [cut(c, np.exp(a), m, **kw) for c, a, m in zip(s, logs, t)]
+    assert control.radiation_spread(cuts(np.log(amps))) < 1e-12
+    assert control.follow_error(cuts(np.log(amps))) < 1e-9
     k = 2e5
-    cubic = [cut(c, np.exp(parabola(c) + k * (c - c0) ** 3)) for c in speeds]
+    cubic = cuts(parabola(speeds) + k * (speeds - c0) ** 3)
     miss = abs(np.expm1(-k * np.prod(speeds[3] - speeds[:3])))
     assert control.follow_error(cubic) == pytest.approx(miss, rel=1e-6)
-    assert control.follow_error([cut(c, np.exp(parabola(c))) for c in speeds[::-1]]) is None  # speeding up
+    assert control.follow_error(cuts(np.log(amps), s=speeds[::-1])) is None  # speeding up
     step = speeds[0] - speeds[1]
-    assert control.follow_error([cut(c, 1e-2, stderr=step / control.SPEED_RESOLVED) for c in speeds]) is None
-    assert control.follow_error([cut(c, 1e-2, resolved=i != 1) for i, c in enumerate(speeds)]) is None
+    assert control.follow_error(cuts(np.log(amps), stderr=step / control.SPEED_RESOLVED)) is None
+    assert control.follow_error([cut(c, a, m, resolved=i != 1) for i, (c, a, m) in enumerate(zip(speeds, amps, mids))]) is None
+    # a deceleration falling 5x over the cuts while A^2 moves by 9% (the diatomic start-up's
+    # relaxation): a slowing that is not the tail's
+    relaxing = 1000.0 + np.concatenate([[0.0], np.cumsum(-np.diff(speeds) / np.array([1.0, 0.5, 0.2]))])
+    relax = cuts(np.log(amps), t=relaxing)
+    assert control.radiation_spread(relax) > control.RADIATION_SPREAD and control.follow_error(relax) is None
 
 
 def woodpile_measured(alpha: float, delta: float, eps: float, eta: float, **run) -> dict:
