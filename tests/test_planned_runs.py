@@ -194,3 +194,14 @@ def test_a_tail_not_settled_by_t_max_grows_the_domain(monkeypatch, changes, expe
     smallest = smallest_domain(1 / E, False)
     assert m.cfg.sites == smallest * 2**expected and m.change == changes[expected]
     assert m.converged == (min(changes) < control.BUDGET["run_length"] * TARGET)
+
+
+def test_a_pulse_relaxing_from_its_start_is_not_taken_for_a_radiating_one():
+    """Diatomic, delta 10, eps 0.4, eta 0.264 (a tail of 3e-12): the pulse slows by ~8e-5 as it relaxes
+    from its start, its deceleration falling ~3x over the cuts while its tail hardly moves, and the
+    parabola in the speed alone took it (at t = 533, 0.8% off the solver). Not the tail's slowing: the
+    run goes on until steady, and the solver at its speed (sharing only the speed) agrees within 1%."""
+    from nanoptera.reports.registry import DIATOMIC
+    r = measured(DIATOMIC.config(10.0, 0.4, 0.263793, **(PLANNED | {"target": TARGET})))
+    assert r["converged"] and r["steady"] and not r["follows_speed"]
+    assert r["solver_ratio"] == pytest.approx(1.0, abs=TARGET)  # this code: 0.999
