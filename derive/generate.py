@@ -151,7 +151,9 @@ class TravellingWaveFunctions:
     * ``c_eps(alpha, delta, eps)``: the speed eps stands for (1:u00, e:leading);
     * ``outer``: the outer expansion in eta^2 (:class:`.travelling_wave.OuterSeries`), None where
       no strain's equation is free of contact forces;
-    * ``spacing``: the heavy spacing in sites, over which the eta = 0 strain is taken.
+    * ``spacing``: the heavy spacing in sites, over which the eta = 0 strain is taken;
+    * ``light``: the light particles' equations (:class:`.travelling_wave.LightResponse`) where they
+      cannot be eliminated, else None.
     """
 
     system: AdvanceDelayFunctions
@@ -162,6 +164,20 @@ class TravellingWaveFunctions:
     c_eps: Fn
     outer: "OuterSeriesFunctions | None"
     spacing: int
+    light: "LightResponseFunctions | None" = None
+
+
+@dataclass(frozen=True)
+class LightResponseFunctions:
+    """Generated :class:`.travelling_wave.LightResponse`: ``light(r0, w0, alpha, delta)``, its
+    derivative ``dlight`` in ``w0``, ``heavy(r0, w0, r1, w1, alpha, delta)``, ``mass(eta)``, and
+    ``mean``: the eta = 0 light position's (weight, shift) pairs over the heavy displacements."""
+
+    light: Fn
+    dlight: Fn
+    heavy: Fn
+    mass: Fn
+    mean: tuple
 
 
 @dataclass(frozen=True)

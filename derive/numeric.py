@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 
 from . import cache
 from .generate import (AdvanceDelayFunctions, AmplitudeFunctions, DiatomicProfiles, Fn, LambdaEstimate,
+                       LightResponseFunctions,
                        OuterSeriesFunctions, SingulantFunctions, TravellingWaveFunctions, WoodpileFunctions, function)
 
 if TYPE_CHECKING:
@@ -211,7 +212,7 @@ def travelling_wave(chain: str) -> TravellingWaveFunctions:
     def build() -> TravellingWaveFunctions:
         from .leading_order import derive_leading_order
         from .models import MODELS, alpha, c, delta, eps, eta, k
-        from .travelling_wave import (effective_travelling_wave, kappa, outer_series, tail_symbol,
+        from .travelling_wave import (effective_travelling_wave, kappa, light_response, outer_series, tail_symbol,
                                       travelling_wave as system, x)
 
         model = MODELS[chain]()
@@ -225,6 +226,21 @@ def travelling_wave(chain: str) -> TravellingWaveFunctions:
                                        None if outer is None else OuterSeriesFunctions(
                                            _advance_delay(outer.system), function(args, outer.coupling),
                                            function(args, outer.ratio), outer.kept),
-                                       model.spacing)
+                                       model.spacing, _light_response(light_response(model)))
 
     return cache.cached(f"{chain}-travelling-wave", build)
+
+
+def _light_response(response) -> LightResponseFunctions | None:
+    if response is None:
+        return None
+    import sympy as sp
+
+    from .models import alpha, delta, eta
+    from .travelling_wave import R0, R1, W0, W1
+
+    return LightResponseFunctions(function((R0, W0, alpha, delta), response.light),
+                                  function((R0, W0, alpha, delta), sp.diff(response.light, W0)),
+                                  function((R0, W0, R1, W1, alpha, delta), response.heavy),
+                                  function((eta,), response.mass),
+                                  tuple((float(w), float(s)) for w, s in response.mean))

@@ -355,6 +355,69 @@ def outer_series(model: ChainModel) -> OuterSeries | None:
     return OuterSeries(system, coupling[0, 0], ratio, kept)
 
 
+R0, W0, R1, W1 = sp.symbols("r0 w0 r1 w1", real=True)
+
+
+@dataclass(frozen=True)
+class LightResponse:
+    """The light particles' equations where they cannot be eliminated (each sits between two contacts,
+    e:diatomic2), in the heavy strain ``r(x) = U(x + h/2) - U(x - h/2)`` and the light particle's
+    offset ``w(x) = V(x) - V_0(x)`` from its eta = 0 position ``V_0`` (e:diatomic22), both at the light
+    site ``x`` (``h``: the heavy spacing):
+
+        mass c^2 V''(x) = light(r0, w0),               r0 = r(x), w0 = w(x),
+        c^2 U''(x + h/2) = heavy(r0, w0, r1, w1),      r1 = r(x + h), w1 = w(x + h),
+        V_0(x) = sum_j mean_j U(x + shift_j)           (``mean``: pairs (mean_j, shift_j)).
+
+    The outer expansion in eta^2 of 2:govern1-2:govern2 is ``w`` solved from the light equation with
+    its inertia taken from the previous order, and the light particle's linear response about it has
+    the local stiffness ``-d light / d w0``, whose square root over ``c`` is the singulant's
+    derivative (e:chisquare)."""
+
+    light: sp.Expr
+    heavy: sp.Expr
+    mass: sp.Expr
+    mean: tuple[tuple[sp.Expr, sp.Expr], ...]
+
+
+def light_response(model: ChainModel) -> LightResponse | None:
+    """:class:`LightResponse` of the model's lattice equations (e:diatomic1-e:diatomic2) and its eta = 0
+    light relation (e:diatomic22); None where a light equation is free of contact forces (the
+    woodpile: :func:`outer_series` eliminates it exactly). Raises ArithmeticError where the forces do
+    not depend on the heavy displacements through ``r`` alone."""
+    if outer_series(model) is not None:
+        return None
+    relation = derive_leading_order(model).light_relation
+    h = sp.Integer(model.spacing)
+    (light_particle,) = model.light_equation.lhs.atoms(AppliedUndef)
+    (heavy_particle,) = model.heavy_equation.lhs.atoms(AppliedUndef)
+    s0, ls = _offset(light_particle.args[0]), _offset(relation.lhs.args[0])
+    base = sp.Dummy("U")
+    heavy_at = {s0 - h / 2: base - R0, s0 + h / 2: base, s0 + 3 * h / 2: base + R1}
+    offsets = {s0: W0, s0 + h: W1}
+
+    def heavy_displacement(e: AppliedUndef) -> sp.Expr:
+        return heavy_at[_offset(e.args[0])]
+
+    def light_displacement(e: AppliedUndef) -> sp.Expr:
+        here = _offset(e.args[0])
+        mean = relation.rhs.subs(n, n + here - ls)
+        return mean.replace(lambda a: a.func == u, heavy_displacement) + offsets[here]
+
+    def displaced(expr: sp.Expr) -> sp.Expr:
+        expr = expr.replace(lambda a: a.func == v, light_displacement)
+        return sp.simplify(expr.replace(lambda a: a.func == u, heavy_displacement))
+
+    mass_of = lambda eq, p: sp.simplify(eq.lhs / p.diff(t, 2))
+    shift = s0 + h / 2 - _offset(heavy_particle.args[0])
+    light = displaced(model.light_equation.rhs)
+    heavy = displaced(model.heavy_equation.rhs.subs(n, n + shift) / mass_of(model.heavy_equation, heavy_particle))
+    if light.has(base) or heavy.has(base):
+        raise ArithmeticError("the contact forces depend on more than the heavy strain and the light offsets")
+    mean = tuple((coef, _offset(a.args[0]) - ls) for coef, a in _linear_atoms(relation.rhs))
+    return LightResponse(light, heavy, mass_of(model.light_equation, light_particle), mean)
+
+
 def force_law(exponent: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     """``F(delta - y) - F(delta)`` (written with expm1/log1p, so that it keeps its relative precision
     for a small strain ``y``) and its derivative in ``y``, ``F(z) = z^exponent`` (e:potential)."""
