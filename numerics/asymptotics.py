@@ -27,14 +27,22 @@ eta^2 as a system with no resonance. The residue is taken on it at successive or
 differences grow (past the series' smallest term, Boyd 1999) or Newton's method fails at the next
 order (the truncated symbol grows as ratio^M at short wavelengths); the smallest difference is the
 error estimate. The orders converge algebraically, so what is left is larger than that difference
-(up to ~3x, measured against the solver). Where they are not (the diatomic chain, e:diatomic1: each light particle sits between two
-contacts) the core is the eta = 0 wave at the mass-loaded speed, and the residue, linearised about
-the rest state, misses the inner problem at the singularity, which is nonlinear (e:Lambda).
+(up to ~3x, measured against the solver). Where they are not (the diatomic chain, e:diatomic1: each
+light particle sits between two contacts) the residue, linearised about the rest state, misses the
+light particles' compression-dependent frequency (e:chisquare). There the light equations are kept
+(:class:`LightSystem`): the outer expansion is the light offset solved from the light equation with
+its inertia from the previous order (2:govern2) and the heavy strain solved with it by Newton's method
+(:class:`LightCollocation`), and the tail is the light particles' linear response to that heavy motion
+by variation of parameters on Liouville-Green solutions (:func:`light_tail`), whose phase is the
+singulant of e:chiint on the outer core: both singularities of e:4singularities and their
+interference at once. It still linearises the light particle about its outer motion, so it misses
+the nonlinear inner problem at the singularity (e:Lambda).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Callable
 
 import numpy as np
 
@@ -183,10 +191,11 @@ def core_residues(problem: tw.Problem, core: Core, wavenumbers: list[tuple[float
     return [resonant_residue(problem.system, problem.tail, core.h * (N @ np.exp(-1j * qt * x)), q) for q, qt in wavenumbers]
 
 
-def optimal_truncation(orders) -> tuple[int, list[complex], list[float]]:
+def optimal_truncation(orders, enough: float = 0.0) -> tuple[int, list[complex], list[float]]:
     """From ``(order, residues)`` at successive orders: the order where successive orders' residues
     differ least (summed over the wavenumbers), its residues and that difference per wavenumber.
-    It stops ``PAST_OPTIMAL`` orders after the differences start to grow."""
+    It stops ``PAST_OPTIMAL`` orders after the differences start to grow, or at the first order
+    whose change is below ``enough`` of its residues (summed)."""
     best, previous, last_change, growing = None, None, math.inf, 0
     for order, values in orders:
         if previous is not None:
@@ -196,13 +205,192 @@ def optimal_truncation(orders) -> tuple[int, list[complex], list[float]]:
                 best = (order, values, diff, change)
             growing = growing + 1 if change > last_change else 0
             last_change = change
-            if growing >= PAST_OPTIMAL:
+            if growing >= PAST_OPTIMAL or change < enough * sum(abs(v) for v in values):
                 break
         previous = values
     if best is None:
         raise tw.SolverError("the outer expansion's core exists at fewer than two orders (Newton's method fails "
                              "past the first): the tail is not exponentially small here")
     return best[0], best[1], best[2]
+
+
+@dataclass(frozen=True)
+class LightSystem:
+    """The light particles' equations (derive.travelling_wave.LightResponse) with the wave's
+    parameters bound, for a chain whose light particle sits between two contacts (e:diatomic2):
+    ``light(r0, w0)`` the light particle's force and ``dlight`` its derivative in the offset ``w0``,
+    ``heavy(r0, w0, r1, w1)`` the heavy particle's acceleration times ``c^2`` (r, w at the light
+    sites ``x`` and ``x + spacing``), the light ``mass``, the eta = 0 light position's ``mean``
+    ((weight, shift) over the heavy displacements) and the heavy ``spacing``."""
+
+    light: Callable[[np.ndarray, np.ndarray], np.ndarray]
+    dlight: Callable[[np.ndarray, np.ndarray], np.ndarray]
+    heavy: Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+    mass: float
+    mean: tuple[tuple[float, float], ...]
+    spacing: float
+
+
+class Spectral:
+    """Exact shifts and second derivatives of periodic samples on ``grid`` (along the last axis)."""
+
+    def __init__(self, grid: tw.Grid):
+        self.N, self.kappa = grid.N, grid.kappa.astype(float)
+
+    def shift(self, f: np.ndarray, d: float) -> np.ndarray:
+        F = np.fft.rfft(f, axis=-1) * np.exp(1j * self.kappa * d)
+        if self.N % 2 == 0:  # the Nyquist mode of a real signal shifts as a cosine
+            F[..., -1] = F[..., -1].real * np.cos(self.kappa[-1] * d)
+        return np.fft.irfft(F, n=self.N, axis=-1)
+
+    def d2(self, f: np.ndarray) -> np.ndarray:
+        return np.fft.irfft(np.fft.rfft(f, axis=-1) * -self.kappa**2, n=self.N, axis=-1)
+
+
+def heavy_accelerations(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``c^2 r''`` and ``c^2 V_0''`` at the light sites from the heavy particles' accelerations
+    ``H(x) = c^2 U''(x + h/2)``: ``r'' = U''(x + h/2) - U''(x - h/2)``, ``V_0 = sum mean_j U(x + s_j)``."""
+    h = ls.spacing
+    H = ls.heavy(r, w, op.shift(r, h), op.shift(w, h))
+    mean = sum(weight * op.shift(H, s - h / 2) for weight, s in ls.mean)
+    return H - op.shift(H, -h), mean
+
+
+LIGHT_NEWTON = 12  # pointwise Newton steps at most for the light offset (quadratic from the linear guess)
+
+
+def light_offset(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, order: int) -> np.ndarray:
+    """The outer expansion's light offset ``w`` at ``order`` in eta^2 on the heavy strain ``r``: the light
+    equation ``light(r, w) = mass c^2 (V_0'' + w'')`` solved pointwise for ``w`` with its inertia taken
+    from the previous order (``w = 0`` at order 0, e:diatomic22; each step one order of 2:govern2)."""
+    w = np.zeros_like(r)
+    for _ in range(order):
+        target = ls.mass * (heavy_accelerations(ls, op, r, w)[1] + speed**2 * op.d2(w))
+        new = target / ls.dlight(r, np.zeros_like(r))
+        for _ in range(LIGHT_NEWTON):
+            step = (ls.light(r, new) - target) / ls.dlight(r, new)
+            new = new - step
+            if not np.max(np.abs(step)) > 4 * np.finfo(float).eps * max(float(np.max(np.abs(new))), 1e-300):
+                break
+        w = new
+    return w
+
+
+class LightCollocation(tw.Collocation):
+    """The eta = 0 heavy chain's collocation with the light particles' offsets of the outer expansion
+    at ``order`` put back into the heavy forces: the outer expansion's heavy strain at that order
+    solves it. The Newton matrix adds the offsets' part by finite differences (one column per
+    symmetric unknown, evaluated together)."""
+
+    FD_STEP = 1e-7  # relative to the strain's size: the columns' error ~1e-7, the iteration's rate unchanged
+
+    def __init__(self, system: tw.AdvanceDelay, grid: tw.Grid, ls: LightSystem, speed: float, order: int):
+        super().__init__(system, grid)
+        self.ls, self.speed, self.order, self.op = ls, speed, order, Spectral(grid)
+
+    def extra(self, r: np.ndarray) -> np.ndarray:
+        """What the offsets add to ``c^2 r''`` (rows: one heavy strain); not finite where a trial
+        strain opens a contact (Newton's line search then takes a shorter step)."""
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            w = light_offset(self.ls, self.op, r, self.speed, self.order)
+            return heavy_accelerations(self.ls, self.op, r, w)[0] - heavy_accelerations(self.ls, self.op, r, 0 * r)[0]
+
+    def residual(self, y: np.ndarray) -> np.ndarray:
+        return super().residual(y) - self.extra(y[0].astype(float))[None, :].astype(y.dtype)
+
+    def matrix(self, y: np.ndarray, weight: np.ndarray) -> np.ndarray:
+        J = super().matrix(y, weight)
+        z = self.fold(y).astype(float)
+        m, step = z.size, self.FD_STEP * max(float(np.max(np.abs(z))), 1.0)
+        columns = np.stack([self.unfold(z + step * e)[0] for e in np.eye(m)])
+        D = (self.extra(columns) - self.extra(y[0].astype(float))) / step
+        J[:m, :m] -= D[:, self.rep].T
+        return J
+
+
+def light_outer_cores(problem: tw.Problem, ls: LightSystem, first: np.ndarray, precision: str = "double"):
+    """The outer expansion's heavy strain and light offset at orders 1, 2, ... ``MAX_ORDER`` at the
+    wave's speed (a generator of ``(order, r, w)``), each by Newton from the previous order's, the
+    first from ``first`` (the eta = 0 strain at the loaded speed on the solver's grid). It ends where
+    Newton's method fails or falls onto the rest state."""
+    grid, start, tol = solver_grid(problem, "double")
+    weight = tw.far_window(grid, start)
+    effective = problem.effective(problem.speed)
+    y, size = np.asarray(first, float)[None, :], float(np.max(np.abs(first)))
+    op = Spectral(grid)
+    for order in range(1, MAX_ORDER + 1):
+        try:
+            y = _light_newton(effective, grid, ls, problem.speed, order, (y, first[None, :]), weight, tol)
+            tw.off_rest(y, size)
+        except tw.SolverError:
+            return
+        yield order, y[0], light_offset(ls, op, y[0], problem.speed, order), grid
+
+
+MASS_STEPS = (0.25, 0.5, 0.75, 1.0)  # the light mass's fractions of the continuation where Newton fails directly
+
+
+def _light_newton(effective: tw.AdvanceDelay, grid: tw.Grid, ls: LightSystem, speed: float, order: int,
+                  guesses: tuple[np.ndarray, np.ndarray], weight: np.ndarray, tol: float) -> np.ndarray:
+    """The heavy strain at ``order`` by Newton from ``guesses[0]`` (the previous order's); where that
+    fails, by continuation in the light mass (``MASS_STEPS``) from ``guesses[1]`` (the eta = 0 core)."""
+    y, first = guesses
+    try:
+        return tw.newton(LightCollocation(effective, grid, ls, speed, order), y, weight, tol)[0]
+    except tw.SolverError:
+        y = first
+        for fraction in MASS_STEPS:
+            lighter = replace(ls, mass=ls.mass * fraction)
+            y = tw.newton(LightCollocation(effective, grid, lighter, speed, order), y, weight, tol)[0]
+        return y
+
+
+# the light response's orders stop once one changes the tail by less than 1e-3 of it (each order costs a
+# Newton solve; past that the response's own approximation, not the truncation, sets the error)
+LIGHT_ENOUGH = 1e-3
+LIGHT_RESOLUTION = 16  # samples a local wavelength in the response integral (trapezoid: spectrally accurate)
+
+
+def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, speed: float, q: float) -> float:
+    """The light offset's far-field amplitude (signed) that the outer expansion's heavy motion drives in
+    the light particles' linear response, by variation of parameters on the Liouville-Green (WKB)
+    solutions ``k^(-1/2) exp(i int k)`` of ``w'' + k^2 w = -V_0''``:
+
+        A = k_inf^(-1/2) int (-V_0'') k^(-1/2) sin(int_0^x k) dx,    k = q sqrt(K / K_inf),
+
+    ``K = -d light / d w`` the local stiffness (``sqrt(K / mass) / c`` is the singulant's derivative,
+    e:chisquare), ``q`` the resonance the far field is matched to (``K_inf`` its far-field value). The
+    integral is exponentially small (the exponent is the singulant, e:chiint: both singularities of
+    e:4singularities at once, with their interference); the trapezoid rule on a grid resolving the
+    local wavelength is spectrally accurate for the decaying, analytic integrand."""
+    op = Spectral(grid)
+    mean = heavy_accelerations(ls, op, r, w)[1] / speed**2
+    K = -ls.dlight(r, w)
+    K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
+    fine = max(1, int(math.ceil(LIGHT_RESOLUTION * q * math.sqrt(float(np.max(K)) / K_inf) * grid.h / (2 * math.pi))))
+    x, (K, mean) = _refined(grid, (K, mean), fine)
+    k = q * np.sqrt(K / K_inf)
+    from scipy.integrate import cumulative_simpson
+
+    h = float(x[1] - x[0])
+    phase = cumulative_simpson(k, dx=h, initial=0.0)
+    phase -= np.interp(0.0, x, phase)
+    return float(np.sum(-mean * np.sin(phase) / np.sqrt(k)) * h / math.sqrt(q))
+
+
+def _refined(grid: tw.Grid, fields: tuple[np.ndarray, ...], factor: int) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Periodic samples interpolated (trigonometrically) onto a grid ``factor`` times finer, centred and sorted."""
+    N, M = grid.N, grid.N * factor
+    out = []
+    for f in fields:
+        F = np.fft.rfft(np.asarray(f, float))
+        G = np.zeros(M // 2 + 1, complex)
+        G[:F.size - 1] = F[:-1]  # the Nyquist mode dropped (its samples alias)
+        out.append(np.fft.irfft(G, n=M) * factor)
+    x = np.arange(M) * (grid.L / M)
+    x = np.where(x > grid.L / 2, x - grid.L, x)
+    order = np.argsort(x)
+    return x[order], [f[order] for f in out]
 
 
 class StokesPredictor:
@@ -213,8 +401,9 @@ class StokesPredictor:
     chain's outer expansion, where it has one."""
 
     def __init__(self, problem: tw.Problem, formula_wavenumber: float | None = None, precision: str = "double",
-                 outer: OuterSystem | None = None):
+                 outer: OuterSystem | None = None, light: LightSystem | None = None):
         self.problem, self.formula_wavenumber, self.precision, self.outer = problem, formula_wavenumber, precision, outer
+        self.light = light
         self.resonances = tw.tail_wavenumbers(problem.system, tw.WAVENUMBER_REACH)
         self._loaded: float | None = None
         self._cores: dict[float, Core] = {}
@@ -241,6 +430,17 @@ class StokesPredictor:
                 for m, core in outer_cores(self.problem, self.outer, start, self.precision))
         return self._outer[pairs]
 
+    def _light_truncated(self, pairs: tuple) -> tuple:
+        """The light particles' response on the outer expansion's core at its chosen order, once per
+        transform wavenumbers (one resonance: the optical branch's)."""
+        if pairs not in self._outer:
+            grid, start, tol = solver_grid(self.problem, "double")
+            first = tw.effective_core(self.problem, self.loaded_speed, grid, start, tol).y[0].astype(float)
+            self._outer[pairs] = optimal_truncation(
+                ((m, [complex(light_tail(self.light, g, r, w, self.problem.speed, qt)) for _, qt in pairs])
+                 for m, r, w, g in light_outer_cores(self.problem, self.light, first)), LIGHT_ENOUGH)
+        return self._outer[pairs]
+
     def tails(self, corrections: Corrections = Corrections()) -> list[StokesTail]:
         """The tail at every resonance: the residue of the response driven by the core's nonlinear
         remainder, with the corrections switched as ``corrections`` says."""
@@ -248,6 +448,13 @@ class StokesPredictor:
             raise ValueError("the formula's wavenumber is needed where the matched wavenumber is switched off")
         pairs = tuple((q, q if corrections.matched_wavenumber else float(self.formula_wavenumber))
                       for q in self.resonances)
+        if corrections.outer and self.light is not None:
+            order, values, errors = self._light_truncated(pairs)
+            if not all(e < abs(v) for e, v in zip(errors, values)):
+                raise tw.SolverError("the outer expansion does not converge: its last orders change the tail by more "
+                                     "than the tail (its sign is not determined)")
+            return [StokesTail(abs(P), P, q, qt, self.problem.speed, order, err)
+                    for (q, qt), P, err in zip(pairs, values, errors)]
         if corrections.outer and self.outer is not None:
             order, values, errors = self._truncated(pairs)
             worst = max(e / abs(v) for e, v in zip(errors, values))

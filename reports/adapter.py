@@ -258,7 +258,8 @@ class Chain(ABC):
             q_formula = None
         problem = self.travelling_wave(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, precision)
         outer = self.outer_system(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, precision)
-        return asymptotics.StokesPredictor(problem, q_formula, precision, outer)
+        return asymptotics.StokesPredictor(problem, q_formula, precision, outer,
+                                           self.light_system(cfg.delta, cfg.eta, cfg.alpha))
 
     def predict_exact(self, cfg: SimulationConfig, c: float | None = None,
                       corrections: asymptotics.Corrections = asymptotics.Corrections(),
@@ -266,23 +267,25 @@ class Chain(ABC):
         """The tail predicted on the exact eta = 0 core (numerics.asymptotics): the Stokes jump as the
         resonant residue of the response the core drives, at speed ``c`` (default ``c_eps``), with the
         finite-eta ``corrections`` switched as given. The keys of :meth:`predict` that it computes
-        (``c``, ``wavenumber``, ``frequency``, ``amplitude``), the core's speed, the outer order and
+        (``c``, ``wavenumber``, ``frequency``, ``amplitude``), the signed amplitude where the tail's
+        phase is fixed by the wave's symmetry (the light response: its zeros in eta are sign changes), the core's speed, the outer order and
         its truncation estimate, the formula's wavenumber, every resonance's tail, and which
         corrections were on."""
         speed = self.speed(cfg.delta, cfg.eps, cfg.alpha) if c is None else c
         predictor = self.stokes_predictor(cfg, speed, precision)
         tails = predictor.tails(corrections)
         main = max(tails, key=lambda t: t.amplitude)
-        outer = corrections.outer and predictor.outer is not None
+        outer = corrections.outer and (predictor.outer is not None or predictor.light is not None)
         return {"c": speed, "wavenumber": main.q, "frequency": speed * main.q, "amplitude": main.amplitude,
+                "signed_amplitude": main.phasor.real if main.phasor.imag == 0 else None,
                 "core": "exact", "core_speed": main.core_speed, "outer_order": main.order,
                 "truncation_error": main.truncation_error,
                 "wavenumber_formula": predictor.formula_wavenumber, "transform_wavenumber": main.transform_q,
                 "tails": [{"wavenumber": t.q, "amplitude": t.amplitude, "truncation_error": t.truncation_error}
                           for t in tails],
-                "warnings": [] if predictor.outer is not None else [
-                    f"every equation of the {self.name} chain carries a contact force: no outer expansion, and the "
-                    "residue, linearised about the rest state, misses the light particles' nonlinear inner problem; "
+                "warnings": [] if outer or predictor.light is None else [
+                    f"without the outer expansion the {self.name} chain's tail is the residue linearised about the "
+                    "rest state, which misses the light particles' compression-dependent frequency (e:chisquare); "
                     "the exact tail is `nanoptera nanopteron`'s"],
                 "corrections": {"outer": outer, "loaded_speed": None if outer else corrections.loaded_speed,
                                 "matched_wavenumber": corrections.matched_wavenumber}}
@@ -364,6 +367,17 @@ class Chain(ABC):
         symbol = lambda g: (lambda kap: np.broadcast_to(g(kap, speed, a, delta, eta, k), np.shape(kap)))
         return asymptotics.OuterSystem(_bound(f.system, real(speed), real(a), real(delta), real(eta), real(k)),
                                        symbol(f.coupling), symbol(f.ratio), tuple(f.kept))
+
+    def light_system(self, delta: float, eta: float, alpha: float | None = None) -> asymptotics.LightSystem | None:
+        """The light particles' equations (derive.travelling_wave.LightResponse) with the parameters
+        bound, None where the chain's light equations are eliminated exactly (its outer expansion)."""
+        f = travelling_wave(self.name).light
+        if f is None:
+            return None
+        a = self.alpha or alpha
+        return asymptotics.LightSystem(lambda r, w: f.light(r, w, a, delta), lambda r, w: f.dlight(r, w, a, delta),
+                                       lambda r0, w0, r1, w1: f.heavy(r0, w0, r1, w1, a, delta), float(f.mass(eta)),
+                                       tuple(f.mean), float(travelling_wave(self.name).spacing))
 
     def nanopteron(self, delta: float, eta: float, speed: float, alpha: float | None = None, k: float = 1.0,
                    precision: str = "double", solution: bool = False) -> dict:

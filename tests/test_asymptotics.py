@@ -5,6 +5,7 @@ command line."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -146,12 +147,97 @@ def test_late_order_terms_grow_as_the_ansatz_on_the_kdv_core():
     assert abs(terms["exact"][6]) < residue / 4
 
 
-def test_no_outer_expansion_is_said(capsys):
-    """Where every equation carries a contact force (the diatomic chain) the prediction has no outer
-    expansion and says so: a warning in the JSON and on stderr, the corrections reporting it off."""
-    assert main(["predict", "diatomic", "--delta", "5", "--eps", "0.5", "--eta", "0.3", "--core", "exact", "--json"]) == 0
+def test_without_the_outer_expansion_the_diatomic_residue_is_said(capsys):
+    """The diatomic prediction without its outer expansion is the residue linearised about the rest
+    state, and says what that misses: a warning in the JSON and on stderr, the corrections reporting
+    the outer expansion off."""
+    assert main(["predict", "diatomic", "--delta", "5", "--eps", "0.5", "--eta", "0.3", "--core", "exact",
+                 "--without", "outer", "--json"]) == 0
     captured = capsys.readouterr()
     out = json.loads(captured.out)
     assert out["corrections"]["outer"] is False and out["outer_order"] is None
-    assert any("no outer expansion" in w for w in out["warnings"])
+    assert any("compression-dependent frequency" in w for w in out["warnings"])
     assert "nanoptera: warning: " in captured.err
+
+
+DIA = chain("diatomic")
+
+
+def test_light_response_holds_the_effective_chain_and_the_singulant():
+    """The generated light equations (derive.travelling_wave.light_response) at zero offset: the light
+    forces balance (e:diatomic22), the local stiffness is the singulant's 3 (delta - r/2)^(1/2)
+    (e:chisquare, ``r = u0(xi + 1) - u0(xi - 1)``), and the heavy accelerations give the effective
+    chain's residual (e:diatomic12, derived separately by derive.travelling_wave.effective_travelling_wave)."""
+    import sympy as sp
+
+    from nanoptera.derive.models import delta, diatomic
+    from nanoptera.derive.travelling_wave import R0, W0, light_response
+
+    resp = light_response(diatomic())
+    assert sp.simplify(resp.light.subs(W0, 0)) == 0
+    assert sp.simplify(-sp.diff(resp.light, W0).subs(W0, 0) - 3 * sp.sqrt(delta - R0 / 2)) == 0
+    speed, eta = DIA.speed(5.0, 0.5), 0.3
+    problem = DIA.travelling_wave(5.0, eta, speed)
+    grid, start, tol = asymptotics.solver_grid(problem, "double")
+    r = tw.effective_core(problem, speed, grid, start, tol).y[0] * 1.1  # off the wave: a residual to compare
+    ls, op = DIA.light_system(5.0, eta), asymptotics.Spectral(grid)
+    mine = speed**2 * op.d2(r) - asymptotics.heavy_accelerations(ls, op, r, 0 * r)[0]
+    theirs = tw.Collocation(problem.effective(speed), grid).residual(r[None, :])[0]
+    assert np.max(np.abs(mine - theirs)) < 1e-12 * np.max(np.abs(theirs))  # two derivations, round-off apart
+
+
+def test_light_offset_order_is_the_power_of_the_mass():
+    """The outer expansion's light offset at order M leaves the light equation a residual of order
+    mass^(M + 1) (each order one power of eta^2, 2:govern2): the slope of its log against the mass'."""
+    speed = DIA.speed(5.0, 0.5)
+    problem = DIA.travelling_wave(5.0, 0.3, speed)
+    grid, start, tol = asymptotics.solver_grid(problem, "double")
+    r = tw.effective_core(problem, speed, grid, start, tol).y[0]
+    op = asymptotics.Spectral(grid)
+    for order in (1, 2):
+        sizes, masses = [], np.array([0.004, 0.008, 0.016])
+        for m in masses:
+            ls = replace(DIA.light_system(5.0, 0.3), mass=float(m))
+            w = asymptotics.light_offset(ls, op, r, speed, order)
+            left = ls.light(r, w) - m * (asymptotics.heavy_accelerations(ls, op, r, w)[1] + speed**2 * op.d2(w))
+            sizes.append(np.max(np.abs(left)))
+        slope = np.polyfit(np.log(masses), np.log(sizes), 1)[0]
+        assert abs(slope - (order + 1)) < 0.1  # the next order's share at these masses: ~5% of the slope
+
+
+def test_light_tail_is_the_driven_oscillators_tail():
+    """The light response's integral against the light offset integrated by DOP853 from rest ahead of
+    the core to far behind it, where the stiffness does not vary (linear light force): there
+    Liouville-Green solutions are exact, so the two agree to the integrator's accuracy."""
+    kappa_s, mass, speed = 4.0, 0.05, 1.5
+    q = np.sqrt(kappa_s / mass) / speed
+    ls = asymptotics.LightSystem(lambda r, w: -kappa_s * w + 0 * r, lambda r, w: -kappa_s + 0 * r * w,
+                                 lambda r0, w0, r1, w1: np.tanh(r0) - np.tanh(r1), mass, ((0.5, -1.0), (0.5, 1.0)), 2.0)
+    grid = tw.Grid(2048, 0.1)
+    x = tw.centred(grid)
+    r = -2.0 / np.cosh(0.8 * x) ** 2
+    op = asymptotics.Spectral(grid)
+    mean = asymptotics.heavy_accelerations(ls, op, r, 0 * r)[1] / speed**2
+    predicted = asymptotics.light_tail(ls, grid, r, 0 * r, speed, q)
+    fine = asymptotics._refined(grid, (mean,), 8)
+    g = lambda s: -np.interp(s, fine[0], fine[1][0])
+    X = 40.0
+    sol = solve_ivp(lambda s, y: [y[1], -q**2 * y[0] + g(s)], (X, -X), [0.0, 0.0], method="DOP853",
+                    rtol=1e-11, atol=1e-14, max_step=0.02)
+    w, dw = sol.y[:, -1]
+    # the interpolated forcing (linear between 8x refined samples, h = 0.0125): ~1e-4 of the tail
+    assert abs(predicted) == pytest.approx(np.hypot(w, dw / q), rel=1e-3)
+
+
+def test_diatomic_prediction_and_its_zero_against_the_solver():
+    """The diatomic tail on the outer expansion's core, against the nanopteron solver at the nominal
+    speed (delta 5, eps 0.5): at eta 0.2 within 15% (measured 0.86: the linear light response misses
+    the light particle's nonlinear inner problem, e:Lambda), and its sign changes across the solver's
+    zero at 0.2128 (the solver's, root-found in long double: README)."""
+    speed = DIA.speed(5.0, 0.5)
+    solved = DIA.nanopteron(5.0, 0.2, speed)["raw_amplitude_v"]
+    predicted = DIA.predict_exact(DIA.config(5.0, 0.5, 0.2))
+    assert predicted["corrections"]["outer"] and predicted["outer_order"] >= 2
+    assert predicted["amplitude"] == pytest.approx(solved, rel=0.15)
+    signs = [np.sign(DIA.stokes_predictor(DIA.config(5.0, 0.5, e), speed).tails()[0].phasor.real) for e in (0.210, 0.2145)]
+    assert signs[0] == -signs[1]

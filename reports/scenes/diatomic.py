@@ -363,19 +363,22 @@ def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
 
 
 @scene("diatomic-exact-core", "F:Diatomic", "diatomic",
-       "the exact-core residue vs the solver on the F:Diatomic grid: where a linear Stokes jump fails",
+       "the exact-core prediction vs the solver on the F:Diatomic grid: the light particles' response",
        diatomic_jobs, DIATOMIC_MEASURES + EXACT_MEASURES)
 def diatomic_exact_core(quick: bool, results: list[dict]) -> Output:
     grid = _diatomic_params(quick)[0]
     groups = [(f"$\\delta = {d:g}$", [r for r in results if r["config"]["delta"] == d]) for d in grid["delta"]]
     path = exact_core_figure(groups, "diatomic_exact_core")
-    intro = ("The same residue on the exact $\\eta = 0$ core as for the woodpile. In the diatomic chain the light "
-             "particles' own equation is nonlinear (e:diatomic1): their frequency follows the core's compression, "
-             "so the singulant is not linear in $\\xi$ and the inner problem at its singularity is nonlinear "
-             "(e:Lambda); the chain has no outer expansion of the woodpile's kind (every equation carries a "
-             "contact force). A residue of the response linearised about the rest state does not hold that, and "
-             "the table shows by how much it misses.")
-    cap = ("(F:Diatomic) The exact-core residue over the solver's tail at every point the solver resolves "
+    intro = ("In the diatomic chain the light particles' own equation is nonlinear (e:diatomic1): each sits between "
+             "two contacts, so its frequency follows the core's compression and the singulant is not linear in $\\xi$ "
+             "(e:chisquare). With every correction the prediction is the light particles' linear response, by "
+             "variation of parameters on its Liouville-Green solutions (the local stiffness's square root over $c$ "
+             "is the singulant's derivative, e:chiint), driven by the outer expansion's heavy motion: the light "
+             "offset solved from the light equation with its inertia from the previous order (2:govern2), the heavy "
+             "strain by Newton's method at each order, truncated where the orders stop converging; the far field "
+             "matched to the resonance. Without the outer expansion it is the woodpile's residue linearised about "
+             "the rest state on the $\\eta = 0$ core, which holds none of the compression-dependent frequency.")
+    cap = ("(F:Diatomic) The exact-core prediction over the solver's tail at every point the solver resolves "
            "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with every correction and with the corrections taken off one by one.")
     structure = structure_table(DIATOMIC, [DIATOMIC.config(5.0, e, 0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))],
                                 STRUCTURE_CAPTION)
