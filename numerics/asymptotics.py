@@ -257,6 +257,39 @@ def heavy_accelerations(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndar
 
 
 LIGHT_NEWTON = 12  # pointwise Newton steps at most for the light offset (quadratic from the linear guess)
+COMPLEX_STEP = 1e-30  # the complex-step derivative's step: exact to round-off for an analytic force law
+
+
+def partials(f: Callable[..., np.ndarray], *args: np.ndarray) -> list[np.ndarray]:
+    """Each partial derivative of a pointwise (generated) function at ``args``, by the complex step."""
+    out = []
+    for i in range(len(args)):
+        z = [np.asarray(a, dtype=complex) for a in args]
+        z[i] = z[i] + 1j * COMPLEX_STEP
+        out.append(np.asarray(f(*z)).imag / COMPLEX_STEP)
+    return out
+
+
+def heavy_tangent(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray,
+                  dr: np.ndarray, dw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`heavy_accelerations` linearised at ``(r, w)``, applied to ``(dr, dw)`` (rows: directions)."""
+    h = ls.spacing
+    g = partials(ls.heavy, r, w, op.shift(r, h), op.shift(w, h))
+    dH = g[0] * dr + g[1] * dw + g[2] * op.shift(dr, h) + g[3] * op.shift(dw, h)
+    mean = sum(weight * op.shift(dH, s - h / 2) for weight, s in ls.mean)
+    return dH - op.shift(dH, -h), mean
+
+
+def _light_step(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray, speed: float) -> np.ndarray:
+    """One order of the light offset: ``light(r, w_new) = mass c^2 (V_0'' + w'')`` solved pointwise."""
+    target = ls.mass * (heavy_accelerations(ls, op, r, w)[1] + speed**2 * op.d2(w))
+    new = target / ls.dlight(r, np.zeros_like(r))
+    for _ in range(LIGHT_NEWTON):
+        step = (ls.light(r, new) - target) / ls.dlight(r, new)
+        new = new - step
+        if not np.max(np.abs(step)) > 4 * np.finfo(float).eps * max(float(np.max(np.abs(new))), 1e-300):
+            break
+    return new
 
 
 def light_offset(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, order: int) -> np.ndarray:
@@ -265,24 +298,28 @@ def light_offset(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, ord
     from the previous order (``w = 0`` at order 0, e:diatomic22; each step one order of 2:govern2)."""
     w = np.zeros_like(r)
     for _ in range(order):
-        target = ls.mass * (heavy_accelerations(ls, op, r, w)[1] + speed**2 * op.d2(w))
-        new = target / ls.dlight(r, np.zeros_like(r))
-        for _ in range(LIGHT_NEWTON):
-            step = (ls.light(r, new) - target) / ls.dlight(r, new)
-            new = new - step
-            if not np.max(np.abs(step)) > 4 * np.finfo(float).eps * max(float(np.max(np.abs(new))), 1e-300):
-                break
-        w = new
+        w = _light_step(ls, op, r, w, speed)
     return w
+
+
+def light_offset_tangent(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, order: int,
+                         dr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`light_offset` and its derivative in the directions ``dr`` (rows), order by order."""
+    w, dw = np.zeros_like(r), np.zeros_like(dr)
+    for _ in range(order):
+        dmean = heavy_tangent(ls, op, r, w, dr, dw)[1]
+        new = _light_step(ls, op, r, w, speed)
+        lr, lw = partials(ls.light, r, new)
+        dw = (ls.mass * (dmean + speed**2 * op.d2(dw)) - lr * dr) / lw
+        w = new
+    return w, dw
 
 
 class LightCollocation(tw.Collocation):
     """The eta = 0 heavy chain's collocation with the light particles' offsets of the outer expansion
     at ``order`` put back into the heavy forces: the outer expansion's heavy strain at that order
-    solves it. The Newton matrix adds the offsets' part by finite differences (one column per
-    symmetric unknown, evaluated together)."""
-
-    FD_STEP = 1e-7  # relative to the strain's size: the columns' error ~1e-7, the iteration's rate unchanged
+    solves it. The Newton matrix adds the offsets' part, linearised order by order
+    (:func:`light_offset_tangent`), in every symmetric unknown's direction at once."""
 
     def __init__(self, system: tw.AdvanceDelay, grid: tw.Grid, ls: LightSystem, speed: float, order: int):
         super().__init__(system, grid)
@@ -300,10 +337,12 @@ class LightCollocation(tw.Collocation):
 
     def matrix(self, y: np.ndarray, weight: np.ndarray) -> np.ndarray:
         J = super().matrix(y, weight)
-        z = self.fold(y).astype(float)
-        m, step = z.size, self.FD_STEP * max(float(np.max(np.abs(z))), 1.0)
-        columns = np.stack([self.unfold(z + step * e)[0] for e in np.eye(m)])
-        D = (self.extra(columns) - self.extra(y[0].astype(float))) / step
+        r, m = y[0].astype(float), self.rep.size
+        dr = np.stack([self.unfold(e)[0] for e in np.eye(m)])
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            w, dw = light_offset_tangent(self.ls, self.op, r, self.speed, self.order, dr)
+            D = (heavy_tangent(self.ls, self.op, r, w, dr, dw)[0]
+                 - heavy_tangent(self.ls, self.op, r, 0 * r, dr, 0 * dr)[0])
         J[:m, :m] -= D[:, self.rep].T
         return J
 
@@ -429,6 +468,15 @@ class StokesPredictor:
                 (m, core_residues(self.problem, core, list(pairs)))
                 for m, core in outer_cores(self.problem, self.outer, start, self.precision))
         return self._outer[pairs]
+
+    def light_truncated(self) -> tuple[float, float, int]:
+        """The light response at its chosen order at the resonance, signed, with its truncation error
+        and the order, whether or not the error is below the tail (a zero's neighbourhood needs both)."""
+        if self.light is None:
+            raise ValueError("the chain's light equations are eliminated exactly: no light response")
+        pairs = tuple((q, q) for q in self.resonances)
+        order, values, errors = self._light_truncated(pairs)
+        return float(values[0].real), float(errors[0]), order
 
     def _light_truncated(self, pairs: tuple) -> tuple:
         """The light particles' response on the outer expansion's core at its chosen order, once per
