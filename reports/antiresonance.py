@@ -213,3 +213,51 @@ def _sweep_rows(grid: np.ndarray, sweep: list[dict], axis: float) -> list[dict]:
         return {"eta": float(h), "signed_amplitude": _signed(r, axis), "precision": r["config"]["precision"],
                 **{k: r.get(k) for k in keys}}
     return [row(h, r) for h, r in zip(grid, sweep)]
+
+
+EXACT_ZERO_REACH = 0.02  # the exact-core prediction's zero is sought within 0.02 of a measured zero
+EXACT_ZERO_POINTS = 9  # signs sampled across that reach before the root is refined
+EXACT_ZERO_XTOL = 1e-4  # the refined zero to 1e-4 in eta: 20x under the 0.002 it is held to
+
+
+def exact_core_zero(chain: Chain, delta_: float, eps_: float, near: float) -> dict:
+    """The exact-core prediction's zero nearest a measured zero ``near`` (the light response at the
+    nominal speed, ``StokesPredictor.light_truncated``), cached: its sign sampled at
+    ``EXACT_ZERO_POINTS`` across ``near +- EXACT_ZERO_REACH``, the sign change nearest ``near``
+    refined by Brent's method. ``{"eta", "uncertainty", "error"}``: the uncertainty is the truncation
+    error at the zero over the tail's slope there; eta None with the reason where there is no sign
+    change."""
+    from scipy.optimize import brentq
+
+    from .cache import cached
+
+    speed = chain.speed(delta_, eps_)
+
+    def value(h: float) -> tuple[float, float]:
+        return chain.stokes_predictor(chain.config(delta_, eps_, float(h)), speed).light_truncated()[:2]
+
+    def compute() -> dict:
+        etas = near + EXACT_ZERO_REACH * np.linspace(-1.0, 1.0, EXACT_ZERO_POINTS)
+        values = []
+        for h in etas:
+            try:
+                values.append(value(h)[0])
+            except ValueError:  # no outer expansion at this eta (Newton's method fails past the first order)
+                values.append(None)
+        pairs = [(a, b, va, vb) for a, b, va, vb in zip(etas, etas[1:], values, values[1:])
+                 if va is not None and vb is not None and va * vb < 0]
+        if not pairs:
+            given = sum(v is not None for v in values)
+            return {"eta": None, "uncertainty": None,
+                    "error": f"no sign change within {EXACT_ZERO_REACH} ({given} of {len(etas)} predicted)"}
+        a, b, va, vb = min(pairs, key=lambda p: abs((p[0] + p[1]) / 2 - near))
+        try:
+            root = float(brentq(lambda h: value(h)[0], a, b, xtol=EXACT_ZERO_XTOL))
+            error = value(root)[1]
+        except ValueError as exc:
+            return {"eta": None, "uncertainty": None, "error": str(exc)}
+        return {"eta": root, "uncertainty": max(error * (b - a) / abs(vb - va), EXACT_ZERO_XTOL), "error": None}
+
+    params = {"delta": delta_, "eps": eps_, "near": round(float(near), 4), "reach": EXACT_ZERO_REACH}
+    out = cached(f"{chain.name}-exact-zero", params, compute)
+    return {k: out[k] for k in ("eta", "uncertainty", "error")}

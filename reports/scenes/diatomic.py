@@ -232,13 +232,17 @@ def _antiresonance_search(quick: bool) -> Search[list[dict]]:
 def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
     grid = _diatomic_params(quick)[0]
     lo, hi, _ = grid["eta"]
-    rows, found_by_eps = [], {}
+    rows, found_by_eps, exact_offsets = [], {}, []
     for e, found in zip(grid["eps"], results):
         pred = DIATOMIC.predicted_antiresonances(ANTI_DELTA, e, lo, hi)
         found_by_eps[e] = [r["eta"] for r in found["roots"]]
+        exact = [antiresonance.exact_core_zero(DIATOMIC, ANTI_DELTA, e, r["eta"]) for r in found["roots"]]
+        exact_offsets += [abs(z["eta"] - r["solver_eta"]) for z, r in zip(exact, found["roots"])
+                          if z["eta"] is not None and r["solver_eta"] is not None]
         rows.append([f"${e}$", _etas(pred["derived"]), _etas(pred["paper_e_ortho0"]),
                      "; ".join(_root(r) for r in found["roots"]) or "none found",
-                     "; ".join(_solver_root(r) for r in found["roots"]) or "--"])
+                     "; ".join(_solver_root(r) for r in found["roots"]) or "--",
+                     "; ".join(_exact_root(z) for z in exact) or "--"])
     cap = (f"Anti-resonant $\\eta$ in $[{lo}, {hi}]$ at $\\delta = {ANTI_DELTA:g}$: zeros of the derived bracket "
            "(phase $-\\pi/4$), of e:ortho0 (the paper's $+\\pi/4$), and sign changes of the measured tail "
            "(bracket midpoint $\\pm$ half width; in brackets the larger noise floor of the bracket's two ends and "
@@ -255,9 +259,20 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
                 f"{min(r['uncertainty'] for r in located):.4f} to {max(r['uncertainty'] for r in located):.4f} "
                 f"({sum(o <= 0.002 for o in offsets)} of {len(offsets)} within 0.002)"
                 + (f", and changes sign in {len(offsets)} of {len(offsets) + missing} brackets." if missing else "."))
+    if exact_offsets:
+        cap += (" Exact core: the zero of the light particles' response on the outer expansion's core "
+                "(the exact-core prediction at nominal speed) nearest each measured zero, "
+                f"Brent-refined, $\\pm$ its truncation error over the slope; {sum(o <= 0.002 for o in exact_offsets)} "
+                f"of {len(exact_offsets)} within 0.002 of the solver's (offsets {spread(exact_offsets)}).")
     return Output("\\section{Anti-resonances}\n" + latex.table(
-        [r"$\epsilon$", "derived", "paper's e:ortho0", "measured", "solver"], rows, cap),
-        facts={"roots": {str(e): v for e, v in found_by_eps.items()}, "solver_offsets": offsets})
+        [r"$\epsilon$", "derived", "paper's e:ortho0", "measured", "solver", "exact core"], rows, cap),
+        facts={"roots": {str(e): v for e, v in found_by_eps.items()}, "solver_offsets": offsets,
+               "exact_core_offsets": exact_offsets})
+
+
+def _exact_root(zero: dict) -> str:
+    """The exact-core prediction's zero (``antiresonance.exact_core_zero``), or why there is none."""
+    return zero["error"] if zero["eta"] is None else f"${zero['eta']:.4f} \\pm {zero['uncertainty']:.4f}$"
 
 
 def _solver_root(root: dict) -> str:
