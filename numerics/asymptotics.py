@@ -35,8 +35,10 @@ its inertia from the previous order (2:govern2) and the heavy strain solved with
 (:class:`LightCollocation`), and the tail is the light particles' linear response to that heavy motion
 by variation of parameters on Liouville-Green solutions (:func:`light_tail`), whose phase is the
 singulant of e:chiint on the outer core: both singularities of e:4singularities and their
-interference at once. It still linearises the light particle about its outer motion, so it misses
-the nonlinear inner problem at the singularity (e:Lambda).
+interference at once. It linearises the light particle about its outer motion, its amplitude is
+Liouville-Green's (0.86 of the solver's tail at delta 5, eps 0.5, eta 0.2, where the exact linear
+or nonlinear light response gives 0.97, README), and the heavy particles' part in the tail enters
+only through the far field's match to the resonance.
 """
 from __future__ import annotations
 

@@ -231,9 +231,9 @@ def test_light_tail_is_the_driven_oscillators_tail():
 
 def test_diatomic_prediction_and_its_zero_against_the_solver():
     """The diatomic tail on the outer expansion's core, against the nanopteron solver at the nominal
-    speed (delta 5, eps 0.5): at eta 0.2 within 15% (measured 0.86: the linear light response misses
-    the light particle's nonlinear inner problem, e:Lambda), and its sign changes across the solver's
-    zero at 0.2128 (the solver's, root-found in long double: README)."""
+    speed (delta 5, eps 0.5): at eta 0.2 within 15% (measured 0.86: the Liouville-Green amplitude,
+    README), and its sign changes across the solver's zero at 0.2128 (the solver's, root-found in
+    long double: README)."""
     speed = DIA.speed(5.0, 0.5)
     solved = DIA.nanopteron(5.0, 0.2, speed)["raw_amplitude_v"]
     predicted = DIA.predict_exact(DIA.config(5.0, 0.5, 0.2))
