@@ -18,6 +18,7 @@ sweep row carries its error line (``failed``).
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -215,49 +216,85 @@ def _sweep_rows(grid: np.ndarray, sweep: list[dict], axis: float) -> list[dict]:
     return [row(h, r) for h, r in zip(grid, sweep)]
 
 
-EXACT_ZERO_REACH = 0.02  # the exact-core prediction's zero is sought within 0.02 of a measured zero
+EXACT_ZERO_REACH = 0.02  # a predicted or solved zero is sought within 0.02 of a measured zero
 EXACT_ZERO_POINTS = 9  # signs sampled across that reach before the root is refined
 EXACT_ZERO_XTOL = 1e-4  # the refined zero to 1e-4 in eta: 20x under the 0.002 it is held to
 
 
-def exact_core_zero(chain: Chain, delta_: float, eps_: float, near: float) -> dict:
-    """The exact-core prediction's zero nearest a measured zero ``near`` (the light response at the
-    nominal speed, ``StokesPredictor.light_truncated``), cached: its sign sampled at
-    ``EXACT_ZERO_POINTS`` across ``near +- EXACT_ZERO_REACH``, the sign change nearest ``near``
-    refined by Brent's method. ``{"eta", "uncertainty", "error"}``: the uncertainty is the truncation
-    error at the zero over the tail's slope there; eta None with the reason where there is no sign
-    change."""
+def zero_near(value: Callable[[float], tuple[float, float] | None], near: float) -> dict:
+    """The zero of ``value(eta) -> (signed tail, its error)`` (None where there is none; a tail of 0:
+    under its floor) nearest ``near``: its sign sampled at ``EXACT_ZERO_POINTS`` across ``near +-
+    EXACT_ZERO_REACH``, the sign change nearest ``near`` refined by Brent's method (which stops where
+    the tail is under its floor). ``{"eta", "uncertainty", "error"}``: the
+    uncertainty is the error at the zero over the tail's slope there (at least the tolerance); eta
+    None with the reason where there is no sign change."""
     from scipy.optimize import brentq
 
+    etas = near + EXACT_ZERO_REACH * np.linspace(-1.0, 1.0, EXACT_ZERO_POINTS)
+    values = [value(float(h)) for h in etas]
+    signed = [(h, v[0]) for h, v in zip(etas, values) if v is not None and v[0] != 0]  # a zero lies between
+    pairs = [(a, b, va, vb) for (a, va), (b, vb) in zip(signed, signed[1:]) if va * vb < 0]
+    if not pairs:
+        given = sum(v is not None for v in values)
+        return {"eta": None, "uncertainty": None,
+                "error": f"no sign change within {EXACT_ZERO_REACH} ({given} of {len(etas)} given)"}
+    a, b, va, vb = min(pairs, key=lambda p: abs((p[0] + p[1]) / 2 - near))
+    try:
+        root = float(brentq(lambda h: (value(h) or (float("nan"), 0.0))[0], a, b, xtol=EXACT_ZERO_XTOL))
+        error = (value(root) or (0.0, 0.0))[1]
+    except ValueError as exc:
+        return {"eta": None, "uncertainty": None, "error": str(exc)}
+    return {"eta": root, "uncertainty": max(error * (b - a) / abs(vb - va), EXACT_ZERO_XTOL), "error": None}
+
+
+def _zero_params(delta_: float, eps_: float, near: float) -> dict:
+    """A zero's cache key: its parameters and this module's source (the search is keyed with the code
+    that computes it, as the runs are on theirs)."""
+    import hashlib
+
+    source = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:16]
+    return {"delta": delta_, "eps": eps_, "near": round(float(near), 4), "reach": EXACT_ZERO_REACH, "search": source}
+
+
+def exact_core_zero(chain: Chain, delta_: float, eps_: float, near: float) -> dict:
+    """The exact-core prediction's zero nearest a measured zero ``near`` (:func:`zero_near` of the
+    light response at the nominal speed, ``StokesPredictor.light_truncated``, its truncation error as
+    the error), cached."""
     from .cache import cached
 
     speed = chain.speed(delta_, eps_)
 
-    def value(h: float) -> tuple[float, float]:
-        return chain.stokes_predictor(chain.config(delta_, eps_, float(h)), speed).light_truncated()[:2]
-
-    def compute() -> dict:
-        etas = near + EXACT_ZERO_REACH * np.linspace(-1.0, 1.0, EXACT_ZERO_POINTS)
-        values = []
-        for h in etas:
-            try:
-                values.append(value(h)[0])
-            except ValueError:  # no outer expansion at this eta (Newton's method fails past the first order)
-                values.append(None)
-        pairs = [(a, b, va, vb) for a, b, va, vb in zip(etas, etas[1:], values, values[1:])
-                 if va is not None and vb is not None and va * vb < 0]
-        if not pairs:
-            given = sum(v is not None for v in values)
-            return {"eta": None, "uncertainty": None,
-                    "error": f"no sign change within {EXACT_ZERO_REACH} ({given} of {len(etas)} predicted)"}
-        a, b, va, vb = min(pairs, key=lambda p: abs((p[0] + p[1]) / 2 - near))
+    def value(h: float) -> tuple[float, float] | None:
         try:
-            root = float(brentq(lambda h: value(h)[0], a, b, xtol=EXACT_ZERO_XTOL))
-            error = value(root)[1]
-        except ValueError as exc:
-            return {"eta": None, "uncertainty": None, "error": str(exc)}
-        return {"eta": root, "uncertainty": max(error * (b - a) / abs(vb - va), EXACT_ZERO_XTOL), "error": None}
+            return chain.stokes_predictor(chain.config(delta_, eps_, h), speed).light_truncated()[:2]
+        except ValueError:  # no outer expansion at this eta (Newton's method fails past the first order)
+            return None
 
-    params = {"delta": delta_, "eps": eps_, "near": round(float(near), 4), "reach": EXACT_ZERO_REACH}
-    out = cached(f"{chain.name}-exact-zero", params, compute)
+    out = cached(f"{chain.name}-exact-zero", _zero_params(delta_, eps_, near), lambda: zero_near(value, near))
+    return {k: out[k] for k in ("eta", "uncertainty", "error")}
+
+
+def solver_zero_near(chain: Chain, delta_: float, eps_: float, near: float) -> dict:
+    """The nanopteron solver's zero nearest a measured zero ``near`` at the nominal speed
+    (:func:`zero_near`; long double where double leaves the tail unresolved), cached: its tail
+    projected on the tail's direction at the first resolved sample (the phase turns slowly with eta
+    and by pi through a zero), the solver's floor as the error; a tail under its floor in long double
+    is 0 (the zero to within it)."""
+    from .cache import cached
+
+    speed, reference = chain.speed(delta_, eps_), []
+
+    def value(h: float) -> tuple[float, float] | None:
+        try:
+            r = chain.nanopteron(delta_, h, speed)
+            if not r["resolved"]:
+                r = chain.nanopteron(delta_, h, speed, precision="long")
+        except ValueError:
+            return None
+        if not r["resolved"]:
+            return 0.0, r["floor"]
+        reference.append(reference[0] if reference else r["phase"])
+        return r["raw_amplitude_v"] * float(np.cos(r["phase"] - reference[0])), r["floor"]
+
+    out = cached(f"{chain.name}-solver-zero", _zero_params(delta_, eps_, near), lambda: zero_near(value, near))
     return {k: out[k] for k in ("eta", "uncertainty", "error")}

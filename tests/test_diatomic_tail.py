@@ -75,3 +75,27 @@ def test_bisection_steps_round_a_midpoint_at_the_floor():
     search = antiresonance._bisect((0.0, run(0.0)), (1.0, run(1.0)), 4, run_once)  # a "configuration" is its eta here
     lo, hi = drive(search, lambda etas: [run(h) for h in etas])
     assert lo[0] < 0.5 < hi[0] and hi[0] - lo[0] <= 0.125
+
+
+def test_zero_near_refines_the_sign_change_nearest():
+    """:func:`antiresonance.zero_near` on a tail with two zeros in reach, one sample not given and one
+    under its floor (0): the zero nearest the measured one, to the tolerance, with the error over the
+    slope as its uncertainty."""
+    def value(h: float):
+        if abs(h - 0.205) < 1e-9:
+            return None
+        return (h - 0.2123) * (h - 0.2279) * 1e-3, 1e-9
+    found = antiresonance.zero_near(value, 0.214)
+    assert found["eta"] == pytest.approx(0.2123, abs=antiresonance.EXACT_ZERO_XTOL)
+    # error 1e-9 over the slope 1.6e-5: 6e-5, under the tolerance that bounds it below
+    assert found["uncertainty"] == antiresonance.EXACT_ZERO_XTOL
+    assert antiresonance.zero_near(lambda h: (1.0, 0.0), 0.3)["eta"] is None
+
+
+def test_solver_zero_is_the_measured_one(monkeypatch, tmp_path):
+    """The nanopteron solver's zero at nominal speed nearest the measured zero near 0.315 (delta 5,
+    eps 0.5: 0.3150 +- 0.0009 from the simulations' sign change, README) lies within the measured
+    bracket: two methods that share only the parameters."""
+    monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path))
+    found = antiresonance.solver_zero_near(DIATOMIC, 5.0, 0.5, 0.3150)
+    assert found["eta"] == pytest.approx(0.3150, abs=0.0009)

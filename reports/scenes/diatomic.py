@@ -236,13 +236,13 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
     for e, found in zip(grid["eps"], results):
         pred = DIATOMIC.predicted_antiresonances(ANTI_DELTA, e, lo, hi)
         found_by_eps[e] = [r["eta"] for r in found["roots"]]
-        exact = [antiresonance.exact_core_zero(DIATOMIC, ANTI_DELTA, e, r["eta"]) for r in found["roots"]]
-        exact_offsets += [abs(z["eta"] - r["solver_eta"]) for z, r in zip(exact, found["roots"])
-                          if z["eta"] is not None and r["solver_eta"] is not None]
+        exact = [(antiresonance.exact_core_zero(DIATOMIC, ANTI_DELTA, e, r["eta"]),
+                  antiresonance.solver_zero_near(DIATOMIC, ANTI_DELTA, e, r["eta"])) for r in found["roots"]]
+        exact_offsets += [abs(z["eta"] - sol["eta"]) for z, sol in exact if z["eta"] is not None and sol["eta"] is not None]
         rows.append([f"${e}$", _etas(pred["derived"]), _etas(pred["paper_e_ortho0"]),
                      "; ".join(_root(r) for r in found["roots"]) or "none found",
                      "; ".join(_solver_root(r) for r in found["roots"]) or "--",
-                     "; ".join(_exact_root(z) for z in exact) or "--"])
+                     "; ".join(_exact_root(*pair) for pair in exact) or "--"])
     cap = (f"Anti-resonant $\\eta$ in $[{lo}, {hi}]$ at $\\delta = {ANTI_DELTA:g}$: zeros of the derived bracket "
            "(phase $-\\pi/4$), of e:ortho0 (the paper's $+\\pi/4$), and sign changes of the measured tail "
            "(bracket midpoint $\\pm$ half width; in brackets the larger noise floor of the bracket's two ends and "
@@ -262,17 +262,21 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
     if exact_offsets:
         cap += (" Exact core: the zero of the light particles' response on the outer expansion's core "
                 "(the exact-core prediction at nominal speed) nearest each measured zero, "
-                f"Brent-refined, $\\pm$ its truncation error over the slope; {sum(o <= 0.002 for o in exact_offsets)} "
-                f"of {len(exact_offsets)} within 0.002 of the solver's (offsets {spread(exact_offsets)}).")
+                "Brent-refined, $\\pm$ its truncation error over the slope, and in brackets the solver's zero at "
+                "nominal speed found the same way (its floor over the slope within $10^{-4}$); "
+                f"{sum(o <= 0.002 for o in exact_offsets)} of {len(exact_offsets)} within 0.002 of the solver's "
+                f"(offsets {spread(exact_offsets)}).")
     return Output("\\section{Anti-resonances}\n" + latex.table(
         [r"$\epsilon$", "derived", "paper's e:ortho0", "measured", "solver", "exact core"], rows, cap),
         facts={"roots": {str(e): v for e, v in found_by_eps.items()}, "solver_offsets": offsets,
                "exact_core_offsets": exact_offsets})
 
 
-def _exact_root(zero: dict) -> str:
-    """The exact-core prediction's zero (``antiresonance.exact_core_zero``), or why there is none."""
-    return zero["error"] if zero["eta"] is None else f"${zero['eta']:.4f} \\pm {zero['uncertainty']:.4f}$"
+def _exact_root(zero: dict, solver: dict) -> str:
+    """The exact-core prediction's zero (``antiresonance.exact_core_zero``) or why there is none, and
+    the solver's found the same way (``antiresonance.solver_zero_near``)."""
+    mine = zero["error"] if zero["eta"] is None else f"${zero['eta']:.4f} \\pm {zero['uncertainty']:.4f}$"
+    return mine + (f" ({solver['eta']:.4f})" if solver["eta"] is not None else f" (solver: {solver['error']})")
 
 
 def _solver_root(root: dict) -> str:
