@@ -349,11 +349,11 @@ class LightCollocation(tw.Collocation):
         return J
 
 
-def light_outer_cores(problem: tw.Problem, ls: LightSystem, first: np.ndarray, precision: str = "double"):
+def light_outer_cores(problem: tw.Problem, ls: LightSystem, first: np.ndarray):
     """The outer expansion's heavy strain and light offset at orders 1, 2, ... ``MAX_ORDER`` at the
-    wave's speed (a generator of ``(order, r, w)``), each by Newton from the previous order's, the
-    first from ``first`` (the eta = 0 strain at the loaded speed on the solver's grid). It ends where
-    Newton's method fails or falls onto the rest state."""
+    wave's speed, in double precision (a generator of ``(order, r, w, grid)``), each by Newton from
+    the previous order's, the first from ``first`` (the eta = 0 strain at the loaded speed on the
+    solver's grid). It ends where Newton's method fails or falls onto the rest state."""
     grid, start, tol = solver_grid(problem, "double")
     weight = tw.far_window(grid, start)
     effective = problem.effective(problem.speed)
