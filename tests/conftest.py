@@ -15,6 +15,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
+import pytest
 import sympy as sp
 
 from nanoptera import paper
@@ -188,3 +189,13 @@ def measured(cfg: SimulationConfig) -> dict:
     """The chain adapter's measured result of ``cfg``, computed once a session (no disk cache), so
     that files asking for the same run share it. A copy: a test may not change another's result."""
     return dict(_measured(cfg))
+
+
+@pytest.fixture
+def without_light_response(monkeypatch):
+    """The exact-core predictions a measured run carries (``Chain.exact_check``) without the diatomic
+    light response (2-20 s a run, README): for tests of the runs and the command line that do not
+    read it; the predictions fall back to the rest-state residue, every key present."""
+    from nanoptera.reports.adapter import Chain
+
+    monkeypatch.setattr(Chain, "light_system", lambda self, *args, **kwargs: None)

@@ -125,7 +125,7 @@ def tiny_work(monkeypatch):
 
 @settings(max_examples=100, deadline=timedelta(seconds=20), **FUZZ)
 @given(args=argv("simulate"))
-def test_simulate_fuzz(args, capsys, tiny_work):
+def test_simulate_fuzz(args, capsys, tiny_work, without_light_response):
     check(args, capsys)
 
 

@@ -22,7 +22,7 @@ def test_tail_resolved_and_steady():
     assert base["wavenumber"] == pytest.approx(base["wavenumber_optical"], abs=5e-3)
 
 
-def test_one_anti_resonance_located():
+def test_one_anti_resonance_located(without_light_response):
     """The signed tail changes sign between eta = 0.30 and 0.33 at delta = 5, eps = 0.5, the bracket of
     the paper's eta ~ 0.32 (text below F:Diatomic): the search driven end to end on real runs (~25 s)."""
     lo, hi = 0.30, 0.33
