@@ -416,7 +416,10 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
     h = float(x[1] - x[0])
     phase = cumulative_simpson(k, dx=h, initial=0.0)
     phase -= np.interp(0.0, x, phase)
-    return float(np.sum(-mean * np.sin(phase) / np.sqrt(k)) * h / math.sqrt(q))
+    tail = float(np.sum(-mean * np.sin(phase) / np.sqrt(k)) * h / math.sqrt(q))
+    if not math.isfinite(tail):
+        raise tw.SolverError("the light response is not finite (a contact opens on the outer expansion's core)")
+    return tail
 
 
 def _refined(grid: tw.Grid, fields: tuple[np.ndarray, ...], factor: int) -> tuple[np.ndarray, list[np.ndarray]]:

@@ -268,9 +268,9 @@ class Chain(ABC):
         resonant residue of the response the core drives, at speed ``c`` (default ``c_eps``), with the
         finite-eta ``corrections`` switched as given. The keys of :meth:`predict` that it computes
         (``c``, ``wavenumber``, ``frequency``, ``amplitude``), the signed amplitude where the tail's
-        phase is fixed by the wave's symmetry (the light response: its zeros in eta are sign changes), the core's speed, the outer order and
-        its truncation estimate, the formula's wavenumber, every resonance's tail, and which
-        corrections were on."""
+        phase is fixed by the wave's symmetry (the light response: its zeros in eta are sign changes),
+        the core's speed, the outer order and its truncation estimate, the formula's wavenumber, every
+        resonance's tail, and which corrections were on."""
         speed = self.speed(cfg.delta, cfg.eps, cfg.alpha) if c is None else c
         predictor = self.stokes_predictor(cfg, speed, precision)
         tails = predictor.tails(corrections)

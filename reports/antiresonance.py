@@ -293,7 +293,8 @@ def solver_zero_near(chain: Chain, delta_: float, eps_: float, near: float) -> d
             return None
         if not r["resolved"]:
             return 0.0, r["floor"]
-        reference.append(reference[0] if reference else r["phase"])
+        if not reference:
+            reference.append(r["phase"])
         return r["raw_amplitude_v"] * float(np.cos(r["phase"] - reference[0])), r["floor"]
 
     out = cached(f"{chain.name}-solver-zero", _zero_params(delta_, eps_, near), lambda: zero_near(value, near))

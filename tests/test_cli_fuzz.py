@@ -68,7 +68,7 @@ def argv(draw, command: str) -> list[str]:
     if command == "exact":  # each correction switched off or not; --two-sided refused
         args += draw(st.sampled_from([[], ["--without", "loaded-speed"], ["--without", "matched-wavenumber"],
                                       ["--two-sided"]]))
-        if chain == "diatomic":  # its light response costs 10-60 s a point (README); the input checks are the same
+        if chain == "diatomic":  # its light response costs 2-20 s a point (README); the input checks are the same
             args += ["--without", "outer"]
     return args + draw(st.sampled_from([["--json"], ["--json", "--two-sided"]] if command == "predict" else [["--json"]]))
 
