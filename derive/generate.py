@@ -181,6 +181,25 @@ class LightResponseFunctions:
 
 
 @dataclass(frozen=True)
+class TurningPointConstants:
+    """Generated :class:`.inner.TurningPointInner`: the heavy strain ``level(alpha, delta)`` at which
+    the light stiffness vanishes, ``K ~ zeta^gamma`` (``branches``: the denominator of ``gamma``),
+    ``chi ~ zeta^p``, the late-order ``beta``, the ``offset`` ``e`` and ``universal`` ``U`` of
+    ``Lambda = U (F / c^2) zeta^e chi^beta sqrt(chi')``, and ``U``'s Richardson extrapolation from the
+    recurrence alone with its error estimate (an independent check of the closed form)."""
+
+    level: Fn
+    gamma: float
+    branches: int
+    p: float
+    beta: float
+    offset: int
+    universal: float
+    extrapolated: float
+    error_estimate: float
+
+
+@dataclass(frozen=True)
 class OuterSeriesFunctions:
     """Generated :class:`.travelling_wave.OuterSeries`: ``system`` (the kept strains, ``linear`` the
     base symbol), ``coupling`` and ``ratio`` ``(kappa, c, alpha, delta, eta, k)``: the kept strains'

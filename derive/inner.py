@@ -417,3 +417,169 @@ def extrapolate_diatomic_lambda(terms: int = 200, dps: int = 50, order: int = 16
         value, roundoff = richardson_limit(partials, order)
         half, _ = richardson_limit(partials[: terms // 2], order)
         return LambdaEstimate(value, abs(value - half) + roundoff, terms, partials)
+
+
+# --- Turning points of the light response on the exact core ----------------------------------------
+
+zeta_c = sp.Symbol("zeta")  # xi - xi_* near a turning point (complex)
+kappa1 = sp.Symbol("kappa1")  # the light stiffness K ~ kappa1 zeta^gamma near xi_*
+F0 = sp.Symbol("F0")  # c^2 V_0''(xi_*): the heavy motion's forcing of the light particle there
+
+
+@dataclass(frozen=True)
+class TurningPointInner:
+    """Inner problem at a turning point ``xi_*`` of the light particles' linear response: a complex
+    point of the exact core where the light contacts' stiffness ``K = -d light/d w`` vanishes (the
+    heavy strain reaches ``level``). There the outer expansion's terms ``v_j`` (the light offset at
+    order ``eta^(2j)``, 2:govern2) are singular, while the core itself is analytic; the late-order
+    terms are born there, not at the core's own singularities (which lie farther from the real axis).
+
+    Attributes
+    ----------
+    level : sympy.Expr
+        The heavy strain ``r_*`` at which ``K`` vanishes (``2 delta``).
+    stiffness_exponent : sympy.Expr
+        ``gamma`` of ``K ~ k_1 (r_* - r)^gamma``, so ``K ~ kappa1 zeta^gamma`` (``zeta = xi - xi_*``).
+    singulant_exponent : sympy.Expr
+        ``p`` of ``chi ~ K_s zeta^p`` (the singulant's derivative ``i sqrt(K)/c``, e:chisquare).
+    inner_exponent : sympy.Expr
+        ``s_j`` of the inner limit ``v_j ~ a_j zeta^(-s_j)``, in ``j``.
+    step : sympy.Expr
+        ``a_(j+1) / a_j`` (the recurrence, read off the linearised light equation), in ``j``.
+    first : sympy.Expr
+        ``a_1``.
+    offset : sympy.Expr
+        ``e = 2 p j - s_j`` (independent of ``j``).
+    beta : sympy.Expr
+        The late-order exponent: ``v_j ~ Lambda Gamma(2j + beta) / (sqrt(chi') chi^(2j + beta))``.
+    universal : sympy.Expr
+        ``U = lim a_j K_s^(2j) c^2 / (F0 Gamma(2j + beta))``, a pure number, so that
+        ``Lambda = U (F0 / c^2) zeta^e chi^beta sqrt(chi')`` (the right side is independent of
+        ``zeta`` as ``zeta -> 0``; its branches are the ones continued from the real axis, with
+        ``chi^beta`` real on the Stokes line).
+    """
+
+    level: sp.Expr
+    stiffness_exponent: sp.Expr
+    singulant_exponent: sp.Expr
+    inner_exponent: sp.Expr
+    step: sp.Expr
+    first: sp.Expr
+    offset: sp.Expr
+    beta: sp.Expr
+    universal: sp.Expr
+
+
+def light_stiffness_zero(light: sp.Expr, r: sp.Symbol, w: sp.Symbol) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """``(r_*, k_1, gamma)``: the strain where the light stiffness ``K(r) = -d light/d w (r, 0)``
+    vanishes and its local law ``K ~ k_1 (r_* - r)^gamma`` there."""
+    K = sp.simplify(-sp.diff(light, w).subs(w, 0))
+    roots = sp.solve(K, r)
+    if len(roots) != 1:
+        raise ArithmeticError(f"the light stiffness vanishes at {len(roots)} strains, not one")
+    s = sp.Symbol("s", positive=True)
+    k1, gamma = sp.powsimp(K.subs(r, roots[0] - s).as_leading_term(s), force=True).as_coeff_exponent(s)
+    return roots[0], sp.simplify(k1), gamma
+
+
+def turning_point_series(gamma: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """``(s_j, a_(j+1)/a_j, a_1)`` of the outer terms near a turning point, from the light equation
+    linearised about the outer offset, ``eta^2 (F0 + c^2 v'') + kappa1 zeta^gamma v = 0``
+    (2:govern2 near ``xi_*``): in powers of ``eta^2``, ``v_1 = -F0 / K`` and ``v_(j+1) = -c^2 v_j'' / K``;
+    with ``v_j = a_j zeta^(-s_j)`` each order fixes the next power and coefficient."""
+    m2, z = sp.Symbol("m2"), sp.Symbol("zeta_p", positive=True)  # powers of zeta read formally
+    vj = [sp.Function(f"v{i}")(z) for i in range(1, 4)]
+    series = sum(m2**i * f for i, f in enumerate(vj, 1))
+    equation = sp.expand(m2 * (F0 + c**2 * series.diff(z, 2)) + kappa1 * z**gamma * series)
+    first = sp.solve(equation.coeff(m2, 1), vj[0])[0]
+    a1, minus_s1 = sp.powsimp(first, force=True).as_coeff_exponent(z)
+    sj, aj, s_next, a_next = sp.symbols("s_j a_j s_next a_next")
+    balance = equation.coeff(m2, 3).subs({vj[1]: aj * z**-sj, vj[2]: a_next * z**-s_next}).doit()
+    powers = {sp.powsimp(t, force=True).as_independent(z)[1].as_base_exp()[1] for t in sp.Add.make_args(sp.expand(balance))}
+    if len(powers) != 2:
+        raise ArithmeticError(f"no two-term balance between consecutive orders: {powers}")
+    s_new = sp.solve(sp.Eq(*powers), s_next)[0]
+    a_new = sp.solve(sp.powsimp(sp.expand(balance.subs(s_next, s_new) * z ** (sj + 2)), force=True), a_next)[0]
+    s_of_j = sp.expand(-minus_s1 + (jj - 1) * (s_new - sj))
+    return s_of_j, sp.simplify(a_new.subs(sj, s_of_j) / aj), a1
+
+
+@lru_cache(maxsize=None)
+def turning_point_inner(model: ChainModel) -> TurningPointInner | None:
+    """:class:`TurningPointInner` of the model's light equation; None where it has no light response
+    to linearise (the woodpile, whose light equations are eliminated exactly)."""
+    from .travelling_wave import R0, W0, light_response
+
+    response = light_response(model)
+    if response is None:
+        return None
+    level, _, gamma = light_stiffness_zero(response.light, R0, W0)
+    s_j, step, a1 = turning_point_series(gamma)
+    equation = c**2 * vhat(xb).diff(xb, 2) + kappa1 * xb**gamma * vhat(xb) + F0  # the inner equation
+    p, singulant_squared = inner_singulant_squared(equation.subs(kappa1, sp.Symbol("kappa1_", positive=True)))
+    singulant_squared = singulant_squared.subs(sp.Symbol("kappa1_", positive=True), kappa1)
+    offset = sp.simplify(2 * p * jj - s_j)
+    if offset.has(jj):
+        raise ArithmeticError("the inner and outer powers of (xi - xi_*) do not match at every order")
+    beta = beta_from_local_behaviour(p, (1 - p) / 2, -offset)
+    mm = sp.Symbol("mm", integer=True, positive=True)
+    closed = sp.gammasimp(a1 * sp.product(step.subs(jj, mm), (mm, 1, jj - 1)))
+    ratio = sp.gammasimp(closed * singulant_squared**jj * c**2 / (F0 * sp.gamma(2 * jj + beta)))
+    if ratio.free_symbols - {jj}:
+        raise ArithmeticError(f"the matched Lambda still depends on {ratio.free_symbols - {jj}}")
+    return TurningPointInner(level, gamma, p, s_j, step, a1, offset, beta, gamma_ratio_limit(ratio, jj))
+
+
+def gamma_ratio_limit(expr: sp.Expr, j: sp.Symbol) -> sp.Expr:
+    """``lim_(j -> oo)`` of ``C r^j prod_i Gamma(m_i j + a_i)^(e_i)`` (``m_i`` = 1 or 2): each
+    ``Gamma(2j + b)`` split by Legendre's duplication formula, then ``Gamma(j + a) ~ Gamma(j) j^a``, so
+    the limit is what remains where ``sum e_i = sum e_i a_i = 0`` and ``r = 1`` (raises otherwise).
+    SymPy's ``limit`` finds the same by the Gruntz algorithm, ~1000x slower."""
+    def duplicate(g: sp.gamma) -> sp.Expr:
+        x = g.args[0]
+        return 2 ** (x - 1) / sp.sqrt(sp.pi) * sp.gamma(x / 2) * sp.gamma(x / 2 + sp.S.Half)
+
+    doubled = lambda e: isinstance(e, sp.gamma) and sp.expand(e.args[0]).coeff(j) == 2
+    expr = sp.powsimp(sp.expand_power_base(expr.replace(doubled, duplicate), force=True), force=True)
+    count, shift, rest = 0, 0, sp.Integer(1)
+    for factor in sp.Mul.make_args(expr):
+        base, exp = factor.as_base_exp()
+        if isinstance(base, sp.gamma) and base.has(j):
+            a = sp.expand(base.args[0] - j)
+            if a.has(j):
+                raise ArithmeticError(f"not a Gamma(j + a): {base}")
+            count, shift = count + exp, shift + exp * a
+        else:
+            rest *= factor
+    rest = sp.simplify(sp.powsimp(rest, force=True))
+    if count != 0 or sp.simplify(shift) != 0 or rest.has(j):
+        raise ArithmeticError(f"no finite non-zero limit: Gamma(j)^{count} j^{shift} {rest}")
+    return rest
+
+
+def turning_point_partials(problem: TurningPointInner, terms: int, dps: int = 50) -> list:
+    """``a_j K_s^(2j) c^2 / (F0 Gamma(2j + beta))`` for ``j = 1 .. terms``, by iterating the recurrence
+    alone (``c = kappa1 = F0 = 1``: the ratio is free of them): an independent check of the closed
+    ``universal``, extrapolated by :func:`richardson_limit`."""
+    p = problem.singulant_exponent
+    k2 = -1 / p**2  # K_s^2 = -kappa1 / (c^2 p^2) at c = kappa1 = 1
+    unit = {c: 1, kappa1: 1, F0: 1}
+    step = generate.function(jj, problem.step.subs(unit), "mpmath")
+    with mpmath.workdps(dps):
+        aj, out = mpmath.mpf(sp.N(problem.first.subs(unit), dps)), []
+        k2m, beta = mpmath.mpf(sp.N(k2, dps)), mpmath.mpf(sp.N(problem.beta, dps))
+        for j in range(1, terms + 1):
+            out.append(aj * k2m**j / mpmath.gamma(2 * j + beta))
+            aj = aj * step(j)
+        return out
+
+
+def extrapolate_turning_point_lambda(problem: TurningPointInner, terms: int = 120, dps: int = 50,
+                                     order: int = 12) -> LambdaEstimate:
+    """``U`` by Richardson extrapolation of :func:`turning_point_partials` (error estimate as in
+    :func:`extrapolate_diatomic_lambda`: the change when the terms are halved, plus round-off)."""
+    partials = turning_point_partials(problem, terms, dps)
+    with mpmath.workdps(dps):
+        value, roundoff = richardson_limit(partials, order)
+        half, _ = richardson_limit(partials[: terms // 2], order)
+        return LambdaEstimate(value, abs(value - half) + roundoff, terms, partials)

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 from . import cache
 from .generate import (AdvanceDelayFunctions, AmplitudeFunctions, DiatomicProfiles, Fn, LambdaEstimate,
-                       LightResponseFunctions,
+                       LightResponseFunctions, TurningPointConstants,
                        OuterSeriesFunctions, SingulantFunctions, TravellingWaveFunctions, WoodpileFunctions, function)
 
 if TYPE_CHECKING:
@@ -190,6 +190,29 @@ def diatomic_lambda(terms: int = 200, dps: int = 50, order: int = 16, label: str
         return extrapolate_diatomic_lambda(terms, dps, order, label)
 
     return cache.cached(f"diatomic-lambda-{label}-{terms}-{dps}-{order}", build)
+
+
+@lru_cache(maxsize=None)
+def turning_point_constants(chain: str) -> TurningPointConstants | None:
+    """:class:`TurningPointConstants` of the model ``chain`` (derive.inner.turning_point_inner), from the
+    disk cache; None where its light equations are eliminated exactly."""
+
+    def build() -> TurningPointConstants | None:
+        import sympy as sp
+
+        from .inner import extrapolate_turning_point_lambda, turning_point_inner
+        from .models import MODELS, alpha, delta
+
+        tp = turning_point_inner(MODELS[chain]())
+        if tp is None:
+            return None
+        est = extrapolate_turning_point_lambda(tp)
+        return TurningPointConstants(function((alpha, delta), tp.level), float(tp.stiffness_exponent),
+                                     int(sp.fraction(tp.stiffness_exponent)[1]), float(tp.singulant_exponent),
+                                     float(tp.beta), int(tp.offset), float(sp.N(tp.universal, 20)),
+                                     float(est.value), float(est.error_estimate))
+
+    return cache.cached(f"{chain}-turning-point", build)
 
 
 def _advance_delay(system) -> AdvanceDelayFunctions:
