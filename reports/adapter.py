@@ -15,8 +15,9 @@ from dataclasses import replace
 
 import numpy as np
 
+from nanoptera.derive import numeric
 from nanoptera.derive.numeric import travelling_wave
-from nanoptera.numerics import asymptotics, nanopteron as tw
+from nanoptera.numerics import asymptotics, nanopteron as tw, turning_points as turning
 from nanoptera.numerics.control import MAX_REFINEMENTS, MAX_SITES, Measured, Profiles, RunController
 from nanoptera.numerics.measure import MIN_SEGMENT, TailBranch, smallest_domain, tail_segment
 from nanoptera.numerics.simulate import Footprint, SimulationConfig, footprint
@@ -335,6 +336,45 @@ class Chain(ABC):
             a = asymptotics.aaa_singularity(x, y, _core_width(x, y))
             out[name] = {"distance": f.distance, "power": f.power, "band": list(f.band), "fit_residual": f.residual,
                          "aaa_pole": a.pole, "aaa_spread": a.spread, "aaa_stable": a.stable}
+        return out
+
+    def turning_points(self, cfg: SimulationConfig, c: float | None = None, check: bool = False) -> dict | None:
+        """The light response's turning points on the exact eta = 0 core at the loaded speed of the wave
+        at ``cfg`` (at speed ``c``, default ``c_eps``): where the core continued off the real axis opens
+        the light contacts (numerics.turning_points), the one whose Stokes jump is largest with its
+        singulant ``chi0`` to the centre, the inner problem's Lambda (derive.inner.TurningPointInner),
+        the continuation's error there, and the tail the turning points switch on at ``cfg.eta`` on that
+        core (``asymptotic_amplitude``); with ``check``, the same core's linear response integrated
+        exactly (``linear_response``, DOP853). None where the chain's light equations are eliminated."""
+        consts = numeric.turning_point_constants(self.name)
+        ls = self.light_system(cfg.delta, cfg.eta, cfg.alpha)
+        if consts is None or ls is None:
+            return None
+        speed = self.speed(cfg.delta, cfg.eps, cfg.alpha) if c is None else c
+        loaded, _, x, cores = self._cores(cfg, speed)
+        inner = turning.InnerConstants(consts.gamma, consts.branches, consts.p, consts.beta, consts.offset,
+                                       consts.universal)
+        stiffness = lambda r: -ls.dlight(r, 0 * r)
+        level = float(consts.level(self.alpha or cfg.alpha, cfg.delta))
+        points = turning.core_turning_points(x, cores["exact"], stiffness, ls.heavy, ls.mean, ls.spacing, level,
+                                             loaded, inner)
+        if not points:
+            return None
+        tp, eta = next(p for p in points if p.location.real >= 0), math.sqrt(ls.mass)
+        k_inf = float(stiffness(np.zeros(1))[0])
+        out = {"loaded_speed": loaded, "location": tp.location, "chi0": tp.chi0, "Lambda": tp.Lambda,
+               "forcing": tp.forcing, "stokes_crossing": tp.stokes_crossing,
+               "continuation_error": tp.continuation_error, "beta": consts.beta, "universal": consts.universal,
+               "universal_error": abs(consts.universal - consts.extrapolated) + consts.error_estimate,
+               "zero_spacing": math.pi / abs(tp.chi0.imag), "others": [p.location for p in points[2:]],
+               "eta": eta, "asymptotic_amplitude": turning.far_field(points, eta, loaded, k_inf, consts.beta)}
+        if check:
+            cont = turning.Continuation.of(x, cores["exact"])
+            forcing = lambda z: turning.light_forcing(ls.heavy, ls.mean, ls.spacing, cont, z)
+            resp = turning.linear_response(lambda z: stiffness(cont(z)), forcing, ls.mass, loaded,
+                                           float(np.max(np.abs(x))) / 2)
+            out |= {"linear_response": resp.cos_part, "linear_response_sin": resp.sin_part,
+                    "ratio": out["asymptotic_amplitude"] / resp.cos_part}
         return out
 
     def late_order_terms(self, cfg: SimulationConfig, orders: int = LATE_ORDERS) -> dict | None:

@@ -1,0 +1,112 @@
+"""The turning points of the light response (numerics.turning_points): the continuation against a
+closed form, the level crossings against their roots in closed form, the Stokes jump they switch on
+against the linear response integrated by DOP853 (on an entire model core and on the diatomic's
+exact core), and the turning point of the exact core under a change of precision."""
+import math
+
+import numpy as np
+import pytest
+
+from nanoptera.derive import numeric
+from nanoptera.numerics import turning_points as T
+from nanoptera.reports.registry import chain
+
+DELTA, A, S2 = 5.0, 8.0, 4.0  # the model core: r = -A exp(-x^2 / S2), entire; K = 3 sqrt(delta - r/2) (e:chisquare)
+
+
+@pytest.fixture(scope="module")
+def inner():
+    t = numeric.turning_point_constants("diatomic")
+    return T.InnerConstants(t.gamma, t.branches, t.p, t.beta, t.offset, t.universal)
+
+
+def model_strain(z):
+    return -A * np.exp(-np.asarray(z, complex) ** 2 / S2)
+
+
+def model_stiffness(z):
+    return 3 * np.sqrt(DELTA - model_strain(z) / 2)
+
+
+def model_forcing(z):
+    z = np.asarray(z, complex)
+    return 30 * z * np.exp(-z**2 / S2)
+
+
+def test_continuation_against_a_closed_form():
+    """sech^2(x/2) sampled on a periodic grid, continued to Im z = 2 and 1.2 (its poles at +-i pi): within
+    the continuation's own error estimate, which is not more than 50x pessimistic (measured 5x and 18x)
+    and stops short of the poles; the long-double transform gives the same."""
+    x = np.linspace(-60, 60, 600, endpoint=False)
+    exact = lambda z: 1 / np.cosh(np.asarray(z, complex) / 2) ** 2
+    z = np.array([0.5 + 2j, -1.3 + 1.2j])
+    for f in (exact(x).real, exact(x).real.astype(np.longdouble)):
+        cont = T.Continuation.of(x, f)
+        actual = np.abs(cont(z) - exact(z))
+        assert np.all(actual < cont.error(z)) and np.all(cont.error(z) < 50 * actual)
+        assert cont.reach(1e-3) < math.pi
+
+
+def test_level_crossings_of_the_model_core():
+    """r(z) = 2 delta where z^2 = -S2 (log(2 delta / A) - i pi (2n + 1)): the nearest three roots."""
+    with np.errstate(all="ignore"):
+        roots = T.level_crossings(model_strain, lambda z: -2 * np.asarray(z) / S2 * model_strain(z), 2 * DELTA,
+                                  (0.0, 6.0, 0.01, 6.0))
+    expected = sorted((complex(np.sqrt(-S2 * (math.log(2 * DELTA / A) - 1j * math.pi * (2 * n + 1))))
+                       for n in range(3)), key=lambda w: w.imag)
+    assert roots == pytest.approx(expected, abs=1e-10)
+
+
+def _asymptotic_zeros(points, inner, inv_eta):
+    vals = np.array([T.far_field(points, 1 / v, 1.0, 3 * math.sqrt(DELTA), inner.beta) for v in inv_eta])
+    return [v for v, a, b in zip(inv_eta, vals, vals[1:]) if a * b < 0]
+
+
+def test_model_stokes_jump_converges_to_the_exact_linear_response(inner):
+    """On the entire model core the turning points are the only singularities of the outer terms. At the
+    midpoints (in 1/eta) between the asymptotic's zeros the exact response (DOP853) has the same sign and
+    their ratio is 1 - C eta: a straight-line fit in eta over five midpoints (eta 0.38 to 0.23) goes
+    through 1 at eta = 0 within 0.02 (measured 1.004: Lambda and the jump are right at leading order, the
+    next order is O(eta)), with residuals under 0.005; the exact response changes sign within 0.03 in
+    1/eta of each asymptotic zero (measured 0.008 to 0.014)."""
+    with np.errstate(all="ignore"):
+        roots = T.level_crossings(model_strain, lambda z: -2 * np.asarray(z) / S2 * model_strain(z), 2 * DELTA,
+                                  (0.0, 6.0, 0.01, 6.0))
+    points = [T.turning_point(w, model_stiffness, complex(model_forcing(w)), 1.0, inner)
+              for z in roots for w in (z, -z.conjugate())]
+    zeros = _asymptotic_zeros(points, inner, np.arange(2.0, 4.6, 0.005))
+    assert len(zeros) == 6  # spacing pi / |Im chi0| = 0.42 in 1/eta
+    response = lambda inv: T.linear_response(model_stiffness, model_forcing, inv**-2, 1.0, 30.0).cos_part
+    mids = [(a + b) / 2 for a, b in zip(zeros, zeros[1:])]
+    ratio = [T.far_field(points, 1 / m, 1.0, 3 * math.sqrt(DELTA), inner.beta) / response(m) for m in mids]
+    fit = np.polyfit(1 / np.array(mids), ratio, 1)
+    assert fit[1] == pytest.approx(1.0, abs=0.02)
+    assert np.max(np.abs(np.polyval(fit, 1 / np.array(mids)) - ratio)) < 0.005
+    for z in zeros[:2]:
+        assert response(z - 0.03) * response(z + 0.03) < 0
+
+
+@pytest.fixture(scope="module")
+def diatomic_tp():
+    ch = chain("diatomic")
+    return ch, ch.config(5.0, 0.5, 0.2)
+
+
+def test_exact_core_turning_point(diatomic_tp):
+    """The diatomic's exact eta = 0 core (delta 5, eps 0.5, at the loaded speed of eta 0.2): one turning
+    point within the continuation's reach (its error there under 1e-3 of the level 2 delta), at the same
+    place from the long-double and the double core (within 1e-3: that error over |r'(xi_*)| ~ 10); and the asymptotic tail it
+    switches on has the sign of the same core's exact linear response (DOP853) and its size within a
+    factor 1.5 (measured 0.79: the forcing's own branch points at xi_* +- 2, where the heavy neighbours'
+    contacts open, lie at nearly the same Re chi (4.62 against 4.59) and are not in the asymptotics)."""
+    ch, cfg = diatomic_tp
+    out = ch.turning_points(cfg, check=True)
+    assert out["continuation_error"] < 1e-3 * 10.0
+    assert out["location"].imag > 0 and out["location"].real > 0
+    loaded, _, x, cores = ch._cores(cfg, ch.speed(5.0, 0.5))
+    double = T.Continuation.of(x, cores["exact"].astype(float))
+    roots = T.level_crossings(double, lambda z: double(z, 1), 10.0, (0.0, 8.0, 0.5, double.reach(1e-2)), grid=10)
+    assert roots[0] == pytest.approx(out["location"], abs=1e-3)
+    assert out["asymptotic_amplitude"] * out["linear_response"] > 0
+    assert 1 / 1.5 < out["ratio"] < 1.5
+    assert abs(out["linear_response_sin"]) < 1e-3 * abs(out["linear_response"])  # the wave's symmetry
