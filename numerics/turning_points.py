@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Protocol
 
 import numpy as np
 from scipy.integrate import simpson
@@ -138,13 +138,12 @@ class TurningPoint:
     continuation_error: float
 
 
-@dataclass(frozen=True)
-class InnerConstants:
-    """What the inner problem at a turning point (derive.inner.TurningPointInner) hands the numerics:
-    ``K ~ zeta^gamma`` (``gamma``, with ``branches`` its denominator), ``chi ~ zeta^p``, the late-order
-    ``beta``, ``offset`` ``e`` and ``universal`` ``U`` of ``Lambda = U (F / c^2) zeta^e chi^beta sqrt(chi')``."""
+class InnerConstants(Protocol):
+    """What the inner problem at a turning point hands the numerics (derive.generate.
+    TurningPointConstants): ``K ~ zeta^gamma`` with ``branches`` the denominator of ``gamma``, ``chi ~
+    zeta^p``, the late-order ``beta``, and ``offset`` ``e`` and ``universal`` ``U`` of
+    ``Lambda = U (F / c^2) zeta^e chi^beta sqrt(chi')``."""
 
-    gamma: float
     branches: int
     p: float
     beta: float

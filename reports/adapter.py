@@ -352,12 +352,10 @@ class Chain(ABC):
             return None
         speed = self.speed(cfg.delta, cfg.eps, cfg.alpha) if c is None else c
         loaded, _, x, cores = self._cores(cfg, speed)
-        inner = turning.InnerConstants(consts.gamma, consts.branches, consts.p, consts.beta, consts.offset,
-                                       consts.universal)
         stiffness = lambda r: -ls.dlight(r, 0 * r)
         level = float(consts.level(self.alpha or cfg.alpha, cfg.delta))
         points = turning.core_turning_points(x, cores["exact"], stiffness, ls.heavy, ls.mean, ls.spacing, level,
-                                             loaded, inner)
+                                             loaded, consts)
         if not points:
             return None
         tp, eta = next(p for p in points if p.location.real >= 0), math.sqrt(ls.mass)

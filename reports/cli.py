@@ -160,6 +160,13 @@ def build_parser() -> Parser:
                                              why=" (past ~400 the working precision loses digits)"), default=200)
     lam.add_argument("--json", action="store_true")
 
+    tp = sub.add_parser("turning-point", help="the light response's turning point on the exact eta = 0 core: "
+                                              "its singulant, Lambda and the tail it switches on")
+    tp.add_argument("chain", choices=registry.with_command("turning-point"))
+    _wave_args(tp)
+    tp.add_argument("--check", action="store_true",
+                    help="also integrate the same core's linear response exactly (DOP853, ~5 s) and give the ratio")
+
     ar = sub.add_parser("antiresonance", help="eta where the diatomic tail vanishes (e:ortho)")
     ar.add_argument("chain", choices=registry.with_command("antiresonance"))
     _wave_args(ar, with_eta=False)
@@ -214,6 +221,13 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.command == "antiresonance":
         return antiresonances(chain, args)
+    if args.command == "turning-point":
+        chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta)
+        out = chain.turning_points(chain.config(args.delta, args.eps, args.eta, args.alpha, args.k), check=args.check)
+        if out is None:
+            raise CliError("no turning point within the continuation's reach of the exact core")
+        emit(out, args.json)
+        return 0
     if args.command == "nanopteron":
         return nanopteron(chain, args)
     wave = dict(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k)

@@ -38,7 +38,7 @@ class Diatomic(Chain):
     name = "diatomic"
     title = "The diatomic Hertzian chain"
     alpha = 1.5
-    commands = frozenset({"lambda", "antiresonance"})
+    commands = frozenset({"lambda", "antiresonance", "turning-point"})
     signed_tail = True  # the tail changes sign at each anti-resonance
     limits = {name: r for name, r in LIMITS.items() if name not in ("alpha", "k")}  # config() refuses both
 

@@ -16,8 +16,7 @@ DELTA, A, S2 = 5.0, 8.0, 4.0  # the model core: r = -A exp(-x^2 / S2), entire; K
 
 @pytest.fixture(scope="module")
 def inner():
-    t = numeric.turning_point_constants("diatomic")
-    return T.InnerConstants(t.gamma, t.branches, t.p, t.beta, t.offset, t.universal)
+    return numeric.turning_point_constants("diatomic")
 
 
 def model_strain(z):

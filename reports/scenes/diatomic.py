@@ -401,7 +401,42 @@ def diatomic_exact_core(quick: bool, results: list[dict]) -> Output:
            "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with every correction and with the corrections taken off one by one.")
     structure = structure_table(DIATOMIC, [DIATOMIC.config(5.0, e, 0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))],
                                 STRUCTURE_CAPTION)
+    turning = turning_point_table([DIATOMIC.config(5.0, e, 0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))])
     body = ("\\section{The exact core and the diatomic tail}\n" + intro + "\n\n"
             + exact_core_table(groups, lambda r: abs(r["predicted_amplitude"]), "$|$formula$|$ (e:diatomicamp)", None)
-            + "\n\n" + misses_text(groups, None) + "\n\n" + latex.figure(path, cap) + "\n\n" + structure)
+            + "\n\n" + misses_text(groups, None) + "\n\n" + latex.figure(path, cap) + "\n\n" + structure
+            + "\n\n" + turning)
     return Output(body, [path], {})
+
+
+TURNING_CAPTION = (
+    "(Late-order singularities of the exact core.) The light response's turning point: where the exact "
+    "$\\eta = 0$ core (at the loaded speed), continued off the real axis by its resolved Fourier series, "
+    "reaches $r = 2\\delta$ and the light contacts' stiffness $3(\\delta - r/2)^{1/2}$ (e:chisquare) vanishes. "
+    "The outer terms of 2:govern2 are singular there while the core is analytic (its own singularities, "
+    "$r - 2\\delta \\sim (\\xi - \\xi_*)^{7/2}$ and their images two sites apart, are weaker): the late-order "
+    "terms are born there with $\\beta = -17/10$ and $\\Lambda = U F \\zeta^2 \\chi^\\beta \\sqrt{\\chi'}/c^2$ "
+    "(the inner problem, derive.inner; $U$ closed and, from the recurrence alone, Richardson-extrapolated: "
+    "difference in the last column), not at the KdV core's poles. $\\chi_0$: the singulant from $\\xi_*$ to "
+    "the centre; its imaginary part sets the zeros' spacing $\\pi/|\\mathrm{Im}\\,\\chi_0|$ in $1/\\eta$. "
+    "Last columns: the tail the turning points switch on at $\\eta$ on this core, over the same core's linear "
+    "response integrated by DOP853. On an entire model core that ratio tends to 1 as $1 - C\\eta$ (tests); "
+    "here the forcing $c^2 V_0''$ has branch points of its own at $\\xi_* \\pm 2$ (the heavy neighbours' "
+    "contacts open there) at nearly the same $\\mathrm{Re}\\,\\chi$, which the asymptotics leave out.")
+
+
+def turning_point_table(configs: list) -> str:
+    """The turning point of the light response on each configuration's exact core (``Chain.turning_points``)."""
+    rows = []
+    for cfg in configs:
+        t = DIATOMIC.turning_points(cfg, check=True)
+        if t is None:
+            rows.append([f"$\\epsilon = {cfg.eps:g}$"] + ["--"] * 7)
+            continue
+        z, chi, lam = t["location"], t["chi0"], t["Lambda"]
+        rows.append([f"$\\epsilon = {cfg.eps:g}$, $\\eta = {cfg.eta:g}$", f"${z.real:.4f} + {z.imag:.4f}\\,i$",
+                     latex.number(t["continuation_error"], 2), f"${chi.real:.4f} {chi.imag:+.4f}\\,i$",
+                     f"{t['zero_spacing']:.4f}", f"{abs(lam):.4f}", f"{t['ratio']:.3f}",
+                     latex.number(t["universal_error"], 2)])
+    return latex.table(["wave ($\\delta = 5$)", "$\\xi_*$", "error in $r$", "$\\chi_0$", "zero spacing",
+                        "$|\\Lambda|$", "asymptotic / exact", "$U$ error"], rows, TURNING_CAPTION, "lrrrrrrr")
