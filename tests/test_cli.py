@@ -58,6 +58,14 @@ def test_predict_diatomic_json(capsys):
     assert abs(out["amplitude"]) <= out["envelope"]
 
 
+def test_turning_point_json(capsys):
+    """The diatomic core's turning point in strict JSON (the numbers: tests/test_turning_points.py)."""
+    assert main(["turning-point", "diatomic", *DIA, "--json"]) == 0
+    out = strict_json(capsys.readouterr().out)
+    assert {"location", "chi0", "Lambda", "beta", "zero_spacing", "asymptotic_amplitude"} <= out.keys()
+    assert out["beta"] == -1.7 and out["location"][1] > 0
+
+
 def test_lambda_and_antiresonance_json(capsys):
     assert main(["lambda", "diatomic", "--terms", "100", "--json"]) == 0
     lam = json.loads(capsys.readouterr().out)
@@ -73,6 +81,8 @@ def test_lambda_and_antiresonance_json(capsys):
     ["predict", "diatomic", "--alpha", "2", *DIA],
     ["antiresonance", "diatomic", "--delta", "5", "--eps", "0.5", "--eta-min", "0.4", "--eta-max", "0.2"],
     ["lambda", "diatomic", "--terms", "x"],
+    ["turning-point", "diatomic", *DIA, "--k", "2"],
+    ["turning-point", "woodpile", *GOOD],
     ["simulate", "diatomic", *DIA, "--sites", "1025"],
 ])
 def test_diatomic_bad_input(capsys, argv):
@@ -128,6 +138,7 @@ def no_computing(monkeypatch):
     for cls in (Woodpile, Diatomic):
         monkeypatch.setattr(cls, "predict", boom)
     monkeypatch.setattr(Chain, "measure", boom)
+    monkeypatch.setattr(Chain, "turning_points", boom)
 
 
 def _with(argv: list[str], flag: str, value: str) -> list[str]:
@@ -142,7 +153,7 @@ def _with(argv: list[str], flag: str, value: str) -> list[str]:
 @pytest.mark.parametrize("command,chain,base,flag", [
     *[(cmd, "woodpile", GOOD, f) for cmd in ("predict", "simulate")
       for f in ("--alpha", "--delta", "--eps", "--eta", "--k")],
-    *[(cmd, "diatomic", DIA, f) for cmd in ("predict", "simulate") for f in ("--delta", "--eps", "--eta")],
+    *[(cmd, "diatomic", DIA, f) for cmd in ("predict", "simulate", "turning-point") for f in ("--delta", "--eps", "--eta")],
     ("simulate", "woodpile", GOOD, "--t-final"), ("simulate", "woodpile", GOOD, "--t-max"),
     ("simulate", "diatomic", DIA, "--t-final"),
 ])
