@@ -181,22 +181,35 @@ class LightResponseFunctions:
 
 
 @dataclass(frozen=True)
-class TurningPointConstants:
-    """Generated :class:`.inner.TurningPointInner`: the heavy strain ``level(alpha, delta)`` at which
-    the light stiffness vanishes, ``K ~ zeta^gamma`` (``branches``: the denominator of ``gamma``),
-    ``chi ~ zeta^p``, the late-order ``beta``, the ``offset`` ``e`` and ``universal`` ``U`` of
-    ``Lambda = U (F / c^2) zeta^e chi^beta sqrt(chi')``, and ``U``'s Richardson extrapolation from the
-    recurrence alone with its error estimate (an independent check of the closed form)."""
+class LocalInnerConstants:
+    """Generated :class:`.inner.TurningPointInner` of one kind of singular point of the light response:
+    ``K ~ zeta^gamma`` and the forcing ``~ zeta^phi`` (``branches``: the denominators of ``gamma`` and
+    ``phi``, the branches the numerics continue), ``chi ~ zeta^p``, the late-order ``beta``, and
+    ``power`` ``e - phi`` and ``universal`` ``U`` of ``Lambda = U (S / c^2) zeta^power chi^beta
+    sqrt(chi')`` (``S`` the forcing's singular part at ``zeta``); ``U``'s Richardson extrapolation
+    from the recurrence alone and its error estimate check the closed form."""
 
-    level: Fn
-    gamma: float
     branches: int
+    forcing_branches: int
     p: float
     beta: float
-    offset: int
+    power: int
     universal: float
     extrapolated: float
     error_estimate: float
+
+
+@dataclass(frozen=True)
+class TurningPointConstants:
+    """The light response's singular points on an exact core: the heavy strain ``level(alpha, delta)``
+    at which the light stiffness vanishes, the inner problems at its zero (``turning``) and at the
+    forcing's branch points (``branch``, where a heavy neighbour's contact opens), and the heavy
+    acceleration's singular part ``h (level - r)^phi`` in its strains ``r0``, ``r1`` (``laws``)."""
+
+    level: Fn
+    turning: LocalInnerConstants
+    branch: LocalInnerConstants
+    laws: tuple
 
 
 @dataclass(frozen=True)

@@ -309,7 +309,8 @@ def inner_singulant_squared(equation: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     lin = sp.diff(equation.subs(vhat(xb), lam * g(xb)).doit(), lam).subs(lam, 0)
     lin = sp.expand(lin.subs(xb, xp))
     slope2 = sp.simplify(-lin.coeff(g(xp)) / lin.coeff(g(xp).diff(xp, 2)))
-    p = sp.simplify(slope2.as_independent(xp)[1].as_base_exp()[1] / 2 + 1)
+    power = slope2.as_independent(xp)[1]
+    p = sp.simplify((0 if power == 1 else power.as_base_exp()[1]) / sp.Integer(2) + 1)
     return p, sp.simplify(slope2 * xp ** (2 - 2 * p) / p**2)
 
 
@@ -439,7 +440,10 @@ class TurningPointInner:
     level : sympy.Expr
         The heavy strain ``r_*`` at which ``K`` vanishes (``2 delta``).
     stiffness_exponent : sympy.Expr
-        ``gamma`` of ``K ~ k_1 (r_* - r)^gamma``, so ``K ~ kappa1 zeta^gamma`` (``zeta = xi - xi_*``).
+        ``gamma`` of ``K ~ k_1 (r_* - r)^gamma``, so ``K ~ kappa1 zeta^gamma`` (``zeta = xi - xi_*``);
+        0 at a branch point of the forcing.
+    forcing_exponent : sympy.Expr
+        ``phi`` of the forcing's singular part ``F0 zeta^phi`` (0 at a turning point).
     singulant_exponent : sympy.Expr
         ``p`` of ``chi ~ K_s zeta^p`` (the singulant's derivative ``i sqrt(K)/c``, e:chisquare).
     inner_exponent : sympy.Expr
@@ -454,13 +458,14 @@ class TurningPointInner:
         The late-order exponent: ``v_j ~ Lambda Gamma(2j + beta) / (sqrt(chi') chi^(2j + beta))``.
     universal : sympy.Expr
         ``U = lim a_j K_s^(2j) c^2 / (F0 Gamma(2j + beta))``, a pure number, so that
-        ``Lambda = U (F0 / c^2) zeta^e chi^beta sqrt(chi')`` (the right side is independent of
+        ``Lambda = U (F0 zeta^phi / c^2) zeta^(e - phi) chi^beta sqrt(chi')`` (independent of
         ``zeta`` as ``zeta -> 0``; its branches are the ones continued from the real axis, with
         ``chi^beta`` real on the Stokes line).
     """
 
     level: sp.Expr
     stiffness_exponent: sp.Expr
+    forcing_exponent: sp.Expr
     singulant_exponent: sp.Expr
     inner_exponent: sp.Expr
     step: sp.Expr
@@ -482,15 +487,17 @@ def light_stiffness_zero(light: sp.Expr, r: sp.Symbol, w: sp.Symbol) -> tuple[sp
     return roots[0], sp.simplify(k1), gamma
 
 
-def turning_point_series(gamma: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
-    """``(s_j, a_(j+1)/a_j, a_1)`` of the outer terms near a turning point, from the light equation
-    linearised about the outer offset, ``eta^2 (F0 + c^2 v'') + kappa1 zeta^gamma v = 0``
-    (2:govern2 near ``xi_*``): in powers of ``eta^2``, ``v_1 = -F0 / K`` and ``v_(j+1) = -c^2 v_j'' / K``;
-    with ``v_j = a_j zeta^(-s_j)`` each order fixes the next power and coefficient."""
+def turning_point_series(gamma: sp.Expr, phi: sp.Expr = sp.Integer(0)) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """``(s_j, a_(j+1)/a_j, a_1)`` of the outer terms near a singular point of the light response, from
+    the light equation linearised about the outer offset, ``eta^2 (F0 zeta^phi + c^2 v'') + kappa1
+    zeta^gamma v = 0`` (2:govern2 near it: a turning point, ``gamma > 0 = phi``, or a branch point of
+    the forcing, ``gamma = 0 < phi``): in powers of ``eta^2``, ``v_1 = -F / K`` and
+    ``v_(j+1) = -c^2 v_j'' / K``; with ``v_j = a_j zeta^(-s_j)`` each order fixes the next power and
+    coefficient."""
     m2, z = sp.Symbol("m2"), sp.Symbol("zeta_p", positive=True)  # powers of zeta read formally
     vj = [sp.Function(f"v{i}")(z) for i in range(1, 4)]
     series = sum(m2**i * f for i, f in enumerate(vj, 1))
-    equation = sp.expand(m2 * (F0 + c**2 * series.diff(z, 2)) + kappa1 * z**gamma * series)
+    equation = sp.expand(m2 * (F0 * z**phi + c**2 * series.diff(z, 2)) + kappa1 * z**gamma * series)
     first = sp.solve(equation.coeff(m2, 1), vj[0])[0]
     a1, minus_s1 = sp.powsimp(first, force=True).as_coeff_exponent(z)
     sj, aj, s_next, a_next = sp.symbols("s_j a_j s_next a_next")
@@ -504,20 +511,13 @@ def turning_point_series(gamma: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
     return s_of_j, sp.simplify(a_new.subs(sj, s_of_j) / aj), a1
 
 
-@lru_cache(maxsize=None)
-def turning_point_inner(model: ChainModel) -> TurningPointInner | None:
-    """:class:`TurningPointInner` of the model's light equation; None where it has no light response
-    to linearise (the woodpile, whose light equations are eliminated exactly)."""
-    from .travelling_wave import R0, W0, light_response
-
-    response = light_response(model)
-    if response is None:
-        return None
-    level, _, gamma = light_stiffness_zero(response.light, R0, W0)
-    s_j, step, a1 = turning_point_series(gamma)
-    equation = c**2 * vhat(xb).diff(xb, 2) + kappa1 * xb**gamma * vhat(xb) + F0  # the inner equation
-    p, singulant_squared = inner_singulant_squared(equation.subs(kappa1, sp.Symbol("kappa1_", positive=True)))
-    singulant_squared = singulant_squared.subs(sp.Symbol("kappa1_", positive=True), kappa1)
+def local_inner(level: sp.Expr, gamma: sp.Expr, phi: sp.Expr) -> TurningPointInner:
+    """:class:`TurningPointInner` where ``K ~ kappa1 zeta^gamma`` and the forcing ``~ F0 zeta^phi``."""
+    s_j, step, a1 = turning_point_series(gamma, phi)
+    kp = sp.Symbol("kappa1_", positive=True)
+    equation = c**2 * vhat(xb).diff(xb, 2) + kp * xb**gamma * vhat(xb) + F0 * xb**phi  # the inner equation
+    p, singulant_squared = inner_singulant_squared(equation)
+    singulant_squared = singulant_squared.subs(kp, kappa1)
     offset = sp.simplify(2 * p * jj - s_j)
     if offset.has(jj):
         raise ArithmeticError("the inner and outer powers of (xi - xi_*) do not match at every order")
@@ -527,7 +527,52 @@ def turning_point_inner(model: ChainModel) -> TurningPointInner | None:
     ratio = sp.gammasimp(closed * singulant_squared**jj * c**2 / (F0 * sp.gamma(2 * jj + beta)))
     if ratio.free_symbols - {jj}:
         raise ArithmeticError(f"the matched Lambda still depends on {ratio.free_symbols - {jj}}")
-    return TurningPointInner(level, gamma, p, s_j, step, a1, offset, beta, gamma_ratio_limit(ratio, jj))
+    return TurningPointInner(level, gamma, phi, p, s_j, step, a1, offset, beta, gamma_ratio_limit(ratio, jj))
+
+
+@lru_cache(maxsize=None)
+def turning_point_inner(model: ChainModel) -> TurningPointInner | None:
+    """:class:`TurningPointInner` at the zero of the light stiffness; None where the model has no light
+    response to linearise (the woodpile, whose light equations are eliminated exactly)."""
+    from .travelling_wave import R0, W0, light_response
+
+    response = light_response(model)
+    if response is None:
+        return None
+    level, _, gamma = light_stiffness_zero(response.light, R0, W0)
+    return local_inner(level, gamma, sp.Integer(0))
+
+
+def forcing_branch_law(heavy: sp.Expr, strain: sp.Symbol, level: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """``(h, phi)``: the heavy acceleration's non-analytic part ``h (level - r)^phi`` in one of its
+    strains where that reaches ``level`` (the contact through which the light stiffness vanishes
+    opens); ``(0, 0)`` where it has none."""
+    s = sp.Symbol("s", positive=True)
+    near = sp.expand(sp.series(heavy.subs(strain, level - s), s, 0, 3).removeO())
+    odd = [t for t in sp.Add.make_args(near) if not sp.powsimp(t, force=True).as_coeff_exponent(s)[1].is_integer]
+    if not odd:
+        return sp.Integer(0), sp.Integer(0)
+    h, phi = min((sp.powsimp(t, force=True).as_coeff_exponent(s) for t in odd), key=lambda hp: hp[1])
+    return sp.simplify(h), phi
+
+
+@lru_cache(maxsize=None)
+def forcing_branch_inner(model: ChainModel) -> tuple[TurningPointInner, tuple[tuple[sp.Expr, sp.Expr], ...]] | None:
+    """The inner problem at a branch point of the light particle's forcing ``c^2 V_0''`` (where a heavy
+    neighbour's contact opens, two light sites from a turning point; the light stiffness is regular
+    there) and the heavy acceleration's local law ``(h, phi)`` in each of its strains ``r0``, ``r1``."""
+    from .travelling_wave import R0, R1, W0, W1, light_response
+
+    response = light_response(model)
+    if response is None:
+        return None
+    level, _, _ = light_stiffness_zero(response.light, R0, W0)
+    heavy = response.heavy.subs({W0: 0, W1: 0})
+    laws = tuple(forcing_branch_law(heavy, r, level) for r in (R0, R1))
+    phis = {phi for h, phi in laws if h != 0}
+    if len(phis) != 1:
+        raise ArithmeticError(f"the heavy forces' branch exponents at the level are not one: {phis}")
+    return local_inner(level, sp.Integer(0), phis.pop()), laws
 
 
 def gamma_ratio_limit(expr: sp.Expr, j: sp.Symbol) -> sp.Expr:

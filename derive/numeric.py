@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 from . import cache
 from .generate import (AdvanceDelayFunctions, AmplitudeFunctions, DiatomicProfiles, Fn, LambdaEstimate,
-                       LightResponseFunctions, TurningPointConstants,
+                       LightResponseFunctions, LocalInnerConstants, TurningPointConstants,
                        OuterSeriesFunctions, SingulantFunctions, TravellingWaveFunctions, WoodpileFunctions, function)
 
 if TYPE_CHECKING:
@@ -194,25 +194,37 @@ def diatomic_lambda(terms: int = 200, dps: int = 50, order: int = 16, label: str
 
 @lru_cache(maxsize=None)
 def turning_point_constants(chain: str) -> TurningPointConstants | None:
-    """:class:`TurningPointConstants` of the model ``chain`` (derive.inner.turning_point_inner), from the
-    disk cache; None where its light equations are eliminated exactly."""
+    """:class:`TurningPointConstants` of the model ``chain`` (derive.inner.turning_point_inner and
+    forcing_branch_inner), from the disk cache; None where its light equations are eliminated exactly."""
 
     def build() -> TurningPointConstants | None:
-        import sympy as sp
-
-        from .inner import extrapolate_turning_point_lambda, turning_point_inner
+        from .inner import forcing_branch_inner, turning_point_inner
         from .models import MODELS, alpha, delta
 
-        tp = turning_point_inner(MODELS[chain]())
+        model = MODELS[chain]()
+        tp = turning_point_inner(model)
         if tp is None:
             return None
-        est = extrapolate_turning_point_lambda(tp)
-        return TurningPointConstants(function((alpha, delta), tp.level), float(tp.stiffness_exponent),
-                                     int(sp.fraction(tp.stiffness_exponent)[1]), float(tp.singulant_exponent),
-                                     float(tp.beta), int(tp.offset), float(sp.N(tp.universal, 20)),
-                                     float(est.value), float(est.error_estimate))
+        branch, laws = forcing_branch_inner(model)
+        return TurningPointConstants(function((alpha, delta), tp.level), _local(tp), _local(branch),
+                                     tuple((float(h), float(phi)) for h, phi in laws))
 
     return cache.cached(f"{chain}-turning-point", build)
+
+
+def _local(problem) -> LocalInnerConstants:
+    import sympy as sp
+
+    from .inner import extrapolate_turning_point_lambda
+
+    est = extrapolate_turning_point_lambda(problem)
+    power = sp.simplify(problem.offset - problem.forcing_exponent)
+    if not power.is_integer:
+        raise ArithmeticError(f"zeta^{power} in Lambda is not single-valued")
+    return LocalInnerConstants(int(sp.fraction(problem.stiffness_exponent)[1]),
+                               int(sp.fraction(problem.forcing_exponent)[1]), float(problem.singulant_exponent),
+                               float(problem.beta), int(power), float(sp.N(problem.universal, 20)),
+                               float(est.value), float(est.error_estimate))
 
 
 def _advance_delay(system) -> AdvanceDelayFunctions:

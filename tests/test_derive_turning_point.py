@@ -60,7 +60,9 @@ def test_closed_lambda_against_the_extrapolated_recurrence(tp):
 def test_generated_constants_and_the_woodpile():
     """The cached numbers are the derivation's; the woodpile's light equation is eliminated exactly (none)."""
     t = numeric.turning_point_constants("diatomic")
-    assert (t.gamma, t.branches, t.p, t.beta, t.offset) == (0.5, 2, 1.25, -1.7, 2)
+    turning, branch = t.turning, t.branch
+    assert (turning.branches, turning.forcing_branches, turning.p, turning.beta, turning.power) == (2, 1, 1.25, -1.7, 2)
+    assert (branch.branches, branch.forcing_branches, branch.p, branch.beta, branch.power) == (1, 2, 1.0, -3.5, 2)
     assert t.level(1.5, 5.0) == pytest.approx(10.0)
     assert inner.turning_point_inner(woodpile()) is None
     assert numeric.turning_point_constants("woodpile") is None
@@ -74,3 +76,20 @@ def test_gamma_ratio_limit():
         == 1 / sp.sqrt(sp.pi)
     with pytest.raises(ArithmeticError):
         inner.gamma_ratio_limit(sp.gamma(j + 1) / sp.gamma(j), j)
+
+
+def test_forcing_branch_point_inner_problem():
+    """Where a heavy contact opens (r = 2 delta in one of the heavy accelerations' strains, e:diatomic1
+    with the light particle at its eta = 0 place: (delta - r0/2)^(3/2) - (delta - r1/2)^(3/2)) the
+    forcing is F0 zeta^(3/2) and K is regular: v_j = (-F0/kappa1) (-c^2/kappa1)^(j-1) (phi)_(2j-2)
+    falling, so beta = -phi - 2 = -7/2 and U = Gamma(phi + 1) sin(pi (phi + 3)) / pi = 3 / (4 sqrt(pi))
+    (reflection); the recurrence's Richardson extrapolation agrees."""
+    branch, laws = inner.forcing_branch_inner(diatomic())
+    h = 2 ** sp.Rational(-3, 2)
+    assert laws == ((h, sp.Rational(3, 2)), (-h, sp.Rational(3, 2)))
+    phi = branch.forcing_exponent
+    assert (branch.stiffness_exponent, phi, branch.beta) == (0, sp.Rational(3, 2), sp.Rational(-7, 2))
+    assert sp.simplify(branch.universal - sp.gamma(phi + 1) * sp.sin(sp.pi * (phi + 3)) / sp.pi) == 0
+    est = inner.extrapolate_turning_point_lambda(branch)
+    with mpmath.workdps(50):
+        assert abs(est.value - mpmath.mpf(sp.N(branch.universal, 50))) < 10 * est.error_estimate + 1e-30
