@@ -123,15 +123,17 @@ def continued(values: np.ndarray, period: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class TurningPoint:
-    """One turning point ``location`` of the light response on a core: the singulant ``chi0`` from it to
-    the core's centre (e:chiint started at ``xi_*``), ``Lambda`` of its inner problem, ``sqrt_slope``
-    (``sqrt(chi')`` at the centre on the branch continued from the turning point), the forcing
-    ``forcing`` (``c^2 V_0''(xi_*)``), where its Stokes line meets the real axis (``stokes_crossing``)
-    and the continuation's error estimate at ``xi_*``."""
+    """One singular point ``location`` of the light response on a core (a turning point, where the
+    light stiffness vanishes, or a branch point of its forcing): the singulant ``chi0`` from it to the
+    core's centre (e:chiint started there), ``Lambda`` of its inner problem and the late-order
+    ``beta``, ``sqrt_slope`` (``sqrt(chi')`` at the centre on the branch continued from the point),
+    the forcing's singular part ``forcing`` at the point where Lambda is read, where its Stokes line
+    meets the real axis (``stokes_crossing``) and the continuation's error estimate there."""
 
     location: complex
     chi0: complex
     Lambda: complex
+    beta: float
     sqrt_slope: complex
     forcing: complex
     stokes_crossing: float
@@ -139,38 +141,41 @@ class TurningPoint:
 
 
 class InnerConstants(Protocol):
-    """What the inner problem at a turning point hands the numerics (derive.generate.
-    TurningPointConstants): ``K ~ zeta^gamma`` with ``branches`` the denominator of ``gamma``, ``chi ~
-    zeta^p``, the late-order ``beta``, and ``offset`` ``e`` and ``universal`` ``U`` of
-    ``Lambda = U (F / c^2) zeta^e chi^beta sqrt(chi')``."""
+    """What the inner problem at one kind of singular point hands the numerics (derive.generate.
+    LocalInnerConstants): the branches of the stiffness ``K ~ zeta^gamma`` and of the forcing's
+    singular part ``S ~ zeta^phi`` (the denominators of ``gamma`` and ``phi``), ``chi ~ zeta^p``, the
+    late-order ``beta``, and ``power`` and ``universal`` ``U`` of ``Lambda = U (S / c^2) zeta^power
+    chi^beta sqrt(chi')``."""
 
     branches: int
+    forcing_branches: int
     p: float
     beta: float
-    offset: int
+    power: int
     universal: float
 
 
-def turning_point(location: complex, stiffness: Callable, forcing: complex, speed: float,
+def turning_point(location: complex, stiffness: Callable, forcing: Callable, speed: float,
                   inner: InnerConstants, error: float = 0.0) -> TurningPoint:
-    """:class:`TurningPoint` at ``location`` for the continued stiffness ``stiffness(z)`` (principal
-    branch; continued here along the straight path from the centre, where it is real and positive)."""
+    """:class:`TurningPoint` at ``location`` for the continued stiffness ``stiffness(z)`` and the
+    forcing's singular part ``forcing(z)`` (principal branches; continued here along the straight path
+    from the centre, where both are real)."""
     u = np.linspace(1.0, 0.0, PATH_POINTS)
-    path = location * (1 - u**4)  # dense near xi_*, where chi' ~ zeta^(gamma/2) is not smooth
-    K = continued(np.asarray(stiffness(path), complex), 2 * inner.branches)
-    sqrtK = continued(np.sqrt(K), 4 * inner.branches)
+    path = location * (1 - u**4)  # dense near the point, where chi' ~ zeta^(gamma/2) is not smooth
+    K = continued(np.asarray(stiffness(path), complex), inner.branches)
+    sqrtK = continued(np.sqrt(K), 2)
     slope = 1j * sqrtK / speed  # chi' on the path
     sqrt_slope = continued(np.sqrt(slope), 2)
     dxi_du = -4 * u**3 * location
-    chi0 = complex(simpson((slope * dxi_du)[::-1], x=u[::-1]))  # int from xi_* to 0 of chi'
+    chi0 = complex(simpson((slope * dxi_du)[::-1], x=u[::-1]))  # int from the point to 0 of chi'
     k = int(np.argmin(np.abs(np.abs(path - location) - LOCAL * abs(location))))
     zeta = path[k] - location
     chi_local = complex(simpson((slope * dxi_du)[k:][::-1], x=u[k:][::-1]))
     crossing = _stokes_crossing(stiffness, speed, chi0)
     log_chi = _log_on_stokes_line(chi_local, zeta, crossing - location, inner.p)
-    Lam = (inner.universal * forcing / speed**2 * zeta**inner.offset * np.exp(inner.beta * log_chi)
-           * sqrt_slope[k])
-    return TurningPoint(location, chi0, complex(Lam), complex(sqrt_slope[0]), forcing, crossing, error)
+    S = continued(np.asarray(forcing(path[: k + 1]), complex), inner.forcing_branches)[k]
+    Lam = inner.universal * S / speed**2 * zeta**inner.power * np.exp(inner.beta * log_chi) * sqrt_slope[k]
+    return TurningPoint(location, chi0, complex(Lam), inner.beta, complex(sqrt_slope[0]), complex(S), crossing, error)
 
 
 def _stokes_crossing(stiffness: Callable, speed: float, chi0: complex) -> float:
@@ -189,17 +194,17 @@ def _log_on_stokes_line(chi: complex, zeta: complex, toward: complex, p: float) 
     return math.log(abs(chi)) - 1j * p * turn
 
 
-def far_field(points: list[TurningPoint], eta: float, speed: float, stiffness_inf: float, beta: float) -> float:
+def far_field(points: list[TurningPoint], eta: float, speed: float, stiffness_inf: float) -> float:
     """The light offset's far-field amplitude behind the wave, signed as :func:`numerics.asymptotics.
     light_tail`'s (the coefficient of ``cos theta``, ``theta = int_0^x sqrt(K) / (eta c)``): twice
     the real part of ``-pi i Lambda eta^(-beta) e^(-chi0 / eta) / sqrt(chi'_inf)`` summed over the
-    turning points in the upper half plane (the lower ones are their conjugates)."""
+    singular points in the upper half plane (the lower ones are their conjugates)."""
     slope_inf = 1j * math.sqrt(stiffness_inf) / speed
     total = 0j
     for tp in points:
         root = np.sqrt(slope_inf)
         root = root if abs(root - tp.sqrt_slope) < abs(root + tp.sqrt_slope) else -root
-        total += -math.pi * 1j * tp.Lambda * eta**-beta * np.exp(-tp.chi0 / eta) / root
+        total += -math.pi * 1j * tp.Lambda * eta**-tp.beta * np.exp(-tp.chi0 / eta) / root
     return float(2 * total.real)
 
 
@@ -214,23 +219,55 @@ def light_forcing(heavy: Callable, mean: tuple[tuple[float, float], ...], spacin
     return sum(weight * accel(z + shift - spacing / 2) for weight, shift in mean)
 
 
+class LightSingularities(Protocol):
+    """The inner problems of the light response's singular points (derive.generate.
+    TurningPointConstants): at the stiffness's zero (``turning``), at the forcing's branch points
+    (``branch``), and the heavy acceleration's singular part ``(h, phi)`` in each of its strains (``laws``)."""
+
+    turning: InnerConstants
+    branch: InnerConstants
+    laws: tuple
+
+
 def core_turning_points(x: np.ndarray, strain: np.ndarray, stiffness: Callable, heavy: Callable,
                         mean: tuple[tuple[float, float], ...], spacing: float, level: float, speed: float,
-                        inner: InnerConstants, tolerance: float = 1e-3) -> list[TurningPoint]:
-    """The turning points of the light response in the upper half plane on a core sampled as ``strain``
-    at ``x`` (mirror-symmetric: each found at ``Re >= 0`` with its image at ``-conj``), out to where
-    the continuation's error reaches ``tolerance`` times the level, those whose Stokes jumps are largest (smallest
-    ``Re chi0``) first: ``stiffness(r)`` is the light stiffness ``-d light / d w`` at ``w = 0``,
-    ``heavy`` the heavy accelerations."""
+                        inner: LightSingularities, tolerance: float = 1e-3) -> list[TurningPoint]:
+    """The singular points of the light response in the upper half plane on a core sampled as
+    ``strain`` at ``x`` (mirror-symmetric: each found at ``Re >= 0`` with its image at ``-conj``), out
+    to where the continuation's error reaches ``tolerance`` times the level, those whose Stokes jumps
+    are largest (smallest ``Re chi0``) first: the turning points ``xi_*`` (``strain = level``) and the
+    forcing's branch points, where a strain ``heavy`` reads at a shift from the light site reaches
+    the level (``stiffness(r)``: the light stiffness ``-d light / d w`` at ``w = 0``; ``heavy``: the
+    heavy accelerations)."""
     cont = Continuation.of(x, strain)
     reach = cont.reach(tolerance * abs(level))
     width = float(np.max(np.abs(x))) / 4
     roots = level_crossings(cont, lambda z: cont(z, 1), level, (0.0, width, 0.02 * reach, reach))
     roots += [-z.conjugate() for z in roots if z.real > 1e-9]
-    force = lambda z: complex(light_forcing(heavy, mean, spacing, cont, np.array([z]))[0])
-    points = [turning_point(z, lambda p: stiffness(cont(p)), force(z), speed, inner, float(cont.error(z)))
-              for z in roots]
+    K = lambda p: stiffness(cont(p))
+    force = lambda p: light_forcing(heavy, mean, spacing, cont, p)
+    points = [turning_point(z, K, force, speed, inner.turning, float(cont.error(z))) for z in roots]
+    branches = {o: a for o, a in _forcing_branches(mean, spacing, inner.laws).items()
+                if abs(a) > 1e-12}  # two strains at one shift with opposite laws cancel
+    if 0.0 in branches:
+        raise ArithmeticError("the forcing is singular at the turning point itself: no inner problem for that")
+    phi = next((ph for h, ph in inner.laws if h != 0), 0.0)
+    for z in roots:
+        for offset, coef in branches.items():
+            S = lambda p, o=offset, a=coef: a * np.power(level - cont(np.asarray(p, complex) + o) + 0j, phi)
+            points.append(turning_point(z - offset, K, S, speed, inner.branch, float(cont.error(z))))
     return sorted(points, key=lambda tp: tp.chi0.real)
+
+
+def _forcing_branches(mean: tuple[tuple[float, float], ...], spacing: float, laws: tuple) -> dict[float, float]:
+    """The forcing's branch points as offsets ``o`` from a turning point (at ``xi_* - o`` the strain at
+    ``z + o`` reaches the level) with their coefficients: ``c^2 V_0''(z) = sum_j mean_j
+    heavy(r(z + s_j - h/2), 0, r(z + s_j + h/2), 0)``, each strain's singular part ``h (level - r)^phi``."""
+    out: dict[float, float] = {}
+    for weight, shift in mean:
+        for (h, _), o in zip(laws, (shift - spacing / 2, shift + spacing / 2)):
+            out[o] = out.get(o, 0.0) + weight * h
+    return out
 
 
 RESPONSE_RTOL = 1e-13  # DOP853's tolerance for the exact linear response (its tails reach ~1e-12 of the forcing)

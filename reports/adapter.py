@@ -343,8 +343,10 @@ class Chain(ABC):
         at ``cfg`` (at speed ``c``, default ``c_eps``): where the core continued off the real axis opens
         the light contacts (numerics.turning_points), the one whose Stokes jump is largest with its
         singulant ``chi0`` to the centre, the inner problem's Lambda (derive.inner.TurningPointInner),
-        the continuation's error there, and the tail the turning points switch on at ``cfg.eta`` on that
-        core (``asymptotic_amplitude``); with ``check``, the same core's linear response integrated
+        the continuation's error there, every singular point found (``singular_points``: location,
+        ``chi0``, Lambda, beta; the turning points and the forcing's branch points, where a heavy
+        contact opens) and the tail they switch on at ``cfg.eta`` on that core
+        (``asymptotic_amplitude``); with ``check``, the same core's linear response integrated
         exactly (``linear_response``, DOP853). None where the chain's light equations are eliminated."""
         consts = numeric.turning_point_constants(self.name)
         ls = self.light_system(cfg.delta, cfg.eta, cfg.alpha)
@@ -358,14 +360,17 @@ class Chain(ABC):
                                              loaded, consts)
         if not points:
             return None
-        tp, eta = next(p for p in points if p.location.real >= 0), math.sqrt(ls.mass)
+        tp = next(p for p in points if p.location.real >= 0 and p.beta == consts.turning.beta)
+        eta = math.sqrt(ls.mass)
         k_inf = float(stiffness(np.zeros(1))[0])
         out = {"loaded_speed": loaded, "location": tp.location, "chi0": tp.chi0, "Lambda": tp.Lambda,
                "forcing": tp.forcing, "stokes_crossing": tp.stokes_crossing,
-               "continuation_error": tp.continuation_error, "beta": consts.beta, "universal": consts.universal,
-               "universal_error": abs(consts.universal - consts.extrapolated) + consts.error_estimate,
-               "zero_spacing": math.pi / abs(tp.chi0.imag), "others": [p.location for p in points[2:]],
-               "eta": eta, "asymptotic_amplitude": turning.far_field(points, eta, loaded, k_inf, consts.beta)}
+               "continuation_error": tp.continuation_error, "beta": tp.beta, "universal": consts.turning.universal,
+               "universal_error": abs(consts.turning.universal - consts.turning.extrapolated)
+               + consts.turning.error_estimate,
+               "zero_spacing": math.pi / abs(tp.chi0.imag), "singular_points": [(p.location, p.chi0, p.Lambda, p.beta)
+                                                                     for p in points],
+               "eta": eta, "asymptotic_amplitude": turning.far_field(points, eta, loaded, k_inf)}
         if check:
             cont = turning.Continuation.of(x, cores["exact"])
             forcing = lambda z: turning.light_forcing(ls.heavy, ls.mean, ls.spacing, cont, z)

@@ -56,8 +56,8 @@ def test_level_crossings_of_the_model_core():
     assert roots == pytest.approx(expected, abs=1e-10)
 
 
-def _asymptotic_zeros(points, inner, inv_eta):
-    vals = np.array([T.far_field(points, 1 / v, 1.0, 3 * math.sqrt(DELTA), inner.beta) for v in inv_eta])
+def _asymptotic_zeros(points, inv_eta):
+    vals = np.array([T.far_field(points, 1 / v, 1.0, 3 * math.sqrt(DELTA)) for v in inv_eta])
     return [v for v, a, b in zip(inv_eta, vals, vals[1:]) if a * b < 0]
 
 
@@ -71,18 +71,47 @@ def test_model_stokes_jump_converges_to_the_exact_linear_response(inner):
     with np.errstate(all="ignore"):
         roots = T.level_crossings(model_strain, lambda z: -2 * np.asarray(z) / S2 * model_strain(z), 2 * DELTA,
                                   (0.0, 6.0, 0.01, 6.0))
-    points = [T.turning_point(w, model_stiffness, complex(model_forcing(w)), 1.0, inner)
+    points = [T.turning_point(w, model_stiffness, model_forcing, 1.0, inner.turning)
               for z in roots for w in (z, -z.conjugate())]
-    zeros = _asymptotic_zeros(points, inner, np.arange(2.0, 4.6, 0.005))
+    zeros = _asymptotic_zeros(points, np.arange(2.0, 4.6, 0.005))
     assert len(zeros) == 6  # spacing pi / |Im chi0| = 0.42 in 1/eta
     response = lambda inv: T.linear_response(model_stiffness, model_forcing, inv**-2, 1.0, 30.0).cos_part
     mids = [(a + b) / 2 for a, b in zip(zeros, zeros[1:])]
-    ratio = [T.far_field(points, 1 / m, 1.0, 3 * math.sqrt(DELTA), inner.beta) / response(m) for m in mids]
+    ratio = [T.far_field(points, 1 / m, 1.0, 3 * math.sqrt(DELTA)) / response(m) for m in mids]
     fit = np.polyfit(1 / np.array(mids), ratio, 1)
     assert fit[1] == pytest.approx(1.0, abs=0.02)
     assert np.max(np.abs(np.polyval(fit, 1 / np.array(mids)) - ratio)) < 0.005
     for z in zeros[:2]:
         assert response(z - 0.03) * response(z + 0.03) < 0
+
+
+B = 1.0  # the model forcing's branch points at +-i B
+
+
+def branch_forcing(z):
+    """Odd, like c^2 V_0'', with branch points (z^2 + B^2)^(3/2) at +-i B: phi = 3/2, as where a heavy
+    contact opens (the diatomic's laws)."""
+    z = np.asarray(z, complex)
+    return z * np.power(z**2 + B**2, 1.5) * np.exp(-z**2 / S2)
+
+
+def test_model_forcing_branch_point_against_the_exact_linear_response(inner):
+    """A constant stiffness K and the forcing's branch point at i B: the jump it switches on over the
+    exact response (DOP853) is 1 + a (phi + 1) eta / chi' + O(eta^2) (the Laplace integral of zeta^phi
+    (1 + a zeta) e^(-chi' zeta / eta), a the log-derivative of the forcing's regular factor at i B):
+    within 3 eta^2 at eta 0.3 to 0.12 (measured at most 2.1 eta^2; ratio 0.49 to 0.77, the first
+    correction -2.17 eta), so U = 3 / (4 sqrt(pi)) and beta = -7/2 are right at leading order."""
+    K0 = 3 * math.sqrt(DELTA)
+    stiffness = lambda z: np.full(np.shape(z), K0, complex)
+    point = T.turning_point(1j * B, stiffness, branch_forcing, 1.0, inner.branch)
+    assert point.chi0 == pytest.approx(math.sqrt(K0) * B)  # int_(iB)^0 i sqrt(K) dxi
+    z0, phi = 1j * B, 1.5
+    a = 1 / z0 - 2 * z0 / S2 + phi / (2 * z0)  # d/dz log(z (z + iB)^phi e^(-z^2/S2)) at iB
+    first = a * (phi + 1) / (1j * math.sqrt(K0))
+    for eta in (0.3, 0.2, 0.15, 0.12):
+        ratio = T.far_field([point], eta, 1.0, K0) / T.linear_response(stiffness, branch_forcing, eta**2, 1.0,
+                                                                         30.0).cos_part
+        assert abs(ratio - (1 + first.real * eta)) < 3 * eta**2
 
 
 @pytest.fixture(scope="module")
@@ -96,8 +125,9 @@ def test_exact_core_turning_point(diatomic_tp):
     point within the continuation's reach (its error there under 1e-3 of the level 2 delta), at the same
     place from the long-double and the double core (within 1e-3: that error over |r'(xi_*)| ~ 10); and the asymptotic tail it
     switches on has the sign of the same core's exact linear response (DOP853) and its size within a
-    factor 1.5 (measured 0.79: the forcing's own branch points at xi_* +- 2, where the heavy neighbours'
-    contacts open, lie at nearly the same Re chi (4.62 against 4.59) and are not in the asymptotics)."""
+    factor 1.5 (measured 0.78, the size of an O(eta) next order at eta = 0.2: 0.63 on the model branch
+    point above). The forcing's own branch points, at xi_* +- 2 where a heavy neighbour's contact
+    opens, are in the sum with beta = -7/2."""
     ch, cfg = diatomic_tp
     out = ch.turning_points(cfg, check=True)
     assert out["continuation_error"] < 1e-3 * 10.0
@@ -109,3 +139,5 @@ def test_exact_core_turning_point(diatomic_tp):
     assert out["asymptotic_amplitude"] * out["linear_response"] > 0
     assert 1 / 1.5 < out["ratio"] < 1.5
     assert abs(out["linear_response_sin"]) < 1e-3 * abs(out["linear_response"])  # the wave's symmetry
+    branch = sorted((z for z, _, _, beta in out["singular_points"] if beta == -3.5 and z.real > 0), key=abs)
+    assert branch == pytest.approx([out["location"] - 2, out["location"] + 2])

@@ -419,10 +419,11 @@ TURNING_CAPTION = (
     "(the inner problem, derive.inner; $U$ closed and, from the recurrence alone, Richardson-extrapolated: "
     "difference in the last column), not at the KdV core's poles. $\\chi_0$: the singulant from $\\xi_*$ to "
     "the centre; its imaginary part sets the zeros' spacing $\\pi/|\\mathrm{Im}\\,\\chi_0|$ in $1/\\eta$. "
-    "Last columns: the tail the turning points switch on at $\\eta$ on this core, over the same core's linear "
-    "response integrated by DOP853. On an entire model core that ratio tends to 1 as $1 - C\\eta$ (tests); "
-    "here the forcing $c^2 V_0''$ has branch points of its own at $\\xi_* \\pm 2$ (the heavy neighbours' "
-    "contacts open there) at nearly the same $\\mathrm{Re}\\,\\chi$, which the asymptotics leave out.")
+    "Last columns: the tail the turning points and the forcing's branch points at $\\xi_* \\pm 2$ (where a heavy "
+    "neighbour's contact opens; their own inner problem, derive.inner) switch on at $\\eta$ on this core, over "
+    "the same core's linear response integrated by DOP853. On an entire model core that ratio tends to 1 as "
+    "$1 - C\\eta$ and on a model branch point of the forcing as $1 + a(\\phi + 1)\\eta/\\chi'$ (tests); here "
+    "its distance from 1 is of that size (the next order is not computed).")
 
 
 def turning_point_table(configs: list) -> str:
