@@ -232,13 +232,15 @@ def _antiresonance_search(quick: bool) -> Search[list[dict]]:
 def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
     grid = _diatomic_params(quick)[0]
     lo, hi, _ = grid["eta"]
-    rows, found_by_eps, exact_offsets = [], {}, []
+    rows, found_by_eps, exact_offsets, beyond = [], {}, [], 0
     for e, found in zip(grid["eps"], results):
         pred = DIATOMIC.predicted_antiresonances(ANTI_DELTA, e, lo, hi)
         found_by_eps[e] = [r["eta"] for r in found["roots"]]
         exact = [(antiresonance.exact_core_zero(DIATOMIC, ANTI_DELTA, e, r["eta"]),
                   antiresonance.solver_zero_near(DIATOMIC, ANTI_DELTA, e, r["eta"])) for r in found["roots"]]
-        exact_offsets += [abs(z["eta"] - sol["eta"]) for z, sol in exact if z["eta"] is not None and sol["eta"] is not None]
+        both = [(z, sol) for z, sol in exact if z["eta"] is not None and sol["eta"] is not None]
+        exact_offsets += [abs(z["eta"] - sol["eta"]) for z, sol in both]
+        beyond += sum(abs(z["eta"] - sol["eta"]) > z["uncertainty"] + sol["uncertainty"] for z, sol in both)
         rows.append([f"${e}$", _etas(pred["derived"]), _etas(pred["paper_e_ortho0"]),
                      "; ".join(_root(r) for r in found["roots"]) or "none found",
                      "; ".join(_solver_root(r) for r in found["roots"]) or "--",
@@ -265,7 +267,11 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
                 "Brent-refined, $\\pm$ its truncation error over the slope, and in brackets the solver's zero at "
                 "nominal speed found the same way (its floor over the slope within $10^{-4}$); "
                 f"{sum(o <= 0.002 for o in exact_offsets)} of {len(exact_offsets)} within 0.002 of the solver's "
-                f"(offsets {spread(exact_offsets)}).")
+                f"(offsets {spread(exact_offsets)})" + (
+                    f"; {beyond} of {len(exact_offsets)} miss by more than the two zeros' uncertainties together: "
+                    "there what the prediction leaves out, not the outer expansion's truncation, sets the miss (the "
+                    "light particles are driven by the heavy particles' outer motion alone, without the heavy "
+                    "particles' own oscillation in the tail)." if beyond else "."))
     return Output("\\section{Anti-resonances}\n" + latex.table(
         [r"$\epsilon$", "derived", "paper's e:ortho0", "measured", "solver", "exact core"], rows, cap),
         facts={"roots": {str(e): v for e, v in found_by_eps.items()}, "solver_offsets": offsets,
