@@ -68,11 +68,14 @@ class Corrections:
     (where the chain has one), else the eta = 0 core; ``loaded_speed``: the eta = 0 core at the speed of the eta = 0 wave
     as wide as the finite-eta one (``Problem.loaded_speed``), else at the wave's own speed;
     ``matched_wavenumber``: the transform at the resonance ``det L(q) = 0``, else at the formula's
-    wavenumber (the residue's other factors stay at the resonance)."""
+    wavenumber (the residue's other factors stay at the resonance); ``recoil``: where the light
+    particles are kept (a LightSystem), the heavy particles' recoil in their local wavenumber
+    (:func:`recoil_terms`), else the light stiffness alone."""
 
     outer: bool = True
     loaded_speed: bool = True
     matched_wavenumber: bool = True
+    recoil: bool = True
 
 
 @dataclass(frozen=True)
@@ -392,34 +395,102 @@ LIGHT_ENOUGH = 1e-3
 LIGHT_RESOLUTION = 16  # samples a local wavelength in the response integral (trapezoid: spectrally accurate)
 
 
-def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, speed: float, q: float) -> float:
+def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, speed: float, q: float,
+               recoil: bool = False) -> float:
     """The light offset's far-field amplitude (signed) that the outer expansion's heavy motion drives in
     the light particles' linear response, by variation of parameters on the Liouville-Green (WKB)
     solutions ``k^(-1/2) exp(i int k)`` of ``w'' + k^2 w = -V_0''``:
 
-        A = k_inf^(-1/2) int (-V_0'') k^(-1/2) sin(int_0^x k) dx,    k = q sqrt(K / K_inf),
+        A = k_inf^(-1/2) int (-V_0'') Im(k^(-1/2) exp(i int_0^x k)) dx,
+        k = q sqrt((K - mass G) / (K_inf - mass G_inf)),
 
     ``K = -d light / d w`` the local stiffness (``sqrt(K / mass) / c`` is the singulant's derivative,
-    e:chisquare), ``q`` the resonance the far field is matched to (``K_inf`` its far-field value). The
-    integral is exponentially small (the exponent is the singulant, e:chiint: both singularities of
+    e:chisquare), ``q`` the resonance the far field is matched to (``K_inf`` its far-field value) and,
+    with ``recoil``, ``G`` the heavy particles' recoil (:func:`recoil_terms`, on the phase
+    ``q sqrt(K / K_inf)``; ``G_inf`` on the rest state at ``q``), else 0. ``G`` is complex (its
+    imaginary part odd in ``x`` on the symmetric wave), ``k`` with it: ``Im(k^(-1/2) exp(i int k))``
+    is the real solution ``(w_+ - w_-) / 2i`` (``w_- = conj(w_+)`` on the real axis). The integral is
+    exponentially small (the exponent is the singulant, e:chiint: both singularities of
     e:4singularities at once, with their interference); the trapezoid rule on a grid resolving the
     local wavelength is spectrally accurate for the decaying, analytic integrand."""
+    from scipy.integrate import cumulative_simpson
+
     op = Spectral(grid)
     mean = heavy_accelerations(ls, op, r, w)[1] / speed**2
     K = -ls.dlight(r, w)
     K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
+    G, G_inf = (_recoil(ls, op, r, w, q * np.sqrt(K / K_inf), q) if recoil
+                else (np.zeros_like(K), 0.0))
     fine = max(1, int(math.ceil(LIGHT_RESOLUTION * q * math.sqrt(float(np.max(K)) / K_inf) * grid.h / (2 * math.pi))))
-    x, (K, mean) = _refined(grid, (K, mean), fine)
-    k = q * np.sqrt(K / K_inf)
-    from scipy.integrate import cumulative_simpson
-
+    x, (K, mean, G_re, G_im) = _refined(grid, (K, mean, G.real, G.imag), fine)
+    k = q * np.sqrt((K - ls.mass * (G_re + 1j * G_im)) / (K_inf - ls.mass * G_inf))
     h = float(x[1] - x[0])
     phase = cumulative_simpson(k, dx=h, initial=0.0)
-    phase -= np.interp(0.0, x, phase)
-    tail = float(np.sum(-mean * np.sin(phase) / np.sqrt(k)) * h / math.sqrt(q))
+    phase -= np.interp(0.0, x, phase.real) + 1j * np.interp(0.0, x, phase.imag)
+    tail = float(np.sum(-mean * np.imag(np.exp(1j * phase) / np.sqrt(k))) * h / math.sqrt(q))
     if not math.isfinite(tail):
         raise tw.SolverError("the light response is not finite (a contact opens on the outer expansion's core)")
     return tail
+
+
+class _Uniform:
+    """Shifts on a uniform state (the rest state): the identity."""
+
+    def shift(self, f: np.ndarray, d: float) -> np.ndarray:
+        return f
+
+
+def recoil_terms(ls: LightSystem, op: Spectral | _Uniform, r: np.ndarray,
+                 w: np.ndarray) -> list[tuple[np.ndarray, float]]:
+    """The heavy particles' recoil on the light particles' oscillation ``dw ~ exp(i theta)`` about the
+    outer state ``(r, w)``, as terms ``(g, s)`` of ``G[dw](x) = sum g(x) dw(x + s)``. Linearised, the
+    lattice equations (e:diatomic1-e:diatomic2, as LightSystem writes them) are
+
+        mass c^2 (dV_0'' + dw'') = L_r dr - K dw,
+        c^2 dU''(x + h/2) = H_w0(x) dw(x) + H_w1(x) dw(x + h) + O(dr),
+
+    (``L_r`` the light force's partial in the strain, ``H_w0``, ``H_w1`` the heavy accelerations' in
+    the light offsets at ``x`` and ``x + h``; the strain terms are ``mass`` smaller). As ``theta' ~
+    sqrt(K / mass) / c``, the heavy response is ``dU(y) = -mass sum H dw(z) / K(z)`` over the light
+    sites ``z`` that drive it, so ``mass c^2 dw'' + K dw = mass G[dw]`` with, from ``dV_0 = sum_j
+    mean_j dU(x + s_j)`` and ``dr(x) = dU(x + h/2) - dU(x - h/2)``,
+
+        G[dw](x) = -sum_j mean_j (H_w0 dw + H_w1 dw(. + h))(x + s_j - h/2)
+                   - L_r(x) (H_w0 dw / K + H_w1 dw(. + h) / K(. + h))(x)
+                   + L_r(x) (H_w0 dw / K + H_w1 dw(. + h) / K(. + h))(x - h).
+
+    On the rest state with ``theta = q x`` this is the optical branch's dispersion relation to
+    O(mass^2) (tests); ``L_r`` vanishes with ``w`` for a light particle between two equal contacts."""
+    h = ls.spacing
+    _, Hw0, _, Hw1 = partials(ls.heavy, r, w, op.shift(r, h), op.shift(w, h))
+    Lr = partials(ls.light, r, w)[0]
+    K = -ls.dlight(r, w)
+    terms = [(-weight * op.shift(H, s - h / 2), s - h / 2 + lag)
+             for weight, s in ls.mean for H, lag in ((Hw0, 0.0), (Hw1, h))]
+    terms += [(-Lr * Hw0 / K, 0.0), (-Lr * Hw1 / op.shift(K, h), h),
+              (Lr * op.shift(Hw0 / K, -h), -h), (Lr * op.shift(Hw1, -h) / K, 0.0)]
+    return terms
+
+
+def _recoil(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray, k: np.ndarray,
+            q: float) -> tuple[np.ndarray, float]:
+    """``G_eff(x) = sum g(x) exp(i (theta(x + s) - theta(x)))`` of :func:`recoil_terms` for ``theta' = k``
+    (periodic, its phase differences spectral), and its rest-state value at ``theta = q x``."""
+    mean_k = float(np.mean(k))
+    kappa = op.kappa
+    F = np.fft.rfft(k - mean_k)
+    F[1:] /= 1j * kappa[1:]
+    F[0] = 0.0
+    P = np.fft.irfft(F, n=op.N)  # theta - mean_k x, periodic
+    G = sum(g * np.exp(1j * (mean_k * s + op.shift(P, s) - P)) for g, s in recoil_terms(ls, op, r, w))
+    return G, rest_recoil(ls, q)
+
+
+def rest_recoil(ls: LightSystem, q: float) -> float:
+    """:func:`recoil_terms` on the rest state for ``dw = exp(i q x)``: ``k^2 = (K_inf - mass G) / (mass
+    c^2)`` is then the optical branch near ``q`` (real: the rest state is mirror-symmetric)."""
+    rest = np.zeros(1)
+    return complex(sum(complex(g[0]) * np.exp(1j * q * s) for g, s in recoil_terms(ls, _Uniform(), rest, rest))).real
 
 
 def _refined(grid: tw.Grid, fields: tuple[np.ndarray, ...], factor: int) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -452,6 +523,8 @@ class StokesPredictor:
         self._loaded: float | None = None
         self._cores: dict[float, Core] = {}
         self._outer: dict[tuple, tuple] = {}
+        self._light_core_list: list | None = None
+        self._light_core_source = None
 
     @property
     def loaded_speed(self) -> float:
@@ -474,25 +547,37 @@ class StokesPredictor:
                 for m, core in outer_cores(self.problem, self.outer, start, self.precision))
         return self._outer[pairs]
 
-    def light_truncated(self) -> tuple[float, float, int]:
+    def light_truncated(self, recoil: bool = True) -> tuple[float, float, int]:
         """The light response at its chosen order at the resonance, signed, with its truncation error
-        and the order, whether or not the error is below the tail (a zero's neighbourhood needs both)."""
+        and the order, whether or not the error is below the tail (a zero's neighbourhood needs both);
+        ``recoil`` as in :class:`Corrections`."""
         if self.light is None:
             raise ValueError("the chain's light equations are eliminated exactly: no light response")
         pairs = tuple((q, q) for q in self.resonances)
-        order, values, errors = self._light_truncated(pairs)
+        order, values, errors = self._light_truncated(pairs, recoil)
         return float(values[0].real), float(errors[0]), order
 
-    def _light_truncated(self, pairs: tuple) -> tuple:
+    def _light_truncated(self, pairs: tuple, recoil: bool) -> tuple:
         """The light particles' response on the outer expansion's core at its chosen order, once per
-        transform wavenumbers (one resonance: the optical branch's)."""
-        if pairs not in self._outer:
+        transform wavenumbers and recoil (one resonance: the optical branch's)."""
+        key = (pairs, recoil)
+        if key not in self._outer:
+            self._outer[key] = optimal_truncation(
+                ((m, [complex(light_tail(self.light, g, r, w, self.problem.speed, qt, recoil)) for _, qt in pairs])
+                 for m, r, w, g in self._light_cores()), LIGHT_ENOUGH)
+        return self._outer[key]
+
+    def _light_cores(self):
+        """:func:`light_outer_cores` from the eta = 0 core at the loaded speed, each order solved once
+        however many responses read it (a generator over the orders kept so far, then new ones)."""
+        if self._light_core_list is None:
             grid, start, tol = solver_grid(self.problem, "double")
             first = tw.effective_core(self.problem, self.loaded_speed, grid, start, tol).y[0].astype(float)
-            self._outer[pairs] = optimal_truncation(
-                ((m, [complex(light_tail(self.light, g, r, w, self.problem.speed, qt)) for _, qt in pairs])
-                 for m, r, w, g in light_outer_cores(self.problem, self.light, first)), LIGHT_ENOUGH)
-        return self._outer[pairs]
+            self._light_core_list, self._light_core_source = [], light_outer_cores(self.problem, self.light, first)
+        yield from self._light_core_list
+        for core in self._light_core_source:
+            self._light_core_list.append(core)
+            yield core
 
     def tails(self, corrections: Corrections = Corrections()) -> list[StokesTail]:
         """The tail at every resonance: the residue of the response driven by the core's nonlinear
@@ -502,7 +587,7 @@ class StokesPredictor:
         pairs = tuple((q, q if corrections.matched_wavenumber else float(self.formula_wavenumber))
                       for q in self.resonances)
         if corrections.outer and self.light is not None:
-            order, values, errors = self._light_truncated(pairs)
+            order, values, errors = self._light_truncated(pairs, corrections.recoil)
             if not all(e < abs(v) for e, v in zip(errors, values)):
                 raise tw.SolverError("the outer expansion does not converge: its last orders change the tail by more "
                                      "than the tail (its sign is not determined)")

@@ -31,7 +31,8 @@ from .sweep import MissingExtra
 
 
 # --without's names for the finite-eta corrections of --core exact (numerics.asymptotics.Corrections)
-CORRECTIONS = {"outer": "outer", "loaded-speed": "loaded_speed", "matched-wavenumber": "matched_wavenumber"}
+CORRECTIONS = {"outer": "outer", "loaded-speed": "loaded_speed", "matched-wavenumber": "matched_wavenumber",
+               "recoil": "recoil"}
 
 
 class CliError(Exception):

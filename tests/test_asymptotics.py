@@ -5,6 +5,7 @@ command line."""
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -99,10 +100,10 @@ def test_predict_exact_core_json(capsys):
     assert main([*args, "--core", "exact", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert {"c", "wavenumber", "frequency", "amplitude", "core_speed", "corrections", "tails"} <= out.keys()
-    assert out["corrections"] == {"outer": True, "loaded_speed": None, "matched_wavenumber": True}
+    assert out["corrections"] == {"outer": True, "loaded_speed": None, "matched_wavenumber": True, "recoil": None}
     assert main([*args, "--core", "exact", "--without", "outer", "--without", "loaded-speed", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["corrections"] == {"outer": False, "loaded_speed": False,
-                                                                  "matched_wavenumber": True}
+                                                                  "matched_wavenumber": True, "recoil": None}
 
 
 @pytest.mark.parametrize("extra", [["--without", "loaded-speed"], ["--core", "exact", "--two-sided"],
@@ -231,13 +232,30 @@ def test_light_tail_is_the_driven_oscillators_tail():
 
 def test_diatomic_prediction_and_its_zero_against_the_solver():
     """The diatomic tail on the outer expansion's core, against the nanopteron solver at the nominal
-    speed (delta 5, eps 0.5): at eta 0.2 within 15% (measured 0.86: the Liouville-Green amplitude,
-    README), and its sign changes across the solver's zero at 0.2128 (the solver's, root-found in
-    long double: README)."""
+    speed (delta 5, eps 0.5): at eta 0.2 within 20% (measured 0.82, 0.86 without the recoil: the
+    Liouville-Green amplitude's error, README), and its sign changes across the solver's zeros at
+    0.1882 and 0.2128 (root-found in long double: README) within 0.002 of them (measured 0.1877 and
+    0.2117; without the recoil the lower one is at 0.1856, outside)."""
     speed = DIA.speed(5.0, 0.5)
     solved = DIA.nanopteron(5.0, 0.2, speed)["raw_amplitude_v"]
     predicted = DIA.predict_exact(DIA.config(5.0, 0.5, 0.2))
-    assert predicted["corrections"]["outer"] and predicted["outer_order"] >= 2
-    assert predicted["amplitude"] == pytest.approx(solved, rel=0.15)
-    signs = [np.sign(DIA.stokes_predictor(DIA.config(5.0, 0.5, e), speed).tails()[0].phasor.real) for e in (0.210, 0.2145)]
-    assert signs[0] == -signs[1]
+    assert predicted["corrections"]["outer"] and predicted["outer_order"] >= 2 and predicted["corrections"]["recoil"]
+    assert predicted["amplitude"] == pytest.approx(solved, rel=0.2)
+    for zero in (0.18815, 0.21277):
+        signs = [np.sign(DIA.stokes_predictor(DIA.config(5.0, 0.5, e), speed).tails()[0].phasor.real)
+                 for e in (zero - 0.002, zero + 0.002)]
+        assert signs[0] == -signs[1]
+
+
+def test_recoil_on_the_rest_state_is_the_optical_branch():
+    """The recoil's local wavenumber on the rest state, sqrt((K_inf - mass G) / mass) / c, against the
+    resonance of the travelling-wave system's symbol (det L(q) = 0, numerics.nanopteron): within a tenth
+    of the light stiffness alone's miss (measured 0.056 at eta 0.2, 0.003 at 0.3: the O(mass^2) left)."""
+    speed = DIA.speed(5.0, 0.5)
+    for eta in (0.2, 0.3):
+        cfg = DIA.config(5.0, 0.5, eta)
+        ls, q = DIA.light_system(5.0, eta), DIA.stokes_predictor(cfg, speed).resonances[0]
+        K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
+        alone = math.sqrt(K_inf / ls.mass) / speed
+        recoil = math.sqrt((K_inf - ls.mass * asymptotics.rest_recoil(ls, q)) / ls.mass) / speed
+        assert abs(recoil - q) < 0.1 * abs(alone - q)
