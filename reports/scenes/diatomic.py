@@ -270,8 +270,8 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
                 f"(offsets {spread(exact_offsets)})" + (
                     f"; {beyond} of {len(exact_offsets)} miss by more than the two zeros' uncertainties together: "
                     "there what the prediction leaves out, not the outer expansion's truncation, sets the miss (the "
-                    "light particles are driven by the heavy particles' outer motion alone, without the heavy "
-                    "particles' own oscillation in the tail)." if beyond else "."))
+                    "heavy particles' recoil enters the light particles' local wavenumber at its leading order in "
+                    "$\\eta^2$; its next order, and the Liouville-Green amplitude's, are not computed)." if beyond else "."))
     return Output("\\section{Anti-resonances}\n" + latex.table(
         [r"$\epsilon$", "derived", "paper's e:ortho0", "measured", "solver", "exact core"], rows, cap),
         facts={"roots": {str(e): v for e, v in found_by_eps.items()}, "solver_offsets": offsets,
