@@ -406,8 +406,8 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
 
     ``K = -d light / d w`` the local stiffness (``sqrt(K / mass) / c`` is the singulant's derivative,
     e:chisquare), ``q`` the resonance the far field is matched to (``K_inf`` its far-field value) and,
-    with ``recoil``, ``G`` the heavy particles' recoil (:func:`recoil_terms`, on the phase
-    ``q sqrt(K / K_inf)``; ``G_inf`` on the rest state at ``q``), else 0. ``G`` is complex (its
+    with ``recoil``, ``G`` the heavy particles' recoil (:func:`recoil_terms` on the phase of ``k``
+    itself, :func:`_recoil`; ``G_inf`` on the rest state at ``q``), else 0. ``G`` is complex (its
     imaginary part odd in ``x`` on the symmetric wave), ``k`` with it: ``Im(k^(-1/2) exp(i int k))``
     is the real solution ``(w_+ - w_-) / 2i`` (``w_- = conj(w_+)`` on the real axis). The integral is
     exponentially small (the exponent is the singulant, e:chiint: both singularities of
@@ -419,8 +419,7 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
     mean = heavy_accelerations(ls, op, r, w)[1] / speed**2
     K = -ls.dlight(r, w)
     K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
-    G, G_inf = (_recoil(ls, op, r, w, q * np.sqrt(K / K_inf), q) if recoil
-                else (np.zeros_like(K), 0.0))
+    G, G_inf = _recoil(ls, op, r, w, K, q) if recoil else (np.zeros_like(K), 0.0)
     fine = max(1, int(math.ceil(LIGHT_RESOLUTION * q * math.sqrt(float(np.max(K)) / K_inf) * grid.h / (2 * math.pi))))
     x, (K, mean, G_re, G_im) = _refined(grid, (K, mean, G.real, G.imag), fine)
     k = q * np.sqrt((K - ls.mass * (G_re + 1j * G_im)) / (K_inf - ls.mass * G_inf))
@@ -472,18 +471,38 @@ def recoil_terms(ls: LightSystem, op: Spectral | _Uniform, r: np.ndarray,
     return terms
 
 
-def _recoil(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray, k: np.ndarray,
+# the recoil's local wavenumber is iterated to this relative change (it contracts by 0.1 to 0.15 a step at
+# eta 0.2 to 0.4: 11 to 14 steps)
+RECOIL_TOL = 1e-12
+RECOIL_ITERATIONS = 30
+
+
+def _recoil(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray, K: np.ndarray,
             q: float) -> tuple[np.ndarray, float]:
-    """``G_eff(x) = sum g(x) exp(i (theta(x + s) - theta(x)))`` of :func:`recoil_terms` for ``theta' = k``
-    (periodic, its phase differences spectral), and its rest-state value at ``theta = q x``."""
-    mean_k = float(np.mean(k))
-    kappa = op.kappa
-    F = np.fft.rfft(k - mean_k)
-    F[1:] /= 1j * kappa[1:]
+    """The recoil ``G`` on its own phase: ``G(x) = sum g(x) exp(i (theta(x + s) - theta(x)))`` of
+    :func:`recoil_terms` for ``theta' = k = q sqrt((K - mass G) / (K_inf - mass G_inf))``, iterated
+    from the light stiffness alone's ``k`` (``G = 0``) to a fixed point; and ``G_inf``, its
+    rest-state value at ``theta = q x``. ``k`` is complex where ``G`` is; its phase differences are
+    spectral (periodic), real and imaginary parts alike."""
+    K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
+    G_inf, terms = rest_recoil(ls, q), recoil_terms(ls, op, r, w)
+    k = q * np.sqrt(K / K_inf).astype(complex)
+    for _ in range(RECOIL_ITERATIONS):
+        mean_k = complex(np.mean(k))
+        P = _antiderivative(op, (k - mean_k).real) + 1j * _antiderivative(op, (k - mean_k).imag)
+        G = sum(g * np.exp(1j * (mean_k * s + op.shift(P.real, s) + 1j * op.shift(P.imag, s) - P)) for g, s in terms)
+        k, previous = q * np.sqrt((K - ls.mass * G) / (K_inf - ls.mass * G_inf)), k
+        if np.max(np.abs(k - previous)) < RECOIL_TOL * q:
+            return G, G_inf
+    raise tw.SolverError("the recoil's local wavenumber does not settle (its fixed-point iteration does not contract)")
+
+
+def _antiderivative(op: Spectral, f: np.ndarray) -> np.ndarray:
+    """The periodic antiderivative of a zero-mean real ``f`` (spectral), zero-mean."""
+    F = np.fft.rfft(f)
+    F[1:] /= 1j * op.kappa[1:]
     F[0] = 0.0
-    P = np.fft.irfft(F, n=op.N)  # theta - mean_k x, periodic
-    G = sum(g * np.exp(1j * (mean_k * s + op.shift(P, s) - P)) for g, s in recoil_terms(ls, op, r, w))
-    return G, rest_recoil(ls, q)
+    return np.fft.irfft(F, n=op.N)
 
 
 def rest_recoil(ls: LightSystem, q: float) -> float:

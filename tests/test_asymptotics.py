@@ -234,14 +234,14 @@ def test_diatomic_prediction_and_its_zero_against_the_solver():
     """The diatomic tail on the outer expansion's core, against the nanopteron solver at the nominal
     speed (delta 5, eps 0.5): at eta 0.2 within 20% (measured 0.82, 0.86 without the recoil: the
     Liouville-Green amplitude's error, README), and its sign changes across the solver's zeros at
-    0.1882 and 0.2128 (root-found in long double: README) within 0.002 of them (measured 0.1877 and
-    0.2117; without the recoil the lower one is at 0.1856, outside)."""
+    0.1882, 0.2128 and 0.3151 (root-found in long double: README) within 0.002 of them (measured
+    0.1878, 0.2118 and 0.3137; without the recoil 0.1856 and 0.3172, outside)."""
     speed = DIA.speed(5.0, 0.5)
     solved = DIA.nanopteron(5.0, 0.2, speed)["raw_amplitude_v"]
     predicted = DIA.predict_exact(DIA.config(5.0, 0.5, 0.2))
     assert predicted["corrections"]["outer"] and predicted["outer_order"] >= 2 and predicted["corrections"]["recoil"]
     assert predicted["amplitude"] == pytest.approx(solved, rel=0.2)
-    for zero in (0.18815, 0.21277):
+    for zero in (0.18815, 0.21277, 0.31505):
         signs = [np.sign(DIA.stokes_predictor(DIA.config(5.0, 0.5, e), speed).tails()[0].phasor.real)
                  for e in (zero - 0.002, zero + 0.002)]
         assert signs[0] == -signs[1]
@@ -250,7 +250,7 @@ def test_diatomic_prediction_and_its_zero_against_the_solver():
 def test_recoil_on_the_rest_state_is_the_optical_branch():
     """The recoil's local wavenumber on the rest state, sqrt((K_inf - mass G) / mass) / c, against the
     resonance of the travelling-wave system's symbol (det L(q) = 0, numerics.nanopteron): within a tenth
-    of the light stiffness alone's miss (measured 0.056 at eta 0.2, 0.003 at 0.3: the O(mass^2) left)."""
+    of the light stiffness alone's miss (measured 0.040 at eta 0.2, 0.003 at 0.3: the O(mass^2) left)."""
     speed = DIA.speed(5.0, 0.5)
     for eta in (0.2, 0.3):
         cfg = DIA.config(5.0, 0.5, eta)
