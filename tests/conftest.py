@@ -192,10 +192,12 @@ def measured(cfg: SimulationConfig) -> dict:
 
 
 @pytest.fixture
-def without_light_response(monkeypatch):
+def without_light_response(monkeypatch, tmp_path):
     """The exact-core predictions a measured run carries (``Chain.exact_check``) without the diatomic
     light response (2-20 s a run, README): for tests of the runs and the command line that do not
-    read it; the predictions fall back to the rest-state residue, every key present."""
+    read it; the predictions fall back to the rest-state residue, every key present. The runs are
+    cached in a folder of the test's own, never where a report would read them as the real ones."""
     from nanoptera.reports.adapter import Chain
 
+    monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path / "cache"))
     monkeypatch.setattr(Chain, "light_system", lambda self, *args, **kwargs: None)

@@ -123,7 +123,9 @@ def tiny_work(monkeypatch):
     monkeypatch.setattr(cli, "MAX_CELL_STEPS", TINY_WORK)
 
 
-@settings(max_examples=100, deadline=timedelta(seconds=20), **FUZZ)
+# no deadline: a valid run computes its solver and exact-core checks on a cache of the test's own
+# (without_light_response), up to ~45 s the first time
+@settings(max_examples=100, deadline=None, **FUZZ)
 @given(args=argv("simulate"))
 def test_simulate_fuzz(args, capsys, tiny_work, without_light_response):
     check(args, capsys)
