@@ -33,12 +33,12 @@ light particles' compression-dependent frequency (e:chisquare). There the light 
 (:class:`LightSystem`): the outer expansion is the light offset solved from the light equation with
 its inertia from the previous order (2:govern2) and the heavy strain solved with it by Newton's method
 (:class:`LightCollocation`), and the tail is the light particles' linear response to that heavy motion
-by variation of parameters on Liouville-Green solutions (:func:`light_tail`), whose phase is the
-singulant of e:chiint on the outer core: both singularities of e:4singularities and their
-interference at once. It linearises the light particle about its outer motion, its amplitude is
-Liouville-Green's (0.86 of the solver's tail at delta 5, eps 0.5, eta 0.2, where the exact linear
-or nonlinear light response gives 0.97, README), and the heavy particles' part in the tail enters
-only through the far field's match to the resonance.
+by variation of parameters (:func:`light_tail`) on the solutions of the light equation whose local
+wavenumber holds the heavy particles' recoil (:func:`recoil_terms`), integrated by Numerov's method
+from their Liouville-Green form in the far field, whose phase is the singulant of e:chiint on the
+outer core: both singularities of e:4singularities and their interference at once. It linearises
+the light particle about its outer motion and keeps the recoil at its leading order in eta^2 (README:
+0.92 of the solver's tail at delta 5, eps 0.5, eta 0.2).
 """
 from __future__ import annotations
 
@@ -70,12 +70,15 @@ class Corrections:
     ``matched_wavenumber``: the transform at the resonance ``det L(q) = 0``, else at the formula's
     wavenumber (the residue's other factors stay at the resonance); ``recoil``: where the light
     particles are kept (a LightSystem), the heavy particles' recoil in their local wavenumber
-    (:func:`recoil_terms`), else the light stiffness alone."""
+    (:func:`recoil_terms`), else the light stiffness alone; ``exact_solutions``: there, the light
+    response's homogeneous solutions integrated (:func:`homogeneous_solution`), else their
+    Liouville-Green approximations."""
 
     outer: bool = True
     loaded_speed: bool = True
     matched_wavenumber: bool = True
     recoil: bool = True
+    exact_solutions: bool = True
 
 
 @dataclass(frozen=True)
@@ -396,12 +399,14 @@ LIGHT_RESOLUTION = 16  # samples a local wavelength in the response integral (tr
 
 
 def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, speed: float, q: float,
-               recoil: bool = False) -> float:
+               recoil: bool = False, exact: bool = False) -> float:
     """The light offset's far-field amplitude (signed) that the outer expansion's heavy motion drives in
-    the light particles' linear response, by variation of parameters on the Liouville-Green (WKB)
-    solutions ``k^(-1/2) exp(i int k)`` of ``w'' + k^2 w = -V_0''``:
+    the light particles' linear response, by variation of parameters on the solutions ``u`` of
+    ``w'' + k^2 w = -V_0''``, with ``exact`` the homogeneous equation's (:func:`homogeneous_solution`,
+    matched to ``u = k^(-1/2) exp(i int_0^x k)`` in the far field), else that Liouville-Green (WKB)
+    approximation throughout:
 
-        A = k_inf^(-1/2) int (-V_0'') Im(k^(-1/2) exp(i int_0^x k)) dx,
+        A = k_inf^(-1/2) int (-V_0'') Im(u) dx,
         k = q sqrt((K - mass G) / (K_inf - mass G_inf)),
 
     ``K = -d light / d w`` the local stiffness (``sqrt(K / mass) / c`` is the singulant's derivative,
@@ -412,7 +417,9 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
     is the real solution ``(w_+ - w_-) / 2i`` (``w_- = conj(w_+)`` on the real axis). The integral is
     exponentially small (the exponent is the singulant, e:chiint: both singularities of
     e:4singularities at once, with their interference); the trapezoid rule on a grid resolving the
-    local wavelength is spectrally accurate for the decaying, analytic integrand."""
+    local wavelength is spectrally accurate for the decaying, analytic integrand. Liouville-Green's
+    ``u`` is singular where ``k`` vanishes (the turning points off the real axis, where the tail is
+    born), the exact one is not: it changes the tail by 11% at eta 0.2 (README)."""
     from scipy.integrate import cumulative_simpson
 
     op = Spectral(grid)
@@ -420,16 +427,39 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
     K = -ls.dlight(r, w)
     K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
     G, G_inf = _recoil(ls, op, r, w, K, q) if recoil else (np.zeros_like(K), 0.0)
-    fine = max(1, int(math.ceil(LIGHT_RESOLUTION * q * math.sqrt(float(np.max(K)) / K_inf) * grid.h / (2 * math.pi))))
+    samples = LIGHT_RESOLUTION * (NUMEROV_REFINEMENT if exact else 1)
+    fine = max(1, int(math.ceil(samples * q * math.sqrt(float(np.max(K)) / K_inf) * grid.h / (2 * math.pi))))
     x, (K, mean, G_re, G_im) = _refined(grid, (K, mean, G.real, G.imag), fine)
     k = q * np.sqrt((K - ls.mass * (G_re + 1j * G_im)) / (K_inf - ls.mass * G_inf))
     h = float(x[1] - x[0])
     phase = cumulative_simpson(k, dx=h, initial=0.0)
     phase -= np.interp(0.0, x, phase.real) + 1j * np.interp(0.0, x, phase.imag)
-    tail = float(np.sum(-mean * np.imag(np.exp(1j * phase) / np.sqrt(k))) * h / math.sqrt(q))
+    u = np.exp(1j * phase) / np.sqrt(k)
+    if exact:
+        u = homogeneous_solution(k**2, h, u[-2:])
+    tail = float(np.sum(-mean * u.imag) * h / math.sqrt(q))
     if not math.isfinite(tail):
         raise tw.SolverError("the light response is not finite (a contact opens on the outer expansion's core)")
     return tail
+
+
+NUMEROV_REFINEMENT = 4  # Numerov's grid: 4x the response integral's (64 samples a wavelength: (k h)^4 / 240 ~ 4e-7)
+
+
+def homogeneous_solution(k2: np.ndarray, h: float, end: np.ndarray) -> np.ndarray:
+    """The solution of ``u'' + k^2 u = 0`` on a uniform grid of spacing ``h`` (``k2`` its samples,
+    complex allowed) through its last two samples ``end``, by Numerov's method backwards,
+
+        (1 + h^2 k_{n-1}^2 / 12) u_{n-1} = 2 (1 - 5 h^2 k_n^2 / 12) u_n - (1 + h^2 k_{n+1}^2 / 12) u_{n+1},
+
+    fourth order (its local error is h^6 u^(6) / 240)."""
+    a = (h * h / 12.0) * np.asarray(k2, complex)
+    outer, middle = (1.0 + a).tolist(), (2.0 * (1.0 - 5.0 * a)).tolist()
+    u = [0j] * len(outer)
+    u[-2], u[-1] = complex(end[0]), complex(end[1])
+    for n in range(len(u) - 2, 0, -1):
+        u[n - 1] = (middle[n] * u[n] - outer[n + 1] * u[n + 1]) / outer[n - 1]
+    return np.array(u)
 
 
 class _Uniform:
@@ -543,6 +573,7 @@ class StokesPredictor:
         self._cores: dict[float, Core] = {}
         self._outer: dict[tuple, tuple] = {}
         self._light_core_list: list | None = None
+        self._light_read: dict[tuple, list] = {}
         self._light_core_source = None
 
     @property
@@ -566,25 +597,52 @@ class StokesPredictor:
                 for m, core in outer_cores(self.problem, self.outer, start, self.precision))
         return self._outer[pairs]
 
-    def light_truncated(self, recoil: bool = True) -> tuple[float, float, int]:
+    def light_truncated(self, corrections: Corrections = Corrections()) -> tuple[float, float, int]:
         """The light response at its chosen order at the resonance, signed, with its truncation error
         and the order, whether or not the error is below the tail (a zero's neighbourhood needs both);
-        ``recoil`` as in :class:`Corrections`."""
+        the recoil and the exact solutions as ``corrections`` says."""
         if self.light is None:
             raise ValueError("the chain's light equations are eliminated exactly: no light response")
         pairs = tuple((q, q) for q in self.resonances)
-        order, values, errors = self._light_truncated(pairs, recoil)
+        order, values, errors = self._light_truncated(pairs, corrections)
         return float(values[0].real), float(errors[0]), order
 
-    def _light_truncated(self, pairs: tuple, recoil: bool) -> tuple:
+    def light_orders(self, corrections: Corrections = Corrections()) -> list[tuple[int, float]]:
+        """The light response at the resonance, signed, at every order the outer expansion has
+        (``(order, tail)``, up to ``MAX_ORDER`` or where Newton's method fails), not only those
+        :meth:`light_truncated` reads to choose its own."""
+        if self.light is None:
+            raise ValueError("the chain's light equations are eliminated exactly: no light response")
+        pairs = tuple((q, q) for q in self.resonances)
+        key = (pairs, self._options(corrections))
+        self._light_truncated(pairs, corrections)
+        read = self._light_read[key]
+        read += [self._light_values(key, core) for core in self._light_cores() if core[0] > read[-1][0]]
+        return [(m, float(values[0].real)) for m, values in read]
+
+    @staticmethod
+    def _options(corrections: Corrections) -> tuple[bool, bool]:
+        return corrections.recoil, corrections.exact_solutions
+
+    def _light_truncated(self, pairs: tuple, corrections: Corrections) -> tuple:
         """The light particles' response on the outer expansion's core at its chosen order, once per
-        transform wavenumbers and recoil (one resonance: the optical branch's)."""
-        key = (pairs, recoil)
+        transform wavenumbers, recoil and solutions (one resonance: the optical branch's); the orders
+        read on the way are kept (:meth:`light_orders`)."""
+        key = (pairs, self._options(corrections))
         if key not in self._outer:
-            self._outer[key] = optimal_truncation(
-                ((m, [complex(light_tail(self.light, g, r, w, self.problem.speed, qt, recoil)) for _, qt in pairs])
-                 for m, r, w, g in self._light_cores()), LIGHT_ENOUGH)
+            read = self._light_read[key] = []
+
+            def orders():
+                for core in self._light_cores():
+                    read.append(self._light_values(key, core))
+                    yield read[-1]
+            self._outer[key] = optimal_truncation(orders(), LIGHT_ENOUGH)
         return self._outer[key]
+
+    def _light_values(self, key: tuple, core: tuple) -> tuple[int, list[complex]]:
+        """One order's light response at each transform wavenumber of ``key = (pairs, options)``."""
+        (pairs, options), (m, r, w, g) = key, core
+        return m, [complex(light_tail(self.light, g, r, w, self.problem.speed, qt, *options)) for _, qt in pairs]
 
     def _light_cores(self):
         """:func:`light_outer_cores` from the eta = 0 core at the loaded speed, each order solved once
@@ -606,7 +664,7 @@ class StokesPredictor:
         pairs = tuple((q, q if corrections.matched_wavenumber else float(self.formula_wavenumber))
                       for q in self.resonances)
         if corrections.outer and self.light is not None:
-            order, values, errors = self._light_truncated(pairs, corrections.recoil)
+            order, values, errors = self._light_truncated(pairs, corrections)
             if not all(e < abs(v) for e, v in zip(errors, values)):
                 raise tw.SolverError("the outer expansion does not converge: its last orders change the tail by more "
                                      "than the tail (its sign is not determined)")

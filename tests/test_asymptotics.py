@@ -100,10 +100,12 @@ def test_predict_exact_core_json(capsys):
     assert main([*args, "--core", "exact", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert {"c", "wavenumber", "frequency", "amplitude", "core_speed", "corrections", "tails"} <= out.keys()
-    assert out["corrections"] == {"outer": True, "loaded_speed": None, "matched_wavenumber": True, "recoil": None}
+    assert out["corrections"] == {"outer": True, "loaded_speed": None, "matched_wavenumber": True, "recoil": None,
+                                  "exact_solutions": None}
     assert main([*args, "--core", "exact", "--without", "outer", "--without", "loaded-speed", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["corrections"] == {"outer": False, "loaded_speed": False,
-                                                                  "matched_wavenumber": True, "recoil": None}
+                                                                  "matched_wavenumber": True, "recoil": None,
+                                                                  "exact_solutions": None}
 
 
 @pytest.mark.parametrize("extra", [["--without", "loaded-speed"], ["--core", "exact", "--two-sided"],
@@ -206,10 +208,12 @@ def test_light_offset_order_is_the_power_of_the_mass():
         assert abs(slope - (order + 1)) < 0.1  # the next order's share at these masses: ~5% of the slope
 
 
-def test_light_tail_is_the_driven_oscillators_tail():
+@pytest.mark.parametrize("exact", [False, True])
+def test_light_tail_is_the_driven_oscillators_tail(exact):
     """The light response's integral against the light offset integrated by DOP853 from rest ahead of
     the core to far behind it, where the stiffness does not vary (linear light force): there
-    Liouville-Green solutions are exact, so the two agree to the integrator's accuracy."""
+    Liouville-Green solutions are exact, as are Numerov's to (k h)^4 / 240 ~ 4e-7, so both agree
+    with it to the integrator's accuracy."""
     kappa_s, mass, speed = 4.0, 0.05, 1.5
     q = np.sqrt(kappa_s / mass) / speed
     ls = asymptotics.LightSystem(lambda r, w: -kappa_s * w + 0 * r, lambda r, w: -kappa_s + 0 * r * w,
@@ -219,7 +223,7 @@ def test_light_tail_is_the_driven_oscillators_tail():
     r = -2.0 / np.cosh(0.8 * x) ** 2
     op = asymptotics.Spectral(grid)
     mean = asymptotics.heavy_accelerations(ls, op, r, 0 * r)[1] / speed**2
-    predicted = asymptotics.light_tail(ls, grid, r, 0 * r, speed, q)
+    predicted = asymptotics.light_tail(ls, grid, r, 0 * r, speed, q, exact=exact)
     fine = asymptotics._refined(grid, (mean,), 8)
     g = lambda s: -np.interp(s, fine[0], fine[1][0])
     X = 40.0
@@ -230,17 +234,37 @@ def test_light_tail_is_the_driven_oscillators_tail():
     assert abs(predicted) == pytest.approx(np.hypot(w, dw / q), rel=1e-3)
 
 
+def test_homogeneous_solution_converges_at_fourth_order():
+    """Numerov's method on u'' + k^2 u = 0 with a complex, varying k^2 = q^2 (1 + a sech^2 x), started
+    on two exact samples of DOP853's solution (rtol 1e-13): its error at the far end falls as h^4
+    (slope fit over h = 0.04 ... 0.005: measured 4.000, within 0.1), and at the finest step it is
+    below 1e-6 of the solution (measured 8.8e-8; DOP853's own error is ~1e-12)."""
+    q, a, L = 5.0, 0.3 + 0.1j, 10.0
+    k2 = lambda x: q**2 * (1 + a / np.cosh(x) ** 2)
+    ref = solve_ivp(lambda x, y: [y[1], -k2(x) * y[0]], (L, -L), [1.0 + 0j, 1j * q], method="DOP853",
+                    rtol=1e-13, atol=1e-15, dense_output=True)
+    steps, errors = [0.04, 0.02, 0.01, 0.005], []
+    for h in steps:
+        x = np.linspace(-L, L, int(round(2 * L / h)) + 1)
+        u = asymptotics.homogeneous_solution(k2(x), float(x[1] - x[0]), ref.sol(x[-2:])[0])
+        errors.append(abs(u[0] - ref.sol(-L)[0]) / abs(ref.sol(-L)[0]))
+    slope = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    assert slope == pytest.approx(4.0, abs=0.1)
+    assert errors[-1] < 1e-6
+
+
 def test_diatomic_prediction_and_its_zero_against_the_solver():
     """The diatomic tail on the outer expansion's core, against the nanopteron solver at the nominal
-    speed (delta 5, eps 0.5): at eta 0.2 within 20% (measured 0.82, 0.86 without the recoil: the
-    Liouville-Green amplitude's error, README), and its sign changes across the solver's zeros at
-    0.1882, 0.2128 and 0.3151 (root-found in long double: README) within 0.002 of them (measured
-    0.1878, 0.2118 and 0.3137; without the recoil 0.1856 and 0.3172, outside)."""
+    speed (delta 5, eps 0.5): at eta 0.2 within 15% (measured 0.91; 0.82 with Liouville-Green
+    solutions, README), and its sign changes across the solver's zeros at 0.1882, 0.2128 and 0.3151
+    (root-found in long double: README) within 0.002 of them (measured 0.1882, 0.2123 and 0.3150;
+    without the recoil 0.1856 and 0.3172, outside)."""
     speed = DIA.speed(5.0, 0.5)
     solved = DIA.nanopteron(5.0, 0.2, speed)["raw_amplitude_v"]
     predicted = DIA.predict_exact(DIA.config(5.0, 0.5, 0.2))
-    assert predicted["corrections"]["outer"] and predicted["outer_order"] >= 2 and predicted["corrections"]["recoil"]
-    assert predicted["amplitude"] == pytest.approx(solved, rel=0.2)
+    assert predicted["corrections"]["outer"] and predicted["outer_order"] >= 2
+    assert predicted["corrections"]["recoil"] and predicted["corrections"]["exact_solutions"]
+    assert predicted["amplitude"] == pytest.approx(solved, rel=0.15)
     for zero in (0.18815, 0.21277, 0.31505):
         signs = [np.sign(DIA.stokes_predictor(DIA.config(5.0, 0.5, e), speed).tails()[0].phasor.real)
                  for e in (zero - 0.002, zero + 0.002)]

@@ -331,7 +331,8 @@ EXACT_COLUMNS = {"exact $\\eta = 0$ core at the wave's speed": "exact_eta0_core"
                  "+ mass-loaded speed": "exact_loaded_speed",
                  "+ matched wavenumber": "exact_matched_wavenumber",
                  "+ outer expansion": "exact_outer",
-                 "+ recoil (every correction)": "exact_amplitude_v"}
+                 "+ recoil": "exact_recoil",
+                 "+ exact light solutions (every correction)": "exact_amplitude_v"}
 EXACT_MEASURES = ("solver_raw_amplitude_v", "solver_resolved", "exact_errors", *EXACT_COLUMNS.values())
 
 
@@ -373,9 +374,9 @@ def exact_core_table(groups: list[tuple[str, list[dict]]], formula: Callable[[di
            "as wide as the finite-$\\eta$ one); the residue's transform at the crossing of $\\omega = c q$ with the "
            "optical branch; the core from the outer expansion of the light response in $\\eta^2$, truncated where "
            "its orders stop converging (where the chain has one; else as the row above); the heavy particles' "
-           "recoil in the light particles' local wavenumber (where the light particles are kept; else as the row "
-           "above). A prediction that does "
-           "not exist at a point (the $\\eta = 0$ core at a speed below its sound speed) is left out of its row.")
+           "recoil in the light particles' local wavenumber; their response's solutions integrated (Numerov's "
+           "method) instead of Liouville-Green's (these two where the light particles are kept; else as the row "
+           "above). A prediction that does not exist at a point (the $\\eta = 0$ core at a speed below its sound speed) is left out of its row.")
     return latex.table(["prediction", "/ solver", "median $|\\cdot - 1|$", f"within {100 * PREDICTION_TARGET:g}\\%"],
                        rows, cap, "lrrr")
 
