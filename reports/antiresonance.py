@@ -17,6 +17,7 @@ sweep row carries its error line (``failed``).
 """
 from __future__ import annotations
 
+import hashlib
 from dataclasses import replace
 from pathlib import Path
 from typing import Callable
@@ -223,54 +224,108 @@ EXACT_ZERO_XTOL = 1e-4  # the refined zero to 1e-4 in eta: 20x under the 0.002 i
 
 def zero_near(value: Callable[[float], tuple[float, float] | None], near: float) -> dict:
     """The zero of ``value(eta) -> (signed tail, its error)`` (None where there is none; a tail of 0:
-    under its floor) nearest ``near``: its sign sampled at ``EXACT_ZERO_POINTS`` across ``near +-
-    EXACT_ZERO_REACH``, the sign change nearest ``near`` refined by Brent's method (which stops where
-    the tail is under its floor). ``{"eta", "uncertainty", "error"}``: the
-    uncertainty is the error at the zero over the tail's slope there (at least the tolerance); eta
-    None with the reason where there is no sign change."""
-    from scipy.optimize import brentq
+    under its floor) nearest ``near``: the sign change nearest ``near`` (:func:`_bracket_near`)
+    refined by Brent's method (which stops where the tail is under its floor). ``{"eta",
+    "uncertainty", "error"}``: the uncertainty is the error at the zero over the tail's slope there
+    (at least the tolerance); eta None with the reason where there is no sign change."""
+    bracket = _bracket_near(value, near)
+    if isinstance(bracket, str):
+        return {"eta": None, "uncertainty": None, "error": bracket}
+    a, b, va, vb = bracket
+    root = _brent(lambda h: (value(h) or (float("nan"), 0.0))[0], a, b)
+    if isinstance(root, str):
+        return {"eta": None, "uncertainty": None, "error": root}
+    error = (value(root) or (0.0, 0.0))[1]
+    return {"eta": root, "uncertainty": max(error * (b - a) / abs(vb - va), EXACT_ZERO_XTOL), "error": None}
 
+
+def held_order_zero_near(orders: Callable[[float], list[tuple[int, float]] | None], near: float) -> dict:
+    """The zero nearest ``near`` of a truncated series in ``eta`` (``orders(eta)``: its ``(order,
+    value)`` at every order there is, None where there are none), at one order held through it: the
+    optimal truncation's order (:func:`~nanoptera.numerics.asymptotics.optimal_truncation`) at the
+    ``EXACT_ZERO_POINTS`` samples across ``near +- EXACT_ZERO_REACH``, their median (the lower); the
+    zero is that order's (:func:`zero_near`), its uncertainty the distance to the order before's (the
+    reach where that has none). Near a zero the value is small and the pointwise choice jumps (the
+    difference of two orders vanishes where both cross zero), so the order is taken over the reach,
+    where the value is mostly not small, and held."""
+    from statistics import median_low
+
+    from nanoptera.numerics.asymptotics import LIGHT_ENOUGH, optimal_truncation
+
+    def at(m: int) -> Callable[[float], tuple[float, float] | None]:
+        def value(h: float) -> tuple[float, float] | None:
+            v = dict(orders(h) or ()).get(m)
+            return None if v is None else (v, 0.0)
+        return value
+
+    etas = near + EXACT_ZERO_REACH * np.linspace(-1.0, 1.0, EXACT_ZERO_POINTS)
+    read = [r for r in map(orders, map(float, etas)) if r is not None and len(r) >= 2]
+    if not read:
+        return {"eta": None, "uncertainty": None, "error": f"no outer expansion within {EXACT_ZERO_REACH}"}
+    order = median_low([optimal_truncation(((m, [v]) for m, v in r), LIGHT_ENOUGH)[0] for r in read])
+    held = zero_near(at(order), near)
+    before = zero_near(at(order - 1), near)["eta"] if held["eta"] is not None and order > 1 else None
+    spread = EXACT_ZERO_REACH if before is None else abs(held["eta"] - before)
+    return held if held["eta"] is None else held | {"uncertainty": max(spread, EXACT_ZERO_XTOL), "order": order}
+
+
+def _bracket_near(value: Callable[[float], tuple[float, float] | None], near: float) -> tuple | str:
+    """The sign change of ``value`` nearest ``near``, its sign sampled at ``EXACT_ZERO_POINTS`` across
+    ``near +- EXACT_ZERO_REACH``: ``(a, b, value(a), value(b))``, or why there is none."""
     etas = near + EXACT_ZERO_REACH * np.linspace(-1.0, 1.0, EXACT_ZERO_POINTS)
     values = [value(float(h)) for h in etas]
     signed = [(h, v[0]) for h, v in zip(etas, values) if v is not None and v[0] != 0]  # a zero lies between
     pairs = [(a, b, va, vb) for (a, va), (b, vb) in zip(signed, signed[1:]) if va * vb < 0]
     if not pairs:
         given = sum(v is not None for v in values)
-        return {"eta": None, "uncertainty": None,
-                "error": f"no sign change within {EXACT_ZERO_REACH} ({given} of {len(etas)} given)"}
-    a, b, va, vb = min(pairs, key=lambda p: abs((p[0] + p[1]) / 2 - near))
+        return f"no sign change within {EXACT_ZERO_REACH} ({given} of {len(etas)} given)"
+    return min(pairs, key=lambda p: abs((p[0] + p[1]) / 2 - near))
+
+
+def _brent(f: Callable[[float], float], a: float, b: float) -> float | str:
+    """``f``'s zero in ``[a, b]`` by Brent's method to ``EXACT_ZERO_XTOL``, or why there is none."""
+    from scipy.optimize import brentq
+
+    def checked(h: float) -> float:
+        v = f(h)
+        if not np.isfinite(v):
+            raise ValueError(f"no value at eta = {h:.5f} inside the bracket")
+        return v
+
     try:
-        root = float(brentq(lambda h: (value(h) or (float("nan"), 0.0))[0], a, b, xtol=EXACT_ZERO_XTOL))
-        error = (value(root) or (0.0, 0.0))[1]
+        return float(brentq(checked, a, b, xtol=EXACT_ZERO_XTOL))
     except ValueError as exc:
-        return {"eta": None, "uncertainty": None, "error": str(exc)}
-    return {"eta": root, "uncertainty": max(error * (b - a) / abs(vb - va), EXACT_ZERO_XTOL), "error": None}
+        return str(exc)
+
+
+# this module's source as imported (not as on disk when a zero is stored: a process running older code
+# must not store its zeros under the newer code's key)
+_SOURCE = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:16]
 
 
 def _zero_params(delta_: float, eps_: float, near: float) -> dict:
     """A zero's cache key: its parameters and this module's source (the search is keyed with the code
     that computes it, as the runs are on theirs)."""
-    import hashlib
-
-    source = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:16]
-    return {"delta": delta_, "eps": eps_, "near": round(float(near), 4), "reach": EXACT_ZERO_REACH, "search": source}
+    return {"delta": delta_, "eps": eps_, "near": round(float(near), 4), "reach": EXACT_ZERO_REACH, "search": _SOURCE}
 
 
 def exact_core_zero(chain: Chain, delta_: float, eps_: float, near: float) -> dict:
-    """The exact-core prediction's zero nearest a measured zero ``near`` (:func:`zero_near` of the
-    light response at the nominal speed, ``StokesPredictor.light_truncated``, its truncation error as
-    the error), cached."""
+    """The exact-core prediction's zero nearest a measured zero ``near`` (:func:`held_order_zero_near`
+    of the light response's orders at the nominal speed, ``StokesPredictor.light_orders``), cached."""
+    from functools import lru_cache
+
     from .cache import cached
 
     speed = chain.speed(delta_, eps_)
 
-    def value(h: float) -> tuple[float, float] | None:
+    @lru_cache(maxsize=None)
+    def orders(h: float) -> list[tuple[int, float]] | None:
         try:
-            return chain.stokes_predictor(chain.config(delta_, eps_, h), speed).light_truncated()[:2]
+            return chain.stokes_predictor(chain.config(delta_, eps_, h), speed).light_orders()
         except ValueError:  # no outer expansion at this eta (Newton's method fails past the first order)
             return None
 
-    out = cached(f"{chain.name}-exact-zero", _zero_params(delta_, eps_, near), lambda: zero_near(value, near))
+    out = cached(f"{chain.name}-exact-zero", _zero_params(delta_, eps_, near), lambda: held_order_zero_near(orders, near))
     return {k: out[k] for k in ("eta", "uncertainty", "error")}
 
 

@@ -92,6 +92,24 @@ def test_zero_near_refines_the_sign_change_nearest():
     assert antiresonance.zero_near(lambda h: (1.0, 0.0), 0.3)["eta"] is None
 
 
+def test_held_order_zero_is_the_zero_of_the_order_chosen_away_from_it():
+    """:func:`antiresonance.held_order_zero_near` on a series whose orders' zeros converge (z_m = 0.25 +
+    0.02 / 2^m, m = 1 ... 6, slope 1) but whose first two orders cross at z_6 (order 1's slope
+    chosen so): there the pointwise optimal truncation picks order 2 (their difference vanishes),
+    negative, within 6e-4 of z_6, which would move the sign change by that much. The held order is 6
+    (the smallest difference across the reach), the zero z_6 to the tolerance, the uncertainty
+    z_5 - z_6."""
+    zeros = {m: 0.25 + 0.02 / 2**m for m in range(1, 7)}
+    slopes = {m: 1.0 for m in zeros} | {1: (zeros[2] - zeros[6]) / (zeros[1] - zeros[6])}
+
+    def orders(h: float):
+        return [(m, slopes[m] * (h - zeros[m])) for m in sorted(zeros)]
+    found = antiresonance.held_order_zero_near(orders, 0.2513)
+    assert found["order"] == 6
+    assert found["eta"] == pytest.approx(zeros[6], abs=antiresonance.EXACT_ZERO_XTOL)
+    assert found["uncertainty"] == pytest.approx(zeros[5] - zeros[6], abs=antiresonance.EXACT_ZERO_XTOL)
+
+
 def test_solver_zero_is_the_measured_one(monkeypatch, tmp_path):
     """The nanopteron solver's zero at nominal speed nearest the measured zero near 0.315 (delta 5,
     eps 0.5: 0.3150 +- 0.0009 from the simulations' sign change, README) lies within the measured
