@@ -38,7 +38,7 @@ wavenumber holds the heavy particles' recoil (:func:`recoil_terms`), integrated 
 from their Liouville-Green form in the far field, whose phase is the singulant of e:chiint on the
 outer core: both singularities of e:4singularities and their interference at once. It linearises
 the light particle about its outer motion and keeps the recoil at its leading order in eta^2 (README:
-0.92 of the solver's tail at delta 5, eps 0.5, eta 0.2).
+0.91 of the solver's tail at delta 5, eps 0.5, eta 0.2).
 """
 from __future__ import annotations
 
