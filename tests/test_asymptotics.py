@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import replace
+from itertools import islice
 
 import numpy as np
 import pytest
@@ -206,6 +207,31 @@ def test_light_offset_order_is_the_power_of_the_mass():
             sizes.append(np.max(np.abs(left)))
         slope = np.polyfit(np.log(masses), np.log(sizes), 1)[0]
         assert abs(slope - (order + 1)) < 0.1  # the next order's share at these masses: ~5% of the slope
+
+
+def test_light_outer_cores_converge_to_the_solvers_core():
+    """The outer expansion's heavy strain, order by order (light_outer_cores), against the nanopteron
+    solver's travelling wave, which solves the lattice equations with no expansion: the difference in
+    the core falls by one power of eta^2 an order (2:govern1-2:govern2; measured 0.92 to 0.97 eta^2 at
+    eta 0.3, delta 5, eps 0.5, orders 1 to 6, well above the solver's own two-sided tail, 3e-7 in the
+    heavy strain)."""
+    eta = 0.3
+    speed = DIA.speed(5.0, 0.5)
+    problem = DIA.travelling_wave(5.0, eta, speed)
+    grid, start, tol = asymptotics.solver_grid(problem, "double")
+    first = tw.effective_core(problem, problem.loaded_speed(), grid, start, tol).y[0]
+    orders = asymptotics.light_outer_cores(problem, DIA.light_system(5.0, eta), first)
+    cores = [r for _, r, _, _ in islice(orders, 6)]
+    member = DIA.nanopteron(5.0, eta, speed, solution=True)["solution"].members[0]
+    assert member.grid.N == grid.N and member.grid.L == pytest.approx(grid.L, rel=1e-15)
+    # the model's bonds v(n+1) - u(n) and u(n+2) - v(n+1), midpoints half a site either side of the
+    # light site x = n + 1: the heavy strain r(x) = u(n+2) - u(n) is their sum
+    op = asymptotics.Spectral(grid)
+    s1, s2 = member.y.astype(float)
+    solved = op.shift(s1, -0.5) + op.shift(s2, 0.5)
+    core = np.abs(tw.centred(grid)) < 8
+    gaps = np.array([np.max(np.abs(solved - r)[core]) for r in cores])
+    assert np.all((gaps[1:] / gaps[:-1] > 0.8 * eta**2) & (gaps[1:] / gaps[:-1] < 1.2 * eta**2))
 
 
 @pytest.mark.parametrize("exact", [False, True])
