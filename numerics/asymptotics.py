@@ -423,8 +423,11 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
     from scipy.integrate import cumulative_simpson
 
     op = Spectral(grid)
-    mean = heavy_accelerations(ls, op, r, w)[1] / speed**2
-    K = -ls.dlight(r, w)
+    with np.errstate(invalid="ignore"):  # an opened contact: refused below, with its reason
+        mean = heavy_accelerations(ls, op, r, w)[1] / speed**2
+        K = -ls.dlight(r, w)
+    if not (np.all(np.isfinite(K)) and np.all(np.isfinite(mean))):
+        raise tw.SolverError("the light response is not finite: a contact opens on the outer expansion's core")
     K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
     G, G_inf = _recoil(ls, op, r, w, K, q) if recoil else (np.zeros_like(K), 0.0)
     samples = LIGHT_RESOLUTION * (NUMEROV_REFINEMENT if exact else 1)
@@ -439,7 +442,8 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
         u = homogeneous_solution(k**2, h, u[-2:])
     tail = float(np.sum(-mean * u.imag) * h / math.sqrt(q))
     if not math.isfinite(tail):
-        raise tw.SolverError("the light response is not finite (a contact opens on the outer expansion's core)")
+        raise tw.SolverError("the light response is not finite: its homogeneous solution overflows across the core "
+                             "(its local wavenumber's imaginary part grows it past the floating-point range)")
     return tail
 
 

@@ -260,6 +260,21 @@ def test_light_tail_is_the_driven_oscillators_tail(exact):
     assert abs(predicted) == pytest.approx(np.hypot(w, dw / q), rel=1e-3)
 
 
+@pytest.mark.parametrize("exact", [False, True])
+def test_light_tail_refuses_a_core_that_opens_a_contact(exact):
+    """A heavy strain past the level at which the light particle's contacts open (2 delta: there the
+    light stiffness, 3 (delta - r/2)^(1/2) at zero offset, e:chisquare, is not real) is refused with
+    that reason, not a NaN."""
+    speed, eta = DIA.speed(5.0, 0.5), 0.3
+    problem = DIA.travelling_wave(5.0, eta, speed)
+    grid, start, tol = asymptotics.solver_grid(problem, "double")
+    r = tw.effective_core(problem, speed, grid, start, tol).y[0]
+    opened = -2.0 * r  # the core's strain is negative, its largest |r| 5.4: here up to 10.7 > 2 delta
+    q = DIA.stokes_predictor(DIA.config(5.0, 0.5, eta), speed).resonances[0]
+    with pytest.raises(tw.SolverError, match="a contact opens"):
+        asymptotics.light_tail(DIA.light_system(5.0, eta), grid, opened, 0 * opened, speed, q, exact=exact)
+
+
 def test_homogeneous_solution_converges_at_fourth_order():
     """Numerov's method on u'' + k^2 u = 0 with a complex, varying k^2 = q^2 (1 + a sech^2 x), started
     on two exact samples of DOP853's solution (rtol 1e-13): its error at the far end falls as h^4
