@@ -36,9 +36,11 @@ its inertia from the previous order (2:govern2) and the heavy strain solved with
 by variation of parameters (:func:`light_tail`) on the solutions of the light equation whose local
 wavenumber holds the heavy particles' recoil (:func:`recoil_terms`), integrated by Numerov's method
 from their Liouville-Green form in the far field, whose phase is the singulant of e:chiint on the
-outer core: both singularities of e:4singularities and their interference at once. It linearises
-the light particle about its outer motion and keeps the recoil at its leading order in eta^2 (README:
-0.91 of the solver's tail at delta 5, eps 0.5, eta 0.2).
+outer core: both singularities of e:4singularities and their interference at once; the recoil makes
+the light equation an advance-delay one, so the response is projected on its adjoint's solutions and
+the residue is the light mode's, ``c / (c - v_g)`` times the oscillator's. It linearises the light
+particle about its outer motion and keeps the recoil at its leading order in eta^2 (README: 0.95 of
+the solver's tail at delta 5, eps 0.5, eta 0.2).
 """
 from __future__ import annotations
 
@@ -72,13 +74,17 @@ class Corrections:
     particles are kept (a LightSystem), the heavy particles' recoil in their local wavenumber
     (:func:`recoil_terms`), else the light stiffness alone; ``exact_solutions``: there, the light
     response's homogeneous solutions integrated (:func:`homogeneous_solution`), else their
-    Liouville-Green approximations."""
+    Liouville-Green approximations; ``recoil_amplitude``: with the recoil, its part in the response's
+    amplitude as well as its phase (the response projected on the adjoint equation's solutions, the
+    light amplitude's change across the recoil's shifts, and the resonance's residue by the light
+    mode's symbol: :func:`light_tail`), else its phase alone."""
 
     outer: bool = True
     loaded_speed: bool = True
     matched_wavenumber: bool = True
     recoil: bool = True
     exact_solutions: bool = True
+    recoil_amplitude: bool = True
 
 
 @dataclass(frozen=True)
@@ -399,7 +405,7 @@ LIGHT_RESOLUTION = 16  # samples a local wavelength in the response integral (tr
 
 
 def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, speed: float, q: float,
-               recoil: bool = False, exact: bool = False) -> float:
+               recoil: bool = False, exact: bool = False, amplitude: bool = False) -> float:
     """The light offset's far-field amplitude (signed) that the outer expansion's heavy motion drives in
     the light particles' linear response, by variation of parameters on the solutions ``u`` of
     ``w'' + k^2 w = -V_0''``, with ``exact`` the homogeneous equation's (:func:`homogeneous_solution`,
@@ -419,7 +425,22 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
     e:4singularities at once, with their interference); the trapezoid rule on a grid resolving the
     local wavelength is spectrally accurate for the decaying, analytic integrand. Liouville-Green's
     ``u`` is singular where ``k`` vanishes (the turning points off the real axis, where the tail is
-    born), the exact one is not: it changes the tail by 11% at eta 0.2 (README)."""
+    born), the exact one is not: it changes the tail by 11% at eta 0.2 (README).
+
+    The recoil makes the light equation an advance-delay one, ``mass c^2 w'' + K w - mass G[w] =
+    -mass c^2 V_0''``, whose tail is the forcing projected on the homogeneous solution of the
+    *adjoint* equation (the Green's function's dependence on its source point), normalised by the
+    light mode's symbol ``D(k) = -mass (c^2 k^2 - K / mass + G(k))`` at the resonance, ``1 / D'(q)``.
+    With ``amplitude`` (and ``recoil``) both are kept at O(eta), the order the recoil brings to the
+    amplitude: ``G`` is the adjoint's (``recoil_terms(adjoint=True)``) with the amplitude's change
+    ``(k(x) / k(x + s))^(1/2)`` across each shift (its transport equation), and
+
+        A -> A q / kappa_inf,    kappa_inf = q + G'(q) / (2 c^2) = q (1 - v_g / c),
+
+    ``G'(q)`` the rest-state recoil's slope (:func:`rest_recoil`), ``v_g`` the optical branch's group
+    velocity to O(mass^2) (tests): the tail is left behind at the relative speed ``c - v_g``.
+    Without it ``G`` acts on ``u`` by its phase alone and the residue is the light oscillator's,
+    ``1 / (2 mass c^2 q)``."""
     from scipy.integrate import cumulative_simpson
 
     op = Spectral(grid)
@@ -429,7 +450,7 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
     if not (np.all(np.isfinite(K)) and np.all(np.isfinite(mean))):
         raise tw.SolverError("the light response is not finite: a contact opens on the outer expansion's core")
     K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
-    G, G_inf = _recoil(ls, op, r, w, K, q) if recoil else (np.zeros_like(K), 0.0)
+    G, G_inf = _recoil(ls, op, r, w, K, q, amplitude) if recoil else (np.zeros_like(K), 0.0)
     samples = LIGHT_RESOLUTION * (NUMEROV_REFINEMENT if exact else 1)
     fine = max(1, int(math.ceil(samples * q * math.sqrt(float(np.max(K)) / K_inf) * grid.h / (2 * math.pi))))
     x, (K, mean, G_re, G_im) = _refined(grid, (K, mean, G.real, G.imag), fine)
@@ -441,6 +462,8 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
     if exact:
         u = homogeneous_solution(k**2, h, u[-2:])
     tail = float(np.sum(-mean * u.imag) * h / math.sqrt(q))
+    if recoil and amplitude:
+        tail *= q / (q + rest_recoil(ls, q, derivative=1) / (2 * speed**2))
     if not math.isfinite(tail):
         raise tw.SolverError("the light response is not finite: its homogeneous solution overflows across the core "
                              "(its local wavenumber's imaginary part grows it past the floating-point range)")
@@ -474,7 +497,7 @@ class _Uniform:
 
 
 def recoil_terms(ls: LightSystem, op: Spectral | _Uniform, r: np.ndarray,
-                 w: np.ndarray) -> list[tuple[np.ndarray, float]]:
+                 w: np.ndarray, adjoint: bool = False) -> list[tuple[np.ndarray, float]]:
     """The heavy particles' recoil on the light particles' oscillation ``dw ~ exp(i theta)`` about the
     outer state ``(r, w)``, as terms ``(g, s)`` of ``G[dw](x) = sum g(x) dw(x + s)``. Linearised, the
     lattice equations (e:diatomic1-e:diatomic2, as LightSystem writes them) are
@@ -493,7 +516,8 @@ def recoil_terms(ls: LightSystem, op: Spectral | _Uniform, r: np.ndarray,
                    + L_r(x) (H_w0 dw / K + H_w1 dw(. + h) / K(. + h))(x - h).
 
     On the rest state with ``theta = q x`` this is the optical branch's dispersion relation to
-    O(mass^2) (tests); ``L_r`` vanishes with ``w`` for a light particle between two equal contacts."""
+    O(mass^2) (tests); ``L_r`` vanishes with ``w`` for a light particle between two equal contacts.
+    With ``adjoint``, the adjoint operator's terms, ``G^T[v](x) = sum g(x - s) v(x - s)``."""
     h = ls.spacing
     _, Hw0, _, Hw1 = partials(ls.heavy, r, w, op.shift(r, h), op.shift(w, h))
     Lr = partials(ls.light, r, w)[0]
@@ -502,7 +526,7 @@ def recoil_terms(ls: LightSystem, op: Spectral | _Uniform, r: np.ndarray,
              for weight, s in ls.mean for H, lag in ((Hw0, 0.0), (Hw1, h))]
     terms += [(-Lr * Hw0 / K, 0.0), (-Lr * Hw1 / op.shift(K, h), h),
               (Lr * op.shift(Hw0 / K, -h), -h), (Lr * op.shift(Hw1, -h) / K, 0.0)]
-    return terms
+    return [(op.shift(g, -s), -s) for g, s in terms] if adjoint else terms
 
 
 # the recoil's local wavenumber is iterated to this relative change (it contracts by 0.1 to 0.15 a step at
@@ -512,19 +536,22 @@ RECOIL_ITERATIONS = 30
 
 
 def _recoil(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray, K: np.ndarray,
-            q: float) -> tuple[np.ndarray, float]:
+            q: float, amplitude: bool = False) -> tuple[np.ndarray, float]:
     """The recoil ``G`` on its own phase: ``G(x) = sum g(x) exp(i (theta(x + s) - theta(x)))`` of
     :func:`recoil_terms` for ``theta' = k = q sqrt((K - mass G) / (K_inf - mass G_inf))``, iterated
     from the light stiffness alone's ``k`` (``G = 0``) to a fixed point; and ``G_inf``, its
     rest-state value at ``theta = q x``. ``k`` is complex where ``G`` is; its phase differences are
-    spectral (periodic), real and imaginary parts alike."""
+    spectral (periodic), real and imaginary parts alike. With ``amplitude``, the adjoint's terms,
+    each with the Liouville-Green amplitude's ratio ``(k(x) / k(x + s))^(1/2)`` (:func:`light_tail`)."""
     K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
-    G_inf, terms = rest_recoil(ls, q), recoil_terms(ls, op, r, w)
+    G_inf, terms = rest_recoil(ls, q), recoil_terms(ls, op, r, w, adjoint=amplitude)
     k = q * np.sqrt(K / K_inf).astype(complex)
+    shift = lambda f, s: op.shift(f.real, s) + 1j * op.shift(f.imag, s)
     for _ in range(RECOIL_ITERATIONS):
         mean_k = complex(np.mean(k))
         P = _antiderivative(op, (k - mean_k).real) + 1j * _antiderivative(op, (k - mean_k).imag)
-        G = sum(g * np.exp(1j * (mean_k * s + op.shift(P.real, s) + 1j * op.shift(P.imag, s) - P)) for g, s in terms)
+        logk = np.log(k) if amplitude else np.zeros_like(k)
+        G = sum(g * np.exp(1j * (mean_k * s + shift(P, s) - P) - 0.5 * (shift(logk, s) - logk)) for g, s in terms)
         k, previous = q * np.sqrt((K - ls.mass * G) / (K_inf - ls.mass * G_inf)), k
         if np.max(np.abs(k - previous)) < RECOIL_TOL * q:
             return G, G_inf
@@ -539,11 +566,13 @@ def _antiderivative(op: Spectral, f: np.ndarray) -> np.ndarray:
     return np.fft.irfft(F, n=op.N)
 
 
-def rest_recoil(ls: LightSystem, q: float) -> float:
+def rest_recoil(ls: LightSystem, q: float, derivative: int = 0) -> float:
     """:func:`recoil_terms` on the rest state for ``dw = exp(i q x)``: ``k^2 = (K_inf - mass G) / (mass
-    c^2)`` is then the optical branch near ``q`` (real: the rest state is mirror-symmetric)."""
+    c^2)`` is then the optical branch near ``q`` (real: the rest state is mirror-symmetric); with
+    ``derivative``, that many derivatives in ``q``."""
     rest = np.zeros(1)
-    return complex(sum(complex(g[0]) * np.exp(1j * q * s) for g, s in recoil_terms(ls, _Uniform(), rest, rest))).real
+    return complex(sum(complex(g[0]) * (1j * s) ** derivative * np.exp(1j * q * s)
+                       for g, s in recoil_terms(ls, _Uniform(), rest, rest))).real
 
 
 def _refined(grid: tw.Grid, fields: tuple[np.ndarray, ...], factor: int) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -625,8 +654,8 @@ class StokesPredictor:
         return [(m, float(values[0].real)) for m, values in read]
 
     @staticmethod
-    def _options(corrections: Corrections) -> tuple[bool, bool]:
-        return corrections.recoil, corrections.exact_solutions
+    def _options(corrections: Corrections) -> tuple[bool, bool, bool]:
+        return corrections.recoil, corrections.exact_solutions, corrections.recoil and corrections.recoil_amplitude
 
     def _light_truncated(self, pairs: tuple, corrections: Corrections) -> tuple:
         """The light particles' response on the outer expansion's core at its chosen order, once per

@@ -32,7 +32,7 @@ from .sweep import MissingExtra
 
 # --without's names for the finite-eta corrections of --core exact (numerics.asymptotics.Corrections)
 CORRECTIONS = {"outer": "outer", "loaded-speed": "loaded_speed", "matched-wavenumber": "matched_wavenumber",
-               "recoil": "recoil", "exact-solutions": "exact_solutions"}
+               "recoil": "recoil", "exact-solutions": "exact_solutions", "recoil-amplitude": "recoil_amplitude"}
 
 
 class CliError(Exception):

@@ -102,11 +102,22 @@ def test_predict_exact_core_json(capsys):
     out = json.loads(capsys.readouterr().out)
     assert {"c", "wavenumber", "frequency", "amplitude", "core_speed", "corrections", "tails"} <= out.keys()
     assert out["corrections"] == {"outer": True, "loaded_speed": None, "matched_wavenumber": True, "recoil": None,
-                                  "exact_solutions": None}
+                                  "exact_solutions": None, "recoil_amplitude": None}
     assert main([*args, "--core", "exact", "--without", "outer", "--without", "loaded-speed", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["corrections"] == {"outer": False, "loaded_speed": False,
                                                                   "matched_wavenumber": True, "recoil": None,
-                                                                  "exact_solutions": None}
+                                                                  "exact_solutions": None, "recoil_amplitude": None}
+
+
+def test_predict_exact_diatomic_recoil_amplitude_switch(capsys):
+    """``--without recoil-amplitude`` keeps the recoil in the phase alone (a different tail); without the
+    recoil it does not apply (null)."""
+    args = ["predict", "diatomic", "--delta", "5", "--eps", "0.5", "--eta", "0.3", "--core", "exact", "--json"]
+    read = lambda extra: (main([*args, *extra]), json.loads(capsys.readouterr().out))[1]
+    full, phase = read([]), read(["--without", "recoil-amplitude"])
+    assert full["corrections"]["recoil_amplitude"] is True and phase["corrections"]["recoil_amplitude"] is False
+    assert phase["amplitude"] != pytest.approx(full["amplitude"], rel=1e-3)  # measured 0.7% apart at eta 0.3
+    assert read(["--without", "recoil"])["corrections"]["recoil_amplitude"] is None
 
 
 @pytest.mark.parametrize("extra", [["--without", "loaded-speed"], ["--core", "exact", "--two-sided"],
@@ -296,20 +307,54 @@ def test_homogeneous_solution_converges_at_fourth_order():
 
 def test_diatomic_prediction_and_its_zero_against_the_solver():
     """The diatomic tail on the outer expansion's core, against the nanopteron solver at the nominal
-    speed (delta 5, eps 0.5): at eta 0.2 within 15% (measured 0.91; 0.82 with Liouville-Green
-    solutions, README), and its sign changes across the solver's zeros at 0.1882, 0.2128 and 0.3151
-    (root-found in long double: README) within 0.002 of them (measured 0.1882, 0.2123 and 0.3150;
-    without the recoil 0.1856 and 0.3172, outside)."""
+    speed (delta 5, eps 0.5): at eta 0.2 within the 10% the prediction is held to (measured 0.95; 0.91
+    with the recoil in the phase alone, 0.82 with Liouville-Green solutions as well, README), and its
+    sign changes across the solver's zeros at 0.1882, 0.2128 and 0.3151 (root-found in long double:
+    README) within 0.002 of them (measured 0.1880, 0.2122 and 0.3150; without the recoil 0.1856 and
+    0.3172, outside)."""
     speed = DIA.speed(5.0, 0.5)
     solved = DIA.nanopteron(5.0, 0.2, speed)["raw_amplitude_v"]
     predicted = DIA.predict_exact(DIA.config(5.0, 0.5, 0.2))
     assert predicted["corrections"]["outer"] and predicted["outer_order"] >= 2
-    assert predicted["corrections"]["recoil"] and predicted["corrections"]["exact_solutions"]
-    assert predicted["amplitude"] == pytest.approx(solved, rel=0.15)
+    assert all(predicted["corrections"][name] for name in ("recoil", "exact_solutions", "recoil_amplitude"))
+    assert predicted["amplitude"] == pytest.approx(solved, rel=0.10)
     for zero in (0.18815, 0.21277, 0.31505):
         signs = [np.sign(DIA.stokes_predictor(DIA.config(5.0, 0.5, e), speed).tails()[0].phasor.real)
                  for e in (zero - 0.002, zero + 0.002)]
         assert signs[0] == -signs[1]
+
+
+def test_recoil_slope_is_the_optical_branchs_group_velocity():
+    """The residue's normalisation with the recoil in the amplitude, kappa_inf / q = 1 + G'(q) / (2 c^2
+    q) (numerics.asymptotics.light_tail), against 1 - v_g / c with v_g the group velocity of the
+    lattice's optical branch (the generated dispersion relation, reports' TailBranch, by a central
+    difference): the recoil is first order in the mass, so they differ at O(mass^2) (measured 7e-4 at
+    eta 0.2 against mass^2 = 1.6e-3, 4e-3 at 0.3 against 8.1e-3)."""
+    speed = DIA.speed(5.0, 0.5)
+    for eta in (0.2, 0.3):
+        cfg = DIA.config(5.0, 0.5, eta)
+        ls, q = DIA.light_system(5.0, eta), DIA.stokes_predictor(cfg, speed).resonances[0]
+        branch = DIA.branch(cfg)
+        assert branch.crossing(speed) == pytest.approx(q, rel=1e-12)  # the same resonance, two derivations
+        ratio = 1 + asymptotics.rest_recoil(ls, q, derivative=1) / (2 * speed**2 * q)
+        assert abs(ratio - (1 - branch.group_velocity(q) / speed)) < ls.mass**2
+
+
+def test_adjoint_recoil_terms_are_the_transpose():
+    """recoil_terms(adjoint=True) is the transpose of the recoil operator G[a](x) = sum g(x) a(x + s) on
+    the periodic grid: sum G[a] b = sum a G^T[b] for any a, b (shifts exact: spectral), to round-off."""
+    speed, eta = DIA.speed(5.0, 0.5), 0.3
+    problem = DIA.travelling_wave(5.0, eta, speed)
+    grid, start, tol = asymptotics.solver_grid(problem, "double")
+    r = tw.effective_core(problem, speed, grid, start, tol).y[0]
+    ls, op = DIA.light_system(5.0, eta), asymptotics.Spectral(grid)
+    w = asymptotics.light_offset(ls, op, r, speed, 1)
+    x = tw.centred(grid)
+    a, b = np.exp(-((x - 1.0) ** 2) / 4), np.cos(x) / np.cosh(x / 3)  # smooth, decaying: resolved on the grid
+    apply = lambda terms, f: sum(g * op.shift(f, s) for g, s in terms)
+    direct, adjoint = asymptotics.recoil_terms(ls, op, r, w), asymptotics.recoil_terms(ls, op, r, w, adjoint=True)
+    left, right = np.sum(apply(direct, a) * b), np.sum(a * apply(adjoint, b))
+    assert abs(left - right) < 1e-12 * np.sum(np.abs(apply(direct, a) * b))
 
 
 def test_recoil_on_the_rest_state_is_the_optical_branch():

@@ -332,7 +332,8 @@ EXACT_COLUMNS = {"exact $\\eta = 0$ core at the wave's speed": "exact_eta0_core"
                  "+ matched wavenumber": "exact_matched_wavenumber",
                  "+ outer expansion": "exact_outer",
                  "+ recoil": "exact_recoil",
-                 "+ exact light solutions (every correction)": "exact_amplitude_v"}
+                 "+ exact light solutions": "exact_solutions",
+                 "+ recoil in the amplitude (every correction)": "exact_amplitude_v"}
 EXACT_MEASURES = ("solver_raw_amplitude_v", "solver_resolved", "exact_errors", *EXACT_COLUMNS.values())
 
 
