@@ -244,10 +244,10 @@ def held_order_zero_near(orders: Callable[[float], list[tuple[int, float]] | Non
     value)`` at every order there is, None where there are none), at one order held through it: the
     optimal truncation's order (:func:`~nanoptera.numerics.asymptotics.optimal_truncation`) at the
     ``EXACT_ZERO_POINTS`` samples across ``near +- EXACT_ZERO_REACH``, their median (the lower); the
-    zero is that order's (:func:`zero_near`), its uncertainty the distance to the order before's (the
-    reach where that has none). Near a zero the value is small and the pointwise choice jumps (the
-    difference of two orders vanishes where both cross zero), so the order is taken over the reach,
-    where the value is mostly not small, and held."""
+    zero is that order's (:func:`zero_near`), its uncertainty what the orders after it would still
+    move it (:func:`order_remainder`, from the two orders' zeros before it). Near a zero the value is
+    small and the pointwise choice jumps (the difference of two orders vanishes where both cross
+    zero), so the order is taken over the reach, where the value is mostly not small, and held."""
     from statistics import median_low
 
     from nanoptera.numerics.asymptotics import LIGHT_ENOUGH, optimal_truncation
@@ -264,9 +264,24 @@ def held_order_zero_near(orders: Callable[[float], list[tuple[int, float]] | Non
         return {"eta": None, "uncertainty": None, "error": f"no outer expansion within {EXACT_ZERO_REACH}"}
     order = median_low([optimal_truncation(((m, [v]) for m, v in r), LIGHT_ENOUGH)[0] for r in read])
     held = zero_near(at(order), near)
-    before = zero_near(at(order - 1), near)["eta"] if held["eta"] is not None and order > 1 else None
-    spread = EXACT_ZERO_REACH if before is None else abs(held["eta"] - before)
-    return held if held["eta"] is None else held | {"uncertainty": max(spread, EXACT_ZERO_XTOL), "order": order}
+    if held["eta"] is None:
+        return held
+    before = [zero_near(at(m), near)["eta"] for m in (order - 1, order - 2) if m >= 1]
+    return held | {"uncertainty": max(order_remainder(held["eta"], before), EXACT_ZERO_XTOL), "order": order}
+
+
+def order_remainder(zero: float, before: list[float | None]) -> float:
+    """How far the orders after a truncated series' zero would still move it, from the zeros of the
+    orders before it (``before``: the previous order's, then the one before that; None where one has
+    none): the last step, or, where the steps shrink (ratio ``r < 1``), their geometric remainder
+    ``step r / (1 - r)`` if that is larger (a step shrinking by 0.75 an order leaves three of it to
+    come), at most ``EXACT_ZERO_REACH``, which is also the answer where the previous order has no zero."""
+    if not before or before[0] is None:
+        return EXACT_ZERO_REACH
+    step = abs(zero - before[0])
+    previous = abs(before[0] - before[1]) if len(before) > 1 and before[1] is not None else 0.0
+    ratio = step / previous if previous > 0 else 1.0
+    return min(max(step, step * ratio / (1 - ratio)) if ratio < 1 else step, EXACT_ZERO_REACH)
 
 
 def _bracket_near(value: Callable[[float], tuple[float, float] | None], near: float) -> tuple | str:

@@ -110,6 +110,30 @@ def test_held_order_zero_is_the_zero_of_the_order_chosen_away_from_it():
     assert found["uncertainty"] == pytest.approx(zeros[5] - zeros[6], abs=antiresonance.EXACT_ZERO_XTOL)
 
 
+def test_held_order_zero_uncertainty_is_what_the_later_orders_add():
+    """On a series whose orders' zeros converge geometrically but slowly (z_m = 0.25 + 0.02 0.75^m,
+    m = 1 ... 6: each step 0.75 of the one before), the held order's uncertainty is what the later
+    orders still add, z_6 - 0.25 (three times the last step), not the last step alone; the zeros are
+    exact for these straight lines (Brent's method), so only the ratio's round-off is left."""
+    zeros = {m: 0.25 + 0.02 * 0.75**m for m in range(1, 7)}
+
+    def orders(h: float):
+        return [(m, h - zeros[m]) for m in sorted(zeros)]
+    found = antiresonance.held_order_zero_near(orders, zeros[6])
+    assert found["order"] == 6 and found["eta"] == pytest.approx(zeros[6], abs=antiresonance.EXACT_ZERO_XTOL)
+    assert found["uncertainty"] == pytest.approx(zeros[6] - 0.25, rel=0.05)
+
+
+@pytest.mark.parametrize("before, expected", [
+    ([0.251, 0.2523], 0.001 * (0.001 / 0.0013) / (1 - 0.001 / 0.0013)),  # shrinking: the geometric rest
+    ([0.251, 0.2515], 0.001),  # steps that grow: the last step
+    ([0.251, None], 0.001),  # one order before: its step
+    ([None], antiresonance.EXACT_ZERO_REACH),  # no zero before: the reach
+    ([], antiresonance.EXACT_ZERO_REACH)])
+def test_order_remainder(before, expected):
+    assert antiresonance.order_remainder(0.25, before) == pytest.approx(expected, rel=1e-9)
+
+
 def test_solver_zero_is_the_measured_one(monkeypatch, tmp_path):
     """The nanopteron solver's zero at nominal speed nearest the measured zero near 0.315 (delta 5,
     eps 0.5: 0.3150 +- 0.0009 from the simulations' sign change, README) lies within the measured

@@ -265,14 +265,15 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
         cap += (" Exact core: the zero of the light particles' response on the outer expansion's core "
                 "(the exact-core prediction at nominal speed) nearest each measured zero, "
                 "Brent-refined at the outer order chosen where the response is not small and held through the zero, "
-                "$\\pm$ its distance from the order before's, and in brackets the solver's zero at "
+                "$\\pm$ what the later orders would still move it (the last step between the orders' zeros, or "
+                "their geometric rest where the steps shrink), and in brackets the solver's zero at "
                 "nominal speed found the same way (its floor over the slope within $10^{-4}$); "
                 f"{sum(o <= 0.002 for o in exact_offsets)} of {len(exact_offsets)} within 0.002 of the solver's "
                 f"(offsets {spread(exact_offsets)})" + (
                     f"; {beyond} of {len(exact_offsets)} miss by more than the two zeros' uncertainties together: "
-                    "there what the prediction leaves out, not the outer expansion's truncation, sets the miss (the "
-                    "heavy particles' recoil enters the light particles' local wavenumber at its leading order in "
-                    "$\\eta^2$ only)." if beyond else "."))
+                    "there what the prediction leaves out, not the outer expansion's truncation as its orders show "
+                    "it, sets the miss (README: neither the core on the real axis nor the recoil's next order in "
+                    "$\\eta^2$)." if beyond else "."))
     return Output("\\section{Anti-resonances}\n" + latex.table(
         [r"$\epsilon$", "derived", "paper's e:ortho0", "measured", "solver", "exact core"], rows, cap),
         facts={"roots": {str(e): v for e, v in found_by_eps.items()}, "solver_offsets": offsets,
