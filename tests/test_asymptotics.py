@@ -235,11 +235,11 @@ def test_light_outer_cores_converge_to_the_solvers_core():
     cores = [r for _, r, _, _ in islice(orders, 6)]
     member = DIA.nanopteron(5.0, eta, speed, solution=True)["solution"].members[0]
     assert member.grid.N == grid.N and member.grid.L == pytest.approx(grid.L, rel=1e-15)
-    # the model's bonds v(n+1) - u(n) and u(n+2) - v(n+1), midpoints half a site either side of the
-    # light site x = n + 1: the heavy strain r(x) = u(n+2) - u(n) is their sum
-    op = asymptotics.Spectral(grid)
+    # the model's bonds v(n+1) - u(n) and u(n+2) - v(n+1), midpoints a quarter of the heavy spacing
+    # either side of the light site x = n + 1: the heavy strain r(x) = u(n+2) - u(n) is their sum
+    op, h = asymptotics.Spectral(grid), DIA.light_system(5.0, eta).spacing
     s1, s2 = member.y.astype(float)
-    solved = op.shift(s1, -0.5) + op.shift(s2, 0.5)
+    solved = op.shift(s1, -h / 4) + op.shift(s2, h / 4)
     core = np.abs(tw.centred(grid)) < 8
     gaps = np.array([np.max(np.abs(solved - r)[core]) for r in cores])
     assert np.all((gaps[1:] / gaps[:-1] > 0.8 * eta**2) & (gaps[1:] / gaps[:-1] < 1.2 * eta**2))
@@ -281,6 +281,7 @@ def test_light_tail_refuses_a_core_that_opens_a_contact(exact):
     grid, start, tol = asymptotics.solver_grid(problem, "double")
     r = tw.effective_core(problem, speed, grid, start, tol).y[0]
     opened = -2.0 * r  # the core's strain is negative, its largest |r| 5.4: here up to 10.7 > 2 delta
+    assert np.max(opened) > 2 * 5.0
     q = DIA.stokes_predictor(DIA.config(5.0, 0.5, eta), speed).resonances[0]
     with pytest.raises(tw.SolverError, match="a contact opens"):
         asymptotics.light_tail(DIA.light_system(5.0, eta), grid, opened, 0 * opened, speed, q, exact=exact)
@@ -310,7 +311,7 @@ def test_diatomic_prediction_and_its_zero_against_the_solver():
     speed (delta 5, eps 0.5): at eta 0.2 within the 10% the prediction is held to (measured 0.95; 0.91
     with the recoil in the phase alone, 0.82 with Liouville-Green solutions as well, README), and its
     sign changes across the solver's zeros at 0.1882, 0.2128 and 0.3151 (root-found in long double:
-    README) within 0.002 of them (measured 0.1880, 0.2122 and 0.3150; without the recoil 0.1856 and
+    README) within 0.002 of them (measured 0.1881, 0.2122 and 0.3150; without the recoil 0.1856 and
     0.3172, outside)."""
     speed = DIA.speed(5.0, 0.5)
     solved = DIA.nanopteron(5.0, 0.2, speed)["raw_amplitude_v"]

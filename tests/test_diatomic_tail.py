@@ -124,14 +124,15 @@ def test_held_order_zero_uncertainty_is_what_the_later_orders_add():
     assert found["uncertainty"] == pytest.approx(zeros[6] - 0.25, rel=0.05)
 
 
-@pytest.mark.parametrize("before, expected", [
-    ([0.251, 0.2523], 0.001 * (0.001 / 0.0013) / (1 - 0.001 / 0.0013)),  # shrinking: the geometric rest
-    ([0.251, 0.2515], 0.001),  # steps that grow: the last step
-    ([0.251, None], 0.001),  # one order before: its step
-    ([None], antiresonance.EXACT_ZERO_REACH),  # no zero before: the reach
-    ([], antiresonance.EXACT_ZERO_REACH)])
-def test_order_remainder(before, expected):
-    assert antiresonance.order_remainder(0.25, before) == pytest.approx(expected, rel=1e-9)
+@pytest.mark.parametrize("zero, before, expected", [
+    # zeros 0.25 + 0.004 0.6^m at m = 0, 1, 2: what is left after m = 2 is the distance to their limit
+    (0.25 + 0.004 * 0.36, [0.25 + 0.004 * 0.6, 0.254], 0.004 * 0.36),
+    (0.25, [0.251, 0.2515], 0.001),  # steps that grow: the last step
+    (0.25, [0.251, None], 0.001),  # one order before: its step
+    (0.25, [None], antiresonance.EXACT_ZERO_REACH),  # no zero before: the reach
+    (0.25, [], antiresonance.EXACT_ZERO_REACH)])
+def test_order_remainder(zero, before, expected):
+    assert antiresonance.order_remainder(zero, before) == pytest.approx(expected, rel=1e-9)
 
 
 def test_solver_zero_is_the_measured_one(monkeypatch, tmp_path):

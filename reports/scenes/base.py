@@ -378,7 +378,9 @@ def exact_core_table(groups: list[tuple[str, list[dict]]], formula: Callable[[di
            "recoil in the light particles' local wavenumber; their response's solutions integrated (Numerov's "
            "method) instead of Liouville-Green's; the recoil in the response's amplitude as well (the adjoint "
            "equation's solutions, the amplitude across the recoil's shifts, the residue by the light mode's symbol: "
-           "$c / (c - v_g)$) (these three where the light particles are kept; else as the row above). A prediction that does not exist at a point (the $\\eta = 0$ core at a speed below its sound speed) is left out of its row.")
+           "$c / (c - v_g)$) (these three where the light particles are kept; else as the row above). A prediction "
+           "that does not exist at a point (the $\\eta = 0$ core at a speed below its sound speed) is left out of "
+           "its row.")
     return latex.table(["prediction", "/ solver", "median $|\\cdot - 1|$", f"within {100 * PREDICTION_TARGET:g}\\%"],
                        rows, cap, "lrrr")
 
