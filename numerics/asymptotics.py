@@ -38,9 +38,10 @@ wavenumber holds the heavy particles' recoil (:func:`recoil_terms`), integrated 
 from their Liouville-Green form in the far field, whose phase is the singulant of e:chiint on the
 outer core: both singularities of e:4singularities and their interference at once; the recoil makes
 the light equation an advance-delay one, so the response is projected on its adjoint's solutions and
-the residue is the light mode's, ``c / (c - v_g)`` times the oscillator's. It linearises the light
-particle about its outer motion and keeps the recoil at its leading order in eta^2 (README: 0.95 of
-the solver's tail at delta 5, eps 0.5, eta 0.2).
+the residue is the light mode's, ``c / (c - v_g)`` times the oscillator's; the forcing is the light
+equation's residual on the outer core, the response the first correction to the outer state. It
+linearises the light particle about its outer motion and keeps the recoil at its leading order in
+eta^2 (README: 0.96 of the solver's tail at delta 5, eps 0.5, eta 0.2, 1.02 at 0.3).
 """
 from __future__ import annotations
 
@@ -77,7 +78,9 @@ class Corrections:
     Liouville-Green approximations; ``recoil_amplitude``: with the recoil, its part in the response's
     amplitude as well as its phase (the response projected on the adjoint equation's solutions, the
     light amplitude's change across the recoil's shifts, and the resonance's residue by the light
-    mode's symbol: :func:`light_tail`), else its phase alone."""
+    mode's symbol: :func:`light_tail`), else its phase alone; ``light_residual``: the response driven by
+    the light equation's residual on the outer core (the outer offset's own recoil and nonlinearity
+    are then not counted twice: :func:`light_tail`), else by the heavy particles' motion alone."""
 
     outer: bool = True
     loaded_speed: bool = True
@@ -85,6 +88,7 @@ class Corrections:
     recoil: bool = True
     exact_solutions: bool = True
     recoil_amplitude: bool = True
+    light_residual: bool = True
 
 
 @dataclass(frozen=True)
@@ -405,9 +409,9 @@ LIGHT_RESOLUTION = 16  # samples a local wavelength in the response integral (tr
 
 
 def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, speed: float, q: float,
-               recoil: bool = False, exact: bool = False, amplitude: bool = False) -> float:
-    """The light offset's far-field amplitude (signed) that the outer expansion's heavy motion drives in
-    the light particles' linear response, by variation of parameters on the solutions ``u`` of
+               recoil: bool = False, exact: bool = False, amplitude: bool = False, residual: bool = False) -> float:
+    """The light offset's far-field amplitude (signed) that the outer expansion's core drives in the
+    light particles' linear response, by variation of parameters on the solutions ``u`` of
     ``w'' + k^2 w = -V_0''``, with ``exact`` the homogeneous equation's (:func:`homogeneous_solution`,
     matched to ``u = k^(-1/2) exp(i int_0^x k)`` in the far field), else that Liouville-Green (WKB)
     approximation throughout:
@@ -440,20 +444,37 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
     ``G'(q)`` the rest-state recoil's slope (:func:`rest_recoil`), ``v_g`` the optical branch's group
     velocity to O(mass^2) (tests): the tail is left behind at the relative speed ``c - v_g``.
     Without it ``G`` acts on ``u`` by its phase alone and the residue is the light oscillator's,
-    ``1 / (2 mass c^2 q)``."""
+    ``1 / (2 mass c^2 q)``.
+
+    With ``residual`` the forcing is the light equation's residual on the outer core,
+
+        R = mass c^2 (V_0'' + w'') - light(r, w)
+
+    (the outer offset ``w`` solves it to its order only; the heavy strain solves its own equations),
+    and the tail is that of the first correction ``dw`` to the outer state, ``mass c^2 dw'' + K dw -
+    mass G[dw] = -R``. The heavy motion alone, ``-mass c^2 V_0''``, is ``-R`` plus ``light(r, w) - mass
+    c^2 w''``, which the operator's solutions see as the outer offset's own recoil ``mass G[w]`` and
+    the light force's nonlinear part in ``w``: counted a second time, as the core's heavy motion holds
+    them already. The outer offset's content at the resonance does not fall with the order (its
+    series in ``mass c^2 kappa^2 / K`` diverges there), so that count drifts the tail by about the
+    recoil's relative strength an order (README); the residual's orders agree. Either forcing keeps
+    only its content up to ``FORCING_BAND`` times the largest local wavenumber (:func:`band_limited`)."""
     from scipy.integrate import cumulative_simpson
 
     op = Spectral(grid)
     with np.errstate(invalid="ignore"):  # an opened contact: refused below, with its reason
-        mean = heavy_accelerations(ls, op, r, w)[1] / speed**2
+        forcing = heavy_accelerations(ls, op, r, w)[1] / speed**2
         K = -ls.dlight(r, w)
-    if not (np.all(np.isfinite(K)) and np.all(np.isfinite(mean))):
+        if residual:
+            forcing = forcing + op.d2(w) - ls.light(r, w) / (ls.mass * speed**2)
+    if not (np.all(np.isfinite(K)) and np.all(np.isfinite(forcing))):
         raise tw.SolverError("the light response is not finite: a contact opens on the outer expansion's core")
     K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
+    forcing = band_limited(op, forcing, FORCING_BAND * q * math.sqrt(float(np.max(K)) / K_inf))
     G, G_inf = _recoil(ls, op, r, w, K, q, amplitude) if recoil else (np.zeros_like(K), 0.0)
     samples = LIGHT_RESOLUTION * (NUMEROV_REFINEMENT if exact else 1)
     fine = max(1, int(math.ceil(samples * q * math.sqrt(float(np.max(K)) / K_inf) * grid.h / (2 * math.pi))))
-    x, (K, mean, G_re, G_im) = _refined(grid, (K, mean, G.real, G.imag), fine)
+    x, (K, forcing, G_re, G_im) = _refined(grid, (K, forcing, G.real, G.imag), fine)
     k = q * np.sqrt((K - ls.mass * (G_re + 1j * G_im)) / (K_inf - ls.mass * G_inf))
     h = float(x[1] - x[0])
     phase = cumulative_simpson(k, dx=h, initial=0.0)
@@ -461,13 +482,26 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
     u = np.exp(1j * phase) / np.sqrt(k)
     if exact:
         u = homogeneous_solution(k**2, h, u[-2:])
-    tail = float(np.sum(-mean * u.imag) * h / math.sqrt(q))
+    tail = float(np.sum(-forcing * u.imag) * h / math.sqrt(q))
     if recoil and amplitude:
         tail *= q / (q + rest_recoil(ls, q, derivative=1) / (2 * speed**2))
     if not math.isfinite(tail):
         raise tw.SolverError("the light response is not finite: its homogeneous solution overflows across the core "
                              "(its local wavenumber's imaginary part grows it past the floating-point range)")
     return tail
+
+
+# the forcing's content above twice the response's largest local wavenumber is dropped: the response's
+# solutions have none there (their spectrum falls as exp(-kappa Im xi) past it, ~1e-12 of the tail's), while
+# the outer expansion's round-off grows there by (mass c^2 kappa^2 / K)^m, 4x to 9x an order
+FORCING_BAND = 2.0
+
+
+def band_limited(op: Spectral, f: np.ndarray, reach: float) -> np.ndarray:
+    """Periodic samples ``f`` with their Fourier content above wavenumber ``reach`` removed."""
+    F = np.fft.rfft(f)
+    F[op.kappa > reach] = 0.0
+    return np.fft.irfft(F, n=op.N)
 
 
 NUMEROV_REFINEMENT = 4  # Numerov's grid: 4x the response integral's (64 samples a wavelength: (k h)^4 / 240 ~ 4e-7)
@@ -654,8 +688,9 @@ class StokesPredictor:
         return [(m, float(values[0].real)) for m, values in read]
 
     @staticmethod
-    def _options(corrections: Corrections) -> tuple[bool, bool, bool]:
-        return corrections.recoil, corrections.exact_solutions, corrections.recoil and corrections.recoil_amplitude
+    def _options(corrections: Corrections) -> tuple[bool, bool, bool, bool]:
+        return (corrections.recoil, corrections.exact_solutions, corrections.recoil and corrections.recoil_amplitude,
+                corrections.light_residual)
 
     def _light_truncated(self, pairs: tuple, corrections: Corrections) -> tuple:
         """The light particles' response on the outer expansion's core at its chosen order, once per

@@ -41,15 +41,17 @@ UNDERFLOW_EXPONENT = 745.0  # exp(-745) is below the smallest double: the predic
 
 # the predictions on the exact core every measured run carries (Chain.exact_check): key -> corrections
 # (cumulative: the eta = 0 core at the wave's speed, + the loaded speed, + the matched wavenumber,
-# + the outer expansion, + the heavy particles' recoil, + the exact light solutions and + the recoil in
-# the response's amplitude (where the light particles are kept) = every correction)
+# + the outer expansion, + the heavy particles' recoil, + the exact light solutions, + the recoil in
+# the response's amplitude and + the light equation's residual as its forcing (where the light particles
+# are kept) = every correction)
 EXACT_VARIANTS = {
     "exact_eta0_core": asymptotics.Corrections(outer=False, loaded_speed=False, matched_wavenumber=False, recoil=False),
     "exact_loaded_speed": asymptotics.Corrections(outer=False, matched_wavenumber=False, recoil=False),
     "exact_matched_wavenumber": asymptotics.Corrections(outer=False, recoil=False),
     "exact_outer": asymptotics.Corrections(recoil=False, exact_solutions=False),
     "exact_recoil": asymptotics.Corrections(exact_solutions=False, recoil_amplitude=False),
-    "exact_solutions": asymptotics.Corrections(recoil_amplitude=False),
+    "exact_solutions": asymptotics.Corrections(recoil_amplitude=False, light_residual=False),
+    "exact_recoil_amplitude": asymptotics.Corrections(light_residual=False),
     "exact_amplitude_v": asymptotics.Corrections(),
 }
 
@@ -295,7 +297,7 @@ class Chain(ABC):
                 "corrections": {"outer": outer, "loaded_speed": None if outer else corrections.loaded_speed,
                                 "matched_wavenumber": corrections.matched_wavenumber,
                                 **{name: getattr(corrections, name) if outer and predictor.light is not None else None
-                                   for name in ("recoil", "exact_solutions")},
+                                   for name in ("recoil", "exact_solutions", "light_residual")},
                                 "recoil_amplitude": corrections.recoil_amplitude
                                 if outer and predictor.light is not None and corrections.recoil else None}}
 

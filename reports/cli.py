@@ -32,7 +32,8 @@ from .sweep import MissingExtra
 
 # --without's names for the finite-eta corrections of --core exact (numerics.asymptotics.Corrections)
 CORRECTIONS = {"outer": "outer", "loaded-speed": "loaded_speed", "matched-wavenumber": "matched_wavenumber",
-               "recoil": "recoil", "exact-solutions": "exact_solutions", "recoil-amplitude": "recoil_amplitude"}
+               "recoil": "recoil", "exact-solutions": "exact_solutions", "recoil-amplitude": "recoil_amplitude",
+               "light-residual": "light_residual"}
 
 
 class CliError(Exception):

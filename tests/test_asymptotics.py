@@ -102,22 +102,27 @@ def test_predict_exact_core_json(capsys):
     out = json.loads(capsys.readouterr().out)
     assert {"c", "wavenumber", "frequency", "amplitude", "core_speed", "corrections", "tails"} <= out.keys()
     assert out["corrections"] == {"outer": True, "loaded_speed": None, "matched_wavenumber": True, "recoil": None,
-                                  "exact_solutions": None, "recoil_amplitude": None}
+                                  "exact_solutions": None, "recoil_amplitude": None, "light_residual": None}
     assert main([*args, "--core", "exact", "--without", "outer", "--without", "loaded-speed", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["corrections"] == {"outer": False, "loaded_speed": False,
                                                                   "matched_wavenumber": True, "recoil": None,
-                                                                  "exact_solutions": None, "recoil_amplitude": None}
+                                                                  "exact_solutions": None, "recoil_amplitude": None,
+                                                                  "light_residual": None}
 
 
 def test_predict_exact_diatomic_recoil_amplitude_switch(capsys):
-    """``--without recoil-amplitude`` keeps the recoil in the phase alone (a different tail); without the
-    recoil it does not apply (null)."""
+    """``--without recoil-amplitude`` keeps the recoil in the phase alone (a different tail), ``--without
+    light-residual`` drives the response by the heavy motion alone (another); without the recoil the
+    first does not apply (null)."""
     args = ["predict", "diatomic", "--delta", "5", "--eps", "0.5", "--eta", "0.3", "--core", "exact", "--json"]
     read = lambda extra: (main([*args, *extra]), json.loads(capsys.readouterr().out))[1]
     full, phase = read([]), read(["--without", "recoil-amplitude"])
     assert full["corrections"]["recoil_amplitude"] is True and phase["corrections"]["recoil_amplitude"] is False
-    assert phase["amplitude"] != pytest.approx(full["amplitude"], rel=1e-3)  # measured 0.7% apart at eta 0.3
+    assert phase["amplitude"] != pytest.approx(full["amplitude"], rel=1e-3)  # measured 9% apart at eta 0.3
     assert read(["--without", "recoil"])["corrections"]["recoil_amplitude"] is None
+    heavy = read(["--without", "light-residual"])
+    assert full["corrections"]["light_residual"] is True and heavy["corrections"]["light_residual"] is False
+    assert heavy["amplitude"] != pytest.approx(full["amplitude"], rel=0.05)  # measured 17% apart at eta 0.3
 
 
 @pytest.mark.parametrize("extra", [["--without", "loaded-speed"], ["--core", "exact", "--two-sided"],
@@ -269,6 +274,11 @@ def test_light_tail_is_the_driven_oscillators_tail(exact):
     w, dw = sol.y[:, -1]
     # the interpolated forcing (linear between 8x refined samples, h = 0.0125): ~1e-4 of the tail
     assert abs(predicted) == pytest.approx(np.hypot(w, dw / q), rel=1e-3)
+    # the light equation's residual about any decaying offset: its own response, <u, (d^2 + q^2) w>,
+    # vanishes (the trapezoid rule on the analytic integrand: to round-off, ~1e-9 of this tail measured)
+    offset = 0.3 / np.cosh(0.8 * x) ** 2
+    about = asymptotics.light_tail(ls, grid, r, offset, speed, q, exact=exact, residual=True)
+    assert about == pytest.approx(predicted, rel=1e-6)
 
 
 @pytest.mark.parametrize("exact", [False, True])
@@ -308,21 +318,61 @@ def test_homogeneous_solution_converges_at_fourth_order():
 
 def test_diatomic_prediction_and_its_zero_against_the_solver():
     """The diatomic tail on the outer expansion's core, against the nanopteron solver at the nominal
-    speed (delta 5, eps 0.5): at eta 0.2 within the 10% the prediction is held to (measured 0.95; 0.91
-    with the recoil in the phase alone, 0.82 with Liouville-Green solutions as well, README), and its
-    sign changes across the solver's zeros at 0.1882, 0.2128 and 0.3151 (root-found in long double:
-    README) within 0.002 of them (measured 0.1881, 0.2122 and 0.3150; without the recoil 0.1856 and
-    0.3172, outside)."""
+    speed (delta 5, eps 0.5): at eta 0.2 within the 10% the prediction is held to (measured 0.96; 0.95
+    driven by the heavy motion alone, 0.91 with the recoil in the phase alone, 0.82 with Liouville-Green
+    solutions as well, README), and its sign changes across the solver's zeros at 0.1882, 0.2128,
+    0.2497 and 0.3151 (root-found in long double: README) within 0.002 of them (measured 0.1881,
+    0.2128, 0.2498 and 0.3149; driven by the heavy motion alone the third is 0.2476, outside; without
+    the recoil the first and last are 0.1856 and 0.3172, outside)."""
     speed = DIA.speed(5.0, 0.5)
     solved = DIA.nanopteron(5.0, 0.2, speed)["raw_amplitude_v"]
     predicted = DIA.predict_exact(DIA.config(5.0, 0.5, 0.2))
     assert predicted["corrections"]["outer"] and predicted["outer_order"] >= 2
-    assert all(predicted["corrections"][name] for name in ("recoil", "exact_solutions", "recoil_amplitude"))
+    assert all(predicted["corrections"][name] for name in ("recoil", "exact_solutions", "recoil_amplitude",
+                                                           "light_residual"))
     assert predicted["amplitude"] == pytest.approx(solved, rel=0.10)
-    for zero in (0.18815, 0.21277, 0.31505):
+    for zero in (0.18815, 0.21277, 0.24972, 0.31505):
         signs = [np.sign(DIA.stokes_predictor(DIA.config(5.0, 0.5, e), speed).tails()[0].phasor.real)
                  for e in (zero - 0.002, zero + 0.002)]
         assert signs[0] == -signs[1]
+
+
+def test_light_residual_orders_agree_where_the_heavy_forcing_drifts():
+    """At eta 0.3 (the recoil 9% of the light stiffness at the resonance) the light response driven by
+    the light equation's residual changes by under 1% of the solver's tail an order from the third on
+    (measured 0.4% at most) and is within the 10% target of it (measured 1.02); driven by the heavy
+    motion alone, whose orders count the outer offset's recoil again each time, it drifts by over 5%
+    an order (measured 7% to 9%, from 0.85 at order 3 to 0.47 at order 8)."""
+    eta, speed = 0.3, DIA.speed(5.0, 0.5)
+    solved = DIA.nanopteron(5.0, eta, speed)
+    tail = solved["raw_amplitude_v"] * math.copysign(1.0, math.cos(solved["phase"]))
+    predictor = DIA.stokes_predictor(DIA.config(5.0, 0.5, eta), speed)
+    steps = lambda orders: np.abs(np.diff([v for m, v in orders if m >= 3])) / abs(tail)
+    residual, heavy = (predictor.light_orders(asymptotics.Corrections(light_residual=on)) for on in (True, False))
+    assert len(residual) >= 6 and np.all(steps(residual) < 0.01) and np.all(steps(heavy) > 0.05)
+    assert predictor.tails()[0].phasor.real == pytest.approx(tail, rel=0.10)
+
+
+def test_forcing_band_drops_round_off_not_the_tail(monkeypatch):
+    """The response's forcing above FORCING_BAND times the largest local wavenumber is round-off the
+    outer orders grow: at eta 0.2 the band changes the first order's tail by 1.6e-6 (the solutions'
+    content there: under 1e-5), the fifth's by 1% (measured 9.8e-3: 5x to 10x an order)."""
+    eta, speed = 0.2, DIA.speed(5.0, 0.5)
+    problem, ls = DIA.travelling_wave(5.0, eta, speed), DIA.light_system(5.0, eta)
+    grid, start, tol = asymptotics.solver_grid(problem, "double")
+    first = tw.effective_core(problem, problem.loaded_speed(), grid, start, tol).y[0]
+    cores = {m: (r, w) for m, r, w, _ in islice(asymptotics.light_outer_cores(problem, ls, first), 5)}
+    q = DIA.stokes_predictor(DIA.config(5.0, 0.5, eta), speed).resonances[0]
+
+    def change(order: int) -> float:
+        r, w = cores[order]
+        tail = lambda: asymptotics.light_tail(ls, grid, r, w, speed, q, True, True, True, True)
+        banded = tail()
+        monkeypatch.setattr(asymptotics, "FORCING_BAND", math.inf)
+        whole = tail()
+        monkeypatch.undo()
+        return abs(banded / whole - 1)
+    assert change(1) < 1e-5 and change(5) > 5e-3
 
 
 def test_recoil_slope_is_the_optical_branchs_group_velocity():

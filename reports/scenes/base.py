@@ -333,7 +333,8 @@ EXACT_COLUMNS = {"exact $\\eta = 0$ core at the wave's speed": "exact_eta0_core"
                  "+ outer expansion": "exact_outer",
                  "+ recoil": "exact_recoil",
                  "+ exact light solutions": "exact_solutions",
-                 "+ recoil in the amplitude (every correction)": "exact_amplitude_v"}
+                 "+ recoil in the amplitude": "exact_recoil_amplitude",
+                 "+ light residual as the forcing (every correction)": "exact_amplitude_v"}
 EXACT_MEASURES = ("solver_raw_amplitude_v", "solver_resolved", "exact_errors", *EXACT_COLUMNS.values())
 
 
@@ -378,7 +379,9 @@ def exact_core_table(groups: list[tuple[str, list[dict]]], formula: Callable[[di
            "recoil in the light particles' local wavenumber; their response's solutions integrated (Numerov's "
            "method) instead of Liouville-Green's; the recoil in the response's amplitude as well (the adjoint "
            "equation's solutions, the amplitude across the recoil's shifts, the residue by the light mode's symbol: "
-           "$c / (c - v_g)$) (these three where the light particles are kept; else as the row above). A prediction "
+           "$c / (c - v_g)$); the response driven by the light equation's residual on the outer core instead of the "
+           "heavy motion alone, so that the outer offset's own recoil is not counted twice (these four where the "
+           "light particles are kept; else as the row above). A prediction "
            "that does not exist at a point (the $\\eta = 0$ core at a speed below its sound speed) is left out of "
            "its row.")
     return latex.table(["prediction", "/ solver", "median $|\\cdot - 1|$", f"within {100 * PREDICTION_TARGET:g}\\%"],

@@ -272,8 +272,7 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
                 f"(offsets {spread(exact_offsets)})" + (
                     f"; {beyond} of {len(exact_offsets)} miss by more than the two zeros' uncertainties together: "
                     "there what the prediction leaves out, not the outer expansion's truncation as its orders show "
-                    "it, sets the miss (README: neither the core on the real axis nor the recoil's next order in "
-                    "$\\eta^2$)." if beyond else "."))
+                    "it, sets the miss." if beyond else "."))
     return Output("\\section{Anti-resonances}\n" + latex.table(
         [r"$\epsilon$", "derived", "paper's e:ortho0", "measured", "solver", "exact core"], rows, cap),
         facts={"roots": {str(e): v for e, v in found_by_eps.items()}, "solver_offsets": offsets,
@@ -399,12 +398,13 @@ def diatomic_exact_core(quick: bool, results: list[dict]) -> Output:
     intro = ("In the diatomic chain the light particles' own equation is nonlinear (e:diatomic1): each sits between "
              "two contacts, so its frequency follows the core's compression and the singulant is not linear in $\\xi$ "
              "(e:chisquare). With every correction the prediction is the light particles' linear response, by "
-             "variation of parameters on its Liouville-Green solutions (the local stiffness's square root over $c$ "
-             "is the singulant's derivative, e:chiint), driven by the outer expansion's heavy motion: the light "
-             "offset solved from the light equation with its inertia from the previous order (2:govern2), the heavy "
-             "strain by Newton's method at each order, truncated where the orders stop converging; the far field "
-             "matched to the resonance. Without the outer expansion it is the woodpile's residue linearised about "
-             "the rest state on the $\\eta = 0$ core, which holds none of the compression-dependent frequency.")
+             "variation of parameters on its solutions with the heavy particles' recoil, integrated from their "
+             "Liouville-Green form (the local stiffness's square root over $c$ is the singulant's derivative, "
+             "e:chiint), driven by the light equation's residual on the outer expansion's core: the light offset "
+             "solved from the light equation with its inertia from the previous order (2:govern2), the heavy strain "
+             "by Newton's method at each order, truncated where the orders stop converging; the far field matched "
+             "to the resonance. Without the outer expansion it is the woodpile's residue linearised about the rest "
+             "state on the $\\eta = 0$ core, which holds none of the compression-dependent frequency.")
     cap = ("(F:Diatomic) The exact-core prediction over the solver's tail at every point the solver resolves "
            "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with every correction and with the corrections taken off one by one.")
     structure = structure_table(DIATOMIC, [DIATOMIC.config(5.0, e, 0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))],
