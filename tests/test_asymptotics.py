@@ -366,7 +366,8 @@ def test_forcing_band_drops_round_off_not_the_tail(monkeypatch):
 
     def change(order: int) -> float:
         r, w = cores[order]
-        tail = lambda: asymptotics.light_tail(ls, grid, r, w, speed, q, True, True, True, True)
+        tail = lambda: asymptotics.light_tail(ls, grid, r, w, speed, q, recoil=True, exact=True, amplitude=True,
+                                              residual=True)
         banded = tail()
         monkeypatch.setattr(asymptotics, "FORCING_BAND", math.inf)
         whole = tail()
