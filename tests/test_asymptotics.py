@@ -275,7 +275,8 @@ def test_light_tail_is_the_driven_oscillators_tail(exact):
     # the interpolated forcing (linear between 8x refined samples, h = 0.0125): ~1e-4 of the tail
     assert abs(predicted) == pytest.approx(np.hypot(w, dw / q), rel=1e-3)
     # the light equation's residual about any decaying offset: its own response, <u, (d^2 + q^2) w>,
-    # vanishes (the trapezoid rule on the analytic integrand: to round-off, ~1e-9 of this tail measured)
+    # vanishes (to the response integral's discretisation: measured 7e-8 of this tail on Liouville-Green's
+    # solutions, 2e-8 on Numerov's)
     offset = 0.3 / np.cosh(0.8 * x) ** 2
     about = asymptotics.light_tail(ls, grid, r, offset, speed, q, exact=exact, residual=True)
     assert about == pytest.approx(predicted, rel=1e-6)
@@ -319,11 +320,11 @@ def test_homogeneous_solution_converges_at_fourth_order():
 def test_diatomic_prediction_and_its_zero_against_the_solver():
     """The diatomic tail on the outer expansion's core, against the nanopteron solver at the nominal
     speed (delta 5, eps 0.5): at eta 0.2 within the 10% the prediction is held to (measured 0.96; 0.95
-    driven by the heavy motion alone, 0.91 with the recoil in the phase alone, 0.82 with Liouville-Green
-    solutions as well, README), and its sign changes across the solver's zeros at 0.1882, 0.2128,
-    0.2497 and 0.3151 (root-found in long double: README) within 0.002 of them (measured 0.1881,
-    0.2128, 0.2498 and 0.3149; driven by the heavy motion alone the third is 0.2476, outside; without
-    the recoil the first and last are 0.1856 and 0.3172, outside)."""
+    driven by the heavy motion alone, 0.92 with the recoil in the phase alone, README), and its sign
+    changes across the solver's zeros at 0.1882, 0.2128, 0.2497 and 0.3151 (root-found in long double:
+    README) within 0.002 of them (measured 0.1881, 0.2128, 0.2498 and 0.3149; driven by the heavy
+    motion alone the third is 0.2476, outside; without the recoil the first and last are 0.1860 and
+    0.3184, outside)."""
     speed = DIA.speed(5.0, 0.5)
     solved = DIA.nanopteron(5.0, 0.2, speed)["raw_amplitude_v"]
     predicted = DIA.predict_exact(DIA.config(5.0, 0.5, 0.2))
