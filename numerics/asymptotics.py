@@ -59,7 +59,8 @@ MAX_ORDER = 24  # outer orders tried: past the optimal truncation N_opt = |chi| 
 PAST_OPTIMAL = 2  # orders whose differences grow in a row: the series is past its smallest term
 # no prediction where the chosen order still changes the tail by more than 3% of it: what is left is up
 # to ~3x the last change (the orders converge algebraically; tests/test_asymptotics), so 3% keeps the
-# prediction's error within the 10% it is held to
+# prediction's error within the 10% it is held to; each order is a new Newton solve, so where the tail is
+# at the round-off of the core it is computed on (the diatomic's below ~1e-13) the orders' changes show it
 UNCONVERGED = 0.03
 
 
@@ -731,19 +732,14 @@ class StokesPredictor:
             raise ValueError("the formula's wavenumber is needed where the matched wavenumber is switched off")
         pairs = tuple((q, q if corrections.matched_wavenumber else float(self.formula_wavenumber))
                       for q in self.resonances)
-        if corrections.outer and self.light is not None:
-            order, values, errors = self._light_truncated(pairs, corrections)
-            if not all(e < abs(v) for e, v in zip(errors, values)):
-                raise tw.SolverError("the outer expansion does not converge: its last orders change the tail by more "
-                                     "than the tail (its sign is not determined)")
-            return [StokesTail(abs(P), P, q, qt, self.problem.speed, order, err)
-                    for (q, qt), P, err in zip(pairs, values, errors)]
-        if corrections.outer and self.outer is not None:
-            order, values, errors = self._truncated(pairs)
+        if corrections.outer and (self.light is not None or self.outer is not None):
+            order, values, errors = (self._light_truncated(pairs, corrections) if self.light is not None
+                                     else self._truncated(pairs))
             worst = max(e / abs(v) for e, v in zip(errors, values))
             if not worst < UNCONVERGED:
                 raise tw.SolverError(f"the outer expansion does not converge: its last orders change the tail by "
-                                     f"{worst:.0%} (the tail is not exponentially small here)")
+                                     f"{worst:.0%} (the tail is not exponentially small here, or is at the round-off "
+                                     f"its orders are computed to)")
             return [StokesTail(abs(P), P, q, qt, self.problem.speed, order, err)
                     for (q, qt), P, err in zip(pairs, values, errors)]
         speed = self.loaded_speed if corrections.loaded_speed else self.problem.speed

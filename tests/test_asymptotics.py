@@ -111,18 +111,23 @@ def test_predict_exact_core_json(capsys):
 
 
 def test_predict_exact_diatomic_recoil_amplitude_switch(capsys):
-    """``--without recoil-amplitude`` keeps the recoil in the phase alone (a different tail), ``--without
-    light-residual`` drives the response by the heavy motion alone (another); without the recoil the
-    first does not apply (null)."""
+    """``--without recoil-amplitude`` keeps the recoil in the phase alone (a different tail); without the
+    recoil it does not apply (null). ``--without light-residual`` drives the response by the heavy
+    motion alone: another tail at eta 0.2, and at 0.3, where its orders drift by 7% to 9% an order,
+    none (one line, exit 2)."""
     args = ["predict", "diatomic", "--delta", "5", "--eps", "0.5", "--eta", "0.3", "--core", "exact", "--json"]
     read = lambda extra: (main([*args, *extra]), json.loads(capsys.readouterr().out))[1]
     full, phase = read([]), read(["--without", "recoil-amplitude"])
     assert full["corrections"]["recoil_amplitude"] is True and phase["corrections"]["recoil_amplitude"] is False
     assert phase["amplitude"] != pytest.approx(full["amplitude"], rel=1e-3)  # measured 9% apart at eta 0.3
     assert read(["--without", "recoil"])["corrections"]["recoil_amplitude"] is None
-    heavy = read(["--without", "light-residual"])
+    assert main([*args, "--without", "light-residual"]) == 2
+    assert "does not converge" in capsys.readouterr().err
+    at02 = [{"0.3": "0.2"}.get(a, a) for a in args]
+    at = lambda extra: (main([*at02, *extra]), json.loads(capsys.readouterr().out))[1]
+    full, heavy = at([]), at(["--without", "light-residual"])
     assert full["corrections"]["light_residual"] is True and heavy["corrections"]["light_residual"] is False
-    assert heavy["amplitude"] != pytest.approx(full["amplitude"], rel=0.05)  # measured 17% apart at eta 0.3
+    assert heavy["amplitude"] != pytest.approx(full["amplitude"], rel=1e-3)  # measured 1.8% apart at eta 0.2
 
 
 @pytest.mark.parametrize("extra", [["--without", "loaded-speed"], ["--core", "exact", "--two-sided"],

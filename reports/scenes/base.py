@@ -382,8 +382,8 @@ def exact_core_table(groups: list[tuple[str, list[dict]]], formula: Callable[[di
            "$c / (c - v_g)$); the response driven by the light equation's residual on the outer core instead of the "
            "heavy motion alone, so that the outer offset's own recoil is not counted twice (these four where the "
            "light particles are kept; else as the row above). A prediction "
-           "that does not exist at a point (the $\\eta = 0$ core at a speed below its sound speed) is left out of "
-           "its row.")
+           "that does not exist at a point (the $\\eta = 0$ core at a speed below its sound speed, or an outer "
+           "expansion whose orders still change the tail by 3\\%) is left out of its row.")
     return latex.table(["prediction", "/ solver", "median $|\\cdot - 1|$", f"within {100 * PREDICTION_TARGET:g}\\%"],
                        rows, cap, "lrrr")
 
