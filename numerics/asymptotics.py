@@ -494,7 +494,8 @@ def light_tail(ls: LightSystem, grid: tw.Grid, r: np.ndarray, w: np.ndarray, spe
 
 # the forcing's content above twice the response's largest local wavenumber is dropped: the response's
 # solutions have none there (their spectrum falls as exp(-kappa Im xi) past it, ~1e-12 of the tail's), while
-# the outer expansion's round-off grows there by (mass c^2 kappa^2 / K)^m, 4x to 9x an order
+# the outer expansion's round-off grows there by (mass c^2 kappa^2 / K)^m, 4x to 9x an order at 2 to 3 q
+# (measured 5x to 10x: tests)
 FORCING_BAND = 2.0
 
 
@@ -735,7 +736,7 @@ class StokesPredictor:
         if corrections.outer and (self.light is not None or self.outer is not None):
             order, values, errors = (self._light_truncated(pairs, corrections) if self.light is not None
                                      else self._truncated(pairs))
-            worst = max(e / abs(v) for e, v in zip(errors, values))
+            worst = max(e / abs(v) if v else math.inf for e, v in zip(errors, values))  # a tail of 0: unresolved
             if not worst < UNCONVERGED:
                 raise tw.SolverError(f"the outer expansion does not converge: its last orders change the tail by "
                                      f"{worst:.0%} (the tail is not exponentially small here, or is at the round-off "

@@ -285,6 +285,7 @@ def test_light_tail_is_the_driven_oscillators_tail(exact):
     offset = 0.3 / np.cosh(0.8 * x) ** 2
     about = asymptotics.light_tail(ls, grid, r, offset, speed, q, exact=exact, residual=True)
     assert about == pytest.approx(predicted, rel=1e-6)
+    assert abs(about) == pytest.approx(np.hypot(w, dw / q), rel=1e-3)  # and so DOP853's, as above
 
 
 @pytest.mark.parametrize("exact", [False, True])
