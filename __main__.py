@@ -1,4 +1,4 @@
-"""``python -m nanoptera``: the command line (:mod:`nanoptera.reports.cli`)."""
-from nanoptera.reports.cli import main
+"""``python -m nanoptera``: the command line (:mod:`nanoptera.reports.entry`)."""
+from nanoptera.reports.entry import main
 
 raise SystemExit(main())
