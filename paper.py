@@ -1,29 +1,14 @@
 """The paper's printed formulas and values, as printed, keyed by the paper's labels.
 
-Deng, Lustri & Porter, *nanoptera in woodpile and diatomic granular chains*
-(``shared/paper/nanoptera-woodpile-diatomic.tex``). Each entry is what the paper prints at one
-``\\label`` (or in the text or unlabelled display next to it, which ``where`` says), transcribed
-into SymPy in the derivation's notation, with no step of the derivation applied to it. It is the
-reference that the tests and the report's coefficient tables hold the derivation to:
-
-    >>> from nanoptera import paper
-    >>> paper.printed("1:Lambda")                      # the one quantity at (1:Lambda)
-    -I*delta*sqrt(k)/(c*(alpha - 1))
-    >>> paper.entry("e:leading", "c_eps").cite()       # where the paper prints it
-    'display below (e:leading)'
-
-Nothing in ``nanoptera.derive``, ``nanoptera.numerics`` or ``nanoptera.reports``' computations may
-import this module: a derived result that used it would be compared with itself. It lives outside
-``derive/`` for that reason and so that no cache key hashes it (``derive.cache.code_version`` hashes
-``derive/*.py``, ``reports.cache.SOURCES`` those and ``numerics/*.py``): correcting a transcription
-here leaves every generated function and every cached simulation valid.
-
-Notation (that of ``nanoptera.derive``): ``c`` is the paper's ``c_epsilon``; ``xi`` the co-moving
-coordinate; in the woodpile's long-wave step the paper's bead radius ``R`` (:data:`R_bead`) is kept,
-the lattice's unit spacing being ``2R = 1``; ``tau = xi - xi_{1-}`` (positive, so SymPy keeps the
-principal powers the paper prints); ``j`` the order of a series; ``Lambda_1-`` the diatomic
-prefactor and ``Lambda_scaled = c^2 Lambda_1- / delta^(3/2)``. An equation printed as ``lhs = rhs``
-is stored as ``lhs - rhs`` (name ``...equation``).
+Each entry is what Deng, Lustri & Porter (``shared/paper/nanoptera-woodpile-diatomic.tex``) print at
+one ``\\label`` (or next to it, which ``where`` says), transcribed into SymPy in the derivation's
+notation with no derivation step applied: the reference the tests and the report's coefficient
+tables hold the derivation to (``paper.printed("1:Lambda")``, ``paper.entry("e:leading", "c_eps")``).
+No computation in ``nanoptera.derive``, ``numerics`` or ``reports`` may import it (a result that used
+it would be compared with itself), and it lives outside ``derive/`` so that no cache key
+(``derive.cache.code_version``, ``reports.cache.SOURCES``) hashes it: correcting a transcription
+leaves every generated function and cached simulation valid. An equation printed ``lhs = rhs`` is
+stored as ``lhs - rhs``; the symbols' meanings are in their comments below.
 """
 from __future__ import annotations
 
@@ -32,20 +17,20 @@ from typing import Any
 
 import sympy as sp
 
-from .derive.models import alpha, c, delta, eps, eta, k, xi
+from .derive.models import alpha, c, delta, eps, eta, k, xi  # c: the paper's c_epsilon; xi: co-moving
 
 # The rest of the notation, declared as the derivation declares it (SymPy symbols are equal when
 # their names and assumptions are; tests/test_paper.py checks each against the derivation's), so
 # that this module imports nothing of the derivation but its model symbols.
 xb, jj = sp.Symbol("xibar"), sp.Symbol("j", integer=True, positive=True)  # inner variable, series order
 vhat, a, chi = sp.Function("vhat"), sp.Function("a"), sp.Function("chi")  # inner v, woodpile v_j, singulant
-tau = sp.Symbol("tau", positive=True)  # xi - xi_{1-} in the diatomic local forms
+tau = sp.Symbol("tau", positive=True)  # xi - xi_{1-} (diatomic local forms); positive: principal powers
 rho = sp.Symbol("rho", positive=True)  # |chi| (e:optimal_result)
 Re_chi, Theta = sp.symbols("R Theta", real=True)  # Re(chi_{1-}), Im(chi_{1-} - chi_{1+}) on the real axis
 Lambda_scaled = sp.Symbol("Lambda_scaled", positive=True)  # c^2 Lambda_{1-} / delta^(3/2)
 Lambda_1m = sp.Symbol("Lambda_1-")  # the diatomic prefactor at xi_1- (e:V)
 
-R_bead = sp.Symbol("R", positive=True)  # the paper's bead radius R; the lattice spacing 2R is 1
+R_bead = sp.Symbol("R", positive=True)  # bead radius, kept in the woodpile's long-wave step; spacing 2R = 1
 omega = sp.Symbol("omega", nonnegative=True)  # (e:optimal_result): omega in [0, 1) makes N_opt an integer
 K = sp.Symbol("K", integer=True)  # (e:ortho)
 

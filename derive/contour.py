@@ -157,7 +157,7 @@ class StokesExponents(NamedTuple):
 @lru_cache(maxsize=256)
 def stokes_exponents(delta_: float, eps_: float, c_: float | None = None, x: float = 0.0) -> StokesExponents:
     """Both real-axis constants of e:diatomicamp, evaluated at real ``x`` on f:contour. Cached: they
-    do not depend on eta, and each costs ~0.1 s of quadrature, so a curve over eta computes them once."""
+    do not depend on eta, so a curve over eta computes their quadratures once."""
     minus = singulant("xi_1-", x, delta_, eps_, c_)
     plus = singulant("xi_1+", x, delta_, eps_, c_)
     return StokesExponents(float(minus.real), float((minus - plus).imag))

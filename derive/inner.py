@@ -1,17 +1,12 @@
 """Inner problems near a singularity and the matching that fixes Lambda (Appendix A).
 
-Near ``xi_s`` the late-order ansatz breaks down where ``eta^2 / chi^2 = O(1)``. With the inner
-variable ``xi - xi_s = eta xi_bar`` and ``v = r / (eta xi_bar) + v_hat / eta`` (r the residue of the
-leading order), the light equation at leading order in ``eta`` is the inner equation
-(e:appendix_rescaled). Its series ``v_hat = sum_j a_j xi_bar^-(2j+1)`` gives a recurrence (recur),
-and matching with ``eta^{2j} v_j ~ eta^{2j} Lambda Gamma(2j + 1) / chi^(2j + 1)`` gives Lambda
-(A:Lambda).
-
-The diatomic Hertzian chain (app:local1) is non-linear in the inner region: with
-``xi - xi_s = eta^(4/3) xi_bar`` the inner equation (e:innerequation) keeps both ``3/2`` powers. Its
-series (e:v_inner) is a power series in ``xi_bar^(-3/2)``, generated to high order by a
-J. C. P. Miller recurrence, and (e:Lambda) is extrapolated in ``1/j`` (f:Lambda). Near ``xi_1+`` the
-brackets are negative; they are continued from the real axis, which gives ``Lambda_1+ = -i Lambda_1-``.
+Near ``xi_s`` the late-order ansatz breaks down where ``eta^2 / chi^2 = O(1)``; there the rescaled
+light equation is the inner equation, and matching its series to the late-order terms gives Lambda.
+Woodpile: linear inner equation (e:appendix_rescaled), recurrence (recur), closed-form Lambda
+(A:Lambda). Diatomic chain (app:local1): non-linear inner equation (e:innerequation), its series
+(e:v_inner) by a J. C. P. Miller recurrence, Lambda extrapolated in ``1/j`` (e:Lambda, f:Lambda),
+the brackets at ``xi_1+`` continued from the real axis (``Lambda_1+ = -i Lambda_1-``). Last, the
+inner problems at the turning points of the light response on the exact core.
 """
 from __future__ import annotations
 
@@ -408,7 +403,7 @@ def extrapolate_diatomic_lambda(terms: int = 200, dps: int = 50, order: int = 16
 
     The partial values approach the limit as ``Lambda + c_1/j + c_2/j^2 + ...`` (the corrections
     to the factorial-over-power ansatz are ``Gamma(2j + beta - m) / chi^(2j + beta - m)`` terms,
-    relatively ``O(j^-m)`` in the inner limit; ``c_1 = 1.86`` at ``xi_1-``). The error
+    relatively ``O(j^-m)`` in the inner limit). The error
     estimate is ``|R(terms) - R(terms // 2)|`` plus round-off, ``R(J)`` the order-``order``
     extrapolate from ``j <= J``; it bounds the error of ``R(terms // 2)`` and so, generously, that
     of ``R(terms)``. At ``xi_1-`` the limit is real; at ``xi_1+`` it is ``rho = -i`` times it.
@@ -579,7 +574,7 @@ def gamma_ratio_limit(expr: sp.Expr, j: sp.Symbol) -> sp.Expr:
     """``lim_(j -> oo)`` of ``C r^j prod_i Gamma(m_i j + a_i)^(e_i)`` (``m_i`` = 1 or 2): each
     ``Gamma(2j + b)`` split by Legendre's duplication formula, then ``Gamma(j + a) ~ Gamma(j) j^a``, so
     the limit is what remains where ``sum e_i = sum e_i a_i = 0`` and ``r = 1`` (raises otherwise).
-    SymPy's ``limit`` finds the same by the Gruntz algorithm, ~1000x slower."""
+    SymPy's ``limit`` (the Gruntz algorithm) finds the same limit, far more slowly on such products."""
     def duplicate(g: sp.gamma) -> sp.Expr:
         x = g.args[0]
         return 2 ** (x - 1) / sp.sqrt(sp.pi) * sp.gamma(x / 2) * sp.gamma(x / 2 + sp.S.Half)

@@ -1,19 +1,12 @@
-"""Leading order in eta and the long-wave (KdV) reduction (sections s:woodLO and s:leading).
+"""Leading order in eta and the long-wave (KdV) reduction (sections s:woodLO and s:leading), for any
+chain model (its force law and heavy-particle spacing come from its equations), each step from the last:
 
-The steps, each computed from the previous one:
-
-1. ``eta -> 0`` in the light equation gives the light displacement in terms of the heavy ones
-   (1:leading, e:diatomic22).
-2. Eliminating it gives an effective monoatomic chain for the heavy particles
-   (1:woodpile12, e:diatomic12).
-3. A travelling wave ``u(n, t) = U(xi)``, ``xi = n - c t``, turns it into a differential-difference
-   equation.
-4. Long waves, ``U(xi) = eps W(eps xi)`` with ``c^2 = c_0^2 + eps^2 c_2``, Taylor-expanded shifts and
-   a balance of orders give the travelling-wave KdV balance at ``O(eps^5)`` (1:kdv).
-5. Its ``sech^2`` solitary wave gives ``u_0`` and ``c_eps`` (1:u0, e:leading).
-
-Nothing here is specific to one chain: the force law and the heavy-particle spacing come from the
-model's equations.
+1. ``eta -> 0`` in the light equation: the light displacement from the heavy ones (1:leading, e:diatomic22).
+2. Eliminating it: an effective monoatomic chain of the heavy particles (1:woodpile12, e:diatomic12).
+3. A travelling wave ``u(n, t) = U(xi)``, ``xi = n - c t``: a differential-difference equation.
+4. Long waves ``U(xi) = eps W(eps xi)``, ``c^2 = c_0^2 + eps^2 c_2``, shifts Taylor-expanded: the
+   travelling-wave KdV balance at ``O(eps^5)`` (1:kdv).
+5. Its ``sech^2`` solitary wave: ``u_0`` and ``c_eps`` (1:u0, e:leading).
 """
 from __future__ import annotations
 

@@ -1,29 +1,23 @@
 """The diatomic singulant by contour integration (s:chi, f:contour) and the orthogonality condition (e:ortho).
 
-The diatomic singulant equation ``c^2 chi'^2 + 3 sqrt(delta) sqrt(w) = 0`` (e:chisquare) has a
-non-constant coefficient, so ``chi`` is the contour integral (e:chiint) of one of its roots from a
-singularity ``xi_s`` of ``v_0`` to a real point. The steps:
+The singulant equation ``c^2 chi'^2 + 3 sqrt(delta) sqrt(w) = 0`` (e:chisquare) has a non-constant
+coefficient, so ``chi`` is the contour integral (e:chiint) of a root from a singularity ``xi_s`` of
+``v_0`` to a real point:
 
-1. Solve e:chisquare for ``chi'^2`` and ``chi'``; ``chi'^4 = (chi'^2)^2`` is free of radicals, hence
-   single-valued (a rational function of ``exp(eps xi)``).
-2. ``chi'`` on a contour is the fourth root of ``chi'^4`` continued from the contour's real end, where
-   it equals a root of e:chisquare (real radicand, principal branches). Of the two roots, the one
-   with ``Re(chi) > 0`` is kept (the Stokes condition below f:contour).
-3. The branch points of the fourth root are the zeros and poles of ``chi'^4``. All lie on the lines
-   ``Im xi = (2N + 1) pi / eps``: the poles are the singularities ``xi_{N+-}`` of ``v_0`` (e:xi), the
-   zeros sit on the same lines at ``|Re xi| > 1``. Any contour from ``xi_s`` that stays in
-   ``|Im xi| < pi / eps`` therefore gives the same ``chi``.
-4. ``Re(chi_{1-})`` and ``Theta = Im(chi_{1-} - chi_{1+})`` are constant on the real axis; the
-   far-field amplitude (e:diatomicamp) vanishes where ``cos(Theta / (2 eta) + phi) = 0``; the paper's
-   e:ortho0 has ``phi = pi/4`` (from its Lambda_1+ = i Lambda_1-); ``derive.diatomic`` derives ``phi``
-   from the computed ratio Lambda_1+/Lambda_1-.
+1. e:chisquare solved for ``chi'^2`` and ``chi'``; ``chi'^4 = (chi'^2)^2`` is free of radicals, hence
+   single-valued (rational in ``exp(eps xi)``).
+2. On a contour, ``chi'`` is the fourth root of ``chi'^4`` continued from the real end, where it is
+   the root of e:chisquare with ``Re(chi) > 0`` (the Stokes condition below f:contour).
+3. The branch points, the zeros (at ``|Re xi| > 1``) and poles (``xi_{N+-}``, e:xi) of ``chi'^4``,
+   lie on ``Im xi = (2N + 1) pi / eps``: every contour from ``xi_s`` in ``|Im xi| < pi / eps`` gives
+   the same ``chi``.
+4. ``Re(chi_{1-})`` and ``Theta = Im(chi_{1-} - chi_{1+})`` are constant on the real axis;
+   e:diatomicamp vanishes where ``cos(Theta / (2 eta) + phi) = 0`` (e:ortho0: ``phi = pi/4``, from
+   the paper's Lambda_1+ = i Lambda_1-; ``derive.diatomic`` derives ``phi`` from the computed ratio).
 
-The contour integrals of steps 2 and 3 and the anti-resonant eta are numeric and live in
-:mod:`.contour`; the functions they integrate are generated from :func:`derive_singulant` by
-:func:`.numeric.diatomic_singulant`.
-
-The local forms near ``xi_{1-}`` (e:chiloc, e:chiloc1, e:chiloc2) use ``tau = xi - xi_{1-}``,
-declared positive so that SymPy keeps the principal-branch powers in which the paper prints them.
+The contour integrals (steps 2, 3) and the anti-resonant eta (step 4) are numeric, in
+:mod:`.contour`. ``tau = xi - xi_{1-}`` of the local forms (e:chiloc, e:chiloc1, e:chiloc2) is
+positive so that SymPy keeps the principal powers the paper prints.
 """
 from __future__ import annotations
 

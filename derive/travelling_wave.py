@@ -1,19 +1,14 @@
 """Travelling waves of the lattice equations, exactly: the advance-delay systems that the nanopteron
 solver (numerics.nanopteron) solves, generated from the chain models.
 
-A travelling wave moves at speed ``c``; ``x`` is a bond's midpoint minus ``c t`` (sites one apart), so
-each strain of the chain's relative coordinates (``ChainModel.bonds``, the rows of the simulator) is a
-function ``r_j(x)`` and ``d/dt = -c d/dx``. The relative lattice equations (the differences of the
-two end particles' accelerations, as below e:window and e:diatomicamp) become
-
-    c^2 r_i''(x) = sum_terms  a F(delta - beta r_j(x + s))  +  sum_terms  b r_j(x + s),
-
-a shift ``s`` per neighbour, ``F(z) = z^alpha`` (e:potential). In Fourier space (``r_j(x + s) ->
-exp(i kappa s)``) the shifts are exact phase factors: the system is ``A(kappa) r^ + B(kappa) G^ = 0``
-with ``G`` the forces ``F(delta - beta r_j) - F(delta)`` (the rest state's force cancels in every
-equation, checked here). :func:`travelling_wave` derives it at finite eta;
-:func:`effective_travelling_wave` the eta = 0 limit, the effective heavy chain (1:woodpile12,
-e:diatomic12), whose solitary wave is the exact eta = 0 core (not the KdV sech^2 of 1:u0/e:leading).
+With ``x`` a bond's midpoint minus ``c t``, each strain of ``ChainModel.bonds`` is a function
+``r_j(x)`` and the relative lattice equations (below e:window and e:diatomicamp) become
+``c^2 r_i''(x) = sum a F(delta - beta r_j(x + s)) + sum b r_j(x + s)``, ``F(z) = z^alpha``
+(e:potential). In Fourier space the shifts are exact phase factors: ``A(kappa) r^ + B(kappa) G^ = 0``,
+``G = F(delta - beta r_j) - F(delta)`` (the rest state's force cancels in every equation, checked
+here). :func:`travelling_wave` is the system at finite eta; :func:`effective_travelling_wave` its
+eta = 0 limit, the effective heavy chain (1:woodpile12, e:diatomic12), whose solitary wave is the
+exact eta = 0 core (not the KdV sech^2 of 1:u0/e:leading).
 """
 from __future__ import annotations
 

@@ -1,29 +1,13 @@
-"""``nanoptera bench``: speed against error for every integrator (work-precision).
+"""``nanoptera bench``: speed against error for every integrator (work-precision), and timings of the
+predict path and the nanopteron solver.
 
-For each case (the woodpile and the diatomic chain, an easy and a hard parameter set) every scheme
-runs at several steps (``solve_ivp`` at several tolerances) from the same leading-order wave, and
-each point records its error, wall time and force evaluations. The error is the relative error of
-the measured tail amplitude of ``v`` (``numerics.control.RunController.measure_record``, the
-measurement every run gets;
-for the diatomic chain the magnitude ``amplitude_v``, as the report's amplitude, not its sign) and,
-separately, the largest energy error of a short run in absolute coordinates without the window. The
-reference is Blanes-Moan at ``REF_STEPS`` steps a period; its error is estimated from the same run at
-half as many steps (4th order: the difference over 15) and reported with the points, with its tail
-amplitude and noise floor. Every fixed-step scheme the compiled kernel covers (``numerics.compiled``)
-is timed with it too, where numba is installed: the same errors at the same evaluations, bit for bit
-(``summary.compiled_speedup.identical_errors``), in less time. Timings depend on the machine and its
-load: they are printed, never asserted.
-
-The bench also times ``nanoptera predict`` for each chain in fresh processes once the derivation
-cache (``nanoptera.derive.cache``) is warm (``summary.predict_warm_s``), and says whether SymPy was
-imported on that path.
-
-The nanopteron solver (``summary.solver``): for each case, the run the report plans to a 1% target
-(``FIGURE_RUN``) against the solver at that run's measured speed -- wall time per tail, and the two
-tails' relative difference (the run's error estimate is its accuracy; the solver's floor and spread
-are orders of magnitude below it, so the solver is timed at better than equal accuracy); and the
-solver over every point of the F:Woodpile grids and of F:Diatomic at their nominal speeds, on a
-pool of ``SOLVER_WORKERS`` processes (quick: the first ``QUICK_GRID`` points of each).
+For each of :func:`cases` every scheme runs at several steps a period (``solve_ivp`` at several
+tolerances) from the same leading-order wave; each point records the relative error of the tail
+amplitude of ``v`` against a Blanes-Moan reference (:func:`reference`), an energy error
+(:func:`energy_error`), wall time and force evaluations, with the numpy kernel and, where numba is
+installed, the compiled one (same errors bit for bit: ``summary.compiled_speedup.identical_errors``).
+Also timed: ``nanoptera predict`` on a warm cache (:func:`predict_timings`) and the solver
+(:func:`solver_against_runs`, :func:`solver_grid`). Timings are printed, never asserted.
 """
 from __future__ import annotations
 
@@ -47,7 +31,7 @@ from .output import strict
 from .registry import DIATOMIC, WOODPILE, chain
 from .scenes.base import BUILD, EXACT_ETA_MAX
 
-REF_STEPS = 48.0  # Blanes-Moan steps a period for the reference (its error: module docstring)
+REF_STEPS = 48.0  # Blanes-Moan steps a period for the reference (its error estimate: reference())
 TARGET = 1e-4  # tail-amplitude error at which force evaluations are compared
 
 
@@ -58,16 +42,15 @@ class Case:
 
 
 def cases(quick: bool) -> list[Case]:
-    """Easy: the tail well above the floor at moderate stiffness; hard: stiffer light particles and
-    a smaller tail (woodpile delta = 5, eta = 0.2, sqrt(k)/eta just above the acoustic band; diatomic eta = 0.36,
-    tail ~8e-7 midway in 1/eta between the measured anti-resonances near 0.42 and 0.31). The diatomic
-    runs are sampled as the report samples them (``reports.diatomic.Diatomic.config``)."""
+    """Easy: a tail far above its noise floor at moderate stiffness (woodpile delta = 10, eta = 0.25,
+    even at the quick M = 512); hard: stiffer light particles and a smaller tail (woodpile delta = 5,
+    eta = 0.2, sqrt(k)/eta just above the acoustic band; diatomic eta = 0.36, midway in 1/eta between
+    two anti-resonances, so that its tail is small but far enough from a zero to converge with the
+    step to below TARGET). The diatomic runs are sampled as the report samples them
+    (``reports.diatomic.Diatomic.config``)."""
     size = dict(sites=512, t_final=400.0) if quick else dict(sites=1024, t_final=1600.0)
-    # the diatomic tail at M = 512 is steady (its first 3/4 within 1%, the report's test) from t ~ 500;
-    # not eta = 0.28: its tail (3e-10) scatters by ~1e-5 between time steps instead of converging, too near TARGET
+    # quick diatomic: long enough at M = 512 for a steady tail (the report's test: its first 3/4 within 1%)
     size_d = dict(size, t_final=500.0) if quick else size
-    # woodpile easy: delta = 10, eta = 0.25, tail ~4e-4 with its floor below 1e-3 of it even at M = 512
-    # (not eta = 0.4 at delta = 5: there the tail, ~2e-7, is within 10x of the floor)
     return [Case("woodpile-easy", WOODPILE.config(10.0, 0.3, 0.25, 1.5, **size)),
             Case("woodpile-hard", WOODPILE.config(5.0, 0.3, 0.2, 1.5, **size)),
             Case("diatomic-easy", DIATOMIC.config(5.0, 0.5, 0.5, **size_d)),
@@ -173,7 +156,7 @@ def reference(case: Case) -> tuple[TailMeasurement, SiteTailMeasurement, float]:
 
 def timed_kernels() -> tuple[str, ...]:
     """The kernels the bench times: numpy, and the compiled one where numba is installed (asked
-    here, not at import: numba's import takes ~0.4 s)."""
+    here, not at import: importing numba is slow, and only a bench run needs it)."""
     return ("numpy", "compiled") if compiled.available() else ("numpy",)
 
 
@@ -191,7 +174,8 @@ def series(p: dict) -> str:
 def point(case: Case, scheme: str, setting: float, ref: float, kernel: str = "numpy",
           ref_sites: float | None = None) -> dict:
     """One run of ``scheme`` at ``setting`` with ``kernel``: its tail-amplitude error against ``ref``
-    (and, given ``ref_sites``, the second measurement's against the reference's second measurement),
+    (``amplitude_v``: for the diatomic chain its magnitude, as the report's amplitude, not its sign;
+    and, given ``ref_sites``, the second measurement's against the reference's second measurement),
     energy error (fixed-step schemes), cost."""
     cfg = replace(configure(case.cfg, scheme, setting), kernel=kernel)
     sim = integrate(cfg)
@@ -219,7 +203,7 @@ def batched_points(case: Case, ref: float, size: int, kernel: str = "numpy") -> 
     the first member's error and wall-time share, and the speedup (wall per run one at a time over
     batched) with, for numpy, its limit: one run's cost over a member's numpy passes at the batch's
     array size (no call overhead left at all; ``PASSES_PER_SITE``), what batching could reach
-    without fusing passes (the compiled kernel fuses them, and leaves a batch little to save)."""
+    without fusing passes (the compiled kernel fuses them, so the bound is numpy's only)."""
     rec, batch, one_at_a_time = run_batched(case.cfg, size, kernel)
     per_site_step = lambda wall: 1e9 * wall / rec.steps / (2 * batch.x.shape[-1])
     pt = {"case": case.name, "scheme": f"verlet-batched-{size}", "kernel": kernel, "setting": 40.0,
@@ -454,7 +438,8 @@ _PREDICT = "import sys, runpy; sys.argv = ['nanoptera'] + sys.argv[1:]; " \
 
 
 def predict_timings() -> dict:
-    """Wall time of ``nanoptera predict CHAIN`` in fresh processes with a warm derivation cache."""
+    """Wall time of ``nanoptera predict CHAIN`` in fresh processes with a warm derivation cache
+    (``summary.predict_warm_s``), and whether SymPy was imported on that path."""
     import subprocess
     import sys
     out = {}
@@ -511,9 +496,9 @@ def exact_summary(done: list[dict]) -> dict:
 
 
 def solver_grid(quick: bool) -> dict:
-    """The solver over every point of the F:Woodpile grids and F:Diatomic (nominal speeds), timed
-    on ``SOLVER_WORKERS`` processes: total wall time, per point, resolved and failed counts; and the
-    exact-core prediction against it (:func:`exact_summary`)."""
+    """The solver over every point of the F:Woodpile grids and F:Diatomic (nominal speeds; quick: the
+    first ``QUICK_GRID`` points of each), timed on ``SOLVER_WORKERS`` processes: total wall time, per
+    point, resolved and failed counts; and the exact-core prediction against it (:func:`exact_summary`)."""
     from concurrent.futures import ProcessPoolExecutor
 
     from .scenes.diatomic import diatomic_jobs
@@ -536,8 +521,9 @@ def solver_grid(quick: bool) -> dict:
 
 
 def solver_against_runs(quick: bool) -> dict:
-    """Per case: the run planned to 1% (FIGURE_RUN) and the solver at its measured speed -- wall time
-    per tail, and their relative difference."""
+    """Per case: the run the report plans to 1% (FIGURE_RUN) and the solver at the run's measured
+    speed -- wall time per tail, their relative difference, and each one's accuracy (the run's error
+    estimate; the solver's floor and precision), against which the timings are compared."""
     from .registry import FIGURE_RUN
     out = {}
     for case in cases(quick):
