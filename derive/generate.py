@@ -1,8 +1,9 @@
 """What a symbolic result becomes: :func:`function`, the one place a SymPy expression turns into a
 Python function (``sympy.lambdify``), and the types of each chain's generated collections.
 
-The collections themselves, disk-cached, are :mod:`.numeric`'s. This module imports no derivation
-(the derivations import it), and SymPy only inside :func:`function`.
+The collections themselves, disk-cached, are :mod:`.numeric`'s; their fields' annotations are the
+types :mod:`.cache` holds an entry to. This module imports no derivation (the derivations import it),
+and SymPy only inside :func:`function`.
 """
 from __future__ import annotations
 
@@ -31,7 +32,8 @@ def function(args: sp.Basic | tuple[sp.Basic, ...], expr: sp.Basic, modules: str
     Returns
     -------
     callable
-        The generated function; :mod:`.cache` can store it by its source and rebuild it.
+        The generated function; :mod:`.cache` stores it as the tree of :mod:`.exprdata`, whose
+        interpreter rebuilds it.
     """
     import sympy as sp
 
@@ -117,7 +119,7 @@ class LambdaEstimate:
     value: mpmath.mpf | mpmath.mpc
     error_estimate: mpmath.mpf
     terms: int
-    partials: list
+    partials: list[mpmath.mpf | mpmath.mpc]
 
 
 @dataclass(frozen=True)
@@ -132,12 +134,12 @@ class AdvanceDelayFunctions:
     * ``mirror[j]``: the strain that reflection ``x -> -x`` maps strain ``j`` onto.
     """
 
-    linear: list
-    nonlinear: list
-    forces: list
+    linear: list[list[Fn]]
+    nonlinear: list[list[Fn]]
+    forces: list[tuple[int, float]]
     force: Fn
     dforce: Fn
-    mirror: tuple
+    mirror: tuple[int, ...]
 
 
 @dataclass(frozen=True)
@@ -158,13 +160,13 @@ class TravellingWaveFunctions:
 
     system: AdvanceDelayFunctions
     effective: AdvanceDelayFunctions
-    lift: list
-    tail: list
+    lift: list[Fn]
+    tail: list[Fn]
     kdv: Fn
     c_eps: Fn
-    outer: "OuterSeriesFunctions | None"
+    outer: OuterSeriesFunctions | None
     spacing: int
-    light: "LightResponseFunctions | None" = None
+    light: LightResponseFunctions | None = None
 
 
 @dataclass(frozen=True)
@@ -177,7 +179,7 @@ class LightResponseFunctions:
     dlight: Fn
     heavy: Fn
     mass: Fn
-    mean: tuple
+    mean: tuple[tuple[float, float], ...]
 
 
 @dataclass(frozen=True)
@@ -209,7 +211,7 @@ class TurningPointConstants:
     level: Fn
     turning: LocalInnerConstants
     branch: LocalInnerConstants
-    laws: tuple
+    laws: tuple[tuple[float, float], ...]
 
 
 @dataclass(frozen=True)
@@ -221,4 +223,4 @@ class OuterSeriesFunctions:
     system: AdvanceDelayFunctions
     coupling: Fn
     ratio: Fn
-    kept: tuple
+    kept: tuple[int, ...]

@@ -1,15 +1,8 @@
 """Each chain's numeric functions and constants, generated from its derivation and kept on disk;
 nothing here retypes a formula.
 
-These collections are what ``numerics``, the contour integrals and the command line receive, and
-they never see SymPy:
-
-* woodpile: :func:`woodpile`, :func:`woodpile_dispersion`, :func:`woodpile_band_edge`;
-* diatomic: :func:`diatomic_profiles`, :func:`diatomic_amplitude`, :func:`diatomic_singulant`,
-  :func:`diatomic_dispersion`, :func:`diatomic_lambda`;
-* both: :func:`travelling_wave` (the advance-delay systems of the nanopteron solver).
-
-Each is kept in the disk cache of :mod:`.cache` and once per process in memory. SymPy and the
+They are what ``numerics``, the contour integrals and the command line receive, and they never see
+SymPy. Each is kept in the disk cache of :mod:`.cache` and once per process in memory; SymPy and the
 derivation modules are imported only inside the builders, which run on a cache miss, so a process
 with a warm cache imports neither.
 """

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from nanoptera.derive import cache, generate, numeric
+from nanoptera.derive import cache, exprdata, generate, numeric
 
 LOADERS = {f.__name__: f for f in (
     numeric.woodpile, numeric.woodpile_dispersion, numeric.woodpile_band_edge, numeric.diatomic_profiles,
@@ -21,14 +21,15 @@ LOADERS = {f.__name__: f for f in (
 )}
 
 
-def _per_chain(chain: str):
-    """The travelling-wave collection of one chain as a loader of no arguments."""
-    load = lambda: numeric.travelling_wave(chain)
-    load.cache_clear = numeric.travelling_wave.cache_clear
+def _per_chain(loader, chain: str):
+    """A collection of one chain as a loader of no arguments."""
+    load = lambda: loader(chain)
+    load.cache_clear = loader.cache_clear
     return load
 
 
-LOADERS |= {f"travelling_wave_{chain}": _per_chain(chain) for chain in ("woodpile", "diatomic")}
+LOADERS |= {f"{loader.__name__}_{chain}": _per_chain(loader, chain) for chain in ("woodpile", "diatomic")
+            for loader in (numeric.travelling_wave, numeric.turning_point_constants)}
 x, y = sp.symbols("x y", positive=True)
 z = sp.Symbol("z")
 SAMPLE = (sp.tanh(x) * sp.sqrt(y) + sp.Rational(1, 3) + sp.Float("1.2345678901234567890123", 30) + sp.I * sp.pi
@@ -63,18 +64,39 @@ def _bits(value) -> tuple:
     return type(value).__name__, arr.dtype.str, arr.shape, arr.tobytes()
 
 
-def _assert_same_function(fresh, rebuilt, where: str, draws: int = 5) -> None:
-    rng = np.random.default_rng(1)
-    n = fresh.__code__.co_argcount
-    assert rebuilt.__code__.co_argcount == n, where
-    for _ in range(draws):
-        args = [float(a) for a in rng.uniform(0.2, 3.0, n)]
+def _outcome(fn, args) -> tuple:
+    """The bits of ``fn(*args)``, or the type of the error it raises."""
+    try:
         with np.errstate(all="ignore"):
-            assert _bits(rebuilt(*args)) == _bits(fresh(*args)), (where, args)
+            out = fn(*args)
+    except (ArithmeticError, TypeError, ValueError) as exc:
+        return "raises", type(exc)
+    return tuple(map(_bits, out)) if isinstance(out, (tuple, list)) else _bits(out)
 
 
-def _round_trip(value):
-    return cache.decode(json.loads(json.dumps(cache.encode(value))))
+def _samples(n: int, mp: bool, draws: int) -> list:
+    """Arguments for a function of ``n`` parameters: Python floats, float and complex arrays (numpy
+    functions), or mpf and mpc numbers at 15, 30 and 50 digits (mpmath functions), in ``(0.2, 3)``."""
+    rng = np.random.default_rng(1)
+    draw = lambda: rng.uniform(0.2, 3.0, n)
+    if mp:
+        return [(dps, [mpmath.mpf(a) for a in draw()]) for dps in (15, 30, 50) for _ in range(draws)] + \
+               [(dps, [mpmath.mpc(a, b) for a, b in zip(draw(), draw() - 1.6)]) for dps in (15, 50)]
+    arrays = [rng.uniform(0.2, 3.0, (n, 7)), rng.uniform(-3, 3, (n, 7)) + 1j * rng.uniform(-1, 1, (n, 7))]
+    return [(15, [float(a) for a in draw()]) for _ in range(draws)] + [(15, list(a)) for a in arrays]
+
+
+def _assert_same_function(fresh, rebuilt, where: str, draws: int = 5) -> None:
+    n = fresh.__code__.co_argcount
+    assert isinstance(rebuilt, exprdata.GeneratedFunction) and len(rebuilt.params) == n, where
+    mp = "mpmath." in json.dumps(rebuilt.tree)
+    for dps, args in _samples(n, mp, draws):
+        with mpmath.workdps(dps):
+            assert _outcome(rebuilt, args) == _outcome(fresh, args), (where, dps, args)
+
+
+def _round_trip(value, expected):
+    return cache.decode(json.loads(json.dumps(cache.encode(value))), expected)
 
 
 @pytest.fixture
@@ -89,16 +111,22 @@ def tmp_cache(tmp_path, monkeypatch):
 @pytest.mark.parametrize("modules", ["numpy", "mpmath"])
 def test_a_rebuilt_function_is_the_lambdified_one_bit_for_bit(modules):
     fresh = generate.function((x, y, z), SAMPLE, modules)
-    rebuilt = _round_trip(fresh)
-    assert rebuilt is not fresh and rebuilt.__code__.co_filename.startswith("<nanoptera-generated-")
+    rebuilt = _round_trip(fresh, generate.Fn)
     _assert_same_function(fresh, rebuilt, modules, draws=20)
-    assert _round_trip(rebuilt).__code__.co_code == fresh.__code__.co_code  # a rebuilt one stores again
+    assert _round_trip(rebuilt, generate.Fn).tree == rebuilt.tree == cache.encode(fresh)["function"]  # stores again
+
+
+def test_several_outputs_keep_their_containers():
+    fresh = generate.function((x, y), [sp.tanh(x), (x, 2 * y)])
+    assert _round_trip(fresh, generate.Fn)(1.0, 2.0) == fresh(1.0, 2.0) == [np.tanh(1.0), (1.0, 4.0)]
 
 
 def test_mpmath_numbers_keep_every_digit():
     with mpmath.workdps(60):
         values = [mpmath.mpf(1) / 3, mpmath.mpc(2, -1) / 7, [mpmath.mpf("1e-40")]]
-    back = _round_trip({"v": values, "t": (1, 2.5, 1 - 2j, None, "s")})
+    number = mpmath.mpf | mpmath.mpc
+    expected = dict[str, list[number | list[number]] | tuple[int, float, complex, None, str]]
+    back = _round_trip({"v": values, "t": (1, 2.5, 1 - 2j, None, "s")}, expected)
     assert [_bits(v) for v in back["v"][:2]] == [_bits(v) for v in values[:2]]
     assert back["v"][2][0] == values[2][0] and back["t"] == (1, 2.5, 1 - 2j, None, "s")
 
@@ -109,6 +137,8 @@ def test_only_generated_functions_are_stored():
         cache.encode(lambda t: t + offset)  # a closure: its state is not in its source
     with pytest.raises(TypeError):
         cache.encode(object())
+    with pytest.raises(TypeError, match="table of names"):  # a function outside exprdata.NAMES
+        cache.encode(generate.function(x, sp.besselj(0, x)))
 
 
 # ---------------------------------------------------------------- the key
@@ -120,14 +150,15 @@ def test_a_changed_source_byte_invalidates(tmp_cache, tmp_path, monkeypatch):
     monkeypatch.setattr(cache, "SOURCE_DIR", sources)
     builds = []
     build = lambda: builds.append(1) or {"n": len(builds)}
+    get = lambda: cache.cached("entry", build, dict[str, int])
     first = cache.code_version()
-    assert cache.cached("entry", build) == {"n": 1} and cache.cached("entry", build) == {"n": 1}
+    assert get() == {"n": 1} and get() == {"n": 1}
     text = (sources / "models.py").read_bytes()
     (sources / "models.py").write_bytes(text[:-1] + bytes([text[-1] ^ 1]))
     assert cache.code_version() != first
-    assert cache.cached("entry", build) == {"n": 2}
+    assert get() == {"n": 2}
     (sources / "models.py").write_bytes(text)
-    assert cache.code_version() == first and cache.cached("entry", build) == {"n": 1}
+    assert cache.code_version() == first and get() == {"n": 1}
 
 
 def test_a_new_source_file_invalidates(tmp_path, monkeypatch):
@@ -142,11 +173,12 @@ def test_a_new_source_file_invalidates(tmp_path, monkeypatch):
 def test_another_sympy_version_invalidates(tmp_cache, monkeypatch):
     builds = []
     build = lambda: builds.append(1) or len(builds)
-    assert cache.cached("entry", build) == 1 and cache.cached("entry", build) == 1
+    get = lambda: cache.cached("entry", build, int)
+    assert get() == 1 and get() == 1
     first = cache.code_version()
     monkeypatch.setattr(cache, "sympy_version", lambda: "0.0.1")
     assert cache.code_version() != first
-    assert cache.cached("entry", build) == 2 and cache.cached("entry", build) == 2
+    assert get() == 2 and get() == 2
 
 
 def test_the_cache_folder(monkeypatch, tmp_path):
@@ -166,20 +198,21 @@ def test_the_cache_folder(monkeypatch, tmp_path):
     lambda text: "\x00\xff not json",
     lambda text: json.dumps({"key": json.loads(text)["key"]}),  # no value
     lambda text: text.replace('"name": "entry"', '"name": "other"'),  # another entry's key
-    lambda text: text.replace("return", "retrun"),  # source that does not compile
-    lambda text: text.replace('"numpy"', '"no_such_module"'),  # a binding that does not resolve
+    lambda text: text.replace('"numpy.tanh"', '"numpy.sinh"'),  # another function: the digest is stale
+    lambda text: text.replace('"numpy.tanh"', '"numpy.load"'),  # a name outside the table
 ])
 def test_a_damaged_entry_is_recomputed_and_rewritten(tmp_cache, damage):
     builds = []
 
-    def build():
+    def build() -> dict[str, generate.Fn | int]:
         builds.append(1)
         return {"f": generate.function((x, y), sp.tanh(x) + y), "n": len(builds)}
 
     cache.cached("entry", build)
     path = cache.entry_path("entry")
     path.write_text(damage(path.read_text()))
-    again = cache.cached("entry", build)
+    with pytest.warns(RuntimeWarning, match=f"{path}.*damaged"):
+        again = cache.cached("entry", build)
     assert again["n"] == 2 and again["f"](1.0, 2.0) == np.tanh(1.0) + 2.0
     assert cache.cached("entry", build)["n"] == 2  # the rewritten entry reads back
 
@@ -187,16 +220,19 @@ def test_a_damaged_entry_is_recomputed_and_rewritten(tmp_cache, damage):
 def test_a_damaged_collection_is_recomputed(tmp_cache):
     builds = []
 
-    def build():
+    def build() -> generate.LambdaEstimate:
         builds.append(1)
         return generate.LambdaEstimate(mpmath.mpf(2), mpmath.mpf(0), len(builds), [])
 
     cache.cached("entry", build)
     path = cache.entry_path("entry")
     path.write_text(path.read_text().replace('"terms": 1, ', ""))  # a field lost
-    assert cache.cached("entry", build).terms == 2
-    path.write_text(path.read_text().replace("generate:LambdaEstimate", "generate:Fn"))  # not a dataclass
-    assert cache.cached("entry", build).terms == 3 and cache.cached("entry", build).terms == 3
+    with pytest.warns(RuntimeWarning, match="damaged"):
+        assert cache.cached("entry", build).terms == 2
+    path.write_text(path.read_text().replace("generate:LambdaEstimate", "generate:AmplitudeFunctions"))
+    with pytest.warns(RuntimeWarning, match="damaged"):
+        assert cache.cached("entry", build).terms == 3
+    assert cache.cached("entry", build).terms == 3
 
 
 def test_an_unwritable_folder_warns_and_still_returns(tmp_path, monkeypatch):
@@ -204,7 +240,10 @@ def test_an_unwritable_folder_warns_and_still_returns(tmp_path, monkeypatch):
     blocker.write_text("")
     monkeypatch.setenv("NANOPTERA_CACHE", str(blocker))  # derived/ cannot be made under a file
     with pytest.warns(RuntimeWarning, match="not cached"):
-        assert cache.cached("entry", lambda: 7) == 7
+        assert cache.cached("entry", lambda: 7, int) == 7
+
+
+RACE = dict[str, generate.Fn | int | list[int]]
 
 
 def _race(rounds: int) -> list:
@@ -212,7 +251,7 @@ def _race(rounds: int) -> list:
     out = []
     for r in range(rounds):
         build = lambda: (time.sleep(0.02), {"f": generate.function(x, x**r), "r": r, "pad": [r] * 2000})[1]
-        out.append(cache.cached(f"race-{r}", build)["r"])
+        out.append(cache.cached(f"race-{r}", build, RACE)["r"])
     return out
 
 
@@ -224,7 +263,7 @@ def test_concurrent_writers_leave_a_readable_entry(tmp_cache):
     folder = cache.entry_path("race-0").parent
     assert sorted(p.name for p in folder.iterdir()) == sorted(f"race-{r}.json" for r in range(rounds))  # no temp files
     for r in range(rounds):
-        entry = cache.cached(f"race-{r}", lambda: pytest.fail("a written entry did not read back"))
+        entry = cache.cached(f"race-{r}", lambda: pytest.fail("a written entry did not read back"), RACE)
         assert entry["r"] == r and entry["f"](2.0) == 2.0**r
 
 
@@ -233,35 +272,60 @@ def test_concurrent_writers_leave_a_readable_entry(tmp_cache):
 
 @pytest.fixture(scope="module")
 def warm(tmp_path_factory):
-    """Every collection generated into a fresh cache (lambdified), then the in-process copies dropped."""
+    """Every collection generated into a fresh cache; ``fresh`` holds them as lambdify made them (each
+    build's value, before the cache stored it), and the in-process copies are dropped."""
     folder = tmp_path_factory.mktemp("warm")
+    stored, built = cache.cached, {}
+
+    def recording(name, build, expected=None):
+        built[name] = build()
+        return stored(name, lambda: built[name], cache.declared_type(build))
+
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("NANOPTERA_CACHE", str(folder))
-        _clear_loaders()
-        fresh = {name: loader() for name, loader in LOADERS.items()}
+        with pytest.MonkeyPatch.context() as record:
+            record.setattr(cache, "cached", recording)
+            _clear_loaders()
+            fresh = {}
+            for name, loader in LOADERS.items():
+                loader()
+                fresh[name] = list(built.values())[-1]
         _clear_loaders()
         yield folder, fresh
     _clear_loaders()
 
 
+def _leaves(value) -> list:
+    """The numbers and other plain values of a collection (everything but its functions), in order."""
+    if callable(value):
+        return []
+    if isinstance(value, dict):
+        return [leaf for v in value.values() for leaf in _leaves(v)]
+    if isinstance(value, (tuple, list)):
+        return [type(value)] + [leaf for v in value for leaf in _leaves(v)]
+    if hasattr(value, "__dataclass_fields__"):
+        return [type(value)] + [leaf for name in value.__dataclass_fields__ for leaf in _leaves(getattr(value, name))]
+    return [_bits(value)]
+
+
 @pytest.mark.parametrize("name", sorted(LOADERS))
 def test_every_collection_rebuilds_bit_for_bit(warm, name, monkeypatch):
+    """Each generated function of both chains, rebuilt from its entry's tree, returns the lambdified
+    function's bits on Python floats, float and complex arrays (numpy functions) or mpf and mpc
+    numbers at 15, 30 and 50 digits (mpmath functions), and raises where it raises; every constant
+    keeps its bits."""
     folder, fresh = warm
     loader = LOADERS[name]
     loader.cache_clear()
     monkeypatch.setattr(numeric, "function", lambda *a: pytest.fail("regenerated"))
     monkeypatch.setattr("nanoptera.derive.inner.extrapolate_diatomic_lambda", lambda *a: pytest.fail("recomputed"))
     rebuilt = loader()
+    assert _leaves(rebuilt) == _leaves(fresh[name])
     pairs = list(zip(_functions(fresh[name]), _functions(rebuilt)))
-    assert len(pairs) == len(_functions(fresh[name]))
+    assert len(pairs) == len(_functions(rebuilt))
     for (where, f), (where_r, g) in pairs:
-        assert where == where_r and g is not f and g.__code__.co_filename.startswith("<nanoptera-generated-")
+        assert where == where_r and g is not f
         _assert_same_function(f, g, f"{name}{where}")
-    if name == "diatomic_lambda":
-        assert _bits(rebuilt.value) == _bits(fresh[name].value)
-        assert [_bits(p) for p in rebuilt.partials] == [_bits(p) for p in fresh[name].partials]
-    if name == "diatomic_amplitude":
-        assert (rebuilt.offset, rebuilt.paper_offset) == (fresh[name].offset, fresh[name].paper_offset)
 
 
 PREDICT_WITHOUT_SYMPY = """
@@ -285,7 +349,7 @@ def test_a_warm_cache_predicts_without_sympy(warm):
     done = subprocess.run([sys.executable, "-c", PREDICT_WITHOUT_SYMPY], capture_output=True, text=True,
                           env=os.environ | {"NANOPTERA_CACHE": str(folder)})
     assert done.returncode == 0, done.stderr
-    assert done.stdout.startswith("['nanoptera.derive.cache', 'nanoptera.derive.contour', 'nanoptera.derive.generate', "
-                                  "'nanoptera.derive.numeric']")
+    assert done.stdout.startswith("['nanoptera.derive.cache', 'nanoptera.derive.contour', 'nanoptera.derive.exprdata', "
+                                  "'nanoptera.derive.generate', 'nanoptera.derive.numeric']")
     w = fresh["woodpile"]
     assert repr(w.amplitude(1.5, 5.0, 0.3, 0.4, 1.0, float(w.c_eps(1.5, 5.0, 0.3)))) in done.stdout
