@@ -57,7 +57,8 @@ INT_BITS = 4096  # an integer literal's bound (an mpmath literal's mantissa has 
 
 
 class GeneratedFunction:
-    """A function rebuilt from a tree: called with its parameters positionally, like the lambdified one.
+    """A function rebuilt from a tree: called with its parameters positionally or by name, like the
+    lambdified one.
 
     ``params`` are the parameter names and ``tree`` the data it was rebuilt from (what the cache stores).
     """
@@ -67,11 +68,22 @@ class GeneratedFunction:
     def __init__(self, params: tuple[str, ...], tree: dict, body: Closure) -> None:
         self.params, self.tree, self._body = params, tree, body
 
-    def __call__(self, *args: Any) -> Any:
+    def __call__(self, *args: Any, **named: Any) -> Any:
+        if named:
+            args = self._arguments(args, named)
         if len(args) != len(self.params):
             raise TypeError(f"generated function ({', '.join(self.params)}) takes {len(self.params)} arguments, "
                             f"{len(args)} given")
         return self._body(args)
+
+    def _arguments(self, args: tuple, named: dict[str, Any]) -> tuple:
+        """The positional arguments ``args`` followed by the rest of the parameters, by name."""
+        rest = self.params[len(args):]
+        unknown = set(named) - set(rest)
+        if unknown or len(named) != len(rest):
+            raise TypeError(f"generated function ({', '.join(self.params)}) called with {', '.join(named)} by name "
+                            f"after {len(args)} positional arguments")
+        return args + tuple(named[name] for name in rest)
 
     def __repr__(self) -> str:
         return f"<generated function ({', '.join(self.params)})>"

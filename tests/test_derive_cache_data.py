@@ -250,3 +250,15 @@ def test_the_package_executes_no_text():
     code_strings = [str(p.relative_to(PACKAGE)) for p in sources
                     for n in ast.walk(ast.parse(p.read_text())) if isinstance(n, ast.Constant) and n.value == "-c"]
     assert code_strings == ["reports/bench.py"]
+
+
+def test_a_rebuilt_function_takes_its_parameters_by_name_as_the_lambdified_one():
+    a, d, e = sp.symbols("alpha delta epsilon")
+    expr = d ** (a / 2) * (1 + e**2 / 6)
+    lambdified = generate.function((a, d, e), expr)
+    rebuilt = exprdata.rebuild(exprdata.tree(lambdified))
+    expected = lambdified(alpha=1.5, delta=5.0, epsilon=0.3)
+    assert rebuilt(alpha=1.5, delta=5.0, epsilon=0.3) == expected  # the same operations: the same double
+    assert rebuilt(1.5, epsilon=0.3, delta=5.0) == expected
+    with pytest.raises(TypeError):
+        rebuilt(1.5, eps=0.3, delta=5.0)
