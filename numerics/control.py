@@ -15,6 +15,8 @@ from typing import Callable
 
 import numpy as np
 
+from nanoptera.errors import ParameterError
+
 from .chains import Profile
 from .integrators import SPLITTINGS
 from .measure import (PulseMeasurement, SiteTailMeasurement, TailBranch, TailMeasurement, measure_pulse,
@@ -43,7 +45,7 @@ STEADY_CHANGE = 0.01  # unplanned runs: steady when the run cut at 3/4 of its le
 # a planned run's error budget, fractions of its target: the run is extended, and its step refined,
 # until those estimates are within their shares; converged means their sum is within the target
 BUDGET = {"run_length": 0.5, "time_step": 0.25, "floor": 0.25}
-MAX_SITES = 2048  # the largest domain a planned run grows to (twice the paper's M = 1024)
+PLANNED_MAX_SITES = 2048  # the largest domain a planned run grows to (twice the paper's M = 1024)
 MAX_REFINEMENTS = 3  # time-step halvings a planned run may take
 FOLLOW_CUTS = 4  # cuts of a run (at (3/4)^k of its length) the speed-following test reads: three predict the fourth
 SPEED_RESOLVED = 10.0  # a slowing pulse: each cut's speed under the one before by this many standard errors (the larger)
@@ -77,17 +79,13 @@ def follow_error(cuts: list[Cut]) -> float | None:
     A pulse that radiates a large tail slows as it goes and its tail, the travelling wave's at the
     pulse's speed, falls with it: no run length makes it steady, but the tail of each quarter of the
     run is the tail at that quarter's speed. The cuts at ``(3/4)^k`` of a run are each averaged over
-    their own last quarter, so their samples follow each other without overlap. Alpha 2.5, delta
-    15, eps 0.3, eta 0.071: the tail falls by 14% a quarter, the parabola predicts it within 5e-4 (a
-    straight line through the two before within 6e-3). Only a slowing pulse is asked: radiation
-    takes energy from it, and a solitary wave of these chains carries more the faster it goes. A
-    pulse whose speed rises is still relaxing from its start: the woodpile's small tails at eta
-    0.27-0.47 (~1e-8, changing by 1-10% a quarter while the speed rises by 1e-6 to 1e-5) mostly miss
-    the parabola by 0.6-6%, but at alpha 1.5, delta 5, eps 0.2, eta 0.267 one met it to 0.5% while 5%
-    off the travelling wave (the nanopteron solver's tail at the run's speed). Nor is every slowing
-    radiation's: the diatomic pulse slows by ~1e-4 as it relaxes from its start while its tail is
-    1e-14 to 1e-9, and there the parabola met 9 runs to 0.15-0.5%, two of them 1.9% and 2.3% off the
-    solver. So the slowing must be the tail's (:func:`radiation_spread`)."""
+    their own last quarter, so their samples follow each other without overlap; ``ln A`` is smooth
+    in the speed, so a parabola through three cuts predicts the fourth's. Only a slowing pulse is
+    asked: radiation takes energy from it, and a solitary wave of these chains carries more the
+    faster it goes. A pulse whose speed rises is still relaxing from its start, and its tail may
+    meet the parabola while off the travelling wave's; nor is every slowing radiation's (a pulse
+    also slows as it relaxes from its start while its tail is small), so the slowing must be the
+    tail's (:func:`radiation_spread`)."""
     cuts = cuts[-FOLLOW_CUTS:]
     if len(cuts) < FOLLOW_CUTS or not all(c.tail.resolved and math.isfinite(c.tail.amplitude_v) for c in cuts):
         return None
@@ -105,10 +103,9 @@ def radiation_spread(cuts: list[Cut]) -> float:
     ``max/min - 1`` of ``(c_k - c_{k+1}) / (tau_{k+1} - tau_k) / (A_k A_{k+1})``, ``tau`` the middle of
     each cut's averaged samples. The far field is linear, so the energy the tail
     carries off is ``A^2`` times what the chain's linear wave and the pulse's speed set, and the pulse
-    loses it at ``E'(c)`` per unit of speed; over a run whose speed moves by 1e-3 those hardly change,
-    so a pulse slowed by its tail decelerates as ``A^2``: the woodpile's 18 decaying runs at k = 1 to
-    1.6-12%. A pulse relaxing from its start decelerates at the relaxation's pace instead: 350% to
-    5300% on the diatomic chain (its tail changing by 1-2% while the deceleration falls 5x)."""
+    loses it at ``E'(c)`` per unit of speed; over a run whose speed hardly moves those hardly change,
+    so a pulse slowed by its tail decelerates as ``A^2`` (within ``RADIATION_SPREAD``). A pulse
+    relaxing from its start decelerates at the relaxation's pace instead, whatever its tail."""
     mid = np.array([c.t_mid for c in cuts])
     speeds, amps = np.array([c.speed for c in cuts]), np.array([c.tail.amplitude_v for c in cuts])
     rate = -np.diff(speeds) / np.diff(mid) / (amps[:-1] * amps[1:])
@@ -260,10 +257,9 @@ class RunController:
         """Pulse and tail of a record (of its first ``fraction``: the speed is that part's, the eps the
         record's last strain profile's, the one a record keeps), ``to_v`` the chain's conversion of a
         signal amplitude to one of ``v``. The pulse's speed is fitted over the samples the tail is
-        averaged over: a pulse that radiates a large tail slows as it goes (e.g. 12.180 to
-        12.159 over t = 1300-5300 at alpha 2.5, delta 15, eps 0.3, eta 0.071), and its tail,
-        exponentially sensitive to the speed, follows the speed of the same samples (within 0.5% of
-        the solver's there at every check), not of a longer stretch (8% at the last half)."""
+        averaged over: a pulse that radiates a large tail slows as it goes, and its tail,
+        exponentially sensitive to the speed, follows the speed of the same samples, not of a longer
+        stretch."""
         prof = self.prof
         pulse = measure_pulse(rec, prof.strain, eps, 1 - prof.settle)  # over the tail's samples
         if fraction < 1:
@@ -288,7 +284,7 @@ class RunController:
         try:
             return measure_tail_sites(sim.record(), self.branch, prof.width, sim.chain.tail_to_v, prof.settle,
                                       prof.bandwidth)
-        except ValueError:
+        except ParameterError:  # the averaged part too short for a whole pass
             return None
 
     def extend_until_steady(self, sim: Simulation, tolerance: float, dt_error: float | None = None,
@@ -318,9 +314,8 @@ class RunController:
             settled = steady or (following is not None and following < tolerance)
             m = Measured(cfg, sim.record(), pulse, tail, sim.t, change, dt_error, tuple(self.trials),
                          self.sites(sim) if settled else None, follow_error=following, cuts=tuple(cuts))
-            # a longer run averages both measurements further, and lowers a floor over its share:
-            # alpha 2.5, delta 5, eps 0.25, eta 0.054 is steady at t = 400 with its floor at 0.54% of
-            # the tail and a doubled domain keeps it there, while by t = 2000 it is at 6e-5
+            # a longer run averages both measurements further, and lowers a floor over its share (a
+            # doubled domain would keep a steady run's floor where it is)
             done = settled and m.agree and m.within_target
             if done or 4 * sim.t / 3 > cfg.t_max + 1e-9:
                 return replace(m, sites=m.sites or self.sites(sim), stopped=_stop_reason(m, done))
@@ -398,11 +393,10 @@ class RunController:
         Domain: from ``cfg.sites`` (at least the smallest whose tail segment holds
         ``numerics.measure.SEGMENT_SITES``), doubled while a resolved tail misses the target with its
         noise floor over its share, or not settled (steady or following its speed) by ``t_max``, up to
-        ``MAX_SITES`` (a doubling restarts the run: the floor estimate scatters by ~2x between checks,
+        ``PLANNED_MAX_SITES`` (a doubling restarts the run: the floor estimate scatters by ~2x between checks,
         so it is not grown for a floor that still fits the target); the result is the last domain's
-        run (the first converged, else the largest: an unconverged run's error estimate says little,
-        e.g. 63 on 704 sites at delta 5, eps 0.5, eta 0.188, a tail of 5e-16 read as 2e-14), its plan
-        every trial.
+        run (the first converged, else the largest: an unconverged run's error estimate says little),
+        its plan every trial.
         Time step: :meth:`converge_time_step`. Run length: extended until the amplitude is steady to its
         share of the target (:meth:`extend_until_steady`). The shares are ``BUDGET``; the run's
         :attr:`Measured.error` adds the three estimates, and :attr:`Measured.plan` lists every trial.
@@ -417,13 +411,12 @@ class RunController:
         while True:
             m = self.planned_run(replace(cfg, sites=sites))
             # a longer segment lowers a resolved tail's floor (an unresolved one has had its run extended),
-            # and a larger domain clears what the start-up leaves in it at another pace (alpha 1.5, delta
-            # 5, eps 0.25, eta 0.154: 12% from the 3/4 cut at t = 22454 on 640 sites, steady by t = 7908
-            # on 1280): grown when the run misses its target with its floor over its share or its tail
-            # neither steady nor following its speed by t_max
+            # and a larger domain clears what the start-up leaves in it at another pace: grown when the
+            # run misses its target with its floor over its share or its tail neither steady nor
+            # following its speed by t_max
             unsettled = not (m.steady or m.follows_speed)
             grow = m.tail.resolved and not m.converged and (m.floor_error > BUDGET["floor"] * cfg.target or unsettled)
-            if not grow or 2 * sites > MAX_SITES:
+            if not grow or 2 * sites > PLANNED_MAX_SITES:
                 return replace(m, plan=tuple(self.trials))
             sites *= 2
 

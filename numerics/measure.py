@@ -17,9 +17,12 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq, least_squares
 
-from .simulate import Record
+from nanoptera.errors import NoWaveError, ParameterError
 
-RESOLVED_FACTOR = 5.0  # a tail counts as resolved above 5x the spectral floor (a 14 dB margin)
+from .simulate import Record
+from .spectral import log_peak, wavenumbers
+
+TAIL_OVER_FLOOR = 5.0  # a tail counts as resolved above 5x its spectral floor (a 14 dB margin)
 FLOOR_OFFSETS = (6, 7, 8, 9, 10, 11, 12)  # spectral bins off the line: outside the BH main lobe (4 bins)
 BH_COEFFS = (0.35875, 0.48829, 0.14128, 0.01168)  # 4-term Blackman-Harris, -92 dB sidelobes (Harris 1978)
 FILTER_EDGE = 0.7  # width of the band-pass's tanh edges, rad per time unit
@@ -38,7 +41,7 @@ def bandpass(signal: np.ndarray, dt: float, lo: float, hi: float) -> np.ndarray:
     start of the run does not wrap into its end, tanh edges of width ``FILTER_EDGE``)."""
     n = 2 * signal.shape[0]
     spec = np.fft.rfft(signal, n=n, axis=0)
-    omega = 2 * np.pi * np.fft.rfftfreq(n, dt)
+    omega = wavenumbers(n, dt)
     return np.fft.irfft(spec * bandpass_gain(omega, lo, hi)[:, None], n=n, axis=0)[: signal.shape[0]]
 
 
@@ -170,13 +173,13 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
     crossing of ``omega = speed q`` with the tail's branch at the measured speed, the tail's exact
     wavenumber (the far field is linear and stationary in the pulse frame). The phase is referred from
     the segment to the pulse, hundreds of sites, so a wavenumber off by ``dq`` turns it by ``dq`` times
-    the segment's distance: the fitted peak scatters by ~1e-3 where the tail is a few tens of times its
-    floor, half a radian, while the amplitude, at the top of the window's main lobe, is not moved.
+    the segment's distance, while the amplitude, at the top of the window's main lobe, is not moved
+    by the peak's scatter.
     """
     L = record.length
     lo, hi = tail_segment(L, pulse_width, bool(bandwidth))
     if hi - lo < MIN_SEGMENT:
-        raise ValueError("domain too short for a tail segment behind the pulse: increase sites")
+        raise ParameterError("domain too short for a tail segment behind the pulse: increase sites")
     t = record.times
     end = t[-1] - (FILTER_SETTLE if bandwidth else 0.0)
     samples = np.flatnonzero((t >= t[0] + settle * (t[-1] - t[0])) & (t <= end + 1e-9))
@@ -185,16 +188,14 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
         dt = t[1] - t[0]
         omegas = [speed * q_ for q_ in candidates]
         if max(omegas) + bandwidth > np.pi / dt:
-            raise ValueError(f"sample interval {dt:g} too long for the tail frequency {max(omegas):.3g}")
+            raise ParameterError(f"sample interval {dt:g} too long for the tail frequency {max(omegas):.3g}")
         signal = bandpass(signal, dt, min(omegas) - bandwidth, max(omegas) + bandwidth)
     bin_width = 2 * np.pi / (hi - lo)
     band = np.arange(0.9 * min(candidates), 1.1 * max(candidates), bin_width / 4)
     # band-passed, what remains rotates slowly in the pulse frame: ~400 snapshots locate the line
     stride = max(1, samples.size // 400) if bandwidth else 1
     spectrum = np.abs(_time_average(_demodulate(record, signal, samples[::stride], lo, hi, band)))
-    i = int(np.clip(np.argmax(spectrum), 1, band.size - 2))
-    a, b, c = np.log(spectrum[i - 1: i + 2] + 1e-300)
-    q = float(band[i] + 0.5 * (a - c) / (a - 2 * b + c) * (band[1] - band[0]))
+    q = log_peak(spectrum, band)
     offsets = np.array(FLOOR_OFFSETS, float)
     at_resonance = resonance is not None and abs(resonance - q) < bin_width
     qs = np.concatenate([[q], q + offsets * bin_width, q - offsets * bin_width, [resonance if at_resonance else q]])
@@ -211,7 +212,7 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
         amplitude_v=amp * scale,
         amplitude_signal=amp,
         noise_floor=floor * scale,
-        resolved=bool(amp > RESOLVED_FACTOR * floor),
+        resolved=bool(amp > TAIL_OVER_FLOOR * floor),
         wavenumber=q,
         frequency=speed * q,
         drift=float(abs(second - first) / max(second, 1e-300)),
@@ -251,10 +252,9 @@ def _visits(record: Record, lo: float, hi: float, first: int, last: int) -> tupl
     Where the pulse is comes from a parabola through the most compressed bond's midpoint
     (``record.minimum``) over those samples, never from the locator: a pulse that radiates a large
     tail slows as it goes, and a straight line misses its track by up to ``a W^2 / 12`` at the ends
-    of a span ``W`` (deceleration ``a``; alpha 2.5, delta 15, eps 0.3, eta 0.071: 0.7 sites over the
-    last quarter of t = 5300), a phase error ``q`` times that, which left the passes' mean 4.2% under
-    the spectral fit (0.14% on the parabola). A site at ``n`` enters at ``zeta = hi``, when the pulse reaches
-    ``n - hi`` (plus whole laps)."""
+    of a span ``W`` (deceleration ``a``), a phase error ``q`` times that, which biases the passes'
+    mean low. A site at ``n`` enters at ``zeta = hi``, when the pulse reaches ``n - hi`` (plus whole
+    laps)."""
     t = record.times
     mid = 0.5 * (t[first] + t[last])
     half_accel, speed, x_mid = np.polyfit(t[first:last + 1] - mid, record.minimum[first:last + 1], 2)
@@ -310,7 +310,7 @@ def measure_tail_sites(record: Record, candidates: Callable[[float], list[float]
         raise ValueError("the record has no track of the most compressed bond (Record.minimum)")
     column, start, entry, length, speed = _visits(record, lo + reach, hi - reach, first, last)
     if column.size < 2 or length < MIN_PASS:
-        raise ValueError("run too short for whole passes of sites through the tail segment: run longer")
+        raise ParameterError("run too short for whole passes of sites through the tail segment: run longer")
     candidates = candidates(speed)
     omegas = [speed * q_ for q_ in candidates]
     signal, gain = record.signal, lambda w: 1.0
@@ -341,9 +341,7 @@ def measure_tail_sites(record: Record, candidates: Callable[[float], list[float]
     coarse = grid[int(np.argmax(np.abs(passes(q_mean, grid, some).mean(axis=0))))]
     fine = coarse + np.linspace(-1, 1, 41) * step
     mean = np.abs(passes(coarse / speed, fine).mean(axis=0))
-    i = int(np.clip(np.argmax(mean), 1, fine.size - 2))
-    a, b, c = np.log(mean[i - 1: i + 2] + 1e-300)
-    omega = float(fine[i] + 0.5 * (a - c) / (a - 2 * b + c) * (fine[1] - fine[0]))
+    omega = log_peak(mean, fine)
     offsets = np.array(FLOOR_OFFSETS, float) * 2 * np.pi / (length * dt)
     Z = passes(omega / speed, np.concatenate([[omega], omega + offsets, omega - offsets]))
     scale = to_v(omega / speed) / gain(omega)
@@ -351,7 +349,7 @@ def measure_tail_sites(record: Record, candidates: Callable[[float], list[float]
     floor = float(np.sqrt(np.mean(np.abs(Z[:, 1:].mean(axis=0)) ** 2))) * scale
     stderr = float(np.std(Z[:, 0]) / np.sqrt(Z.shape[0])) * scale
     one_pass = float(np.sqrt(np.mean(np.abs(Z[:, 1:]) ** 2))) * scale
-    return SiteTailMeasurement(amplitude, one_pass, stderr, bool(amplitude > RESOLVED_FACTOR * max(floor, stderr)),
+    return SiteTailMeasurement(amplitude, one_pass, stderr, bool(amplitude > TAIL_OVER_FLOOR * max(floor, stderr)),
                                omega, int(Z.shape[0]), length * dt)
 
 
@@ -396,7 +394,7 @@ class TailBranch:
         """:meth:`crossing`, or None where the line misses the branch (where a tail's phase is measured)."""
         try:
             return self.crossing(speed)
-        except ValueError:
+        except NoWaveError:
             return None
 
     def group_velocity(self, q: float, step: float = 1e-5) -> float:
@@ -418,5 +416,5 @@ def resonant_wavenumber(branch: Callable[[np.ndarray], np.ndarray], speed: float
     vals = speed * grid - np.sqrt(branch(grid))
     i = np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))
     if i.size == 0:
-        raise ValueError(f"the line omega = c q (c = {speed:.4g}) does not cross this branch for 0 < q <= {q_max:.4g}")
+        raise NoWaveError(f"the line omega = c q (c = {speed:.4g}) does not cross this branch for 0 < q <= {q_max:.4g}")
     return float(brentq(f, grid[i[0]], grid[i[0] + 1]))

@@ -36,9 +36,13 @@ import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 from scipy.optimize import brentq
 
+from nanoptera.errors import NoWaveError, SolverError
+
+from .spectral import Grid, Spectral, fourier_coefficients, series_weights
+
 Symbol = Callable[[np.ndarray], np.ndarray]  # kappa -> (rows, columns, len(kappa)) complex
 
-RESOLVED_FACTOR = 10.0  # a tail counts above 10x its floor (the floor is an rms misfit, not a bound)
+TAIL_OVER_MISFIT = 10.0  # a tail counts as resolved above 10x its floor (the floor is an rms misfit, not a bound)
 # the residual's share of the floor: 10x the tail error it leaves (the next Newton correction's
 # far-field tail), so a resolved tail is 100x above what the residual can move
 RESIDUAL_MARGIN = 10.0
@@ -62,10 +66,6 @@ CONTINUATION = ((1.0, 0), (0.6, 4), (0.4, 10))
 CORE_STEPS = (0, 4, 12)  # the eta = 0 core: directly, or from nearer the sound speed in 4 or 12 steps
 REST_FRACTION = 0.05  # a wave whose largest strain is 5% of its guess's has fallen onto the rest state
 SOUND_DECAY = 1e-3  # the speed whose core decays this slowly stands for the sound speed
-
-
-class SolverError(ValueError):
-    """A travelling wave the solver cannot give: one line that says why (never a silent wrong tail)."""
 
 
 @dataclass(frozen=True)
@@ -114,37 +114,16 @@ def tail_wavenumbers(system: AdvanceDelay, reach: float, samples: int = 4000) ->
 
 def core_decay(system: AdvanceDelay) -> float:
     """The core's decay rate ``lambda``: ``det(A + B D)(i lambda) = 0``, its smallest root (a solitary
-    wave decays as ``exp(-lambda |x|)``). SolverError when there is none: the speed is not above the
+    wave decays as ``exp(-lambda |x|)``). NoWaveError when there is none: the speed is not above the
     chain's long-wave sound speed, so there is no solitary wave."""
     f = lambda lam: float(dispersion_determinant(system, np.array([1j * lam]))[0].real)
     grid = np.geomspace(1e-4, 20.0, 400)
     vals = dispersion_determinant(system, 1j * grid).real
     change = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]
     if not change.size:
-        raise SolverError("no solitary wave: the speed is not above the chain's long-wave sound speed")
+        raise NoWaveError("no solitary wave: the speed is not above the chain's long-wave sound speed")
     i = change[0]
     return brentq(f, grid[i], grid[i + 1], xtol=1e-14)
-
-
-@dataclass(frozen=True)
-class Grid:
-    """``N`` points ``x_l = l h`` on a periodic domain of length ``L = N h``, in precision ``dtype``."""
-
-    N: int
-    h: float
-    dtype: type = np.float64
-
-    @property
-    def L(self) -> float:
-        return self.N * self.h
-
-    @property
-    def x(self) -> np.ndarray:
-        return np.arange(self.N, dtype=self.dtype) * self.dtype(self.h)
-
-    @property
-    def kappa(self) -> np.ndarray:
-        return 2 * self.dtype(np.pi) * np.arange(self.N // 2 + 1, dtype=self.dtype) / self.dtype(self.L)
 
 
 class Collocation:
@@ -449,7 +428,7 @@ def same_decay(system: Callable[[float], AdvanceDelay], decay: float, speed: flo
     def f(s: float) -> float:
         try:
             return core_decay(system(s)) - decay
-        except SolverError:  # subsonic: no decay at all
+        except NoWaveError:  # subsonic: no decay at all
             return -decay
     lo, hi = speed, speed
     while f(hi) < 0:
@@ -489,12 +468,8 @@ def _resample(sol: Solution, grid: Grid) -> np.ndarray:
     """``sol``'s strains on another grid: trigonometric interpolation at each point's nearest image
     of the origin, zero past the old domain's half (where the core has decayed)."""
     old, x = sol.grid, centred(grid)
-    coef = np.fft.rfft(sol.y.astype(float), axis=-1) / old.N
-    weight = np.full(coef.shape[-1], 2.0)
-    weight[0] = 1.0
-    if old.N % 2 == 0:
-        weight[-1] = 1.0
-    vals = (np.exp(1j * np.outer(x, old.kappa.astype(float))) @ (coef * weight).T).real.T
+    coef = fourier_coefficients(sol.y.astype(float)) * series_weights(old.N)
+    vals = (np.exp(1j * np.outer(x, old.kappa.astype(float))) @ coef.T).real.T
     return np.where(np.abs(x) <= old.L / 2, vals, 0.0)
 
 
@@ -507,7 +482,7 @@ def layout(problem: Problem, precision: str) -> tuple[list[float], float, float,
     decay = core_decay(problem.system)
     q = tail_wavenumbers(problem.system, WAVENUMBER_REACH)
     if not q:
-        raise SolverError(f"no tail: omega = c q meets no branch of the linear chain below q = {WAVENUMBER_REACH:g}")
+        raise NoWaveError(f"no tail: omega = c q meets no branch of the linear chain below q = {WAVENUMBER_REACH:g}")
     start = FAR_MARGIN * math.log(1 / eps) / decay
     h = min(math.pi / (SPECTRAL_MARGIN * max(q)), MAX_STEP)
     length = 2 * start + 2 * TAIL_WAVELENGTHS * 2 * math.pi / min(q)
@@ -564,7 +539,7 @@ def solve(problem: Problem, precision: str = "double") -> Nanopteron:
             continue
         signed, phase, spread = found
         total = max(2 * floor, spread)
-        tails.append(Tail(qk, abs(signed), signed, phase, spread, total, abs(signed) > RESOLVED_FACTOR * total))
+        tails.append(Tail(qk, abs(signed), signed, phase, spread, total, abs(signed) > TAIL_OVER_MISFIT * total))
     return Nanopteron(problem.speed, tuple(tails), core_decay(problem.system), tuple(members), core,
                       sum(m.iterations for m in members), max(m.residual for m in members),
                       time.perf_counter() - t0, precision)
@@ -636,9 +611,8 @@ def effective_core(problem: Problem, speed: float, grid: Grid, start: float, tol
 
 def lift_core(problem: Problem, col: Collocation, core: np.ndarray) -> np.ndarray:
     """The finite-eta strains of the eta = 0 wave on ``col``'s grid."""
-    k = col.grid.kappa.astype(float)
-    G = np.asarray(np.broadcast_to(problem.lift(k), (col.system.size, k.size)))
-    return np.fft.irfft(G * np.fft.rfft(core[0])[None, :], n=col.grid.N, axis=-1)
+    op = Spectral(col.grid)
+    return op.filtered(core[0], np.asarray(np.broadcast_to(problem.lift(op.kappa), (col.system.size, op.kappa.size))))
 
 
 def profile_table(sol: Nanopteron) -> tuple[str, np.ndarray]:

@@ -18,6 +18,7 @@ from tqdm import tqdm
 from . import compiled
 from .chains import LATTICES, Diatomic, Profile, Woodpile
 from .integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, Scheme, force_for, stability_limit
+from .spectral import vertex_offset
 from .window import MovingWindow
 
 
@@ -136,12 +137,11 @@ class PulseLocator:
     site apart it is exact up to the profile's Fourier transform at wavenumber ``2 pi`` (Poisson
     summation; exponentially small in the width), and the diatomic chain's alternation of its two
     bonds is a pattern at ``pi``, just as small. A three-point vertex on the diatomic chain, whose two
-    bonds in a cell are equal at leading order, snaps to the middle of a pair (a +-0.65-site
-    sawtooth). Two passes: the first taper is centred on the vertex, the second on the first
+    bonds in a cell are equal at leading order, snaps to the middle of a pair (a sawtooth in time). Two passes: the first taper is centred on the vertex, the second on the first
     centroid, where the taper is flat across the pulse, so the estimate does not jump with the
     minimum's bond. The square weighs the core: the tail and the start-up ringing behind it, slowly
-    leaving the window, move the centroid of the compression itself by ~0.03 sites over a run of the
-    woodpile (delta 5, eps 0.3, t 800-1600) and that of its square by 1e-4."""
+    leaving the window, move the centroid of the compression itself, and that of its square far
+    less."""
 
     half_width: int
 
@@ -165,13 +165,6 @@ class PulseLocator:
                 break
             centre = float(weight @ x / weight.sum())
         return centre
-
-
-def vertex_offset(three: np.ndarray) -> float:
-    """Offset, in grid steps, of the vertex of the parabola through three equally spaced values."""
-    ym, y0, yp = three
-    denom = ym - 2 * y0 + yp
-    return 0.5 * (ym - yp) / denom if denom != 0 else 0.0
 
 
 def stiffest_frequency(chain: Woodpile | Diatomic, integrator: str, max_compression: float) -> float:

@@ -34,6 +34,8 @@ import numpy as np
 from scipy.integrate import simpson
 from scipy.optimize import brentq
 
+from .spectral import wavenumbers
+
 RESOLVED = 1e3  # a coefficient is resolved where it stands 1e3 above the spectrum's round-off plateau
 LAST_BAND = 0.9  # the continuation's error: what the resolved band's last tenth adds
 PATH_POINTS = 20001  # points on the path from the real axis to a turning point (branch tracking, Simpson)
@@ -59,7 +61,7 @@ class Continuation:
         order = np.argsort(x)
         xs, fs = np.asarray(x)[order], np.asarray(f)[order]
         N = xs.size
-        kappa = 2 * np.pi * np.fft.fftfreq(N, float(xs[1] - xs[0]))
+        kappa = wavenumbers(N, float(xs[1] - xs[0]), one_sided=False)
         if fs.dtype == np.longdouble:  # the phases by index, exact in long double (not by the double x)
             n = np.arange(N)
             turn = 2 * np.longdouble(np.pi) / N * ((np.outer(n, n) % N).astype(np.longdouble))

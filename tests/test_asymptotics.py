@@ -62,13 +62,15 @@ def test_outer_series_sums_to_the_elimination():
     assert travelling_wave("diatomic").outer is None  # its light particles sit between two contacts
 
 
-@pytest.mark.parametrize("delta, eps, k", [(10.0, 0.5, 4.0), (1.0, 0.5, 1.0)])
+@pytest.mark.parametrize("delta, eps, k", [
+    pytest.param(10.0, 0.5, 4.0, marks=pytest.mark.slow),  # ~19 s: four solves of small (1e-10) tails
+    (1.0, 0.5, 1.0)])  # ~3 s, the same checks
 def test_exact_core_against_the_solver(delta, eps, k):
     """At eta 0.125 to 0.25 (tails 1e-10 to 1e-3, each resolved by the solver) the prediction with
-    every correction is within 3% of the solver's exact tail (measured: at most 2.1%), and within 4x
-    its truncation estimate (measured: up to 3x: the orders converge algebraically, so the last
-    order's change underestimates what is left); without the outer expansion it is off by more
-    (measured: 4% to 9% at eta 0.15 to 0.2)."""
+    every correction is within 3% of the solver's exact tail, and within 4x its truncation estimate
+    (the orders converge algebraically, so the last order's change underestimates what is left); both
+    are regression margins, ~1.4x this code's largest error at these points. Without the outer
+    expansion it is off by more than twice the error with it, at eta 0.15 and 0.2."""
     for eta in (0.125, 0.15, 0.2, 0.25):
         solved = WOOD.nanopteron(delta, eta, WOOD.speed(delta, eps, 1.5), 1.5, k)
         assert solved["resolved"]
@@ -110,6 +112,7 @@ def test_predict_exact_core_json(capsys):
                                                                   "light_residual": None}
 
 
+@pytest.mark.slow  # ~60 s: five diatomic exact-core predictions, each its light response's outer orders
 def test_predict_exact_diatomic_recoil_amplitude_switch(capsys):
     """``--without recoil-amplitude`` keeps the recoil in the phase alone (a different tail); without the
     recoil it does not apply (null). ``--without light-residual`` drives the response by the heavy
@@ -160,9 +163,9 @@ def test_late_order_terms_grow_as_the_ansatz_on_the_kdv_core():
     """2:ansatz with beta = 1 on the KdV core: its outer expansion's j-th term over the
     factorial-over-power form of simple poles at its (AAA) pole is the poles' residue, the paper's
     1:u0loc residue with its sign turned (the strain u_0(x + 1/2) - u_0(x - 1/2) has +delta/(alpha - 1)
-    at the pole with Re = +1/2), for j = 2..7 to 2e-3 (measured: 1.6e-3; below j = 2 the next poles,
-    3x farther, still add; past j ~ 8 the spectrum's round-off cut does). The exact core's terms do
-    not: they fall below that form (here to a sixth of it by j = 7)."""
+    at the pole with Re = +1/2), for j = 2..7 to 2e-3 (a regression margin over this code; below j = 2
+    the next poles, 3x farther, still add; past j ~ 8 the spectrum's round-off cut does). The exact
+    core's terms do not: they fall below a quarter of that form by j = 7."""
     from nanoptera import paper
     from nanoptera.derive.models import alpha, delta
 
@@ -188,6 +191,8 @@ def test_without_the_outer_expansion_the_diatomic_residue_is_said(capsys):
 DIA = chain("diatomic")
 
 
+@pytest.mark.slow  # ~7 s: the light equations simplified in SymPy, a diatomic core (e:chisquare's level and
+# square root stay in the default tier: test_derive_turning_point.py::test_level_is_where_the_chisquare_stiffness_vanishes)
 def test_light_response_holds_the_effective_chain_and_the_singulant():
     """The generated light equations (derive.travelling_wave.light_response) at zero offset: the light
     forces balance (e:diatomic22), the local stiffness is the singulant's 3 (delta - r/2)^(1/2)
@@ -230,12 +235,13 @@ def test_light_offset_order_is_the_power_of_the_mass():
         assert abs(slope - (order + 1)) < 0.1  # the next order's share at these masses: ~5% of the slope
 
 
+@pytest.mark.slow  # ~5 s: six outer orders and a diatomic solve
 def test_light_outer_cores_converge_to_the_solvers_core():
     """The outer expansion's heavy strain, order by order (light_outer_cores), against the nanopteron
     solver's travelling wave, which solves the lattice equations with no expansion: the difference in
-    the core falls by one power of eta^2 an order (2:govern1-2:govern2; measured 0.92 to 0.97 eta^2 at
-    eta 0.3, delta 5, eps 0.5, orders 1 to 6, well above the solver's own two-sided tail, 3e-7 in the
-    heavy strain)."""
+    the core falls by one power of eta^2 an order (2:govern1-2:govern2), each ratio within 20% of
+    eta^2 (the next order's share at eta 0.3), at eta 0.3, delta 5, eps 0.5, orders 1 to 6, where the
+    differences stay well above the solver's own two-sided tail (~3e-7 in the heavy strain)."""
     eta = 0.3
     speed = DIA.speed(5.0, 0.5)
     problem = DIA.travelling_wave(5.0, eta, speed)
@@ -255,6 +261,7 @@ def test_light_outer_cores_converge_to_the_solvers_core():
     assert np.all((gaps[1:] / gaps[:-1] > 0.8 * eta**2) & (gaps[1:] / gaps[:-1] < 1.2 * eta**2))
 
 
+@pytest.mark.slow  # ~12 s each: DOP853 at max_step 0.02 over 80 units on an interpolated forcing
 @pytest.mark.parametrize("exact", [False, True])
 def test_light_tail_is_the_driven_oscillators_tail(exact):
     """The light response's integral against the light offset integrated by DOP853 from rest ahead of
@@ -270,8 +277,8 @@ def test_light_tail_is_the_driven_oscillators_tail(exact):
     r = -2.0 / np.cosh(0.8 * x) ** 2
     op = asymptotics.Spectral(grid)
     mean = asymptotics.heavy_accelerations(ls, op, r, 0 * r)[1] / speed**2
-    predicted = asymptotics.light_tail(ls, grid, r, 0 * r, speed, q, exact=exact)
-    fine = asymptotics._refined(grid, (mean,), 8)
+    predicted = asymptotics.light_tail(ls, grid, r, 0 * r, speed, q, exact_solutions=exact)
+    fine = asymptotics.Spectral(grid).refined((mean,), 8)
     g = lambda s: -np.interp(s, fine[0], fine[1][0])
     X = 40.0
     sol = solve_ivp(lambda s, y: [y[1], -q**2 * y[0] + g(s)], (X, -X), [0.0, 0.0], method="DOP853",
@@ -283,7 +290,7 @@ def test_light_tail_is_the_driven_oscillators_tail(exact):
     # vanishes (to the response integral's discretisation: measured 7e-8 of this tail on Liouville-Green's
     # solutions, 2e-8 on Numerov's)
     offset = 0.3 / np.cosh(0.8 * x) ** 2
-    about = asymptotics.light_tail(ls, grid, r, offset, speed, q, exact=exact, residual=True)
+    about = asymptotics.light_tail(ls, grid, r, offset, speed, q, exact_solutions=exact, light_residual=True)
     assert about == pytest.approx(predicted, rel=1e-6)
     assert abs(about) == pytest.approx(np.hypot(w, dw / q), rel=1e-3)  # and so DOP853's, as above
 
@@ -301,14 +308,15 @@ def test_light_tail_refuses_a_core_that_opens_a_contact(exact):
     assert np.max(opened) > 2 * 5.0
     q = DIA.stokes_predictor(DIA.config(5.0, 0.5, eta), speed).resonances[0]
     with pytest.raises(tw.SolverError, match="a contact opens"):
-        asymptotics.light_tail(DIA.light_system(5.0, eta), grid, opened, 0 * opened, speed, q, exact=exact)
+        asymptotics.light_tail(DIA.light_system(5.0, eta), grid, opened, 0 * opened, speed, q, exact_solutions=exact)
 
 
 def test_homogeneous_solution_converges_at_fourth_order():
     """Numerov's method on u'' + k^2 u = 0 with a complex, varying k^2 = q^2 (1 + a sech^2 x), started
     on two exact samples of DOP853's solution (rtol 1e-13): its error at the far end falls as h^4
-    (slope fit over h = 0.04 ... 0.005: measured 4.000, within 0.1), and at the finest step it is
-    below 1e-6 of the solution (measured 8.8e-8; DOP853's own error is ~1e-12)."""
+    (slope fit over h = 0.04 ... 0.005 within 0.1 of 4: the h^6 term's share over these steps is far
+    smaller), and at the finest step it is below 1e-6 of the solution (a regression margin, ~10x this
+    code's error there; DOP853's own error is ~1e-12)."""
     q, a, L = 5.0, 0.3 + 0.1j, 10.0
     k2 = lambda x: q**2 * (1 + a / np.cosh(x) ** 2)
     ref = solve_ivp(lambda x, y: [y[1], -k2(x) * y[0]], (L, -L), [1.0 + 0j, 1j * q], method="DOP853",
@@ -323,14 +331,15 @@ def test_homogeneous_solution_converges_at_fourth_order():
     assert errors[-1] < 1e-6
 
 
+@pytest.mark.slow  # ~80 s: nine diatomic predictions (each the light response's outer orders) and a solve
 def test_diatomic_prediction_and_its_zero_against_the_solver():
     """The diatomic tail on the outer expansion's core, against the nanopteron solver at the nominal
-    speed (delta 5, eps 0.5): at eta 0.2 within the 10% the prediction is held to (measured 0.96; 0.95
-    driven by the heavy motion alone, 0.92 with the recoil in the phase alone, README), and its sign
-    changes across the solver's zeros at 0.1882, 0.2128, 0.2497 and 0.3151 (root-found in long double:
-    README) within 0.002 of them (measured 0.1881, 0.2128, 0.2498 and 0.3149; driven by the heavy
-    motion alone the third is 0.2476, outside; without the recoil the first and last are 0.1860 and
-    0.3184, outside)."""
+    speed (delta 5, eps 0.5): at eta 0.2 within the 10% the prediction is held to, and its sign
+    changes within 0.002 either side of each of the solver's zeros (0.18815, 0.21277, 0.24972 and
+    0.31505: the solver's tail root-found in long double, a regression value of this code, not
+    printed; the paper's eta ~ 0.25 and ~ 0.32, text below F:Diatomic, place two of them to 2 digits).
+    0.002 is tight enough to fail the prediction without its corrections: driven by the heavy motion
+    alone the third zero moves out of it, and without the recoil the first and last do."""
     speed = DIA.speed(5.0, 0.5)
     solved = DIA.nanopteron(5.0, 0.2, speed)["raw_amplitude_v"]
     predicted = DIA.predict_exact(DIA.config(5.0, 0.5, 0.2))
@@ -344,12 +353,13 @@ def test_diatomic_prediction_and_its_zero_against_the_solver():
         assert signs[0] == -signs[1]
 
 
+@pytest.mark.slow  # ~10 s: the light response's orders both ways at eta 0.3, and a solve
 def test_light_residual_orders_agree_where_the_heavy_forcing_drifts():
     """At eta 0.3 (the recoil 9% of the light stiffness at the resonance) the light response driven by
     the light equation's residual changes by under 1% of the solver's tail an order from the third on
-    (measured 0.4% at most) and is within the 10% target of it (measured 1.02); driven by the heavy
-    motion alone, whose orders count the outer offset's recoil again each time, it drifts by over 5%
-    an order (measured 7% to 9%, from 0.85 at order 3 to 0.47 at order 8)."""
+    and is within the 10% target the prediction is held to; driven by the heavy motion alone, whose
+    orders count the outer offset's recoil again each time, it drifts by over 5% an order (1% and 5%:
+    bounds set between this code's values for the two, so that each behaviour fails the other's)."""
     eta, speed = 0.3, DIA.speed(5.0, 0.5)
     solved = DIA.nanopteron(5.0, eta, speed)
     tail = solved["raw_amplitude_v"] * math.copysign(1.0, math.cos(solved["phase"]))
@@ -360,10 +370,11 @@ def test_light_residual_orders_agree_where_the_heavy_forcing_drifts():
     assert predictor.tails()[0].phasor.real == pytest.approx(tail, rel=0.10)
 
 
+@pytest.mark.slow  # ~6 s: five outer orders and four light tails
 def test_forcing_band_drops_round_off_not_the_tail(monkeypatch):
     """The response's forcing above FORCING_BAND times the largest local wavenumber is round-off the
-    outer orders grow: at eta 0.2 the band changes the first order's tail by 1.6e-6 (the solutions'
-    content there: under 1e-5), the fifth's by 1% (measured 9.8e-3: 5x to 10x an order)."""
+    outer orders grow: at eta 0.2 the band changes the first order's tail by under 1e-5 (the
+    solutions' content there) and the fifth's by over 5e-3 (the round-off grows 5x to 10x an order)."""
     eta, speed = 0.2, DIA.speed(5.0, 0.5)
     problem, ls = DIA.travelling_wave(5.0, eta, speed), DIA.light_system(5.0, eta)
     grid, start, tol = asymptotics.solver_grid(problem, "double")
@@ -373,10 +384,10 @@ def test_forcing_band_drops_round_off_not_the_tail(monkeypatch):
 
     def change(order: int) -> float:
         r, w = cores[order]
-        tail = lambda: asymptotics.light_tail(ls, grid, r, w, speed, q, recoil=True, exact=True, amplitude=True,
-                                              residual=True)
+        tail = lambda: asymptotics.light_tail(ls, grid, r, w, speed, q, recoil=True, exact_solutions=True,
+                                              recoil_amplitude=True, light_residual=True)
         banded = tail()
-        monkeypatch.setattr(asymptotics, "FORCING_BAND", math.inf)
+        monkeypatch.setattr(asymptotics.response, "FORCING_BAND", math.inf)
         whole = tail()
         monkeypatch.undo()
         return abs(banded / whole - 1)
@@ -387,8 +398,8 @@ def test_recoil_slope_is_the_optical_branchs_group_velocity():
     """The residue's normalisation with the recoil in the amplitude, kappa_inf / q = 1 + G'(q) / (2 c^2
     q) (numerics.asymptotics.light_tail), against 1 - v_g / c with v_g the group velocity of the
     lattice's optical branch (the generated dispersion relation, reports' TailBranch, by a central
-    difference): the recoil is first order in the mass, so they differ at O(mass^2) (measured 7e-4 at
-    eta 0.2 against mass^2 = 1.6e-3, 4e-3 at 0.3 against 8.1e-3)."""
+    difference): the recoil is first order in the mass, so they differ at O(mass^2): under mass^2
+    (mass = eta^2) at eta 0.2 and 0.3."""
     speed = DIA.speed(5.0, 0.5)
     for eta in (0.2, 0.3):
         cfg = DIA.config(5.0, 0.5, eta)
@@ -419,7 +430,7 @@ def test_adjoint_recoil_terms_are_the_transpose():
 def test_recoil_on_the_rest_state_is_the_optical_branch():
     """The recoil's local wavenumber on the rest state, sqrt((K_inf - mass G) / mass) / c, against the
     resonance of the travelling-wave system's symbol (det L(q) = 0, numerics.nanopteron): within a tenth
-    of the light stiffness alone's miss (measured 0.040 at eta 0.2, 0.003 at 0.3: the O(mass^2) left)."""
+    of the light stiffness alone's miss (the recoil removes the O(mass) part of it; the O(mass^2) is left)."""
     speed = DIA.speed(5.0, 0.5)
     for eta in (0.2, 0.3):
         cfg = DIA.config(5.0, 0.5, eta)

@@ -1,0 +1,168 @@
+"""The outer expansion with the light particles' equations kept, for a chain whose light particle
+sits between two contacts (the diatomic chain, e:diatomic1-e:diatomic2), where they cannot be
+eliminated: the light offset solved from the light equation with its inertia from the previous order
+(2:govern2, :func:`light_offset`) and the heavy strain solved with it by Newton's method
+(:class:`LightCollocation`, :func:`light_outer_cores`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+
+from .. import nanopteron
+from ..spectral import Grid, Spectral
+from .residue import MAX_ORDER, solver_grid
+
+LIGHT_NEWTON = 12  # pointwise Newton steps at most for the light offset (quadratic from the linear guess)
+COMPLEX_STEP = 1e-30  # the complex-step derivative's step: exact to round-off for an analytic force law
+MASS_STEPS = (0.25, 0.5, 0.75, 1.0)  # the light mass's fractions of the continuation where Newton fails directly
+
+
+@dataclass(frozen=True)
+class LightSystem:
+    """The light particles' equations (derive.travelling_wave.LightResponse) with the wave's
+    parameters bound, for a chain whose light particle sits between two contacts (e:diatomic2):
+    ``light(r0, w0)`` the light particle's force and ``dlight`` its derivative in the offset ``w0``,
+    ``heavy(r0, w0, r1, w1)`` the heavy particle's acceleration times ``c^2`` (r, w at the light
+    sites ``x`` and ``x + spacing``), the light ``mass``, the eta = 0 light position's ``mean``
+    ((weight, shift) over the heavy displacements) and the heavy ``spacing``."""
+
+    light: Callable[[np.ndarray, np.ndarray], np.ndarray]
+    dlight: Callable[[np.ndarray, np.ndarray], np.ndarray]
+    heavy: Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+    mass: float
+    mean: tuple[tuple[float, float], ...]
+    spacing: float
+
+
+def heavy_accelerations(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``c^2 r''`` and ``c^2 V_0''`` at the light sites from the heavy particles' accelerations
+    ``H(x) = c^2 U''(x + h/2)``: ``r'' = U''(x + h/2) - U''(x - h/2)``, ``V_0 = sum mean_j U(x + s_j)``."""
+    h = ls.spacing
+    H = ls.heavy(r, w, op.shift(r, h), op.shift(w, h))
+    mean = sum(weight * op.shift(H, s - h / 2) for weight, s in ls.mean)
+    return H - op.shift(H, -h), mean
+
+
+def partials(f: Callable[..., np.ndarray], *args: np.ndarray) -> list[np.ndarray]:
+    """Each partial derivative of a pointwise (generated) function at ``args``, by the complex step."""
+    out = []
+    for i in range(len(args)):
+        z = [np.asarray(a, dtype=complex) for a in args]
+        z[i] = z[i] + 1j * COMPLEX_STEP
+        out.append(np.asarray(f(*z)).imag / COMPLEX_STEP)
+    return out
+
+
+def heavy_tangent(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray,
+                  dr: np.ndarray, dw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`heavy_accelerations` linearised at ``(r, w)``, applied to ``(dr, dw)`` (rows: directions)."""
+    h = ls.spacing
+    g = partials(ls.heavy, r, w, op.shift(r, h), op.shift(w, h))
+    dH = g[0] * dr + g[1] * dw + g[2] * op.shift(dr, h) + g[3] * op.shift(dw, h)
+    mean = sum(weight * op.shift(dH, s - h / 2) for weight, s in ls.mean)
+    return dH - op.shift(dH, -h), mean
+
+
+def _light_step(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray, speed: float) -> np.ndarray:
+    """One order of the light offset: ``light(r, w_new) = mass c^2 (V_0'' + w'')`` solved pointwise,
+    by Newton's method to 4 ulp of the offset."""
+    target = ls.mass * (heavy_accelerations(ls, op, r, w)[1] + speed**2 * op.d2(w))
+    new = target / ls.dlight(r, np.zeros_like(r))
+    for _ in range(LIGHT_NEWTON):
+        step = (ls.light(r, new) - target) / ls.dlight(r, new)
+        new = new - step
+        if not np.max(np.abs(step)) > 4 * np.finfo(float).eps * max(float(np.max(np.abs(new))), 1e-300):
+            break
+    return new
+
+
+def light_offset(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, order: int) -> np.ndarray:
+    """The outer expansion's light offset ``w`` at ``order`` in eta^2 on the heavy strain ``r``: the light
+    equation ``light(r, w) = mass c^2 (V_0'' + w'')`` solved pointwise for ``w`` with its inertia taken
+    from the previous order (``w = 0`` at order 0, e:diatomic22; each step one order of 2:govern2)."""
+    w = np.zeros_like(r)
+    for _ in range(order):
+        w = _light_step(ls, op, r, w, speed)
+    return w
+
+
+def light_offset_tangent(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, order: int,
+                         dr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`light_offset` and its derivative in the directions ``dr`` (rows), order by order."""
+    w, dw = np.zeros_like(r), np.zeros_like(dr)
+    for _ in range(order):
+        dmean = heavy_tangent(ls, op, r, w, dr, dw)[1]
+        new = _light_step(ls, op, r, w, speed)
+        lr, lw = partials(ls.light, r, new)
+        dw = (ls.mass * (dmean + speed**2 * op.d2(dw)) - lr * dr) / lw
+        w = new
+    return w, dw
+
+
+class LightCollocation(nanopteron.Collocation):
+    """The eta = 0 heavy chain's collocation with the light particles' offsets of the outer expansion
+    at ``order`` put back into the heavy forces: the outer expansion's heavy strain at that order
+    solves it. The Newton matrix adds the offsets' part, linearised order by order
+    (:func:`light_offset_tangent`), in every symmetric unknown's direction at once."""
+
+    def __init__(self, system: nanopteron.AdvanceDelay, grid: Grid, ls: LightSystem, speed: float, order: int):
+        super().__init__(system, grid)
+        self.ls, self.speed, self.order, self.op = ls, speed, order, Spectral(grid)
+
+    def extra(self, r: np.ndarray) -> np.ndarray:
+        """What the offsets add to ``c^2 r''`` (rows: one heavy strain); not finite where a trial
+        strain opens a contact (Newton's line search then takes a shorter step)."""
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            w = light_offset(self.ls, self.op, r, self.speed, self.order)
+            return heavy_accelerations(self.ls, self.op, r, w)[0] - heavy_accelerations(self.ls, self.op, r, 0 * r)[0]
+
+    def residual(self, y: np.ndarray) -> np.ndarray:
+        return super().residual(y) - self.extra(y[0].astype(float))[None, :].astype(y.dtype)
+
+    def matrix(self, y: np.ndarray, weight: np.ndarray) -> np.ndarray:
+        J = super().matrix(y, weight)
+        r, m = y[0].astype(float), self.rep.size
+        dr = np.stack([self.unfold(e)[0] for e in np.eye(m)])
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            w, dw = light_offset_tangent(self.ls, self.op, r, self.speed, self.order, dr)
+            D = (heavy_tangent(self.ls, self.op, r, w, dr, dw)[0]
+                 - heavy_tangent(self.ls, self.op, r, 0 * r, dr, 0 * dr)[0])
+        J[:m, :m] -= D[:, self.rep].T
+        return J
+
+
+def light_outer_cores(problem: nanopteron.Problem, ls: LightSystem, first: np.ndarray):
+    """The outer expansion's heavy strain and light offset at orders 1, 2, ... ``MAX_ORDER`` at the
+    wave's speed, in double precision (a generator of ``(order, r, w, grid)``), each by Newton from
+    the previous order's, the first from ``first`` (the eta = 0 strain at the loaded speed on the
+    solver's grid). It ends where Newton's method fails or falls onto the rest state."""
+    grid, start, tol = solver_grid(problem, "double")
+    weight = nanopteron.far_window(grid, start)
+    effective = problem.effective(problem.speed)
+    y, size = np.asarray(first, float)[None, :], float(np.max(np.abs(first)))
+    op = Spectral(grid)
+    for order in range(1, MAX_ORDER + 1):
+        try:
+            y = _light_newton(effective, grid, ls, problem.speed, order, (y, first[None, :]), weight, tol)
+            nanopteron.off_rest(y, size)
+        except nanopteron.SolverError:
+            return
+        yield order, y[0], light_offset(ls, op, y[0], problem.speed, order), grid
+
+
+def _light_newton(effective: nanopteron.AdvanceDelay, grid: Grid, ls: LightSystem, speed: float, order: int,
+                  guesses: tuple[np.ndarray, np.ndarray], weight: np.ndarray, tol: float) -> np.ndarray:
+    """The heavy strain at ``order`` by Newton from ``guesses[0]`` (the previous order's); where that
+    fails, by continuation in the light mass (``MASS_STEPS``) from ``guesses[1]`` (the eta = 0 core)."""
+    y, first = guesses
+    try:
+        return nanopteron.newton(LightCollocation(effective, grid, ls, speed, order), y, weight, tol)[0]
+    except nanopteron.SolverError:
+        y = first
+        for fraction in MASS_STEPS:
+            lighter = replace(ls, mass=ls.mass * fraction)
+            y = nanopteron.newton(LightCollocation(effective, grid, lighter, speed, order), y, weight, tol)[0]
+        return y

@@ -1,0 +1,202 @@
+"""The predicted one-sided tails of one wave with any choice of corrections (:class:`Corrections`),
+each core computed once however many choices ask for it: on the eta = 0 core
+(:class:`StokesPredictor`), on the outer expansion of linear light equations
+(:class:`OuterSeriesPredictor`, the woodpile) or with the light equations kept
+(:class:`LightResponsePredictor`, the diatomic chain), the last two truncated where their orders stop
+converging (:func:`~.residue.optimal_truncation`). :func:`stokes_predictor` picks the one a chain has.
+"""
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+
+from nanoptera.errors import ParameterError, PredictionError
+
+from .. import nanopteron
+from .light import LightSystem, light_outer_cores
+from .residue import (Core, Corrections, OuterSystem, StokesTail, core_residues, eta0_core, optimal_truncation,
+                      outer_cores, solver_grid)
+from .response import light_tail
+
+# no prediction where the chosen order still changes the tail by more than 3% of it: the orders
+# converge algebraically, so what is left is a few times the last change, and 3% keeps the
+# prediction within the 10% it is held to; each order is a new Newton solve, so where the tail is at
+# the round-off of the core it is computed on, the orders' changes show it
+UNCONVERGED = 0.03
+# the light response's orders stop once one changes the tail by less than 1e-3 of it (each order costs a
+# Newton solve; past that the response's own approximation, not the truncation, sets the error)
+LIGHT_ENOUGH = 1e-3
+
+Pairs = tuple[tuple[float, float], ...]  # (resonance q, wavenumber the core's transform is taken at)
+Truncation = tuple[int, list[complex], list[float]]  # the chosen order, its residues, their error estimates
+
+
+class StokesPredictor:
+    """The tails of ``problem``'s wave on the exact eta = 0 core (:func:`~.residue.eta0_core`), at the
+    loaded speed or the wave's own: the base of the predictors, whose ``outer`` and ``light`` (the
+    chain's outer expansion, its light equations) are None. ``formula_wavenumber`` is needed where the
+    matched wavenumber is switched off."""
+
+    outer: OuterSystem | None = None
+    light: LightSystem | None = None
+
+    def __init__(self, problem: nanopteron.Problem, formula_wavenumber: float | None = None, precision: str = "double"):
+        self.problem, self.formula_wavenumber, self.precision = problem, formula_wavenumber, precision
+        self.resonances = nanopteron.tail_wavenumbers(problem.system, nanopteron.WAVENUMBER_REACH)
+        self._loaded: float | None = None
+        self._cores: dict[float, Core] = {}
+
+    @property
+    def loaded_speed(self) -> float:
+        """``Problem.loaded_speed``, once."""
+        if self._loaded is None:
+            self._loaded = self.problem.loaded_speed()
+        return self._loaded
+
+    def core(self, speed: float) -> Core:
+        """The eta = 0 core at ``speed`` (:func:`~.residue.eta0_core`), once."""
+        if speed not in self._cores:
+            self._cores[speed] = eta0_core(self.problem, speed, self.precision)
+        return self._cores[speed]
+
+    def pairs(self, corrections: Corrections) -> Pairs:
+        """Each resonance with the wavenumber its transform is taken at: itself, or the formula's
+        without the matched wavenumber (ParameterError where there is no formula's wavenumber)."""
+        if not corrections.matched_wavenumber and self.formula_wavenumber is None:
+            raise ParameterError("the formula's wavenumber is needed where the matched wavenumber is switched off")
+        return tuple((q, q if corrections.matched_wavenumber else float(self.formula_wavenumber))
+                     for q in self.resonances)
+
+    def tails(self, corrections: Corrections = Corrections()) -> list[StokesTail]:
+        """The tail at every resonance: the residue of the response driven by the eta = 0 core's
+        nonlinear remainder, the core at the speed ``corrections`` says."""
+        pairs = self.pairs(corrections)
+        speed = self.loaded_speed if corrections.loaded_speed else self.problem.speed
+        values = core_residues(self.problem, self.core(speed), list(pairs))
+        return [StokesTail(abs(P), P, q, qt, speed, None, None) for (q, qt), P in zip(pairs, values)]
+
+
+class _SeriesPredictor(StokesPredictor, ABC):
+    """A predictor with an outer expansion: with ``corrections.outer`` the tails at its chosen order
+    (:meth:`truncated`), refused where that order still changes them by ``UNCONVERGED`` of
+    themselves; without it, the eta = 0 core's."""
+
+    def tails(self, corrections: Corrections = Corrections()) -> list[StokesTail]:
+        """The tail at every resonance, from the outer expansion's chosen order with
+        ``corrections.outer`` (PredictionError where its orders do not converge), else
+        :meth:`StokesPredictor.tails`."""
+        if not corrections.outer:
+            return super().tails(corrections)
+        pairs = self.pairs(corrections)
+        order, values, errors = self.truncated(pairs, corrections)
+        worst = max(e / abs(v) if v else math.inf for e, v in zip(errors, values))  # a tail of 0: unresolved
+        if not worst < UNCONVERGED:
+            raise PredictionError(f"the outer expansion does not converge: its last orders change the tail by "
+                                  f"{worst:.0%} (the tail is not exponentially small here, or is at the round-off "
+                                  f"its orders are computed to)")
+        return [StokesTail(abs(P), P, q, qt, self.problem.speed, order, err)
+                for (q, qt), P, err in zip(pairs, values, errors)]
+
+    @abstractmethod
+    def truncated(self, pairs: Pairs, corrections: Corrections) -> Truncation:
+        """The outer expansion's residues at its chosen order, with their error estimates."""
+
+
+class OuterSeriesPredictor(_SeriesPredictor):
+    """The tails on the outer expansion's core of a chain whose light equations are linear (the
+    woodpile, 1:gov2): the light response eliminated as a series in eta^2 (``outer``,
+    derive.travelling_wave.OuterSeries), a system with no resonance at every order ``M``, solved by
+    Newton from the eta = 0 core at the loaded speed (:func:`~.residue.outer_cores`)."""
+
+    def __init__(self, problem: nanopteron.Problem, outer: OuterSystem, formula_wavenumber: float | None = None,
+                 precision: str = "double"):
+        super().__init__(problem, formula_wavenumber, precision)
+        self.outer = outer
+        self._truncations: dict[Pairs, Truncation] = {}
+
+    def truncated(self, pairs: Pairs, corrections: Corrections = Corrections()) -> Truncation:
+        """The residues at the chosen order, once per transform wavenumbers (the light response's
+        corrections do not apply)."""
+        if pairs not in self._truncations:
+            start = self.core(self.loaded_speed)
+            self._truncations[pairs] = optimal_truncation(
+                (m, core_residues(self.problem, core, list(pairs)))
+                for m, core in outer_cores(self.problem, self.outer, start, self.precision))
+        return self._truncations[pairs]
+
+
+class LightResponsePredictor(_SeriesPredictor):
+    """The tails of a chain whose light particle sits between two contacts (the diatomic chain,
+    e:diatomic1), where the residue linearised about the rest state misses the light particles'
+    compression-dependent frequency (e:chisquare): the light equations kept (``light``), the outer
+    expansion's heavy strain and light offset at each order (:func:`~.light.light_outer_cores`), and
+    the tail the light particles' linear response to it (:func:`~.response.light_tail`), in double
+    precision. Each order is solved once however many responses read it."""
+
+    def __init__(self, problem: nanopteron.Problem, light: LightSystem, formula_wavenumber: float | None = None,
+                 precision: str = "double"):
+        super().__init__(problem, formula_wavenumber, precision)
+        self.light = light
+        self._truncations: dict[tuple, Truncation] = {}
+        self._read: dict[tuple, list] = {}
+        self._light_cores: list = []
+        self._source = None
+
+    def light_orders(self, corrections: Corrections = Corrections()) -> list[tuple[int, float]]:
+        """The light response at the resonance, signed, at every order the outer expansion has
+        (``(order, tail)``, up to ``MAX_ORDER`` or where Newton's method fails), not only those
+        :meth:`truncated` reads to choose its own."""
+        pairs = tuple((q, q) for q in self.resonances)
+        key = (pairs, self._options(corrections))
+        self.truncated(pairs, corrections)
+        read = self._read[key]
+        read += [self._values(key, core) for core in self._outer_cores() if core[0] > read[-1][0]]
+        return [(m, float(values[0].real)) for m, values in read]
+
+    @staticmethod
+    def _options(corrections: Corrections) -> tuple[bool, bool, bool, bool]:
+        """:func:`~.response.light_tail`'s switches (``recoil_amplitude`` only with ``recoil``)."""
+        return (corrections.recoil, corrections.exact_solutions, corrections.recoil and corrections.recoil_amplitude,
+                corrections.light_residual)
+
+    def truncated(self, pairs: Pairs, corrections: Corrections = Corrections()) -> Truncation:
+        """The light response at its chosen order, once per transform wavenumbers and switches (one
+        resonance: the optical branch's); the orders read on the way are kept (:meth:`light_orders`)."""
+        key = (pairs, self._options(corrections))
+        if key not in self._truncations:
+            read = self._read[key] = []
+
+            def orders():
+                for core in self._outer_cores():
+                    read.append(self._values(key, core))
+                    yield read[-1]
+            self._truncations[key] = optimal_truncation(orders(), LIGHT_ENOUGH)
+        return self._truncations[key]
+
+    def _values(self, key: tuple, core: tuple) -> tuple[int, list[complex]]:
+        """One order's light response at each transform wavenumber of ``key = (pairs, options)``."""
+        (pairs, options), (m, r, w, g) = key, core
+        return m, [complex(light_tail(self.light, g, r, w, self.problem.speed, qt, *options)) for _, qt in pairs]
+
+    def _outer_cores(self):
+        """:func:`~.light.light_outer_cores` from the eta = 0 core at the loaded speed, each order
+        solved once (a generator over the orders kept so far, then new ones)."""
+        if self._source is None:
+            grid, start, tol = solver_grid(self.problem, "double")
+            first = nanopteron.effective_core(self.problem, self.loaded_speed, grid, start, tol).y[0].astype(float)
+            self._source = light_outer_cores(self.problem, self.light, first)
+        yield from self._light_cores
+        for core in self._source:
+            self._light_cores.append(core)
+            yield core
+
+
+def stokes_predictor(problem: nanopteron.Problem, formula_wavenumber: float | None = None, precision: str = "double",
+                     outer: OuterSystem | None = None, light: LightSystem | None = None) -> StokesPredictor:
+    """The predictor of ``problem``'s wave for a chain with the outer expansion ``outer`` (its light
+    equations linear) or the light equations ``light`` (kept), or neither (the eta = 0 core only)."""
+    if light is not None:
+        return LightResponsePredictor(problem, light, formula_wavenumber, precision)
+    if outer is not None:
+        return OuterSeriesPredictor(problem, outer, formula_wavenumber, precision)
+    return StokesPredictor(problem, formula_wavenumber, precision)
