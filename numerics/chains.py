@@ -15,6 +15,8 @@ from typing import Callable
 
 import numpy as np
 
+from nanoptera.errors import ParameterError
+
 Profile = Callable[[np.ndarray], np.ndarray]
 
 
@@ -213,7 +215,7 @@ class Diatomic:
 
     def cells(self, M: int) -> int:
         if M % 2:
-            raise ValueError("a diatomic chain needs an even number of sites")
+            raise ParameterError("a diatomic chain needs an even number of sites")
         return M // 2
 
     def relative(self, x: np.ndarray) -> np.ndarray:

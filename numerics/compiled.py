@@ -22,6 +22,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from nanoptera.errors import ParameterError
+
 from .chains import HALF_INTEGER_MAX, Diatomic, Woodpile, half_integer
 from .integrators import EXACT_LINEAR, SPLITTINGS, Advanced, Counter, Hook, Splitting
 from .window import MovingWindow
@@ -128,14 +130,14 @@ class CompiledScheme:
 
 def scheme_for(kernel: str, chain, integrator: str, precision: str, window: MovingWindow) -> CompiledScheme | None:
     """The compiled scheme a run takes under ``kernel`` (see :data:`KERNELS`), or None for numpy;
-    ValueError when ``kernel`` is unknown, or ``compiled`` is asked for and cannot be had."""
+    ParameterError when ``kernel`` is unknown, or ``compiled`` is asked for and cannot be had."""
     if kernel not in KERNELS:
-        raise ValueError(f"unknown kernel {kernel!r}: choose from {', '.join(KERNELS)}")
+        raise ParameterError(f"unknown kernel {kernel!r}: choose from {', '.join(KERNELS)}")
     if kernel == "numpy":
         return None  # without asking for numba (its import, ~0.4 s)
     why = unsupported(chain, integrator, precision)
     if kernel == "compiled" and why is not None:
-        raise ValueError(f"no compiled kernel: {why}")
+        raise ParameterError(f"no compiled kernel: {why}")
     if why is not None:
         return None
     return CompiledScheme(SPLITTINGS[integrator], chain, window)

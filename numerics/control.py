@@ -402,9 +402,9 @@ class RunController:
         :attr:`Measured.error` adds the three estimates, and :attr:`Measured.plan` lists every trial.
         """
         if cfg.integrator not in SPLITTINGS:
-            raise ValueError(f"a planned run needs a fixed-step scheme, not {cfg.integrator!r}")
+            raise ParameterError(f"a planned run needs a fixed-step scheme, not {cfg.integrator!r}")
         if not 0 < cfg.target < 1:
-            raise ValueError(f"a target is a relative error in (0, 1), not {cfg.target!r}")
+            raise ParameterError(f"a target is a relative error in (0, 1), not {cfg.target!r}")
         sites = max(cfg.sites, smallest_domain(self.prof.width, bool(self.prof.bandwidth)))
         sites += sites % 2  # the diatomic chain needs an even number of particles
         self.trials, self._planning = [], True

@@ -36,6 +36,8 @@ from typing import Callable, Protocol
 
 import numpy as np
 
+from nanoptera.errors import ParameterError
+
 Accel = Callable[[np.ndarray], np.ndarray]
 Hook = Callable[[np.ndarray, np.ndarray], None]
 
@@ -197,7 +199,7 @@ def force_for(chain, scheme: str) -> Counter:
     if scheme not in EXACT_LINEAR:
         return Counter(chain.relative)
     if not hasattr(chain, "resonator_flow"):
-        raise ValueError(f"scheme {scheme!r} needs a chain with a linear resonator (the woodpile)")
+        raise ParameterError(f"scheme {scheme!r} needs a chain with a linear resonator (the woodpile)")
     return Counter(chain.contact_accel, flow=chain.resonator_flow)
 
 

@@ -15,6 +15,8 @@ from typing import Callable, Self
 import numpy as np
 from tqdm import tqdm
 
+from nanoptera.errors import ParameterError
+
 from . import compiled
 from .chains import LATTICES, Diatomic, Profile, Woodpile
 from .integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, Scheme, force_for, stability_limit
@@ -63,7 +65,7 @@ class SimulationConfig:
     def lattice(self) -> Woodpile | Diatomic:
         """The chain this configuration runs (:data:`numerics.chains.LATTICES`)."""
         if self.chain not in LATTICES:
-            raise ValueError(f"unknown chain {self.chain!r}; known: {', '.join(LATTICES)}")
+            raise ParameterError(f"unknown chain {self.chain!r}; known: {', '.join(LATTICES)}")
         return LATTICES[self.chain].of(self.alpha, self.delta, self.eta, self.k)
 
 
@@ -71,11 +73,11 @@ PRECISIONS = {"double": np.float64, "longdouble": np.longdouble}
 
 
 def state_type(cfg: SimulationConfig) -> type:
-    """The float type of the state (ValueError for an unknown precision or an adaptive scheme)."""
+    """The float type of the state (ParameterError for an unknown precision or an adaptive scheme)."""
     if cfg.precision not in PRECISIONS:
-        raise ValueError(f"unknown precision {cfg.precision!r}: choose from {', '.join(PRECISIONS)}")
+        raise ParameterError(f"unknown precision {cfg.precision!r}: choose from {', '.join(PRECISIONS)}")
     if cfg.precision != "double" and cfg.integrator not in SPLITTINGS:
-        raise ValueError(f"precision {cfg.precision!r} needs a fixed-step scheme, not {cfg.integrator!r}")
+        raise ParameterError(f"precision {cfg.precision!r} needs a fixed-step scheme, not {cfg.integrator!r}")
     return PRECISIONS[cfg.precision]
 
 
@@ -172,7 +174,7 @@ def stiffest_frequency(chain: Woodpile | Diatomic, integrator: str, max_compress
     exact-linear splittings the contact part's alone."""
     if integrator in EXACT_LINEAR:
         if not hasattr(chain, "contact_frequency"):
-            raise ValueError(f"scheme {integrator!r} needs a chain with a linear resonator (the woodpile)")
+            raise ParameterError(f"scheme {integrator!r} needs a chain with a linear resonator (the woodpile)")
         return chain.contact_frequency(max_compression)
     return chain.fastest_frequency(max_compression)
 
@@ -180,7 +182,7 @@ def stiffest_frequency(chain: Woodpile | Diatomic, integrator: str, max_compress
 def time_step(chain: Woodpile | Diatomic, cfg: SimulationConfig, max_compression: float) -> float:
     """At most the shortest linear period at the largest compression / ``dt_per_period`` (or the
     forced ``cfg.dt``), and an exact divisor of ``sample_dt`` so that the samples fall on the recorded
-    times. A fixed-step scheme is refused (ValueError) where ``omega_max dt`` reaches its stability
+    times. A fixed-step scheme is refused (ParameterError) where ``omega_max dt`` reaches its stability
     limit on ``x'' = -omega^2 x`` (:func:`numerics.integrators.stability_limit`)."""
     omega = stiffest_frequency(chain, cfg.integrator, max_compression)
     if cfg.dt is None:
@@ -189,11 +191,11 @@ def time_step(chain: Woodpile | Diatomic, cfg: SimulationConfig, max_compression
     else:
         dt, per_sample = cfg.dt, cfg.sample_dt / cfg.dt
         if abs(per_sample - round(per_sample)) > 1e-9 * per_sample:
-            raise ValueError(f"dt = {dt:g} must divide sample_dt = {cfg.sample_dt:g}")
+            raise ParameterError(f"dt = {dt:g} must divide sample_dt = {cfg.sample_dt:g}")
     if cfg.integrator in SPLITTINGS:
         limit = stability_limit(SPLITTINGS[cfg.integrator])
         if omega * dt >= limit:
-            raise ValueError(f"dt = {dt:.4g} is unstable for {cfg.integrator}: omega_max dt = {omega * dt:.3g} "
+            raise ParameterError(f"dt = {dt:.4g} is unstable for {cfg.integrator}: omega_max dt = {omega * dt:.3g} "
                              f">= {limit:.3g} (omega_max = {omega:.4g}); use dt < {limit / omega:.4g}")
     return dt
 
@@ -219,7 +221,7 @@ class Footprint:
 def footprint(cfg: SimulationConfig, max_compression: float, duration: float) -> Footprint:
     """Estimate of a run of ``cfg`` over ``duration`` from its largest initial compression, without
     building its state: the step of :func:`time_step` (the forced ``cfg.dt`` where given), a sample
-    every ``sample_dt`` (:class:`Record`: the tail signal at every cell, three tracks). ValueError
+    every ``sample_dt`` (:class:`Record`: the tail signal at every cell, three tracks). ParameterError
     for a domain the chain cannot fill or a scheme it cannot take (:func:`stiffest_frequency`)."""
     lattice = cfg.lattice()
     cells = lattice.cells(cfg.sites)

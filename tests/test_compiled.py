@@ -12,15 +12,15 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from conftest import SHORT as CHAINS
-from conftest import assert_same_run, wave
 
+from conftest import SHORT as CHAINS
+from conftest import assert_same_run, needs_numba, wave
+
+from nanoptera.errors import ParameterError
 from nanoptera.numerics import compiled
 from nanoptera.numerics.batch import Batch
 from nanoptera.numerics.chains import Diatomic, Woodpile
 from nanoptera.numerics.simulate import Simulation, SimulationConfig
-
-needs_numba = pytest.mark.skipif(not compiled.available(), reason="numba (the 'fast' extra) is not installed")
 
 
 def run(cfg: SimulationConfig, kernel: str) -> Simulation:
@@ -94,7 +94,7 @@ def test_compiled_batch_is_the_numpy_batch_bit_for_bit():
                                             ({"alpha": 1.7}, "not a half integer")])
 def test_compiled_refused_where_it_has_no_kernel_and_auto_takes_numpy(change, reason):
     cfg = replace(CHAINS["woodpile"], **change)
-    with pytest.raises(ValueError, match=reason):
+    with pytest.raises(ParameterError, match=reason):
         Simulation.start(replace(cfg, kernel="compiled"), *wave(cfg))
     assert not isinstance(Simulation.start(cfg, *wave(cfg)).scheme, compiled.CompiledScheme)
 
@@ -102,7 +102,7 @@ def test_compiled_refused_where_it_has_no_kernel_and_auto_takes_numpy(change, re
 def test_without_numba_compiled_is_refused_and_auto_is_numpy(monkeypatch):
     monkeypatch.setattr(compiled, "available", lambda: False)
     cfg = CHAINS["woodpile"]
-    with pytest.raises(ValueError, match="numba is not installed"):
+    with pytest.raises(ParameterError, match="numba is not installed"):
         Simulation.start(replace(cfg, kernel="compiled"), *wave(cfg))
     assert not isinstance(Simulation.start(cfg, *wave(cfg)).scheme, compiled.CompiledScheme)
 
@@ -122,6 +122,6 @@ def test_a_numba_that_will_not_import_leaves_every_run_on_numpy(tmp_path):
 
 def test_unknown_kernel_is_refused_and_the_kernel_is_not_in_the_cache_key():
     cfg = CHAINS["woodpile"]
-    with pytest.raises(ValueError, match="unknown kernel 'gpu'"):
+    with pytest.raises(ParameterError, match="unknown kernel 'gpu'"):
         Simulation.start(replace(cfg, kernel="gpu"), *wave(cfg))
     assert replace(cfg, kernel="numpy").key() == replace(cfg, kernel="compiled").key()  # same numbers

@@ -3,9 +3,11 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+
 from conftest import (A, D, E, K, absolute_state, energy_drift, printed_amplitude, relative_state, wave,
                       woodpile_branch, woodpile_controller, woodpile_profiles)
 
+from nanoptera.errors import ParameterError
 from nanoptera.numerics.chains import Woodpile
 from nanoptera.numerics.integrators import SCHEMES
 from nanoptera.numerics.measure import measure_pulse, measure_tail
@@ -31,7 +33,7 @@ def test_small_eta_tail_below_round_off_is_reported_unresolved(record_property):
     record_property("noise_floor", tail.noise_floor)
     print(f"eta = {ETA_SMALL}: predicted {predicted:.2e}, measured {tail.amplitude_v:.2e}, floor {tail.noise_floor:.2e}, "
           f"resolved {tail.resolved}, drift {tail.drift:.2f}")
-    assert np.isfinite(tail.noise_floor) and tail.noise_floor > 0
+    assert np.isfinite(tail.noise_floor)  # (a floor of 0 or less fails the next line: predicted > 0)
     # the formula gives ~1e-18, below double round-off (~1e-16) of the O(0.3) strain: any floor a run
     # reaches lies 100x above it, 1e-3 is safe (this short run's, set by the start-up transient: 4e-10);
     # the floor is what is reported, not a number for the tail
@@ -77,7 +79,13 @@ def test_large_eps_alpha_near_one_prediction_and_mismatch(record_property):
     cfg = SimulationConfig(1.1, D, 0.8, 0.4, K, sites=512, t_final=200.0, t_max=200.0)
     out = woodpile_controller(cfg).run(cfg).summary()
     predicted, c_eps = printed_amplitude(cfg), wave(cfg)[-1]
-    assert np.isfinite(predicted) and predicted > 0  # e:woodpile_sn still evaluates
+    # e:woodpile_sn still evaluates, and the generated amplitude (derive.numeric, what the report uses)
+    # is the printed expression here too, far from the parameters test_derive_woodpile.py checks it
+    # at: both in double, 1e-12 bounds their round-off
+    from nanoptera.derive import numeric
+    assert np.isfinite(predicted)
+    assert numeric.woodpile().amplitude(cfg.alpha, cfg.delta, cfg.eps, cfg.eta, cfg.k, c_eps) == pytest.approx(
+        predicted, rel=1e-12)
     assert np.isfinite(out["raw_amplitude_v"]) and np.isfinite(out["speed"])
     mismatch = predicted / out["raw_amplitude_v"] if out["resolved"] else None
     record_property("ratio_nominal", mismatch)
@@ -104,7 +112,7 @@ def test_stiff_light_particles_forced_unstable_step_refused():
     chain = cfg.lattice()
     omega = chain.fastest_frequency(0.5)  # above the wave's largest compression, ~0.3
     bad = cfg.sample_dt / np.floor(cfg.sample_dt * omega / 2.2)  # omega dt >= 2.2: beyond Verlet's 2
-    with pytest.raises(ValueError, match="unstable for verlet"):
+    with pytest.raises(ParameterError, match="unstable for verlet"):
         start(replace(cfg, dt=bad))
     # what the refusal prevents: the same step, run regardless, grows without bound
     x, p = start(cfg)[0].x.copy(), start(cfg)[0].p.copy()

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from conftest import A, D, E, H, K, absolute_state, energy_drift, relative_state, wave, woodpile
+from conftest import A, D, E, H, K, absolute_state, energy_drift, needs_numba, relative_state, wave, woodpile
 
+from nanoptera.errors import ParameterError
 from nanoptera.numerics.batch import Batch, check_members
 from nanoptera.numerics.chains import Woodpile
 from nanoptera.numerics.integrators import (SCHEMES, SPLITTINGS, STORMER_VERLET, YOSHIDA4, Counter, force_for,
@@ -100,7 +101,7 @@ def test_energy_conserved_in_absolute_coordinates(name):
 
 
 def test_exact_linear_scheme_needs_a_resonator():
-    with pytest.raises(ValueError, match="resonator"):
+    with pytest.raises(ParameterError, match="resonator"):
         force_for(SimulationConfig(1.5, 5.0, 0.5, 0.5, chain="diatomic").lattice(), "resonator")
     with pytest.raises(ValueError, match="flow"):
         SCHEMES["resonator"](Woodpile(A, D, K, H).relative, *state(), 1.0, 0.1, None)
@@ -113,16 +114,16 @@ def test_forced_time_step_checked():
     limit = 2.0 / omega  # Verlet is stable for omega dt < 2
     stable = cfg.sample_dt / np.ceil(cfg.sample_dt / (0.9 * limit))
     assert time_step(chain, replace(cfg, dt=stable), 1.0) == stable
-    with pytest.raises(ValueError, match="unstable"):
+    with pytest.raises(ParameterError, match="unstable"):
         time_step(chain, replace(cfg, dt=cfg.sample_dt / np.floor(cfg.sample_dt / (1.1 * limit))), 1.0)
-    with pytest.raises(ValueError, match="divide"):
+    with pytest.raises(ParameterError, match="divide"):
         time_step(chain, replace(cfg, dt=0.3), 1.0)
     coarse = replace(cfg, dt_per_period=3.0)
     # the rule of time_step's docstring, written out: a third of the period, shortened to divide sample_dt
     expected = omega * cfg.sample_dt / np.ceil(cfg.sample_dt * omega * 3.0 / (2 * np.pi))
     assert 1.57 < expected < 2.0  # between Yoshida's and Verlet's stability limits (omega dt < 2)
     assert time_step(chain, coarse, 1.0) * omega == pytest.approx(expected, rel=1e-12)  # the same doubles
-    with pytest.raises(ValueError, match="unstable"):  # but above Yoshida's limit, 1.57
+    with pytest.raises(ParameterError, match="unstable"):  # but above Yoshida's limit, 1.57
         time_step(chain, replace(coarse, integrator="yoshida4"), 1.0)
 
 
@@ -162,13 +163,12 @@ def test_force_carried_between_spans_changes_nothing_and_saves_an_evaluation(nam
     assert fresh.calls == n1 + n2 == carried.calls + 1 == m1 + m2 + 1
 
 
-@pytest.mark.parametrize("name, kernel", [("verlet", "numpy"), ("blanes_moan4", "numpy"), ("blanes_moan4", "compiled")])
+@pytest.mark.parametrize("name, kernel", [("verlet", "numpy"), ("blanes_moan4", "numpy"),
+                                          pytest.param("blanes_moan4", "compiled", marks=needs_numba)])
 def test_windowed_run_converges_at_the_schemes_order(name, kernel):
     """The moving window acts once a sample interval, so the windowed problem is one problem whatever
     the step: the run converges to DOP853's at the scheme's order. (Windowed at every step, the
     absorption in the ramp grows with the number of steps and the differences do not fall.)"""
-    if kernel == "compiled":
-        pytest.importorskip("numba")
     from conftest import wave
     from nanoptera.numerics.simulate import Simulation
     cfg = woodpile(sites=48, t_final=4.0, integrator=name, kernel=kernel)  # 48 cells: the ramp holds the pulse's flanks
