@@ -36,7 +36,7 @@ import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 from scipy.optimize import brentq
 
-from nanoptera.errors import NoWaveError, SolverError
+from nanoptera.errors import NoWaveError, ParameterError, SolverError
 
 from .spectral import Grid, Spectral, fourier_coefficients, series_weights
 
@@ -66,6 +66,7 @@ CONTINUATION = ((1.0, 0), (0.6, 4), (0.4, 10))
 CORE_STEPS = (0, 4, 12)  # the eta = 0 core: directly, or from nearer the sound speed in 4 or 12 steps
 REST_FRACTION = 0.05  # a wave whose largest strain is 5% of its guess's has fallen onto the rest state
 SOUND_DECAY = 1e-3  # the speed whose core decays this slowly stands for the sound speed
+MAX_DECAY = 20.0  # the fastest core decay a site the solver's grid resolves (its spacing is far below a site)
 
 
 @dataclass(frozen=True)
@@ -115,15 +116,27 @@ def tail_wavenumbers(system: AdvanceDelay, reach: float, samples: int = 4000) ->
 def core_decay(system: AdvanceDelay) -> float:
     """The core's decay rate ``lambda``: ``det(A + B D)(i lambda) = 0``, its smallest root (a solitary
     wave decays as ``exp(-lambda |x|)``). NoWaveError when there is none: the speed is not above the
-    chain's long-wave sound speed, so there is no solitary wave."""
-    f = lambda lam: float(dispersion_determinant(system, np.array([1j * lam]))[0].real)
-    grid = np.geomspace(1e-4, 20.0, 400)
+    chain's long-wave sound speed, so there is no solitary wave; ParameterError when the root lies
+    past ``MAX_DECAY``: the speed is so far above it that the grid cannot resolve the core."""
+    root = _first_decay_root(system, np.geomspace(1e-4, MAX_DECAY, 400))
+    if root is not None:
+        return root
+    beyond = _first_decay_root(system, np.geomspace(MAX_DECAY, MAX_DECAY * 1e6, 400))
+    if beyond is not None:
+        raise ParameterError(f"the speed is far above the long-wave sound speed: the core decays at {beyond:.3g} a "
+                             f"site, faster than the {MAX_DECAY:g} the solver's grid resolves (ask for a lower speed)")
+    raise NoWaveError("no solitary wave: the speed is not above the chain's long-wave sound speed")
+
+
+def _first_decay_root(system: AdvanceDelay, grid: np.ndarray) -> float | None:
+    """The smallest decay rate on ``grid`` where ``det(A + B D)(i lambda)`` changes sign, refined by
+    Brent's method (None: no sign change on the grid)."""
     vals = dispersion_determinant(system, 1j * grid).real
     change = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]
     if not change.size:
-        raise NoWaveError("no solitary wave: the speed is not above the chain's long-wave sound speed")
-    i = change[0]
-    return brentq(f, grid[i], grid[i + 1], xtol=1e-14)
+        return None
+    f = lambda lam: float(dispersion_determinant(system, np.array([1j * lam]))[0].real)
+    return brentq(f, grid[change[0]], grid[change[0] + 1], xtol=1e-14)
 
 
 class Collocation:

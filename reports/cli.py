@@ -1,11 +1,13 @@
 """The ``nanoptera`` command line.
 
 Every number printed comes from the generated functions of ``derive`` or from ``numerics``. Bad
-input gives one line on stderr and exit status 2, before anything is computed; a run that could
-not finish or fit is refused the same way. Output is strict JSON (RFC 8259): a number that is not
+input, and anything else the user can mend (a :class:`~nanoptera.errors.NanopteraError`), gives one
+line on stderr and exit status 2, before anything is computed where it can be checked first; a run
+that could not finish or fit is refused the same way. Any other exception is a bug and is said to be
+one (exit status 1). Output is strict JSON (RFC 8259): a number that is not
 finite is printed as null, with the reason in ``warnings``; every warning (and every assumption of
 the asymptotics that fails at the parameters given) is also one line on stderr. Ctrl-C: one line,
-exit status 130.
+exit status 130; SIGTERM: one line, exit status 143 (reports.interrupts).
 """
 from __future__ import annotations
 
@@ -13,31 +15,31 @@ import argparse
 import math
 import os
 import sys
+import tempfile
+import traceback
 import warnings as pywarnings
+from dataclasses import fields
+from pathlib import Path
 
 import numpy as np
 
+from nanoptera.errors import NanopteraError, NoWaveError, ParameterError, SettingError
 from nanoptera.numerics import compiled
 from nanoptera.numerics.asymptotics import Corrections
-from nanoptera.numerics.nanopteron import SolverError
 from nanoptera.numerics.integrators import SCHEMES, SPLITTINGS
 from nanoptera.numerics.control import PLANNED_START
 from nanoptera.numerics.simulate import PRECISIONS
 
 from . import cache, registry
+from .interrupts import INTERRUPTED, TERMINATED, Terminated, stopped
 from .output import emit
 from .registry import FIGURE_RUN
 from .sweep import MissingExtra
 
 
-# --without's names for the finite-eta corrections of --core exact (numerics.asymptotics.Corrections)
-CORRECTIONS = {"outer": "outer", "loaded-speed": "loaded_speed", "matched-wavenumber": "matched_wavenumber",
-               "recoil": "recoil", "exact-solutions": "exact_solutions", "recoil-amplitude": "recoil_amplitude",
-               "light-residual": "light_residual"}
-
-
-class CliError(Exception):
-    """A user error: printed as one line, exit status 2."""
+# --without's names for the finite-eta corrections of --core exact: the fields of
+# numerics.asymptotics.Corrections, spelled with hyphens
+CORRECTIONS = {f.name.replace("_", "-"): f.name for f in fields(Corrections)}
 
 
 # Bounds on the work one command may ask for, checked before it starts; each well above what the
@@ -62,7 +64,7 @@ def memory_limit() -> float:
 
 class Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one clear line, no usage dump
-        raise CliError(message)
+        raise ParameterError(message)
 
 
 def _number(name: str, low: float | None = None, strict: bool = True, integer: bool = False,
@@ -70,18 +72,19 @@ def _number(name: str, low: float | None = None, strict: bool = True, integer: b
     """Parser of option ``name``: a finite number above ``low`` (at least, unless ``strict``) and at
     most ``high`` (``why``: where that limit comes from), an integer where ``integer``."""
     def parse(text: str):
+        shown = text if len(text) <= 32 else f"{text[:12]}...{text[-8:]} ({len(text)} characters)"
         try:
             value = int(text) if integer else float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{name} must be {'an integer' if integer else 'a number'}, "
-                                             f"got {text!r}") from None
-        if not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f"{name} must be finite, got {text!r}")
+                                             f"got {shown!r}") from None
+        if not integer and not math.isfinite(value):  # an int is finite, and may be too large for a float
+            raise argparse.ArgumentTypeError(f"{name} must be finite, got {shown!r}")
         if low is not None and (value <= low if strict else value < low):
             rel = ">" if strict else ">="
-            raise argparse.ArgumentTypeError(f"{name} must be {rel} {low:g}, got {text}")
+            raise argparse.ArgumentTypeError(f"{name} must be {rel} {low:g}, got {shown}")
         if high is not None and value > high:
-            raise argparse.ArgumentTypeError(f"{name} must be at most {high:g}{why}, got {text}")
+            raise argparse.ArgumentTypeError(f"{name} must be at most {high:g}{why}, got {shown}")
         return value
     return parse
 
@@ -154,7 +157,8 @@ def build_parser() -> Parser:
     tw.add_argument("--precision", choices=("double", "long"), default="double",
                     help="working precision of the residual (long: numpy's long double, a ~1e3 lower floor)")
     tw.add_argument("--profile", default=None, metavar="FILE",
-                    help="write the wave's profile (x, strains, eta = 0 core, tail signal) as CSV")
+                    help="write the wave's profile as CSV: x, each strain r1, r2 (the measured tail is a combination "
+                         "of them, as the simulator's), the eta = 0 core r_eta0")
 
     lam = sub.add_parser("lambda", help="Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda)")
     lam.add_argument("chain", choices=registry.with_command("lambda"))
@@ -227,7 +231,7 @@ def run(args: argparse.Namespace) -> int:
         chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta)
         out = chain.turning_points(chain.config(args.delta, args.eps, args.eta, args.alpha, args.k), check=args.check)
         if out is None:
-            raise CliError("no turning point within the continuation's reach of the exact core")
+            raise NoWaveError("no turning point within the continuation's reach of the exact core")
         emit(out, args.json)
         return 0
     if args.command == "nanopteron":
@@ -236,7 +240,7 @@ def run(args: argparse.Namespace) -> int:
     chain.check_parameters(**wave)  # before anything is computed from them
     if args.command == "predict":
         if args.two_sided and "two-sided" not in chain.commands:
-            raise CliError(f"--two-sided: the {chain.name} asymptotics are one-sided")
+            raise ParameterError(f"--two-sided: the {chain.name} asymptotics are one-sided")
         cfg = chain.config(args.delta, args.eps, args.eta, args.alpha, args.k)
         emit(prediction(chain, cfg, args), args.json, chain.assumptions(cfg))
         return 0
@@ -251,26 +255,28 @@ def prediction(chain, cfg, args: argparse.Namespace) -> dict:
     core with the corrections not named in ``--without``."""
     if args.core == "kdv":
         if args.without:
-            raise CliError("--without switches corrections of --core exact; the published formula has none")
+            raise ParameterError("--without switches corrections of --core exact; the published formula has none")
         return chain.predict(cfg, **({"two_sided": True} if args.two_sided else {}))
     if args.two_sided:
-        raise CliError("--two-sided: --core exact predicts the one-sided tail")
+        raise ParameterError("--two-sided: --core exact predicts the one-sided tail")
     off = {CORRECTIONS[name]: False for name in args.without}
-    try:
-        return chain.predict_exact(cfg, corrections=Corrections(**off))
-    except SolverError as exc:
-        raise CliError(f"--core exact: {exc}") from None
+    return chain.predict_exact(cfg, corrections=Corrections(**off))
 
 
 def antiresonances(chain, args: argparse.Namespace) -> int:
-    chain.check_parameters(delta=args.delta, eps=args.eps)
+    """``nanoptera antiresonance``: the orthogonality condition's zeros in ``[eta-min, eta-max]`` and,
+    with ``--numerical``, the simulations' sign changes; the asymptotics' assumptions that fail at
+    the range's end (the largest eta) are warned of."""
+    chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, k=args.k)
+    chain.exponent(args.alpha, args.k)  # refuses a parameter the chain does not take
     for option in ("eta_min", "eta_max"):
         try:
             chain.check_parameters(eta=getattr(args, option))
-        except ValueError as exc:
-            raise CliError(str(exc).replace("eta", option.replace("_", "-"), 1)) from None
+        except ParameterError as exc:
+            raise ParameterError(str(exc).replace("eta", option.replace("_", "-"), 1)) from None
     if not args.eta_min < args.eta_max:
-        raise CliError("eta-min must be below eta-max")
+        raise ParameterError("eta-min must be below eta-max")
+    assumptions = chain.assumptions(chain.config(args.delta, args.eps, args.eta_max, args.alpha, args.k))
     out = {"predicted": chain.predicted_antiresonances(args.delta, args.eps, args.eta_min, args.eta_max)}
     if args.numerical:
         from . import antiresonance
@@ -280,7 +286,7 @@ def antiresonances(chain, args: argparse.Namespace) -> int:
         cache.check_writable(chain.cache_kind)
         with Pool(args.scheduler, args.workers) as pool:
             out["numerical"] = search(run, pool, desc="anti-resonance search")[0]
-    emit(out, args.json)
+    emit(out, args.json, assumptions)
     return 0
 
 
@@ -302,18 +308,27 @@ def nanopteron(chain, args: argparse.Namespace) -> int:
 
 
 def check_writable_file(path: str) -> None:
-    """Refuse (CliError) a ``--profile`` path whose folder does not exist or cannot be written."""
+    """Refuse (:class:`~nanoptera.errors.SettingError`) a ``--profile`` path that is empty, a folder,
+    or in a folder that does not exist or cannot be written, before the wave is solved."""
     folder = os.path.dirname(os.path.abspath(path))
+    if not path:
+        raise SettingError("--profile: the file name is empty")
+    if os.path.isdir(path):
+        raise SettingError(f"--profile: {path} is a folder, not a file")
     if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-        raise CliError(f"--profile: cannot write to {folder}")
+        raise SettingError(f"--profile: cannot write to {folder}")
 
 
 def write_profile(path: str, sol) -> None:
-    """The smallest-tailed symmetric member's strains, the eta = 0 core (the effective chain's
-    strain) and the tail signal, on the member's grid, as CSV with a header."""
+    """The smallest-tailed symmetric member's strains and the eta = 0 core (the effective chain's
+    strain), on the member's grid, as CSV with a header; a write that fails
+    (a full disk, a device) is one line naming the path."""
     from nanoptera.numerics.nanopteron import profile_table
     header, table = profile_table(sol)
-    np.savetxt(path, table, delimiter=",", header=header, comments="")
+    try:
+        np.savetxt(path, table, delimiter=",", header=header, comments="")
+    except OSError as exc:
+        raise SettingError(f"--profile: {path} could not be written ({exc.strerror or exc})") from None
 
 
 def simulation(chain, args: argparse.Namespace):
@@ -327,18 +342,18 @@ def simulation(chain, args: argparse.Namespace):
     run = (PLANNED_START if planned else {"integrator": "verlet"}) | given
     run |= dict(precision=args.precision, target=args.target, kernel=args.kernel)
     if planned and args.target >= 1:
-        raise CliError(f"target must be a relative error below 1, got {args.target:g}")
+        raise ParameterError(f"target must be a relative error below 1, got {args.target:g}")
     if planned and run["integrator"] not in SPLITTINGS:
-        raise CliError(f"--target plans fixed-step runs: {run['integrator']} is adaptive")
+        raise ParameterError(f"--target plans fixed-step runs: {run['integrator']} is adaptive")
     if args.precision != "double" and run["integrator"] not in SPLITTINGS:
-        raise CliError(f"--precision {args.precision} needs a fixed-step integrator, not {run['integrator']}")
+        raise ParameterError(f"--precision {args.precision} needs a fixed-step integrator, not {run['integrator']}")
     cfg = chain.config(args.delta, args.eps, args.eta, args.alpha, args.k, **run)
     if cfg.t_final < 100 * cfg.sample_dt:
-        raise CliError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
+        raise ParameterError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
     if args.kernel == "compiled":  # checked here, before the cache, which does not know the kernel
         why = compiled.unsupported(cfg.lattice(), cfg.integrator, cfg.precision)
         if why is not None:
-            raise CliError(f"--kernel compiled: {why}")
+            raise ParameterError(f"--kernel compiled: {why}")
     chain.check_run(cfg)  # a domain too small for the tail segment, a branch the tail cannot lie on
     check_work(chain, cfg)
     return cfg
@@ -353,13 +368,26 @@ def check_work(chain, cfg) -> None:
            + ("" if length == cfg.t_final else f" (a run not yet steady is extended up to --t-max {cfg.t_max:g})")
            + (" (a planned run's largest domain and finest step)" if cfg.target is not None else ""))
     if not foot.cell_steps <= MAX_CELL_STEPS:
-        raise CliError(f"the run would take ~{foot.steps:.3g} time steps on {how}, {foot.cell_steps:.3g} cell-steps "
+        raise ParameterError(f"the run would take ~{foot.steps:.3g} time steps on {how}, {foot.cell_steps:.3g} cell-steps "
                        f"over the limit of {MAX_CELL_STEPS:g}: ask for fewer --sites, a shorter --t-final or --t-max, "
                        f"a smaller --dt-per-period (or parameters with slower linear frequencies)")
     memory = memory_limit()
     if not foot.bytes <= memory:
-        raise CliError(f"the run would hold ~{foot.bytes / 2**30:.3g} GiB (state and recorded samples) on {how}, "
+        raise ParameterError(f"the run would hold ~{foot.bytes / 2**30:.3g} GiB (state and recorded samples) on {how}, "
                        f"more than this machine's {memory / 2**30:.3g} GiB: ask for fewer --sites or a shorter --t-final or --t-max")
+
+
+def check_build_folder(folder: Path) -> None:
+    """Refuse (:class:`~nanoptera.errors.SettingError`) a build folder (``NANOPTERA_BUILD``) that
+    cannot be made or written, before any scene is built: a file is made in it and removed."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as exc:
+        raise SettingError(f"build folder {folder} cannot be written ({exc.strerror or exc}): set NANOPTERA_BUILD "
+                           "to a writable folder") from None
 
 
 def run_scenes(args: argparse.Namespace) -> int:
@@ -369,6 +397,7 @@ def run_scenes(args: argparse.Namespace) -> int:
         for sc in scenes.SCENES.values():
             print(sc.line())
         return 0
+    check_build_folder(scenes.base.BUILD)
     if args.command == "report":
         from .report import write_report
         with Pool(args.scheduler, args.workers) as pool:
@@ -385,7 +414,7 @@ def run_scenes(args: argparse.Namespace) -> int:
     names = list(scenes.SCENES) if args.scene == "all" else [args.scene]
     unknown = [n for n in names if n not in scenes.SCENES]
     if unknown:
-        raise CliError(f"unknown scene {unknown[0]!r}; 'nanoptera scenes' lists them")
+        raise ParameterError(f"unknown scene {unknown[0]!r}; 'nanoptera scenes' lists them")
     failed = 0
     with Pool(args.scheduler, args.workers) as pool:
         for name in names:
@@ -401,39 +430,70 @@ def run_scenes(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; the exit status: 0 done, 2 a :class:`~nanoptera.errors.NanopteraError`
+    (one line on stderr), 130 interrupted, 1 a bug (any other exception: one line saying so, the
+    traceback where ``NANOPTERA_TRACEBACK`` is set)."""
     try:
         # floating-point warnings would be extra lines on stderr: a number that is not finite is
         # reported in the output's warnings instead (emit)
+        if sys.stdout is None:  # started with stdout closed (>&-): the answer would be lost
+            print("nanoptera: error: stdout is closed: nothing could be printed", file=sys.stderr)
+            return 1
         with np.errstate(all="ignore"), pywarnings.catch_warnings():
             pywarnings.filterwarnings("ignore", category=RuntimeWarning, module=r"numpy\.|scipy\.")
-            pywarnings.formatwarning = _warning_line  # a warning (an unwritable derivation cache) is one line
-            return run(build_parser().parse_args(argv))
-    except (CliError, ValueError, ArithmeticError, MissingExtra) as exc:
-        # ArithmeticError (overflow, division by zero) should not get past the parameters' limits;
-        # if one does, it is still one line
+            pywarnings.showwarning = _show_warning  # a warning (an unwritable derivation cache) is one line
+            status = run(build_parser().parse_args(argv))
+            sys.stdout.flush()  # a full disk or a closed pipe shows here, while it can still be said
+            return status
+    except (NanopteraError, MissingExtra) as exc:
         print(f"nanoptera: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except MemoryError:
         print("nanoptera: error: out of memory: ask for fewer --sites or a shorter --t-final", file=sys.stderr)
         return 2
     except KeyboardInterrupt:  # results computed so far are in the cache already (each stored when done)
-        print("nanoptera: interrupted", file=sys.stderr)
-        return 130
+        stopped("interrupted")
+        return INTERRUPTED
+    except Terminated:
+        stopped("terminated")
+        return TERMINATED
     except BrokenPipeError:  # the reader stopped early (| head): no traceback; stdout goes nowhere from here
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        _drop_stdout()
+        return 1
+    except OSError as exc:
+        if exc.filename is None:  # a write with no path of its own: to stdout (full disk, closed pipe)
+            _drop_stdout()
+            print(f"nanoptera: error: the output could not be written to stdout ({exc.strerror or exc})",
+                  file=sys.stderr)
+            return 1
+        print(f"nanoptera: error: {exc.filename}: {exc.strerror or exc}", file=sys.stderr)  # a file it was asked for
+        return 2
+    except Exception as exc:  # a bug of the workbench, not bad input: said as one
+        print(f"nanoptera: internal error (a bug, not your input): {_one_line(exc)}; please report it with the "
+              f"command line to the nanoptera developers (NANOPTERA_TRACEBACK=1 prints the traceback)", file=sys.stderr)
+        if os.environ.get("NANOPTERA_TRACEBACK"):
+            traceback.print_exc()
         return 1
 
 
-def _warning_line(message, category, filename, lineno, line=None) -> str:
-    return f"nanoptera: warning: {message}\n"
+def _drop_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's own flush at exit raises nothing more."""
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as one line on stderr (restored with the rest of the warnings state on return)."""
+    print(f"nanoptera: warning: {message}", file=sys.stderr if file is None else file)
 
 
 def _one_line(exc: BaseException) -> str:
-    """The error's message on one line; an arithmetic error the limits missed says what it is."""
+    """The error's message on one line; a bug's says what kind and where it was raised."""
     text = " ".join(str(exc).split()) or type(exc).__name__
-    if isinstance(exc, ArithmeticError) and not isinstance(exc, FloatingPointError):
-        return f"{type(exc).__name__}: {text} (the parameters are at an edge of the double range)"
-    return text
+    if isinstance(exc, NanopteraError):
+        return text
+    frame = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
+    where = f" at {Path(frame.filename).name}:{frame.lineno}" if frame else ""
+    return f"{type(exc).__name__}: {text}{where}"
 
 
 if __name__ == "__main__":
