@@ -18,7 +18,7 @@ function with its own digest; no entry, however written, runs code.
 
 Entries are written to a temporary file in their own folder and moved into place with
 ``os.replace``: concurrent processes see the old entry or a whole new one, never half of one. The
-folder is ``$NANOPTERA_CACHE/derived`` when that variable is set, else ``~/.cache/nanoptera/derived``.
+folder is ``derived`` under the workbench's one cache root (:mod:`nanoptera.paths`).
 """
 from __future__ import annotations
 
@@ -38,6 +38,8 @@ from typing import Any, Callable, TypeVar
 
 import mpmath
 
+from nanoptera.paths import cache_root
+
 from . import exprdata
 
 SOURCE_DIR = Path(__file__).resolve().parent  # derive/: every *.py here is hashed into the key
@@ -46,9 +48,8 @@ T = TypeVar("T")
 
 
 def cache_dir() -> Path:
-    """``$NANOPTERA_CACHE/derived``, or ``~/.cache/nanoptera/derived`` when the variable is unset."""
-    root = os.environ.get("NANOPTERA_CACHE")
-    return Path(root) / "derived" if root else Path.home() / ".cache" / "nanoptera" / "derived"
+    """``derived`` under the workbench's cache root (:func:`nanoptera.paths.cache_root`)."""
+    return cache_root() / "derived"
 
 
 @lru_cache(maxsize=1)

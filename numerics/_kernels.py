@@ -1,24 +1,23 @@
 """The numba loops behind :mod:`numerics.compiled`, imported by :func:`numerics.compiled.kernels` on
-the first run that may take them, not with the package (numba takes ~0.4 s to import). Each repeats
-a numpy kernel operation for operation, in the same order; see :mod:`numerics.compiled` for why and
-for what calls them. Compiled code is cached on disk (``numba.config.CACHE_DIR``, by default under
-the user's cache directory), so a process compiles only what no earlier one has (~3 s)."""
+the first run that may take them, not with the package (numba is slow to import). Each repeats a
+numpy kernel operation for operation, in the same order; see :mod:`numerics.compiled` for why and
+for what calls them. Compiled code is cached on disk (``numba.config.CACHE_DIR``, by default
+``numba`` under the workbench's cache root, :mod:`nanoptera.paths`), so a process compiles only
+what no earlier one has."""
 from __future__ import annotations
-
-import os
-from pathlib import Path
 
 import numba
 import numpy as np
+
+from nanoptera.paths import cache_root
 
 from .chains import Woodpile
 
 WOODPILE = Woodpile.kernel_code  # a module constant, as numba compiles it in
 
-if not numba.config.CACHE_DIR:  # unless the user chose one: a user cache directory, not beside the
-    # installed sources, where pip would leave the compiled files behind on uninstall
-    _user_cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    numba.config.CACHE_DIR = str(_user_cache / "nanoptera" / "numba")
+if not numba.config.CACHE_DIR:  # unless the user chose one (NUMBA_CACHE_DIR): under the workbench's cache
+    # root, not beside the installed sources, where pip would leave the compiled files behind on uninstall
+    numba.config.CACHE_DIR = str(cache_root() / "numba")
 
 
 def _jit(fn):

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-ROOT_MODULES = {"__init__.py", "__main__.py", "errors.py", "paper.py"}  # the package's own modules at the root
+ROOT_MODULES = {"__init__.py", "__main__.py", "errors.py", "paper.py", "paths.py"}  # the package's own modules at the root
 SUBPACKAGES = ("derive", "numerics", "reports")
 
 
