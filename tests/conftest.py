@@ -19,9 +19,14 @@ import pytest
 import sympy as sp
 
 from nanoptera import paper
+from nanoptera.numerics import compiled
 from nanoptera.numerics.chains import Diatomic, Woodpile
 from nanoptera.numerics.integrators import SCHEMES
 from nanoptera.numerics.simulate import SimulationConfig
+
+# a test that runs the compiled kernel (kernel="compiled") needs numba, the optional 'fast' extra:
+# without it (or with a numba that will not import) it is skipped, not failed
+needs_numba = pytest.mark.skipif(not compiled.available(), reason="numba (the 'fast' extra) is not installed or does not import")
 
 # f:numerics, the paper's example woodpile: alpha 1.5, delta 5, eps 0.3, eta 0.4 (its k is not stated: 1)
 A, D, E, H = (paper.printed("f:numerics", "parameters")[n] for n in ("alpha", "delta", "eps", "eta"))
@@ -194,7 +199,7 @@ def measured(cfg: SimulationConfig) -> dict:
 @pytest.fixture
 def without_light_response(monkeypatch, tmp_path):
     """The exact-core predictions a measured run carries (``Chain.exact_check``) without the diatomic
-    light response (2-20 s a run, README): for tests of the runs and the command line that do not
+    light response (its outer orders take seconds a run): for tests of the runs and the command line that do not
     read it; the predictions fall back to the rest-state residue, every key present. The runs are
     cached in a folder of the test's own, never where a report would read them as the real ones."""
     from nanoptera.reports.adapter import Chain

@@ -13,6 +13,7 @@ from dataclasses import fields, replace
 
 import numpy as np
 import pytest
+from conftest import needs_numba
 
 from nanoptera.numerics import compiled
 from nanoptera.numerics.batch import Batch
@@ -32,7 +33,7 @@ WAVE = (kink, dkink, kink, dkink, 1.5)  # u0, du0, v0, dv0, c: bond strains down
 BASE = {"woodpile": SimulationConfig(1.5, 5.0, 0.3, 0.3, 1.0, sites=64, t_final=20.0, dt_per_period=12.0),
         "diatomic": SimulationConfig(1.5, 5.0, 0.5, 0.5, chain="diatomic", sites=64, t_final=20.0,
                                      sample_dt=0.25, dt_per_period=12.0)}
-NEEDS_NUMBA = pytest.mark.skipif(not compiled.available(), reason="numba (the 'fast' extra) is not installed")
+NEEDS_NUMBA = needs_numba
 KERNELS = ["numpy", pytest.param("compiled", marks=NEEDS_NUMBA)]
 # schemes and precisions beyond the compiled kick-drift ones, numpy only: (chain, changes)
 EXTRA = [("woodpile", {"precision": "longdouble"}),

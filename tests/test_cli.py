@@ -3,6 +3,7 @@ import json
 
 import pytest
 
+from nanoptera.numerics import compiled
 from nanoptera.reports.cli import main
 
 GOOD = ["--alpha", "1.5", "--delta", "5", "--eps", "0.3", "--eta", "0.2"]
@@ -44,7 +45,9 @@ def test_simulate_bad_input(capsys):
     assert main(["simulate", "woodpile", *GOOD, "--integrator", "resonator", "--kernel", "compiled"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 3 and all(line.startswith("nanoptera: error:") for line in err)
-    assert "no compiled kernel" in err[-1]
+    # refused either way, for the first reason numerics.compiled.unsupported finds: with numba, the
+    # scheme; without it (the 'fast' extra not installed), numba itself
+    assert ("no compiled kernel" if compiled.available() else "numba is not installed") in err[-1]
 
 
 DIA = ["--delta", "5", "--eps", "0.5", "--eta", "0.3"]
@@ -58,6 +61,7 @@ def test_predict_diatomic_json(capsys):
     assert abs(out["amplitude"]) <= out["envelope"]
 
 
+@pytest.mark.slow  # ~10 s of CPU (~30 s under load): the diatomic exact core in double and long double
 def test_turning_point_json(capsys):
     """The diatomic core's turning point in strict JSON (the numbers: tests/test_turning_points.py)."""
     assert main(["turning-point", "diatomic", *DIA, "--json"]) == 0
@@ -195,11 +199,18 @@ def test_memory_bounded_before_starting(capsys, no_computing, monkeypatch):
     ["simulate", "woodpile", *GOOD, "--sites", "2048", "--target", "1e-3"],  # largest planned runs
 ])
 def test_bounds_leave_the_reports_runs(argv, monkeypatch):
+    """The report's runs pass the work and memory bounds (no refusal), and the bound is what decides:
+    the same run under a work limit just below its own estimate is refused by it."""
     monkeypatch.setattr(cli, "memory_limit", lambda: 16.0 * 2**30)  # they fit a 16 GiB machine
     args = cli.build_parser().parse_args(argv)
+    from nanoptera.errors import ParameterError
     from nanoptera.reports import registry
-    cfg = cli.simulation(registry.chain(args.chain), args)  # no refusal
-    assert cfg.sites >= 0
+    ch = registry.chain(args.chain)
+    cfg = cli.simulation(ch, args)  # no refusal
+    assert (cfg.chain, cfg.eta, cfg.target) == (args.chain, args.eta, args.target)  # the run asked for
+    monkeypatch.setattr(cli, "MAX_CELL_STEPS", 0.99 * ch.footprint(cfg)[0].cell_steps)
+    with pytest.raises(ParameterError, match="cell-steps"):
+        cli.simulation(ch, args)
 
 
 def test_strict_json_non_finite_null_with_reason(capsys):
@@ -214,6 +225,8 @@ def test_strict_json_non_finite_null_with_reason(capsys):
     assert len(cap.err.strip().splitlines()) == 5  # one stderr line per warning
 
 
+@pytest.mark.slow  # ~55 s: two diatomic runs, the second extended, and their measured checks (the first
+# alone, even without the light response, still ~45 s under load: no fast variant)
 def test_short_run_change_null_and_not_steady(capsys):
     # t = 100 on the diatomic chain: the 3/4 cut (t = 75) has no samples after the settle fraction and
     # the band-pass's last 40 time units, so its amplitude, and the change against it, are NaN

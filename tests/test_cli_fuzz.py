@@ -68,7 +68,7 @@ def argv(draw, command: str) -> list[str]:
     if command == "exact":  # each correction switched off or not; --two-sided refused
         args += draw(st.sampled_from([[], ["--without", "loaded-speed"], ["--without", "matched-wavenumber"],
                                       ["--two-sided"]]))
-        if chain == "diatomic":  # its light response costs 2-20 s a point (README); the input checks are the same
+        if chain == "diatomic":  # its light response costs seconds a point; the input checks are the same
             args += ["--without", "outer"]
     return args + draw(st.sampled_from([["--json"], ["--json", "--two-sided"]] if command == "predict" else [["--json"]]))
 
@@ -106,9 +106,17 @@ def check(args: list[str], capsys) -> None:
 FUZZ = dict(database=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 
+@pytest.mark.slow  # ~11 s: 300 examples
 @settings(max_examples=300, deadline=timedelta(seconds=5), **FUZZ)
 @given(args=argv("predict"))
 def test_predict_fuzz(args, capsys):
+    check(args, capsys)
+
+
+# the default tier's share of the same strategy and checks: 30 examples (~1 s)
+@settings(max_examples=30, deadline=timedelta(seconds=5), **FUZZ)
+@given(args=argv("predict"))
+def test_predict_fuzz_few(args, capsys):
     check(args, capsys)
 
 
@@ -124,14 +132,25 @@ def tiny_work(monkeypatch):
 
 
 # no deadline: a valid run computes its solver and exact-core checks on a cache of the test's own
-# (without_light_response), up to ~45 s the first time
+# (without_light_response), up to ~45 s the first time. No fast share: one valid example is a run and
+# its checks; test_cli.py's refusals (test_huge_values_refused_naming_the_limit, ...) hold the
+# same one-line, status-2 contract for ``simulate`` on fixed bad input in the default tier.
+@pytest.mark.slow  # ~85 s: 100 examples, some of them runs
 @settings(max_examples=100, deadline=None, **FUZZ)
 @given(args=argv("simulate"))
 def test_simulate_fuzz(args, capsys, tiny_work, without_light_response):
     check(args, capsys)
 
 
+@pytest.mark.slow  # ~12 s: 60 examples, many of them solves
 @settings(max_examples=60, deadline=timedelta(seconds=30), **FUZZ)
 @given(args=argv("nanopteron"))
 def test_nanopteron_fuzz(args, capsys):
+    check(args, capsys)
+
+
+# the default tier's share of the same strategy and checks: 8 examples (~2 s)
+@settings(max_examples=8, deadline=timedelta(seconds=30), **FUZZ)
+@given(args=argv("nanopteron"))
+def test_nanopteron_fuzz_few(args, capsys):
     check(args, capsys)

@@ -132,7 +132,8 @@ def test_re_chi_constant_and_theta_independent_of_xi(dl, ep):
     assert ex.theta == pytest.approx(thetas[0], abs=1e-12)
 
 
-@pytest.mark.parametrize("label", S.LABELS)
+@pytest.mark.parametrize("label", [pytest.param(lb, marks=pytest.mark.slow) if lb == "xi_1+" else lb
+                                   for lb in S.LABELS])  # xi_1+ ~6 s (eight mpmath contour integrals); xi_1- the same checks
 def test_contour_independence(label):
     """Straight, stepped (near the branch points at the top, where w crosses the negative axis) and a
     contour dipping below the real axis all give f:contour's chi."""

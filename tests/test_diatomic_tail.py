@@ -5,13 +5,14 @@ import pytest
 from conftest import measured
 
 from nanoptera import paper
-from nanoptera.reports import antiresonance
+from nanoptera.reports import antiresonance, zeros as predicted
 from nanoptera.reports.registry import DIATOMIC
 from nanoptera.reports.sweep import drive, run_once
 
 CASE = dict(delta=5.0, eps=0.5, eta=0.45)
 
 
+@pytest.mark.slow  # ~13 s: a diatomic measured run to t = 800
 def test_tail_resolved_and_steady():
     base = measured(DIATOMIC.config(**CASE, t_final=800.0))
     assert base["resolved"] and base["steady"]
@@ -22,6 +23,7 @@ def test_tail_resolved_and_steady():
     assert base["wavenumber"] == pytest.approx(base["wavenumber_optical"], abs=5e-3)
 
 
+@pytest.mark.slow  # ~40 s: the search's diatomic runs to t = 1200
 def test_one_anti_resonance_located(without_light_response):
     """The signed tail changes sign between eta = 0.30 and 0.33 at delta = 5, eps = 0.5, the bracket of
     the paper's eta ~ 0.32 (text below F:Diatomic): the search driven end to end on real runs (~25 s)."""
@@ -78,22 +80,22 @@ def test_bisection_steps_round_a_midpoint_at_the_floor():
 
 
 def test_zero_near_refines_the_sign_change_nearest():
-    """:func:`antiresonance.zero_near` on a tail with two zeros in reach, one sample not given and one
+    """:func:`predicted.zero_near` on a tail with two zeros in reach, one sample not given and one
     under its floor (0): the zero nearest the measured one, to the tolerance, with the error over the
     slope as its uncertainty."""
     def value(h: float):
         if abs(h - 0.205) < 1e-9:
             return None
         return (h - 0.2123) * (h - 0.2279) * 1e-3, 1e-9
-    found = antiresonance.zero_near(value, 0.214)
-    assert found["eta"] == pytest.approx(0.2123, abs=antiresonance.EXACT_ZERO_XTOL)
+    found = predicted.zero_near(value, 0.214)
+    assert found["eta"] == pytest.approx(0.2123, abs=predicted.EXACT_ZERO_XTOL)
     # error 1e-9 over the slope 1.6e-5: 6e-5, under the tolerance that bounds it below
-    assert found["uncertainty"] == antiresonance.EXACT_ZERO_XTOL
-    assert antiresonance.zero_near(lambda h: (1.0, 0.0), 0.3)["eta"] is None
+    assert found["uncertainty"] == predicted.EXACT_ZERO_XTOL
+    assert predicted.zero_near(lambda h: (1.0, 0.0), 0.3)["eta"] is None
 
 
 def test_held_order_zero_is_the_zero_of_the_order_chosen_away_from_it():
-    """:func:`antiresonance.held_order_zero_near` on a series whose orders' zeros converge (z_m = 0.25 +
+    """:func:`predicted.held_order_zero_near` on a series whose orders' zeros converge (z_m = 0.25 +
     0.02 / 2^m, m = 1 ... 6, slope 1) but whose first two orders cross at z_6 (order 1's slope
     chosen so): there the pointwise optimal truncation picks order 2 (their difference vanishes),
     negative, within 6e-4 of z_6, which would move the sign change by that much. The held order is 6
@@ -104,10 +106,10 @@ def test_held_order_zero_is_the_zero_of_the_order_chosen_away_from_it():
 
     def orders(h: float):
         return [(m, slopes[m] * (h - zeros[m])) for m in sorted(zeros)]
-    found = antiresonance.held_order_zero_near(orders, 0.2513)
+    found = predicted.held_order_zero_near(orders, 0.2513)
     assert found["order"] == 6
-    assert found["eta"] == pytest.approx(zeros[6], abs=antiresonance.EXACT_ZERO_XTOL)
-    assert found["uncertainty"] == pytest.approx(zeros[5] - zeros[6], abs=antiresonance.EXACT_ZERO_XTOL)
+    assert found["eta"] == pytest.approx(zeros[6], abs=predicted.EXACT_ZERO_XTOL)
+    assert found["uncertainty"] == pytest.approx(zeros[5] - zeros[6], abs=predicted.EXACT_ZERO_XTOL)
 
 
 def test_held_order_zero_uncertainty_is_what_the_later_orders_add():
@@ -119,8 +121,8 @@ def test_held_order_zero_uncertainty_is_what_the_later_orders_add():
 
     def orders(h: float):
         return [(m, h - zeros[m]) for m in sorted(zeros)]
-    found = antiresonance.held_order_zero_near(orders, zeros[6])
-    assert found["order"] == 6 and found["eta"] == pytest.approx(zeros[6], abs=antiresonance.EXACT_ZERO_XTOL)
+    found = predicted.held_order_zero_near(orders, zeros[6])
+    assert found["order"] == 6 and found["eta"] == pytest.approx(zeros[6], abs=predicted.EXACT_ZERO_XTOL)
     assert found["uncertainty"] == pytest.approx(zeros[6] - 0.25, rel=0.05)
 
 
@@ -129,16 +131,17 @@ def test_held_order_zero_uncertainty_is_what_the_later_orders_add():
     (0.25 + 0.004 * 0.36, [0.25 + 0.004 * 0.6, 0.254], 0.004 * 0.36),
     (0.25, [0.251, 0.2515], 0.001),  # steps that grow: the last step
     (0.25, [0.251, None], 0.001),  # one order before: its step
-    (0.25, [None], antiresonance.EXACT_ZERO_REACH),  # no zero before: the reach
-    (0.25, [], antiresonance.EXACT_ZERO_REACH)])
+    (0.25, [None], predicted.EXACT_ZERO_REACH),  # no zero before: the reach
+    (0.25, [], predicted.EXACT_ZERO_REACH)])
 def test_order_remainder(zero, before, expected):
-    assert antiresonance.order_remainder(zero, before) == pytest.approx(expected, rel=1e-9)
+    assert predicted.order_remainder(zero, before) == pytest.approx(expected, rel=1e-9)
 
 
 def test_solver_zero_is_the_measured_one(monkeypatch, tmp_path):
-    """The nanopteron solver's zero at nominal speed nearest the measured zero near 0.315 (delta 5,
-    eps 0.5: 0.3150 +- 0.0009 from the simulations' sign change, README) lies within the measured
+    """The nanopteron solver's zero at nominal speed nearest the simulations' zero near 0.315 (delta 5,
+    eps 0.5: 0.3150 +- 0.0009, where this code's simulated signed tail changes sign, a regression value,
+    not printed; the paper's eta ~ 0.32, text below F:Diatomic, places it to 2 digits) lies within that
     bracket: two methods that share only the parameters."""
     monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path))
-    found = antiresonance.solver_zero_near(DIATOMIC, 5.0, 0.5, 0.3150)
+    found = predicted.solver_zero_near(DIATOMIC, 5.0, 0.5, 0.3150)
     assert found["eta"] == pytest.approx(0.3150, abs=0.0009)

@@ -50,6 +50,7 @@ def _point(case: str, scheme: str, evals: int, err: float, kernel: str = "numpy"
             "wall_s": evals * 1e-4 * (0.1 if kernel == "compiled" else 1.0), "kernel": kernel}
 
 
+@pytest.mark.slow  # ~10 s: the full figure drawn, saved and measured (the checks themselves: the tests above)
 def test_the_bench_figure_passes(tmp_path, monkeypatch):
     """The work-precision figure of four cases, seven schemes at five settings each, compiled
     kernels and a batched point (the bench's own shape), drawn and checked: no LayoutError."""

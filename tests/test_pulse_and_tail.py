@@ -91,6 +91,7 @@ def test_tail_measured_behind_a_located_pulse(spacing):
     assert tail.resolved and sites_tail.resolved
 
 
+@pytest.mark.slow  # ~9 s: 24 spectral fits of a 1600-unit record
 def test_tail_phase_is_taken_at_the_exact_wavenumber():
     """A tail ~30x its floor (white noise added): the fitted peak's wavenumber scatters by ~4e-4, which
     over the ~250 sites from the segment to the pulse turns the phase by ~0.1 rad; taken at the
@@ -115,7 +116,11 @@ def test_tail_phase_is_taken_at_the_exact_wavenumber():
     assert rms(fitted) > 2 * rms(exact)  # this code: 0.08 against 0.03
 
 
-@pytest.mark.parametrize("chain,eta", [("woodpile", None), ("diatomic", 0.23), ("diatomic", 0.3), ("diatomic", 0.4)])
+@pytest.mark.parametrize("chain,eta", [
+    ("woodpile", None),  # ~3 s (its run shared with test_tail_measurement.py): the same checks
+    pytest.param("diatomic", 0.23, marks=pytest.mark.slow),  # ~40 s: a diatomic measured run
+    pytest.param("diatomic", 0.3, marks=pytest.mark.slow),  # ~30 s: a diatomic measured run
+    pytest.param("diatomic", 0.4, marks=pytest.mark.slow)])  # ~25 s: a diatomic measured run
 def test_both_measurements_agree_on_real_runs(chain, eta):
     r = run(chain, eta)
     assert r["resolved"] and r["sites_resolved"]
@@ -125,6 +130,7 @@ def test_both_measurements_agree_on_real_runs(chain, eta):
     assert r["converged"]
 
 
+@pytest.mark.slow  # ~7 s: 640 sites to t = 5328
 def test_both_measurements_agree_on_a_decelerating_pulse():
     """A pulse radiating a large tail (~0.05: alpha 2.5, delta 15, eps 0.3, eta 0.071) slows as it goes
     and its tail falls with it; the site-by-site measurement, whose entry times follow a parabola
@@ -142,6 +148,7 @@ def test_both_measurements_agree_on_a_decelerating_pulse():
     assert sites.amplitude_v == pytest.approx(tail.amplitude_v, rel=5e-3)
 
 
+@pytest.mark.slow  # ~30 s: a diatomic measured run at 80 steps a period (and the one at 40)
 def test_diatomic_tail_against_a_finer_step_run():
     """The diatomic tail, both measurements, at 40 against 80 Verlet steps a period (the woodpile's is
     in test_tail_measurement.py)."""
@@ -151,6 +158,7 @@ def test_diatomic_tail_against_a_finer_step_run():
     assert fine["amplitude_v_sites"] == pytest.approx(coarse["amplitude_v_sites"], rel=5e-3)
 
 
+@pytest.mark.slow  # ~55 s: three diatomic measured runs
 def test_tail_sign_flips_at_a_zero():
     """Across the zero near eta = 0.2495 (delta 5, eps 0.5) the tail's phase against the pulse jumps
     by pi, and its amplitude falls through zero continuously: small at the point nearest the zero,

@@ -2,7 +2,7 @@
 
 The spectral fit on a written-down tail is checked in test_pulse_and_tail.py."""
 import pytest
-from conftest import measured
+from conftest import measured, printed_amplitude
 
 from nanoptera.numerics.simulate import SimulationConfig
 
@@ -30,13 +30,20 @@ def test_tail_against_finer_time_step(runs):
 
 
 def test_formula_ratio_is_recorded(runs, record_property):
+    """The formula over the measured tail, recorded (not asserted near 1: see the issue's comparison),
+    and checked to be what it says: the paper's printed one-sided amplitude (e:woodpile_sn at the
+    printed c_eps below 1:u00, evaluated here from ``nanoptera.paper``) over the measured amplitude."""
     base, _ = runs
     record_property("ratio_nominal", base["ratio_nominal"])
     record_property("ratio_measured", base["ratio_measured"])
     print(f"formula / measured: nominal {base['ratio_nominal']:.3g}, measured parameters {base['ratio_measured']:.3g}")
-    assert base["ratio_nominal"] > 0  # recorded, not asserted near 1: see the issue's comparison
+    # the adapter's generated functions against the printed expression, both in double: 1e-12 bounds
+    # their round-off (a product of powers and an exp of O(10))
+    expected = printed_amplitude(SimulationConfig(**CASE)) / base["amplitude_v"]
+    assert base["ratio_nominal"] == pytest.approx(expected, rel=1e-12)
 
 
+@pytest.mark.slow  # ~35 s: a DOP853 measured run to t = 1600
 def test_tail_against_dop853(runs):
     """DOP853 (rtol 1e-11) against Verlet's Richardson limit from 40 and 80 steps a period."""
     base, fine = runs

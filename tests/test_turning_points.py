@@ -34,8 +34,9 @@ def model_forcing(z):
 
 def test_continuation_against_a_closed_form():
     """sech^2(x/2) sampled on a periodic grid, continued to Im z = 2 and 1.2 (its poles at +-i pi): within
-    the continuation's own error estimate, which is not more than 50x pessimistic (measured 5x and 18x)
-    and stops short of the poles; the long-double transform gives the same."""
+    the continuation's own error estimate, which is not more than 50x pessimistic (a regression
+    margin, ~3x over this code's worst) and stops short of the poles; the long-double transform gives
+    the same."""
     x = np.linspace(-60, 60, 600, endpoint=False)
     exact = lambda z: 1 / np.cosh(np.asarray(z, complex) / 2) ** 2
     z = np.array([0.5 + 2j, -1.3 + 1.2j])
@@ -61,13 +62,14 @@ def _asymptotic_zeros(points, inv_eta):
     return [v for v, a, b in zip(inv_eta, vals, vals[1:]) if a * b < 0]
 
 
+@pytest.mark.slow  # ~16 s: the exact response (DOP853) at seven values of eta
 def test_model_stokes_jump_converges_to_the_exact_linear_response(inner):
     """On the entire model core the turning points are the only singularities of the outer terms. At the
     midpoints (in 1/eta) between the asymptotic's zeros the exact response (DOP853) has the same sign and
     their ratio is 1 - C eta: a straight-line fit in eta over five midpoints (eta 0.38 to 0.23) goes
-    through 1 at eta = 0 within 0.02 (measured 1.004: Lambda and the jump are right at leading order, the
-    next order is O(eta)), with residuals under 0.005; the exact response changes sign within 0.03 in
-    1/eta of each asymptotic zero (measured 0.008 to 0.014)."""
+    through 1 at eta = 0 within 0.02 (Lambda and the jump right at leading order, the next order O(eta)),
+    with residuals under 0.005; the exact response changes sign within 0.03 in 1/eta of each asymptotic
+    zero (an O(eta) shift of a zero spaced 0.42 from the next: a regression margin, ~2x this code's)."""
     with np.errstate(all="ignore"):
         roots = T.level_crossings(model_strain, lambda z: -2 * np.asarray(z) / S2 * model_strain(z), 2 * DELTA,
                                   (0.0, 6.0, 0.01, 6.0))
@@ -95,12 +97,18 @@ def branch_forcing(z):
     return z * np.power(z**2 + B**2, 1.5) * np.exp(-z**2 / S2)
 
 
-def test_model_forcing_branch_point_against_the_exact_linear_response(inner):
+@pytest.mark.parametrize("eta", [
+    0.3,  # the default tier's point, the same check
+    pytest.param(0.2, marks=pytest.mark.slow),  # ~13 s the four together: an exact response (DOP853) each
+    pytest.param(0.15, marks=pytest.mark.slow),
+    pytest.param(0.12, marks=pytest.mark.slow)])
+def test_model_forcing_branch_point_against_the_exact_linear_response(inner, eta):
     """A constant stiffness K and the forcing's branch point at i B: the jump it switches on over the
     exact response (DOP853) is 1 + a (phi + 1) eta / chi' + O(eta^2) (the Laplace integral of zeta^phi
     (1 + a zeta) e^(-chi' zeta / eta), a the log-derivative of the forcing's regular factor at i B):
-    within 3 eta^2 at eta 0.3 to 0.12 (measured at most 2.1 eta^2; ratio 0.49 to 0.77, the first
-    correction -2.17 eta), so U = 3 / (4 sqrt(pi)) and beta = -7/2 are right at leading order."""
+    within 3 eta^2 (the O(eta^2) term's coefficient bounded by 3: a regression margin, ~1.4x this
+    code's largest over eta 0.3 to 0.12, where the first correction is a third to a half of the jump),
+    so U = 3 / (4 sqrt(pi)) and beta = -7/2 are right at leading order."""
     K0 = 3 * math.sqrt(DELTA)
     stiffness = lambda z: np.full(np.shape(z), K0, complex)
     point = T.turning_point(1j * B, stiffness, branch_forcing, 1.0, inner.branch)
@@ -108,10 +116,9 @@ def test_model_forcing_branch_point_against_the_exact_linear_response(inner):
     z0, phi = 1j * B, 1.5
     a = 1 / z0 - 2 * z0 / S2 + phi / (2 * z0)  # d/dz log(z (z + iB)^phi e^(-z^2/S2)) at iB
     first = a * (phi + 1) / (1j * math.sqrt(K0))
-    for eta in (0.3, 0.2, 0.15, 0.12):
-        ratio = T.far_field([point], eta, 1.0, K0) / T.linear_response(stiffness, branch_forcing, eta**2, 1.0,
-                                                                         30.0).cos_part
-        assert abs(ratio - (1 + first.real * eta)) < 3 * eta**2
+    ratio = T.far_field([point], eta, 1.0, K0) / T.linear_response(stiffness, branch_forcing, eta**2, 1.0,
+                                                                     30.0).cos_part
+    assert abs(ratio - (1 + first.real * eta)) < 3 * eta**2
 
 
 @pytest.fixture(scope="module")
@@ -120,13 +127,14 @@ def diatomic_tp():
     return ch, ch.config(5.0, 0.5, 0.2)
 
 
+@pytest.mark.slow  # ~20 s: the diatomic exact cores in double and long double, and their exact response
 def test_exact_core_turning_point(diatomic_tp):
     """The diatomic's exact eta = 0 core (delta 5, eps 0.5, at the loaded speed of eta 0.2): one turning
     point within the continuation's reach (its error there under 1e-3 of the level 2 delta), at the same
     place from the long-double and the double core (within 1e-3: that error over |r'(xi_*)| ~ 10); and the asymptotic tail it
     switches on has the sign of the same core's exact linear response (DOP853) and its size within a
-    factor 1.5 (measured 0.78, the size of an O(eta) next order at eta = 0.2: 0.63 on the model branch
-    point above). The forcing's own branch points, at xi_* +- 2 where a heavy neighbour's contact
+    factor 1.5 (room for an O(eta) next order at eta = 0.2, of the size the model branch point above
+    shows). The forcing's own branch points, at xi_* +- 2 where a heavy neighbour's contact
     opens, are in the sum with beta = -7/2."""
     ch, cfg = diatomic_tp
     out = ch.turning_points(cfg, check=True)
