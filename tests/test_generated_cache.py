@@ -308,6 +308,7 @@ def _leaves(value) -> list:
     return [_bits(value)]
 
 
+@pytest.mark.slow  # ~25 s: the module's warm fixture derives every collection of both chains into a new cache
 @pytest.mark.parametrize("name", sorted(LOADERS))
 def test_every_collection_rebuilds_bit_for_bit(warm, name, monkeypatch):
     """Each generated function of both chains, rebuilt from its entry's tree, returns the lambdified
