@@ -11,14 +11,16 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from nanoptera.derive import numeric
+from nanoptera.errors import NanopteraError
 from nanoptera.derive.numeric import travelling_wave
 from nanoptera.numerics import asymptotics, nanopteron as tw, turning_points as turning
-from nanoptera.numerics.control import MAX_REFINEMENTS, MAX_SITES, Measured, Profiles, RunController
+from nanoptera.numerics.asymptotics import Corrections
+from nanoptera.numerics.control import MAX_REFINEMENTS, PLANNED_MAX_SITES as MAX_SITES, Measured, Profiles, RunController
 from nanoptera.numerics.measure import MIN_SEGMENT, TailBranch, smallest_domain, tail_segment
 from nanoptera.numerics.simulate import Footprint, SimulationConfig, footprint
 
@@ -39,21 +41,69 @@ MIN_EXPONENT = 1.0  # the tail exp(-exponent) is exponentially small only for an
 UNDERFLOW_EXPONENT = 745.0  # exp(-745) is below the smallest double: the predicted tail underflows to 0
 
 
-# the predictions on the exact core every measured run carries (Chain.exact_check): key -> corrections
-# (cumulative: the eta = 0 core at the wave's speed, + the loaded speed, + the matched wavenumber,
-# + the outer expansion, + the heavy particles' recoil, + the exact light solutions, + the recoil in
-# the response's amplitude and + the light equation's residual as its forcing (where the light particles
-# are kept) = every correction)
-EXACT_VARIANTS = {
-    "exact_eta0_core": asymptotics.Corrections(outer=False, loaded_speed=False, matched_wavenumber=False, recoil=False),
-    "exact_loaded_speed": asymptotics.Corrections(outer=False, matched_wavenumber=False, recoil=False),
-    "exact_matched_wavenumber": asymptotics.Corrections(outer=False, recoil=False),
-    "exact_outer": asymptotics.Corrections(recoil=False, exact_solutions=False),
-    "exact_recoil": asymptotics.Corrections(exact_solutions=False, recoil_amplitude=False),
-    "exact_solutions": asymptotics.Corrections(recoil_amplitude=False, light_residual=False),
-    "exact_recoil_amplitude": asymptotics.Corrections(light_residual=False),
-    "exact_amplitude_v": asymptotics.Corrections(),
-}
+# What a prediction refuses with where it gives no number (no resonance, no solitary wave at this
+# speed, an outer expansion that does not settle): the nanoptera.errors kinds, and ValueError, which
+# numerics raises for the conditions it has not yet moved to those kinds. Anything else is a bug and
+# propagates.
+REFUSALS = (NanopteraError, ValueError)
+
+
+@dataclass(frozen=True)
+class ExactVariant:
+    """One exact-core prediction a measured run is joined with (:meth:`Chain.exact_check`): its
+    result key, its row's label in the report's tables and the corrections it switches on."""
+
+    key: str
+    label: str
+    corrections: Corrections
+
+
+# cumulative: the eta = 0 core at the wave's speed, + the loaded speed, + the matched wavenumber, + the
+# outer expansion, + the heavy particles' recoil, + the exact light solutions, + the recoil in the
+# response's amplitude and + the light equation's residual as its forcing (where the light particles
+# are kept) = every correction
+EXACT_VARIANTS = (
+    ExactVariant("exact_eta0_core", "exact $\\eta = 0$ core at the wave's speed",
+                 Corrections(outer=False, loaded_speed=False, matched_wavenumber=False, recoil=False)),
+    ExactVariant("exact_loaded_speed", "+ mass-loaded speed",
+                 Corrections(outer=False, matched_wavenumber=False, recoil=False)),
+    ExactVariant("exact_matched_wavenumber", "+ matched wavenumber", Corrections(outer=False, recoil=False)),
+    ExactVariant("exact_outer", "+ outer expansion", Corrections(recoil=False, exact_solutions=False)),
+    ExactVariant("exact_recoil", "+ recoil", Corrections(exact_solutions=False, recoil_amplitude=False)),
+    ExactVariant("exact_solutions", "+ exact light solutions",
+                 Corrections(recoil_amplitude=False, light_residual=False)),
+    ExactVariant("exact_recoil_amplitude", "+ recoil in the amplitude", Corrections(light_residual=False)),
+    ExactVariant("exact_amplitude_v", "+ light residual as the forcing (every correction)", Corrections()),
+)
+
+# the solver's tail beside a run: these keys of Chain.nanopteron (each with the type its entry holds),
+# each as "solver_" + key, with "solver_error" (None, or why the solver gave no wave; then every other None)
+SOLVER_FIELDS: dict[str, cache.Type] = {
+    "amplitude_v": cache.NUMBER, "raw_amplitude_v": cache.NONNEGATIVE, "resolved": cache.FLAG,
+    "floor": cache.NONNEGATIVE, "wavenumber": cache.NUMBER, "phase": cache.NUMBER, "wall_s": cache.NONNEGATIVE,
+    "precision": cache.TEXT}
+SOLVER_PRECISIONS = ("double", "long")  # the solver in double, in long double where double leaves the tail unresolved
+# the predictions a measured run is joined with, each cached apart at the run's measured speed
+# (Chain.check): its name -> its own part of the key (besides the wave and the speed)
+CHECKS: dict[str, dict] = {"solver": {"precisions": list(SOLVER_PRECISIONS)}, "exact": {"precision": "double"}}
+BOOKKEEPING = ("cached", "compute_s")  # what the cache and the pool add to a result: not joined
+cache.SCHEMAS["solver"] = lambda: {"solver_error": cache.optional(cache.TEXT)} | {
+    f"solver_{key}": cache.optional(t) for key, t in SOLVER_FIELDS.items()}
+cache.SCHEMAS["exact"] = lambda: ({v.key: cache.optional(cache.NONNEGATIVE) for v in EXACT_VARIANTS}
+                                  | {"exact_errors": cache.TEXTS})
+# the keys each check adds to a joined run (the scenes that read one trigger its jobs)
+CHECK_KEYS: dict[str, frozenset[str]] = {"solver": frozenset(cache.SCHEMAS["solver"]()) | {"solver_ratio"},
+                                         "exact": frozenset(cache.SCHEMAS["exact"]())}
+
+
+def wave_key(cfg: SimulationConfig) -> dict:
+    """The wave of ``cfg`` without how it is run: what a prediction at a given speed depends on."""
+    return {name: getattr(cfg, name) for name in ("chain", "alpha", "delta", "eps", "eta", "k")}
+
+
+def check_key(name: str, cfg: SimulationConfig, speed: float) -> dict:
+    """The cache key of the check ``name`` (``CHECKS``) of the wave at ``cfg`` at ``speed``."""
+    return wave_key(cfg) | {"speed": speed} | CHECKS[name]
 
 
 LATE_ORDERS = 12  # late-order terms shown: in long double the spectrum resolves them to ~1e-3 up to j ~ 9
@@ -71,6 +121,7 @@ class Chain(ABC):
     commands: frozenset[str] = frozenset()
     limits: dict[str, tuple[float, float]] = LIMITS  # the parameters' ranges (module LIMITS)
     signed_tail: bool = False  # whether the tail's sign is reported (it changes where the tail vanishes)
+    compare_keys: frozenset[str] = frozenset()  # the keys of compare(): what a join adds besides the checks
 
     def check_parameters(self, **values: float | None) -> None:
         """Refuse (ValueError naming the parameter and its limit) a value outside :attr:`limits`
@@ -114,9 +165,14 @@ class Chain(ABC):
         """Every predicted quantity of the chain's asymptotics at ``cfg`` (at speed ``c``, default c_eps)."""
 
     @abstractmethod
-    def compare(self, cfg: SimulationConfig, m: Measured, branch: TailBranch) -> dict:
-        """The chain's part of a measured result: the tail it reports, the formula's wavenumbers and
-        predictions next to it."""
+    def reported(self, m: Measured) -> dict:
+        """The chain's part of a simulation's result: the tail it reports (``amplitude_v``, None where
+        the chain does not take the measurement as its tail)."""
+
+    @abstractmethod
+    def compare(self, cfg: SimulationConfig, run: dict) -> dict:
+        """The formula's wavenumbers and predictions beside a simulation's result ``run`` of ``cfg``
+        (its measured speed and eps), in the terms the chain reports its tail in."""
 
     @abstractmethod
     def derivation(self, argv: list[str]) -> int:
@@ -209,16 +265,47 @@ class Chain(ABC):
         return f"{self.name}-simulation"
 
     def measure(self, cfg: SimulationConfig, progress: bool = True, use_cache: bool = True) -> dict:
-        """Simulate, measure pulse and tail, compare with the prediction; cached on disk."""
-        compute = lambda: self._measured(cfg, progress)
-        return cache.cached(self.cache_kind, cfg.key(), compute) if use_cache else compute()
+        """Simulate and measure pulse and tail (:meth:`simulation`), then join the formula, the
+        solver's tail and the exact-core predictions at the run's measured speed (:meth:`join`):
+        the run and each check cached apart (``use_cache``), so an edit to the solver or the
+        asymptotics leaves the run's entry valid."""
+        run = self._cached(self.cache_kind, cfg.key(), lambda: self.simulation(cfg, progress), use_cache)
+        checks = {name: self._cached(f"{self.name}-{name}", check_key(name, cfg, run["speed"]),
+                                    lambda name=name: self.check(name, cfg, run["speed"]), use_cache)
+                  for name in CHECKS}
+        return self.join(cfg, run, checks)
 
-    def _measured(self, cfg: SimulationConfig, progress: bool) -> dict:
+    @staticmethod
+    def _cached(kind: str, params: dict, compute, use_cache: bool) -> dict:
+        """``compute()`` through the cache (:func:`reports.cache.cached`), or directly."""
+        return cache.cached(kind, params, compute) if use_cache else compute()
+
+    def simulation(self, cfg: SimulationConfig, progress: bool = False) -> dict:
+        """The run of ``cfg`` controlled to what it asks (numerics.control.RunController), measured:
+        ``Measured.summary()``, its configuration, ``c_eps``, the tail as the chain reports it
+        (:meth:`reported`) and what the run says against the asymptotics (``warnings``). What a
+        ``*-simulation`` entry holds: nothing of the predictions, which :meth:`join` adds."""
         prof, branch = self.profiles(cfg), self.branch(cfg)
         m = RunController(prof, branch, progress).run(cfg)
-        out = m.summary() | {"config": cfg.key(), "c_eps": prof.c} | self.compare(cfg, m, branch)
-        return (out | self.solver_check(cfg, m.pulse.speed, out) | self.exact_check(cfg, m.pulse.speed)
+        return (m.summary() | {"config": cfg.key(), "c_eps": prof.c} | self.reported(m)
                 | {"warnings": contact_warnings(m)})
+
+    def check(self, name: str, cfg: SimulationConfig, speed: float) -> dict:
+        """The check ``name`` (``CHECKS``) of the wave at ``cfg`` moving at ``speed``."""
+        return {"solver": self.solver_check, "exact": self.exact_check}[name](cfg, speed)
+
+    def join(self, cfg: SimulationConfig, run: dict, checks: dict[str, dict]) -> dict:
+        """A measured run as the scenes and ``nanoptera simulate`` read it: the simulation ``run`` of
+        ``cfg``, the formula at its speed (:meth:`compare`, cheap: computed here, not stored) and
+        the ``checks`` computed at its measured speed (name -> result, ``CHECKS``), with the
+        solver's tail over the run's (``solver_ratio``: where both are resolved)."""
+        out = run | self.compare(cfg, run)
+        for result in checks.values():
+            out |= {key: value for key, value in result.items() if key not in BOOKKEEPING}
+        if "solver" in checks:
+            both = run["amplitude_v"] is not None and out["solver_resolved"]
+            out["solver_ratio"] = out["solver_raw_amplitude_v"] / run["raw_amplitude_v"] if both else None
+        return out
 
     def exact_check(self, cfg: SimulationConfig, speed: float) -> dict:
         """The prediction on the exact core (:meth:`predict_exact`) at the run's measured speed, with
@@ -229,30 +316,34 @@ class Chain(ABC):
         out, errors = {}, {}
         try:
             predictor = self.stokes_predictor(cfg, speed)
-        except ValueError as exc:  # no resonance, no solitary wave at this speed
-            return {name: None for name in EXACT_VARIANTS} | {"exact_errors": {name: str(exc) for name in EXACT_VARIANTS}}
-        for name, corrections in EXACT_VARIANTS.items():
+        except REFUSALS as exc:  # no resonance, no solitary wave at this speed
+            return {v.key: None for v in EXACT_VARIANTS} | {"exact_errors": {v.key: str(exc) for v in EXACT_VARIANTS}}
+        for v in EXACT_VARIANTS:
             try:
-                out[name] = max(t.amplitude for t in predictor.tails(corrections))
-            except ValueError as exc:  # SolverError, or no formula wavenumber to switch the matching off
-                out[name], errors[name] = None, str(exc)
+                out[v.key] = max(t.amplitude for t in predictor.tails(v.corrections))
+            except REFUSALS as exc:  # SolverError, or no formula wavenumber to switch the matching off
+                out[v.key], errors[v.key] = None, str(exc)
         return out | {"exact_errors": errors}
 
-    def solver_check(self, cfg: SimulationConfig, speed: float, measured: dict) -> dict:
-        """The nanopteron solver at the run's measured speed, next to its measured tail: the second
-        ground truth, sharing nothing with the run but the speed. In double precision, in long double
-        where double leaves the tail unresolved. A wave the solver cannot give is its error line."""
-        keys = ("amplitude_v", "raw_amplitude_v", "resolved", "floor", "wavenumber", "phase", "wall_s", "precision")
+    def solver_check(self, cfg: SimulationConfig, speed: float) -> dict:
+        """The nanopteron solver at the run's measured speed (:meth:`nanopteron_resolved`): the second
+        ground truth, sharing nothing with the run but the speed. A wave the solver cannot give is
+        its error line (``solver_error``), every other key None."""
         try:
-            solved = self.nanopteron(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k)
-            if not solved["resolved"]:
-                solved = self.nanopteron(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, "long")
+            solved = self.nanopteron_resolved(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k)
         except tw.SolverError as exc:
-            return {"solver_error": str(exc), **{f"solver_{k}": None for k in keys}, "solver_ratio": None}
-        both = measured["amplitude_v"] is not None and solved["resolved"]
-        return {"solver_error": None, **{f"solver_{k}": solved[k] for k in keys},
-                "solver_ratio": solved["raw_amplitude_v"] / measured["raw_amplitude_v"] if both else None}
+            return {"solver_error": str(exc), **{f"solver_{k}": None for k in SOLVER_FIELDS}}
+        return {"solver_error": None, **{f"solver_{k}": solved[k] for k in SOLVER_FIELDS}}
 
+    def nanopteron_resolved(self, delta: float, eta: float, speed: float, alpha: float | None = None,
+                            k: float = 1.0) -> dict:
+        """:meth:`nanopteron` in the first of ``SOLVER_PRECISIONS`` that resolves the tail (double,
+        then long double, whose round-off floor is lower), the last one's where none does."""
+        for precision in SOLVER_PRECISIONS:
+            solved = self.nanopteron(delta, eta, speed, alpha, k, precision)
+            if solved["resolved"]:
+                break
+        return solved
 
     def stokes_predictor(self, cfg: SimulationConfig, speed: float,
                          precision: str = "double") -> asymptotics.StokesPredictor:
@@ -265,7 +356,7 @@ class Chain(ABC):
             q_formula = None
         problem = self.travelling_wave(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, precision)
         outer = self.outer_system(cfg.delta, cfg.eta, speed, cfg.alpha, cfg.k, precision)
-        return asymptotics.StokesPredictor(problem, q_formula, precision, outer,
+        return asymptotics.stokes_predictor(problem, q_formula, precision, outer,
                                            self.light_system(cfg.delta, cfg.eta, cfg.alpha))
 
     def predict_exact(self, cfg: SimulationConfig, c: float | None = None,

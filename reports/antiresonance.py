@@ -7,7 +7,8 @@ ends. Runs whose tail lies under the float64 round-off level are repeated in ext
 The search runs nothing itself: it is a :data:`~reports.sweep.Search`, a generator that yields the
 configurations it needs next (every bracket's next midpoint at once) and is sent their measured
 results, so whoever drives it runs them where it likes -- the command line and the report on a pool,
-through the cache (:func:`reports.sweep.search`). Nothing here is cached, so the search can change
+through the cache (:func:`reports.sweep.search`: each run joined with the formula and the
+nanopteron solver's tail at its measured speed). Nothing here is cached, so the search can change
 without making any simulation stale.
 
 A run that failed (a :class:`~reports.sweep.Failure` in its place) is a run whose sign is unknown: it
@@ -17,9 +18,7 @@ sweep row carries its error line (``failed``).
 """
 from __future__ import annotations
 
-import hashlib
 from dataclasses import replace
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -146,11 +145,11 @@ def _end(eta_: float, result: dict, axis: float) -> Search[dict]:
     """What a root's bracket end measured: the signed tail, its floor, its time-step error (a planned
     run's own estimate; for a run without one, against the same run at twice the steps a period,
     Richardson at the scheme's order; None where that run failed, its line under ``dt_check_failed``),
-    the precision; and for an end with that finer run, whether its sign held there
-    (``sign_at_finer_step``: the finer run's phase within pi/2 of the end's; None without one). Near a
-    zero the tail's relative time-step error grows as the tail falls, but the zero stays in its
-    bracket while each end keeps its sign. (An end's own run is one whose sign is known, so never a
-    failed one.)"""
+    the precision, the nanopteron solver's tail at its measured speed; and for an end with that finer
+    run, whether its sign held there (``sign_at_finer_step``: the finer run's phase within pi/2 of the
+    end's; None without one). Near a zero the tail's relative time-step error grows as the tail
+    falls, but the zero stays in its bracket while each end keeps its sign. (An end's own run is one
+    whose sign is known, so never a failed one.)"""
     dt_error, check = result["dt_error"], {"sign_at_finer_step": None}
     if dt_error is None:
         cfg = SimulationConfig(**result["config"])
@@ -215,157 +214,3 @@ def _sweep_rows(grid: np.ndarray, sweep: list[dict], axis: float) -> list[dict]:
         return {"eta": float(h), "signed_amplitude": _signed(r, axis), "precision": r["config"]["precision"],
                 **{k: r.get(k) for k in keys}}
     return [row(h, r) for h, r in zip(grid, sweep)]
-
-
-EXACT_ZERO_REACH = 0.02  # a predicted or solved zero is sought within 0.02 of a measured zero
-EXACT_ZERO_POINTS = 9  # signs sampled across that reach before the root is refined
-EXACT_ZERO_XTOL = 1e-4  # the refined zero to 1e-4 in eta: 20x under the 0.002 it is held to
-
-
-def zero_near(value: Callable[[float], tuple[float, float] | None], near: float) -> dict:
-    """The zero of ``value(eta) -> (signed tail, its error)`` (None where there is none; a tail of 0:
-    under its floor) nearest ``near``: the sign change nearest ``near`` (:func:`_bracket_near`)
-    refined by Brent's method (which stops where the tail is under its floor). ``{"eta",
-    "uncertainty", "error"}``: the uncertainty is the error at the zero over the tail's slope there
-    (at least the tolerance); eta None with the reason where there is no sign change."""
-    bracket = _bracket_near(value, near)
-    if isinstance(bracket, str):
-        return {"eta": None, "uncertainty": None, "error": bracket}
-    a, b, va, vb = bracket
-    root = _brent(lambda h: (value(h) or (float("nan"), 0.0))[0], a, b)
-    if isinstance(root, str):
-        return {"eta": None, "uncertainty": None, "error": root}
-    error = (value(root) or (0.0, 0.0))[1]
-    return {"eta": root, "uncertainty": max(error * (b - a) / abs(vb - va), EXACT_ZERO_XTOL), "error": None}
-
-
-def held_order_zero_near(orders: Callable[[float], list[tuple[int, float]] | None], near: float) -> dict:
-    """The zero nearest ``near`` of a truncated series in ``eta`` (``orders(eta)``: its ``(order,
-    value)`` at every order there is, None where there are none), at one order held through it: the
-    optimal truncation's order (:func:`~nanoptera.numerics.asymptotics.optimal_truncation`) at the
-    ``EXACT_ZERO_POINTS`` samples across ``near +- EXACT_ZERO_REACH``, their median (the lower); the
-    zero is that order's (:func:`zero_near`), its uncertainty what the orders after it would still
-    move it (:func:`order_remainder`, from the two orders' zeros before it). Near a zero the value is
-    small and the pointwise choice jumps (the difference of two orders vanishes where both cross
-    zero), so the order is taken over the reach, where the value is mostly not small, and held."""
-    from statistics import median_low
-
-    from nanoptera.numerics.asymptotics import LIGHT_ENOUGH, optimal_truncation
-
-    def at(m: int) -> Callable[[float], tuple[float, float] | None]:
-        def value(h: float) -> tuple[float, float] | None:
-            v = dict(orders(h) or ()).get(m)
-            return None if v is None else (v, 0.0)
-        return value
-
-    etas = near + EXACT_ZERO_REACH * np.linspace(-1.0, 1.0, EXACT_ZERO_POINTS)
-    read = [r for r in map(orders, map(float, etas)) if r is not None and len(r) >= 2]
-    if not read:
-        return {"eta": None, "uncertainty": None, "error": f"no outer expansion within {EXACT_ZERO_REACH}"}
-    order = median_low([optimal_truncation(((m, [v]) for m, v in r), LIGHT_ENOUGH)[0] for r in read])
-    held = zero_near(at(order), near)
-    if held["eta"] is None:
-        return held
-    before = [zero_near(at(m), near)["eta"] for m in (order - 1, order - 2) if m >= 1]
-    return held | {"uncertainty": max(order_remainder(held["eta"], before), EXACT_ZERO_XTOL), "order": order}
-
-
-def order_remainder(zero: float, before: list[float | None]) -> float:
-    """How far the orders after a truncated series' zero would still move it, from the zeros of the
-    orders before it (``before``: the previous order's, then the one before that; None where one has
-    none): the last step, or, where the steps shrink (ratio ``r < 1``), their geometric remainder
-    ``step r / (1 - r)`` if that is larger (a step shrinking by 0.75 an order leaves three of it to
-    come), at most ``EXACT_ZERO_REACH``, which is also the answer where the previous order has no zero."""
-    if not before or before[0] is None:
-        return EXACT_ZERO_REACH
-    step = abs(zero - before[0])
-    previous = abs(before[0] - before[1]) if len(before) > 1 and before[1] is not None else 0.0
-    ratio = step / previous if previous > 0 else 1.0
-    return min(max(step, step * ratio / (1 - ratio)) if ratio < 1 else step, EXACT_ZERO_REACH)
-
-
-def _bracket_near(value: Callable[[float], tuple[float, float] | None], near: float) -> tuple | str:
-    """The sign change of ``value`` nearest ``near``, its sign sampled at ``EXACT_ZERO_POINTS`` across
-    ``near +- EXACT_ZERO_REACH``: ``(a, b, value(a), value(b))``, or why there is none."""
-    etas = near + EXACT_ZERO_REACH * np.linspace(-1.0, 1.0, EXACT_ZERO_POINTS)
-    values = [value(float(h)) for h in etas]
-    signed = [(h, v[0]) for h, v in zip(etas, values) if v is not None and v[0] != 0]  # a zero lies between
-    pairs = [(a, b, va, vb) for (a, va), (b, vb) in zip(signed, signed[1:]) if va * vb < 0]
-    if not pairs:
-        given = sum(v is not None for v in values)
-        return f"no sign change within {EXACT_ZERO_REACH} ({given} of {len(etas)} given)"
-    return min(pairs, key=lambda p: abs((p[0] + p[1]) / 2 - near))
-
-
-def _brent(f: Callable[[float], float], a: float, b: float) -> float | str:
-    """``f``'s zero in ``[a, b]`` by Brent's method to ``EXACT_ZERO_XTOL``, or why there is none."""
-    from scipy.optimize import brentq
-
-    def checked(h: float) -> float:
-        v = f(h)
-        if not np.isfinite(v):
-            raise ValueError(f"no value at eta = {h:.5f} inside the bracket")
-        return v
-
-    try:
-        return float(brentq(checked, a, b, xtol=EXACT_ZERO_XTOL))
-    except ValueError as exc:
-        return str(exc)
-
-
-# this module's source as imported (not as on disk when a zero is stored: a process running older code
-# must not store its zeros under the newer code's key)
-_SOURCE = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:16]
-
-
-def _zero_params(delta_: float, eps_: float, near: float) -> dict:
-    """A zero's cache key: its parameters and this module's source (the search is keyed with the code
-    that computes it, as the runs are on theirs)."""
-    return {"delta": delta_, "eps": eps_, "near": round(float(near), 4), "reach": EXACT_ZERO_REACH, "search": _SOURCE}
-
-
-def exact_core_zero(chain: Chain, delta_: float, eps_: float, near: float) -> dict:
-    """The exact-core prediction's zero nearest a measured zero ``near`` (:func:`held_order_zero_near`
-    of the light response's orders at the nominal speed, ``StokesPredictor.light_orders``), cached."""
-    from functools import lru_cache
-
-    from .cache import cached
-
-    speed = chain.speed(delta_, eps_)
-
-    @lru_cache(maxsize=None)
-    def orders(h: float) -> list[tuple[int, float]] | None:
-        try:
-            return chain.stokes_predictor(chain.config(delta_, eps_, h), speed).light_orders()
-        except ValueError:  # no outer expansion at this eta (Newton's method fails past the first order)
-            return None
-
-    out = cached(f"{chain.name}-exact-zero", _zero_params(delta_, eps_, near), lambda: held_order_zero_near(orders, near))
-    return {k: out[k] for k in ("eta", "uncertainty", "error")}
-
-
-def solver_zero_near(chain: Chain, delta_: float, eps_: float, near: float) -> dict:
-    """The nanopteron solver's zero nearest a measured zero ``near`` at the nominal speed
-    (:func:`zero_near`; long double where double leaves the tail unresolved), cached: its tail
-    projected on the tail's direction at the first resolved sample (the phase turns slowly with eta
-    and by pi through a zero), the solver's floor as the error; a tail under its floor in long double
-    is 0 (the zero to within it)."""
-    from .cache import cached
-
-    speed, reference = chain.speed(delta_, eps_), []
-
-    def value(h: float) -> tuple[float, float] | None:
-        try:
-            r = chain.nanopteron(delta_, h, speed)
-            if not r["resolved"]:
-                r = chain.nanopteron(delta_, h, speed, precision="long")
-        except ValueError:
-            return None
-        if not r["resolved"]:
-            return 0.0, r["floor"]
-        if not reference:
-            reference.append(r["phase"])
-        return r["raw_amplitude_v"] * float(np.cos(r["phase"] - reference[0])), r["floor"]
-
-    out = cached(f"{chain.name}-solver-zero", _zero_params(delta_, eps_, near), lambda: zero_near(value, near))
-    return {k: out[k] for k in ("eta", "uncertainty", "error")}

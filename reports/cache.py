@@ -2,11 +2,15 @@
 
 Entries are JSON files written atomically (serialised first, then a temporary file in the same
 folder, then ``os.replace``), so an interrupted run leaves either the old entry or the new one and a
-sweep resumes where it stopped. The key includes a hash of the sources that compute a result
-(``derive``, ``numerics`` and the chains' adapters in ``reports``), so a code change makes old
-entries stale; an entry that does not parse, whose stored key differs, or whose result lacks what
-every result of its kind has (:func:`required_keys`: a measured run has the keys of
-``Measured.summary()`` and its ``config``) is recomputed, never used.
+sweep resumes where it stopped. The key includes a hash of the sources that compute a result of its
+kind (:data:`SOURCES`, one declaration a kind: a simulation hashes the lattice kernels, schemes,
+stepping, window, measurement and controller, the solver's tail its solver, the exact-core
+predictions the asymptotics) and the generated functions' own key (``derive.cache.code_version``),
+so a code change makes stale only the entries of the kinds it computes: an edit to the asymptotics
+leaves every simulation valid. An entry that does not parse or whose stored key differs is
+recomputed, never used; so is one whose result is not what every result of its kind is
+(:data:`SCHEMAS`: each key's type and range, e.g. a measured run's ``resolved`` a bool, its
+``config`` the configuration's fields), with one warning on stderr naming the entry.
 
 The folder is ``$NANOPTERA_CACHE``, or ``.nanoptera-cache`` in the working directory when the
 variable is unset or empty (as ``derive/cache.py`` reads it). Before anything is computed for an
@@ -22,22 +26,45 @@ import json
 import os
 import sys
 import tempfile
+from dataclasses import dataclass, fields
 from functools import lru_cache
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
+from nanoptera.derive import cache as derived
+from nanoptera.errors import CacheError
+
+__all__ = ["CacheError", "cache_dir", "cached", "check_writable", "code_version", "lookup", "store"]
+
 ROOT = Path(__file__).resolve().parent.parent  # where derive/, numerics/ and reports/ are installed
-SOURCES = ("derive/*.py", "numerics/*.py", "reports/adapter.py", "reports/woodpile.py",
-           "reports/diatomic.py")  # the code a cached result depends on: derivations, simulator, adapters
 DEFAULT = ".nanoptera-cache"  # relative to the working directory
 
-
-class CacheError(ValueError):
-    """The cache folder cannot be used (``NANOPTERA_CACHE`` names a file, a read-only folder...): one
-    line, raised before anything is computed. A ``ValueError``: a bad setting, which the command
-    line prints as one line."""
+# what a simulation runs: the lattice kernels, the schemes, the stepping and its compiled spans, the
+# moving window, the measurements and the run controller, and the Fourier helpers they use
+SIMULATION = ("numerics/chains.py", "numerics/integrators.py", "numerics/simulate.py", "numerics/window.py",
+              "numerics/compiled.py", "numerics/_kernels.py", "numerics/measure.py", "numerics/control.py",
+              "numerics/spectral.py")
+ADAPTERS = ("reports/adapter.py", "reports/woodpile.py", "reports/diatomic.py")  # the generated symbols bound
+SOLVER = ("numerics/nanopteron.py", "numerics/advance_delay.py", "numerics/collocation.py", "numerics/one_sided.py",
+          "numerics/spectral.py", *ADAPTERS)  # the travelling wave solved directly
+ASYMPTOTICS = (*SOLVER, "numerics/asymptotics.py", "numerics/asymptotics/**/*.py")  # on the exact core
+ROOTS = ("reports/zeros.py",)  # the zero searches of the anti-resonance scene
+# the sources of each kind, by the words after its chain ("woodpile-simulation" -> "simulation"); the
+# generated functions' key is in every kind's (:func:`code_version`)
+SOURCES: dict[str, tuple[str, ...]] = {
+    "simulation": SIMULATION,
+    "timeseries": SIMULATION,
+    "solver": SOLVER,
+    "exact": ASYMPTOTICS,
+    "structure": ASYMPTOTICS,
+    "late-order": ASYMPTOTICS,
+    "turning-points": (*ASYMPTOTICS, "numerics/turning_points.py"),
+    "solver-zero": (*SOLVER, *ROOTS),
+    "exact-zero": (*ASYMPTOTICS, *ROOTS),
+}
+EVERYTHING = ("numerics/**/*.py", *ADAPTERS, *ROOTS)  # a kind not declared above: every source it could use
 
 
 def cache_dir() -> Path:
@@ -45,14 +72,28 @@ def cache_dir() -> Path:
     return Path(os.environ.get("NANOPTERA_CACHE") or DEFAULT)
 
 
-@lru_cache(maxsize=1)
-def code_version() -> str:
-    """Hash of every source file that computes a cached result (``SOURCES``)."""
-    h = hashlib.sha256()
-    for pattern in SOURCES:
-        for path in sorted(ROOT.glob(pattern)):
-            h.update(path.relative_to(ROOT).as_posix().encode())
-            h.update(path.read_bytes())
+def kind_word(kind: str) -> str:
+    """What a kind is, without its chain: ``"diatomic-exact-zero"`` -> ``"exact-zero"`` (a chain's name
+    has no hyphen)."""
+    return kind.partition("-")[2] or kind
+
+
+def sources(kind: str) -> tuple[str, ...]:
+    """The source globs (relative to :data:`ROOT`) that compute a result of ``kind``."""
+    return SOURCES.get(kind_word(kind), EVERYTHING)
+
+
+@lru_cache(maxsize=None)
+def code_version(kind: str) -> str:
+    """Hash of every source file that computes a result of ``kind`` (:func:`sources`, each file once,
+    by its path and bytes) and of the generated functions' key (``derive.cache.code_version``: the
+    ``derive/`` sources and the SymPy version), which set a run's initial wave and tail branch and
+    every prediction's symbols."""
+    h = hashlib.sha256(derived.code_version().encode())
+    files = sorted({path for pattern in sources(kind) for path in ROOT.glob(pattern)})
+    for path in files:
+        h.update(b"\0" + path.relative_to(ROOT).as_posix().encode() + b"\0")
+        h.update(path.read_bytes())
     return h.hexdigest()[:16]
 
 
@@ -108,29 +149,122 @@ def measured_keys() -> frozenset[str]:
     return frozenset(Measured.summary(_Anything())) | {"config"}
 
 
-# the keys every result of a kind has, by the kind's last word ("woodpile-simulation" -> "simulation");
-# reports.sweep adds its time series
-SCHEMAS: dict[str, Callable[[], frozenset[str]]] = {"simulation": measured_keys}
+@dataclass(frozen=True)
+class Type:
+    """What one key of a result must hold: ``test`` says whether a value does, ``what`` names it in
+    the warning for an entry that does not."""
+
+    what: str
+    test: Callable[[object], bool]
+
+
+Schema = dict[str, Type]  # a result's keys and what each must hold
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def optional(t: Type) -> Type:
+    """``t`` or None (JSON null)."""
+    return Type(f"{t.what} or null", lambda v: v is None or t.test(v))
+
+
+def list_of(t: Type) -> Type:
+    return Type(f"a list of {t.what}", lambda v: isinstance(v, list) and all(t.test(x) for x in v))
+
+
+def record(fields_: Schema) -> Type:
+    """A JSON object holding every key of ``fields_``, each of its type."""
+    what = "an object of " + ", ".join(fields_)
+    return Type(what, lambda v: isinstance(v, dict) and fields_.keys() <= v.keys()
+                and all(t.test(v[key]) for key, t in fields_.items()))
+
+
+ANY = Type("anything", lambda v: True)
+NUMBER = Type("a number", _number)
+# a size, an amplitude, an error: not below 0 (NaN, a measurement that gave none, is not below 0)
+NONNEGATIVE = Type("a number >= 0", lambda v: _number(v) and not v < 0)
+COUNT = Type("a whole number >= 0", lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 0)
+FLAG = Type("true or false", lambda v: isinstance(v, bool))
+TEXT = Type("text", lambda v: isinstance(v, str))
+RECORD = Type("a JSON object", lambda v: isinstance(v, dict))
+COMPLEX = Type("a complex number [re, im]", lambda v: isinstance(v, list) and len(v) == 2 and all(map(_number, v)))
+TEXTS = Type("an object of texts", lambda v: isinstance(v, dict) and all(isinstance(x, str) for x in v.values()))
+
+
+@lru_cache(maxsize=1)
+def config_keys() -> frozenset[str]:
+    """The fields of a run's configuration as a cached result holds it (``SimulationConfig.key``)."""
+    from nanoptera.numerics.simulate import SimulationConfig
+    return frozenset(f.name for f in fields(SimulationConfig)) - {"kernel"}
+
+
+CONFIG = Type("a run's configuration (every field of SimulationConfig.key)",
+              lambda v: isinstance(v, dict) and v.keys() == config_keys())
+
+# the type of each key of Measured.summary(); a key written there and not typed here is only required
+# (tests/test_cache_split.py holds the two together)
+MEASURED: dict[str, Type] = {
+    "raw_amplitude_v": NONNEGATIVE, "resolved": FLAG, "noise_floor": NONNEGATIVE, "drift": optional(NUMBER),
+    "steady": FLAG, "change": optional(NONNEGATIVE), "dt_error": optional(NONNEGATIVE), "follows_speed": FLAG,
+    "follow_error": optional(NONNEGATIVE), "cuts": list_of(RECORD), "floor_error": optional(NONNEGATIVE),
+    "error": optional(NONNEGATIVE), "converged": FLAG, "sites": COUNT, "dt_per_period": optional(NONNEGATIVE),
+    "plan": list_of(RECORD), "t_run": NONNEGATIVE, "stopped": TEXT, "phase": optional(NUMBER),
+    "wavenumber": optional(NUMBER), "amplitude_v_sites": optional(NONNEGATIVE),
+    "sites_noise_floor": optional(NONNEGATIVE), "sites_stderr": optional(NONNEGATIVE), "sites_resolved": FLAG,
+    "measurements_difference": optional(NONNEGATIVE), "measurements_agree": FLAG, "frequency": optional(NUMBER),
+    "speed": NUMBER, "speed_stderr": optional(NONNEGATIVE), "eps_measured": optional(NUMBER),
+    "dt": optional(NONNEGATIVE), "steps": COUNT, "force_evals": COUNT, "wall_s": NONNEGATIVE}
+# what the adapter adds to the summary in a simulation's result (reports.adapter.Chain.simulation)
+SIMULATION_EXTRA: dict[str, Type] = {"config": CONFIG, "c_eps": NUMBER, "amplitude_v": optional(NONNEGATIVE),
+                                     "warnings": list_of(TEXT)}
+
+def measured_schema() -> Schema:
+    """A measured run: every key of ``Measured.summary()`` (:func:`measured_keys`), typed by
+    ``MEASURED``, and what the adapter adds (``SIMULATION_EXTRA``)."""
+    return {key: MEASURED.get(key, ANY) for key in measured_keys()} | SIMULATION_EXTRA
+
+
+# what every result of a kind holds, by the words after its chain (as SOURCES): the simulation's
+# here; the modules that compute the others add theirs (reports.sweep, reports.adapter)
+SCHEMAS: dict[str, Callable[[], Schema]] = {"simulation": measured_schema}
+
+
+def schema(kind: str) -> Schema:
+    """What every result of ``kind`` holds, key by key (nothing for a kind without a schema)."""
+    declared = SCHEMAS.get(kind_word(kind))
+    return declared() if declared is not None else {}
 
 
 def required_keys(kind: str) -> frozenset[str]:
-    """What every result of ``kind`` holds (none for a kind without a schema)."""
-    schema = SCHEMAS.get(kind.rpartition("-")[2])
-    return schema() if schema is not None else frozenset()
+    """The keys every result of ``kind`` holds."""
+    return frozenset(schema(kind))
+
+
+def invalid(kind: str, result, needs=()) -> str | None:
+    """Why ``result`` is not a result of ``kind`` (a key of its kind or of ``needs`` missing, a value
+    not of its key's type: :func:`schema`), or None where it is one."""
+    if not isinstance(result, dict):
+        return f"a {type(result).__name__}, not a JSON object"
+    missing = sorted((required_keys(kind) | set(needs)) - result.keys())
+    if missing:
+        return f"no {', '.join(missing)}"
+    wrong = [f"{key} is {result[key]!r:.40}, not {t.what}"
+             for key, t in schema(kind).items() if not t.test(result[key])]
+    return "; ".join(wrong) or None
 
 
 def valid(kind: str, result, needs=()) -> bool:
-    """``result`` is a dict with every key of its kind (:func:`required_keys`) and of ``needs``, its
-    ``config``, where it has one, a dict."""
-    return (isinstance(result, dict) and (required_keys(kind) | set(needs)) <= result.keys()
-            and isinstance(result.get("config", {}), dict))
+    """``result`` is a result of ``kind`` holding ``needs`` (:func:`invalid`)."""
+    return invalid(kind, result, needs) is None
 
 
 # ---------------------------------------------------------------- entries
 
 
 def key_of(kind: str, params: dict) -> dict:
-    return {"kind": kind, "params": params, "code": code_version()}
+    return {"kind": kind, "params": params, "code": code_version(kind)}
 
 
 def path_of(kind: str, params: dict) -> Path:
@@ -138,31 +272,53 @@ def path_of(kind: str, params: dict) -> Path:
     return cache_dir() / kind / f"{digest}.json"
 
 
+_bad: set[Path] = set()  # entries already reported as holding a bad result by this process
+
+
+def _bad_entry(path: Path, why: str) -> None:
+    """One line on stderr, once an entry, for a current entry whose result is not of its kind."""
+    if path in _bad:
+        return
+    _bad.add(path)
+    print(f"nanoptera: warning: cache entry {path} is not a valid result ({why}); it is recomputed",
+          file=sys.stderr)
+
+
 def lookup(kind: str, params: dict, needs=()) -> dict | None:
     """The stored result, or ``None`` when the entry is missing, unreadable, corrupted, stale, or
-    lacks a key of its kind or of ``needs`` (:func:`valid`)."""
+    not a result of its kind holding ``needs`` (:func:`invalid`; an entry of the current key that
+    is not says so on stderr, once)."""
     path = path_of(kind, params)
     try:
         if not path.is_file():  # missing, or a folder, a pipe or a device in an entry's place
             return None
         entry = json.loads(path.read_text())
-        if (isinstance(entry, dict) and entry.get("key") == key_of(kind, params)
-                and valid(kind, entry.get("result"), needs)):
-            return entry["result"]
     except (OSError, ValueError, RecursionError):  # ValueError: bad JSON or bytes
-        pass
+        return None
+    if not (isinstance(entry, dict) and entry.get("key") == key_of(kind, params)):
+        return None
+    why = invalid(kind, entry.get("result"), needs)
+    if why is None:
+        return entry["result"]
+    if invalid(kind, entry.get("result")) is not None:  # bad, not merely without what this caller reads
+        _bad_entry(path, why)
     return None
 
 
+def probe_writable(folder: Path) -> None:
+    """Make ``folder`` and create a file in it and remove it: the one test of whether it can be
+    written that is right for every cause, root included (OSError where it cannot)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+    os.close(fd)
+    os.unlink(tmp)
+
+
 def check_writable(kind: str) -> None:
-    """Raise :class:`CacheError` unless an entry of ``kind`` can be written: the folder is made and
-    a file created in it and removed (the one test that is right for every cause, root included)."""
+    """Raise :class:`CacheError` unless an entry of ``kind`` can be written (:func:`probe_writable`)."""
     folder = cache_dir() / kind
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-        os.close(fd)
-        os.unlink(tmp)
+        probe_writable(folder)
     except OSError as exc:
         setting = os.environ.get("NANOPTERA_CACHE")
         now = f"it is {setting!r}" if setting else f"unset, it is {DEFAULT}"
@@ -213,7 +369,7 @@ def store(kind: str, params: dict, result: dict) -> dict:
 
 
 def cached(kind: str, params: dict, compute: Callable[[], dict]) -> dict:
-    """Return the cached result for ``(kind, params, code_version())`` or compute and store it; a
+    """Return the cached result for ``(kind, params, code_version(kind))`` or compute and store it; a
     folder that cannot be written raises :class:`CacheError` before computing."""
     hit = lookup(kind, params)
     if hit is not None:

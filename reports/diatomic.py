@@ -40,6 +40,7 @@ class Diatomic(Chain):
     alpha = 1.5
     commands = frozenset({"lambda", "antiresonance", "turning-point"})
     signed_tail = True  # the tail changes sign at each anti-resonance
+    compare_keys = frozenset({"wavenumber_formula", "wavenumber_optical", "predicted_envelope", "predicted_amplitude"})
     limits = {name: r for name, r in LIMITS.items() if name not in ("alpha", "k")}  # config() refuses both
 
     def config(self, delta: float, eps: float, eta: float, alpha: float | None = None, k: float = 1.0,
@@ -87,13 +88,16 @@ class Diatomic(Chain):
         return Profiles(lambda x: p.u0(x, d, e), lambda x: p.du0(x, d, e), lambda x: p.v0(x, d, e),
                         lambda x: p.dv0(x, d, e), float(p.c_eps(d, e)), strain, 2 / e, SETTLE, BANDWIDTH)
 
-    def compare(self, cfg: SimulationConfig, m: Measured, branch: TailBranch) -> dict:
-        """The tail where the run converged, the formula's wavenumbers and prediction at nominal eps."""
-        q_formula, q_optical = branch(m.pulse.speed)
+    def reported(self, m: Measured) -> dict:
+        """The tail where the run converged."""
+        return {"amplitude_v": m.tail.amplitude_v if m.converged else None}
+
+    def compare(self, cfg: SimulationConfig, run: dict) -> dict:
+        """The formula's wavenumbers at the measured speed and its prediction at nominal eps."""
+        q_formula, q_optical = self.branch(cfg)(run["speed"])
         pred = self.predict(cfg)
-        return {"amplitude_v": m.tail.amplitude_v if m.converged else None, "wavenumber_formula": q_formula,
-                "wavenumber_optical": q_optical, "predicted_envelope": pred["envelope"],
-                "predicted_amplitude": pred["amplitude"]}
+        return {"wavenumber_formula": q_formula, "wavenumber_optical": q_optical,
+                "predicted_envelope": pred["envelope"], "predicted_amplitude": pred["amplitude"]}
 
     def derivation(self, argv: list[str]) -> int:
         from nanoptera.derive.diatomic import main

@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import platform
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,7 +25,7 @@ from . import cache, latex, scenes
 from .cache import CacheError
 from .registry import CHAINS
 from .scenes.base import SceneFailed, SceneFailure
-from .sweep import MissingExtra, Pool, error_line
+from .sweep import Job, MissingExtra, Pool, error_line, failed, sweep
 
 
 @dataclass(frozen=True)
@@ -83,9 +84,10 @@ def provenance(runs: list[scenes.SceneRun], quick: bool, pool: Pool, wall_s: flo
     rows += [[f"\\texttt{{{latex.escape(f.scene.name)}}} (not built)", latex.escape(f.scene.label)]
              + ([str(f.stats.total), str(f.stats.cached), str(f.stats.computed), str(f.stats.failed),
                  f"{f.stats.run_s:.1f}"] if f.stats else ["--"] * 5) + [f"{f.wall_s:.1f}"] for f in failures]
-    table = latex.table(["scene", "paper", "runs", "cached", "computed", "failed", "run s", "scene s"], rows,
-                        "Scenes of this build: runs, cache hits, runs computed and failed, summed compute time of "
-                        "the computed runs, and wall time of the scene (sweep and drawing).", "llrrrrrr")
+    table = latex.table(["scene", "paper", "jobs", "cached", "computed", "failed", "job s", "scene s"], rows,
+                        "Scenes of this build: jobs (runs, the checks they are joined with, tables), cache hits, jobs "
+                        "computed and failed, summed compute time of the computed jobs, and wall time of the scene "
+                        "(its jobs not computed ahead, and drawing).", "llrrrrrr")
     failed = ("\\item not built: " + ", ".join(f"\\texttt{{{latex.escape(f.scene.name)}}}" for f in failures)
               + " (each failure is stated in the scene's place)\n") if failures else ""
     quick_jobs, full_jobs = _unique_jobs(True), _unique_jobs(False)
@@ -95,12 +97,13 @@ def provenance(runs: list[scenes.SceneRun], quick: bool, pool: Pool, wall_s: flo
     estimate = (f"about {len(full_jobs) * mean / pool.workers / 3600:.1f} hours on {pool.workers} workers "
                 f"({len(full_jobs)} runs at this build's mean of {mean:.0f} s a run; full runs that extend "
                 "towards $t_{\\max}$ take up to 4 times longer)") if mean else "unknown (no timed runs)"
+    versions = ", ".join(f"{word} \\texttt{{{cache.code_version(word)}}}" for word in ("simulation", "solver", "exact"))
     params = "\n".join(f"\\item \\texttt{{{latex.escape(json.dumps(j.params(), sort_keys=True))}}}"
                        for j in _unique_jobs(quick).values())
     return (
         "\\section{Build}\n\\begin{itemize}\n"
-        f"\\item version: \\texttt{{{'quick' if quick else 'full'}}}; code version (hash of the sources behind "
-        f"cached results): \\texttt{{{cache.code_version()}}}; Python {platform.python_version()}\n"
+        f"\\item version: \\texttt{{{'quick' if quick else 'full'}}}; code versions (hashes of the sources behind "
+        f"cached results): {versions}; Python {platform.python_version()}\n"
         f"\\item executor: {latex.escape(pool.describe())}; built in {wall_s:.0f} s\n"
         f"\\item simulation kernel: {latex.escape(compiled.describe())}\n"
         "\\item moving window (e:window): applied once a sample interval, not at every time step as in the "
@@ -113,10 +116,20 @@ def provenance(runs: list[scenes.SceneRun], quick: bool, pool: Pool, wall_s: flo
 def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bool = True,
                  names: list[str] | None = None) -> Report:
     """Build the scenes (all, or ``names``), write the document and its figures, compile it when
-    LaTeX is available. A scene that fails is stated in its place (:class:`SceneFailure`) and the
-    others are built; :attr:`Report.summary` says what failed."""
+    LaTeX is available. Every scene's runs, their checks and its fixed tables are computed ahead on
+    the pool (:func:`prefetch`, in a thread of its own) while the scenes that need none are built
+    here; then the others, from the cache. A scene that fails is stated in its place
+    (:class:`SceneFailure`) and the others are built; :attr:`Report.summary` says what failed."""
     start = time.perf_counter()
-    built = [_build(name, quick, pool, progress) for name in names or scenes.SCENES]
+    chosen = names or list(scenes.SCENES)
+    ahead = [scenes.SCENES[name] for name in chosen if _computes(scenes.SCENES[name], quick)]
+    plan, tables = _plan(ahead, quick)
+    with ThreadPoolExecutor(1) as background:
+        fetched = background.submit(prefetch, plan, tables, pool, progress)
+        built = {name: _build(name, quick, pool, progress) for name in chosen if scenes.SCENES[name] not in ahead}
+        fetched.result()
+    built |= {sc.name: _build(sc.name, quick, pool, progress) for sc in ahead}
+    built = [built[name] for name in chosen]
     runs = [b for b in built if isinstance(b, scenes.SceneRun)]
     failures = [b for b in built if isinstance(b, SceneFailure)]
     text = lambda b: b.output.latex if isinstance(b, scenes.SceneRun) else b.latex()
@@ -128,6 +141,44 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
                                 "diatomic granular chains, re-derived" + (" (quick version)" if quick else "")))
     pdf, message = latex.compile_pdf(tex) if compile_pdf else (None, "not compiled (--no-pdf)")
     return Report(tex, pdf, message, time.perf_counter() - start, runs, failures)
+
+
+def _computes(sc: scenes.Scene, quick: bool) -> bool:
+    """Whether the scene has jobs to run or a search to drive (a scene whose jobs cannot even be
+    listed counts: its build states why)."""
+    try:
+        return bool(sc.jobs(quick)) or sc.search is not None or sc.tables is not None
+    except Exception:
+        return True
+
+
+def _plan(ahead: list[scenes.Scene], quick: bool) -> tuple[dict[Job, set[str]], list[Job]]:
+    """What :func:`prefetch` computes for the scenes ``ahead``: each distinct run with the checks of
+    every scene that reads it, and the tables of the scenes without a search (those need nothing of
+    the runs). Listed here, in the caller's thread: listing reads the generated functions. A scene
+    whose jobs cannot be listed is left to its build, which states why."""
+    plan: dict[Job, set[str]] = {}
+    tables: list[Job] = []
+    for sc in ahead:
+        try:
+            for job in sc.jobs(quick):
+                plan.setdefault(job, set()).update(sc.checks)
+            if sc.tables is not None and sc.search is None:
+                tables += sc.tables(quick, None)
+        except Exception:
+            continue
+    return plan, list(dict.fromkeys(tables))
+
+
+def prefetch(plan: dict[Job, set[str]], tables: list[Job], pool: Pool, progress: bool) -> None:
+    """Compute into the cache every job of ``plan`` and ``tables`` on ``pool`` (one sweep, so that
+    the pool is never short of work while a scene draws), then each run's checks at its measured
+    speed (a second sweep). Nothing is returned and nothing fails here: each scene's build reads
+    its results from the cache, and a job that failed is tried again there and stated."""
+    runs, _ = sweep([*plan, *tables], pool, "every scene: runs and tables", progress)
+    checks = [Job(name, job.cfg, speed=r["speed"]) for job, r in zip(plan, runs)
+              if job.task == "measure" and not failed(r) for name in sorted(plan[job])]
+    sweep(checks, pool, "every scene: checks at the measured speeds", progress)
 
 
 def _build(name: str, quick: bool, pool: Pool, progress: bool) -> scenes.SceneRun | SceneFailure:

@@ -1,5 +1,12 @@
 """Sweeps: many simulations of a scene, run in parallel through a ``concurrent.futures`` executor.
 
+A :class:`Job` is one computation on the pool: a run (``measure``, ``timeseries``), a check of a
+measured run at its measured speed (the nanopteron solver's tail, the exact-core predictions:
+``reports.adapter.CHECKS``), a table of a wave (its core's structure, late-order terms, turning
+points) or a zero search near a measured zero (``reports.zeros``); each kind cached apart on its own
+code. :func:`measure` runs a scene's runs, then their checks as a second wave at the speeds they
+measured, and joins each run with them (``Chain.join``), as the scene reads it.
+
 The executor is a local process pool (all cores) by default, or an existing Dask cluster
 (``dask.distributed``, the optional extra ``cluster``) given its scheduler address, so a sweep that
 outgrows one machine runs on a cluster unchanged. Every result goes through the on-disk cache
@@ -32,7 +39,8 @@ from tqdm import tqdm
 
 from nanoptera.numerics.simulate import SimulationConfig
 
-from . import cache, registry
+from . import cache, registry, zeros
+from .adapter import CHECK_KEYS, CHECKS, check_key, wave_key
 
 
 class MissingExtra(RuntimeError):
@@ -60,42 +68,90 @@ def error_line(exc: BaseException, limit: int = 300) -> str:
 
 @dataclass(frozen=True)
 class Job:
-    """One simulation a scene needs: ``task`` is ``"measure"`` (simulate until steady, measure pulse
-    and tail, compare with the prediction) or ``"timeseries"`` (record the tail signal of the cell
-    ``probe`` cells ahead of the initial pulse, f:numerics)."""
+    """One computation a scene needs, on the pool and through the cache: ``task`` is ``"measure"``
+    (simulate until steady, measure pulse and tail), ``"timeseries"`` (record the tail signal of the
+    cell ``probe`` cells ahead of the initial pulse, f:numerics), a check of a measured run at its
+    measured ``speed`` (``"solver"``, ``"exact"``: ``reports.adapter.CHECKS``), a table of the wave
+    at ``cfg`` (``"structure"``, ``"late-order"``, ``"turning-points"``), or a zero search near the
+    measured zero ``cfg.eta`` (``"exact-zero"``, ``"solver-zero"``: ``reports.zeros``)."""
 
     task: str
     cfg: SimulationConfig
     probe: int = 0
+    speed: float | None = None
 
     @property
     def kind(self) -> str:
-        """Cache folder; ``measure`` shares its entries with ``nanoptera simulate``."""
+        """Cache folder; ``measure`` shares its entries with ``nanoptera simulate``, and so do the checks."""
         chain = registry.chain(self.cfg.chain)
         return chain.cache_kind if self.task == "measure" else f"{chain.name}-{self.task}"
 
     def params(self) -> dict:
-        return self.cfg.key() if self.task == "measure" else asdict(self) | {"cfg": self.cfg.key()}
+        """The cache key's parameters: what the task's result depends on besides its code."""
+        return KEYS.get(self.task, _job_key)(self)
+
+
+def _job_key(job: Job) -> dict:
+    return asdict(job) | {"cfg": job.cfg.key()}
+
+
+def _chain(job: Job):
+    return registry.chain(job.cfg.chain)
 
 
 def _measure(job: Job) -> dict:
-    return registry.chain(job.cfg.chain).measure(job.cfg, progress=False, use_cache=False)
+    return _chain(job).simulation(job.cfg)
 
 
 def _timeseries(job: Job) -> dict:
     from nanoptera.numerics.simulate import simulate
     cfg = job.cfg
-    p = registry.chain(cfg.chain).profiles(cfg)
+    p = _chain(job).profiles(cfg)
     rec = simulate(cfg, p.u0, p.du0, p.v0, p.dv0, p.c, progress=False)
     cell = cfg.sites // 4 + job.probe  # the initial pulse is at M/4 (Simulation.start)
     return {"config": cfg.key(), "probe": job.probe, "times": rec.times.tolist(),
             "signal": rec.signal[:, cell].tolist(), "wall_s": rec.wall_s}
 
 
-TIMESERIES_KEYS = frozenset({"config", "probe", "times", "signal", "wall_s"})  # what _timeseries returns
-cache.SCHEMAS["timeseries"] = lambda: TIMESERIES_KEYS  # a cached time series lacking one is recomputed
+def _check(job: Job) -> dict:
+    return _chain(job).check(job.task, job.cfg, job.speed)
 
-TASKS: dict[str, Callable[[Job], dict]] = {"measure": _measure, "timeseries": _timeseries}
+
+def _zero(search: Callable) -> Callable[[Job], dict]:
+    return lambda job: search(_chain(job), job.cfg.delta, job.cfg.eps, job.cfg.eta)
+
+
+TASKS: dict[str, Callable[[Job], dict]] = {
+    "measure": _measure, "timeseries": _timeseries, "solver": _check, "exact": _check,
+    "structure": lambda job: _chain(job).core_structure(job.cfg),
+    "late-order": lambda job: {"terms": _chain(job).late_order_terms(job.cfg)},
+    "turning-points": lambda job: {"turning_points": _chain(job).turning_points(job.cfg, check=True)},
+    "exact-zero": _zero(zeros.exact_core_zero), "solver-zero": _zero(zeros.solver_zero_near)}
+KEYS: dict[str, Callable[[Job], dict]] = {
+    "measure": lambda job: job.cfg.key(),
+    **{name: lambda job: check_key(job.task, job.cfg, job.speed) for name in CHECKS},
+    **{name: lambda job: wave_key(job.cfg) for name in ("structure", "late-order", "turning-points")},
+    **{name: lambda job: zeros.zero_key(job.cfg.delta, job.cfg.eps, job.cfg.eta)
+       for name in ("exact-zero", "solver-zero")}}
+
+# what every result of each kind holds (reports.cache.SCHEMAS; a cached one that does not is recomputed)
+_CORE = cache.record({"distance": cache.NUMBER, "power": cache.NUMBER, "band": cache.list_of(cache.NUMBER),
+                      "fit_residual": cache.optional(cache.NUMBER), "aaa_pole": cache.COMPLEX,
+                      "aaa_spread": cache.optional(cache.NONNEGATIVE), "aaa_stable": cache.FLAG})
+_TERMS = cache.record({"orders": cache.list_of(cache.COUNT), "pole": cache.COMPLEX,
+                       "kdv": cache.list_of(cache.NUMBER), "exact": cache.list_of(cache.NUMBER)})
+_TURNING = cache.record({"location": cache.COMPLEX, "chi0": cache.COMPLEX, "Lambda": cache.COMPLEX,
+                         "continuation_error": cache.optional(cache.NONNEGATIVE), "zero_spacing": cache.NUMBER,
+                         "ratio": cache.NUMBER, "universal_error": cache.NONNEGATIVE})
+_ZERO = {"eta": cache.optional(cache.NUMBER), "uncertainty": cache.optional(cache.NONNEGATIVE),
+         "error": cache.optional(cache.TEXT)}
+cache.SCHEMAS |= {
+    "timeseries": lambda: {"config": cache.CONFIG, "probe": cache.NUMBER, "times": cache.list_of(cache.NUMBER),
+                           "signal": cache.list_of(cache.NUMBER), "wall_s": cache.NONNEGATIVE},
+    "structure": lambda: {"loaded_speed": cache.NUMBER, "kdv": _CORE, "exact": _CORE},
+    "late-order": lambda: {"terms": cache.optional(_TERMS)},
+    "turning-points": lambda: {"turning_points": cache.optional(_TURNING)},
+    "exact-zero": lambda: _ZERO, "solver-zero": lambda: _ZERO}
 
 
 @dataclass(frozen=True)
@@ -271,6 +327,40 @@ def sweep(jobs: list[Job], pool: Pool, desc: str = "sweep", progress: bool = Tru
     return results, stats
 
 
+def combined(desc: str, rounds: list[SweepStats], start: float) -> SweepStats:
+    """The stats of several sweeps as one (``start``: when the first began)."""
+    total = lambda field: sum(getattr(r, field) for r in rounds)
+    return SweepStats(desc, total("total"), total("cached"), total("computed"), time.perf_counter() - start,
+                      total("run_s"), total("failed"), tuple(f for r in rounds for f in r.failures))
+
+
+# what a join adds to a measured run (the formula's keys, every check's): never asked of its entry
+JOINED = frozenset().union(*CHECK_KEYS.values(), *(c.compare_keys for c in registry.CHAINS.values()))
+
+
+def measure(jobs: list[Job], pool: Pool, desc: str = "sweep", progress: bool = True, needs: tuple[str, ...] = (),
+            checks: tuple[str, ...] = ()) -> tuple[list[dict | Failure], SweepStats]:
+    """Results of ``jobs`` as a scene reads them (:func:`sweep`), each measured run joined
+    (``Chain.join``) with the formula at its speed and with each check of ``checks``
+    (``reports.adapter.CHECKS``) at its measured speed: the checks are a second wave of jobs on
+    ``pool``, after the runs they depend on, each cached apart. A run whose check failed is that
+    check's :class:`Failure`; other tasks' results are as computed. ``needs``: what the caller reads
+    of the joined result (the part the run's entry holds is asked of it)."""
+    start = time.perf_counter()
+    runs, first = sweep(jobs, pool, desc, progress, tuple(set(needs) - JOINED))
+    measured = [i for i, (job, r) in enumerate(zip(jobs, runs)) if job.task == "measure" and not failed(r)]
+    wanted = [(i, Job(name, jobs[i].cfg, speed=runs[i]["speed"])) for i in measured for name in checks]
+    found, second = sweep([job for _, job in wanted], pool, f"{desc}: checks", progress)
+    results = list(runs)
+    by_run: dict[int, dict] = {i: {} for i in measured}
+    for (i, job), result in zip(wanted, found):
+        by_run[i][job.task] = result
+    for i, got in by_run.items():
+        bad = next((r for r in got.values() if failed(r)), None)
+        results[i] = bad or registry.chain(jobs[i].cfg.chain).join(jobs[i].cfg, runs[i], got)
+    return results, combined(desc, [first, second], start)
+
+
 T = TypeVar("T")
 Request = list[SimulationConfig]  # the runs a search needs next
 # yields what it needs, is sent their results (a failed run's: its Failure), returns T
@@ -317,17 +407,20 @@ def run_once(cfg: SimulationConfig) -> Search[dict]:
     return result
 
 
+SEARCH_CHECKS = ("solver",)  # what a search is sent with each run: the solver's tail beside it (antiresonance)
+
+
 def search(run: Search[T], pool: Pool, desc: str = "search", progress: bool = True) -> tuple[T, SweepStats]:
-    """Drive ``run`` on ``pool``: each request is one sweep of ``measure`` jobs; the stats add up. A
-    failed run is sent to the search as its :class:`Failure`."""
+    """Drive ``run`` on ``pool``: each request is one sweep of ``measure`` jobs, each run joined with
+    the formula and ``SEARCH_CHECKS`` (:func:`measure`); the stats add up. A failed run is sent to
+    the search as its :class:`Failure`."""
     start, rounds = time.perf_counter(), []
 
     def answer(request: Request) -> list[dict]:
-        results, stats = sweep([Job("measure", cfg) for cfg in request], pool, f"{desc} ({len(rounds) + 1})", progress)
+        results, stats = measure([Job("measure", cfg) for cfg in request], pool, f"{desc} ({len(rounds) + 1})",
+                                 progress, checks=SEARCH_CHECKS)
         rounds.append(stats)
         return results
 
     value = drive(run, answer)
-    total = lambda field: sum(getattr(r, field) for r in rounds)
-    return value, SweepStats(desc, total("total"), total("cached"), total("computed"), time.perf_counter() - start,
-                             total("run_s"), total("failed"), tuple(f for r in rounds for f in r.failures))
+    return value, combined(desc, rounds, start)

@@ -21,6 +21,8 @@ class Woodpile(Chain):
     name = "woodpile"
     title = "The woodpile chain"
     commands = frozenset({"two-sided"})
+    compare_keys = frozenset({"wavenumber_formula", "frequency_formula", "wavenumber_optical", "predicted_nominal",
+                              "predicted_measured", "ratio_nominal", "ratio_measured"})
 
     def predict(self, cfg: SimulationConfig, c: float | None = None, two_sided: bool = False) -> dict:
         """Every predicted quantity of the woodpile asymptotics (e:woodpile_sn) at ``cfg``, at speed
@@ -57,18 +59,22 @@ class Woodpile(Chain):
         strain = lambda z, e_: f.u0(z + 0.5, a, d, e_) - f.u0(z - 0.5, a, d, e_)
         return Profiles(u0, du0, u0, du0, float(f.c_eps(a, d, e)), strain, 1 / e)
 
-    def compare(self, cfg: SimulationConfig, m: Measured, branch: TailBranch) -> dict:
-        """The tail as resolved, the formula at nominal and at the measured eps and speed."""
-        pulse, tail = m.pulse, m.tail
-        q_formula, q_optical = branch(pulse.speed)
-        nominal = self.predict(cfg)["amplitude"]
-        measured = self.predict(replace(cfg, eps=pulse.eps), c=pulse.speed)["amplitude"]
+    def reported(self, m: Measured) -> dict:
+        """The tail as resolved: of ``v`` and of the signal ``r_2``."""
+        tail = m.tail
         return {"amplitude_v": tail.amplitude_v if tail.resolved else None,
-                "amplitude_r2": tail.amplitude_signal if tail.resolved else None,
-                "wavenumber_formula": q_formula, "frequency_formula": pulse.speed * q_formula,
+                "amplitude_r2": tail.amplitude_signal if tail.resolved else None}
+
+    def compare(self, cfg: SimulationConfig, run: dict) -> dict:
+        """The formula at nominal and at the measured eps and speed, and over the resolved tail."""
+        speed, resolved, tail = run["speed"], run["resolved"], run["raw_amplitude_v"]
+        q_formula, q_optical = self.branch(cfg)(speed)
+        nominal = self.predict(cfg)["amplitude"]
+        measured = self.predict(replace(cfg, eps=run["eps_measured"]), c=speed)["amplitude"]
+        return {"wavenumber_formula": q_formula, "frequency_formula": speed * q_formula,
                 "wavenumber_optical": q_optical, "predicted_nominal": nominal, "predicted_measured": measured,
-                "ratio_nominal": nominal / tail.amplitude_v if tail.resolved else None,
-                "ratio_measured": measured / tail.amplitude_v if tail.resolved else None}
+                "ratio_nominal": nominal / tail if resolved else None,
+                "ratio_measured": measured / tail if resolved else None}
 
     def derivation(self, argv: list[str]) -> int:
         from nanoptera.derive.woodpile import main

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from nanoptera.errors import NanopteraError
 from nanoptera.numerics.simulate import SimulationConfig
 from nanoptera.reports import cache, sweep
 from nanoptera.reports.sweep import Job, Pool
@@ -53,7 +54,8 @@ def one_line(exc: BaseException) -> str:
 
 def test_schema_of_a_measured_run_is_what_the_code_writes(real):
     cfg, result, m = real
-    assert cache.required_keys(KIND) == set(m.summary()) | {"config"}  # read from Measured.summary itself
+    # read from Measured.summary itself, with what the adapter adds
+    assert cache.required_keys(KIND) == set(m.summary()) | set(cache.SIMULATION_EXTRA)
     assert cache.required_keys(KIND) <= result.keys()  # ... and every real result has it
     assert cache.required_keys("diatomic-simulation") == cache.required_keys(KIND)
     assert cache.valid(KIND, cache.store(KIND, cfg.key(), result))
@@ -176,7 +178,7 @@ def test_an_unusable_cache_folder_is_one_line_before_computing(where, tmp_path, 
         with pytest.raises(cache.CacheError) as exc:
             cache.cached("t-echo", {"eta": 2}, compute)
         assert calls == [] and "cannot be written" in one_line(exc.value) and "NANOPTERA_CACHE" in str(exc.value)
-        assert isinstance(exc.value, ValueError)  # the command line prints a ValueError as one line (exit 2)
+        assert isinstance(exc.value, NanopteraError)  # the command line prints it as one line (exit 2)
         if where == "read-only":  # what it holds is still served
             assert cache.cached("t-echo", PARAMS, compute) == {"n": 1, "cached": True} and calls == []
     finally:

@@ -9,6 +9,7 @@ import pytest
 from conftest import measured, wave
 from conftest import woodpile_controller as controller
 
+from nanoptera.errors import ParameterError
 from nanoptera.numerics.integrators import SCHEMES
 from nanoptera.numerics.measure import (SEGMENT_SITES, PulseMeasurement, SiteTailMeasurement, TailMeasurement,
                                         smallest_domain, tail_segment)
@@ -71,7 +72,7 @@ def test_planned_result_records_its_plan(planned):
 
 def test_planned_run_refuses_an_adaptive_scheme():
     cfg = SimulationConfig(A, D, E, H, K, target=1e-2, **(PLANNED | {"integrator": "dop853"}))
-    with pytest.raises(ValueError, match="fixed-step"):
+    with pytest.raises(ParameterError, match="fixed-step"):
         controller(cfg).run_to_target(cfg)
 
 
@@ -98,7 +99,7 @@ def test_longdouble_carries_extended_precision_through_the_kernel():
 
 def test_longdouble_needs_a_fixed_step_scheme():
     cfg = SimulationConfig(1.5, 5.0, 0.3, 0.2, K, sites=256, precision="longdouble", integrator="dop853")
-    with pytest.raises(ValueError, match="fixed-step"):
+    with pytest.raises(ParameterError, match="fixed-step"):
         Simulation.start(cfg, *wave(cfg))
 
 

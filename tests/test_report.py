@@ -136,6 +136,9 @@ def test_the_report_builds_with_failing_scenes_and_states_each_failure(tmp_path,
         return {"eta": job.cfg.eta}
     monkeypatch.setitem(sweep.TASKS, "echo", echo)
     monkeypatch.setitem(sweep.TASKS, "measure", echo)
+    from nanoptera.reports.adapter import Chain
+    monkeypatch.setattr(sweep, "SEARCH_CHECKS", ())  # the echo's runs have no speed to check at
+    monkeypatch.setattr(Chain, "join", lambda self, cfg, run, checks: run)  # ... nor the formula
     cfg = lambda h: SimulationConfig(1.5, 5.0, 0.3, h)
 
     def survivors():

@@ -14,11 +14,16 @@ from nanoptera.reports.sweep import Job, drive
 
 
 @lru_cache(maxsize=None)
-def short_result(job: Job) -> dict:
+def short_result(job: Job, checks: tuple[str, ...] = ()) -> dict:
     """What ``job``'s task returns, on a short run of its configuration (the keys do not depend on
-    the length: 200 time units, not extended, on the smallest domain the measurements take)."""
+    the length: 200 time units, not extended, on the smallest domain the measurements take), a
+    measured run joined as a scene reads it: with the formula and each of ``checks`` at its speed."""
     short = replace(job.cfg, t_final=200.0, t_max=200.0, target=None, sites=512, integrator="verlet")
-    return sweep.compute(replace(job, cfg=short))
+    result = sweep.compute(replace(job, cfg=short))
+    if job.task != "measure":
+        return result
+    c = chain(short.chain)
+    return c.join(short, result, {name: c.check(name, short, result["speed"]) for name in checks})
 
 
 def first_job(sc: scenes.Scene) -> Job:
@@ -30,12 +35,12 @@ RUN_SCENES = [sc for sc in scenes.SCENES.values() if sc.jobs(True)]
 
 @pytest.mark.parametrize("sc", [sc for sc in RUN_SCENES if sc.search is None], ids=lambda sc: sc.name)
 def test_a_scene_reads_only_keys_its_runs_return(sc):
-    assert set(sc.measures) <= set(short_result(first_job(sc)))
+    assert set(sc.measures) <= set(short_result(first_job(sc), sc.checks))
 
 
 @pytest.mark.parametrize("sc", [sc for sc in RUN_SCENES if sc.search is not None], ids=lambda sc: sc.name)
 def test_a_search_scene_reads_only_keys_its_search_returns(sc):
-    result = short_result(first_job(sc))  # every request answered with one real run of the scene's chain
+    result = short_result(first_job(sc), sweep.SEARCH_CHECKS)  # every request answered with one real run of its chain
     found = drive(sc.search(True), lambda cfgs: [result | {"config": cfg.key()} for cfg in cfgs])
     assert found and all(set(sc.measures) <= set(f) for f in found)
 

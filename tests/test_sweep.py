@@ -112,7 +112,7 @@ def test_a_failing_job_does_not_stop_the_sweep(echo):
     bad = results[2]
     assert sweep.failed(bad) and stats.failures == (bad,)
     assert bad.kind == "woodpile-simulation" and bad.params == BAD.key()
-    assert bad.error.startswith("ValueError: dt = 0.5 is unstable") and "\n" not in bad.line()
+    assert bad.error.startswith("ParameterError: dt = 0.5 is unstable") and "\n" not in bad.line()
     assert [r["eta"] for r in results if not sweep.failed(r)] == [j.cfg.eta for j in runs if j.task == "echo"]
     assert all(cache.lookup(j.kind, j.params()) is not None for j in runs if j.task == "echo")
     assert cache.lookup(bad.kind, bad.params) is None  # nothing stored for it
@@ -127,6 +127,9 @@ def test_a_failing_job_does_not_stop_the_sweep(echo):
 def test_a_search_is_sent_a_failed_run(echo, monkeypatch):
     monkeypatch.setitem(sweep.TASKS, "measure", lambda job: sweep.TASKS["echo"](job) if job.cfg.dt is None
                         else 1 / 0)
+    from nanoptera.reports.adapter import Chain
+    monkeypatch.setattr(sweep, "SEARCH_CHECKS", ())  # the echo's runs have no speed to check at
+    monkeypatch.setattr(Chain, "join", lambda self, cfg, run, checks: run)  # ... nor the formula
     good = SimulationConfig(1.5, 5.0, 0.3, 0.2)
 
     def both():

@@ -33,7 +33,8 @@ import sympy as sp  # noqa: E402
 
 from .. import latex, layout  # noqa: E402
 from ... import paper  # noqa: E402
-from ..sweep import Failure, Job, Pool, Search, SweepStats, search, sweep  # noqa: E402
+from ..adapter import CHECK_KEYS, EXACT_VARIANTS  # noqa: E402
+from ..sweep import Failure, Job, Pool, Search, SweepStats, combined, measure, search, sweep  # noqa: E402
 
 BUILD = Path(os.environ.get("NANOPTERA_BUILD", "reports/build"))  # relative to the working directory
 
@@ -51,16 +52,26 @@ class Output:
 class Scene:
     """A declaration: ``label`` is the paper's label of what it re-derives, ``chain`` the part of the
     report and the only derivation it uses; ``search``, where given, chooses the scene's runs from
-    the results so far (its first request is ``jobs``) and what it returns is what ``draw`` gets."""
+    the results so far (its first request is ``jobs``) and what it returns is what ``draw`` gets.
+    ``tables(quick, found)``, where given, lists what else the scene computes (a table of the wave at
+    fixed parameters; for a search scene, predictions at what its search ``found``, which is None
+    for a scene without one): jobs on the same pool, cached, whose results ``draw`` gets, in order,
+    as a third argument, so that drawing computes nothing."""
 
     name: str
     label: str
     chain: str
     summary: str
-    draw: Callable[[bool, list[dict]], Output]
+    draw: Callable[..., Output]
     jobs: Callable[[bool], list[Job]] = lambda quick: []
     measures: tuple[str, ...] = ()
     search: Callable[[bool], Search] | None = None
+    tables: Callable[[bool, list | None], list[Job]] | None = None
+
+    @property
+    def checks(self) -> tuple[str, ...]:
+        """The checks its runs are joined with (``reports.adapter.CHECKS``): those it reads a key of."""
+        return tuple(name for name, keys in CHECK_KEYS.items() if keys & set(self.measures))
 
     def line(self) -> str:
         runs = f"{len(self.jobs(True))}/{len(self.jobs(False))} runs" if self.measures else "no runs"
@@ -71,10 +82,11 @@ SCENES: dict[str, Scene] = {}
 
 
 def scene(name: str, label: str, chain: str, summary: str, jobs: Callable[[bool], list[Job]] | None = None,
-          measures: tuple[str, ...] = (), search: Callable[[bool], Search] | None = None):
+          measures: tuple[str, ...] = (), search: Callable[[bool], Search] | None = None,
+          tables: Callable[[bool, list | None], list[Job]] | None = None):
     """Register ``draw`` as the scene ``name``."""
     def deco(draw):
-        SCENES[name] = Scene(name, label, chain, summary, draw, jobs or (lambda quick: []), measures, search)
+        SCENES[name] = Scene(name, label, chain, summary, draw, jobs or (lambda quick: []), measures, search, tables)
         return draw
     return deco
 
@@ -123,23 +135,28 @@ class SceneFailed(RuntimeError):
 
 
 def build(name: str, quick: bool, pool: Pool, progress: bool = True) -> SceneRun:
-    """Run a scene's simulations (cached ones are read back) and draw it; writes
-    ``reports/build/scenes/NAME.tex`` with its fragment. Raises :class:`SceneFailed` when runs of a
-    sweep scene failed (every other run is cached)."""
+    """Run a scene's simulations (cached ones are read back), the checks they are joined with and
+    its tables, then draw it; writes ``reports/build/scenes/NAME.tex`` with its fragment. Raises
+    :class:`SceneFailed` when runs of a sweep scene, or its tables, failed (every other job is
+    cached)."""
     if name not in SCENES:
         raise KeyError(name)
     sc = SCENES[name]
     start = time.perf_counter()
     if sc.search is None:
-        results, stats = sweep(sc.jobs(quick), pool, desc=name, progress=progress, needs=sc.measures)
-        if stats.failed:
-            first = stats.failures[0]
-            raise SceneFailed(SceneFailure(
-                sc, quick, f"{stats.failed} of {stats.total} runs failed (the others are cached); the first: "
-                f"{first.error}", stats.failures, stats, time.perf_counter() - start))
+        results, stats = measure(sc.jobs(quick), pool, desc=name, progress=progress, needs=sc.measures,
+                                 checks=sc.checks)
+        _raise_failed(sc, quick, stats, start, "runs")
     else:
         results, stats = search(sc.search(quick), pool, desc=name, progress=progress)
-    out = sc.draw(quick, results)
+    if sc.tables is None:
+        out = sc.draw(quick, results)
+    else:
+        tables, more = sweep(sc.tables(quick, results if sc.search else None), pool, desc=f"{name}: tables",
+                             progress=progress)
+        _raise_failed(sc, quick, more, start, "table jobs")
+        stats = combined(name, [stats, more], start)
+        out = sc.draw(quick, results, tables)
     if stats.failed:  # a search that went on without them
         note = f"{stats.failed} of the {stats.total} runs of this scene failed; its search went on without them:"
         out = Output(out.latex + latex.failed_runs(note, _run_items(stats.failures)), out.files, out.facts)
@@ -147,6 +164,15 @@ def build(name: str, quick: bool, pool: Pool, progress: bool = True) -> SceneRun
     frag.parent.mkdir(parents=True, exist_ok=True)
     frag.write_text(out.latex)
     return SceneRun(sc, Output(out.latex, out.files + [frag], out.facts), stats, time.perf_counter() - start)
+
+
+def _raise_failed(sc: Scene, quick: bool, stats: SweepStats, start: float, what: str) -> None:
+    """:class:`SceneFailed` where jobs of ``stats`` failed: the scene is not drawn without them."""
+    if stats.failed:
+        first = stats.failures[0]
+        raise SceneFailed(SceneFailure(
+            sc, quick, f"{stats.failed} of {stats.total} {what} failed (the others are cached); the first: "
+            f"{first.error}", stats.failures, stats, time.perf_counter() - start))
 
 
 def save(fig, stem: str) -> Path:
@@ -325,16 +351,9 @@ def validation_figure(groups: list[tuple[str, list[dict]]], formula: Callable[[d
 
 PREDICTION_TARGET = 0.10  # the exact-core prediction's target against the solver's tail (10%)
 EXACT_ETA_MAX = 0.25  # the target holds for eta up to 0.25 (the asymptotics' small parameter)
-# the predictions set beside the solver's tail: label -> the run's key (every run carries them,
-# reports.adapter.EXACT_VARIANTS), the published formula at the measured speed first
-EXACT_COLUMNS = {"exact $\\eta = 0$ core at the wave's speed": "exact_eta0_core",
-                 "+ mass-loaded speed": "exact_loaded_speed",
-                 "+ matched wavenumber": "exact_matched_wavenumber",
-                 "+ outer expansion": "exact_outer",
-                 "+ recoil": "exact_recoil",
-                 "+ exact light solutions": "exact_solutions",
-                 "+ recoil in the amplitude": "exact_recoil_amplitude",
-                 "+ light residual as the forcing (every correction)": "exact_amplitude_v"}
+# the predictions set beside the solver's tail, as the runs are joined with them (reports.adapter.EXACT_VARIANTS):
+# label -> the run's key, the published formula at the measured speed first
+EXACT_COLUMNS = {v.label: v.key for v in EXACT_VARIANTS}
 EXACT_MEASURES = ("solver_raw_amplitude_v", "solver_resolved", "exact_errors", *EXACT_COLUMNS.values())
 
 
@@ -440,20 +459,24 @@ STRUCTURE_CAPTION = (
     "plateau.")
 
 
-def structure_table(chain, configs: list, caption: str) -> str:
-    """The analytic structure of the eta = 0 core (``Chain.core_structure``) at each configuration:
-    the KdV and the exact core's nearest AAA pole (and its spread under resampling), and the
-    distance and power of their spectra's decay."""
+def structure_jobs(configs: list) -> list[Job]:
+    """The analytic structure of the eta = 0 core (``Chain.core_structure``) at each configuration: a job each."""
+    return [Job("structure", cfg) for cfg in configs]
+
+
+def structure_table(chain, configs: list, structures: list[dict], caption: str) -> str:
+    """The analytic structure of the eta = 0 core at each configuration (``structures``: the results of
+    :func:`structure_jobs`): the KdV and the exact core's nearest AAA pole (and its spread under
+    resampling), and the distance and power of their spectra's decay."""
     rows, found = [], {"kdv": [], "exact": []}
-    for cfg in configs:
-        s = chain.core_structure(cfg)
+    for cfg, s in zip(configs, structures):
         for name in found:
             found[name].append(s[name])
         where = (f"$\\alpha = {cfg.alpha:g}$, $\\delta = {cfg.delta:g}$, $\\epsilon = {cfg.eps:g}$, "
                  f"$\\eta = {cfg.eta:g}$" + (f", $k = {cfg.k:g}$" if chain.alpha is None else ""))
         for name in ("kdv", "exact"):
             c = s[name]
-            pole = c["aaa_pole"]
+            pole = complex(*c["aaa_pole"])
             rows.append([where if name == "kdv" else "", "KdV" if name == "kdv" else "exact",
                          f"${pole.real:.4f} + {pole.imag:.4f}\\,i$", latex.number(c["aaa_spread"], 2),
                          "yes" if c["aaa_stable"] else "no", f"{c['distance']:.4f}", f"{c['power']:.2f}",

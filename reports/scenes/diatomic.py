@@ -14,7 +14,8 @@ from ..registry import DIATOMIC, FIGURE_RUN
 from ..sweep import Job, Search, gather
 from .base import (EXACT_MEASURES, Output, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text,
                    coefficient_table, exact_core_figure, exact_core_table, figure_legend, finish_panels, misses_text,
-                   panels, plan_note, save, scene, solver_agreement, spread, structure_table, validation_figure)
+                   panels, plan_note, save, scene, solver_agreement, spread, structure_jobs, structure_table,
+                   validation_figure)
 
 
 @scene("diatomic-derivation", "s:diatomic", "diatomic", "every step of the diatomic derivation and its far field")
@@ -226,18 +227,26 @@ def _antiresonance_search(quick: bool) -> Search[list[dict]]:
                    for e in grid["eps"]])
 
 
+def _zero_jobs(quick: bool, found: list[dict]) -> list[Job]:
+    """Near every measured zero (eps by eps, root by root): the exact-core prediction's zero, then the
+    solver's (``reports.zeros``)."""
+    return [Job(task, DIATOMIC.config(ANTI_DELTA, e, r["eta"]))
+            for e, roots in zip(_diatomic_params(quick)[0]["eps"], found) for r in roots["roots"]
+            for task in ("exact-zero", "solver-zero")]
+
+
 @scene("diatomic-antiresonances", "e:ortho", "diatomic",
        "predicted (derived and paper's phase) vs measured anti-resonant eta at delta=5",
-       lambda quick: diatomic_jobs(quick, (ANTI_DELTA,)), ANTI_MEASURES, _antiresonance_search)
-def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
+       lambda quick: diatomic_jobs(quick, (ANTI_DELTA,)), ANTI_MEASURES, _antiresonance_search, _zero_jobs)
+def diatomic_antiresonances(quick: bool, results: list[dict], zeros: list[dict]) -> Output:
     grid = _diatomic_params(quick)[0]
     lo, hi, _ = grid["eta"]
     rows, found_by_eps, exact_offsets, beyond = [], {}, [], 0
+    pairs = iter(zip(zeros[0::2], zeros[1::2]))  # in the order of _zero_jobs
     for e, found in zip(grid["eps"], results):
         pred = DIATOMIC.predicted_antiresonances(ANTI_DELTA, e, lo, hi)
         found_by_eps[e] = [r["eta"] for r in found["roots"]]
-        exact = [(antiresonance.exact_core_zero(DIATOMIC, ANTI_DELTA, e, r["eta"]),
-                  antiresonance.solver_zero_near(DIATOMIC, ANTI_DELTA, e, r["eta"])) for r in found["roots"]]
+        exact = [next(pairs) for _ in found["roots"]]
         both = [(z, sol) for z, sol in exact if z["eta"] is not None and sol["eta"] is not None]
         exact_offsets += [abs(z["eta"] - sol["eta"]) for z, sol in both]
         beyond += sum(abs(z["eta"] - sol["eta"]) > z["uncertainty"] + sol["uncertainty"] for z, sol in both)
@@ -280,8 +289,8 @@ def diatomic_antiresonances(quick: bool, results: list[dict]) -> Output:
 
 
 def _exact_root(zero: dict, solver: dict) -> str:
-    """The exact-core prediction's zero (``antiresonance.exact_core_zero``) or why there is none, and
-    the solver's found the same way (``antiresonance.solver_zero_near``)."""
+    """The exact-core prediction's zero (``zeros.exact_core_zero``) or why there is none, and the
+    solver's found the same way (``zeros.solver_zero_near``)."""
     mine = zero["error"] if zero["eta"] is None else f"${zero['eta']:.4f} \\pm {zero['uncertainty']:.4f}$"
     return mine + (f" ({solver['eta']:.4f})" if solver["eta"] is not None else f" (solver: {solver['error']})")
 
@@ -388,10 +397,21 @@ def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
                   [path], {"validation_points": a["points"], "validation_within": a["within"]})
 
 
+def _core_configs(quick: bool) -> list:
+    """The waves whose core the exact-core scene tabulates (structure, turning point): one per eps."""
+    return [DIATOMIC.config(5.0, e, 0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))]
+
+
+def _exact_core_tables(quick: bool, found: None) -> list[Job]:
+    """The core's structure at each of :func:`_core_configs`, then its turning points at each."""
+    configs = _core_configs(quick)
+    return structure_jobs(configs) + [Job("turning-points", cfg) for cfg in configs]
+
+
 @scene("diatomic-exact-core", "F:Diatomic", "diatomic",
        "the exact-core prediction vs the solver on the F:Diatomic grid: the light particles' response",
-       diatomic_jobs, DIATOMIC_MEASURES + EXACT_MEASURES)
-def diatomic_exact_core(quick: bool, results: list[dict]) -> Output:
+       diatomic_jobs, DIATOMIC_MEASURES + EXACT_MEASURES, tables=_exact_core_tables)
+def diatomic_exact_core(quick: bool, results: list[dict], tables: list[dict]) -> Output:
     grid = _diatomic_params(quick)[0]
     groups = [(f"$\\delta = {d:g}$", [r for r in results if r["config"]["delta"] == d]) for d in grid["delta"]]
     path = exact_core_figure(groups, "diatomic_exact_core")
@@ -407,9 +427,9 @@ def diatomic_exact_core(quick: bool, results: list[dict]) -> Output:
              "state on the $\\eta = 0$ core, which holds none of the compression-dependent frequency.")
     cap = ("(F:Diatomic) The exact-core prediction over the solver's tail at every point the solver resolves "
            "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with every correction and with the corrections taken off one by one.")
-    structure = structure_table(DIATOMIC, [DIATOMIC.config(5.0, e, 0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))],
-                                STRUCTURE_CAPTION)
-    turning = turning_point_table([DIATOMIC.config(5.0, e, 0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))])
+    configs = _core_configs(quick)
+    structure = structure_table(DIATOMIC, configs, tables[:len(configs)], STRUCTURE_CAPTION)
+    turning = turning_point_table(configs, [t["turning_points"] for t in tables[len(configs):]])
     body = ("\\section{The exact core and the diatomic tail}\n" + intro + "\n\n"
             + exact_core_table(groups, lambda r: abs(r["predicted_amplitude"]), "$|$formula$|$ (e:diatomicamp)", None)
             + "\n\n" + misses_text(groups, None) + "\n\n" + latex.figure(path, cap) + "\n\n" + structure
@@ -434,15 +454,15 @@ TURNING_CAPTION = (
     "its distance from 1 is of that size (the next order is not computed).")
 
 
-def turning_point_table(configs: list) -> str:
-    """The turning point of the light response on each configuration's exact core (``Chain.turning_points``)."""
+def turning_point_table(configs: list, found: list[dict | None]) -> str:
+    """The turning point of the light response on each configuration's exact core (``found``: each
+    one's ``Chain.turning_points``, None where there is none)."""
     rows = []
-    for cfg in configs:
-        t = DIATOMIC.turning_points(cfg, check=True)
+    for cfg, t in zip(configs, found):
         if t is None:
             rows.append([f"$\\epsilon = {cfg.eps:g}$"] + ["--"] * 7)
             continue
-        z, chi, lam = t["location"], t["chi0"], t["Lambda"]
+        z, chi, lam = (complex(*t[key]) for key in ("location", "chi0", "Lambda"))
         rows.append([f"$\\epsilon = {cfg.eps:g}$, $\\eta = {cfg.eta:g}$", f"${z.real:.4f} + {z.imag:.4f}\\,i$",
                      latex.number(t["continuation_error"], 2), f"${chi.real:.4f} {chi.imag:+.4f}\\,i$",
                      f"{t['zero_spacing']:.4f}", f"{abs(lam):.4f}", f"{t['ratio']:.3f}",

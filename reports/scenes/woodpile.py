@@ -11,7 +11,8 @@ from ..registry import FIGURE_RUN, WOODPILE
 from ..sweep import Job
 from .base import (EXACT_MEASURES, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text, coefficient_table,
                    exact_core_figure, exact_core_table, finish_panels, late_order_figure, misses_text, Output,
-                   panels, plan_note, save, scene, solver_agreement, spread, structure_table, validation_figure)
+                   panels, plan_note, save, scene, solver_agreement, spread, structure_jobs, structure_table,
+                   validation_figure)
 
 
 @scene("woodpile-derivation", "s:woodpile", "woodpile", "every step of the woodpile derivation, printed by SymPy")
@@ -274,10 +275,24 @@ def woodpile_nanopteron(quick: bool, results: list[dict]) -> Output:
     return Output(body, [path], facts)
 
 
+def _structure_configs(quick: bool) -> list:
+    """The waves whose core's analytic structure the exact-core scene tabulates: one per alpha."""
+    return [WOODPILE.config(10.0, 0.3, 0.15, a, 1.0) for a in ((1.5,) if quick else WOODPILE_FULL["alpha"])]
+
+
+LATE_ORDER_WAVE = (10.0, 0.3, 0.15, 1.5, 1.0)  # delta, eps, eta, alpha, k of the late-order figure
+
+
+def _exact_core_tables(quick: bool, found: None) -> list[Job]:
+    """The core's structure at each of :func:`_structure_configs`, then the late-order terms."""
+    return structure_jobs(_structure_configs(quick)) + [Job("late-order", WOODPILE.config(*LATE_ORDER_WAVE))]
+
+
 @scene("woodpile-exact-core", "F:Woodpile", "woodpile",
        "exponential asymptotics on the exact core vs the solver, and what each finite-eta correction buys",
-       lambda quick: [j for g in WOODPILE_GRIDS for j in woodpile_jobs(g, quick)], WOODPILE_MEASURES + EXACT_MEASURES)
-def woodpile_exact_core(quick: bool, results: list[dict]) -> Output:
+       lambda quick: [j for g in WOODPILE_GRIDS for j in woodpile_jobs(g, quick)], WOODPILE_MEASURES + EXACT_MEASURES,
+       tables=_exact_core_tables)
+def woodpile_exact_core(quick: bool, results: list[dict], tables: list[dict]) -> Output:
     sizes = [len(woodpile_jobs(g, quick)) for g in WOODPILE_GRIDS]
     parts = np.split(np.arange(len(results)), np.cumsum(sizes)[:-1])
     groups = [(f"$k = {g.k:g}$", [results[i] for i in idx]) for g, idx in zip(WOODPILE_GRIDS, parts)]
@@ -287,11 +302,11 @@ def woodpile_exact_core(quick: bool, results: list[dict]) -> Output:
              "it is e:woodpile\\_sn; here it is built on the exact $\\eta = 0$ solitary wave, at every run's measured speed.")
     cap = ("(F:Woodpile) The exact-core prediction over the solver's tail at every point the solver resolves "
            "(shaded: $\\pm 10\\%$; dotted: $\\eta = 0.25$), with every correction and with the corrections taken off one by one.")
-    alphas = (1.5,) if quick else WOODPILE_FULL["alpha"]
-    structure = structure_table(WOODPILE, [WOODPILE.config(10.0, 0.3, 0.15, a, 1.0) for a in alphas], STRUCTURE_CAPTION)
-    terms = WOODPILE.late_order_terms(WOODPILE.config(10.0, 0.3, 0.15, 1.5, 1.0))
+    *structures, late_order = tables
+    structure = structure_table(WOODPILE, _structure_configs(quick), structures, STRUCTURE_CAPTION)
+    terms = late_order["terms"]
     late = late_order_figure(terms, "woodpile_late_order")
-    pole, kdv = terms["pole"], terms["kdv"]
+    pole, kdv = complex(*terms["pole"]), terms["kdv"]
     cut = next((j for j, v in zip(terms["orders"], kdv) if j > 4 and abs(v / kdv[3] - 1) > 0.01), terms["orders"][-1])
     late_cap = ("The late-order terms of the outer expansion (2:govser2: the light strain's $j$-th term at the core's "
                 "centre, from the core's spectrum in long double) over the factorial-over-power form of 2:ansatz with "
