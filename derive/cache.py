@@ -2,7 +2,7 @@
 
 An entry is one JSON file, ``cache_dir() / code_version() / (name + ".json")``:
 ``{"key": {"name", "version"}, "digest": ..., "value": ...}``. :func:`code_version` hashes the bytes of
-every ``derive/*.py`` source and the SymPy version, so a change to either leaves every old entry unused.
+every ``derive/**/*.py`` source and the SymPy version, so a change to either leaves every old entry unused.
 A generated function is stored as data, the tree of :mod:`.exprdata` (the expression lambdify printed,
 as nodes of a fixed set of operations), and rebuilt by that module's interpreter: no stored text is
 ever executed, and no SymPy is imported, yet the rebuilt function computes what the lambdified one does,
@@ -59,9 +59,9 @@ def sympy_version() -> str:
 
 
 def code_version() -> str:
-    """Hash of the name and bytes of every ``derive/*.py`` and of the SymPy version."""
+    """Hash of the name and bytes of every ``derive/**/*.py`` and of the SymPy version."""
     h = hashlib.sha256(sympy_version().encode())
-    for path in sorted(SOURCE_DIR.glob("*.py")):
+    for path in sorted(SOURCE_DIR.glob("**/*.py")):
         h.update(b"\0" + path.name.encode() + b"\0")
         h.update(path.read_bytes())
     return h.hexdigest()[:16]

@@ -84,7 +84,9 @@ def test_residual_is_mirror_symmetric():
     assert np.max(np.abs(col.unfold(col.fold(r)) - r)) < 1e-13 * np.max(np.abs(r))
 
 
-@pytest.mark.parametrize("name,alpha", [("woodpile", 2.5), ("diatomic", None)])
+@pytest.mark.parametrize("name,alpha", [
+    ("woodpile", 2.5),  # ~4 s, the same checks
+    pytest.param("diatomic", None, marks=pytest.mark.slow)])  # ~23 s: three diatomic cores on long grids
 def test_eta0_core_converges_to_kdv_at_second_order(name, alpha):
     """The exact eta = 0 solitary wave at c_eps(eps) against the KdV strain (1:u0, e:leading): their
     relative difference falls as eps^2 (the long-wave expansion's first correction is O(eps^2));
@@ -118,7 +120,9 @@ def test_tail_wavenumber_is_the_optical_crossing():
         assert q[0] == pytest.approx(ad.branch(cfg).crossing(speed), rel=1e-8)
 
 
-@pytest.mark.parametrize("precision", ["double", "long"])
+@pytest.mark.parametrize("precision", [
+    "double",  # ~4 s, the same checks
+    pytest.param("long", marks=pytest.mark.slow)])  # ~6 s: two long-double solves
 def test_grid_and_domain_convergence(precision, monkeypatch):
     """The tail does not change when the grid step is halved and the far field doubled (relative
     change within 1e-6: far below the 2% the validation asks, above the floor's ~1e-9 of this tail)."""
@@ -155,8 +159,8 @@ def test_sign_changes_through_a_zero():
 @pytest.mark.parametrize("name,args", [
     ("woodpile", (10.0, 0.25, 0.06, 2.5, 1.0)),  # resonance inside the acoustic band
     ("woodpile", (10.0, 0.3, 0.0775, 2.5, 4.0)),  # above it
-    ("diatomic", (5.0, 0.5, 0.3, None, 1.0)),
-    ("diatomic", (5.0, 0.5, 0.35, None, 1.0)),
+    pytest.param("diatomic", (5.0, 0.5, 0.3, None, 1.0), marks=pytest.mark.slow),  # ~30 s: a planned diatomic run
+    pytest.param("diatomic", (5.0, 0.5, 0.35, None, 1.0), marks=pytest.mark.slow),  # ~35 s: a planned diatomic run
 ])
 def test_solver_gives_the_tail_a_simulation_leaves_behind(name, args, tmp_path, monkeypatch):
     """The one-sided tail (twice the smallest symmetric member's, numerics.nanopteron) against a run

@@ -1,0 +1,195 @@
+"""Fourier collocation of an advance-delay system on a periodic grid and the bordered Newton method
+that solves it on the mirror-symmetric waves.
+
+On a periodic domain ``x_l = l h``, ``l < N``, the system's shifts are exact phase factors, so its
+residual is evaluated through FFTs, in the working precision (``float64`` or numpy's
+``longdouble``). The unknowns are the mirror-symmetric strains (``r_j(x) = r_mirror[j](-x)``: this
+fixes the translation), one per orbit of the reflection. The rest state's equations at
+``kappa = 0`` are dependent (the background strain is free); one of them is replaced by the
+condition that the strain averages to zero far from the core, which borders the Newton matrix. That
+matrix is always double, so a long-double solve is iterative refinement.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.linalg import lu_factor, lu_solve
+
+from nanoptera.errors import SolverError
+
+from .advance_delay import AdvanceDelay
+from .spectral import Grid
+
+MAX_NEWTON = 60
+LINE_SEARCH = (1.0, 0.5, 0.25, 0.125, 0.0625)  # step fractions tried until the residual falls
+ACCEPT = 1e-9  # a residual that stops falling above this is no solution
+
+
+def grid_for(h: float, length: float, dtype) -> Grid:
+    """The grid of an even number of points, of step at most ``h``, on a domain of ``length``."""
+    N = int(math.ceil(length / h / 2)) * 2
+    return Grid(N, length / N, dtype)
+
+
+def centred(grid: Grid) -> np.ndarray:
+    """The grid's points at their image nearest the origin, in ``(-L/2, L/2]``."""
+    x = grid.x.astype(float)
+    return np.where(x > grid.L / 2, x - grid.L, x)
+
+
+class Collocation:
+    """Residual and Newton matrix of a system on a grid, on the mirror-symmetric strains."""
+
+    def __init__(self, system: AdvanceDelay, grid: Grid):
+        self.system, self.grid = system, grid
+        n, N = system.size, grid.N
+        kap = grid.kappa
+        self.A = np.asarray(np.broadcast_to(system.linear(kap), (n, n, kap.size)))
+        self.B = np.asarray(np.broadcast_to(system.nonlinear(kap), (n, len(system.forces), kap.size)))
+        self.a = np.fft.irfft(self.A.astype(complex), n=N, axis=-1)  # circulant kernels, double
+        self.b = np.fft.irfft(self.B.astype(complex), n=N, axis=-1)
+        full = np.arange(n * N)
+        j, l = np.divmod(full, N)
+        mirror = np.asarray(system.mirror)[j] * N + (-l) % N
+        self.rep = np.unique(np.minimum(full, mirror))
+        self.partner = mirror[self.rep]
+        self.level = self._level_vector()
+        self.lu = None  # the last Newton matrix factorised on this grid (newton sets it)
+        self._cached_blocks: tuple[np.ndarray, list[np.ndarray]] | None = None
+
+    def _level_vector(self) -> np.ndarray:
+        """The combination of equations that vanishes identically (left null vector at kappa = 0)."""
+        M = np.concatenate([self.A[..., 0], self.B[..., 0]], axis=1).real.astype(float)
+        u, s, _ = np.linalg.svd(M)
+        if s[-1] > 1e-10 * max(s[0], 1.0):
+            raise SolverError("the system has no free background strain (no dependent equation at kappa = 0)")
+        return u[:, -1]
+
+    def fold(self, y: np.ndarray) -> np.ndarray:
+        return y.reshape(-1)[self.rep]
+
+    def unfold(self, z: np.ndarray) -> np.ndarray:
+        out = np.empty(self.system.size * self.grid.N, dtype=z.dtype)
+        out[self.rep], out[self.partner] = z, z
+        return out.reshape(self.system.size, self.grid.N)
+
+    def forces(self, y: np.ndarray) -> np.ndarray:
+        return np.stack([self.system.force(scale * y[j]) for j, scale in self.system.forces])
+
+    def residual(self, y: np.ndarray) -> np.ndarray:
+        """``c^2 r'' - rhs`` at every point (n, N), in ``y``'s precision."""
+        N = self.grid.N
+        yh, gh = np.fft.rfft(y, axis=-1), np.fft.rfft(self.forces(y), axis=-1)
+        eh = np.einsum("ijk,jk->ik", self.A, yh) + np.einsum("ifk,fk->ik", self.B, gh)
+        return np.fft.irfft(eh, n=N, axis=-1)
+
+    def _blocks(self) -> tuple[np.ndarray, list[np.ndarray]]:
+        """The Newton matrix's parts that do not change with the wave, built once per grid: the linear
+        symbol's block and, per force, its symbol's block over the columns of its strain (a column
+        sums an orbit's two points, whose strains are equal on a symmetric wave)."""
+        if self._cached_blocks is None:
+            N = self.grid.N
+            ri, rl = np.divmod(self.rep, N)
+            keep = self.partner != self.rep
+            linear = np.zeros((self.rep.size, self.rep.size))
+            forces = [np.zeros_like(linear) for _ in self.system.forces]
+            for cols, mask in ((self.rep, None), (self.partner, keep)):
+                cj, cl = np.divmod(cols, N)
+                idx = (rl[:, None] - cl[None, :]) % N
+                on = np.ones(cols.size, bool) if mask is None else mask
+                linear += self.a[ri[:, None], cj[None, :], idx] * on[None, :]
+                for f, (j, _) in enumerate(self.system.forces):
+                    sel = (cj == j) & on
+                    forces[f][:, sel] += self.b[ri[:, None], f, idx[:, sel]]
+            self._cached_blocks = (linear, forces)
+        return self._cached_blocks
+
+    def matrix(self, y: np.ndarray, weight: np.ndarray) -> np.ndarray:
+        """The bordered Newton matrix on the symmetric strains: the rows and columns of the orbit
+        representatives, the identically vanishing combination of equations as an extra column, the
+        far-field level ``weight`` as an extra row."""
+        linear, forces = self._blocks()
+        m = self.rep.size
+        z = self.fold(y).astype(float)
+        J = np.empty((m + 1, m + 1))
+        J[:m, :m] = linear
+        for block, (_, scale) in zip(forces, self.system.forces):
+            J[:m, :m] += block * (scale * np.asarray(self.system.dforce(scale * z), dtype=float))[None, :]
+        distinct = self.partner != self.rep
+        J[:m, m] = self.level[self.rep // self.grid.N] * np.where(distinct, 2.0, 1.0)
+        wfull = np.tile(weight, self.system.size)
+        J[m, :m] = wfull[self.rep] + np.where(distinct, wfull[self.partner], 0.0)
+        J[m, m] = 0.0
+        return J
+
+    def opened(self, y: np.ndarray) -> bool:
+        """Whether any bond's strain reached the contact limit (the force law's bracket opens)."""
+        return any(float(np.max(scale * y[j])) >= self.system.contact for j, scale in self.system.forces)
+
+
+def far_window(grid: Grid, start: float) -> np.ndarray:
+    """Blackman-Harris weight over the far field ``[start, L - start]`` (zero elsewhere)."""
+    x = grid.x.astype(float)
+    u = (x - start) / (grid.L - 2 * start)
+    a0, a1, a2, a3 = (0.35875, 0.48829, 0.14128, 0.01168)
+    w = a0 - a1 * np.cos(2 * np.pi * u) + a2 * np.cos(4 * np.pi * u) - a3 * np.cos(6 * np.pi * u)
+    return np.where((u >= 0) & (u <= 1), w, 0.0)
+
+
+def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float,
+           lu: tuple | None = None) -> tuple[np.ndarray, int, float]:
+    """Newton's method from ``y0`` (made exactly symmetric), bordered, with a backtracking line search
+    on the residual's max norm. The matrix is reused while a step still divides the residual by 4
+    (chord steps) and refreshed when not. It stops at a relative residual below ``tol``, or where a
+    fresh step no longer divides it by 4 below ``ACCEPT`` (the round-off floor). Returns the strains,
+    the steps taken and the relative residual (max norm over the largest force). ``lu``: a
+    factorised matrix of a neighbouring problem (the previous domain's) to start with chord steps."""
+    y = col.unfold(col.fold(np.asarray(y0, dtype=col.grid.dtype)))
+    scale = max(float(np.max(np.abs(col.forces(y)))), 1e-300)
+    levels = np.tile(weight, col.system.size)
+
+    def error(z: np.ndarray) -> tuple[np.ndarray, float]:
+        if col.opened(z):
+            raise SolverError("contacts open: a bond's strain reached delta, the travelling wave loses contact")
+        r = col.residual(z)
+        e = float(np.max(np.abs(r))) / scale
+        return r, e if math.isfinite(e) else math.inf
+
+    r, err = error(y)
+    if not math.isfinite(err):
+        raise SolverError("Newton's method started from a wave that is not finite")
+    refresh, col.lu = lu is None, lu
+    for it in range(1, MAX_NEWTON + 1):
+        if err <= tol:
+            return y, it - 1, err
+        fresh = refresh or lu is None
+        if fresh:
+            J = col.matrix(y, weight)
+            if not np.all(np.isfinite(J)):
+                raise SolverError("the Newton matrix is not finite (a strain at the contact limit, or a diverged iterate)")
+            lu = col.lu = lu_factor(J, check_finite=False)
+        rhs = np.concatenate([col.fold(r).astype(float), [float(levels @ y.reshape(-1).astype(float))]])
+        step = col.unfold(lu_solve(lu, -rhs)[:-1].astype(col.grid.dtype))
+        for t in LINE_SEARCH:
+            try:
+                r_new, err_new = error(y + t * step)
+            except SolverError:  # a step that opens contacts: a shorter one
+                continue
+            if err_new < err:
+                break
+        else:
+            if not fresh:  # a matrix from another point or grid: factorise this one's and try again
+                refresh = True
+                continue
+            if err <= ACCEPT:  # no step lowers the residual: round-off
+                return y, it - 1, err
+            raise SolverError(f"Newton's method does not converge (relative residual {err:.1e} after {it - 1} steps)")
+        gain = err / err_new
+        y, r, err = y + t * step, r_new, err_new
+        if fresh and gain < 4 and err <= ACCEPT:  # a fresh step barely helps: the round-off floor
+            return y, it, err
+        refresh = gain < 4  # keep the matrix while its (chord) steps divide the residual by 4
+    if err <= ACCEPT:
+        return y, MAX_NEWTON, err
+    raise SolverError(f"Newton's method does not converge in {MAX_NEWTON} steps (relative residual {err:.1e})")
