@@ -12,8 +12,8 @@ recomputed, never used; so is one whose result is not what every result of its k
 (:data:`SCHEMAS`: each key's type and range, e.g. a measured run's ``resolved`` a bool, its
 ``config`` the configuration's fields), with one warning on stderr naming the entry.
 
-The folder is ``$NANOPTERA_CACHE``, or ``.nanoptera-cache`` in the working directory when the
-variable is unset or empty (as ``derive/cache.py`` reads it). Before anything is computed for an
+The folder is the workbench's one cache root (:mod:`nanoptera.paths`), each kind a folder in it,
+as the derived functions' ``derived``. Before anything is computed for an
 entry that is missing, the folder is checked by writing to it (:func:`check_writable`): one that
 cannot be written (a file, ``/dev/null``, read-only, under a file) raises :class:`CacheError`, one
 line, before the work. A write that fails after the work (the disk full, a folder in an entry's
@@ -35,18 +35,20 @@ import numpy as np
 
 from nanoptera.derive import cache as derived
 from nanoptera.errors import CacheError
+from nanoptera.paths import CACHE_ENV, cache_root, cache_setting, probe_writable
 
 __all__ = ["CacheError", "cache_dir", "cached", "check_writable", "code_version", "lookup", "store"]
 
 ROOT = Path(__file__).resolve().parent.parent  # where derive/, numerics/ and reports/ are installed
-DEFAULT = ".nanoptera-cache"  # relative to the working directory
 
 # what a simulation runs: the lattice kernels, the schemes, the stepping and its compiled spans, the
 # moving window, the measurements and the run controller, and the Fourier helpers they use
 SIMULATION = ("numerics/chains.py", "numerics/integrators.py", "numerics/simulate.py", "numerics/window.py",
               "numerics/compiled.py", "numerics/_kernels.py", "numerics/measure.py", "numerics/control.py",
               "numerics/spectral.py")
-ADAPTERS = ("reports/adapter.py", "reports/woodpile.py", "reports/diatomic.py")  # the generated symbols bound
+# the generated symbols bound, and the adapters' layers that compose and shape what they give
+ADAPTERS = ("numerics/bind.py", "reports/adapter.py", "reports/parameters.py", "reports/exact_core.py",
+            "reports/results.py", "reports/woodpile.py", "reports/diatomic.py")
 SOLVER = ("numerics/nanopteron.py", "numerics/advance_delay.py", "numerics/collocation.py", "numerics/one_sided.py",
           "numerics/spectral.py", *ADAPTERS)  # the travelling wave solved directly
 ASYMPTOTICS = (*SOLVER, "numerics/asymptotics.py", "numerics/asymptotics/**/*.py")  # on the exact core
@@ -68,8 +70,8 @@ EVERYTHING = ("numerics/**/*.py", *ADAPTERS, *ROOTS)  # a kind not declared abov
 
 
 def cache_dir() -> Path:
-    """``$NANOPTERA_CACHE``; unset or empty: ``.nanoptera-cache`` in the working directory."""
-    return Path(os.environ.get("NANOPTERA_CACHE") or DEFAULT)
+    """The workbench's cache root (:func:`nanoptera.paths.cache_root`): every kind is a folder in it."""
+    return cache_root()
 
 
 def kind_word(kind: str) -> str:
@@ -305,25 +307,14 @@ def lookup(kind: str, params: dict, needs=()) -> dict | None:
     return None
 
 
-def probe_writable(folder: Path) -> None:
-    """Make ``folder`` and create a file in it and remove it: the one test of whether it can be
-    written that is right for every cause, root included (OSError where it cannot)."""
-    folder.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-    os.close(fd)
-    os.unlink(tmp)
-
-
 def check_writable(kind: str) -> None:
-    """Raise :class:`CacheError` unless an entry of ``kind`` can be written (:func:`probe_writable`)."""
+    """Raise :class:`CacheError` unless an entry of ``kind`` can be written (:func:`nanoptera.paths.probe_writable`)."""
     folder = cache_dir() / kind
     try:
         probe_writable(folder)
     except OSError as exc:
-        setting = os.environ.get("NANOPTERA_CACHE")
-        now = f"it is {setting!r}" if setting else f"unset, it is {DEFAULT}"
-        raise CacheError(f"cache folder {folder} cannot be written ({exc.strerror or exc}): set NANOPTERA_CACHE "
-                         f"to a writable folder ({now})") from None
+        raise CacheError(f"cache folder {folder} cannot be written ({exc.strerror or exc}): set {CACHE_ENV} to a "
+                         f"writable folder ({cache_setting()})") from None
 
 
 _warned: set[str] = set()  # cache folders already reported as unwritable by this process

@@ -15,7 +15,6 @@ import argparse
 import math
 import os
 import sys
-import tempfile
 import traceback
 import warnings as pywarnings
 from dataclasses import fields
@@ -29,6 +28,7 @@ from nanoptera.numerics.asymptotics import Corrections
 from nanoptera.numerics.integrators import SCHEMES, SPLITTINGS
 from nanoptera.numerics.control import PLANNED_START
 from nanoptera.numerics.simulate import PRECISIONS
+from nanoptera.paths import probe_writable
 
 from . import cache, registry
 from .interrupts import INTERRUPTED, TERMINATED, Terminated, stopped
@@ -229,7 +229,8 @@ def run(args: argparse.Namespace) -> int:
         return antiresonances(chain, args)
     if args.command == "turning-point":
         chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta)
-        out = chain.turning_points(chain.config(args.delta, args.eps, args.eta, args.alpha, args.k), check=args.check)
+        out = chain.turning_points(chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta,
+                                                        k=args.k), check=args.check)
         if out is None:
             raise NoWaveError("no turning point within the continuation's reach of the exact core")
         emit(out, args.json)
@@ -241,7 +242,7 @@ def run(args: argparse.Namespace) -> int:
     if args.command == "predict":
         if args.two_sided and "two-sided" not in chain.commands:
             raise ParameterError(f"--two-sided: the {chain.name} asymptotics are one-sided")
-        cfg = chain.config(args.delta, args.eps, args.eta, args.alpha, args.k)
+        cfg = chain.config(**wave)
         emit(prediction(chain, cfg, args), args.json, chain.assumptions(cfg))
         return 0
     cfg = simulation(chain, args)
@@ -276,7 +277,8 @@ def antiresonances(chain, args: argparse.Namespace) -> int:
             raise ParameterError(str(exc).replace("eta", option.replace("_", "-"), 1)) from None
     if not args.eta_min < args.eta_max:
         raise ParameterError("eta-min must be below eta-max")
-    assumptions = chain.assumptions(chain.config(args.delta, args.eps, args.eta_max, args.alpha, args.k))
+    assumptions = chain.assumptions(chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta_max,
+                                                 k=args.k))
     out = {"predicted": chain.predicted_antiresonances(args.delta, args.eps, args.eta_min, args.eta_max)}
     if args.numerical:
         from . import antiresonance
@@ -296,10 +298,10 @@ def nanopteron(chain, args: argparse.Namespace) -> int:
     if args.profile is not None:
         check_writable_file(args.profile)
     chain.exponent(args.alpha, args.k)  # refuses a parameter the chain does not take
-    speed = args.speed if args.eps is None else chain.speed(args.delta, args.eps, args.alpha)
+    speed = args.speed if args.eps is None else chain.speed(alpha=args.alpha, delta=args.delta, eps=args.eps)
     out = {"speed_from": "given" if args.eps is None else f"c_eps(eps = {args.eps:g}) (1:u00, e:leading)"}
-    out |= chain.nanopteron(args.delta, args.eta, speed, args.alpha, args.k, args.precision,
-                            solution=args.profile is not None)
+    out |= chain.nanopteron(alpha=args.alpha, delta=args.delta, eta=args.eta, k=args.k, speed=speed,
+                            precision=args.precision, solution=args.profile is not None)
     if args.profile is not None:
         write_profile(args.profile, out.pop("solution"))
         out["profile"] = args.profile
@@ -347,7 +349,7 @@ def simulation(chain, args: argparse.Namespace):
         raise ParameterError(f"--target plans fixed-step runs: {run['integrator']} is adaptive")
     if args.precision != "double" and run["integrator"] not in SPLITTINGS:
         raise ParameterError(f"--precision {args.precision} needs a fixed-step integrator, not {run['integrator']}")
-    cfg = chain.config(args.delta, args.eps, args.eta, args.alpha, args.k, **run)
+    cfg = chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k, **run)
     if cfg.t_final < 100 * cfg.sample_dt:
         raise ParameterError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
     if args.kernel == "compiled":  # checked here, before the cache, which does not know the kernel
@@ -379,12 +381,9 @@ def check_work(chain, cfg) -> None:
 
 def check_build_folder(folder: Path) -> None:
     """Refuse (:class:`~nanoptera.errors.SettingError`) a build folder (``NANOPTERA_BUILD``) that
-    cannot be made or written, before any scene is built: a file is made in it and removed."""
+    cannot be made or written, before any scene is built (:func:`nanoptera.paths.probe_writable`)."""
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-        os.close(fd)
-        os.unlink(tmp)
+        probe_writable(folder)
     except OSError as exc:
         raise SettingError(f"build folder {folder} cannot be written ({exc.strerror or exc}): set NANOPTERA_BUILD "
                            "to a writable folder") from None

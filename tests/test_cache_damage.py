@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from nanoptera.derive import cache as derived
 from nanoptera.errors import NanopteraError
 from nanoptera.numerics.simulate import SimulationConfig
 from nanoptera.reports import cache, sweep
@@ -196,10 +197,15 @@ def test_a_sweep_checks_the_cache_folder_before_submitting(tmp_path, monkeypatch
     assert ran == []
 
 
-def test_an_empty_setting_means_the_default_folder(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
+def test_an_empty_setting_means_the_users_cache_directory(tmp_path, monkeypatch):
+    """NANOPTERA_CACHE empty or unset: the one root under the user's cache directory, shared by the
+    derived functions and the results, and nothing written into the working directory."""
+    work, home = tmp_path / "work", tmp_path / "home"
+    work.mkdir()
+    monkeypatch.chdir(work)
     monkeypatch.setenv("NANOPTERA_CACHE", "")
-    assert cache.cache_dir() == Path(cache.DEFAULT)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(home))
+    assert cache.cache_dir() == home / "nanoptera" == derived.cache_dir().parent
     cache.cached("t-echo", PARAMS, counter()[1])
-    assert [p.name for p in tmp_path.iterdir()] == [cache.DEFAULT]  # nothing written into the working directory
+    assert list(work.iterdir()) == [] and (home / "nanoptera" / "t-echo").is_dir()
     assert cache.lookup("t-echo", PARAMS) == {"n": 1}

@@ -110,7 +110,7 @@ def test_stdout_closed_is_one_line_status_1(tmp_path):
 
 @pytest.mark.parametrize("sig,status,word", [(signal.SIGINT, 130, "interrupted"),
                                              (signal.SIGTERM, 143, "terminated")])
-@pytest.mark.parametrize("after", [0.3, 3.0])  # during the imports; during the run
+@pytest.mark.parametrize("after", [0.8, 3.0])  # during the imports (numpy, scipy, the package); during the run
 def test_signal_is_one_line(tmp_path, sig, status, word, after):
     proc = command("simulate", "woodpile", *GOOD, "--t-final", "90000", "--no-cache", "--kernel", "numpy",
                    stdout=subprocess.DEVNULL, cache=str(tmp_path))
