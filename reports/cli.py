@@ -34,7 +34,6 @@ from . import cache, registry
 from .interrupts import INTERRUPTED, TERMINATED, Terminated, stopped
 from .output import emit
 from .registry import FIGURE_RUN
-from .sweep import MissingExtra
 
 
 # --without's names for the finite-eta corrections of --core exact: the fields of
@@ -444,7 +443,7 @@ def main(argv: list[str] | None = None) -> int:
             status = run(build_parser().parse_args(argv))
             sys.stdout.flush()  # a full disk or a closed pipe shows here, while it can still be said
             return status
-    except (NanopteraError, MissingExtra) as exc:
+    except NanopteraError as exc:
         print(f"nanoptera: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except MemoryError:

@@ -126,8 +126,12 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
     plan, tables = _plan(ahead, quick)
     with ThreadPoolExecutor(1) as background:
         fetched = background.submit(prefetch, plan, tables, pool, progress)
-        built = {name: _build(name, quick, pool, progress) for name in chosen if scenes.SCENES[name] not in ahead}
-        fetched.result()
+        try:
+            built = {name: _build(name, quick, pool, progress) for name in chosen if scenes.SCENES[name] not in ahead}
+            fetched.result()
+        except BaseException:  # an interrupt: the prefetch waits on the pool, so stop it before waiting for that
+            pool.stop()
+            raise
     built |= {sc.name: _build(sc.name, quick, pool, progress) for sc in ahead}
     built = [built[name] for name in chosen]
     runs = [b for b in built if isinstance(b, scenes.SceneRun)]

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import time
 from concurrent.futures import BrokenExecutor, Executor, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
@@ -37,13 +38,14 @@ from typing import Callable, Generator, TypeVar
 
 from tqdm import tqdm
 
+from nanoptera.errors import SettingError
 from nanoptera.numerics.simulate import SimulationConfig
 
 from . import cache, registry, zeros
 from .adapter import CHECK_KEYS, CHECKS, check_key, wave_key
 
 
-class MissingExtra(RuntimeError):
+class MissingExtra(SettingError):
     """An optional dependency is not installed (one line for the command line)."""
 
 
@@ -187,12 +189,24 @@ def compute(job: Job) -> dict:
     return result | {"compute_s": time.perf_counter() - start}
 
 
+class Stopped(BaseException):
+    """The pool was stopped (an interrupt, SIGTERM): what waited on it ends, and nothing is retried."""
+
+
+def _worker_signals() -> None:
+    """A local worker leaves Ctrl-C to the command (which stops the pool) and dies of SIGTERM: the
+    handlers it was forked with would turn both into exceptions inside its run."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 class Pool:
     """A lazily started executor: a process pool of ``workers`` (default all cores), the Dask
     cluster at ``scheduler``, or a given ``executor`` (any ``concurrent.futures.Executor``, not shut
     down here). No process starts until a sweep has a run that is not cached; a ``scheduler`` is
     connected to at once (:class:`SchedulerUnreachable` within ``CONNECT_TIMEOUT_S``), so a wrong
-    address fails before any work, not after the cached part of a sweep."""
+    address fails before any work, not after the cached part of a sweep. Left by an interrupt (or
+    :meth:`stop`), the local workers are terminated at once rather than waited for."""
 
     def __init__(self, scheduler: str | None = None, workers: int | None = None, executor: Executor | None = None):
         self.scheduler = scheduler
@@ -200,15 +214,18 @@ class Pool:
         self._given = executor
         self._executor: Executor | None = None
         self._client = None
+        self.stopped = False
         if scheduler is not None:
             self._client = _connect(_distributed(), scheduler)
 
     def executor(self) -> Executor:
+        if self.stopped:
+            raise Stopped
         if self._given is not None:
             return self._given
         if self._executor is None:
             if self.scheduler is None:
-                self._executor = ProcessPoolExecutor(max_workers=self.workers)
+                self._executor = ProcessPoolExecutor(max_workers=self.workers, initializer=_worker_signals)
             else:
                 if self._client is None:  # closed and used again
                     self._client = _connect(_distributed(), self.scheduler)
@@ -216,11 +233,23 @@ class Pool:
         return self._executor
 
     def broken(self) -> None:
-        """The local process pool lost a worker (killed, out of memory): start a fresh one for the
-        next sweep. A given executor or a cluster is left as it is."""
+        """The local process pool lost a worker (killed, out of memory): the next submission starts
+        a fresh one. A given executor or a cluster is left as it is."""
         if self._given is None and self._client is None and self._executor is not None:
             self._executor.shutdown(wait=False, cancel_futures=True)
             self._executor = None
+
+    def stop(self) -> None:
+        """End the work now: terminate the local workers (their runs are lost; those stored are kept),
+        cancel what is queued, and refuse every later submission (:class:`Stopped`)."""
+        self.stopped = True
+        if isinstance(self._executor, ProcessPoolExecutor):
+            processes = getattr(self._executor, "_processes", None) or {}  # the pool's own, by pid
+            for process in list(processes.values()):
+                process.terminate()
+            self._executor.shutdown(wait=False, cancel_futures=True)
+            self._executor = None
+        self.close()
 
     def describe(self) -> str:
         if self._given is not None:
@@ -239,8 +268,11 @@ class Pool:
     def __enter__(self) -> "Pool":
         return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+    def __exit__(self, kind, exc, tb) -> None:
+        if kind is not None and not issubclass(kind, Exception):  # KeyboardInterrupt, Terminated, SystemExit
+            self.stop()
+        else:
+            self.close()
 
 
 def _distributed():
@@ -283,7 +315,9 @@ def sweep(jobs: list[Job], pool: Pool, desc: str = "sweep", progress: bool = Tru
     that raised is a :class:`Failure` in its place (and in ``stats.failures``).
 
     Each computed result is stored in the cache as soon as it arrives, so an interrupted sweep
-    loses only the runs in flight; a failed run stores nothing and stops nothing. ``needs``: keys
+    loses only the runs in flight; a failed run stores nothing and stops nothing. A local worker
+    that dies (killed, out of memory) breaks the pool under every run in flight: those go to a
+    fresh pool, and a run that sees ``WORKER_DEATHS`` pools die is a failure. ``needs``: keys
     the caller reads, besides those of every result of a job's kind: a cached entry without one
     is recomputed. The cache folder is checked before any run is submitted
     (:class:`~reports.cache.CacheError`).
@@ -299,32 +333,52 @@ def sweep(jobs: list[Job], pool: Pool, desc: str = "sweep", progress: bool = Tru
     if pending:
         for kind in dict.fromkeys(keys[i][0] for i in pending):
             cache.check_writable(kind)  # before any work: a result that cannot be kept is not computed
-        ex = pool.executor()
-        futures = {}
-        for i in pending:
-            try:
-                futures[ex.submit(compute, jobs[i])] = i
-            except Exception as exc:  # e.g. a job that does not pickle
-                failures[i] = Failure(*keys[i], error_line(exc))
-        for fut in as_completed(futures):
-            i = futures[fut]
-            try:
-                results[i] = cache.store(*keys[i], fut.result())  # TypeError: a result JSON cannot hold
-            except Exception as exc:
-                failures[i] = Failure(*keys[i], error_line(exc))
-                if isinstance(exc, BrokenExecutor):
-                    pool.broken()
-            else:
-                run_s += results[i]["compute_s"]
-                done += 1
-            bar.update()
-            bar.set_postfix(cached=hits, computed=done, **({"failed": len(failures)} if failures else {}))
+        for attempt in range(WORKER_DEATHS):
+            broken = []
+            for i, outcome in _outcomes(jobs, keys, pending, pool):
+                if isinstance(outcome, BrokenExecutor) and attempt + 1 < WORKER_DEATHS:
+                    broken.append(i)  # a worker died: this run, or one beside it; it goes to a fresh pool
+                    continue
+                if isinstance(outcome, Exception):
+                    failures[i] = Failure(*keys[i], error_line(outcome))
+                else:
+                    results[i] = outcome
+                    run_s += outcome["compute_s"]
+                    done += 1
+                bar.update()
+                bar.set_postfix(cached=hits, computed=done, **({"failed": len(failures)} if failures else {}))
+            if not broken:
+                break
+            pool.broken()
+            pending = broken
     bar.close()
     for i, f in failures.items():
         results[i] = f
     stats = SweepStats(desc, len(jobs), hits, done, time.perf_counter() - start, run_s, len(failures),
                        tuple(failures[i] for i in sorted(failures)))
     return results, stats
+
+
+WORKER_DEATHS = 2  # pools a run may see die under it: the second time, it is the run's failure
+
+
+def _outcomes(jobs: list[Job], keys: list[tuple[str, dict]], pending: list[int], pool: Pool):
+    """``(index, stored result or the exception it raised)`` for each pending job as it finishes on
+    ``pool``; a pool stopped meanwhile ends this with :class:`Stopped`."""
+    ex, futures = pool.executor(), {}
+    for i in pending:
+        try:
+            futures[ex.submit(compute, jobs[i])] = i
+        except Exception as exc:  # e.g. a job that does not pickle, a pool already broken
+            yield i, exc
+    for fut in as_completed(futures):
+        if pool.stopped:
+            raise Stopped
+        i = futures[fut]
+        try:
+            yield i, cache.store(*keys[i], fut.result())  # TypeError: a result JSON cannot hold
+        except Exception as exc:
+            yield i, exc
 
 
 def combined(desc: str, rounds: list[SweepStats], start: float) -> SweepStats:
