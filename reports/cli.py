@@ -334,8 +334,6 @@ def write_profile(path: str, sol) -> None:
 
 def simulation(chain, args: argparse.Namespace):
     """The run ``nanoptera simulate`` asked for: planned from ``--target``, or the paper's settings."""
-    if not args.no_cache:  # before the derivation and the run, not after
-        cache.check_writable(chain.cache_kind)
     planned = args.target is not None
     given = {name: getattr(args, name) for name in ("sites", "t_final", "t_max", "dt_per_period", "integrator")
              if getattr(args, name) is not None}
@@ -349,6 +347,8 @@ def simulation(chain, args: argparse.Namespace):
     if args.precision != "double" and run["integrator"] not in SPLITTINGS:
         raise ParameterError(f"--precision {args.precision} needs a fixed-step integrator, not {run['integrator']}")
     cfg = chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k, **run)
+    if not args.no_cache and cache.lookup(chain.cache_kind, cfg.key()) is None:
+        cache.check_writable(chain.cache_kind)  # before the derivation and the run; a cached run is only read
     if cfg.t_final < 100 * cfg.sample_dt:
         raise ParameterError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")
     if args.kernel == "compiled":  # checked here, before the cache, which does not know the kernel

@@ -129,3 +129,26 @@ def test_nanopteron_speed_out_of_reach_says_which_side(capsys, speed, says):
     argv = ["nanopteron", "woodpile", "--alpha", "2.5", "--delta", "10", "--eta", "0.06", "--speed", speed]
     assert cli.main(argv) == 2
     assert says in one_error_line(capsys.readouterr().err)
+
+
+@pytest.mark.slow  # ~8 s: two short woodpile runs
+def test_a_cache_that_cannot_be_written_still_serves_what_it_holds(monkeypatch, capsys, tmp_path):
+    """A read-only cache holding the run asked for is read, not refused; a run it lacks is refused
+    before computing (one line, exit 2)."""
+    from nanoptera.derive import cache as derived
+    from nanoptera.errors import CacheError
+    from nanoptera.reports import cache
+    derived.cache_dir().mkdir(parents=True, exist_ok=True)
+    (tmp_path / "derived").symlink_to(derived.cache_dir(), target_is_directory=True)  # the derivations as they are
+    monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path))
+    run = ["simulate", "woodpile", *GOOD, "--t-final", "400", "--sites", "512", "--json"]
+    assert cli.main(run) == 0
+    capsys.readouterr()
+
+    def read_only(kind: str) -> None:
+        raise CacheError(f"cache folder {tmp_path / kind} cannot be written (Read-only file system)")
+    monkeypatch.setattr(cache, "check_writable", read_only)
+    assert cli.main(run) == 0
+    assert '"cached": true' in capsys.readouterr().out
+    assert cli.main([*run[:-1], "--t-final", "500", "--json"]) == 2
+    assert "cannot be written" in one_error_line(capsys.readouterr().err)
