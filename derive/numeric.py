@@ -234,7 +234,7 @@ def _advance_delay(system) -> AdvanceDelayFunctions:
 
 
 @lru_cache(maxsize=None)
-def travelling_wave(chain: str) -> TravellingWaveFunctions:
+def travelling_wave_functions(chain: str) -> TravellingWaveFunctions:
     """:class:`TravellingWaveFunctions` of the model ``chain`` (``derive.models.MODELS``), from the disk cache."""
 
     def build() -> TravellingWaveFunctions:

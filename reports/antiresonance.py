@@ -99,7 +99,7 @@ def numerical_antiresonances(chain: Chain, delta_: float, eps_: float, eta_min: 
     """Sweep eta (:func:`eta_grid`), find sign changes of the signed tail amplitude between resolved
     neighbours and refine each by bisection; a root is the midpoint of its last bracket, +- half its
     width, with what was measured at the bracket's ends (amplitude, floor, time-step error, precision)."""
-    tail = lambda h: measured_tail(chain.config(delta_, eps_, float(h), **base))
+    tail = lambda h: measured_tail(chain.config(delta=delta_, eps=eps_, eta=float(h), **base))
     grid = eta_grid(eta_min, eta_max, points)
     sweep = yield from gather([tail(h) for h in grid])
     resolved = [r["phase"] for r in sweep if not failed(r) and r["amplitude_v"] is not None]

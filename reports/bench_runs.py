@@ -41,10 +41,10 @@ def cases(quick: bool) -> list[Case]:
     size = dict(sites=512, t_final=400.0) if quick else dict(sites=1024, t_final=1600.0)
     # quick diatomic: long enough at M = 512 for a steady tail (the report's test: its first 3/4 within 1%)
     size_d = dict(size, t_final=500.0) if quick else size
-    return [Case("woodpile-easy", WOODPILE.config(10.0, 0.3, 0.25, 1.5, **size)),
-            Case("woodpile-hard", WOODPILE.config(5.0, 0.3, 0.2, 1.5, **size)),
-            Case("diatomic-easy", DIATOMIC.config(5.0, 0.5, 0.5, **size_d)),
-            Case("diatomic-hard", DIATOMIC.config(5.0, 0.5, 0.36, **size_d))]
+    return [Case("woodpile-easy", WOODPILE.config(alpha=1.5, delta=10.0, eps=0.3, eta=0.25, **size)),
+            Case("woodpile-hard", WOODPILE.config(alpha=1.5, delta=5.0, eps=0.3, eta=0.2, **size)),
+            Case("diatomic-easy", DIATOMIC.config(delta=5.0, eps=0.5, eta=0.5, **size_d)),
+            Case("diatomic-hard", DIATOMIC.config(delta=5.0, eps=0.5, eta=0.36, **size_d))]
 
 
 def settings(quick: bool) -> dict[str, list[float]]:

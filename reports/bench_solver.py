@@ -10,6 +10,8 @@ from dataclasses import replace
 
 import numpy as np
 
+from nanoptera.errors import NanopteraError, NoWaveError, SolverError
+
 from .bench_runs import cases
 from .registry import chain
 from .scenes.base import EXACT_ETA_MAX
@@ -26,15 +28,15 @@ def _solve_point(point: tuple) -> dict:
     ad = chain(name)
     start = time.perf_counter()
     try:
-        r = ad.nanopteron(d, h, ad.speed(d, e, a), a, k)
+        r = ad.nanopteron(alpha=a, delta=d, eta=h, k=k, speed=ad.speed(alpha=a, delta=d, eps=e))
         out = {"wall_s": time.perf_counter() - start, "resolved": r["resolved"], "error": None}
-    except ValueError as exc:
+    except (SolverError, NoWaveError) as exc:  # no wave at this point, or none the solver reaches
         return {"wall_s": time.perf_counter() - start, "resolved": False, "error": str(exc), "exact_wall_s": None,
                 "exact_ratio": None, "eta": h}
     start = time.perf_counter()
     try:
-        p = ad.predict_exact(ad.config(d, e, h, a, k))["amplitude"]
-    except ValueError:
+        p = ad.predict_exact(ad.config(alpha=a, delta=d, eps=e, eta=h, k=k))["amplitude"]
+    except NanopteraError:  # the asymptotics give no number here
         p = None
     ratio = p / r["raw_amplitude_v"] if p is not None and r["resolved"] else None
     return out | {"exact_wall_s": time.perf_counter() - start, "exact_ratio": ratio, "eta": h}
@@ -90,9 +92,7 @@ def solver_against_runs(quick: bool) -> dict:
         start = time.perf_counter()  # the whole planned run, every trial of its plan
         run = ad.measure(cfg, progress=False, use_cache=False)
         run_wall = time.perf_counter() - start
-        solved = ad.nanopteron(cfg.delta, cfg.eta, run["speed"], cfg.alpha, cfg.k)
-        if not solved["resolved"]:
-            solved = ad.nanopteron(cfg.delta, cfg.eta, run["speed"], cfg.alpha, cfg.k, "long")
+        solved = ad.nanopteron_resolved(alpha=cfg.alpha, delta=cfg.delta, eta=cfg.eta, k=cfg.k, speed=run["speed"])
         out[case.name] = {"simulation_wall_s": run_wall, "simulation_error": run["error"],
                           "simulation_converged": run["converged"], "solver_wall_s": solved["wall_s"],
                           "solver_floor": solved["floor"], "solver_precision": solved["precision"],

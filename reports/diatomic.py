@@ -9,11 +9,13 @@ import mpmath
 import numpy as np
 
 from nanoptera.derive import contour, numeric
+from nanoptera.errors import ParameterError
 from nanoptera.numerics.control import Measured, Profiles
 from nanoptera.numerics.measure import TailBranch, resonant_wavenumber
 from nanoptera.numerics.simulate import SimulationConfig
 
-from .adapter import LIMITS, Chain
+from .adapter import Chain
+from .parameters import LIMITS
 
 BANDWIDTH = 1.5  # band-pass half width around the tail frequency: the acoustic band ends near 2.6, the tail near 9
 SETTLE = 0.5  # average over the second half: the optical start-up transient leaves the window by t ~ 200
@@ -43,15 +45,16 @@ class Diatomic(Chain):
     compare_keys = frozenset({"wavenumber_formula", "wavenumber_optical", "predicted_envelope", "predicted_amplitude"})
     limits = {name: r for name, r in LIMITS.items() if name not in ("alpha", "k")}  # config() refuses both
 
-    def config(self, delta: float, eps: float, eta: float, alpha: float | None = None, k: float = 1.0,
+    def config(self, *, alpha: float | None = None, delta: float, eps: float, eta: float, k: float = 1.0,
                **run) -> SimulationConfig:
         """A run sampled finely enough for the band-passed tail (:func:`sample_interval`)."""
-        return super().config(delta, eps, eta, alpha, k, sample_dt=sample_interval(delta, eta), **run)
+        return super().config(alpha=alpha, delta=delta, eps=eps, eta=eta, k=k,
+                              sample_dt=sample_interval(delta, eta), **run)
 
     def exponent(self, alpha: float | None, k: float = 1.0) -> float:
-        """Hertzian 3/2; ValueError for a resonator spring ``k``, which the chain does not have."""
+        """Hertzian 3/2; ParameterError for a resonator spring ``k``, which the chain does not have."""
         if k != 1.0:
-            raise ValueError("the diatomic chain has no resonator spring k")
+            raise ParameterError("the diatomic chain has no resonator spring k")
         return super().exponent(alpha, k)
 
     def predict(self, cfg: SimulationConfig, c: float | None = None) -> dict:
@@ -104,10 +107,17 @@ class Diatomic(Chain):
         return main(argv)
 
     def lambda_estimate(self, terms: int) -> dict:
-        """Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda) with ``terms`` terms."""
-        est = numeric.diatomic_lambda(terms=terms)
+        """Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda) with ``terms`` terms, with a
+        warning where its error estimate is larger than the estimate with the default, fewer terms
+        (derive.numeric.diatomic_lambda, cached): past some number of terms the extrapolation's
+        fixed working precision loses digits, so more terms give a worse value."""
+        est, fewer = numeric.diatomic_lambda(terms=terms), numeric.diatomic_lambda()
+        worse = est.terms > fewer.terms and est.error_estimate > fewer.error_estimate
+        warnings = [f"the error estimate with {est.terms} terms, {float(est.error_estimate):.2g}, is larger than "
+                    f"with {fewer.terms}, {float(fewer.error_estimate):.2g}: the extrapolation's working precision "
+                    f"loses digits with more terms; --terms {fewer.terms} is more accurate"] if worse else []
         return {"value": float(est.value), "error_estimate": float(est.error_estimate), "terms": est.terms,
-                "digits": mpmath.nstr(est.value, 20)}
+                "digits": mpmath.nstr(est.value, 20), "warnings": warnings}
 
     def predicted_antiresonances(self, delta_: float, eps_: float, eta_min: float, eta_max: float) -> dict:
         """Zeros of the interference factor: derived phase, and the paper's e:ortho0 phase (+pi/4)."""

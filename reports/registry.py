@@ -1,6 +1,7 @@
 """Every chain's adapter (:class:`~reports.adapter.Chain`), registered once, by name."""
 from __future__ import annotations
 
+from nanoptera.errors import ParameterError
 from nanoptera.numerics.control import PLANNED_START
 
 from .adapter import Chain
@@ -13,7 +14,7 @@ CHAINS: dict[str, Chain] = {chain.name: chain for chain in (WOODPILE, DIATOMIC)}
 def chain(name: str) -> Chain:
     """The adapter of the chain called ``name`` (a configuration's ``chain``)."""
     if name not in CHAINS:
-        raise ValueError(f"unknown chain {name!r}; known: {', '.join(CHAINS)}")
+        raise ParameterError(f"unknown chain {name!r}; known: {', '.join(CHAINS)}")
     return CHAINS[name]
 
 

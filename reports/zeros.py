@@ -13,7 +13,9 @@ from typing import Callable
 
 import numpy as np
 
-from .adapter import REFUSALS, Chain
+from nanoptera.errors import NanopteraError, PredictionError
+
+from .adapter import Chain
 
 EXACT_ZERO_REACH = 0.02  # a predicted or solved zero is sought within 0.02 of a measured zero
 EXACT_ZERO_POINTS = 9  # signs sampled across that reach before the root is refined
@@ -102,12 +104,12 @@ def _brent(f: Callable[[float], float], a: float, b: float) -> float | str:
     def checked(h: float) -> float:
         v = f(h)
         if not np.isfinite(v):
-            raise ValueError(f"no value at eta = {h:.5f} inside the bracket")
+            raise PredictionError(f"no value at eta = {h:.5f} inside the bracket")
         return v
 
     try:
         return float(brentq(checked, a, b, xtol=EXACT_ZERO_XTOL))
-    except ValueError as exc:
+    except PredictionError as exc:  # the ends' signs differ (the bracket's), so brentq itself refuses nothing
         return str(exc)
 
 
@@ -120,13 +122,13 @@ def exact_core_zero(chain: Chain, delta_: float, eps_: float, near: float) -> di
     """The exact-core prediction's zero nearest a measured zero ``near`` (:func:`held_order_zero_near`
     of the light response's orders at the nominal speed, ``StokesPredictor.light_orders``):
     ``{"eta", "uncertainty", "error"}``."""
-    speed = chain.speed(delta_, eps_)
+    speed = chain.speed(delta=delta_, eps=eps_)
 
     @lru_cache(maxsize=None)
     def orders(h: float) -> list[tuple[int, float]] | None:
         try:
-            return chain.stokes_predictor(chain.config(delta_, eps_, h), speed).light_orders()
-        except REFUSALS:  # no outer expansion at this eta (Newton's method fails past the first order)
+            return chain.stokes_predictor(chain.config(delta=delta_, eps=eps_, eta=h), speed).light_orders()
+        except NanopteraError:  # no outer expansion at this eta (Newton's method fails past the first order)
             return None
 
     out = held_order_zero_near(orders, near)
@@ -139,12 +141,12 @@ def solver_zero_near(chain: Chain, delta_: float, eps_: float, near: float) -> d
     unresolved): its tail projected on the tail's direction at the first resolved sample (the phase
     turns slowly with eta and by pi through a zero), the solver's floor as the error; a tail under
     its floor in long double is 0 (the zero to within it)."""
-    speed, reference = chain.speed(delta_, eps_), []
+    speed, reference = chain.speed(delta=delta_, eps=eps_), []
 
     def value(h: float) -> tuple[float, float] | None:
         try:
-            r = chain.nanopteron_resolved(delta_, h, speed)
-        except REFUSALS:
+            r = chain.nanopteron_resolved(delta=delta_, eta=h, speed=speed)
+        except NanopteraError:  # no wave, or the solver does not converge: no value here
             return None
         if not r["resolved"]:
             return 0.0, r["floor"]

@@ -202,7 +202,7 @@ def without_light_response(monkeypatch, tmp_path):
     light response (its outer orders take seconds a run): for tests of the runs and the command line that do not
     read it; the predictions fall back to the rest-state residue, every key present. The runs are
     cached in a folder of the test's own, never where a report would read them as the real ones."""
-    from nanoptera.reports.adapter import Chain
+    from nanoptera.numerics import bind
 
     monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path / "cache"))
-    monkeypatch.setattr(Chain, "light_system", lambda self, *args, **kwargs: None)
+    monkeypatch.setattr(bind, "light_system", lambda *args, **kwargs: None)

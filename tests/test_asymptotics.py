@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from nanoptera.derive.numeric import travelling_wave
-from nanoptera.numerics import asymptotics, nanopteron as tw
+from nanoptera.derive.numeric import travelling_wave_functions
+from nanoptera.numerics import asymptotics, bind, nanopteron as tw
 from nanoptera.reports.cli import main
 from nanoptera.reports.registry import chain
 
@@ -48,7 +48,7 @@ def test_outer_series_sums_to_the_elimination():
     """The generated outer expansion (derive.travelling_wave.outer_series) against the finite-eta
     system's own symbol: summed to all orders it is the Schur complement of the force-free strain;
     at order 0 it is the eta = 0 effective chain's symbol (1:woodpile12)."""
-    f = travelling_wave("woodpile")
+    f = travelling_wave_functions("woodpile")
     kap = np.linspace(0.1, 6.0, 7)
     args = (2.2, 1.5, 10.0, 0.2, 4.0)  # c, alpha, delta, eta, k
     A = [[np.broadcast_to(g(kap, *args), kap.shape).astype(complex) for g in row] for row in f.system.linear]
@@ -59,7 +59,7 @@ def test_outer_series_sums_to_the_elimination():
     assert np.allclose(base + coupling / (1 - ratio), schur, rtol=1e-12)  # a geometric series, summed
     effective = np.broadcast_to(f.effective.linear[0][0](kap, *args), kap.shape)
     assert np.allclose(base + coupling, effective, rtol=1e-12)
-    assert travelling_wave("diatomic").outer is None  # its light particles sit between two contacts
+    assert travelling_wave_functions("diatomic").outer is None  # its light particles sit between two contacts
 
 
 @pytest.mark.parametrize("delta, eps, k", [
@@ -72,9 +72,9 @@ def test_exact_core_against_the_solver(delta, eps, k):
     are regression margins, ~1.4x this code's largest error at these points. Without the outer
     expansion it is off by more than twice the error with it, at eta 0.15 and 0.2."""
     for eta in (0.125, 0.15, 0.2, 0.25):
-        solved = WOOD.nanopteron(delta, eta, WOOD.speed(delta, eps, 1.5), 1.5, k)
+        solved = WOOD.nanopteron(alpha=1.5, delta=delta, eta=eta, k=k, speed=WOOD.speed(alpha=1.5, delta=delta, eps=eps))
         assert solved["resolved"]
-        cfg = WOOD.config(delta, eps, eta, 1.5, k)
+        cfg = WOOD.config(alpha=1.5, delta=delta, eps=eps, eta=eta, k=k)
         p = WOOD.predict_exact(cfg)
         error = abs(p["amplitude"] - solved["raw_amplitude_v"])
         assert error < 0.03 * solved["raw_amplitude_v"]
@@ -87,7 +87,7 @@ def test_exact_core_against_the_solver(delta, eps, k):
 def test_corrections_switch_and_matter():
     """Each correction switched off changes the prediction; without the loaded speed the eta = 0
     core sits at the wave's own speed, nearer its own (higher) sound speed: wider, a smaller tail."""
-    cfg = WOOD.config(10.0, 0.5, 0.15, 1.5, 4.0)
+    cfg = WOOD.config(alpha=1.5, delta=10.0, eps=0.5, eta=0.15, k=4.0)
     off = lambda **kw: WOOD.predict_exact(cfg, corrections=asymptotics.Corrections(outer=False, **kw))
     on, unloaded, unmatched = off(), off(loaded_speed=False), off(matched_wavenumber=False)
     assert on["core_speed"] != on["c"] and unloaded["core_speed"] == unloaded["c"]
@@ -147,11 +147,9 @@ def test_singularity_methods_find_the_kdv_poles():
     has simple poles at +-1/2 + i pi / (2 eps) (1:u0loc), eps the one whose c_eps is the core's
     speed. AAA to 1e-6 and stable under resampling; the spectrum's decay distance to 1e-3 and its
     power 0 (a simple pole) to 0.01 (the fit's band ends 1e3 above the long-double plateau)."""
-    from nanoptera.reports.adapter import _eps_of
-
-    cfg = WOOD.config(10.0, 0.3, 0.15, 1.5, 1.0)
+    cfg = WOOD.config(alpha=1.5, delta=10.0, eps=0.3, eta=0.15, k=1.0)
     s = WOOD.core_structure(cfg)
-    eps = _eps_of(travelling_wave("woodpile").c_eps, 1.5, 10.0, s["loaded_speed"])
+    eps = bind.eps_of(travelling_wave_functions("woodpile").c_eps, alpha=1.5, delta=10.0, speed=s["loaded_speed"])
     pole = 0.5 + 1j * np.pi / (2 * eps)
     kdv = s["kdv"]
     assert abs(kdv["aaa_pole"] - pole) < 1e-6 and kdv["aaa_stable"]
@@ -169,7 +167,7 @@ def test_late_order_terms_grow_as_the_ansatz_on_the_kdv_core():
     from nanoptera import paper
     from nanoptera.derive.models import alpha, delta
 
-    terms = WOOD.late_order_terms(WOOD.config(10.0, 0.3, 0.15, 1.5, 1.0))
+    terms = WOOD.late_order_terms(WOOD.config(alpha=1.5, delta=10.0, eps=0.3, eta=0.15, k=1.0))
     residue = -float(paper.printed("1:u0loc", "residue").subs({delta: 10.0, alpha: 1.5}))
     assert np.allclose(terms["kdv"][1:7], residue, rtol=2e-3)
     assert abs(terms["exact"][6]) < residue / 4
@@ -189,6 +187,17 @@ def test_without_the_outer_expansion_the_diatomic_residue_is_said(capsys):
 
 
 DIA = chain("diatomic")
+DIATOMIC = travelling_wave_functions("diatomic")
+
+
+def diatomic_problem(eta: float, speed: float) -> tw.Problem:
+    """The solver's problem of the diatomic wave at delta = 5 (Hertzian, alpha = 3/2), bound directly."""
+    return bind.problem(DIATOMIC, alpha=1.5, delta=5.0, eta=eta, k=1.0, speed=speed)
+
+
+def diatomic_light(eta: float) -> asymptotics.LightSystem:
+    """The diatomic chain's light equations at delta = 5, bound directly."""
+    return bind.light_system(DIATOMIC, alpha=1.5, delta=5.0, eta=eta)
 
 
 @pytest.mark.slow  # ~7 s: the light equations simplified in SymPy, a diatomic core (e:chisquare's level and
@@ -206,11 +215,11 @@ def test_light_response_holds_the_effective_chain_and_the_singulant():
     resp = light_response(diatomic())
     assert sp.simplify(resp.light.subs(W0, 0)) == 0
     assert sp.simplify(-sp.diff(resp.light, W0).subs(W0, 0) - 3 * sp.sqrt(delta - R0 / 2)) == 0
-    speed, eta = DIA.speed(5.0, 0.5), 0.3
-    problem = DIA.travelling_wave(5.0, eta, speed)
+    speed, eta = DIA.speed(delta=5.0, eps=0.5), 0.3
+    problem = diatomic_problem(eta, speed)
     grid, start, tol = asymptotics.solver_grid(problem, "double")
     r = tw.effective_core(problem, speed, grid, start, tol).y[0] * 1.1  # off the wave: a residual to compare
-    ls, op = DIA.light_system(5.0, eta), asymptotics.Spectral(grid)
+    ls, op = diatomic_light(eta), asymptotics.Spectral(grid)
     mine = speed**2 * op.d2(r) - asymptotics.heavy_accelerations(ls, op, r, 0 * r)[0]
     theirs = tw.Collocation(problem.effective(speed), grid).residual(r[None, :])[0]
     assert np.max(np.abs(mine - theirs)) < 1e-12 * np.max(np.abs(theirs))  # two derivations, round-off apart
@@ -219,15 +228,15 @@ def test_light_response_holds_the_effective_chain_and_the_singulant():
 def test_light_offset_order_is_the_power_of_the_mass():
     """The outer expansion's light offset at order M leaves the light equation a residual of order
     mass^(M + 1) (each order one power of eta^2, 2:govern2): the slope of its log against the mass'."""
-    speed = DIA.speed(5.0, 0.5)
-    problem = DIA.travelling_wave(5.0, 0.3, speed)
+    speed = DIA.speed(delta=5.0, eps=0.5)
+    problem = diatomic_problem(0.3, speed)
     grid, start, tol = asymptotics.solver_grid(problem, "double")
     r = tw.effective_core(problem, speed, grid, start, tol).y[0]
     op = asymptotics.Spectral(grid)
     for order in (1, 2):
         sizes, masses = [], np.array([0.004, 0.008, 0.016])
         for m in masses:
-            ls = replace(DIA.light_system(5.0, 0.3), mass=float(m))
+            ls = replace(diatomic_light(0.3), mass=float(m))
             w = asymptotics.light_offset(ls, op, r, speed, order)
             left = ls.light(r, w) - m * (asymptotics.heavy_accelerations(ls, op, r, w)[1] + speed**2 * op.d2(w))
             sizes.append(np.max(np.abs(left)))
@@ -243,17 +252,17 @@ def test_light_outer_cores_converge_to_the_solvers_core():
     eta^2 (the next order's share at eta 0.3), at eta 0.3, delta 5, eps 0.5, orders 1 to 6, where the
     differences stay well above the solver's own two-sided tail (~3e-7 in the heavy strain)."""
     eta = 0.3
-    speed = DIA.speed(5.0, 0.5)
-    problem = DIA.travelling_wave(5.0, eta, speed)
+    speed = DIA.speed(delta=5.0, eps=0.5)
+    problem = diatomic_problem(eta, speed)
     grid, start, tol = asymptotics.solver_grid(problem, "double")
     first = tw.effective_core(problem, problem.loaded_speed(), grid, start, tol).y[0]
-    orders = asymptotics.light_outer_cores(problem, DIA.light_system(5.0, eta), first)
+    orders = asymptotics.light_outer_cores(problem, diatomic_light(eta), first)
     cores = [r for _, r, _, _ in islice(orders, 6)]
-    member = DIA.nanopteron(5.0, eta, speed, solution=True)["solution"].members[0]
+    member = DIA.nanopteron(delta=5.0, eta=eta, speed=speed, solution=True)["solution"].members[0]
     assert member.grid.N == grid.N and member.grid.L == pytest.approx(grid.L, rel=1e-15)
     # the model's bonds v(n+1) - u(n) and u(n+2) - v(n+1), midpoints a quarter of the heavy spacing
     # either side of the light site x = n + 1: the heavy strain r(x) = u(n+2) - u(n) is their sum
-    op, h = asymptotics.Spectral(grid), DIA.light_system(5.0, eta).spacing
+    op, h = asymptotics.Spectral(grid), diatomic_light(eta).spacing
     s1, s2 = member.y.astype(float)
     solved = op.shift(s1, -h / 4) + op.shift(s2, h / 4)
     core = np.abs(tw.centred(grid)) < 8
@@ -300,15 +309,15 @@ def test_light_tail_refuses_a_core_that_opens_a_contact(exact):
     """A heavy strain past the level at which the light particle's contacts open (2 delta: there the
     light stiffness, 3 (delta - r/2)^(1/2) at zero offset, e:chisquare, is not real) is refused with
     that reason, not a NaN."""
-    speed, eta = DIA.speed(5.0, 0.5), 0.3
-    problem = DIA.travelling_wave(5.0, eta, speed)
+    speed, eta = DIA.speed(delta=5.0, eps=0.5), 0.3
+    problem = diatomic_problem(eta, speed)
     grid, start, tol = asymptotics.solver_grid(problem, "double")
     r = tw.effective_core(problem, speed, grid, start, tol).y[0]
     opened = -2.0 * r  # the core's strain is negative, its largest |r| 5.4: here up to 10.7 > 2 delta
     assert np.max(opened) > 2 * 5.0
-    q = DIA.stokes_predictor(DIA.config(5.0, 0.5, eta), speed).resonances[0]
+    q = DIA.stokes_predictor(DIA.config(delta=5.0, eps=0.5, eta=eta), speed).resonances[0]
     with pytest.raises(tw.SolverError, match="a contact opens"):
-        asymptotics.light_tail(DIA.light_system(5.0, eta), grid, opened, 0 * opened, speed, q, exact_solutions=exact)
+        asymptotics.light_tail(diatomic_light(eta), grid, opened, 0 * opened, speed, q, exact_solutions=exact)
 
 
 def test_homogeneous_solution_converges_at_fourth_order():
@@ -340,15 +349,15 @@ def test_diatomic_prediction_and_its_zero_against_the_solver():
     printed; the paper's eta ~ 0.25 and ~ 0.32, text below F:Diatomic, place two of them to 2 digits).
     0.002 is tight enough to fail the prediction without its corrections: driven by the heavy motion
     alone the third zero moves out of it, and without the recoil the first and last do."""
-    speed = DIA.speed(5.0, 0.5)
-    solved = DIA.nanopteron(5.0, 0.2, speed)["raw_amplitude_v"]
-    predicted = DIA.predict_exact(DIA.config(5.0, 0.5, 0.2))
+    speed = DIA.speed(delta=5.0, eps=0.5)
+    solved = DIA.nanopteron(delta=5.0, eta=0.2, speed=speed)["raw_amplitude_v"]
+    predicted = DIA.predict_exact(DIA.config(delta=5.0, eps=0.5, eta=0.2))
     assert predicted["corrections"]["outer"] and predicted["outer_order"] >= 2
     assert all(predicted["corrections"][name] for name in ("recoil", "exact_solutions", "recoil_amplitude",
                                                            "light_residual"))
     assert predicted["amplitude"] == pytest.approx(solved, rel=0.10)
     for zero in (0.18815, 0.21277, 0.24972, 0.31505):
-        signs = [np.sign(DIA.stokes_predictor(DIA.config(5.0, 0.5, e), speed).tails()[0].phasor.real)
+        signs = [np.sign(DIA.stokes_predictor(DIA.config(delta=5.0, eps=0.5, eta=e), speed).tails()[0].phasor.real)
                  for e in (zero - 0.002, zero + 0.002)]
         assert signs[0] == -signs[1]
 
@@ -360,10 +369,10 @@ def test_light_residual_orders_agree_where_the_heavy_forcing_drifts():
     and is within the 10% target the prediction is held to; driven by the heavy motion alone, whose
     orders count the outer offset's recoil again each time, it drifts by over 5% an order (1% and 5%:
     bounds set between this code's values for the two, so that each behaviour fails the other's)."""
-    eta, speed = 0.3, DIA.speed(5.0, 0.5)
-    solved = DIA.nanopteron(5.0, eta, speed)
+    eta, speed = 0.3, DIA.speed(delta=5.0, eps=0.5)
+    solved = DIA.nanopteron(delta=5.0, eta=eta, speed=speed)
     tail = solved["raw_amplitude_v"] * math.copysign(1.0, math.cos(solved["phase"]))
-    predictor = DIA.stokes_predictor(DIA.config(5.0, 0.5, eta), speed)
+    predictor = DIA.stokes_predictor(DIA.config(delta=5.0, eps=0.5, eta=eta), speed)
     steps = lambda orders: np.abs(np.diff([v for m, v in orders if m >= 3])) / abs(tail)
     residual, heavy = (predictor.light_orders(asymptotics.Corrections(light_residual=on)) for on in (True, False))
     assert len(residual) >= 6 and np.all(steps(residual) < 0.01) and np.all(steps(heavy) > 0.05)
@@ -375,12 +384,12 @@ def test_forcing_band_drops_round_off_not_the_tail(monkeypatch):
     """The response's forcing above FORCING_BAND times the largest local wavenumber is round-off the
     outer orders grow: at eta 0.2 the band changes the first order's tail by under 1e-5 (the
     solutions' content there) and the fifth's by over 5e-3 (the round-off grows 5x to 10x an order)."""
-    eta, speed = 0.2, DIA.speed(5.0, 0.5)
-    problem, ls = DIA.travelling_wave(5.0, eta, speed), DIA.light_system(5.0, eta)
+    eta, speed = 0.2, DIA.speed(delta=5.0, eps=0.5)
+    problem, ls = diatomic_problem(eta, speed), diatomic_light(eta)
     grid, start, tol = asymptotics.solver_grid(problem, "double")
     first = tw.effective_core(problem, problem.loaded_speed(), grid, start, tol).y[0]
     cores = {m: (r, w) for m, r, w, _ in islice(asymptotics.light_outer_cores(problem, ls, first), 5)}
-    q = DIA.stokes_predictor(DIA.config(5.0, 0.5, eta), speed).resonances[0]
+    q = DIA.stokes_predictor(DIA.config(delta=5.0, eps=0.5, eta=eta), speed).resonances[0]
 
     def change(order: int) -> float:
         r, w = cores[order]
@@ -400,10 +409,10 @@ def test_recoil_slope_is_the_optical_branchs_group_velocity():
     lattice's optical branch (the generated dispersion relation, reports' TailBranch, by a central
     difference): the recoil is first order in the mass, so they differ at O(mass^2): under mass^2
     (mass = eta^2) at eta 0.2 and 0.3."""
-    speed = DIA.speed(5.0, 0.5)
+    speed = DIA.speed(delta=5.0, eps=0.5)
     for eta in (0.2, 0.3):
-        cfg = DIA.config(5.0, 0.5, eta)
-        ls, q = DIA.light_system(5.0, eta), DIA.stokes_predictor(cfg, speed).resonances[0]
+        cfg = DIA.config(delta=5.0, eps=0.5, eta=eta)
+        ls, q = diatomic_light(eta), DIA.stokes_predictor(cfg, speed).resonances[0]
         branch = DIA.branch(cfg)
         assert branch.crossing(speed) == pytest.approx(q, rel=1e-12)  # the same resonance, two derivations
         ratio = 1 + asymptotics.rest_recoil(ls, q, derivative=1) / (2 * speed**2 * q)
@@ -413,11 +422,11 @@ def test_recoil_slope_is_the_optical_branchs_group_velocity():
 def test_adjoint_recoil_terms_are_the_transpose():
     """recoil_terms(adjoint=True) is the transpose of the recoil operator G[a](x) = sum g(x) a(x + s) on
     the periodic grid: sum G[a] b = sum a G^T[b] for any a, b (shifts exact: spectral), to round-off."""
-    speed, eta = DIA.speed(5.0, 0.5), 0.3
-    problem = DIA.travelling_wave(5.0, eta, speed)
+    speed, eta = DIA.speed(delta=5.0, eps=0.5), 0.3
+    problem = diatomic_problem(eta, speed)
     grid, start, tol = asymptotics.solver_grid(problem, "double")
     r = tw.effective_core(problem, speed, grid, start, tol).y[0]
-    ls, op = DIA.light_system(5.0, eta), asymptotics.Spectral(grid)
+    ls, op = diatomic_light(eta), asymptotics.Spectral(grid)
     w = asymptotics.light_offset(ls, op, r, speed, 1)
     x = tw.centred(grid)
     a, b = np.exp(-((x - 1.0) ** 2) / 4), np.cos(x) / np.cosh(x / 3)  # smooth, decaying: resolved on the grid
@@ -431,10 +440,10 @@ def test_recoil_on_the_rest_state_is_the_optical_branch():
     """The recoil's local wavenumber on the rest state, sqrt((K_inf - mass G) / mass) / c, against the
     resonance of the travelling-wave system's symbol (det L(q) = 0, numerics.nanopteron): within a tenth
     of the light stiffness alone's miss (the recoil removes the O(mass) part of it; the O(mass^2) is left)."""
-    speed = DIA.speed(5.0, 0.5)
+    speed = DIA.speed(delta=5.0, eps=0.5)
     for eta in (0.2, 0.3):
-        cfg = DIA.config(5.0, 0.5, eta)
-        ls, q = DIA.light_system(5.0, eta), DIA.stokes_predictor(cfg, speed).resonances[0]
+        cfg = DIA.config(delta=5.0, eps=0.5, eta=eta)
+        ls, q = diatomic_light(eta), DIA.stokes_predictor(cfg, speed).resonances[0]
         K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
         alone = math.sqrt(K_inf / ls.mass) / speed
         recoil = math.sqrt((K_inf - ls.mass * asymptotics.rest_recoil(ls, q)) / ls.mass) / speed

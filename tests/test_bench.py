@@ -65,7 +65,7 @@ def test_diatomic_absolute_is_the_gradient_of_its_energy():
     pytest.param([20.0, 40.0, 80.0, 160.0], marks=pytest.mark.slow)])  # ~4 s: 300 steps a period in all
 def test_diatomic_energy_error_of_verlet_is_second_order(steps):
     """The bench's energy error (absolute coordinates, no window, 50 time units) falls as dt^2."""
-    cfg = DIATOMIC.config(D, E, H, integrator="verlet")
+    cfg = DIATOMIC.config(delta=D, eps=E, eta=H, integrator="verlet")
     cfgs = [replace(cfg, dt_per_period=s) for s in steps]
     dts = [Simulation.start(replace(c, sites=128), *bench.wave(c)[1]).dt for c in cfgs]
     errs = [bench.energy_error(c) for c in cfgs]

@@ -195,8 +195,8 @@ def test_every_module_a_run_imports_is_in_the_simulations_sources():
 
 def test_a_joined_run_is_the_simulation_with_each_check_at_its_speed():
     c = chain("woodpile")
-    cfg = c.config(10.0, 0.3, 0.3, 1.5)
-    run = sample("woodpile-simulation") | {"config": cfg.key(), "speed": c.speed(10.0, 0.3, 1.5), "compute_s": 1.0,
+    cfg = c.config(alpha=1.5, delta=10.0, eps=0.3, eta=0.3)
+    run = sample("woodpile-simulation") | {"config": cfg.key(), "speed": c.speed(alpha=1.5, delta=10.0, eps=0.3), "compute_s": 1.0,
                                            "raw_amplitude_v": 2e-6, "amplitude_v": 2e-6, "resolved": True}
     solver = sample("woodpile-solver") | {"solver_raw_amplitude_v": 3e-6, "solver_resolved": True, "compute_s": 9.0}
     joined = c.join(cfg, run, {"solver": solver, "exact": sample("woodpile-exact")})
@@ -223,7 +223,7 @@ def fake_run(cfg: SimulationConfig, phase: float = 0.0) -> dict:
     """A converged, resolved run of ``cfg`` at its nominal speed joined with made-up checks."""
     c = chain(cfg.chain)
     run = sample(c.cache_kind) | {
-        "config": cfg.key(), "speed": c.speed(cfg.delta, cfg.eps, cfg.alpha), "eps_measured": cfg.eps,
+        "config": cfg.key(), "speed": c.speed(alpha=cfg.alpha, delta=cfg.delta, eps=cfg.eps), "eps_measured": cfg.eps,
         "raw_amplitude_v": 2e-6, "amplitude_v": 2e-6, "noise_floor": 1e-10, "amplitude_v_sites": 2e-6,
         "resolved": True, "converged": True, "steady": True, "follows_speed": False, "follow_error": None,
         "error": 3e-3, "dt_error": 1e-3, "measurements_difference": 1e-4, "measurements_agree": True,

@@ -80,6 +80,24 @@ def test_lambda_and_antiresonance_json(capsys):
     assert pred["derived"] and pred["paper_e_ortho0"]
 
 
+def test_lambda_warns_where_more_terms_are_less_accurate(capsys, monkeypatch):
+    """Past the terms the extrapolation's working precision holds, more terms give a larger error
+    estimate than the default's: said as a warning naming both estimates, not where fewer terms
+    are asked or the estimate falls (the estimates stand in for derive's, cached or not)."""
+    from nanoptera.derive import numeric
+    from nanoptera.derive.generate import LambdaEstimate
+
+    errors = {100: 9e-15, 200: 2e-21, 800: 8e-12}
+    monkeypatch.setattr(numeric, "diatomic_lambda", lambda terms=200: LambdaEstimate(38.4, errors[terms], terms, []))
+    said = {}
+    for terms in (100, 200, 800):
+        assert main(["lambda", "diatomic", "--terms", str(terms), "--json"]) == 0
+        said[terms] = json.loads(capsys.readouterr().out)["warnings"]
+    assert said[100] == said[200] == []
+    (warning,) = said[800]
+    assert "8e-12" in warning and "2e-21" in warning and "--terms 200" in warning
+
+
 @pytest.mark.parametrize("argv", [
     ["predict", "diatomic", "--delta", "5", "--eps", "0.5", "--eta", "0"],
     ["predict", "diatomic", "--alpha", "2", *DIA],
@@ -115,7 +133,8 @@ from types import SimpleNamespace  # noqa: E402
 import numpy as np  # noqa: E402
 
 from nanoptera.reports import cli  # noqa: E402
-from nanoptera.reports.adapter import Chain, contact_warnings  # noqa: E402
+from nanoptera.reports.adapter import Chain  # noqa: E402
+from nanoptera.reports.results import contact_warnings  # noqa: E402
 from nanoptera.reports.diatomic import Diatomic  # noqa: E402
 from nanoptera.reports.woodpile import Woodpile  # noqa: E402
 

@@ -1,5 +1,7 @@
-"""Fuzz of the command line (hypothesis): every numeric option of ``predict`` (with ``--core
-kdv`` and ``--core exact``), ``simulate`` and ``nanopteron`` on both chains, drawn from valid values, edges (0, negatives, 1e308, NaN, inf, the limits) and strings.
+"""Fuzz of the command line (hypothesis): every numeric option of every command that takes one
+(``predict`` with ``--core kdv`` and ``--core exact``, ``simulate``, ``nanopteron``, ``lambda``,
+``turning-point``, ``antiresonance``) on each chain that has it, drawn from valid values, edges (0,
+negatives, 1e308, NaN, inf, the limits) and strings.
 Whatever is drawn, the command ends with exit status 0 and strict JSON (RFC 8259: no NaN, no
 Infinity) or with exit status 2 and exactly one line on stderr; never a traceback, never a hang.
 
@@ -40,6 +42,13 @@ NANOPTERON = {"woodpile": {"alpha": ["2.5"], "delta": ["10"], "eta": ["0.06", "0
                            "eps": ["0.25"], "speed": [None]},
               "diatomic": {"alpha": [None, "1.5"], "delta": ["5"], "eta": ["0.3", "0.35"], "k": [None, "1"],
                            "eps": [None], "speed": ["2.58"]}}
+# the diatomic chain's own commands (the woodpile has none of them): cheap valid values
+LAMBDA = {"diatomic": {"terms": ["20", "40"]}}
+TURNING_POINT = {"diatomic": {"alpha": [None, "1.5"], "delta": ["5"], "eps": ["0.5"], "eta": ["0.3"], "k": [None, "1"]}}
+ANTIRESONANCE = {"diatomic": {"alpha": [None], "delta": ["5"], "eps": ["0.5"], "eta-min": ["0.18", "0.2"],
+                              "eta-max": ["0.45", "0.4"], "k": [None], "points": [None], "refine": [None]}}
+OPTIONS = {"predict": PREDICT, "exact": PREDICT, "simulate": SIMULATE, "nanopteron": NANOPTERON, "lambda": LAMBDA,
+           "turning-point": TURNING_POINT, "antiresonance": ANTIRESONANCE}
 TINY_WORK = 3e6  # cell-steps: a few of the tiny runs above (each ~1e6); anything more is refused up front
 HANG_S = 60  # an example still running after this long has hung
 
@@ -55,8 +64,8 @@ def _alarm(signum, frame):
 @st.composite
 def argv(draw, command: str) -> list[str]:
     """One command line: each option valid, except a few drawn from anything (or left out)."""
-    chain = draw(st.sampled_from(["woodpile", "diatomic"]))
-    options = {"predict": PREDICT, "exact": PREDICT, "simulate": SIMULATE, "nanopteron": NANOPTERON}[command][chain]
+    chain = draw(st.sampled_from(sorted(OPTIONS[command])))
+    options = OPTIONS[command][chain]
     wild = draw(st.sets(st.sampled_from(sorted(options)), max_size=3))
     args = ["predict", chain, "--core", "exact"] if command == "exact" else [command, chain]
     for name in draw(st.permutations(sorted(options))):
@@ -154,3 +163,14 @@ def test_nanopteron_fuzz(args, capsys):
 @given(args=argv("nanopteron"))
 def test_nanopteron_fuzz_few(args, capsys):
     check(args, capsys)
+
+
+@pytest.mark.slow  # ~60 s: a few examples of each of the diatomic chain's own commands, some computed (a turning point ~10 s)
+@pytest.mark.parametrize("command,examples", [("lambda", 20), ("turning-point", 4), ("antiresonance", 8)])
+def test_the_chains_own_commands_fuzz(command, examples, capsys):
+    @settings(max_examples=examples, deadline=None, **FUZZ)
+    @given(args=argv(command))
+    def fuzz(args):
+        check(args, capsys)
+    fuzz()
+

@@ -29,7 +29,7 @@ def _per_chain(loader, chain: str):
 
 
 LOADERS |= {f"{loader.__name__}_{chain}": _per_chain(loader, chain) for chain in ("woodpile", "diatomic")
-            for loader in (numeric.travelling_wave, numeric.turning_point_constants)}
+            for loader in (numeric.travelling_wave_functions, numeric.turning_point_constants)}
 x, y = sp.symbols("x y", positive=True)
 z = sp.Symbol("z")
 SAMPLE = (sp.tanh(x) * sp.sqrt(y) + sp.Rational(1, 3) + sp.Float("1.2345678901234567890123", 30) + sp.I * sp.pi

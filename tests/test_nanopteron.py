@@ -11,13 +11,18 @@ import sys
 import numpy as np
 import pytest
 
-from nanoptera.derive.numeric import travelling_wave
-from nanoptera.numerics import nanopteron as tw
+from nanoptera.derive.numeric import travelling_wave_functions
+from nanoptera.numerics import bind, nanopteron as tw
 from nanoptera.numerics.chains import Diatomic, Woodpile
 from nanoptera.reports.registry import chain
 
 WOOD = chain("woodpile")
 DIA = chain("diatomic")
+
+
+def problem(name: str, *, alpha: float, delta: float, eta: float, speed: float, k: float = 1.0) -> tw.Problem:
+    """The solver's problem of the wave of chain ``name``, its generated systems bound directly (numerics.bind)."""
+    return bind.problem(travelling_wave_functions(name), alpha=alpha, delta=delta, eta=eta, k=k, speed=speed)
 
 
 def bump(x: np.ndarray, centre: float, width: float) -> np.ndarray:
@@ -36,9 +41,7 @@ def test_generated_system_is_the_simulators_lattice(name):
     same strains: the derived equations are the lattice's, shifts and forces included."""
     M = 128  # sites; the solver's grid has h = 1/2, so that every bond midpoint lies on it
     a, d, eta, k = (2.5, 10.0, 0.3, 1.7) if name == "woodpile" else (1.5, 5.0, 0.3, 1.0)
-    ad = chain(name)
-    problem = ad.travelling_wave(d, eta, 1.0, a if name == "woodpile" else None, k)
-    system = problem.family(eta, 0.0)
+    system = problem(name, alpha=a, delta=d, eta=eta, k=k, speed=1.0).family(eta, 0.0)
     grid = tw.Grid(2 * M, 0.5)
     x = grid.x
     y = np.stack([bump(x, M / 2, 4.0), bump(x, M / 2 + 0.7, 3.0)])
@@ -62,10 +65,9 @@ def test_generated_system_is_the_simulators_lattice(name):
 def test_newton_matrix_is_the_residuals_derivative(name):
     """The bordered Newton matrix's collocation block equals central differences of the folded residual
     (step 1e-6: error ~1e-12 relative to the O(1e3) entries, the stiff light equations')."""
-    a, d, eta = (2.5, 10.0, 0.2) if name == "woodpile" else (None, 5.0, 0.3)
-    ad = chain(name)
-    problem = ad.travelling_wave(d, eta, 2.0 if name == "diatomic" else 9.0, a)
-    col = tw.Collocation(problem.system, tw.Grid(64, 0.5))
+    a, d, eta = (2.5, 10.0, 0.2) if name == "woodpile" else (1.5, 5.0, 0.3)
+    system = problem(name, alpha=a, delta=d, eta=eta, speed=2.0 if name == "diatomic" else 9.0).system
+    col = tw.Collocation(system, tw.Grid(64, 0.5))
     y = col.unfold(col.fold(np.stack([bump(tw.centred(col.grid), 0.0, 3.0)] * 2)))
     J = col.matrix(y, tw.far_window(col.grid, 10.0))[:-1, :-1]
     z = col.fold(y)
@@ -77,8 +79,7 @@ def test_newton_matrix_is_the_residuals_derivative(name):
 def test_residual_is_mirror_symmetric():
     """A mirror-symmetric wave's residual is mirror-symmetric (the diatomic mirror swaps the bonds),
     so that Newton's method on the orbit representatives solves every equation."""
-    problem = DIA.travelling_wave(5.0, 0.3, 2.6)
-    col = tw.Collocation(problem.system, tw.Grid(128, 0.5))
+    col = tw.Collocation(problem("diatomic", alpha=1.5, delta=5.0, eta=0.3, speed=2.6).system, tw.Grid(128, 0.5))
     y = col.unfold(col.fold(np.stack([bump(tw.centred(col.grid), 0.0, 3.0), bump(tw.centred(col.grid), 0.5, 2.0)])))
     r = col.residual(y)
     assert np.max(np.abs(col.unfold(col.fold(r)) - r)) < 1e-13 * np.max(np.abs(r))
@@ -86,24 +87,23 @@ def test_residual_is_mirror_symmetric():
 
 @pytest.mark.parametrize("name,alpha", [
     ("woodpile", 2.5),  # ~4 s, the same checks
-    pytest.param("diatomic", None, marks=pytest.mark.slow)])  # ~23 s: three diatomic cores on long grids
+    pytest.param("diatomic", 1.5, marks=pytest.mark.slow)])  # ~23 s: three diatomic cores on long grids
 def test_eta0_core_converges_to_kdv_at_second_order(name, alpha):
     """The exact eta = 0 solitary wave at c_eps(eps) against the KdV strain (1:u0, e:leading): their
     relative difference falls as eps^2 (the long-wave expansion's first correction is O(eps^2));
     slope fitted over eps = 0.05 .. 0.2, within 0.25 of 2 (the O(eps^4) terms bend it at the top)."""
-    ad = chain(name)
-    f = travelling_wave(name)
+    f = travelling_wave_functions(name)
     d = 10.0 if name == "woodpile" else 5.0
     eps = np.array([0.05, 0.1, 0.2])
     errors = []
     for e in eps:
-        c = ad.speed(d, e, alpha)
-        problem = ad.travelling_wave(d, 0.1, c, alpha)
-        lam = tw.core_decay(problem.effective(c))
+        c = float(f.c_eps(alpha, d, e))
+        wave = problem(name, alpha=alpha, delta=d, eta=0.1, speed=c)
+        lam = tw.core_decay(wave.effective(c))
         start = 1.15 * np.log(1e16) / lam
         grid = tw.grid_for(0.25, 3 * start, np.float64)  # a far field as long as the core
-        core = tw.effective_core(problem, c, grid, start, 1e-15)
-        kdv = f.kdv(tw.centred(grid), alpha or 1.5, d, e)
+        core = tw.effective_core(wave, c, grid, start, 1e-15)
+        kdv = f.kdv(tw.centred(grid), alpha, d, e)
         errors.append(np.max(np.abs(core.y[0] - kdv)) / np.max(np.abs(kdv)))
     slope = np.polyfit(np.log(eps), np.log(errors), 1)[0]
     assert abs(slope - 2) < 0.25, (errors, slope)
@@ -112,10 +112,10 @@ def test_eta0_core_converges_to_kdv_at_second_order(name, alpha):
 def test_tail_wavenumber_is_the_optical_crossing():
     """The solver's tail wavenumber is where omega = c q meets the optical branch of the linear chain,
     computed from the separately generated dispersion relation (derive/dispersion.py)."""
-    for ad, args, speed in ((WOOD, (10.0, 0.06, 2.5, 1.0), 8.9666), (DIA, (5.0, 0.3, None, 1.0), 2.5789)):
+    for ad, args, speed in ((WOOD, (10.0, 0.06, 2.5, 1.0), 8.9666), (DIA, (5.0, 0.3, 1.5, 1.0), 2.5789)):
         d, eta, a, k = args
-        q = tw.tail_wavenumbers(ad.travelling_wave(d, eta, speed, a, k).system, 40.0)
-        cfg = ad.config(d, 0.25, eta, a, k)
+        q = tw.tail_wavenumbers(problem(ad.name, alpha=a, delta=d, eta=eta, k=k, speed=speed).system, 40.0)
+        cfg = ad.config(alpha=a, delta=d, eps=0.25, eta=eta, k=k)
         assert len(q) == 1
         assert q[0] == pytest.approx(ad.branch(cfg).crossing(speed), rel=1e-8)
 
@@ -126,11 +126,11 @@ def test_tail_wavenumber_is_the_optical_crossing():
 def test_grid_and_domain_convergence(precision, monkeypatch):
     """The tail does not change when the grid step is halved and the far field doubled (relative
     change within 1e-6: far below the 2% the validation asks, above the floor's ~1e-9 of this tail)."""
-    args = (5.0, 0.3, 2.5789)
-    base = DIA.nanopteron(*args, precision=precision)
+    args = dict(delta=5.0, eta=0.3, speed=2.5789)
+    base = DIA.nanopteron(**args, precision=precision)
     monkeypatch.setattr(tw, "SPECTRAL_MARGIN", 2 * tw.SPECTRAL_MARGIN)
     monkeypatch.setattr(tw, "TAIL_WAVELENGTHS", 2 * tw.TAIL_WAVELENGTHS)
-    fine = DIA.nanopteron(*args, precision=precision)
+    fine = DIA.nanopteron(**args, precision=precision)
     assert fine["points"] > 1.9 * base["points"]
     assert fine["amplitude_v"] == pytest.approx(base["amplitude_v"], rel=1e-6)
 
@@ -138,8 +138,8 @@ def test_grid_and_domain_convergence(precision, monkeypatch):
 def test_long_double_lowers_the_floor():
     """Near the anti-resonance at eta ~ 0.2494 the tail (~4e-12) lies a few times above the double
     floor; in long double the floor falls by more than 100x and the two agree within the double floor."""
-    args = (5.0, 0.25, 2.6094747)
-    double, long = DIA.nanopteron(*args), DIA.nanopteron(*args, precision="long")
+    args = dict(delta=5.0, eta=0.25, speed=2.6094747)
+    double, long = DIA.nanopteron(**args), DIA.nanopteron(**args, precision="long")
     assert long["floor"] < double["floor"] / 100
     assert long["resolved"]
     assert abs(double["raw_amplitude_v"] - long["raw_amplitude_v"]) < 2 * double["floor"]
@@ -151,7 +151,7 @@ def test_sign_changes_through_a_zero():
     (a tail jumping by pi in phase without vanishing would keep its size there)."""
     speed = lambda eta: 2.6094747 - 0.61 * (eta - 0.25)  # the measured speeds near 0.25 (slope from 0.25-0.3 runs)
     etas = [0.244, 0.249, 0.254]
-    amps = [DIA.nanopteron(5.0, h, speed(h), precision="long")["amplitude_v"] for h in etas]
+    amps = [DIA.nanopteron(delta=5.0, eta=h, speed=speed(h), precision="long")["amplitude_v"] for h in etas]
     assert amps[0] * amps[2] < 0
     assert abs(amps[1]) < 0.2 * min(abs(amps[0]), abs(amps[2]))
 
@@ -169,11 +169,11 @@ def test_solver_gives_the_tail_a_simulation_leaves_behind(name, args, tmp_path, 
     monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path))
     ad = chain(name)
     d, e, eta, a, k = args
-    cfg = ad.config(d, e, eta, a, k, integrator="blanes_moan4", dt_per_period=3.0, t_final=400.0, sites=0,
-                    target=1e-2)
+    cfg = ad.config(alpha=a, delta=d, eps=e, eta=eta, k=k, integrator="blanes_moan4", dt_per_period=3.0,
+                    t_final=400.0, sites=0, target=1e-2)
     run = ad.measure(cfg, progress=False, use_cache=False)
     assert run["converged"], run["stopped"]
-    solved = ad.nanopteron(d, eta, run["speed"], a, k)
+    solved = ad.nanopteron(alpha=a, delta=d, eta=eta, k=k, speed=run["speed"])
     assert solved["resolved"]
     assert abs(solved["raw_amplitude_v"] / run["raw_amplitude_v"] - 1) < 0.02
     assert run["solver_ratio"] == pytest.approx(solved["raw_amplitude_v"] / run["raw_amplitude_v"], rel=1e-6)
@@ -199,8 +199,7 @@ def test_hard_cases_are_one_line(argv, message):
 def test_contacts_opening_is_refused():
     """A wave whose strain reaches delta somewhere (a contact opens: [delta - r]_+ has a kink there,
     numerics.chains.contact) is refused in one line, not solved with a force law it does not have."""
-    problem = DIA.travelling_wave(5.0, 0.3, 2.6)
-    col = tw.Collocation(problem.system, tw.Grid(128, 0.5))
+    col = tw.Collocation(problem("diatomic", alpha=1.5, delta=5.0, eta=0.3, speed=2.6).system, tw.Grid(128, 0.5))
     y = np.stack([bump(tw.centred(col.grid), 0.0, 3.0)] * 2)
     y[:, 10] = 5.5  # tension past the precompression at one point
     with pytest.raises(tw.SolverError, match="contacts open"), np.errstate(invalid="ignore"):  # the open bond's force

@@ -143,7 +143,7 @@ def test_follow_error_is_the_miss_of_a_parabola_in_the_speed():
 def woodpile_measured(alpha: float, delta: float, eps: float, eta: float, **run) -> dict:
     """The adapter's planned run to 1% of a woodpile wave, with the nanopteron solver's tail at its speed."""
     from nanoptera.reports.registry import WOODPILE
-    return measured(WOODPILE.config(delta, eps, eta, alpha, K, **(PLANNED | {"target": TARGET} | run)))
+    return measured(WOODPILE.config(alpha=alpha, delta=delta, eps=eps, eta=eta, k=K, **(PLANNED | {"target": TARGET} | run)))
 
 
 def test_a_slowing_pulse_converges_following_its_speed():
@@ -203,6 +203,6 @@ def test_a_pulse_relaxing_from_its_start_is_not_taken_for_a_radiating_one():
     parabola in the speed alone took it (at t = 533, 0.8% off the solver). Not the tail's slowing: the
     run goes on until steady, and the solver at its speed (sharing only the speed) agrees within 1%."""
     from nanoptera.reports.registry import DIATOMIC
-    r = measured(DIATOMIC.config(10.0, 0.4, 0.263793, **(PLANNED | {"target": TARGET})))
+    r = measured(DIATOMIC.config(delta=10.0, eps=0.4, eta=0.263793, **(PLANNED | {"target": TARGET})))
     assert r["converged"] and r["steady"] and not r["follows_speed"]
     assert r["solver_ratio"] == pytest.approx(1.0, abs=TARGET)  # this code: 0.999

@@ -136,8 +136,7 @@ def test_both_measurements_agree_on_a_decelerating_pulse():
     and its tail falls with it; the site-by-site measurement, whose entry times follow a parabola
     through the minimum's track, agrees with the spectral fit behind the locator's track."""
     chain = CHAINS["woodpile"]
-    cfg = chain.config(15.0, 0.3, 0.0713, 2.5, integrator="blanes_moan4", sites=640, dt_per_period=3.0,
-                       t_final=5328.0)
+    cfg = chain.config(alpha=2.5, delta=15.0, eps=0.3, eta=0.0713, integrator="blanes_moan4", sites=640, dt_per_period=3.0, t_final=5328.0)
     controller = RunController(chain.profiles(cfg), chain.branch(cfg), progress=False)
     sim = controller.start(cfg)
     sim.advance(cfg.t_final, progress=False)
@@ -187,6 +186,8 @@ def test_cache_key_covers_the_locator_and_both_measurements():
     from nanoptera.reports import cache
     from nanoptera.reports.adapter import Chain
 
-    hashed = {p.resolve() for pattern in cache.SOURCES for p in cache.ROOT.glob(pattern)}
-    for code in (PulseLocator, measure_tail, measure_tail_sites, RunController, Chain, *map(type, CHAINS.values())):
+    hashed = {p.resolve() for patterns in cache.SOURCES.values() for pattern in patterns
+              for p in cache.ROOT.glob(pattern)}
+    for code in (PulseLocator, measure_tail, measure_tail_sites, RunController, Chain, *Chain.__mro__[1:-2],
+                 *map(type, CHAINS.values())):
         assert Path(inspect.getsourcefile(code)).resolve() in hashed

@@ -124,7 +124,7 @@ def test_model_forcing_branch_point_against_the_exact_linear_response(inner, eta
 @pytest.fixture(scope="module")
 def diatomic_tp():
     ch = chain("diatomic")
-    return ch, ch.config(5.0, 0.5, 0.2)
+    return ch, ch.config(delta=5.0, eps=0.5, eta=0.2)
 
 
 @pytest.mark.slow  # ~20 s: the diatomic exact cores in double and long double, and their exact response
@@ -140,7 +140,7 @@ def test_exact_core_turning_point(diatomic_tp):
     out = ch.turning_points(cfg, check=True)
     assert out["continuation_error"] < 1e-3 * 10.0
     assert out["location"].imag > 0 and out["location"].real > 0
-    loaded, _, x, cores = ch._cores(cfg, ch.speed(5.0, 0.5))
+    loaded, _, x, cores = ch.cores(cfg, ch.speed(delta=5.0, eps=0.5))
     double = T.Continuation.of(x, cores["exact"].astype(float))
     roots = T.level_crossings(double, lambda z: double(z, 1), 10.0, (0.0, 8.0, 0.5, double.reach(1e-2)), grid=10)
     assert roots[0] == pytest.approx(out["location"], abs=1e-3)

@@ -145,7 +145,7 @@ def diatomic_etas(quick: bool) -> np.ndarray:
 
 def diatomic_jobs(quick: bool, deltas: tuple[float, ...] | None = None) -> list[Job]:
     grid, base = _diatomic_params(quick)
-    return [Job("measure", DIATOMIC.config(d, e, float(h), **base))
+    return [Job("measure", DIATOMIC.config(delta=d, eps=e, eta=float(h), **base))
             for d in deltas or grid["delta"] for e in grid["eps"] for h in diatomic_etas(quick)]
 
 
@@ -169,14 +169,14 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
             xs = [r["config"]["eta"] for r in solved]
             if ratios:
                 ax.semilogy(x, [abs(r["predicted_amplitude"]) / r["amplitude_v"] for r in ok], "o-", label="nominal")
-                ax.semilogy(x, [abs(DIATOMIC.predict(DIATOMIC.config(d, r["eps_measured"], r["config"]["eta"]))["amplitude"])
+                ax.semilogy(x, [abs(DIATOMIC.predict(DIATOMIC.config(delta=d, eps=r["eps_measured"], eta=r["config"]["eta"]))["amplitude"])
                                 / r["amplitude_v"] for r in ok], "s--", mfc="none", label=r"measured $\epsilon$")
                 ax.semilogy(xs, [abs(r["predicted_amplitude"]) / r["solver_raw_amplitude_v"] for r in solved], "kx:",
                             lw=0.8, label="nominal / solver")
                 ax.axhline(1, color="k", lw=0.5)
             else:
                 fine = np.linspace(etas.min(), etas.max(), 400)
-                preds = [DIATOMIC.predict(DIATOMIC.config(d, e, h)) for h in fine]
+                preds = [DIATOMIC.predict(DIATOMIC.config(delta=d, eps=e, eta=h)) for h in fine]
                 ax.semilogy(fine, [abs(p["amplitude"]) for p in preds], "C0", label="derived phase")
                 ax.semilogy(fine, [abs(p["amplitude_paper_phase"]) for p in preds], "C1:", lw=0.8, label="paper's phase")
                 bad = [r for r in rows if r["amplitude_v"] is None]
@@ -230,7 +230,7 @@ def _antiresonance_search(quick: bool) -> Search[list[dict]]:
 def _zero_jobs(quick: bool, found: list[dict]) -> list[Job]:
     """Near every measured zero (eps by eps, root by root): the exact-core prediction's zero, then the
     solver's (``reports.zeros``)."""
-    return [Job(task, DIATOMIC.config(ANTI_DELTA, e, r["eta"]))
+    return [Job(task, DIATOMIC.config(delta=ANTI_DELTA, eps=e, eta=r["eta"]))
             for e, roots in zip(_diatomic_params(quick)[0]["eps"], found) for r in roots["roots"]
             for task in ("exact-zero", "solver-zero")]
 
@@ -399,7 +399,7 @@ def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
 
 def _core_configs(quick: bool) -> list:
     """The waves whose core the exact-core scene tabulates (structure, turning point): one per eps."""
-    return [DIATOMIC.config(5.0, e, 0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))]
+    return [DIATOMIC.config(delta=5.0, eps=e, eta=0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))]
 
 
 def _exact_core_tables(quick: bool, found: None) -> list[Job]:

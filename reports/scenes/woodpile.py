@@ -41,7 +41,7 @@ def woodpile_coefficients(quick: bool, results: list[dict]) -> Output:
 
 
 def _timeseries_job(quick: bool) -> list[Job]:
-    cfg = WOODPILE.config(5.0, 0.3, 0.4, 1.5, t_final=300.0 if quick else 400.0, sample_dt=0.05)
+    cfg = WOODPILE.config(alpha=1.5, delta=5.0, eps=0.3, eta=0.4, t_final=300.0 if quick else 400.0, sample_dt=0.05)
     return [Job("timeseries", cfg, probe=60)]
 
 
@@ -127,7 +127,7 @@ def woodpile_jobs(grid: WoodpileGrid, quick: bool) -> list[Job]:
             for e in p["eps"]:
                 lo, hi = eta_window(a, d, e, grid, quick)
                 for h in np.linspace(lo, hi, grid.quick_points if quick else FULL_POINTS) if lo < hi else []:
-                    jobs.append(Job("measure", WOODPILE.config(d, e, float(h), a, grid.k, **extra)))
+                    jobs.append(Job("measure", WOODPILE.config(alpha=a, delta=d, eps=e, eta=float(h), k=grid.k, **extra)))
     return jobs
 
 
@@ -170,7 +170,7 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
                 lo, hi = eta_window(a, d, e, grid, quick)
                 if lo < hi:
                     fine = np.linspace(lo, hi, 100)
-                    ax.semilogy(fine, [WOODPILE.predict(WOODPILE.config(d, e, h, a, grid.k))["amplitude"] for h in fine], color=col,
+                    ax.semilogy(fine, [WOODPILE.predict(WOODPILE.config(alpha=a, delta=d, eps=e, eta=h, k=grid.k))["amplitude"] for h in fine], color=col,
                                 label=fr"$\epsilon={e}$")
                 bad = [r for r in rows if not r["resolved"]]
                 ax.semilogy(x(ok), [r["amplitude_v"] for r in ok], "o", color=col)
@@ -277,15 +277,15 @@ def woodpile_nanopteron(quick: bool, results: list[dict]) -> Output:
 
 def _structure_configs(quick: bool) -> list:
     """The waves whose core's analytic structure the exact-core scene tabulates: one per alpha."""
-    return [WOODPILE.config(10.0, 0.3, 0.15, a, 1.0) for a in ((1.5,) if quick else WOODPILE_FULL["alpha"])]
+    return [WOODPILE.config(alpha=a, delta=10.0, eps=0.3, eta=0.15, k=1.0) for a in ((1.5,) if quick else WOODPILE_FULL["alpha"])]
 
 
-LATE_ORDER_WAVE = (10.0, 0.3, 0.15, 1.5, 1.0)  # delta, eps, eta, alpha, k of the late-order figure
+LATE_ORDER_WAVE = {"alpha": 1.5, "delta": 10.0, "eps": 0.3, "eta": 0.15, "k": 1.0}  # the late-order figure's wave
 
 
 def _exact_core_tables(quick: bool, found: None) -> list[Job]:
     """The core's structure at each of :func:`_structure_configs`, then the late-order terms."""
-    return structure_jobs(_structure_configs(quick)) + [Job("late-order", WOODPILE.config(*LATE_ORDER_WAVE))]
+    return structure_jobs(_structure_configs(quick)) + [Job("late-order", WOODPILE.config(**LATE_ORDER_WAVE))]
 
 
 @scene("woodpile-exact-core", "F:Woodpile", "woodpile",
