@@ -78,15 +78,14 @@ def figure(result: dict) -> list:
     panel; its compiled kernel (same errors at the same evaluations, bit for bit) is drawn only
     against wall time, dashed; the batched runs are their own labelled series. One legend for the
     figure, outside the panels; the layout checked (reports.layout)."""
-    import matplotlib.pyplot as plt
     from matplotlib.ticker import LogLocator, NullFormatter
 
     from . import layout
     names = sorted({p["case"] for p in result["points"]})
     colour = {s: f"C{i % 10}" for i, s in enumerate(sorted({p["scheme"] for p in result["points"]}))}
     every = {series(p): p["scheme"] for p in result["points"]}  # a curve's scheme: its colour
-    fig, axes = plt.subplots(2, len(names), figsize=(3.6 * len(names) + 2.2, 6.4), squeeze=False, sharey="row",
-                             layout="constrained")
+    fig, axes = layout.subplots(2, len(names), figsize=(3.6 * len(names) + 2.2, 6.4), squeeze=False, sharey="row",
+                                layout="constrained")
     for j, case in enumerate(names):
         for curve in sorted({series(p) for p in result["points"] if p["case"] == case}):
             pts = [p for p in result["points"] if p["case"] == case and series(p) == curve and p["error"] > 0]
@@ -118,7 +117,6 @@ def figure(result: dict) -> list:
     paths = [BUILD / f"bench_work_precision.{ext}" for ext in ("pdf", "png")]
     for path in paths:
         fig.savefig(path, dpi=150, bbox_inches="tight")
-    plt.close(fig)
     return paths
 
 

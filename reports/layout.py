@@ -1,18 +1,29 @@
 """Checks of a drawn figure that a reader would otherwise have to catch by eye, from matplotlib's own
 bounding boxes: tick labels that run into each other, a legend over plotted data, an axis without a
 label. Every figure the report and the bench save goes through :func:`problems`
-(``scenes.base.save``, ``bench.figure``); a figure with a problem is not saved silently."""
+(``scenes.base.save``, ``bench.figure``); a figure with a problem is not saved silently. Figures are
+made by :func:`subplots`, drawn by Agg and held by no pyplot state, so that drawing one chooses no
+matplotlib backend for the process."""
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 
 TICK_GAP = 0.5  # neighbouring tick labels at least half a label's height apart
 
 
-class LayoutError(ValueError):
-    """A figure a reader cannot read at a glance: one line per problem."""
+class LayoutError(Exception):
+    """A figure a reader cannot read at a glance: one line per problem (the scene's fault, not the
+    user's: no NanopteraError)."""
+
+
+def subplots(*grid: int, figsize: tuple[float, float], layout: str | None = None, **kwargs):
+    """``(figure, axes)`` as ``pyplot.subplots`` gives them, on a figure of its own drawn by Agg."""
+    fig = Figure(figsize=figsize, layout=layout)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(*grid, **kwargs)
 
 
 def _tick_overlaps(ax, renderer) -> list[str]:

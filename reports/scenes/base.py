@@ -23,18 +23,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-import matplotlib
+import numpy as np
+import sympy as sp
+from matplotlib.ticker import MaxNLocator
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
-import numpy as np  # noqa: E402
-import sympy as sp  # noqa: E402
-
-from .. import latex, layout  # noqa: E402
-from ... import paper  # noqa: E402
-from ..adapter import CHECK_KEYS, EXACT_VARIANTS  # noqa: E402
-from ..sweep import Failure, Job, Pool, Search, SweepStats, combined, measure, search, sweep  # noqa: E402
+from .. import latex, layout
+from ... import paper
+from ..adapter import CHECK_KEYS, EXACT_VARIANTS
+from ..sweep import Failure, Job, Pool, Search, SweepStats, combined, measure, search, sweep
 
 BUILD = Path(os.environ.get("NANOPTERA_BUILD", "reports/build"))  # relative to the working directory
 
@@ -182,7 +178,6 @@ def save(fig, stem: str) -> Path:
     BUILD.mkdir(parents=True, exist_ok=True)
     for ext in ("pdf", "png"):
         fig.savefig(BUILD / f"{stem}.{ext}", dpi=150, bbox_inches="tight")
-    plt.close(fig)
     return BUILD / f"{stem}.pdf"
 
 
@@ -210,8 +205,8 @@ def coefficient_table(rows: list[tuple[str, str, str, sp.Expr]], caption: str, n
 
 def panels(rows: int, cols: int, sharey: bool = False):
     """A grid of panels in constrained layout, with room on the right for the figure's one legend."""
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols + 1.8, 2.6 * rows), squeeze=False, sharey=sharey,
-                             layout="constrained")
+    fig, axes = layout.subplots(rows, cols, figsize=(3.2 * cols + 1.8, 2.6 * rows), squeeze=False, sharey=sharey,
+                                layout="constrained")
     return fig, axes
 
 
@@ -330,7 +325,7 @@ def validation_figure(groups: list[tuple[str, list[dict]]], formula: Callable[[d
     """Left: the solver over the run at every converged run the solver resolves (shaded:
     ``SOLVER_AGREEMENT``); right: ``formula(run)`` over the solver at every point it resolves; a
     series per ``(label, runs)`` group, one legend for the figure."""
-    fig, axes = plt.subplots(1, 2, figsize=(11, 3.4), layout="constrained")
+    fig, axes = layout.subplots(1, 2, figsize=(11, 3.4), layout="constrained")
     for n, (label, rows) in enumerate(groups):
         style = dict(marker="os^v"[n % 4], ls="none", mfc="none", color=f"C{n}", label=label)
         both = [r for r in rows if r["converged"] and r["solver_resolved"]]
@@ -432,7 +427,7 @@ def misses_text(groups: list[tuple[str, list[dict]]], eta_max: float | None = EX
 def exact_core_figure(groups: list[tuple[str, list[dict]]], stem: str) -> Path:
     """The corrected prediction over the solver's tail against eta (every point the solver resolves,
     shaded: the target), and the same with the corrections taken off one by one."""
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.4), layout="constrained")  # own scales: per cent vs decades
+    fig, axes = layout.subplots(1, 3, figsize=(12, 3.4), layout="constrained")  # own scales: per cent vs decades
     panels_ = (("exact_amplitude_v", "every correction"), ("exact_matched_wavenumber", "without the outer expansion"),
                ("exact_loaded_speed", "nor the matched wavenumber"))
     for ax, (key, title) in zip(axes, panels_):
@@ -493,7 +488,7 @@ def structure_table(chain, configs: list, structures: list[dict], caption: str) 
 def late_order_figure(terms: dict, stem: str) -> Path:
     """The outer expansion's late-order terms over the simple-pole factorial-over-power form at the
     KdV pole (``Chain.late_order_terms``), against the order, for the KdV and the exact core."""
-    fig, ax = plt.subplots(figsize=(6.5, 3.2), layout="constrained")
+    fig, ax = layout.subplots(figsize=(6.5, 3.2), layout="constrained")
     for n, (name, label) in enumerate((("kdv", "KdV core"), ("exact", "exact core"))):
         ax.semilogy(terms["orders"], np.abs(terms[name]), marker="os"[n], mfc="none", color=f"C{n}", label=label)
     ax.set(xlabel="order $j$", ylabel="term / simple-pole form")

@@ -3,13 +3,13 @@ F:Diatomic and the anti-resonances."""
 from __future__ import annotations
 
 
-import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
 
 from nanoptera import paper
 
 from .. import antiresonance, latex
+from ..layout import subplots
 from ..registry import DIATOMIC, FIGURE_RUN
 from ..sweep import Job, Search, gather
 from .base import (EXACT_MEASURES, Output, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text,
@@ -63,7 +63,7 @@ def diatomic_singularities(quick: bool, results: list[dict]) -> Output:
     from nanoptera.derive.models import eps as eps_sym
     e = 0.5
     zeros, _ = singulant.quartic_zeros_and_poles(singulant.derive_singulant().quartic, e)
-    fig, ax = plt.subplots(figsize=(6.5, 4), layout="constrained")
+    fig, ax = subplots(figsize=(6.5, 4), layout="constrained")
     for s in derive_diatomic().singularities:
         z = complex(s.location.subs(eps_sym, e))
         ax.plot(z.real, z.imag, "kx", ms=9)
@@ -90,7 +90,7 @@ def diatomic_contour(quick: bool, results: list[dict]) -> Output:
     verts = contour.vertical_contour(start, x_end)
     xs = np.linspace(-15, 15, 13 if quick else 61)
     chis = [complex(contour.singulant("xi_1-", x, d_, e, c)) for x in xs]
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.6))
+    fig, (ax, bx) = subplots(1, 2, figsize=(10, 3.6))
     ax.plot([float(v.real) for v in verts], [float(v.imag) for v in verts], "k-", lw=2.5)
     ax.plot(-1, np.pi / e, "kx", ms=10)
     ax.annotate(r"$\xi_{1-}$", (-1, np.pi / e), xytext=(6, -12), textcoords="offset points")
@@ -115,7 +115,7 @@ def diatomic_lambda(quick: bool, results: list[dict]) -> Output:
     est = numeric.diatomic_lambda()
     parts = inner.diatomic_partial_lambdas(inner.diatomic_inner(), 150 if quick else 400, dps=40)
     j = np.arange(1, len(parts) + 1)
-    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    fig, ax = subplots(figsize=(5.5, 3.6))
     ax.plot(j, [float(p) for p in parts], ".", ms=3, label=r"$\Lambda_{\rm approx} c^2/\delta^{3/2}$ (e:Lambda)")
     ax.axhline(float(est.value), color="k", ls="--", label=f"Richardson limit {float(est.value):.10f}")
     ax.axhline(float(PAPER_LAMBDA), color="C3", ls=":", label=f"paper: {float(PAPER_LAMBDA)}")

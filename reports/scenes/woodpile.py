@@ -3,10 +3,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from .. import latex
+from ..layout import subplots
 from ..registry import FIGURE_RUN, WOODPILE
 from ..sweep import Job
 from .base import (EXACT_MEASURES, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text, coefficient_table,
@@ -51,7 +51,7 @@ def _timeseries_job(quick: bool) -> list[Job]:
 def woodpile_timeseries(quick: bool, results: list[dict]) -> Output:
     r = results[0]
     t, r2, e = np.array(r["times"]), np.array(r["signal"]), r["config"]["eps"]
-    fig, (ax, zoom) = plt.subplots(1, 2, figsize=(10, 3.4))
+    fig, (ax, zoom) = subplots(1, 2, figsize=(10, 3.4))
     ax.plot(t, r2, lw=0.8)
     ax.set(xlabel="$t$", ylabel=f"$r_2({r['probe']}, t)$", title=r"$\alpha=1.5,\ \eta=0.4,\ \delta=5,\ \epsilon=0.3$")
     after = t > t[np.argmin(r2)] + 20 / e / r["config"]["delta"] ** 0.25  # a few pulse widths later
