@@ -42,16 +42,17 @@ __all__ = ["CacheError", "cache_dir", "cached", "check_writable", "code_version"
 ROOT = Path(__file__).resolve().parent.parent  # where derive/, numerics/ and reports/ are installed
 
 # what a simulation runs: the lattice kernels, the schemes, the stepping and its compiled spans, the
-# moving window, the measurements and the run controller, and the Fourier helpers they use
+# moving window, the measurements and the run controller, the Fourier helpers they use, and the chains'
+# adapters, whose profiles (the initial condition) and tail branch it is handed
 SIMULATION = ("numerics/chains.py", "numerics/integrators.py", "numerics/simulate.py", "numerics/window.py",
               "numerics/compiled.py", "numerics/_kernels.py", "numerics/measure.py", "numerics/control.py",
-              "numerics/spectral.py")
+              "numerics/spectral.py", "reports/woodpile.py", "reports/diatomic.py")
 # the generated symbols bound, and the adapters' layers that compose and shape what they give
 ADAPTERS = ("numerics/bind.py", "reports/adapter.py", "reports/parameters.py", "reports/exact_core.py",
             "reports/results.py", "reports/woodpile.py", "reports/diatomic.py")
 SOLVER = ("numerics/nanopteron.py", "numerics/advance_delay.py", "numerics/collocation.py", "numerics/one_sided.py",
           "numerics/spectral.py", *ADAPTERS)  # the travelling wave solved directly
-ASYMPTOTICS = (*SOLVER, "numerics/asymptotics.py", "numerics/asymptotics/**/*.py")  # on the exact core
+ASYMPTOTICS = (*SOLVER, "numerics/asymptotics/**/*.py")  # on the exact core
 ROOTS = ("reports/zeros.py",)  # the zero searches of the anti-resonance scene
 # the sources of each kind, by the words after its chain ("woodpile-simulation" -> "simulation"); the
 # generated functions' key is in every kind's (:func:`code_version`)
