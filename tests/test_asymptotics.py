@@ -44,6 +44,7 @@ def test_residue_is_the_tail_of_the_driven_oscillator():
     assert predicted == pytest.approx(float(np.hypot(r, dr / q)), rel=1e-8)
 
 
+@pytest.mark.slow  # ~15 s: the outer series to high order
 def test_outer_series_sums_to_the_elimination():
     """The generated outer expansion (derive.travelling_wave.outer_series) against the finite-eta
     system's own symbol: summed to all orders it is the Schur complement of the force-free strain;
@@ -173,6 +174,7 @@ def test_late_order_terms_grow_as_the_ansatz_on_the_kdv_core():
     assert abs(terms["exact"][6]) < residue / 4
 
 
+@pytest.mark.slow  # ~18 s: the diatomic exact core
 def test_without_the_outer_expansion_the_diatomic_residue_is_said(capsys):
     """The diatomic prediction without its outer expansion is the residue linearised about the rest
     state, and says what that misses: a warning in the JSON and on stderr, the corrections reporting

@@ -174,6 +174,7 @@ def test_a_new_file_of_the_asymptotics_package_is_in_the_predictions_sources(tre
     assert cache.code_version("diatomic-simulation") == before["diatomic-simulation"]
 
 
+@pytest.mark.slow  # ~19 s: a run in a fresh process
 def test_every_module_a_run_imports_is_in_the_simulations_sources():
     """A short run through numerics alone (the conftest's controller, as the adapter composes it), in a
     fresh process: every numerics module it has imported is hashed into a simulation's key."""

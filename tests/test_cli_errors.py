@@ -12,7 +12,8 @@ import time
 import pytest
 
 from nanoptera.errors import NanopteraError, ParameterError
-from nanoptera.reports import cli, registry
+from nanoptera.reports import cli, entry, registry
+from nanoptera.reports.interrupts import Terminated
 
 GOOD = ["--alpha", "1.5", "--delta", "5", "--eps", "0.3", "--eta", "0.2"]
 HUGE = "9" * 401  # more digits than any float holds
@@ -88,39 +89,60 @@ def test_build_folder_that_is_a_file_refused(monkeypatch, capsys, tmp_path):
 
 
 def command(*argv: str, **popen) -> subprocess.Popen:
-    env = os.environ | {"NANOPTERA_CACHE": popen.pop("cache")}
+    """The command in a process of its own, on the cache folder ``cache`` (default: this process's)."""
+    cache = popen.pop("cache", None)
+    env = os.environ | ({"NANOPTERA_CACHE": cache} if cache else {})
     return subprocess.Popen([sys.executable, "-m", "nanoptera", *argv], env=env, stderr=subprocess.PIPE,
                             text=True, **popen)
 
 
-def test_stdout_full_is_one_line_status_1(tmp_path):
+def test_stdout_full_is_one_line_status_1():
     with open("/dev/full", "w") as full:
-        proc = command("predict", "woodpile", *GOOD, "--json", stdout=full, cache=str(tmp_path))
+        proc = command("predict", "woodpile", *GOOD, "--json", stdout=full)
         _, err = proc.communicate(timeout=120)
     assert proc.returncode == 1
     assert "could not be written to stdout" in one_error_line(err)
 
 
-def test_stdout_closed_is_one_line_status_1(tmp_path):
-    proc = command("predict", "woodpile", *GOOD, "--json", stdout=subprocess.DEVNULL, cache=str(tmp_path),
-                   preexec_fn=lambda: os.close(1))
+def test_stdout_closed_is_one_line_status_1():
+    proc = command("predict", "woodpile", *GOOD, "--json", stdout=subprocess.DEVNULL, preexec_fn=lambda: os.close(1))
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 1 and "stdout is closed" in one_error_line(err)
 
 
 @pytest.mark.parametrize("sig,status,word", [(signal.SIGINT, 130, "interrupted"),
                                              (signal.SIGTERM, 143, "terminated")])
-@pytest.mark.parametrize("after", [0.8, 3.0])  # during the imports (numpy, scipy, the package); during the run
-def test_signal_is_one_line(tmp_path, sig, status, word, after):
+def test_signal_during_a_run_is_one_line(tmp_path, sig, status, word):
     proc = command("simulate", "woodpile", *GOOD, "--t-final", "90000", "--no-cache", "--kernel", "numpy",
                    stdout=subprocess.DEVNULL, cache=str(tmp_path))
-    time.sleep(after)
+    time.sleep(3.0)  # past the imports: deriving or running
     proc.send_signal(sig)
     start = time.perf_counter()
     _, err = proc.communicate(timeout=30)
     assert time.perf_counter() - start < 2.0  # the signal stops it promptly
-    assert proc.returncode == status
+    assert proc.returncode == status, err
     assert one_error_line(err.replace("\r", "\n").splitlines()[-1]) == f"nanoptera: {word}"
+
+
+@pytest.mark.parametrize("stop,status,word", [(KeyboardInterrupt, 130, "interrupted"),
+                                              (Terminated, 143, "terminated")])
+def test_signal_during_the_imports_is_the_same_line(monkeypatch, capsys, stop, status, word):
+    """A signal while the command's modules are still being imported (the window before cli.main)."""
+    import builtins
+    real = builtins.__import__
+
+    def interrupted(name, *args, **kwargs):
+        if name == "cli" or name.endswith("reports.cli"):
+            raise stop
+        return real(name, *args, **kwargs)
+    monkeypatch.delitem(sys.modules, "nanoptera.reports.cli")
+    monkeypatch.setattr(builtins, "__import__", interrupted)
+    handler = signal.getsignal(signal.SIGTERM)
+    try:
+        assert entry.main(["scenes"]) == status
+    finally:
+        signal.signal(signal.SIGTERM, handler)  # the command's handler is the command's, not this process's
+    assert one_error_line(capsys.readouterr().err) == f"nanoptera: {word}"
 
 
 @pytest.mark.parametrize("speed,says", [("1e6", "far above the long-wave sound speed"),

@@ -129,9 +129,17 @@ def test_predict_fuzz_few(args, capsys):
     check(args, capsys)
 
 
+@pytest.mark.slow  # ~13 s: 40 examples, some of them exact-core predictions
 @settings(max_examples=40, deadline=timedelta(seconds=20), **FUZZ)
 @given(args=argv("exact"))
 def test_predict_exact_core_fuzz(args, capsys):
+    check(args, capsys)
+
+
+# the default tier's share of the same strategy and checks: 8 examples
+@settings(max_examples=8, deadline=timedelta(seconds=20), **FUZZ)
+@given(args=argv("exact"))
+def test_predict_exact_core_fuzz_few(args, capsys):
     check(args, capsys)
 
 

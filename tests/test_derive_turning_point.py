@@ -57,6 +57,7 @@ def test_closed_lambda_against_the_extrapolated_recurrence(tp):
     assert float(tp.universal) == pytest.approx(16 * 2**0.7 * np.sqrt(np.pi) / (25 * float(sp.gamma(sp.Rational(1, 5)) * sp.gamma(sp.Rational(3, 5)))), rel=1e-14)
 
 
+@pytest.mark.slow  # ~8 s: the turning-point constants derived
 def test_generated_constants_and_the_woodpile():
     """The cached numbers are the derivation's; the woodpile's light equation is eliminated exactly (none)."""
     t = numeric.turning_point_constants("diatomic")

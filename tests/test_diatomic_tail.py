@@ -137,6 +137,7 @@ def test_order_remainder(zero, before, expected):
     assert predicted.order_remainder(zero, before) == pytest.approx(expected, rel=1e-9)
 
 
+@pytest.mark.slow  # ~14 s: a zero search of the solver
 def test_solver_zero_is_the_measured_one(monkeypatch, tmp_path):
     """The nanopteron solver's zero at nominal speed nearest the simulations' zero near 0.315 (delta 5,
     eps 0.5: 0.3150 +- 0.0009, where this code's simulated signed tail changes sign, a regression value,

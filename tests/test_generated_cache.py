@@ -345,6 +345,7 @@ print(loaded, repr(amp), repr(env), repr(ex), repr(top), repr(edge))
 """
 
 
+@pytest.mark.slow  # ~40 s: derives into a new cache, then a fresh process
 def test_a_warm_cache_predicts_without_sympy(warm):
     folder, fresh = warm
     done = subprocess.run([sys.executable, "-c", PREDICT_WITHOUT_SYMPY], capture_output=True, text=True,

@@ -156,6 +156,7 @@ def test_a_slowing_pulse_converges_following_its_speed():
     assert r["solver_ratio"] == pytest.approx(1.0, abs=TARGET)  # this code: 1.006
 
 
+@pytest.mark.slow  # ~9 s: a planned run whose speed rises
 def test_a_tail_following_a_rising_speed_is_not_converged():
     """Alpha 1.5, delta 5, eps 0.2, eta 0.267: a small tail (7e-8) still relaxing from the start while
     the pulse speeds up by 5e-5; its tail met a parabola in the speed to 0.5% at t = 2166 while 5% off
@@ -165,6 +166,7 @@ def test_a_tail_following_a_rising_speed_is_not_converged():
     assert r["follow_error"] is None and not r["converged"]
 
 
+@pytest.mark.slow  # ~11 s: planned runs to their floor
 def test_a_floor_over_its_share_is_averaged_down():
     """Alpha 2.5, delta 5, eps 0.25, eta 0.054: steady at t = 400 with its floor at 0.5% of the tail
     (over its quarter of the target), which a doubled domain keeps; the run is extended until it fits."""
@@ -197,6 +199,7 @@ def test_a_tail_not_settled_by_t_max_grows_the_domain(monkeypatch, changes, expe
     assert m.converged == (min(changes) < control.BUDGET["run_length"] * TARGET)
 
 
+@pytest.mark.slow  # ~45 s: a planned run relaxing from its start
 def test_a_pulse_relaxing_from_its_start_is_not_taken_for_a_radiating_one():
     """Diatomic, delta 10, eps 0.4, eta 0.264 (a tail of 3e-12): the pulse slows by ~8e-5 as it relaxes
     from its start, its deceleration falling ~3x over the cuts while its tail hardly moves, and the

@@ -24,6 +24,7 @@ def tmp_build(tmp_path, monkeypatch):
     monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path / "cache"))
 
 
+@pytest.mark.slow  # ~10 s: every scene's jobs listed, quick and full
 def test_every_scene_declares_chain_label_and_quick_is_smaller():
     for sc in scenes.SCENES.values():
         assert sc.chain in ("woodpile", "diatomic") and sc.label and sc.summary
@@ -68,6 +69,7 @@ def test_equations_are_printed_by_sympy_with_the_papers_label():
     assert text.count("\\tag{") == len(steps)
 
 
+@pytest.mark.slow  # ~26 s: the woodpile scenes built
 def test_woodpile_scenes_never_trigger_the_diatomic_derivation(tmp_path):
     code = ("from concurrent.futures import ThreadPoolExecutor\n"
             "from nanoptera.reports import scenes\nfrom nanoptera.reports.sweep import Pool\n"

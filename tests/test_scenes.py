@@ -33,7 +33,11 @@ def first_job(sc: scenes.Scene) -> Job:
 RUN_SCENES = [sc for sc in scenes.SCENES.values() if sc.jobs(True)]
 
 
-@pytest.mark.parametrize("sc", [sc for sc in RUN_SCENES if sc.search is None], ids=lambda sc: sc.name)
+SLOW_SCENES = {"diatomic-exact-core": "~11 s: the diatomic exact-core checks of its runs"}
+
+
+@pytest.mark.parametrize("sc", [pytest.param(sc, marks=pytest.mark.slow) if sc.name in SLOW_SCENES else sc
+                                for sc in RUN_SCENES if sc.search is None], ids=lambda sc: sc.name)
 def test_a_scene_reads_only_keys_its_runs_return(sc):
     assert set(sc.measures) <= set(short_result(first_job(sc), sc.checks))
 

@@ -187,6 +187,7 @@ def test_a_zero_holds_in_its_bracket_only_where_its_ends_keep_their_sign_at_twic
     assert planned[0]["held_at_finer_step"] is None  # planned ends carry their plan's own step error
 
 
+@pytest.mark.slow  # ~5 s: waits out the connect timeout
 def test_an_unreachable_scheduler_is_one_line_at_once():
     pytest.importorskip("distributed", reason="dask.distributed not installed: pip install '.[cluster]'")
     import time
