@@ -12,7 +12,6 @@ exit status 130; SIGTERM: one line, exit status 143 (reports.interrupts).
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import traceback
@@ -32,6 +31,7 @@ from nanoptera.paths import probe_writable
 
 from . import cache, registry
 from .interrupts import INTERRUPTED, TERMINATED, Terminated, stopped
+from .options import Parser, number, pool_args, sweep_args, wave_args
 from .output import emit
 from .registry import FIGURE_RUN
 
@@ -43,7 +43,7 @@ CORRECTIONS = {f.name.replace("_", "-"): f.name for f in fields(Corrections)}
 
 # Bounds on the work one command may ask for, checked before it starts; each well above what the
 # report's own runs need, so only a run that could not finish or fit is refused.
-MAX_SITES = 16384  # 8x the largest domain a planned run grows to (numerics.control.MAX_SITES = 2048); the tail
+MAX_SITES = 16384  # 8x the largest domain a planned run grows to (numerics.control.PLANNED_MAX_SITES); the tail
 # fit's demodulation matrix grows as the segment squared (numerics.measure._demodulate, ~1 GB at this size)
 MAX_T_FINAL = 1e5  # ~15x the longest the report's runs are extended to (SimulationConfig.t_max = 6400)
 MAX_CELL_STEPS = 2e10  # time steps x cells: ~40x the report's largest runs (2048 sites to t = 6400 at ~40 steps a
@@ -61,46 +61,6 @@ def memory_limit() -> float:
         return float(DEFAULT_MEMORY)
 
 
-class Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one clear line, no usage dump
-        raise ParameterError(message)
-
-
-def _number(name: str, low: float | None = None, strict: bool = True, integer: bool = False,
-            high: float | None = None, why: str = ""):
-    """Parser of option ``name``: a finite number above ``low`` (at least, unless ``strict``) and at
-    most ``high`` (``why``: where that limit comes from), an integer where ``integer``."""
-    def parse(text: str):
-        shown = text if len(text) <= 32 else f"{text[:12]}...{text[-8:]} ({len(text)} characters)"
-        try:
-            value = int(text) if integer else float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be {'an integer' if integer else 'a number'}, "
-                                             f"got {shown!r}") from None
-        if not integer and not math.isfinite(value):  # an int is finite, and may be too large for a float
-            raise argparse.ArgumentTypeError(f"{name} must be finite, got {shown!r}")
-        if low is not None and (value <= low if strict else value < low):
-            rel = ">" if strict else ">="
-            raise argparse.ArgumentTypeError(f"{name} must be {rel} {low:g}, got {shown}")
-        if high is not None and value > high:
-            raise argparse.ArgumentTypeError(f"{name} must be at most {high:g}{why}, got {shown}")
-        return value
-    return parse
-
-
-def _wave_args(p: argparse.ArgumentParser, with_eta: bool = True, with_eps: bool = True) -> None:
-    p.add_argument("--alpha", type=_number("alpha", 1.0), default=None,
-                   help="contact exponent, > 1 (where the chain's asymptotics fix it, that value)")
-    p.add_argument("--delta", type=_number("delta", 0.0), required=True, help="precompression, > 0")
-    if with_eps:
-        p.add_argument("--eps", type=_number("eps", 0.0), required=True, help="long-wave parameter, > 0")
-    if with_eta:
-        p.add_argument("--eta", type=_number("eta", 0.0), required=True, help="sqrt of the mass ratio, > 0")
-    p.add_argument("--k", type=_number("k", 0.0), default=1.0,
-                   help="woodpile resonator spring (default 1; the paper does not state it)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-
-
 def build_parser() -> Parser:
     parser = Parser(prog="nanoptera", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
@@ -111,7 +71,7 @@ def build_parser() -> Parser:
 
     p = sub.add_parser("predict", help="the asymptotic prediction at one parameter set")
     p.add_argument("chain", choices=list(registry.CHAINS))
-    _wave_args(p)
+    wave_args(p)
     p.add_argument("--two-sided", action="store_true", help="symmetric two-sided nanopteron (half amplitude)")
     p.add_argument("--core", choices=("kdv", "exact"), default="kdv",
                    help="kdv (default): the published formula on the KdV leading order; exact: the Stokes jump "
@@ -121,24 +81,24 @@ def build_parser() -> Parser:
 
     s = sub.add_parser("simulate", help="simulate, measure the tail and compare with the prediction")
     s.add_argument("chain", choices=list(registry.CHAINS))
-    _wave_args(s)
+    wave_args(s)
     s.add_argument("--integrator", choices=sorted(SCHEMES), default=None,
                    help="time integrator (default verlet; blanes_moan4 with --target)")
-    s.add_argument("--target", type=_number("target", 0.0), default=None,
+    s.add_argument("--target", type=number("target", 0.0), default=None,
                    help="relative error allowed in the tail amplitude: plan domain, step and run length from it")
     s.add_argument("--precision", choices=sorted(PRECISIONS), default="double",
                    help="float type of the state (longdouble: lower round-off floor, slower)")
-    s.add_argument("--dt-per-period", type=_number("dt-per-period", 2.0), default=None,
+    s.add_argument("--dt-per-period", type=number("dt-per-period", 2.0), default=None,
                    help="time steps per shortest linear period (default 40; with --target, 3 to start)")
-    s.add_argument("--sites", type=_number("sites", 256, strict=False, integer=True, high=MAX_SITES,
+    s.add_argument("--sites", type=number("sites", 256, strict=False, integer=True, high=MAX_SITES,
                                            why=" (8x the largest domain a planned run takes)"), default=None,
                    help="cells in the periodic domain (default 1024, the paper's M; with --target, the "
                         "smallest that holds the tail segment)")
-    s.add_argument("--t-final", type=_number("t-final", 0.0, high=MAX_T_FINAL,
+    s.add_argument("--t-final", type=number("t-final", 0.0, high=MAX_T_FINAL,
                                              why=" (~15x the longest the report's runs are extended to)"), default=None,
                    help="run length (default 1600: the tail amplitude is then steady to 1e-3; with --target, "
                         "400, the first check)")
-    s.add_argument("--t-max", type=_number("t-max", 0.0, high=MAX_T_FINAL,
+    s.add_argument("--t-max", type=number("t-max", 0.0, high=MAX_T_FINAL,
                                            why=" (~15x the longest the report's runs are extended to)"), default=None,
                    help="longest a run whose tail is not yet steady is extended to (default 6400)")
     s.add_argument("--kernel", choices=compiled.KERNELS, default="auto",
@@ -148,10 +108,10 @@ def build_parser() -> Parser:
 
     tw = sub.add_parser("nanopteron", help="the travelling wave solved directly: its exact one-sided tail")
     tw.add_argument("chain", choices=list(registry.CHAINS))
-    _wave_args(tw, with_eps=False)
+    wave_args(tw, with_eps=False)
     speed = tw.add_mutually_exclusive_group(required=True)
-    speed.add_argument("--speed", type=_number("speed", 0.0), help="wave speed c (e.g. a simulation's measured speed)")
-    speed.add_argument("--eps", type=_number("eps", 0.0),
+    speed.add_argument("--speed", type=number("speed", 0.0), help="wave speed c (e.g. a simulation's measured speed)")
+    speed.add_argument("--eps", type=number("eps", 0.0),
                        help="long-wave parameter: the speed c_eps it stands for (1:u00, e:leading)")
     tw.add_argument("--precision", choices=("double", "long"), default="double",
                     help="working precision of the residual (long: numpy's long double, a ~1e3 lower floor)")
@@ -161,55 +121,42 @@ def build_parser() -> Parser:
 
     lam = sub.add_parser("lambda", help="Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda)")
     lam.add_argument("chain", choices=registry.with_command("lambda"))
-    lam.add_argument("--terms", type=_number("terms", 20, strict=False, integer=True, high=MAX_TERMS,
+    lam.add_argument("--terms", type=number("terms", 20, strict=False, integer=True, high=MAX_TERMS,
                                              why=" (past ~400 the working precision loses digits)"), default=200)
     lam.add_argument("--json", action="store_true")
 
     tp = sub.add_parser("turning-point", help="the light response's turning point on the exact eta = 0 core: "
                                               "its singulant, Lambda and the tail it switches on")
     tp.add_argument("chain", choices=registry.with_command("turning-point"))
-    _wave_args(tp)
+    wave_args(tp)
     tp.add_argument("--check", action="store_true",
                     help="also integrate the same core's linear response exactly (DOP853, ~5 s) and give the ratio")
 
     ar = sub.add_parser("antiresonance", help="eta where the diatomic tail vanishes (e:ortho)")
     ar.add_argument("chain", choices=registry.with_command("antiresonance"))
-    _wave_args(ar, with_eta=False)
-    ar.add_argument("--eta-min", type=_number("eta-min", 0.0), required=True)
-    ar.add_argument("--eta-max", type=_number("eta-max", 0.0), required=True)
+    wave_args(ar, with_eta=False)
+    ar.add_argument("--eta-min", type=number("eta-min", 0.0), required=True)
+    ar.add_argument("--eta-max", type=number("eta-max", 0.0), required=True)
     ar.add_argument("--numerical", action="store_true", help="also locate them in simulations (slow)")
     # the report's sweep takes 15 points and 4 halvings; each point is a planned run of up to minutes,
     # and 20 halvings bracket a zero to 1e-6 of the spacing, far under any run's time-step resolution
-    ar.add_argument("--points", type=_number("points", 2, strict=False, integer=True, high=200,
+    ar.add_argument("--points", type=number("points", 2, strict=False, integer=True, high=200,
                                              why=" (each point is a planned run)"), default=12)
-    ar.add_argument("--refine", type=_number("refine", 0, strict=False, integer=True, high=20,
+    ar.add_argument("--refine", type=number("refine", 0, strict=False, integer=True, high=20,
                                              why=" (halvings of a bracket)"), default=4)
-    _pool_args(ar)
+    pool_args(ar)
 
     sub.add_parser("scenes", help="list the scenes (figures, tables, checks): runs quick/full, summary")
     r = sub.add_parser("run", help="build one scene, or all")
     r.add_argument("scene", help="scene name from 'nanoptera scenes', or 'all'")
-    _sweep_args(r)
+    sweep_args(r)
     rep = sub.add_parser("report", help="build every scene into reports/build/nanoptera.tex and compile it")
-    _sweep_args(rep)
+    sweep_args(rep)
     rep.add_argument("--no-pdf", action="store_true", help="write the .tex only")
     b = sub.add_parser("bench", help="work-precision benchmark of the integrators (reports.bench)")
     b.add_argument("--quick", action="store_true", help="smaller domain and shorter runs (a few minutes)")
     b.add_argument("--json", action="store_true", help="print one JSON object with every point")
     return parser
-
-
-def _sweep_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--quick", action="store_true", help="small, representative version")
-    _pool_args(p)
-
-
-def _pool_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="run the simulations on the Dask cluster at ADDRESS (needs the 'cluster' extra)")
-    p.add_argument("--workers", type=_number("workers", 0, integer=True, high=1024,
-                                             why=" (local processes)"), default=None,
-                   help="local process pool size (default: all cores)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -228,11 +175,11 @@ def run(args: argparse.Namespace) -> int:
         return antiresonances(chain, args)
     if args.command == "turning-point":
         chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta)
-        out = chain.turning_points(chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta,
-                                                        k=args.k), check=args.check)
+        cfg = chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k)
+        out = chain.turning_points(cfg, check=args.check)
         if out is None:
             raise NoWaveError("no turning point within the continuation's reach of the exact core")
-        emit(out, args.json)
+        emit(out, args.json, chain.assumptions(cfg))
         return 0
     if args.command == "nanopteron":
         return nanopteron(chain, args)
@@ -304,8 +251,16 @@ def nanopteron(chain, args: argparse.Namespace) -> int:
     if args.profile is not None:
         write_profile(args.profile, out.pop("solution"))
         out["profile"] = args.profile
-    emit(out, args.json)
+    emit(out, args.json, wave_assumptions(chain, args))
     return 0
+
+
+def wave_assumptions(chain, args: argparse.Namespace) -> list[str]:
+    """The asymptotics' assumptions that fail for the wave solved where it is asked by ``--eps``
+    (they are stated in eps; a wave asked by ``--speed`` is the solver's alone)."""
+    if args.eps is None:
+        return []
+    return chain.assumptions(chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k))
 
 
 def check_writable_file(path: str) -> None:

@@ -174,3 +174,15 @@ def test_a_cache_that_cannot_be_written_still_serves_what_it_holds(monkeypatch, 
     assert '"cached": true' in capsys.readouterr().out
     assert cli.main([*run[:-1], "--t-final", "500", "--json"]) == 2
     assert "cannot be written" in one_error_line(capsys.readouterr().err)
+
+
+@pytest.mark.parametrize("command", [["nanopteron", "woodpile", "--alpha", "1.5", "--delta", "5", "--eta", "0.2",
+                                      "--eps", "0.3"],
+                                     pytest.param(["turning-point", "diatomic", "--delta", "5", "--eps", "0.5", "--eta",
+                                                   "0.3"], marks=pytest.mark.slow)])  # ~10 s: the exact core continued
+def test_commands_that_compute_at_eps_warn_of_the_assumptions(monkeypatch, capsys, command):
+    """nanopteron (asked by eps) and turning-point state the asymptotics' failed assumptions as predict does."""
+    chain = type(registry.chain(command[1]))
+    monkeypatch.setattr(chain, "assumptions", lambda self, cfg: [f"assumption fails: a check at eps = {cfg.eps:g}"])
+    assert cli.main(command) == 0
+    assert "nanoptera: warning: assumption fails: a check at eps = " in capsys.readouterr().err

@@ -1,0 +1,62 @@
+"""The command line's option parsers: a number checked for what it must be (finite, its bounds, an
+integer of any size), named in one line when it is not; the options every wave or sweep command
+shares; a parser whose errors are :class:`~nanoptera.errors.ParameterError` (one line, exit 2)."""
+from __future__ import annotations
+
+import argparse
+import math
+
+from nanoptera.errors import ParameterError
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one clear line, no usage dump
+        raise ParameterError(message)
+
+
+def number(name: str, low: float | None = None, strict: bool = True, integer: bool = False,
+           high: float | None = None, why: str = ""):
+    """Parser of option ``name``: a finite number above ``low`` (at least, unless ``strict``) and at
+    most ``high`` (``why``: where that limit comes from), an integer where ``integer``."""
+    def parse(text: str):
+        shown = text if len(text) <= 32 else f"{text[:12]}...{text[-8:]} ({len(text)} characters)"
+        try:
+            value = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be {'an integer' if integer else 'a number'}, "
+                                             f"got {shown!r}") from None
+        if not integer and not math.isfinite(value):  # an int is finite, and may be too large for a float
+            raise argparse.ArgumentTypeError(f"{name} must be finite, got {shown!r}")
+        if low is not None and (value <= low if strict else value < low):
+            rel = ">" if strict else ">="
+            raise argparse.ArgumentTypeError(f"{name} must be {rel} {low:g}, got {shown}")
+        if high is not None and value > high:
+            raise argparse.ArgumentTypeError(f"{name} must be at most {high:g}{why}, got {shown}")
+        return value
+    return parse
+
+
+def wave_args(p: argparse.ArgumentParser, with_eta: bool = True, with_eps: bool = True) -> None:
+    p.add_argument("--alpha", type=number("alpha", 1.0), default=None,
+                   help="contact exponent, > 1 (where the chain's asymptotics fix it, that value)")
+    p.add_argument("--delta", type=number("delta", 0.0), required=True, help="precompression, > 0")
+    if with_eps:
+        p.add_argument("--eps", type=number("eps", 0.0), required=True, help="long-wave parameter, > 0")
+    if with_eta:
+        p.add_argument("--eta", type=number("eta", 0.0), required=True, help="sqrt of the mass ratio, > 0")
+    p.add_argument("--k", type=number("k", 0.0), default=1.0,
+                   help="woodpile resonator spring (default 1; the paper does not state it)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def sweep_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quick", action="store_true", help="small, representative version")
+    pool_args(p)
+
+
+def pool_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run the simulations on the Dask cluster at ADDRESS (needs the 'cluster' extra)")
+    p.add_argument("--workers", type=number("workers", 0, integer=True, high=1024,
+                                             why=" (local processes)"), default=None,
+                   help="local process pool size (default: all cores)")
