@@ -60,6 +60,7 @@ def test_above_band_grid_puts_the_resonance_above_the_edge():
         assert woodpile_dispersion()[0](3.14159, c.alpha, c.delta, c.k, 0.05) ** 0.5 < edge * 1.01
 
 
+@pytest.mark.slow  # ~18 s: both chains' derivations printed
 def test_equations_are_printed_by_sympy_with_the_papers_label():
     from nanoptera.derive.woodpile import derive
     steps = derive().steps()
