@@ -34,7 +34,7 @@ SCHEMES = tuple(s for s in SPLITTINGS if s not in EXACT_LINEAR)  # the kick-drif
 
 @lru_cache(maxsize=1)
 def kernels():
-    """The numba loops (:mod:`numerics._kernels`), imported on first use (numba takes ~0.4 s), or
+    """The numba loops (:mod:`numerics._kernels`), imported on first use (numba is slow to import), or
     None where numba is missing or will not import (a numba too old for this numpy refuses to)."""
     try:
         from . import _kernels
@@ -134,7 +134,7 @@ def scheme_for(kernel: str, chain, integrator: str, precision: str, window: Movi
     if kernel not in KERNELS:
         raise ParameterError(f"unknown kernel {kernel!r}: choose from {', '.join(KERNELS)}")
     if kernel == "numpy":
-        return None  # without asking for numba (its import, ~0.4 s)
+        return None  # without asking for numba (its import is slow)
     why = unsupported(chain, integrator, precision)
     if kernel == "compiled" and why is not None:
         raise ParameterError(f"no compiled kernel: {why}")

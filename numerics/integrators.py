@@ -226,7 +226,7 @@ def solve_ivp_scheme(method: str, accel: Accel, x: np.ndarray, p: np.ndarray, sp
                      after_span: Hook | None = None, rtol: float = 1e-11, atol: float = 1e-13) -> Advanced:
     """``solve_ivp(method=method)`` on the first-order system over ``span``, then ``after_span``;
     returns ``(x, p, force_evaluations, None)``."""
-    from scipy.integrate import solve_ivp  # here, not at import: scipy.integrate costs ~0.4 s to load
+    from scipy.integrate import solve_ivp  # here, not at import: scipy.integrate is slow to load
     shape, size = x.shape, x.size
 
     def rhs(_t, y):

@@ -130,7 +130,7 @@ def build_parser() -> Parser:
     tp.add_argument("chain", choices=registry.with_command("turning-point"))
     wave_args(tp)
     tp.add_argument("--check", action="store_true",
-                    help="also integrate the same core's linear response exactly (DOP853, ~5 s) and give the ratio")
+                    help="also integrate the same core's linear response exactly (DOP853, seconds) and give the ratio")
 
     ar = sub.add_parser("antiresonance", help="eta where the diatomic tail vanishes (e:ortho)")
     ar.add_argument("chain", choices=registry.with_command("antiresonance"))
