@@ -178,12 +178,13 @@ def test_a_new_file_of_the_asymptotics_package_is_in_the_predictions_sources(tre
 def test_every_module_a_run_imports_is_in_the_simulations_sources():
     """A short run through numerics alone (the conftest's controller, as the adapter composes it), in a
     fresh process: every numerics module it has imported is hashed into a simulation's key."""
-    code = ("import sys\nsys.path.insert(0, 'tests')\nfrom conftest import woodpile_controller\n"
+    code = (f"import sys\nsys.path.insert(0, {str(Path(__file__).resolve().parent)!r})\n"
+            "from conftest import woodpile_controller\n"
             "from nanoptera.numerics.simulate import SimulationConfig\n"
             "cfg = SimulationConfig(1.5, 10.0, 0.3, 0.3, sites=512, t_final=100.0, t_max=100.0)\n"
             "try:\n    woodpile_controller(cfg).run(cfg)\nexcept Exception:\n    pass\n"
             "print(' '.join(m for m in sys.modules if m.startswith('nanoptera.numerics.')))\n")
-    done = subprocess.run([sys.executable, "-c", code], cwd=cache.ROOT, capture_output=True, text=True, timeout=600)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     hashed = {p.relative_to(cache.ROOT).as_posix() for pattern in cache.sources("woodpile-simulation")
               for p in cache.ROOT.glob(pattern)}
