@@ -256,7 +256,12 @@ COMPUTE = [(adapter.Chain, name) for name in ("nanopteron", "stokes_predictor", 
                                               "late_order_terms", "simulation", "check")]
 
 
-@pytest.mark.parametrize("sc", [sc for sc in scenes.SCENES.values() if sc.jobs(True) or sc.search or sc.tables],
+# the first diatomic scene pays for the diatomic chain's generated functions and cores: ~17 s
+FIRST_DIATOMIC = "diatomic-amplitude"
+
+
+@pytest.mark.parametrize("sc", [pytest.param(sc, marks=pytest.mark.slow) if sc.name == FIRST_DIATOMIC else sc
+                                for sc in scenes.SCENES.values() if sc.jobs(True) or sc.search or sc.tables],
                          ids=lambda sc: sc.name)
 def test_a_scene_draws_from_its_jobs_results_computing_nothing(sc, monkeypatch, tmp_path):
     from nanoptera.numerics.control import RunController

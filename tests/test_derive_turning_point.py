@@ -17,6 +17,7 @@ def tp():
     return inner.turning_point_inner(diatomic())
 
 
+@pytest.mark.slow  # the module's tp fixture derives the turning-point inner problem: ~26 s for its users
 def test_level_is_where_the_chisquare_stiffness_vanishes(tp):
     """e:chisquare: chi'^2 c^2 = -3 (delta - r/2)^(1/2): the stiffness vanishes at r = 2 delta, as a square root."""
     level, k1, gamma = inner.light_stiffness_zero(light_response(diatomic()).light, R0, W0)
@@ -26,6 +27,7 @@ def test_level_is_where_the_chisquare_stiffness_vanishes(tp):
     assert sp.simplify(3 * sp.sqrt(delta - (2 * delta - s) / 2) - k1 * s**gamma) == 0
 
 
+@pytest.mark.slow  # the module's tp fixture derives the turning-point inner problem: ~26 s for its users
 def test_outer_terms_against_direct_differentiation(tp):
     """v_1 = -F0/K, v_(j+1) = -c^2 v_j''/K with K = kappa1 zeta^(1/2), differentiated directly, against
     a_j zeta^(-s_j) from the recurrence (j = 1..4)."""
@@ -37,6 +39,7 @@ def test_outer_terms_against_direct_differentiation(tp):
         v, a = sp.simplify(-c**2 * v.diff(z, 2) / K), a * tp.step.subs(jj, j)
 
 
+@pytest.mark.slow  # the module's tp fixture derives the turning-point inner problem: ~26 s for its users
 def test_matching_combination_is_independent_of_zeta(tp):
     """zeta^e chi^beta sqrt(chi') with chi = K_s zeta^p (principal powers, zeta > 0) does not depend on
     zeta: beta = -17/10 is what the inner and outer powers of (xi - xi_*) allow."""
@@ -47,6 +50,7 @@ def test_matching_combination_is_independent_of_zeta(tp):
     assert tp.beta == sp.Rational(-17, 10)
 
 
+@pytest.mark.slow  # the module's tp fixture derives the turning-point inner problem: ~26 s for its users
 def test_closed_lambda_against_the_extrapolated_recurrence(tp):
     """U from SymPy's limit of the closed product against Richardson extrapolation of the recurrence
     iterated alone (120 terms, order 12): within its error estimate, itself below 1e-20."""

@@ -98,6 +98,7 @@ def test_a_scene_whose_runs_are_cached_runs_none(monkeypatch):
     assert again.output.latex == "0.2"
 
 
+@pytest.mark.slow  # ~20 s: LaTeX compiles the document
 @pytest.mark.skipif(not (shutil.which("latexmk") or shutil.which("pdflatex")), reason="no LaTeX installed")
 def test_report_compiles_without_errors():
     from nanoptera.reports.report import write_report
