@@ -83,6 +83,7 @@ def test_gamma_ratio_limit():
         inner.gamma_ratio_limit(sp.gamma(j + 1) / sp.gamma(j), j)
 
 
+@pytest.mark.slow  # ~20 s: the diatomic derivation and the branch point's inner problem
 def test_forcing_branch_point_inner_problem():
     """Where a heavy contact opens (r = 2 delta in one of the heavy accelerations' strains, e:diatomic1
     with the light particle at its eta = 0 place: (delta - r0/2)^(3/2) - (delta - r1/2)^(3/2)) the
