@@ -40,3 +40,9 @@ class SettingError(NanopteraError):
 
 class CacheError(SettingError):
     """The cache folder cannot be used (``NANOPTERA_CACHE`` names a file, a read-only folder...)."""
+
+
+class ModelError(ParameterError):
+    """A lattice model the workbench cannot take: a force law that is not a function of the strain and
+    its parameters, a parameter outside its range, or a rest state without the long-wave (KdV) limit
+    the derivation needs (``T'(0) > 0``, ``T''(0) != 0``)."""

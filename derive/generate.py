@@ -127,10 +127,10 @@ class AdvanceDelayFunctions:
     """Generated Fourier symbols of a travelling-wave system ``A(kappa) r^ + B(kappa) G^ = 0``
     (:class:`.travelling_wave.TravellingWaveSystem`).
 
-    * ``linear[i][j]``, ``nonlinear[i][f]`` ``(kappa, c, alpha, delta, eta, k)`` -- ``A_ij``, ``B_if``
+    * ``linear[i][j]``, ``nonlinear[i][f]`` ``(kappa, c, model parameters)`` -- ``A_ij``, ``B_if``
       (constants are returned as scalars: broadcast them);
-    * ``forces[f] = (j, scale)``: force ``f`` is ``G_f = force(scale r_j, alpha, delta)``;
-    * ``force(y, alpha, delta)`` -- ``F(delta - y) - F(delta)``; ``dforce`` its derivative in ``y``;
+    * ``forces[f] = (j, scale)``: force ``f`` is ``G_f = force(scale r_j, law parameters)``;
+    * ``force(y, law parameters)`` -- ``T(0) - T(y)``; ``dforce`` its derivative in ``y``;
     * ``mirror[j]``: the strain that reflection ``x -> -x`` maps strain ``j`` onto.
     """
 
@@ -149,13 +149,17 @@ class TravellingWaveFunctions:
     * ``system``: the finite-eta system; ``effective``: the eta = 0 effective heavy chain;
     * ``lift[j](kappa, ...)``: ``r_j^ / r^`` at eta = 0 (the finite-eta strains of the eta = 0 wave);
     * ``tail[j](kappa, ...)``: the measured tail signal's symbol per strain (``tail^ = sum_j T_j r_j^``);
-    * ``kdv(x, alpha, delta, eps)``: the KdV leading order's heavy strain (1:u0, e:leading);
-    * ``c_eps(alpha, delta, eps)``: the speed eps stands for (1:u00, e:leading);
+    * ``kdv(x, law parameters, eps)``: the KdV leading order's heavy strain (1:u0, e:leading);
+    * ``c_eps(law parameters, eps)``: the speed eps stands for (1:u00, e:leading);
     * ``outer``: the outer expansion in eta^2 (:class:`.travelling_wave.OuterSeries`), None where
       no strain's equation is free of contact forces;
     * ``spacing``: the heavy spacing in sites, over which the eta = 0 strain is taken;
     * ``light``: the light particles' equations (:class:`.travelling_wave.LightResponse`) where they
-      cannot be eliminated, else None.
+      cannot be eliminated, else None;
+    * ``parameters``: the model's parameters' names (the force law's, then the family's), which the
+      symbols take besides ``kappa`` and ``c``; ``law_parameters``: the force law's, which the force,
+      ``kdv``, ``c_eps`` and the light equations take;
+    * ``opening(law parameters)``: the strain at which a bond's contact opens, None where it never does.
     """
 
     system: AdvanceDelayFunctions
@@ -166,13 +170,16 @@ class TravellingWaveFunctions:
     c_eps: Fn
     outer: OuterSeriesFunctions | None
     spacing: int
-    light: LightResponseFunctions | None = None
+    light: LightResponseFunctions | None
+    parameters: tuple[str, ...]
+    law_parameters: tuple[str, ...]
+    opening: Fn | None
 
 
 @dataclass(frozen=True)
 class LightResponseFunctions:
-    """Generated :class:`.travelling_wave.LightResponse`: ``light(r0, w0, alpha, delta)``, its
-    derivative ``dlight`` in ``w0``, ``heavy(r0, w0, r1, w1, alpha, delta)``, ``mass(eta)``, and
+    """Generated :class:`.travelling_wave.LightResponse`: ``light(r0, w0, law parameters)``, its
+    derivative ``dlight`` in ``w0``, ``heavy(r0, w0, r1, w1, law parameters)``, ``mass(eta)``, and
     ``mean``: the eta = 0 light position's (weight, shift) pairs over the heavy displacements."""
 
     light: Fn
@@ -217,7 +224,7 @@ class TurningPointConstants:
 @dataclass(frozen=True)
 class OuterSeriesFunctions:
     """Generated :class:`.travelling_wave.OuterSeries`: ``system`` (the kept strains, ``linear`` the
-    base symbol), ``coupling`` and ``ratio`` ``(kappa, c, alpha, delta, eta, k)``: the kept strains'
+    base symbol), ``coupling`` and ``ratio`` ``(kappa, c, model parameters)``: the kept strains'
     symbol is ``base + coupling * sum_m ratio^m``; ``kept``: their indices among the finite-eta strains."""
 
     system: AdvanceDelayFunctions

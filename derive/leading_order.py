@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy.core.function import AppliedUndef
 
-from .models import ChainModel, c, eps, eta, n, t, u, v, xi
+from .lattice import ChainModel
+from .symbols import T, c, eps, eta, n, t, u, v, xi
 
 z = sp.Symbol("z", real=True)
 U = sp.Function("U")
@@ -69,27 +70,28 @@ def _shift_of(arg: sp.Expr) -> sp.Expr:
 def light_leading_order(model: ChainModel) -> sp.Eq:
     """Solve the light equation at ``eta = 0`` for the light displacement (1:leading, e:diatomic22).
 
-    A contact law is monotone, so ``F(a) - F(b) = 0`` is solved as ``a = b``.
+    A force law with ``T'(0) > 0`` is monotone near rest, so ``T(a) - T(b) = 0`` is solved as ``a = b``.
     """
-    lhs_v = next(iter(model.light_equation.lhs.atoms(AppliedUndef)))
-    balance = (model.light_equation.rhs - model.light_equation.lhs).subs(eta, 0).doit()
-    terms = sp.Add.make_args(sp.expand(balance, power_base=False, power_exp=False, mul=False))
-    powers = [t_ for t_ in terms if isinstance(-t_ if t_.could_extract_minus_sign() else t_, sp.Pow)]
-    if len(terms) == 2 and len(powers) == 2:
-        bases = [(-p if p.could_extract_minus_sign() else p).base for p in powers]
-        balance = bases[0] - bases[1]
-    return sp.Eq(lhs_v, sp.solve(balance, lhs_v)[0])
+    lhs_v = next(iter(model.light_form.lhs.atoms(AppliedUndef)))
+    balance = (model.light_form.rhs - model.light_form.lhs).subs(eta, 0).doit()
+    terms = sp.Add.make_args(sp.expand(balance))
+    signed = [(-1, -a) if a.could_extract_minus_sign() else (1, a) for a in terms]
+    if len(terms) == 2 and all(a.func == T for _, a in signed) and signed[0][0] == -signed[1][0]:
+        (s0, a0), (_, a1) = signed
+        balance = s0 * (a0.args[0] - a1.args[0])
+    return sp.Eq(lhs_v, sp.solve(model.applied(sp.Eq(balance, 0)).lhs, lhs_v)[0])
 
 
-def effective_chain(model: ChainModel, light: sp.Eq) -> sp.Eq:
-    """Eliminate the light displacement from the heavy equation (1:woodpile12, e:diatomic12)."""
+def effective_chain(heavy: sp.Eq, light: sp.Eq) -> sp.Eq:
+    """Eliminate the light displacement from the heavy equation ``heavy`` (1:woodpile12, e:diatomic12),
+    the force law applied or not."""
     s0 = _shift_of(light.lhs.args[0])
 
     def light_at(arg: sp.Expr, time: sp.Expr) -> sp.Expr:
         return light.rhs.subs(n, n + _shift_of(arg) - s0).subs(t, time)
 
-    rhs = model.heavy_equation.rhs.replace(lambda e: e.func == v, lambda e: light_at(*e.args))
-    return sp.Eq(model.heavy_equation.lhs, rhs)
+    rhs = heavy.rhs.replace(lambda e: e.func == v, lambda e: light_at(*e.args))
+    return sp.Eq(heavy.lhs, rhs)
 
 
 def travelling_wave_equation(chain: sp.Eq) -> sp.Eq:
@@ -146,7 +148,7 @@ def solitary_wave(kdv_balance: sp.Expr, spacing: int) -> tuple[sp.Expr, sp.Expr]
 def derive_leading_order(model: ChainModel) -> LeadingOrder:
     """Walk steps 1-5 of the module docstring for ``model``."""
     light = light_leading_order(model)
-    chain = effective_chain(model, light)
+    chain = effective_chain(model.heavy_equation, light)
     wave = travelling_wave_equation(chain)
     c0sq, kdv = long_wave_balance(wave)
     amp, c2_val = solitary_wave(kdv, model.spacing)

@@ -1,99 +1,83 @@
-"""Chain models: symbols, lattice equations and force law of each granular chain.
+"""The shipped lattice models, registered by name: the paper's two chains and three of their kin.
 
-A model is a small symbolic object, in the spirit of ``sympy.physics.mechanics``: it holds the
-paper's parameters as SymPy symbols and its lattice equations as ``Eq`` objects in the scaled
-variables of the paper. Every later step of the derivation starts from these equations; a new chain
-is one more model, not a fork of the derivation.
+Each is a :class:`~.lattice.Model`, a family and a force law ``T(r)`` (a bond's tension at strain
+``r``); :func:`model` finds one by name or loads a user's TOML file, and :func:`chain_model` gives the
+lattice equations the derivation starts from. Units as the paper's: heavy mass 1, light mass ``eta^2``,
+site index as length.
+
+* ``woodpile`` (1:gov1-1:gov2): the resonator family with the Hertzian law ``-[delta - r]_+^alpha``;
+* ``diatomic`` (e:diatomic1-e:diatomic2): the period-two family with the Hertzian law, ``alpha = 3/2``;
+* ``fput-diatomic``: the period-two FPUT chain, ``T(r) = r + r^2`` (Lustri 2020, arXiv 1905.07092;
+  Hoffman and Wright 2017);
+* ``toda-diatomic``: the period-two Toda chain, ``T(r) = 1 - exp(-r)`` (Lustri and Porter 2018, arXiv
+  1607.07065);
+* ``toda-woodpile``: the resonator family with the Toda law (Deng and Lustri 2022, arXiv 2205.03066).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
 
 import sympy as sp
 
-n, t = sp.symbols("n t", real=True)
-xi = sp.Symbol("xi")
-alpha, delta, k, eta, eps, c = sp.symbols("alpha delta k eta epsilon c", positive=True)
-u, v = sp.Function("u"), sp.Function("v")
+from nanoptera.errors import ModelError
+
+from .lattice import PERIOD_TWO, RESONATOR, ChainModel, Model, Parameter, load
+from .symbols import T, alpha, c, delta, eps, eta, k, n, r, t, u, v, xi
+
+__all__ = ["MODELS", "ChainModel", "Model", "chain_model", "diatomic", "model", "woodpile",
+           "T", "alpha", "c", "delta", "eps", "eta", "k", "n", "r", "t", "u", "v", "xi"]
+
+ALPHA = Parameter("alpha", 1.5, 1.0, 10.0, "contact exponent (Hertz 3/2)", open_low=True)
+DELTA = Parameter("delta", 5.0, 1e-12, 1e12, "precompression: the bonds' rest compression")
 
 
-def contact_force(strain: sp.Expr, exponent: sp.Expr = alpha) -> sp.Expr:
-    """Power-law contact force ``[strain]^exponent`` (e:potential, with c = 1/(alpha+1)).
-
-    The bracket ``[.]_+`` of (1:gov1) is dropped in the analysis (the chain is assumed to stay in
-    contact); the simulator in ``numerics`` keeps it.
-    """
-    return strain**exponent
+def hertz(exponent: sp.Expr) -> sp.Expr:
+    """The Hertzian tension ``-[delta - r]_+^exponent`` (e:potential with c = 1/(alpha+1)): a bond at
+    rest carries the precompression's force, and carries none once it opens (``r > delta``)."""
+    return -sp.Max(delta - r, 0) ** exponent
 
 
-@dataclass(frozen=True)
-class ChainModel:
-    """A singularly perturbed two-species chain in the paper's scaled variables.
+TODA = 1 - sp.exp(-r)
 
-    Attributes
-    ----------
-    name : str
-        Short name used on the command line (``woodpile``, ``diatomic``).
-    heavy_equation, light_equation : sympy.Eq
-        The lattice equations for the heavy displacement ``u(n, t)`` and the light one
-        ``v(n, t)``; the light one carries the factor ``eta**2``.
-    parameters : tuple of sympy.Symbol
-        The free parameters of the lattice.
-    spacing : int
-        Index distance between neighbouring heavy particles (1 for the woodpile, 2 for the
-        diatomic chain, where heavy particles sit on even sites).
-    bonds : tuple of (sympy.Expr, sympy.Expr)
-        The relative coordinates of the simulator (numerics.chains), one period of the chain: each
-        ``(right, left)`` pair of displacements whose difference ``right - left`` is one strain.
-    tail : sympy.Expr
-        The light particles' tail as the simulator measures it (numerics.chains ``tail_signal``).
-    """
+MODELS: dict[str, Model] = {m.name: m for m in (
+    Model("woodpile", RESONATOR, hertz(alpha), (ALPHA, DELTA), "The woodpile chain",
+          "Deng, Lustri and Porter, s:woodpile"),
+    Model("diatomic", PERIOD_TWO, hertz(sp.Rational(3, 2)), (DELTA,), "The diatomic Hertzian chain",
+          "Deng, Lustri and Porter, s:diatomic"),
+    Model("fput-diatomic", PERIOD_TWO, r + r**2, (), "The period-two FPUT chain",
+          "Lustri 2020 (arXiv 1905.07092); Hoffman and Wright 2017"),
+    Model("toda-diatomic", PERIOD_TWO, TODA, (), "The period-two Toda chain",
+          "Lustri and Porter 2018 (arXiv 1607.07065)"),
+    Model("toda-woodpile", RESONATOR, TODA, (), "The Toda woodpile", "Deng and Lustri 2022 (arXiv 2205.03066)"),
+)}
 
-    name: str
-    heavy_equation: sp.Eq
-    light_equation: sp.Eq
-    parameters: tuple[sp.Symbol, ...]
-    spacing: int
-    bonds: tuple[tuple[sp.Expr, sp.Expr], ...]
-    tail: sp.Expr
+
+def model(spec: str | Path | Model) -> Model:
+    """A model by name (:data:`MODELS`), from a TOML file (:func:`.lattice.load`), or as given."""
+    if isinstance(spec, Model):
+        return spec
+    if str(spec) in MODELS:
+        return MODELS[str(spec)]
+    if str(spec).endswith(".toml") or Path(spec).is_file():
+        return load(spec)
+    raise ModelError(f"unknown model {spec!r}: name one of {', '.join(MODELS)}, or a TOML model file")
+
+
+@lru_cache(maxsize=None)
+def chain_model(spec: str | Model) -> ChainModel:
+    """The lattice equations of a model (by name or object)."""
+    return model(spec).chain_model()
 
 
 def woodpile() -> ChainModel:
-    """The scaled woodpile chain (1:gov1)-(1:gov2).
-
+    """The scaled woodpile chain (1:gov1)-(1:gov2):
     ``u'' = [delta + u(n-1) - u(n)]^alpha - [delta + u(n) - u(n+1)]^alpha - k (u - v)`` and
-    ``eta^2 v'' = k (u - v)``.
-    """
-    un = u(n, t)
-    heavy = sp.Eq(
-        un.diff(t, 2),
-        contact_force(delta + u(n - 1, t) - un)
-        - contact_force(delta + un - u(n + 1, t))
-        - k * (un - v(n, t)),
-    )
-    light = sp.Eq(eta**2 * v(n, t).diff(t, 2), k * (un - v(n, t)))
-    bonds = ((u(n + 1, t), un), (v(n + 1, t), v(n, t)))  # r1 and r2
-    return ChainModel("woodpile", heavy, light, (alpha, delta, k, eta), 1, bonds, v(n, t))
+    ``eta^2 v'' = k (u - v)``."""
+    return chain_model("woodpile")
 
 
 def diatomic() -> ChainModel:
-    """The scaled diatomic Hertzian chain (e:diatomic1)-(e:diatomic2), alpha = 3/2.
-
-    Heavy particles ``u`` on even sites ``n``, light particles ``v`` on odd sites ``n +- 1``.
-    """
-    h = sp.Rational(3, 2)
-    un, vp, vm = u(n, t), v(n + 1, t), v(n - 1, t)
-    heavy = sp.Eq(
-        un.diff(t, 2),
-        contact_force(delta + vm - un, h) - contact_force(delta + un - vp, h),
-    )
-    light = sp.Eq(
-        eta**2 * vp.diff(t, 2),
-        contact_force(delta + un - vp, h) - contact_force(delta + vp - u(n + 2, t), h),
-    )
-    bonds = ((vp, un), (u(n + 2, t), vp))  # r(2n) and r(2n+1)
-    tail = vp - (un + u(n + 2, t)) / 2  # the light displacement against its neighbours' mean
-    return ChainModel("diatomic", heavy, light, (delta, eta), 2, bonds, tail)
-
-
-MODELS = {"woodpile": woodpile, "diatomic": diatomic}
+    """The scaled diatomic Hertzian chain (e:diatomic1)-(e:diatomic2), alpha = 3/2: heavy particles
+    ``u`` on even sites ``n``, light particles ``v`` on odd sites ``n +- 1``."""
+    return chain_model("diatomic")

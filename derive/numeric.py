@@ -17,6 +17,7 @@ from .generate import (AdvanceDelayFunctions, AmplitudeFunctions, DiatomicProfil
                        OuterSeriesFunctions, SingulantFunctions, TravellingWaveFunctions, WoodpileFunctions, function)
 
 if TYPE_CHECKING:
+    from .lattice import Model
     from .woodpile import WoodpileDerivation
 
 
@@ -192,9 +193,9 @@ def turning_point_constants(chain: str) -> TurningPointConstants | None:
 
     def build() -> TurningPointConstants | None:
         from .inner import forcing_branch_inner, turning_point_inner
-        from .models import MODELS, alpha, delta
+        from .models import alpha, chain_model, delta
 
-        model = MODELS[chain]()
+        model = chain_model(chain)
         tp = turning_point_inner(model)
         if tp is None:
             return None
@@ -220,55 +221,77 @@ def _local(problem) -> LocalInnerConstants:
                                float(est.value), float(est.error_estimate))
 
 
-def _advance_delay(system) -> AdvanceDelayFunctions:
-    from .models import alpha, c, delta, eta, k
-    from .travelling_wave import force_law, kappa, y
+def _advance_delay(system, args: tuple, law_args: tuple) -> AdvanceDelayFunctions:
+    from .travelling_wave import force_law, y
 
-    args = (kappa, c, alpha, delta, eta, k)
     table = lambda M: [[function(args, M[i, j]) for j in range(M.shape[1])] for i in range(M.shape[0])]
-    force, dforce = force_law(system.exponent)
+    force, dforce = force_law(system.law)
     return AdvanceDelayFunctions(table(system.linear), table(system.nonlinear),
                                  [(f.strain, float(f.scale)) for f in system.forces],
-                                 function((y, alpha, delta), force), function((y, alpha, delta), dforce),
+                                 function((y, *law_args), force), function((y, *law_args), dforce),
                                  tuple(system.mirror))
 
 
+def _opening(law, law_args: tuple) -> Fn | None:
+    """The strain at which the law's contact bracket ``Max(z, 0)`` opens (a bond strained past it
+    carries no force), as a function of the law's parameters; None for a law without one."""
+    import sympy as sp
+
+    from .symbols import r
+
+    brackets = [m for m in law.atoms(sp.Max) if sp.S.Zero in m.args]
+    if not brackets:
+        return None
+    roots = [sp.solve(sp.Add(*[a for a in b.args if a != 0]), r) for b in brackets]
+    if any(len(root) != 1 for root in roots) or len({root[0] for root in roots}) != 1:
+        raise ArithmeticError(f"the law {law} does not open at one strain")
+    return function(law_args, roots[0][0])
+
+
 @lru_cache(maxsize=None)
-def travelling_wave_functions(chain: str) -> TravellingWaveFunctions:
-    """:class:`TravellingWaveFunctions` of the model ``chain`` (``derive.models.MODELS``), from the disk cache."""
+def travelling_wave_functions(spec: str | Model) -> TravellingWaveFunctions:
+    """:class:`TravellingWaveFunctions` of a model (by name, ``derive.models.MODELS``, or object),
+    from the disk cache; every function takes the model's parameters by name."""
+    from .models import model as find
+
+    found = find(spec)
 
     def build() -> TravellingWaveFunctions:
         from .leading_order import derive_leading_order
-        from .models import MODELS, alpha, c, delta, eps, eta, k
+        from .symbols import c, eps
         from .travelling_wave import (effective_travelling_wave, kappa, light_response, outer_series, tail_symbol,
                                       travelling_wave as system, x)
 
-        model = MODELS[chain]()
-        eff, outer = effective_travelling_wave(model), outer_series(model)
-        args = (kappa, c, alpha, delta, eta, k)
-        return TravellingWaveFunctions(_advance_delay(system(model)), _advance_delay(eff.system),
+        chain = found.chain_model()
+        law_args = tuple(p.symbol for p in found.parameters)
+        eff, outer = effective_travelling_wave(chain), outer_series(chain)
+        args = (kappa, c, *chain.parameters)
+        ad = lambda s_: _advance_delay(s_, args, law_args)
+        return TravellingWaveFunctions(ad(system(chain)), ad(eff.system),
                                        [function(args, e) for e in eff.lift],
-                                       [function(args, e) for e in tail_symbol(model)],
-                                       function((x, alpha, delta, eps), eff.kdv),
-                                       function((alpha, delta, eps), derive_leading_order(model).c_eps),
+                                       [function(args, e) for e in tail_symbol(chain)],
+                                       function((x, *law_args, eps), eff.kdv),
+                                       function((*law_args, eps), derive_leading_order(chain).c_eps),
                                        None if outer is None else OuterSeriesFunctions(
-                                           _advance_delay(outer.system), function(args, outer.coupling),
+                                           ad(outer.system), function(args, outer.coupling),
                                            function(args, outer.ratio), outer.kept),
-                                       model.spacing, _light_response(light_response(model)))
+                                       chain.spacing, _light_response(light_response(chain), law_args),
+                                       tuple(str(p) for p in chain.parameters), tuple(str(p) for p in law_args),
+                                       _opening(found.tension, law_args))
 
-    return cache.cached(f"{chain}-travelling-wave", build)
+    return cache.cached(f"{found.name}-{found.fingerprint()}-travelling-wave", build)
 
 
-def _light_response(response) -> LightResponseFunctions | None:
+def _light_response(response, law_args: tuple) -> LightResponseFunctions | None:
     if response is None:
         return None
-    import sympy as sp
-
-    from .models import alpha, delta, eta
+    from .symbols import eta
     from .travelling_wave import R0, R1, W0, W1
 
-    return LightResponseFunctions(function((R0, W0, alpha, delta), response.light),
-                                  function((R0, W0, alpha, delta), sp.diff(response.light, W0)),
-                                  function((R0, W0, R1, W1, alpha, delta), response.heavy),
+    import sympy as sp
+
+    return LightResponseFunctions(function((R0, W0, *law_args), response.light),
+                                  function((R0, W0, *law_args), sp.diff(response.light, W0)),
+                                  function((R0, W0, R1, W1, *law_args), response.heavy),
                                   function((eta,), response.mass),
                                   tuple((float(w), float(s)) for w, s in response.mean))

@@ -14,7 +14,12 @@ def print_steps(steps: Callable[[], list[Step]], prog: str, argv: list[str] | No
     parser = argparse.ArgumentParser(prog=prog)
     parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
     args = parser.parse_args(argv)
-    for label, text, expr in steps():
-        body = sp.latex(expr) if args.latex else sp.sstr(expr)
-        print(f"({label}) {text}:\n    {body}")
+    for step in steps():
+        print(format_step(step, args.latex))
     return 0
+
+
+def format_step(step: Step, latex: bool) -> str:
+    """``(label) text:`` and the expression, indented, as text or LaTeX."""
+    label, text, expr = step
+    return f"({label}) {text}:\n    {sp.latex(expr) if latex else sp.sstr(expr)}"

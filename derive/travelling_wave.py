@@ -3,10 +3,11 @@ solver (numerics.nanopteron) solves, generated from the chain models.
 
 With ``x`` a bond's midpoint minus ``c t``, each strain of ``ChainModel.bonds`` is a function
 ``r_j(x)`` and the relative lattice equations (below e:window and e:diatomicamp) become
-``c^2 r_i''(x) = sum a F(delta - beta r_j(x + s)) + sum b r_j(x + s)``, ``F(z) = z^alpha``
-(e:potential). In Fourier space the shifts are exact phase factors: ``A(kappa) r^ + B(kappa) G^ = 0``,
-``G = F(delta - beta r_j) - F(delta)`` (the rest state's force cancels in every equation, checked
-here). :func:`travelling_wave` is the system at finite eta; :func:`effective_travelling_wave` its
+``c^2 r_i''(x) = sum a T(beta r_j(x + s)) + sum b r_j(x + s)``, ``T`` the model's force law (the
+Hertzian ``-(delta - r)^alpha`` of e:potential for the paper's chains). In Fourier space the shifts are
+exact phase factors: ``A(kappa) r^ + B(kappa) G^ = 0``, ``G = T(0) - T(beta r_j)`` (the rest state's
+force cancels in every equation, checked here; for the Hertzian law ``G = F(delta - beta r_j) - F(delta)``,
+``F(z) = z^alpha``, the bond's compressive force over its rest value). :func:`travelling_wave` is the system at finite eta; :func:`effective_travelling_wave` its
 eta = 0 limit, the effective heavy chain (1:woodpile12, e:diatomic12), whose solitary wave is the
 exact eta = 0 core (not the KdV sech^2 of 1:u0/e:leading).
 """
@@ -19,8 +20,9 @@ import sympy as sp
 from sympy.codegen.cfunctions import expm1, log1p
 from sympy.core.function import AppliedUndef
 
-from .leading_order import derive_leading_order
-from .models import ChainModel, c, delta, eta, n, t, u, v, xi
+from .leading_order import derive_leading_order, effective_chain, travelling_wave_equation
+from .lattice import ChainModel
+from .symbols import T, c, delta, eta, n, t, u, v, xi
 
 x = sp.Symbol("x", real=True)
 kappa = sp.Symbol("kappa", real=True)
@@ -32,7 +34,8 @@ SHIFT_REACH = 6  # strains are sought at shifts within 6 sites of an expression'
 
 @dataclass(frozen=True)
 class Force:
-    """``F(delta - scale r_j(x))``: the force of a bond strained by ``scale`` times strain ``j``."""
+    """``G(scale r_j(x)) = T(0) - T(scale r_j(x))``: the force of a bond strained by ``scale`` times
+    strain ``j``, over its rest value."""
 
     strain: int
     scale: sp.Rational
@@ -54,8 +57,8 @@ class TravellingWaveSystem:
         ``A(kappa)``: the multiplier of ``r_j^`` in the Fourier transform of ``c^2 r_i'' - rhs``.
     nonlinear : sympy.Matrix
         ``B(kappa)``: the multiplier of the force ``G_f^`` there.
-    exponent : sympy.Expr
-        The contact exponent of every force.
+    law : sympy.Lambda
+        The force law ``r -> T(r)`` of every force.
     mirror : tuple of int
         Reflection ``x -> -x`` maps strain ``j`` onto strain ``mirror[j]`` (a bond's two ends swap).
     """
@@ -65,7 +68,7 @@ class TravellingWaveSystem:
     forces: tuple[Force, ...]
     linear: sp.Matrix
     nonlinear: sp.Matrix
-    exponent: sp.Expr
+    law: sp.Lambda
     mirror: tuple[int, ...]
 
 
@@ -98,9 +101,9 @@ class Bond:
 
 
 def _accelerations(model: ChainModel) -> dict:
-    """``{field: (offset, acceleration of field(n + offset, t))}`` from the lattice equations."""
+    """``{field: (offset, acceleration of field(n + offset, t))}`` from the lattice equations, the force law unapplied."""
     out = {}
-    for eq in (model.heavy_equation, model.light_equation):
+    for eq in (model.heavy_form, model.light_form):
         (own,) = eq.lhs.atoms(AppliedUndef)
         mass = sp.simplify(eq.lhs / own.diff(t, 2))
         out[own.func] = (_offset(own.args[0]), eq.rhs / mass)
@@ -137,25 +140,26 @@ def in_strains(expr: sp.Expr, strains: tuple[sp.Function, ...], bonds: tuple[Bon
     return sum(sp.nsimplify(a.subs(free)) * strains[j](x + s) for a, (j, s) in zip(sol, cands) if a.subs(free) != 0)
 
 
-def _force_term(term: sp.Expr, strains, bonds) -> tuple[sp.Expr, Force, sp.Expr, sp.Expr] | None:
-    """``(coefficient, Force, shift, exponent)`` of a term ``a (delta + displacements)^exponent``."""
-    powers = [p for p in term.atoms(sp.Pow) if p.base.has(delta) and p.base.atoms(AppliedUndef)]
-    if not powers:
+def _force_term(term: sp.Expr, strains, bonds) -> tuple[sp.Expr, Force, sp.Expr] | None:
+    """``(coefficient, Force, shift)`` of a term ``-a T(scale r_j(x + shift))``: ``a G`` up to the
+    rest state's constant."""
+    applied = [e for e in term.atoms(AppliedUndef) if e.func == T]
+    if not applied:
         return None
-    (power,) = powers
-    coefficient = sp.simplify(term / power)
-    arg = in_strains(sp.expand(power.base - delta), strains, bonds)
+    (law,) = applied
+    coefficient = -sp.simplify(term / law)
+    arg = in_strains(sp.expand(law.args[0]), strains, bonds)
     if not isinstance(arg, sp.Mul) and not isinstance(arg, AppliedUndef) or len(sp.Add.make_args(arg)) != 1:
-        raise ArithmeticError(f"contact force {power} is not one bond's")
+        raise ArithmeticError(f"force {law} is not one bond's")
     scale, strain = arg.as_independent(x)
     j = strains.index(strain.func)
-    return coefficient, Force(j, sp.nsimplify(-scale)), strain.args[0] - x, power.exp
+    return coefficient, Force(j, sp.nsimplify(scale)), strain.args[0] - x
 
 
-def _system(strains, bonds, rhs: list[sp.Expr], mirror) -> TravellingWaveSystem:
+def _system(strains, bonds, rhs: list[sp.Expr], mirror, law: sp.Lambda) -> TravellingWaveSystem:
     """Sort each right-hand side into forces and linear strain terms; their Fourier symbols."""
     forces: list[Force] = []
-    eqs, lin_rows, force_terms, exponents = [], [], [], set()
+    eqs, lin_rows, force_terms = [], [], []
     for i, r in enumerate(rhs):
         printed, linear, row_forces, rest = 0, sp.zeros(1, len(strains)), [], 0
         for term in sp.Add.make_args(sp.expand(r, power_base=False, power_exp=False, multinomial=False)):
@@ -163,12 +167,11 @@ def _system(strains, bonds, rhs: list[sp.Expr], mirror) -> TravellingWaveSystem:
             if found is None:
                 rest += term
                 continue
-            a, f, s, e = found
-            exponents.add(e)
+            a, f, s = found
             if f not in forces:
                 forces.append(f)
             row_forces.append((a, forces.index(f), s))
-            printed += a * (delta - f.scale * strains[f.strain](x + s)) ** e
+            printed -= a * law(f.scale * strains[f.strain](x + s))
         rest = in_strains(sp.expand(rest), strains, bonds)
         for term in sp.Add.make_args(rest):
             if term == 0:
@@ -182,8 +185,6 @@ def _system(strains, bonds, rhs: list[sp.Expr], mirror) -> TravellingWaveSystem:
         eqs.append(sp.Eq(c**2 * strains[i](x).diff(x, 2), printed))
         lin_rows.append(linear)
         force_terms.append(row_forces)
-    if len(exponents) != 1:
-        raise ArithmeticError(f"the contact forces have several exponents {exponents}")
     m = len(strains)
     A = sp.Matrix([[(-c**2 * kappa**2 if i == j else 0) - lin_rows[i][j] for j in range(m)] for i in range(m)])
     B = sp.zeros(m, len(forces))
@@ -191,7 +192,7 @@ def _system(strains, bonds, rhs: list[sp.Expr], mirror) -> TravellingWaveSystem:
         for a, col, s in row:
             B[i, col] -= a * sp.exp(sp.I * kappa * s)
     trig = lambda M: M.applyfunc(lambda e: sp.simplify(sp.expand_complex(sp.expand(e))))
-    return TravellingWaveSystem(tuple(strains), tuple(eqs), tuple(forces), trig(A), trig(B), exponents.pop(), mirror)
+    return TravellingWaveSystem(tuple(strains), tuple(eqs), tuple(forces), trig(A), trig(B), law, mirror)
 
 
 def bonds_of(model: ChainModel) -> tuple[Bond, ...]:
@@ -213,7 +214,7 @@ def travelling_wave(model: ChainModel) -> TravellingWaveSystem:
     rhs = [_moving(_acceleration(acc, b.right) - _acceleration(acc, b.left), b.midpoint) for b in bonds]
     fields = [(b.right.func, b.left.func) for b in bonds]
     mirror = tuple(fields.index(b.reversed_fields()) for b in bonds)
-    return _system(strains, bonds, rhs, mirror)
+    return _system(strains, bonds, rhs, mirror, model.law)
 
 
 @dataclass(frozen=True)
@@ -236,9 +237,10 @@ def effective_travelling_wave(model: ChainModel) -> EffectiveWave:
     h = sp.Integer(model.spacing)
     heavy = Bond(u(n + h, t), u(n, t))
     (strain,) = strain_functions(1)
-    wave = lo.travelling_wave.rhs.subs(xi, x)  # c^2 U''(x) = wave, U(x + s) the heavy neighbours
+    unapplied = travelling_wave_equation(effective_chain(model.heavy_form, lo.light_relation))
+    wave = unapplied.rhs.subs(xi, x)  # c^2 U''(x) = wave, U(x + s) the heavy neighbours
     rhs = wave.subs(x, x + h / 2) - wave.subs(x, x - h / 2)
-    system = _system((strain,), (heavy,), [rhs], (0,))
+    system = _system((strain,), (heavy,), [rhs], (0,), model.law)
     kdv = sp.simplify(lo.u0.subs(xi, x + h / 2) - lo.u0.subs(xi, x - h / 2))
     return EffectiveWave(system, _lift(model, lo.light_relation, h), kdv)
 
@@ -345,7 +347,7 @@ def outer_series(model: ChainModel) -> OuterSeries | None:
     used = [col for col in range(len(tw.forces)) if any(tw.nonlinear[i, col] != 0 for i in kept)]
     system = TravellingWaveSystem(tuple(tw.strains[i] for i in kept), tuple(tw.equations[i] for i in kept),
                                   tuple(forces[col] for col in used), tw.linear.extract(list(kept), list(kept)),
-                                  tw.nonlinear.extract(list(kept), used), tw.exponent,
+                                  tw.nonlinear.extract(list(kept), used), tw.law,
                                   tuple(kept.index(tw.mirror[i]) for i in kept))
     return OuterSeries(system, coupling[0, 0], ratio, kept)
 
@@ -413,11 +415,29 @@ def light_response(model: ChainModel) -> LightResponse | None:
     return LightResponse(light, heavy, mass_of(model.light_equation, light_particle), mean)
 
 
-def force_law(exponent: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
-    """``F(delta - y) - F(delta)`` (written with expm1/log1p, so that it keeps its relative precision
-    for a small strain ``y``) and its derivative in ``y``, ``F(z) = z^exponent`` (e:potential)."""
-    force = delta**exponent * expm1(exponent * log1p(-y / delta))
-    return force, sp.diff((delta - y) ** exponent, y)
+def _precise_difference(term: sp.Expr) -> sp.Expr:
+    """``term(0) - term(y)`` for one term of a force law, written so that it keeps its relative
+    precision for a small strain ``y``: ``b0^e - b^e = -b0^e expm1(e log1p((b - b0)/b0))`` for a power,
+    ``exp(g0) - exp(g) = -exp(g0) expm1(g - g0)`` for an exponential, expanded otherwise."""
+    coefficient, factor = term.as_independent(y)
+    if isinstance(factor, sp.Pow) and factor.base.has(y) and not factor.exp.has(y):
+        b0 = factor.base.subs(y, 0)
+        if b0 != 0:
+            return -coefficient * b0**factor.exp * expm1(factor.exp * log1p(sp.expand((factor.base - b0) / b0)))
+    if isinstance(factor, sp.exp):
+        g0 = factor.args[0].subs(y, 0)
+        return -coefficient * sp.exp(g0) * expm1(sp.expand(factor.args[0] - g0))
+    return sp.expand(term.subs(y, 0) - term)
+
+
+def force_law(law: sp.Lambda) -> tuple[sp.Expr, sp.Expr]:
+    """``G(y) = T(0) - T(y)``, the force of a bond at strain ``y`` over its rest value (for the
+    Hertzian law ``F(delta - y) - F(delta)``, ``F(z) = z^alpha``, e:potential), written with
+    expm1/log1p (:func:`_precise_difference`) so that it keeps its relative precision for a small
+    strain, and its derivative in ``y``, ``-T'(y)``."""
+    tension = law(y)
+    force = sum(_precise_difference(term) for term in sp.Add.make_args(tension))
+    return force, -sp.diff(tension, y)
 
 
 def derivation_steps(model: ChainModel, lattice_label: str, effective_label: str) -> list[tuple[str, str, sp.Basic]]:

@@ -27,8 +27,8 @@ MAX_DECAY = 20.0  # the fastest core decay a site the solver's grid resolves (it
 class AdvanceDelay:
     """A travelling-wave system with its parameters bound: ``linear(kappa)`` is ``A`` (rows x strains),
     ``nonlinear(kappa)`` is ``B`` (rows x forces); force ``f`` is ``force(scale_f r_{strain_f})``
-    (``F(delta - y) - F(delta)``), with derivative ``dforce``; ``contact``: the strain at which a
-    bond of scale 1 opens (``delta``); ``mirror``: the strain reflection maps each onto."""
+    (``T(0) - T(y)``, the model's force law), with derivative ``dforce``; ``contact``: the strain at
+    which a bond of scale 1 opens (``delta`` for a Hertzian law, inf for one that never opens); ``mirror``: the strain reflection maps each onto."""
 
     linear: Symbol
     nonlinear: Symbol

@@ -217,11 +217,10 @@ class Chain(ExactCore):
             q_formula = self.branch(cfg)(speed)[0]
         except NoWaveError:
             q_formula = None
-        wave = wave_parameters(cfg) | {"speed": speed, "precision": precision}
-        return asymptotics.stokes_predictor(bind.problem(self.functions, **wave), q_formula, precision,
-                                           bind.outer_system(self.functions, **wave),
-                                           bind.light_system(self.functions, alpha=cfg.alpha, delta=cfg.delta,
-                                                             eta=cfg.eta))
+        params, how = wave_parameters(cfg), {"speed": speed, "precision": precision}
+        return asymptotics.stokes_predictor(bind.problem(self.functions, params, **how), q_formula, precision,
+                                           bind.outer_system(self.functions, params, **how),
+                                           bind.light_system(self.functions, params))
 
     def predict_exact(self, cfg: SimulationConfig, c: float | None = None,
                       corrections: asymptotics.Corrections = asymptotics.Corrections(),
@@ -244,7 +243,8 @@ class Chain(ExactCore):
         which it lies), every tail wavenumber's, and how it was solved. ``solution``: also the
         :class:`~numerics.nanopteron.Nanopteron` itself (key ``solution``)."""
         a = self.exponent(alpha, k)
-        sol = nanopteron.solve(bind.problem(self.functions, alpha=a, delta=delta, eta=eta, k=k, speed=speed,
-                                            precision=precision), precision)
+        given = {"alpha": a, "delta": delta, "eta": eta, "k": k}
+        params = {name: given[name] for name in self.functions.parameters}
+        sol = nanopteron.solve(bind.problem(self.functions, params, speed=speed, precision=precision), precision)
         wave = {"chain": self.name, "alpha": a, "delta": delta, "eta": eta, "k": k if self.alpha is None else None}
         return results.solved_wave(sol, self.signed_tail, wave) | ({"solution": sol} if solution else {})

@@ -29,9 +29,12 @@ from nanoptera.numerics.control import PLANNED_START
 from nanoptera.numerics.simulate import PRECISIONS
 from nanoptera.paths import probe_writable
 
+from nanoptera.derive import models
+
 from . import cache, registry
 from .interrupts import INTERRUPTED, TERMINATED, Terminated, stopped
-from .options import Parser, number, pool_args, sweep_args, wave_args
+from .model import ModelWave
+from .options import Parser, model_arg, model_values, number, pool_args, sweep_args, wave_args
 from .output import emit
 from .registry import FIGURE_RUN
 
@@ -66,12 +69,16 @@ def build_parser() -> Parser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
     d = sub.add_parser("derive", help="print a derivation step by step")
-    d.add_argument("chain", choices=list(registry.CHAINS))
-    d.add_argument("--latex", action="store_true")
+    model_arg(d)
+    d.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
 
     p = sub.add_parser("predict", help="the asymptotic prediction at one parameter set")
-    p.add_argument("chain", choices=list(registry.CHAINS))
-    wave_args(p)
+    model_arg(p)
+    wave_args(p, with_eps=False)
+    p_speed = p.add_mutually_exclusive_group(required=True)
+    p_speed.add_argument("--eps", type=number("eps", 0.0), help="long-wave parameter: the wave at the speed c_eps "
+                                                                 "it stands for (1:u00, e:leading)")
+    p_speed.add_argument("--speed", type=number("speed", 0.0), help="wave speed c")
     p.add_argument("--two-sided", action="store_true", help="symmetric two-sided nanopteron (half amplitude)")
     p.add_argument("--core", choices=("kdv", "exact"), default="kdv",
                    help="kdv (default): the published formula on the KdV leading order; exact: the Stokes jump "
@@ -107,7 +114,7 @@ def build_parser() -> Parser:
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
 
     tw = sub.add_parser("nanopteron", help="the travelling wave solved directly: its exact one-sided tail")
-    tw.add_argument("chain", choices=list(registry.CHAINS))
+    model_arg(tw)
     wave_args(tw, with_eps=False)
     speed = tw.add_mutually_exclusive_group(required=True)
     speed.add_argument("--speed", type=number("speed", 0.0), help="wave speed c (e.g. a simulation's measured speed)")
@@ -165,7 +172,30 @@ def run(args: argparse.Namespace) -> int:
         return bench.run(args)
     if args.command in ("scenes", "run", "report"):
         return run_scenes(args)
-    chain = registry.chain(args.chain)
+    spec = model_spec(args)
+    adapter = registry.CHAINS.get(spec)
+    if adapter is None:  # a model with no adapter of its own: the commands its generated functions answer
+        return model_command(ModelWave(models.model(spec)), args)
+    if hasattr(args, "delta") and args.delta is None and args.command != "derive":
+        raise ParameterError(f"the {adapter.name} chain needs --delta, the precompression")
+    return chain_command(adapter, args)
+
+
+def model_spec(args: argparse.Namespace) -> str:
+    """The model a command names: its positional name or file, or ``--model FILE`` (one of them)."""
+    given = [x for x in (args.chain, getattr(args, "model", None)) if x is not None]
+    if len(given) != 1:
+        raise ParameterError("name one model: a shipped one (" + ", ".join(models.MODELS) + ") or --model FILE")
+    return given[0]
+
+
+def spring(args: argparse.Namespace) -> float:
+    """``--k``, the woodpile's resonator spring: 1 where not given (the paper does not state it)."""
+    return 1.0 if args.k is None else args.k
+
+
+def chain_command(chain, args: argparse.Namespace) -> int:
+    """A command on one of the paper's chains, through its adapter (reports.adapter.Chain)."""
     if args.command == "derive":
         return chain.derivation(["--latex"] if args.latex else [])
     if args.command == "lambda":
@@ -175,7 +205,7 @@ def run(args: argparse.Namespace) -> int:
         return antiresonances(chain, args)
     if args.command == "turning-point":
         chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta)
-        cfg = chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k)
+        cfg = chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args))
         out = chain.turning_points(cfg, check=args.check)
         if out is None:
             raise NoWaveError("no turning point within the continuation's reach of the exact core")
@@ -183,7 +213,11 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.command == "nanopteron":
         return nanopteron(chain, args)
-    wave = dict(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k)
+    if getattr(args, "param", None):
+        raise ParameterError(f"--param: the {chain.name} chain's parameters have their own options")
+    if args.command == "predict" and args.eps is None:
+        raise ParameterError(f"predict {chain.name} asks for --eps (the wave's launch and the formula's eps)")
+    wave = dict(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args))
     chain.check_parameters(**wave)  # before anything is computed from them
     if args.command == "predict":
         if args.two_sided and "two-sided" not in chain.commands:
@@ -197,25 +231,62 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
+    """``derive``, ``predict --core exact`` and ``nanopteron`` on a model with no adapter of its own
+    (reports.model): from its generated functions alone."""
+    if args.command == "derive":
+        print_steps(wave.derivation(), args.latex)
+        return 0
+    if args.command not in ("predict", "nanopteron"):
+        raise ParameterError(f"{args.command} is not yet available for the {wave.name} model "
+                             "(derive, predict --core exact and nanopteron are)")
+    values = wave.values(model_values(args))
+    speed = args.speed if args.eps is None else wave.speed(values, args.eps)
+    out = {"speed_from": "given" if args.eps is None else f"c_eps(eps = {args.eps:g}) (1:u00, e:leading)"}
+    if args.command == "predict":
+        if args.core != "exact" or args.two_sided:
+            raise ParameterError(f"the {wave.name} model has no published formula: predict it with --core exact "
+                                 "(one-sided)")
+        off = {CORRECTIONS[name]: False for name in args.without}
+        emit(out | wave.predict_exact(values, speed=speed, corrections=Corrections(**off)), args.json)
+        return 0
+    if args.profile is not None:
+        check_writable_file(args.profile)
+    out |= wave.nanopteron(values, speed=speed, precision=args.precision, solution=args.profile is not None)
+    if args.profile is not None:
+        write_profile(args.profile, out.pop("solution"))
+        out["profile"] = args.profile
+    emit(out, args.json)
+    return 0
+
+
+def print_steps(steps: list, latex: bool) -> None:
+    """Each derivation step with its paper label, as text or LaTeX (derive.steps)."""
+    from nanoptera.derive.steps import format_step
+
+    for step in steps:
+        print(format_step(step, latex))
+
+
 def prediction(chain, cfg, args: argparse.Namespace) -> dict:
     """``nanoptera predict``: the published formula (``--core kdv``) or the Stokes jump on the exact
     core with the corrections not named in ``--without``."""
     if args.core == "kdv":
         if args.without:
             raise ParameterError("--without switches corrections of --core exact; the published formula has none")
-        return chain.predict(cfg, **({"two_sided": True} if args.two_sided else {}))
+        return chain.predict(cfg, c=args.speed, **({"two_sided": True} if args.two_sided else {}))
     if args.two_sided:
         raise ParameterError("--two-sided: --core exact predicts the one-sided tail")
     off = {CORRECTIONS[name]: False for name in args.without}
-    return chain.predict_exact(cfg, corrections=Corrections(**off))
+    return chain.predict_exact(cfg, c=args.speed, corrections=Corrections(**off))
 
 
 def antiresonances(chain, args: argparse.Namespace) -> int:
     """``nanoptera antiresonance``: the orthogonality condition's zeros in ``[eta-min, eta-max]`` and,
     with ``--numerical``, the simulations' sign changes; the asymptotics' assumptions that fail at
     the range's end (the largest eta) are warned of."""
-    chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, k=args.k)
-    chain.exponent(args.alpha, args.k)  # refuses a parameter the chain does not take
+    chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, k=spring(args))
+    chain.exponent(args.alpha, spring(args))  # refuses a parameter the chain does not take
     for option in ("eta_min", "eta_max"):
         try:
             chain.check_parameters(eta=getattr(args, option))
@@ -224,7 +295,7 @@ def antiresonances(chain, args: argparse.Namespace) -> int:
     if not args.eta_min < args.eta_max:
         raise ParameterError("eta-min must be below eta-max")
     assumptions = chain.assumptions(chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta_max,
-                                                 k=args.k))
+                                                 k=spring(args)))
     out = {"predicted": chain.predicted_antiresonances(args.delta, args.eps, args.eta_min, args.eta_max)}
     if args.numerical:
         from . import antiresonance
@@ -240,13 +311,13 @@ def antiresonances(chain, args: argparse.Namespace) -> int:
 
 def nanopteron(chain, args: argparse.Namespace) -> int:
     """``nanoptera nanopteron``: the solver at ``--speed``, or at the c_eps of ``--eps``."""
-    chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k)
+    chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args))
     if args.profile is not None:
         check_writable_file(args.profile)
-    chain.exponent(args.alpha, args.k)  # refuses a parameter the chain does not take
+    chain.exponent(args.alpha, spring(args))  # refuses a parameter the chain does not take
     speed = args.speed if args.eps is None else chain.speed(alpha=args.alpha, delta=args.delta, eps=args.eps)
     out = {"speed_from": "given" if args.eps is None else f"c_eps(eps = {args.eps:g}) (1:u00, e:leading)"}
-    out |= chain.nanopteron(alpha=args.alpha, delta=args.delta, eta=args.eta, k=args.k, speed=speed,
+    out |= chain.nanopteron(alpha=args.alpha, delta=args.delta, eta=args.eta, k=spring(args), speed=speed,
                             precision=args.precision, solution=args.profile is not None)
     if args.profile is not None:
         write_profile(args.profile, out.pop("solution"))
@@ -260,7 +331,7 @@ def wave_assumptions(chain, args: argparse.Namespace) -> list[str]:
     (they are stated in eps; a wave asked by ``--speed`` is the solver's alone)."""
     if args.eps is None:
         return []
-    return chain.assumptions(chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k))
+    return chain.assumptions(chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args)))
 
 
 def check_writable_file(path: str) -> None:
@@ -301,7 +372,7 @@ def simulation(chain, args: argparse.Namespace):
         raise ParameterError(f"--target plans fixed-step runs: {run['integrator']} is adaptive")
     if args.precision != "double" and run["integrator"] not in SPLITTINGS:
         raise ParameterError(f"--precision {args.precision} needs a fixed-step integrator, not {run['integrator']}")
-    cfg = chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=args.k, **run)
+    cfg = chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args), **run)
     if not args.no_cache and cache.lookup(chain.cache_kind, cfg.key()) is None:
         cache.check_writable(chain.cache_kind)  # before the derivation and the run; a cached run is only read
     if cfg.t_final < 100 * cfg.sample_dt:

@@ -39,13 +39,13 @@ def number(name: str, low: float | None = None, strict: bool = True, integer: bo
 def wave_args(p: argparse.ArgumentParser, with_eta: bool = True, with_eps: bool = True) -> None:
     p.add_argument("--alpha", type=number("alpha", 1.0), default=None,
                    help="contact exponent, > 1 (where the chain's asymptotics fix it, that value)")
-    p.add_argument("--delta", type=number("delta", 0.0), required=True, help="precompression, > 0")
+    p.add_argument("--delta", type=number("delta", 0.0), default=None, help="precompression, > 0 (the Hertzian chains')")
     if with_eps:
         p.add_argument("--eps", type=number("eps", 0.0), required=True, help="long-wave parameter, > 0")
     if with_eta:
         p.add_argument("--eta", type=number("eta", 0.0), required=True, help="sqrt of the mass ratio, > 0")
-    p.add_argument("--k", type=number("k", 0.0), default=1.0,
-                   help="woodpile resonator spring (default 1; the paper does not state it)")
+    p.add_argument("--k", type=number("k", 0.0), default=None,
+                   help="resonator spring of the woodpile family (default 1; the paper does not state it)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -60,3 +60,29 @@ def pool_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=number("workers", 0, integer=True, high=1024,
                                              why=" (local processes)"), default=None,
                    help="local process pool size (default: all cores)")
+
+
+def model_arg(p: argparse.ArgumentParser) -> None:
+    """The model a command answers for: a shipped one by name, or a user's TOML file (``--model``)."""
+    from nanoptera.derive.models import MODELS
+
+    p.add_argument("chain", nargs="?", default=None, metavar="MODEL",
+                   help=f"a shipped model ({', '.join(MODELS)}) or a model file (.toml)")
+    p.add_argument("--model", default=None, metavar="FILE", help="a model file (TOML: name, family, force, parameters)")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="a parameter of the model's force law not named by an option (repeatable)")
+
+
+def model_values(args: argparse.Namespace) -> dict[str, float]:
+    """The model parameters given on the command line: the shared options that were given and every
+    ``--param NAME=VALUE``; ParameterError for a malformed one."""
+    given = {name: getattr(args, name, None) for name in ("alpha", "delta", "eta", "k")}
+    for item in args.param:
+        name, sep, text = item.partition("=")
+        if not sep or not name.isidentifier():
+            raise ParameterError(f"--param must be NAME=VALUE, got {item!r}")
+        try:
+            given[name] = number(name)(text)
+        except argparse.ArgumentTypeError as exc:
+            raise ParameterError(str(exc)) from None
+    return {name: value for name, value in given.items() if value is not None}

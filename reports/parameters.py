@@ -35,9 +35,9 @@ UNDERFLOW_EXPONENT = 745.0  # exp(-745) is below the smallest double: the predic
 
 
 def wave_parameters(cfg: SimulationConfig) -> dict[str, float]:
-    """The parameters of the wave of ``cfg`` that its travelling-wave systems take, by name
-    (numerics.bind's keywords, besides the speed)."""
-    return {name: getattr(cfg, name) for name in ("alpha", "delta", "eta", "k")}
+    """The parameters of the wave of ``cfg`` that its model's travelling-wave systems take, by name
+    (numerics.bind's ``params``, besides the speed)."""
+    return {name: getattr(cfg, name) for name in travelling_wave_functions(cfg.chain).parameters}
 
 
 class Parameters(ABC):
@@ -98,7 +98,8 @@ class Parameters(ABC):
 
     def speed(self, *, alpha: float | None = None, delta: float, eps: float) -> float:
         """The speed that eps stands for: ``c_eps`` (1:u00, e:leading), generated."""
-        return float(self.functions.c_eps(alpha=self.exponent(alpha), delta=delta, epsilon=eps))
+        law = {"alpha": self.exponent(alpha), "delta": delta}
+        return float(self.functions.c_eps(**{n: law[n] for n in self.functions.law_parameters}, epsilon=eps))
 
     def wave_speed(self, cfg: SimulationConfig, c: float | None = None) -> float:
         """``c``, or where None the speed that ``cfg``'s eps stands for (:meth:`speed`)."""

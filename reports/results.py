@@ -26,8 +26,8 @@ def solved_wave(sol: nanopteron.Nanopteron, signed: bool, wave: dict) -> dict:
     largest tail's :func:`tail_summary` at the top level, every tail, and how it was solved."""
     tails = [tail_summary(t, signed) for t in sol.tails]
     main = max(tails, key=lambda t: t["raw_amplitude_v"])
-    return {"chain": wave["chain"], "speed": sol.speed, "eta": wave["eta"], "alpha": wave["alpha"],
-            "delta": wave["delta"], "k": wave["k"], **main, "tails": tails, "residual": sol.residual,
+    params = {name: value for name, value in wave.items() if name != "chain"}
+    return {"chain": wave["chain"], "speed": sol.speed, **params, **main, "tails": tails, "residual": sol.residual,
             "iterations": sol.iterations, "decay": sol.decay, "points": sol.members[0].grid.N,
             "domain": sol.members[0].grid.L, "precision": sol.precision, "wall_s": sol.wall_s}
 

@@ -150,7 +150,7 @@ def test_singularity_methods_find_the_kdv_poles():
     power 0 (a simple pole) to 0.01 (the fit's band ends 1e3 above the long-double plateau)."""
     cfg = WOOD.config(alpha=1.5, delta=10.0, eps=0.3, eta=0.15, k=1.0)
     s = WOOD.core_structure(cfg)
-    eps = bind.eps_of(travelling_wave_functions("woodpile").c_eps, alpha=1.5, delta=10.0, speed=s["loaded_speed"])
+    eps = bind.eps_of(travelling_wave_functions("woodpile").c_eps, {"alpha": 1.5, "delta": 10.0}, speed=s["loaded_speed"])
     pole = 0.5 + 1j * np.pi / (2 * eps)
     kdv = s["kdv"]
     assert abs(kdv["aaa_pole"] - pole) < 1e-6 and kdv["aaa_stable"]
@@ -194,12 +194,12 @@ DIATOMIC = travelling_wave_functions("diatomic")
 
 def diatomic_problem(eta: float, speed: float) -> tw.Problem:
     """The solver's problem of the diatomic wave at delta = 5 (Hertzian, alpha = 3/2), bound directly."""
-    return bind.problem(DIATOMIC, alpha=1.5, delta=5.0, eta=eta, k=1.0, speed=speed)
+    return bind.problem(DIATOMIC, {"delta": 5.0, "eta": eta}, speed=speed)
 
 
 def diatomic_light(eta: float) -> asymptotics.LightSystem:
     """The diatomic chain's light equations at delta = 5, bound directly."""
-    return bind.light_system(DIATOMIC, alpha=1.5, delta=5.0, eta=eta)
+    return bind.light_system(DIATOMIC, {"delta": 5.0, "eta": eta})
 
 
 @pytest.mark.slow  # ~7 s: the light equations simplified in SymPy, a diatomic core (e:chisquare's level and

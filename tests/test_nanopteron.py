@@ -22,7 +22,9 @@ DIA = chain("diatomic")
 
 def problem(name: str, *, alpha: float, delta: float, eta: float, speed: float, k: float = 1.0) -> tw.Problem:
     """The solver's problem of the wave of chain ``name``, its generated systems bound directly (numerics.bind)."""
-    return bind.problem(travelling_wave_functions(name), alpha=alpha, delta=delta, eta=eta, k=k, speed=speed)
+    functions = travelling_wave_functions(name)
+    given = {"alpha": alpha, "delta": delta, "eta": eta, "k": k}
+    return bind.problem(functions, {p: given[p] for p in functions.parameters}, speed=speed)
 
 
 def bump(x: np.ndarray, centre: float, width: float) -> np.ndarray:

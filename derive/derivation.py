@@ -1,0 +1,138 @@
+"""Any model's derivation, generated from its lattice equations: the steps every chain of a family
+shares, in the paper's order (s:woodLO/s:leading to e:chisquare/e:V), with the type of each nearest
+singularity found from the expressions, not assumed.
+
+1. The lattice equations of the model's family and force law (1:gov1-1:gov2, e:diatomic1-e:diatomic2).
+2. ``eta -> 0``: the light displacement (1:leading, e:diatomic22) and the effective heavy chain
+   (1:woodpile12, e:diatomic12); its long-wave (KdV) balance, ``c_0^2``, the ``sech^2`` solitary wave,
+   ``u_0``, ``v_0`` and ``c_eps`` (1:longwave-1:u00, e:leading).
+3. The nearest complex singularities of ``v_0`` and their Laurent order (1:u0loc, e:xi, e:v0sing).
+4. The order-``eta^{2j}`` recursion, the late-order ansatz's dominant balance ``beta_2 - beta_1``, the
+   singulant equation and its ``chi'^2`` with its local behaviour at each singularity (a pole, a
+   branch point or an essential singularity: what the inner problem there must resolve), the
+   prefactor equation and ``V = Lambda / sqrt(chi')`` (2:ansatz, 2:singulant, e:chisquare, e:V).
+5. The exact travelling-wave equations the nanopteron solver solves (``derive.travelling_wave``).
+
+The paper's chains go further (``derive.woodpile``, ``derive.diatomic``: the inner problems, Lambda,
+the Stokes jump and the far field); these steps are the common trunk, for any model.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import sympy as sp
+
+from . import late_order, travelling_wave
+from .lattice import ChainModel, Model
+from .method import SharedSteps, shared_steps
+from .models import model as find
+from .singularities import Singularity
+from .symbols import xi
+
+s = sp.Symbol("s")
+
+
+@dataclass(frozen=True)
+class LocalBehaviour:
+    """How an expression behaves at a point ``xi_s``: ``kind`` is ``"regular"``, ``"pole"`` (``power``
+    a negative integer), ``"branch point"`` (``power`` not an integer) or ``"essential"`` (an
+    exponential of a pole; ``power`` None); ``expr ~ coefficient (xi - xi_s)^power``."""
+
+    kind: str
+    power: sp.Expr | None
+    coefficient: sp.Expr | None
+
+    def describe(self) -> sp.Basic:
+        """A printable summary: ``coefficient * (xi - xi_s)^power``, or the kind alone."""
+        if self.power is None:
+            return sp.Symbol(self.kind.replace(" ", "_"))
+        return self.coefficient * sp.Symbol("(xi - xi_s)") ** self.power
+
+
+def _local(expr: sp.Expr, location: sp.Expr) -> sp.Expr:
+    """``expr`` at ``xi = location + s``, each ``tanh`` argument expanded so SymPy sees its pole."""
+    return expr.subs(xi, location + s).replace(sp.tanh, lambda a: sp.tanh(sp.expand(a)))
+
+
+def local_behaviour(expr: sp.Expr, location: sp.Expr) -> LocalBehaviour:
+    """The leading behaviour of ``expr`` as ``xi -> location`` (:class:`LocalBehaviour`)."""
+    local = _local(expr, location)
+    for e in local.atoms(sp.exp):
+        _, power = sp.simplify(e.args[0]).as_leading_term(s).as_coeff_exponent(s)
+        if power < 0:
+            return LocalBehaviour("essential", None, None)
+    radial = sp.Symbol("rho", positive=True)  # xi - xi_s = rho along one ray: powers of it split off
+    leading = sp.simplify(local).as_leading_term(s).subs(s, radial)
+    coefficient, power = sp.expand_power_base(sp.powdenest(leading, force=True), force=True).as_coeff_exponent(radial)
+    kind = "regular" if power >= 0 and power.is_integer else "pole" if power.is_integer else "branch point"
+    return LocalBehaviour(kind, power, sp.simplify(coefficient))
+
+
+@dataclass(frozen=True)
+class ModelDerivation:
+    """The shared steps of a model (:class:`~.method.SharedSteps`) and what they say at its
+    singularities: ``slope_squared`` is ``chi'^2`` from the singulant equation (e:chisquare, its
+    first root), ``profile_at`` and ``slope_at`` the local behaviour of ``v_0`` and of ``chi'^2`` at
+    each singularity (by label), ``prefactor`` ``V`` from the prefactor equation (e:V)."""
+
+    model: ChainModel
+    shared: SharedSteps
+    slope_squared: sp.Expr
+    profile_at: dict[str, LocalBehaviour]
+    slope_at: dict[str, LocalBehaviour]
+    prefactor: sp.Expr
+
+    def steps(self) -> list[tuple[str, str, sp.Basic]]:
+        """(label, description, expression) for each step, in the paper's order."""
+        lo, rec, bal = self.shared.leading, self.shared.recursion, self.shared.balance
+        m = self.model
+        out = [
+            ("1:gov1, e:diatomic1", "lattice, heavy equation", m.heavy_equation),
+            ("1:gov2, e:diatomic2", "lattice, light equation", m.light_equation),
+            ("1:leading, e:diatomic22", "eta -> 0 in the light equation", lo.light_relation),
+            ("1:woodpile12, e:diatomic12", "effective monoatomic chain", lo.effective_chain),
+            ("1:longwave", "O(eps^3): c_0^2", lo.c0_squared),
+            ("1:kdv", "O(eps^5): travelling-wave KdV balance for W = U'", sp.Eq(lo.kdv_balance, 0)),
+            ("e:kdv_soliton", "sech^2 amplitude A (W' = A sech^2 z)", lo.amplitude),
+            ("1:u0, e:leading", "leading order u_0(xi)", sp.Eq(sp.Symbol("u_0"), lo.u0)),
+            ("1:v0, e:leading", "leading order v_0(xi)", sp.Eq(sp.Symbol("v_0"), lo.v0)),
+            ("1:u00, e:leading", "wave speed c_eps", sp.Eq(sp.Symbol("c_epsilon"), lo.c_eps)),
+        ]
+        for sing in self.shared.singularities:
+            out += [("1:u0loc, e:xi", f"singularity {sing.label}", sp.Eq(sp.Symbol(sing.label), sing.location)),
+                    ("1:u0loc, e:v0sing", f"v_0 at {sing.label}", self.profile_at[sing.label].describe())]
+        out += [
+            ("2:govser2, 2:govern2", "order eta^{2j}, light equation (linearised)", sp.Eq(rec.light, 0)),
+            ("2:ansatz, e:lateorder1", "beta_2 - beta_1 from the dominant balance", bal.beta_gap),
+            ("2:singulant, e:chisquare", "singulant equation", sp.Eq(bal.singulant_equation, 0)),
+            ("2:singulant, e:chisquare", "chi'^2", sp.Eq(sp.Symbol("chi'^2"), self.slope_squared)),
+        ]
+        out += [("e:chiloc2", f"chi'^2 at {label}", b.describe()) for label, b in self.slope_at.items()]
+        out += [("2:singulant, e:V", "prefactor equation", sp.Eq(bal.prefactor_equation, 0)),
+                ("2:singulant, e:V", "prefactor V", sp.Eq(sp.Symbol("V"), self.prefactor))]
+        return out + travelling_wave.derivation_steps(m, "1:gov1, e:diatomic1", "1:woodpile12, e:diatomic12")
+
+
+def slope_squared(singulant_equation: sp.Expr) -> sp.Expr:
+    """``chi'^2`` solved from the singulant equation (e:chisquare: quadratic in ``chi'`` for a light
+    particle's equation of second order)."""
+    sq = sp.Symbol("chi_slope_squared")
+    eq = singulant_equation.subs(late_order.chi(xi).diff(xi), sp.sqrt(sq))
+    roots = sp.solve(eq, sq)
+    if not roots:
+        raise ArithmeticError("the singulant equation does not give chi'^2")
+    return sp.simplify(roots[0])
+
+
+@lru_cache(maxsize=None)
+def derive(spec: str | Model) -> ModelDerivation:
+    """The shared derivation of a model (by name or object), once per process."""
+    model = find(spec)
+    chain = model.chain_model()
+    shared = shared_steps(chain, model.family.singularity_names)
+    sq = slope_squared(shared.balance.singulant_equation)
+    sings: list[Singularity] = shared.singularities
+    V = late_order.solve_prefactor(shared.balance.prefactor_equation, sp.Symbol("Lambda"))
+    return ModelDerivation(chain, shared, sq, {x.label: local_behaviour(shared.leading.v0, x.location) for x in sings},
+                           {x.label: local_behaviour(sq, x.location) for x in sings}, V)

@@ -1,0 +1,152 @@
+"""Models as data (derive.lattice, derive.models): the paper's chains generated from a family and a force
+law are the hand-written ones; every shipped model derives; a model without a KdV limit is refused in
+one line; a user's model runs through derive, predict and nanopteron without a file of the package."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+
+import pytest
+import sympy as sp
+
+import reference_models
+from nanoptera.derive import lattice, leading_order
+from nanoptera.derive.derivation import derive, local_behaviour
+from nanoptera.derive.models import MODELS, chain_model, model
+from nanoptera.derive.numeric import travelling_wave_functions
+from nanoptera.derive.symbols import r
+from nanoptera.errors import ModelError, NoWaveError
+from nanoptera.numerics import advance_delay, bind
+
+NEW = ("fput-diatomic", "toda-diatomic", "toda-woodpile")
+
+
+@pytest.mark.parametrize("name", ["woodpile", "diatomic"])
+def test_the_paper_chains_are_generated_as_written(name):
+    """1:gov1-1:gov2 and e:diatomic1-e:diatomic2 as written by hand: the same equations, parameters,
+    bonds and tail from the family and the Hertzian law."""
+    hand, generated = getattr(reference_models, name)(), chain_model(name)
+    assert generated.heavy_equation == hand.heavy_equation
+    assert generated.light_equation == hand.light_equation
+    assert (generated.parameters, generated.spacing, generated.bonds, generated.tail) == (
+        hand.parameters, hand.spacing, hand.bonds, hand.tail)
+
+
+@pytest.mark.parametrize("name", NEW)
+def test_the_long_wave_sound_speed_is_the_exact_systems(name):
+    """c_eps at eps = 0 (1:longwave from the KdV reduction's series) against the exact eta = 0
+    advance-delay system's Fourier symbol (derive.travelling_wave, a different route from the same
+    lattice): just above it the symbol has a decaying core, just below none. 1e-3 brackets it well
+    outside the root finder's tolerance (advance_delay, 1e-14)."""
+    f = travelling_wave_functions(name)
+    values = model(name).defaults()
+    c0 = float(f.c_eps(**{p: values[p] for p in f.law_parameters}, epsilon=0.0))
+    problem = bind.problem(f, values, speed=c0)
+    assert advance_delay.core_decay(problem.effective(c0 * 1.001)) > 0
+    with pytest.raises(NoWaveError):
+        advance_delay.core_decay(problem.effective(c0 * 0.999))
+
+
+def test_the_solitary_waves_polarity_follows_the_laws_curvature():
+    """A law with T''(0) < 0 (Hertz, Toda) carries compression pulses, the FPUT law r + r^2 extension
+    ones: the sign of the KdV amplitude A (e:kdv_soliton) is that of T''(0)."""
+    for name, m in MODELS.items():
+        A = leading_order.derive_leading_order(chain_model(name)).amplitude
+        assert sp.sign(A.subs(m.defaults() and {p.symbol: p.default for p in m.parameters})) == m.polarity({})
+
+
+@pytest.mark.slow  # derives four chains' late-order balances (~18 s)
+def test_the_singulants_local_behaviour_is_found():
+    """chi'^2 at the nearest singularity: a branch point of power -1/2 for the diatomic Hertzian chain
+    (chi ~ (xi - xi_1-)^(3/4), e:chiloc2), constant for the woodpile (2:singulant: chi' = i sqrt(k)/c),
+    a simple pole for the FPUT law (chi ~ (xi - xi_s)^(1/2), Lustri 2020) and an essential singularity
+    for the Toda law (its stiffness exp(-r) of a pole), with v_0 a simple pole in every case."""
+    found = {name: derive(name) for name in ("diatomic", "woodpile", "fput-diatomic", "toda-diatomic")}
+    dia = found["diatomic"].slope_at["xi_1-"]
+    assert (dia.kind, dia.power) == ("branch point", sp.Rational(-1, 2))
+    assert found["woodpile"].slope_at["xi_0+"].kind == "regular"
+    assert (found["fput-diatomic"].slope_at["xi_1-"].kind, found["fput-diatomic"].slope_at["xi_1-"].power) == ("pole", -1)
+    assert found["toda-diatomic"].slope_at["xi_1-"].kind == "essential"
+    assert all(b.kind == "pole" and b.power == -1 for d in found.values() for b in d.profile_at.values())
+
+
+def test_local_behaviour_of_known_functions():
+    """The classifier on expressions whose behaviour at 0 is known."""
+    xi = sp.Symbol("xi")
+    assert (local_behaviour(1 / xi**2, 0).kind, local_behaviour(1 / xi**2, 0).power) == ("pole", -2)
+    assert local_behaviour(sp.sqrt(xi), 0).kind == "branch point"
+    assert local_behaviour(sp.exp(1 / xi), 0).kind == "essential"
+    assert local_behaviour(sp.cos(xi), 0).kind == "regular"
+
+
+@pytest.mark.parametrize("law, condition", [(r**3 + r, "T''(0) != 0"), (-r + r**2, "T'(0) > 0"),
+                                            (sp.sin(r) , "T''(0) != 0")])
+def test_a_law_without_a_kdv_limit_is_refused(law, condition):
+    with pytest.raises(ModelError, match=condition.replace("(", r"\(").replace(")", r"\)")):
+        lattice.Model("bad", lattice.PERIOD_TWO, law)
+
+
+def test_a_law_with_an_unknown_name_or_a_reserved_parameter_is_refused():
+    with pytest.raises(ModelError, match="neither the strain r nor a parameter"):
+        lattice.Model("bad", "period-two", r + sp.Symbol("b") * r**2)
+    with pytest.raises(ModelError, match="taken"):
+        lattice.Model("bad", "resonator", r + r**2, (lattice.Parameter("k", 1.0, 0.0, 2.0),))
+    with pytest.raises(ModelError, match="unknown family"):
+        lattice.Model("bad", "triatomic", r + r**2)
+    with pytest.raises(ModelError, match="not an arithmetic expression"):
+        lattice.parse_law("__import__('os')", ())
+
+
+USER_MODEL = textwrap.dedent('''\
+    # A lattice that is none of the five: the period-two chain with a cubic FPUT law
+    name = "cubic-fput"
+    family = "period-two"
+    force = "r + r**2 + b*r**3"
+    title = "FPUT chain with a cubic term"
+    [parameters.b]
+    default = 0.1
+    range = [0, 1]
+    meaning = "cubic stiffness"
+    ''')
+
+
+def run_cli(*argv: str, cwd) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "nanoptera", *argv], cwd=cwd, capture_output=True,
+                          text=True, timeout=300)
+
+
+@pytest.mark.slow  # derives the model in a fresh process (~30 s)
+def test_a_users_model_runs_from_a_file_outside_the_package(tmp_path):
+    """A TOML model in a folder of its own (no file of the package touched): derived, solved, and its
+    exact-core prediction within 10% of the solver (the exact core's stated accuracy on the paper's chains)."""
+    path = tmp_path / "cubic.toml"
+    path.write_text(USER_MODEL)
+    derived = run_cli("derive", "--model", str(path), cwd=tmp_path)
+    assert derived.returncode == 0, derived.stderr
+    assert "b*r" in derived.stdout.replace(" ", "") or "b*" in derived.stdout
+    wave = ["--model", str(path), "--eta", "0.3", "--speed", "1.42", "--param", "b=0.2", "--json"]
+    solved = run_cli("nanopteron", *wave, cwd=tmp_path)
+    predicted = run_cli("predict", *wave, "--core", "exact", cwd=tmp_path)
+    assert solved.returncode == 0 and predicted.returncode == 0, solved.stderr + predicted.stderr
+    tail, exact = json.loads(solved.stdout), json.loads(predicted.stdout)
+    assert tail["chain"] == "cubic-fput" and tail["b"] == 0.2 and tail["resolved"]
+    assert abs(exact["amplitude"] / tail["raw_amplitude_v"] - 1) < 0.1
+    refused = run_cli("nanopteron", *wave[:-3], "--param", "b=3", cwd=tmp_path)
+    assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and "b must lie in" in refused.stderr
+
+
+@pytest.mark.parametrize("name, values, speed", [("fput-diatomic", {"eta": 0.3}, 1.42),
+                                                 ("toda-woodpile", {"eta": 0.2, "k": 1.0}, 1.02)])
+def test_the_exact_core_predicts_the_solver_on_the_new_models(name, values, speed):
+    """The Stokes jump on the exact eta = 0 core (numerics.asymptotics) against the nanopteron solver,
+    two independent computations from the same generated system: within 10%, the exact core's
+    accuracy on the paper's chains."""
+    from nanoptera.reports.model import ModelWave
+
+    wave = ModelWave(model(name))
+    solved = wave.nanopteron(values, speed=speed)
+    predicted = wave.predict_exact(values, speed=speed)
+    assert solved["resolved"]
+    assert abs(predicted["amplitude"] / solved["raw_amplitude_v"] - 1) < 0.1
