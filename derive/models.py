@@ -17,51 +17,57 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
-
-import sympy as sp
+from typing import TYPE_CHECKING, Any
 
 from nanoptera.errors import ModelError
 
-from .lattice import PERIOD_TWO, RESONATOR, ChainModel, Model, Parameter, load
-from .symbols import T, alpha, c, delta, eps, eta, k, n, r, t, u, v, xi
+if TYPE_CHECKING:
+    from .lattice import ChainModel, Model
 
-__all__ = ["MODELS", "ChainModel", "Model", "chain_model", "diatomic", "model", "woodpile",
-           "T", "alpha", "c", "delta", "eps", "eta", "k", "n", "r", "t", "u", "v", "xi"]
+SHIPPED = ("woodpile", "diatomic", "fput-diatomic", "toda-diatomic", "toda-woodpile")
+"""The shipped models' names: known without SymPy, which building the models imports."""
 
-ALPHA = Parameter("alpha", 1.5, 1.0, 10.0, "contact exponent (Hertz 3/2)", open_low=True)
-DELTA = Parameter("delta", 5.0, 1e-12, 1e12, "precompression: the bonds' rest compression")
-
-
-def hertz(exponent: sp.Expr) -> sp.Expr:
-    """The Hertzian tension ``-[delta - r]_+^exponent`` (e:potential with c = 1/(alpha+1)): a bond at
-    rest carries the precompression's force, and carries none once it opens (``r > delta``)."""
-    return -sp.Max(delta - r, 0) ** exponent
+SYMBOLS = ("T", "alpha", "c", "delta", "eps", "eta", "k", "n", "r", "t", "u", "v", "xi")  # from .symbols
 
 
-TODA = 1 - sp.exp(-r)
+@lru_cache(maxsize=1)
+def shipped() -> dict[str, Model]:
+    """The shipped models by name (:data:`SHIPPED`), built on first use."""
+    import sympy as sp
 
-MODELS: dict[str, Model] = {m.name: m for m in (
-    Model("woodpile", RESONATOR, hertz(alpha), (ALPHA, DELTA), "The woodpile chain",
-          "Deng, Lustri and Porter, s:woodpile"),
-    Model("diatomic", PERIOD_TWO, hertz(sp.Rational(3, 2)), (DELTA,), "The diatomic Hertzian chain",
-          "Deng, Lustri and Porter, s:diatomic"),
-    Model("fput-diatomic", PERIOD_TWO, r + r**2, (), "The period-two FPUT chain",
-          "Lustri 2020 (arXiv 1905.07092); Hoffman and Wright 2017"),
-    Model("toda-diatomic", PERIOD_TWO, TODA, (), "The period-two Toda chain",
-          "Lustri and Porter 2018 (arXiv 1607.07065)"),
-    Model("toda-woodpile", RESONATOR, TODA, (), "The Toda woodpile", "Deng and Lustri 2022 (arXiv 2205.03066)"),
-)}
+    from .lattice import PERIOD_TWO, RESONATOR, Model, Parameter
+    from .symbols import alpha, delta, r
+
+    alpha_p = Parameter("alpha", 1.5, 1.0, 10.0, "contact exponent (Hertz 3/2)", open_low=True)
+    delta_p = Parameter("delta", 5.0, 1e-12, 1e12, "precompression: the bonds' rest compression")
+    hertz = lambda exponent: -sp.Max(delta - r, 0) ** exponent  # -[delta - r]_+^exponent (e:potential)
+    toda = 1 - sp.exp(-r)
+    found = {m.name: m for m in (
+        Model("woodpile", RESONATOR, hertz(alpha), (alpha_p, delta_p), "The woodpile chain",
+              "Deng, Lustri and Porter, s:woodpile"),
+        Model("diatomic", PERIOD_TWO, hertz(sp.Rational(3, 2)), (delta_p,), "The diatomic Hertzian chain",
+              "Deng, Lustri and Porter, s:diatomic"),
+        Model("fput-diatomic", PERIOD_TWO, r + r**2, (), "The period-two FPUT chain",
+              "Lustri 2020 (arXiv 1905.07092); Hoffman and Wright 2017"),
+        Model("toda-diatomic", PERIOD_TWO, toda, (), "The period-two Toda chain",
+              "Lustri and Porter 2018 (arXiv 1607.07065)"),
+        Model("toda-woodpile", RESONATOR, toda, (), "The Toda woodpile", "Deng and Lustri 2022 (arXiv 2205.03066)"),
+    )}
+    assert tuple(found) == SHIPPED, "SHIPPED names the shipped models, in order"
+    return found
 
 
 def model(spec: str | Path | Model) -> Model:
-    """A model by name (:data:`MODELS`), from a TOML file (:func:`.lattice.load`), or as given."""
+    """A model by name (:data:`SHIPPED`), from a TOML file (:func:`.lattice.load`), or as given."""
+    from .lattice import Model, load
+
     if isinstance(spec, Model):
         return spec
-    if str(spec) in MODELS:
-        return MODELS[str(spec)]
+    if str(spec) in SHIPPED:
+        return shipped()[str(spec)]
     if str(spec).endswith(".toml") or Path(spec).is_file():
         return load(spec)
-    raise ModelError(f"unknown model {spec!r}: name one of {', '.join(MODELS)}, or a TOML model file")
+    raise ModelError(f"unknown model {spec!r}: name one of {', '.join(SHIPPED)}, or a TOML model file")
 
 
 @lru_cache(maxsize=None)
@@ -81,3 +87,17 @@ def diatomic() -> ChainModel:
     """The scaled diatomic Hertzian chain (e:diatomic1)-(e:diatomic2), alpha = 3/2: heavy particles
     ``u`` on even sites ``n``, light particles ``v`` on odd sites ``n +- 1``."""
     return chain_model("diatomic")
+
+
+def __getattr__(name: str) -> Any:
+    """``MODELS`` (the shipped models), the shared symbols (:mod:`.symbols`), ``Model`` and
+    ``ChainModel``, imported on first use so that naming a model needs no SymPy."""
+    if name == "MODELS":
+        return shipped()
+    if name in SYMBOLS:
+        from . import symbols
+        return getattr(symbols, name)
+    if name in ("Model", "ChainModel"):
+        from . import lattice
+        return getattr(lattice, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -250,18 +250,19 @@ def _opening(law, law_args: tuple) -> Fn | None:
 
 @lru_cache(maxsize=None)
 def travelling_wave_functions(spec: str | Model) -> TravellingWaveFunctions:
-    """:class:`TravellingWaveFunctions` of a model (by name, ``derive.models.MODELS``, or object),
-    from the disk cache; every function takes the model's parameters by name."""
-    from .models import model as find
-
-    found = find(spec)
+    """:class:`TravellingWaveFunctions` of a model (by name, ``derive.models.MODELS``, a model file, or
+    object), from the disk cache; every function takes the model's parameters by name. A shipped
+    model's entry is named by the model (its definition is among the derive sources the entry is
+    keyed on), so a warm process reads it without SymPy; any other's by its fingerprint."""
 
     def build() -> TravellingWaveFunctions:
         from .leading_order import derive_leading_order
+        from .models import model as find
         from .symbols import c, eps
         from .travelling_wave import (effective_travelling_wave, kappa, light_response, outer_series, tail_symbol,
                                       travelling_wave as system, x)
 
+        found = find(spec)
         chain = found.chain_model()
         law_args = tuple(p.symbol for p in found.parameters)
         eff, outer = effective_travelling_wave(chain), outer_series(chain)
@@ -279,7 +280,19 @@ def travelling_wave_functions(spec: str | Model) -> TravellingWaveFunctions:
                                        tuple(str(p) for p in chain.parameters), tuple(str(p) for p in law_args),
                                        _opening(found.tension, law_args))
 
-    return cache.cached(f"{found.name}-{found.fingerprint()}-travelling-wave", build)
+    return cache.cached(f"{_entry_name(spec)}-travelling-wave", build)
+
+
+def _entry_name(spec: str | Model) -> str:
+    """A shipped model's name, else the model's name with its fingerprint (a file's model, read here)."""
+    from .models import SHIPPED
+
+    if isinstance(spec, str) and spec in SHIPPED:
+        return spec
+    from .models import model as find
+
+    found = find(spec)
+    return f"{found.name}-{found.fingerprint()}"
 
 
 def _light_response(response, law_args: tuple) -> LightResponseFunctions | None:

@@ -22,7 +22,7 @@ from sympy.core.function import AppliedUndef
 
 from .leading_order import derive_leading_order, effective_chain, travelling_wave_equation
 from .lattice import ChainModel
-from .symbols import T, c, delta, eta, n, t, u, v, xi
+from .symbols import T, c, eta, n, t, u, v, xi
 
 x = sp.Symbol("x", real=True)
 kappa = sp.Symbol("kappa", real=True)

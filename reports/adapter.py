@@ -19,13 +19,14 @@ from abc import abstractmethod
 from dataclasses import dataclass
 
 from nanoptera.errors import NanopteraError, NoWaveError, SolverError
-from nanoptera.numerics import asymptotics, bind, nanopteron
+from nanoptera.numerics import asymptotics
 from nanoptera.numerics.asymptotics import Corrections
 from nanoptera.numerics.control import Measured, RunController
 from nanoptera.numerics.simulate import SimulationConfig
 
 from . import cache, results
 from .exact_core import ExactCore
+from .model import SOLVER_PRECISIONS
 from .parameters import wave_parameters
 
 
@@ -63,7 +64,6 @@ SOLVER_FIELDS: dict[str, cache.Type] = {
     "amplitude_v": cache.NUMBER, "raw_amplitude_v": cache.NONNEGATIVE, "resolved": cache.FLAG,
     "floor": cache.NONNEGATIVE, "wavenumber": cache.NUMBER, "phase": cache.NUMBER, "wall_s": cache.NONNEGATIVE,
     "precision": cache.TEXT}
-SOLVER_PRECISIONS = ("double", "long")  # the solver in double, in long double where double leaves the tail unresolved
 # the predictions a measured run is joined with, each cached apart at the run's measured speed
 # (Chain.check): its name -> its own part of the key (besides the wave and the speed)
 CHECKS: dict[str, dict] = {"solver": {"precisions": list(SOLVER_PRECISIONS)}, "exact": {"precision": "double"}}
@@ -199,13 +199,11 @@ class Chain(ExactCore):
 
     def nanopteron_resolved(self, *, alpha: float | None = None, delta: float, eta: float, k: float = 1.0,
                             speed: float) -> dict:
-        """:meth:`nanopteron` in the first of ``SOLVER_PRECISIONS`` that resolves the tail (double,
-        then long double, whose round-off floor is lower), the last one's where none does."""
-        for precision in SOLVER_PRECISIONS:
-            solved = self.nanopteron(alpha=alpha, delta=delta, eta=eta, k=k, speed=speed, precision=precision)
-            if solved["resolved"]:
-                break
-        return solved
+        """The solver's wave in the first of ``SOLVER_PRECISIONS`` that resolves the tail (double, then
+        long double, whose round-off floor is lower), the last one's where none does
+        (:meth:`reports.model.ModelWave.resolved`)."""
+        given = {"alpha": self.exponent(alpha, k), "delta": delta, "eta": eta, "k": k}
+        return self.wave.resolved({name: given[name] for name in self.functions.parameters}, speed=speed)
 
     def stokes_predictor(self, cfg: SimulationConfig, speed: float,
                          precision: str = "double") -> asymptotics.StokesPredictor:
@@ -217,10 +215,7 @@ class Chain(ExactCore):
             q_formula = self.branch(cfg)(speed)[0]
         except NoWaveError:
             q_formula = None
-        params, how = wave_parameters(cfg), {"speed": speed, "precision": precision}
-        return asymptotics.stokes_predictor(bind.problem(self.functions, params, **how), q_formula, precision,
-                                           bind.outer_system(self.functions, params, **how),
-                                           bind.light_system(self.functions, params))
+        return self.wave.predictor(wave_parameters(cfg), speed, precision, q_formula)
 
     def predict_exact(self, cfg: SimulationConfig, c: float | None = None,
                       corrections: asymptotics.Corrections = asymptotics.Corrections(),
@@ -244,7 +239,7 @@ class Chain(ExactCore):
         :class:`~numerics.nanopteron.Nanopteron` itself (key ``solution``)."""
         a = self.exponent(alpha, k)
         given = {"alpha": a, "delta": delta, "eta": eta, "k": k}
-        params = {name: given[name] for name in self.functions.parameters}
-        sol = nanopteron.solve(bind.problem(self.functions, params, speed=speed, precision=precision), precision)
+        sol = self.wave.solve({name: given[name] for name in self.functions.parameters}, speed=speed,
+                              precision=precision)
         wave = {"chain": self.name, "alpha": a, "delta": delta, "eta": eta, "k": k if self.alpha is None else None}
         return results.solved_wave(sol, self.signed_tail, wave) | ({"solution": sol} if solution else {})

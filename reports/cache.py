@@ -48,12 +48,12 @@ SIMULATION = ("numerics/chains.py", "numerics/integrators.py", "numerics/simulat
               "numerics/compiled.py", "numerics/_kernels.py", "numerics/measure.py", "numerics/control.py",
               "numerics/spectral.py", "reports/woodpile.py", "reports/diatomic.py")
 # the generated symbols bound, and the adapters' layers that compose and shape what they give
-ADAPTERS = ("numerics/bind.py", "reports/adapter.py", "reports/parameters.py", "reports/exact_core.py",
-            "reports/results.py", "reports/woodpile.py", "reports/diatomic.py")
+ADAPTERS = ("numerics/bind.py", "reports/model.py", "reports/adapter.py", "reports/parameters.py",
+            "reports/exact_core.py", "reports/results.py", "reports/woodpile.py", "reports/diatomic.py")
 SOLVER = ("numerics/nanopteron.py", "numerics/advance_delay.py", "numerics/collocation.py", "numerics/one_sided.py",
           "numerics/spectral.py", *ADAPTERS)  # the travelling wave solved directly
 ASYMPTOTICS = (*SOLVER, "numerics/asymptotics/**/*.py")  # on the exact core
-ROOTS = ("reports/zeros.py",)  # the zero searches of the anti-resonance scene
+ROOTS = ("reports/zeros.py", "reports/roots.py")  # the zero searches of the anti-resonance scene
 # the sources of each kind, by the words after its chain ("woodpile-simulation" -> "simulation"); the
 # generated functions' key is in every kind's (:func:`code_version`)
 SOURCES: dict[str, tuple[str, ...]] = {

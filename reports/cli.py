@@ -139,9 +139,14 @@ def build_parser() -> Parser:
     tp.add_argument("--check", action="store_true",
                     help="also integrate the same core's linear response exactly (DOP853, seconds) and give the ratio")
 
-    ar = sub.add_parser("antiresonance", help="eta where the diatomic tail vanishes (e:ortho)")
-    ar.add_argument("chain", choices=registry.with_command("antiresonance"))
-    wave_args(ar, with_eta=False)
+    ar = sub.add_parser("antiresonance", help="eta where the tail of a period-two chain vanishes (e:ortho)")
+    model_arg(ar)
+    wave_args(ar, with_eta=False, with_eps=False)
+    ar_speed = ar.add_mutually_exclusive_group(required=True)
+    ar_speed.add_argument("--eps", type=number("eps", 0.0), help="long-wave parameter: the wave at the speed c_eps "
+                                                                  "it stands for (1:u00, e:leading)")
+    ar_speed.add_argument("--speed", type=number("speed", 0.0),
+                          help="wave speed c (a model with no adapter of its own: the solver's zeros at it)")
     ar.add_argument("--eta-min", type=number("eta-min", 0.0), required=True)
     ar.add_argument("--eta-max", type=number("eta-max", 0.0), required=True)
     ar.add_argument("--numerical", action="store_true", help="also locate them in simulations (slow)")
@@ -175,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
     spec = model_spec(args)
     adapter = registry.CHAINS.get(spec)
     if adapter is None:  # a model with no adapter of its own: the commands its generated functions answer
-        return model_command(ModelWave(models.model(spec)), args)
+        return model_command(ModelWave(spec), args)
     if hasattr(args, "delta") and args.delta is None and args.command != "derive":
         raise ParameterError(f"the {adapter.name} chain needs --delta, the precompression")
     return chain_command(adapter, args)
@@ -185,7 +190,7 @@ def model_spec(args: argparse.Namespace) -> str:
     """The model a command names: its positional name or file, or ``--model FILE`` (one of them)."""
     given = [x for x in (args.chain, getattr(args, "model", None)) if x is not None]
     if len(given) != 1:
-        raise ParameterError("name one model: a shipped one (" + ", ".join(models.MODELS) + ") or --model FILE")
+        raise ParameterError("name one model: a shipped one (" + ", ".join(models.SHIPPED) + ") or --model FILE")
     return given[0]
 
 
@@ -202,6 +207,10 @@ def chain_command(chain, args: argparse.Namespace) -> int:
         emit(chain.lambda_estimate(args.terms), args.json)
         return 0
     if args.command == "antiresonance":
+        if "antiresonance" not in chain.commands:
+            raise ParameterError(f"antiresonance: the {chain.name} chain's tail has no anti-resonances")
+        if args.eps is None:
+            raise ParameterError(f"antiresonance {chain.name} asks for --eps (the runs' launch)")
         return antiresonances(chain, args)
     if args.command == "turning-point":
         chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta)
@@ -237,12 +246,22 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
     if args.command == "derive":
         print_steps(wave.derivation(), args.latex)
         return 0
-    if args.command not in ("predict", "nanopteron"):
+    if args.command not in ("predict", "nanopteron", "antiresonance"):
         raise ParameterError(f"{args.command} is not yet available for the {wave.name} model "
-                             "(derive, predict --core exact and nanopteron are)")
+                             "(derive, predict --core exact, nanopteron and antiresonance are)")
     values = wave.values(model_values(args))
     speed = args.speed if args.eps is None else wave.speed(values, args.eps)
     out = {"speed_from": "given" if args.eps is None else f"c_eps(eps = {args.eps:g}) (1:u00, e:leading)"}
+    if args.command == "antiresonance":
+        if args.numerical:
+            raise ParameterError(f"--numerical: the {wave.name} model has no simulations yet; its zeros are the solver's")
+        for option in ("eta_min", "eta_max"):
+            wave.values(values | {"eta": getattr(args, option)})  # its range, before any solve
+        if not args.eta_min < args.eta_max:
+            raise ParameterError("eta-min must be below eta-max")
+        emit(out | wave.antiresonances(values, speed=speed, eta_min=args.eta_min, eta_max=args.eta_max,
+                                       points=args.points), args.json)
+        return 0
     if args.command == "predict":
         if args.core != "exact" or args.two_sided:
             raise ParameterError(f"the {wave.name} model has no published formula: predict it with --core exact "

@@ -11,24 +11,36 @@ goes through here too.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 from nanoptera.derive.generate import TravellingWaveFunctions
-from nanoptera.derive.lattice import Model
 from nanoptera.derive.numeric import travelling_wave_functions
 from nanoptera.errors import ParameterError
 from nanoptera.numerics import asymptotics, bind, nanopteron
 
 from . import results
 
+SOLVER_PRECISIONS = ("double", "long")  # the solver in double, in long double where double leaves the tail unresolved
 
-@dataclass(frozen=True)
+if TYPE_CHECKING:
+    from nanoptera.derive.lattice import Model
+
+
 class ModelWave:
     """A model's travelling waves, by its parameters' values (``values``: every parameter by name,
-    :meth:`values` fills in the defaults and checks the ranges)."""
+    :meth:`values` fills in the defaults and checks the ranges). ``spec``: a shipped model's name, a
+    model file's path or a :class:`~nanoptera.derive.lattice.Model`; a shipped one's solver needs no
+    SymPy once its functions are cached (the model itself is built only where asked for)."""
 
-    model: Model
+    def __init__(self, spec: str | Model) -> None:
+        self.spec = spec
+
+    @cached_property
+    def model(self) -> Model:
+        from nanoptera.derive.models import model
+
+        return model(self.spec)
 
     @property
     def name(self) -> str:
@@ -37,7 +49,7 @@ class ModelWave:
     @cached_property
     def functions(self) -> TravellingWaveFunctions:
         """The model's generated travelling-wave functions (derive.numeric, disk-cached)."""
-        return travelling_wave_functions(self.model)
+        return travelling_wave_functions(self.spec)
 
     def values(self, given: dict[str, float | None]) -> dict[str, float]:
         """Every parameter's value (:meth:`~nanoptera.derive.lattice.Model.values`): ``given`` where
@@ -55,9 +67,38 @@ class ModelWave:
         (``amplitude_v``, signed where the family's tail changes sign; None where unresolved, with
         ``raw_amplitude_v`` and the ``floor``), every tail wavenumber's, and how it was solved;
         ``solution``: also the :class:`~numerics.nanopteron.Nanopteron` (key ``solution``)."""
-        sol = nanopteron.solve(bind.problem(self.functions, values, speed=speed, precision=precision), precision)
+        sol = self.solve(values, speed=speed, precision=precision)
         out = results.solved_wave(sol, self.model.family.interfering, {"chain": self.name, **values})
         return out | ({"solution": sol} if solution else {})
+
+    def resolved(self, values: dict[str, float], *, speed: float) -> dict:
+        """:meth:`nanopteron` in double, then in long double (its round-off floor ~1e3 lower) where
+        double leaves the tail under its floor."""
+        for precision in SOLVER_PRECISIONS:
+            out = self.nanopteron(values, speed=speed, precision=precision)
+            if out["resolved"]:
+                break
+        return out
+
+    def antiresonances(self, values: dict[str, float], *, speed: float, eta_min: float, eta_max: float,
+                       points: int) -> dict:
+        """The etas in ``[eta_min, eta_max]`` where the solver's tail at ``speed`` vanishes (the
+        anti-resonances, e:ortho, where the family's two singularities interfere): sign changes of
+        its projected tail at ``points`` etas, each refined by Brent's method (reports.zeros), with
+        the tail at each sample."""
+        from .roots import projected_tail, zeros_between
+
+        if not self.model.family.interfering:
+            raise ParameterError(f"the {self.name} model's tail has one singularity's contribution: it does not "
+                                 "vanish between resonances (no anti-resonances)")
+        value = projected_tail(lambda h: self.resolved(values | {"eta": h}, speed=speed))
+        zeros = zeros_between(value, eta_min, eta_max, points)
+        return {"speed": speed, "method": "solver", "zeros": zeros, "eta_min": eta_min, "eta_max": eta_max,
+                "points": points}
+
+    def solve(self, values: dict[str, float], *, speed: float, precision: str = "double") -> nanopteron.Nanopteron:
+        """The solver's :class:`~numerics.nanopteron.Nanopteron` of the wave at ``speed``."""
+        return nanopteron.solve(bind.problem(self.functions, values, speed=speed, precision=precision), precision)
 
     def predictor(self, values: dict[str, float], speed: float, precision: str = "double",
                   formula_wavenumber: float | None = None) -> asymptotics.StokesPredictor:

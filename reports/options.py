@@ -64,10 +64,10 @@ def pool_args(p: argparse.ArgumentParser) -> None:
 
 def model_arg(p: argparse.ArgumentParser) -> None:
     """The model a command answers for: a shipped one by name, or a user's TOML file (``--model``)."""
-    from nanoptera.derive.models import MODELS
+    from nanoptera.derive.models import SHIPPED
 
     p.add_argument("chain", nargs="?", default=None, metavar="MODEL",
-                   help=f"a shipped model ({', '.join(MODELS)}) or a model file (.toml)")
+                   help=f"a shipped model ({', '.join(SHIPPED)}) or a model file (.toml)")
     p.add_argument("--model", default=None, metavar="FILE", help="a model file (TOML: name, family, force, parameters)")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="a parameter of the model's force law not named by an option (repeatable)")

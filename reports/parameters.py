@@ -19,6 +19,8 @@ from nanoptera.numerics.control import MAX_REFINEMENTS, PLANNED_MAX_SITES as MAX
 from nanoptera.numerics.measure import MIN_SEGMENT, TailBranch, smallest_domain, tail_segment
 from nanoptera.numerics.simulate import Footprint, SimulationConfig, footprint
 
+from .model import ModelWave
+
 # The parameters the chains' generated formulas and the simulator take, (lowest, highest); alpha's
 # lowest, 1, is excluded, the others' included. Outside these, products and powers of the
 # parameters leave the double range in the generated functions (delta^(alpha/2) in c_eps with alpha
@@ -60,6 +62,11 @@ class Parameters(ABC):
     @abstractmethod
     def tail_exponent(self, cfg: SimulationConfig) -> float:
         """The exponent of the predicted tail, ``Re chi / eta`` (the tail is ``~ exp(-exponent)``)."""
+
+    @property
+    def wave(self) -> ModelWave:
+        """The chain's model's travelling waves (reports.model): the solver and the exact core."""
+        return ModelWave(self.name)
 
     @property
     def functions(self) -> TravellingWaveFunctions:
@@ -125,7 +132,7 @@ class Parameters(ABC):
         hold). The prediction is still computed; these say why not to trust it. Shared by both
         chains: eps small (the long-wave expansion), eta small (the exponential asymptotics), weak
         nonlinearity (the leading order's peak strain, ~eps^2/(alpha - 1) of delta, below delta, so
-        the contacts stay closed as the analysis assumes, derive.models.contact_force), and an
+        the contacts stay closed as the analysis assumes, derive.lattice.without_contact), and an
         exponentially small, representable tail."""
         out = []
         fails = lambda what, why: out.append(f"assumption fails: {what}: {why}")

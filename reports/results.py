@@ -84,7 +84,7 @@ def turning_point(points: list[turning.TurningPoint], consts: turning.LightSingu
 def contact_warnings(m: Measured) -> list[str]:
     """What a finished run says against the asymptotics: contacts that opened (a bond whose strain
     exceeds delta carries no force, ``[delta - strain]_+``, numerics.chains.contact; the analysis
-    assumes the chain stays in contact, derive.models.contact_force), read from the largest bond
+    assumes the chain stays in contact, derive.lattice.without_contact), read from the largest bond
     strain of any sample and the final state's strains."""
     rec, delta = m.record, m.cfg.delta
     largest = max(rec.max_strain if rec.max_strain is not None else -np.inf,

@@ -13,30 +13,23 @@ from typing import Callable
 
 import numpy as np
 
-from nanoptera.errors import NanopteraError, PredictionError
+from nanoptera.errors import NanopteraError
 
 from .adapter import Chain
+from .roots import EXACT_ZERO_XTOL, projected_tail, refined
 
 EXACT_ZERO_REACH = 0.02  # a predicted or solved zero is sought within 0.02 of a measured zero
 EXACT_ZERO_POINTS = 9  # signs sampled across that reach before the root is refined
-EXACT_ZERO_XTOL = 1e-4  # the refined zero to 1e-4 in eta: 20x under the 0.002 it is held to
 
 
 def zero_near(value: Callable[[float], tuple[float, float] | None], near: float) -> dict:
     """The zero of ``value(eta) -> (signed tail, its error)`` (None where there is none; a tail of 0:
     under its floor) nearest ``near``: the sign change nearest ``near`` (:func:`_bracket_near`)
-    refined by Brent's method (which stops where the tail is under its floor). ``{"eta",
-    "uncertainty", "error"}``: the uncertainty is the error at the zero over the tail's slope there
-    (at least the tolerance); eta None with the reason where there is no sign change."""
+    refined by Brent's method (:func:`refined`)."""
     bracket = _bracket_near(value, near)
     if isinstance(bracket, str):
         return {"eta": None, "uncertainty": None, "error": bracket}
-    a, b, va, vb = bracket
-    root = _brent(lambda h: (value(h) or (float("nan"), 0.0))[0], a, b)
-    if isinstance(root, str):
-        return {"eta": None, "uncertainty": None, "error": root}
-    error = (value(root) or (0.0, 0.0))[1]
-    return {"eta": root, "uncertainty": max(error * (b - a) / abs(vb - va), EXACT_ZERO_XTOL), "error": None}
+    return refined(value, bracket)
 
 
 def held_order_zero_near(orders: Callable[[float], list[tuple[int, float]] | None], near: float) -> dict:
@@ -97,22 +90,6 @@ def _bracket_near(value: Callable[[float], tuple[float, float] | None], near: fl
     return min(pairs, key=lambda p: abs((p[0] + p[1]) / 2 - near))
 
 
-def _brent(f: Callable[[float], float], a: float, b: float) -> float | str:
-    """``f``'s zero in ``[a, b]`` by Brent's method to ``EXACT_ZERO_XTOL``, or why there is none."""
-    from scipy.optimize import brentq
-
-    def checked(h: float) -> float:
-        v = f(h)
-        if not np.isfinite(v):
-            raise PredictionError(f"no value at eta = {h:.5f} inside the bracket")
-        return v
-
-    try:
-        return float(brentq(checked, a, b, xtol=EXACT_ZERO_XTOL))
-    except PredictionError as exc:  # the ends' signs differ (the bracket's), so brentq itself refuses nothing
-        return str(exc)
-
-
 def zero_key(delta_: float, eps_: float, near: float) -> dict:
     """A zero search's cache key: its wave, the measured zero it starts from and its reach."""
     return {"delta": delta_, "eps": eps_, "near": round(float(near), 4), "reach": EXACT_ZERO_REACH}
@@ -138,21 +115,8 @@ def exact_core_zero(chain: Chain, delta_: float, eps_: float, near: float) -> di
 def solver_zero_near(chain: Chain, delta_: float, eps_: float, near: float) -> dict:
     """The nanopteron solver's zero nearest a measured zero ``near`` at the nominal speed
     (:func:`zero_near`; ``Chain.nanopteron_resolved``: long double where double leaves the tail
-    unresolved): its tail projected on the tail's direction at the first resolved sample (the phase
-    turns slowly with eta and by pi through a zero), the solver's floor as the error; a tail under
-    its floor in long double is 0 (the zero to within it)."""
-    speed, reference = chain.speed(delta=delta_, eps=eps_), []
-
-    def value(h: float) -> tuple[float, float] | None:
-        try:
-            r = chain.nanopteron_resolved(delta=delta_, eta=h, speed=speed)
-        except NanopteraError:  # no wave, or the solver does not converge: no value here
-            return None
-        if not r["resolved"]:
-            return 0.0, r["floor"]
-        if not reference:
-            reference.append(r["phase"])
-        return r["raw_amplitude_v"] * float(np.cos(r["phase"] - reference[0])), r["floor"]
-
+    unresolved), its tail as :func:`projected_tail` gives it."""
+    speed = chain.speed(delta=delta_, eps=eps_)
+    value = projected_tail(lambda h: chain.nanopteron_resolved(delta=delta_, eta=h, speed=speed))
     out = zero_near(value, near)
     return {k: out[k] for k in ("eta", "uncertainty", "error")}

@@ -51,14 +51,14 @@ def test_outer_series_sums_to_the_elimination():
     at order 0 it is the eta = 0 effective chain's symbol (1:woodpile12)."""
     f = travelling_wave_functions("woodpile")
     kap = np.linspace(0.1, 6.0, 7)
-    args = (2.2, 1.5, 10.0, 0.2, 4.0)  # c, alpha, delta, eta, k
-    A = [[np.broadcast_to(g(kap, *args), kap.shape).astype(complex) for g in row] for row in f.system.linear]
+    args = dict(c=2.2, alpha=1.5, delta=10.0, eta=0.2, k=4.0)
+    A = [[np.broadcast_to(g(kappa=kap, **args), kap.shape).astype(complex) for g in row] for row in f.system.linear]
     (keep,), (drop,) = f.outer.kept, [j for j in range(2) if j not in f.outer.kept]
     schur = A[keep][keep] - A[keep][drop] * A[drop][keep] / A[drop][drop]
-    base = np.broadcast_to(f.outer.system.linear[0][0](kap, *args), kap.shape)
-    coupling, ratio = f.outer.coupling(kap, *args), f.outer.ratio(kap, *args)
+    base = np.broadcast_to(f.outer.system.linear[0][0](kappa=kap, **args), kap.shape)
+    coupling, ratio = f.outer.coupling(kappa=kap, **args), f.outer.ratio(kappa=kap, **args)
     assert np.allclose(base + coupling / (1 - ratio), schur, rtol=1e-12)  # a geometric series, summed
-    effective = np.broadcast_to(f.effective.linear[0][0](kap, *args), kap.shape)
+    effective = np.broadcast_to(f.effective.linear[0][0](kappa=kap, **args), kap.shape)
     assert np.allclose(base + coupling, effective, rtol=1e-12)
     assert travelling_wave_functions("diatomic").outer is None  # its light particles sit between two contacts
 

@@ -340,6 +340,7 @@ lam = float(numeric.diatomic_lambda().value)
 env = numeric.diatomic_amplitude().envelope(5.0, 0.3, c, lam, ex.re_chi, ex.theta)
 top = numeric.diatomic_dispersion()[1](3.14159 / 2, 5.0, 0.3) + numeric.woodpile_dispersion()[1](1.0, 1.5, 5.0, 1.0, 0.4)
 edge = numeric.woodpile_band_edge()(1.5, 5.0, 1.0)
+solver = numeric.travelling_wave_functions("diatomic").parameters
 loaded = sorted(m for m in sys.modules if m == "sympy" or m.startswith(("sympy.", "nanoptera.derive.")))
 print(loaded, repr(amp), repr(env), repr(ex), repr(top), repr(edge))
 """
@@ -352,6 +353,6 @@ def test_a_warm_cache_predicts_without_sympy(warm):
                           env=os.environ | {"NANOPTERA_CACHE": str(folder)})
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("['nanoptera.derive.cache', 'nanoptera.derive.contour', 'nanoptera.derive.exprdata', "
-                                  "'nanoptera.derive.generate', 'nanoptera.derive.numeric']")
+                                  "'nanoptera.derive.generate', 'nanoptera.derive.models', 'nanoptera.derive.numeric']")
     w = fresh["woodpile"]
     assert repr(w.amplitude(1.5, 5.0, 0.3, 0.4, 1.0, float(w.c_eps(1.5, 5.0, 0.3)))) in done.stdout

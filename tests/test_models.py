@@ -150,3 +150,32 @@ def test_the_exact_core_predicts_the_solver_on_the_new_models(name, values, spee
     predicted = wave.predict_exact(values, speed=speed)
     assert solved["resolved"]
     assert abs(predicted["amplitude"] / solved["raw_amplitude_v"] - 1) < 0.1
+
+
+@pytest.mark.slow  # ~20 solver and ~20 exact-core waves (~40 s)
+def test_the_solvers_anti_resonance_is_the_exact_cores():
+    """The FPUT chain's tail vanishes between resonances as the Hertzian chain's does (its two
+    singularities interfere, e:ortho): the solver's zero at a fixed speed (a sign change of its
+    projected tail, refined) and the exact-core prediction's (its signed amplitude), two independent
+    computations, within 0.002 in eta, the tolerance the issue sets zeros to."""
+    from nanoptera.reports.model import ModelWave
+    from nanoptera.reports.zeros import zero_near
+
+    wave = ModelWave("fput-diatomic")
+    found = wave.antiresonances(wave.values({}), speed=1.5, eta_min=0.18, eta_max=0.21, points=7)["zeros"]
+    (solver,) = [z["eta"] for z in found]
+
+    def predicted(h):
+        p = wave.predict_exact(wave.values({"eta": h}), speed=1.5)
+        return None if p["signed_amplitude"] is None else (p["signed_amplitude"], p["truncation_error"])
+
+    exact = zero_near(predicted, solver)
+    assert exact["error"] is None and abs(exact["eta"] - solver) < 0.002
+
+
+def test_a_model_without_interference_has_no_anti_resonances(capsys):
+    from nanoptera.reports.cli import main
+
+    status = main(["antiresonance", "toda-woodpile", "--speed", "1.02", "--eta-min", "0.1", "--eta-max", "0.4"])
+    err = capsys.readouterr().err
+    assert status == 2 and err.count("\n") == 1 and "no anti-resonances" in err
