@@ -231,3 +231,29 @@ class OuterSeriesFunctions:
     coupling: Fn
     ratio: Fn
     kept: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class ModelFunctions:
+    """Generated functions a simulation of any model takes (derive.lattice, derive.leading_order,
+    derive.dispersion), the force law's parameters by name:
+
+    * ``force(r, law)``: the bond's compressive force ``-T(r)``; ``stiffness(r, law)``: ``T'(r)``;
+      ``potential(r, law)``: ``int_0^r (T(s) - T(0)) ds`` (the chain's energy); ``curvature(law)``:
+      ``T''(0)``, whose sign is the solitary wave's polarity (the law as the analysis takes it);
+    * ``u0``, ``du0``, ``v0``, ``dv0`` ``(xi, law, epsilon)``: the leading order and its derivatives
+      (1:u0, 1:v0, e:leading); ``c_eps(law, epsilon)``: its speed;
+    * ``acoustic``, ``optical`` ``(q, model parameters)``: ``omega^2`` of the linear chain's branches.
+    """
+
+    force: Fn
+    stiffness: Fn
+    potential: Fn
+    curvature: Fn
+    u0: Fn
+    du0: Fn
+    v0: Fn
+    dv0: Fn
+    c_eps: Fn
+    acoustic: Fn
+    optical: Fn

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 from . import cache
 from .generate import (AdvanceDelayFunctions, AmplitudeFunctions, DiatomicProfiles, Fn, LambdaEstimate,
-                       LightResponseFunctions, LocalInnerConstants, TurningPointConstants,
+                       LightResponseFunctions, LocalInnerConstants, ModelFunctions, TurningPointConstants,
                        OuterSeriesFunctions, SingulantFunctions, TravellingWaveFunctions, WoodpileFunctions, function)
 
 if TYPE_CHECKING:
@@ -308,3 +308,36 @@ def _light_response(response, law_args: tuple) -> LightResponseFunctions | None:
                                   function((R0, W0, R1, W1, *law_args), response.heavy),
                                   function((eta,), response.mass),
                                   tuple((float(w), float(s)) for w, s in response.mean))
+
+
+@lru_cache(maxsize=None)
+def model_functions(spec: str | Model) -> ModelFunctions:
+    """:class:`ModelFunctions` of a model (by name, file or object), from the disk cache: what its
+    simulations are built from."""
+
+    def build() -> ModelFunctions:
+        import sympy as sp
+
+        from .dispersion import dispersion_branches, q
+        from .leading_order import derive_leading_order
+        from .models import model as find
+        from .symbols import eps, r, xi
+
+        found = find(spec)
+        chain = found.chain_model()
+        law_args = tuple(p.symbol for p in found.parameters)
+        tension = chain.law(r)
+        s_ = sp.Dummy("s")
+        potential = sp.integrate(chain.law(s_) - chain.law(0), (s_, 0, r))
+        lo = derive_leading_order(chain)
+        profile = lambda e: function((xi, *law_args, eps), e)
+        branches = sorted(dispersion_branches(chain), key=lambda b: float(b.subs(q, 0.1).subs(
+            {p: 1.0 for p in chain.parameters})))
+        acoustic, optical = (function((q, *chain.parameters), b) for b in branches)
+        return ModelFunctions(function((r, *law_args), -tension), function((r, *law_args), sp.diff(tension, r)),
+                              function((r, *law_args), potential),
+                              function(law_args, sp.diff(tension, r, 2).subs(r, 0)),
+                              profile(lo.u0), profile(sp.diff(lo.u0, xi)), profile(lo.v0), profile(sp.diff(lo.v0, xi)),
+                              function((*law_args, eps), lo.c_eps), acoustic, optical)
+
+    return cache.cached(f"{_entry_name(spec)}-model", build)

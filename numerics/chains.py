@@ -82,7 +82,53 @@ def shifted_difference(a: np.ndarray, b: np.ndarray, shift: int) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class Woodpile:
+class Law:
+    """A generated force law (derive.numeric.model_functions, bound to its parameters), in place of
+    the Hertzian contact: ``force(r)`` a bond's compressive force ``-T(r)`` at strain ``r``,
+    ``stiffness(r) = T'(r)``, ``potential(r)`` with ``potential' = T - T(0)``; ``lattice``: the family's
+    chain in :data:`LATTICES` (``woodpile``: the resonator family, ``diatomic``: the period-two one).
+    The simulator works with compression pulses: a law whose solitary waves are extensions is handed
+    mirrored (``u -> -u``, ``T(r) -> -T(-r)``)."""
+
+    force: Callable[[np.ndarray], np.ndarray]
+    stiffness: Callable[[np.ndarray], np.ndarray]
+    potential: Callable[[np.ndarray], np.ndarray]
+    lattice: str
+
+
+class Bonds:
+    """What both families' bonds share: the force of a bond at its strain, the Hertzian contact
+    ``[delta - r]_+^alpha`` (1:gov1) unless a generated :class:`Law` is given, its stiffness at the
+    largest compression and its potential energy; where a contact opens (``delta``, never for a law)."""
+
+    alpha: float
+    delta: float
+    law: Law | None
+
+    def compression(self, r: np.ndarray) -> np.ndarray:
+        """The compressive force of bonds at strains ``r``."""
+        return contact(self.delta - r, self.alpha) if self.law is None else self.law.force(r)
+
+    def stiffest(self, max_compression: float) -> float:
+        """``|T'|`` at the largest compression: the bonds' stiffness there."""
+        if self.law is None:
+            return self.alpha * (self.delta + max_compression) ** (self.alpha - 1)
+        return float(self.law.stiffness(-max_compression))
+
+    def bond_energy(self, r: np.ndarray) -> np.ndarray:
+        """The potential energy of bonds at strains ``r`` (e:potential with c = 1/(alpha+1) for the contact)."""
+        if self.law is None:
+            return np.maximum(self.delta - r, 0.0) ** (self.alpha + 1) / (self.alpha + 1)
+        return self.law.potential(r)
+
+    @property
+    def opening(self) -> float:
+        """The strain past which a bond carries no force: ``delta`` for the contact, none for a law."""
+        return self.delta if self.law is None else np.inf
+
+
+@dataclass(frozen=True)
+class Woodpile(Bonds):
     """Woodpile chain (1:gov1)-(1:gov2): precompression ``delta``, spring ``k``, mass ratio ``eta^2``.
 
     Rows: ``r1 = u(n+1) - u(n)`` and ``r2 = v(n+1) - v(n)``; ``M`` cells, each a heavy particle with
@@ -93,14 +139,15 @@ class Woodpile:
     delta: float
     k: float
     eta: float
+    law: Law | None = None
 
     name = "woodpile"
     kernel_code = 0  # the chain a compiled span integrates (numerics._kernels.force)
 
     @classmethod
-    def of(cls, alpha: float, delta: float, eta: float, k: float) -> "Woodpile":
+    def of(cls, alpha: float, delta: float, eta: float, k: float, law: Law | None = None) -> "Woodpile":
         """The chain of a configuration's parameters (:meth:`numerics.simulate.SimulationConfig.lattice`)."""
-        return cls(alpha, delta, k, eta)
+        return cls(alpha, delta, k, eta, law)
 
     def cells(self, M: int) -> int:
         return M
@@ -112,7 +159,7 @@ class Woodpile:
         out = np.empty_like(x)
         spring = np.subtract(r1, r2, out=out[1])
         spring *= self.k
-        neighbour_difference(contact(self.delta - r1, self.alpha), 2.0, out=out[0])
+        neighbour_difference(self.compression(r1), 2.0, out=out[0])
         out[0] -= spring
         spring /= self.eta**2
         return out
@@ -120,7 +167,7 @@ class Woodpile:
     def contact_accel(self, x: np.ndarray) -> np.ndarray:
         """:meth:`relative` without the resonator springs: the contact forces alone (on ``r1``)."""
         out = np.zeros_like(x)
-        neighbour_difference(contact(self.delta - x[0], self.alpha), 2.0, out=out[0])
+        neighbour_difference(self.compression(x[0]), 2.0, out=out[0])
         return out
 
     def resonator_flow(self, x: np.ndarray, p: np.ndarray, h: float) -> None:
@@ -140,14 +187,14 @@ class Woodpile:
     def contact_frequency(self, max_compression: float) -> float:
         """Gershgorin bound on the contact part's linear frequencies (what the ``resonator``
         splittings must resolve; the springs are exact)."""
-        return float(np.sqrt(4 * self.alpha * (self.delta + max_compression) ** (self.alpha - 1)))
+        return float(np.sqrt(4 * self.stiffest(max_compression)))
 
     def absolute(self, x: np.ndarray, twist: float = 0.0) -> np.ndarray:
         """Accelerations of ``u``, ``v`` themselves (1:gov1)-(1:gov2), ``u(n + M) = u(n) + twist``."""
         uu, vv = x[0], x[1]
         r1 = np.roll(uu, -1, axis=-1) - uu
         r1[..., -1] += twist
-        f = contact(self.delta - r1, self.alpha)  # force in bond (n, n+1)
+        f = self.compression(r1)  # force in bond (n, n+1)
         spring = self.k * (uu - vv)
         a1 = np.roll(f, 1, axis=-1) - f - spring
         return np.stack([a1, spring / self.eta**2])
@@ -158,13 +205,11 @@ class Woodpile:
         r1 = np.roll(uu, -1, axis=-1) - uu
         r1[..., -1] += twist
         kinetic = 0.5 * np.sum(p[0] ** 2 + self.eta**2 * p[1] ** 2, axis=-1)
-        contact_pot = np.sum(np.maximum(self.delta - r1, 0.0) ** (self.alpha + 1), axis=-1) / (self.alpha + 1)
-        return kinetic + contact_pot + 0.5 * self.k * np.sum((uu - vv) ** 2, axis=-1)
+        return kinetic + np.sum(self.bond_energy(r1), axis=-1) + 0.5 * self.k * np.sum((uu - vv) ** 2, axis=-1)
 
     def fastest_frequency(self, max_compression: float) -> float:
         """Gershgorin bound on the linear frequencies at the largest compression in the chain."""
-        stiff = self.alpha * (self.delta + max_compression) ** (self.alpha - 1)
-        return float(np.sqrt(4 * stiff + 3 * self.k + self.k / self.eta**2))
+        return float(np.sqrt(4 * self.stiffest(max_compression) + 3 * self.k + self.k / self.eta**2))
 
     def sites(self, M: int) -> np.ndarray:
         """Particle index of every entry: both rows at cell ``n``."""
@@ -194,7 +239,7 @@ class Woodpile:
 
 
 @dataclass(frozen=True)
-class Diatomic:
+class Diatomic(Bonds):
     """Diatomic chain (e:diatomic1)-(e:diatomic2), contact exponent ``alpha``, mass ratio ``eta^2``.
 
     Heavy particles on even sites, light on odd. Rows: ``r(2n) = v(2n+1) - u(2n)`` and
@@ -204,14 +249,15 @@ class Diatomic:
     alpha: float
     delta: float
     eta: float
+    law: Law | None = None
 
     name = "diatomic"
     kernel_code = 1
 
     @classmethod
-    def of(cls, alpha: float, delta: float, eta: float, k: float) -> "Diatomic":
+    def of(cls, alpha: float, delta: float, eta: float, k: float, law: Law | None = None) -> "Diatomic":
         """The chain of a configuration's parameters; ``k``, a woodpile's spring, is not one of them."""
-        return cls(alpha, delta, eta)
+        return cls(alpha, delta, eta, law)
 
     def cells(self, M: int) -> int:
         if M % 2:
@@ -222,8 +268,8 @@ class Diatomic:
         """The relative-coordinate equations below e:diatomicamp:
         ``r(2n)'' = (1 + eta^-2) F(r(2n)) - F(r(2n-1)) - eta^-2 F(r(2n+1))``,
         ``r(2n+1)'' = (1 + eta^-2) F(r(2n+1)) - eta^-2 F(r(2n)) - F(r(2n+2))``, ``F(r) = [delta - r]_+^alpha``."""
-        fe = contact(self.delta - x[0], self.alpha)
-        fo = contact(self.delta - x[1], self.alpha)
+        fe = self.compression(x[0])
+        fo = self.compression(x[1])
         w = 1.0 / self.eta**2
         out = np.empty_like(x)
         out[0] = shifted_difference((1 + w) * fe, fo, 1)
@@ -237,8 +283,8 @@ class Diatomic:
         uu, vv = x[0], x[1]
         unext = np.roll(uu, -1, axis=-1)
         unext[..., -1] += twist
-        fe = contact(self.delta + uu - vv, self.alpha)  # bond (2n, 2n+1)
-        fo = contact(self.delta + vv - unext, self.alpha)  # bond (2n+1, 2n+2)
+        fe = self.compression(vv - uu)  # bond (2n, 2n+1)
+        fo = self.compression(unext - vv)  # bond (2n+1, 2n+2)
         au = np.roll(fo, 1, axis=-1) - fe
         av = (fe - fo) / self.eta**2
         return np.stack([au, av])
@@ -250,14 +296,12 @@ class Diatomic:
         unext = np.roll(uu, -1, axis=-1)
         unext[..., -1] += twist
         kinetic = 0.5 * np.sum(p[0] ** 2 + self.eta**2 * p[1] ** 2, axis=-1)
-        bonds = (np.maximum(self.delta + uu - vv, 0.0) ** (self.alpha + 1)  # bond (2n, 2n+1)
-                 + np.maximum(self.delta + vv - unext, 0.0) ** (self.alpha + 1))  # bond (2n+1, 2n+2)
-        return kinetic + np.sum(bonds, axis=-1) / (self.alpha + 1)
+        bonds = self.bond_energy(vv - uu) + self.bond_energy(unext - vv)  # bonds (2n, 2n+1) and (2n+1, 2n+2)
+        return kinetic + np.sum(bonds, axis=-1)
 
     def fastest_frequency(self, max_compression: float) -> float:
         """Gershgorin bound on the linear frequencies at the largest compression."""
-        stiff = self.alpha * (self.delta + max_compression) ** (self.alpha - 1)
-        return float(np.sqrt(2 * stiff * (2 + 2 / self.eta**2)))
+        return float(np.sqrt(2 * self.stiffest(max_compression) * (2 + 2 / self.eta**2)))
 
     def sites(self, M: int) -> np.ndarray:
         """Particle index of every entry: bond ``r(2n)`` at ``2n``, ``r(2n+1)`` at ``2n+1``."""

@@ -66,6 +66,8 @@ def unsupported(chain, integrator: str, precision: str) -> str | None:
         return f"precision {precision!r} has no compiled kernel (double only: numba has no long double)"
     if not isinstance(chain, (Woodpile, Diatomic)):
         return f"no compiled kernel for {type(chain).__name__}"
+    if chain.law is not None:
+        return "a generated force law has no compiled kernel (the Hertzian contact's only)"
     if half_integer(chain.alpha) is None:
         return f"alpha = {chain.alpha:g} is not a half integer up to {HALF_INTEGER_MAX}"
     return None

@@ -8,7 +8,7 @@ last full state is kept for the pulse-profile fit. Its stepping, sampling and co
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from functools import partial
 from typing import Callable, Self
 
@@ -18,7 +18,7 @@ from tqdm import tqdm
 from nanoptera.errors import ParameterError
 
 from . import compiled
-from .chains import LATTICES, Diatomic, Profile, Woodpile
+from .chains import LATTICES, Diatomic, Law, Profile, Woodpile
 from .integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, Scheme, force_for, stability_limit
 from .spectral import vertex_offset
 from .window import MovingWindow
@@ -58,15 +58,23 @@ class SimulationConfig:
     target: float | None = None
     precision: str = "double"
     kernel: str = "auto"
+    params: tuple[tuple[str, float], ...] = ()
+    law: Law | None = field(default=None, compare=False, repr=False)
 
     def key(self) -> dict:
-        return {name: value for name, value in asdict(self).items() if name != "kernel"}
+        """What names the run's result in the cache: every field but the kernel (the same numbers bit
+        for bit) and the law (named by the chain and ``params``, left out while empty)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)
+                if f.name not in ("kernel", "law") and not (f.name == "params" and not self.params)}
 
     def lattice(self) -> Woodpile | Diatomic:
-        """The chain this configuration runs (:data:`numerics.chains.LATTICES`)."""
-        if self.chain not in LATTICES:
+        """The chain this configuration runs (:data:`numerics.chains.LATTICES`): the paper's chain of
+        its name, or the family of its generated ``law`` (whose parameters, by name, are ``params``;
+        ``alpha`` and ``delta`` are then unused)."""
+        name = self.chain if self.law is None else self.law.lattice
+        if name not in LATTICES:
             raise ParameterError(f"unknown chain {self.chain!r}; known: {', '.join(LATTICES)}")
-        return LATTICES[self.chain].of(self.alpha, self.delta, self.eta, self.k)
+        return LATTICES[name].of(self.alpha, self.delta, self.eta, self.k, self.law)
 
 
 PRECISIONS = {"double": np.float64, "longdouble": np.longdouble}

@@ -27,7 +27,6 @@ from nanoptera.numerics.simulate import SimulationConfig
 from . import cache, results
 from .exact_core import ExactCore
 from .model import SOLVER_PRECISIONS
-from .parameters import wave_parameters
 
 
 @dataclass(frozen=True)
@@ -78,8 +77,10 @@ CHECK_KEYS: dict[str, frozenset[str]] = {"solver": frozenset(cache.SCHEMAS["solv
 
 
 def wave_key(cfg: SimulationConfig) -> dict:
-    """The wave of ``cfg`` without how it is run: what a prediction at a given speed depends on."""
-    return {name: getattr(cfg, name) for name in ("chain", "alpha", "delta", "eps", "eta", "k")}
+    """The wave of ``cfg`` without how it is run: what a prediction at a given speed depends on (a
+    generated law's parameters where there are any)."""
+    out = {name: getattr(cfg, name) for name in ("chain", "alpha", "delta", "eps", "eta", "k")}
+    return out | ({"params": cfg.params} if cfg.params else {})
 
 
 def check_key(name: str, cfg: SimulationConfig, speed: float) -> dict:
@@ -123,7 +124,7 @@ class Chain(ExactCore):
     @property
     def cache_kind(self) -> str:
         """Cache folder of the chain's measured runs (shared by ``simulate`` and the sweeps)."""
-        return f"{self.name}-simulation"
+        return self.kind("simulation")
 
     def measure(self, cfg: SimulationConfig, progress: bool = True, use_cache: bool = True) -> dict:
         """Simulate and measure pulse and tail (:meth:`simulation`), then join the formula, the
@@ -131,7 +132,7 @@ class Chain(ExactCore):
         the run and each check cached apart (``use_cache``), so an edit to the solver or the
         asymptotics leaves the run's entry valid."""
         run = self._cached(self.cache_kind, cfg.key(), lambda: self.simulation(cfg, progress), use_cache)
-        checks = {name: self._cached(f"{self.name}-{name}", check_key(name, cfg, run["speed"]),
+        checks = {name: self._cached(self.kind(name), check_key(name, cfg, run["speed"]),
                                     lambda name=name: self.check(name, cfg, run["speed"]), use_cache)
                   for name in CHECKS}
         return self.join(cfg, run, checks)
@@ -192,7 +193,7 @@ class Chain(ExactCore):
         does not converge, or there is none at this speed) is its error line (``solver_error``),
         every other key None."""
         try:
-            solved = self.nanopteron_resolved(alpha=cfg.alpha, delta=cfg.delta, eta=cfg.eta, k=cfg.k, speed=speed)
+            solved = self.wave.resolved(self.wave_values(cfg), speed=speed)
         except (SolverError, NoWaveError) as exc:
             return {"solver_error": str(exc), **{f"solver_{k}": None for k in SOLVER_FIELDS}}
         return {"solver_error": None, **{f"solver_{k}": solved[k] for k in SOLVER_FIELDS}}
@@ -215,7 +216,7 @@ class Chain(ExactCore):
             q_formula = self.branch(cfg)(speed)[0]
         except NoWaveError:
             q_formula = None
-        return self.wave.predictor(wave_parameters(cfg), speed, precision, q_formula)
+        return self.wave.predictor(self.wave_values(cfg), speed, precision, q_formula)
 
     def predict_exact(self, cfg: SimulationConfig, c: float | None = None,
                       corrections: asymptotics.Corrections = asymptotics.Corrections(),

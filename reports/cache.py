@@ -76,9 +76,11 @@ def cache_dir() -> Path:
 
 
 def kind_word(kind: str) -> str:
-    """What a kind is, without its chain: ``"diatomic-exact-zero"`` -> ``"exact-zero"`` (a chain's name
-    has no hyphen)."""
-    return kind.partition("-")[2] or kind
+    """What a kind is, without its chain or model: ``"diatomic-exact-zero"`` -> ``"exact-zero"``,
+    ``"fput-diatomic-simulation"`` -> ``"simulation"`` (the longest declared kind it ends with; an
+    undeclared one: what follows the first hyphen)."""
+    declared = [word for word in SOURCES if kind.endswith("-" + word)]
+    return max(declared, key=len) if declared else kind.partition("-")[2] or kind
 
 
 def sources(kind: str) -> tuple[str, ...]:

@@ -34,6 +34,7 @@ from nanoptera.derive import models
 from . import cache, registry
 from .interrupts import INTERRUPTED, TERMINATED, Terminated, stopped
 from .model import ModelWave
+from .modelchain import ModelChain
 from .options import Parser, model_arg, model_values, number, pool_args, sweep_args, wave_args
 from .output import emit
 from .registry import FIGURE_RUN
@@ -87,7 +88,7 @@ def build_parser() -> Parser:
                    help="with --core exact: switch a finite-eta correction off (repeatable)")
 
     s = sub.add_parser("simulate", help="simulate, measure the tail and compare with the prediction")
-    s.add_argument("chain", choices=list(registry.CHAINS))
+    model_arg(s)
     wave_args(s)
     s.add_argument("--integrator", choices=sorted(SCHEMES), default=None,
                    help="time integrator (default verlet; blanes_moan4 with --target)")
@@ -246,9 +247,11 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
     if args.command == "derive":
         print_steps(wave.derivation(), args.latex)
         return 0
+    if args.command == "simulate":
+        return model_simulation(ModelChain(wave.spec), args)
     if args.command not in ("predict", "nanopteron", "antiresonance"):
         raise ParameterError(f"{args.command} is not yet available for the {wave.name} model "
-                             "(derive, predict --core exact, nanopteron and antiresonance are)")
+                             "(derive, predict --core exact, nanopteron, antiresonance and simulate are)")
     values = wave.values(model_values(args))
     speed = args.speed if args.eps is None else wave.speed(values, args.eps)
     out = {"speed_from": "given" if args.eps is None else f"c_eps(eps = {args.eps:g}) (1:u00, e:leading)"}
@@ -276,6 +279,16 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
         write_profile(args.profile, out.pop("solution"))
         out["profile"] = args.profile
     emit(out, args.json)
+    return 0
+
+
+def model_simulation(chain: ModelChain, args: argparse.Namespace) -> int:
+    """``nanoptera simulate`` on a model with no adapter of its own (reports.modelchain)."""
+    given = model_values(args)
+    law = {name: value for name, value in given.items() if name not in ("eta", "k")}
+    cfg = simulation(chain, args, dict(eps=args.eps, eta=args.eta, k=args.k, params=law))
+    out = chain.measure(cfg, progress=True, use_cache=not args.no_cache)
+    emit(out, args.json, chain.assumptions(cfg))
     return 0
 
 
@@ -377,8 +390,9 @@ def write_profile(path: str, sol) -> None:
         raise SettingError(f"--profile: {path} could not be written ({exc.strerror or exc})") from None
 
 
-def simulation(chain, args: argparse.Namespace):
-    """The run ``nanoptera simulate`` asked for: planned from ``--target``, or the paper's settings."""
+def simulation(chain, args: argparse.Namespace, wave: dict | None = None):
+    """The run ``nanoptera simulate`` asked for: planned from ``--target``, or the paper's settings;
+    ``wave``: the configuration's wave keywords (default: the paper's chains' options)."""
     planned = args.target is not None
     given = {name: getattr(args, name) for name in ("sites", "t_final", "t_max", "dt_per_period", "integrator")
              if getattr(args, name) is not None}
@@ -391,7 +405,9 @@ def simulation(chain, args: argparse.Namespace):
         raise ParameterError(f"--target plans fixed-step runs: {run['integrator']} is adaptive")
     if args.precision != "double" and run["integrator"] not in SPLITTINGS:
         raise ParameterError(f"--precision {args.precision} needs a fixed-step integrator, not {run['integrator']}")
-    cfg = chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args), **run)
+    if wave is None:
+        wave = dict(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args))
+    cfg = chain.config(**wave, **run)
     if not args.no_cache and cache.lookup(chain.cache_kind, cfg.key()) is None:
         cache.check_writable(chain.cache_kind)  # before the derivation and the run; a cached run is only read
     if cfg.t_final < 100 * cfg.sample_dt:

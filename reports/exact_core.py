@@ -14,7 +14,7 @@ from nanoptera.numerics import asymptotics, bind, nanopteron, turning_points as 
 from nanoptera.numerics.simulate import SimulationConfig
 
 from . import results
-from .parameters import Parameters, wave_parameters
+from .parameters import Parameters
 
 LATE_ORDERS = 12  # late-order terms shown: in long double the spectrum resolves them to ~1e-3 up to j ~ 9
 
@@ -27,7 +27,7 @@ class ExactCore(Parameters):
         """The KdV and the exact eta = 0 core at the loaded speed of the wave at ``cfg`` moving at
         ``speed``, on the solver's long-double grid: ``(loaded speed, grid, centred x, {"kdv": ...,
         "exact": ...})``."""
-        problem = bind.problem(self.functions, wave_parameters(cfg), speed=speed, precision="long")
+        problem = bind.problem(self.functions, self.wave_values(cfg), speed=speed, precision="long")
         loaded = problem.loaded_speed()
         grid, start, tol = asymptotics.solver_grid(problem, "long")
         x = nanopteron.centred(grid)
@@ -58,7 +58,7 @@ class ExactCore(Parameters):
         core's linear response integrated exactly (``linear_response``, DOP853). None where the
         chain's light equations are eliminated."""
         consts = numeric.turning_point_constants(self.name)
-        ls = bind.light_system(self.functions, wave_parameters(cfg))
+        ls = bind.light_system(self.functions, self.wave_values(cfg))
         if consts is None or ls is None:
             return None
         loaded, _, x, cores = self.cores(cfg, self.wave_speed(cfg, c))
@@ -88,7 +88,7 @@ class ExactCore(Parameters):
         residue, delta/(alpha - 1) for the woodpile, 1:u0loc). None where the chain has no outer
         expansion."""
         speed = self.wave_speed(cfg)
-        outer = bind.outer_system(self.functions, wave_parameters(cfg), speed=speed, precision="long")
+        outer = bind.outer_system(self.functions, self.wave_values(cfg), speed=speed, precision="long")
         if outer is None:
             return None
         _, grid, x, cores = self.cores(cfg, speed)

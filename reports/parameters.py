@@ -63,6 +63,14 @@ class Parameters(ABC):
     def tail_exponent(self, cfg: SimulationConfig) -> float:
         """The exponent of the predicted tail, ``Re chi / eta`` (the tail is ``~ exp(-exponent)``)."""
 
+    def wave_values(self, cfg: SimulationConfig) -> dict[str, float]:
+        """The parameters of the wave of ``cfg`` that its model's travelling-wave systems take, by name."""
+        return wave_parameters(cfg)
+
+    def kind(self, what: str) -> str:
+        """The cache folder of the chain's results of kind ``what`` (``simulation``, ``solver`` ...)."""
+        return f"{self.name}-{what}"
+
     @property
     def wave(self) -> ModelWave:
         """The chain's model's travelling waves (reports.model): the solver and the exact core."""

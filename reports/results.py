@@ -86,7 +86,7 @@ def contact_warnings(m: Measured) -> list[str]:
     exceeds delta carries no force, ``[delta - strain]_+``, numerics.chains.contact; the analysis
     assumes the chain stays in contact, derive.lattice.without_contact), read from the largest bond
     strain of any sample and the final state's strains."""
-    rec, delta = m.record, m.cfg.delta
+    rec, delta = m.record, m.cfg.lattice().opening
     largest = max(rec.max_strain if rec.max_strain is not None else -np.inf,
                   float(np.max(rec.strain)) if rec.strain.size else -np.inf)
     if not largest > delta:

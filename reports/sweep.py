@@ -86,7 +86,7 @@ class Job:
     def kind(self) -> str:
         """Cache folder; ``measure`` shares its entries with ``nanoptera simulate``, and so do the checks."""
         chain = registry.chain(self.cfg.chain)
-        return chain.cache_kind if self.task == "measure" else f"{chain.name}-{self.task}"
+        return chain.cache_kind if self.task == "measure" else chain.kind(self.task)
 
     def params(self) -> dict:
         """The cache key's parameters: what the task's result depends on besides its code."""

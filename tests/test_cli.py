@@ -306,7 +306,7 @@ def test_no_crossing_names_the_parameters(capsys, no_computing):
 
 
 def test_contacts_opened_warned():
-    cfg = SimpleNamespace(delta=5.0)
+    cfg = SimpleNamespace(lattice=lambda: SimpleNamespace(opening=5.0))  # a contact that opens at delta = 5
     closed = SimpleNamespace(cfg=cfg, record=SimpleNamespace(strain=np.array([-3.0, 1.0]), max_strain=4.0))
     assert contact_warnings(closed) == []
     opened = SimpleNamespace(cfg=cfg, record=SimpleNamespace(strain=np.array([-3.0, 6.0, 1.0]), max_strain=65.0))

@@ -8,6 +8,7 @@ import subprocess
 import sys
 import textwrap
 
+import numpy as np
 import pytest
 import sympy as sp
 
@@ -179,3 +180,34 @@ def test_a_model_without_interference_has_no_anti_resonances(capsys):
     status = main(["antiresonance", "toda-woodpile", "--speed", "1.02", "--eta-min", "0.1", "--eta-max", "0.4"])
     err = capsys.readouterr().err
     assert status == 2 and err.count("\n") == 1 and "no anti-resonances" in err
+
+
+def test_a_generated_law_gives_the_lattices_accelerations():
+    """The period-two chain's relative accelerations with the generated Toda law (numerics.chains with
+    a Law, reports.modelchain) against the equations below e:diatomicamp written out here with
+    T(r) = 1 - exp(-r): r(2n)'' = (1 + eta^-2) F(r(2n)) - F(r(2n-1)) - eta^-2 F(r(2n+1)), F = -T."""
+    from nanoptera.reports.registry import chain
+
+    cfg = chain("toda-diatomic").config(eps=0.4, eta=0.3, sites=64, t_final=100.0)
+    x = np.random.default_rng(1).normal(scale=0.1, size=(2, 32))
+    F = lambda r: np.exp(-r) - 1.0
+    w = 1 / 0.3**2
+    fe, fo = F(x[0]), F(x[1])
+    expected = np.stack([(1 + w) * fe - np.roll(fo, 1) - w * fo, (1 + w) * fo - np.roll(fe, -1) - w * fe])
+    assert np.allclose(cfg.lattice().relative(x), expected, rtol=1e-14, atol=1e-15)  # a few ulp of the terms
+
+
+@pytest.mark.slow  # planned runs to 1% (~20-40 s each)
+@pytest.mark.parametrize("name, eta, eps", [("fput-diatomic", 0.4, 0.4), ("toda-woodpile", 0.3, 0.4)])
+def test_a_models_converged_run_is_the_solvers_wave(name, eta, eps):
+    """A planned run of a new model (the FPUT one mirrored, its solitary wave an extension) to 1%,
+    its two measurements agreeing, against the solver at the run's measured speed: within 2%, the
+    issue's tolerance for the new models, and of the same sign where the tail is signed."""
+    from nanoptera.reports.registry import FIGURE_RUN, chain
+
+    ch = chain(name)
+    run = ch.measure(ch.config(eps=eps, eta=eta, **FIGURE_RUN), progress=False, use_cache=False)
+    assert run["converged"] and run["measurements_agree"]
+    assert abs(run["solver_ratio"] - 1) < 0.02
+    if ch.signed_tail:
+        assert np.sign(run["amplitude_v"]) == np.sign(run["solver_amplitude_v"])

@@ -1,0 +1,197 @@
+"""The adapter of a model with none of its own: its simulations composed from its generated functions
+(``derive.numeric.model_functions``: the force law, the leading order, the linear branches) and
+joined, as the paper's chains' are, with the solver and the exact-core prediction at each run's
+measured speed (:class:`~reports.adapter.Chain`).
+
+The simulator works with compression pulses (its moving window and pulse locator follow the most
+compressed bond): a law whose solitary waves are extensions (``T''(0) > 0``, the FPUT law) is run
+mirrored, ``u -> -u`` and ``T(r) -> -T(-r)``, the same motion, and its signed tail turned back.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from nanoptera.derive.generate import ModelFunctions, TravellingWaveFunctions
+from nanoptera.derive.numeric import model_functions, travelling_wave_functions
+from nanoptera.errors import ParameterError
+from nanoptera.numerics.chains import Law
+from nanoptera.numerics.control import Measured, Profiles
+from nanoptera.numerics.measure import TailBranch, resonant_wavenumber
+from nanoptera.numerics.simulate import SimulationConfig
+
+from .adapter import Chain
+from .model import ModelWave
+from .parameters import SMALL
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """How a family's tail is measured (numerics.control.Profiles): the numerics chain its runs take,
+    the fraction of a run the tail is averaged over and the band-pass half width around the tail's
+    frequency (None: none), as for the paper's chain of that family (reports.woodpile, reports.diatomic)."""
+
+    lattice: str
+    settle: float
+    bandwidth: float | None
+
+
+MEASUREMENT = {"period-two": Measurement("diatomic", 0.5, 1.5), "resonator": Measurement("woodpile", 0.75, None)}
+SAMPLE_GRID = 512  # wavenumbers over [0, pi] on which the optical branch's top is sought
+
+
+@dataclass(frozen=True)
+class LawTerm:
+    """One of a model's generated law functions (``what``: ``force``, ``stiffness`` or ``potential``,
+    :class:`~nanoptera.derive.generate.ModelFunctions`) at the law's parameters, mirrored (``mirror``
+    -1) where the model's runs are: ``m F(m r)`` for the force, ``T'(m r)`` and ``V(m r)``. Data, so a
+    run's configuration goes to a worker process and finds the function there again."""
+
+    spec: object
+    what: str
+    law: tuple[tuple[str, float], ...]
+    mirror: float
+
+    def __call__(self, r: np.ndarray) -> np.ndarray:
+        value = getattr(model_functions(self.spec), self.what)(r=self.mirror * r, **dict(self.law))
+        return self.mirror * value if self.what == "force" else value
+
+
+class ModelChain(Chain):
+    """Any model's adapter (``spec``: a shipped model's name, a model file or a Model): its runs, the
+    solver and the exact core at their measured speeds, with no published formula."""
+
+    commands = frozenset()
+    compare_keys = frozenset({"wavenumber_optical"})
+
+    def __init__(self, spec) -> None:
+        self.spec = spec
+
+    @cached_property
+    def model_wave(self) -> ModelWave:
+        return ModelWave(self.spec)
+
+    @property
+    def wave(self) -> ModelWave:
+        return self.model_wave
+
+    @property
+    def name(self) -> str:
+        return self.wave.name
+
+    @property
+    def title(self) -> str:
+        return self.wave.model.title or self.name
+
+    @property
+    def signed_tail(self) -> bool:
+        return self.wave.model.family.interfering
+
+    @property
+    def functions(self) -> TravellingWaveFunctions:
+        return travelling_wave_functions(self.spec)
+
+    @cached_property
+    def generated(self) -> ModelFunctions:
+        return model_functions(self.spec)
+
+    @property
+    def measurement(self) -> Measurement:
+        return MEASUREMENT[self.wave.model.family.name]
+
+    def kind(self, what: str) -> str:
+        """A shipped model's results by its name; a file's by its name and fingerprint."""
+        from nanoptera.derive.models import SHIPPED
+
+        named = self.name if self.spec in SHIPPED else f"{self.name}-{self.wave.model.fingerprint()}"
+        return f"{named}-{what}"
+
+    def law_values(self, cfg: SimulationConfig) -> dict[str, float]:
+        return dict(cfg.params)
+
+    def wave_values(self, cfg: SimulationConfig) -> dict[str, float]:
+        family = {"eta": cfg.eta, "k": cfg.k}
+        return {name: family[name] if name in family else dict(cfg.params)[name] for name in self.functions.parameters}
+
+    def mirror(self, law: dict[str, float]) -> float:
+        """-1 where the law's solitary waves are extensions (run mirrored), else 1."""
+        return -1.0 if float(self.generated.curvature(**law)) > 0 else 1.0
+
+    def config(self, *, eps: float, eta: float, k: float | None = None, params: dict[str, float] | None = None,
+               **run) -> SimulationConfig:
+        """A run of the model at the law's ``params``, ``eta`` (and ``k``, the resonator family's) and
+        eps, sampled finely enough for the tail (:meth:`sample_interval`)."""
+        values = self.wave.values((params or {}) | {"eta": eta} | ({} if k is None else {"k": k}))
+        law = {name: values[name] for name in self.functions.law_parameters}
+        bound_law = tuple(law.items())
+        term = lambda what: LawTerm(self.spec, what, bound_law, self.mirror(law))
+        bound = Law(term("force"), term("stiffness"), term("potential"), self.measurement.lattice)
+        run.setdefault("sample_dt", self.sample_interval(values))
+        return SimulationConfig(0.0, 0.0, eps, values["eta"], values.get("k", 1.0), chain=self.name,
+                                params=tuple(law.items()), law=bound, **run)
+
+    def sample_interval(self, values: dict[str, float]) -> float:
+        """The largest ``1/m`` sample interval whose Nyquist frequency clears the optical branch's top
+        plus twice the band-pass width (the tail's frequency is not aliased)."""
+        q = np.linspace(0.0, np.pi, SAMPLE_GRID)
+        top = float(np.sqrt(np.max(self.generated.optical(q=q, **values))))
+        return float(1.0 / np.ceil((top + 2 * (self.measurement.bandwidth or 0.0)) / np.pi))
+
+    def check_parameters(self, **values: float | None) -> None:
+        """eps within its limits; the model's parameters within their ranges (Model.values)."""
+        eps = values.pop("eps", None)
+        super().check_parameters(eps=eps)
+        self.wave.values({n: v for n, v in values.items() if v is not None})
+
+    def profiles(self, cfg: SimulationConfig) -> Profiles:
+        """The generated leading order (1:u0, 1:v0, e:leading), mirrored where the run is, its bond
+        strain (the heavy profile's differences) and the family's tail settings."""
+        f, law, e = self.generated, self.law_values(cfg), cfg.eps
+        m, meas = self.mirror(law), self.measurement
+        at = lambda g: (lambda x: m * g(xi=x, **law, epsilon=e))
+        strain = lambda z, e_: m * (f.u0(xi=z + 0.5, **law, epsilon=e_) - f.u0(xi=z - 0.5, **law, epsilon=e_))
+        return Profiles(at(f.u0), at(f.du0), at(f.v0), at(f.dv0), float(f.c_eps(**law, epsilon=e)), strain,
+                        self.wave.model.family.spacing / e, meas.settle, meas.bandwidth)
+
+    def branch(self, cfg: SimulationConfig) -> TailBranch:
+        """The tail: sought where ``omega = c q`` crosses the optical branch of the linear chain."""
+        values = self.wave_values(cfg)
+        optical = lambda q: self.generated.optical(q=q, **values)
+        return TailBranch(lambda s: [resonant_wavenumber(optical, s, 4 * np.pi)], optical)
+
+    def tail_exponent(self, cfg: SimulationConfig) -> float | None:
+        """None: a model has no closed-form singulant (the derivation gives its equation only)."""
+        return None
+
+    def assumptions(self, cfg: SimulationConfig) -> list[str]:
+        """eps and eta small (the long-wave and the exponential asymptotics' small parameters)."""
+        out = []
+        if cfg.eps >= SMALL:
+            out.append(f"assumption fails: eps small (the long-wave, KdV expansion): eps = {cfg.eps:g} >= {SMALL:g}")
+        if cfg.eta >= SMALL:
+            out.append(f"assumption fails: eta small (mass ratio eta^2): eta = {cfg.eta:g} >= {SMALL:g}")
+        return out
+
+    def reported(self, m: Measured) -> dict:
+        """The tail where the run converged, signed (turned back where the run was mirrored) where
+        the family's tail changes sign."""
+        if not m.converged:
+            return {"amplitude_v": None}
+        sign = self.mirror(dict(m.cfg.params)) if self.signed_tail else 1.0
+        return {"amplitude_v": sign * m.tail.amplitude_v}
+
+    def compare(self, cfg: SimulationConfig, run: dict) -> dict:
+        return {"wavenumber_optical": self.branch(cfg).crossing(run["speed"])}
+
+    def predict(self, cfg: SimulationConfig, c: float | None = None) -> dict:
+        raise ParameterError(f"the {self.name} model has no published formula: predict it with --core exact")
+
+    def derivation(self, argv: list[str]) -> int:
+        from nanoptera.derive.steps import format_step
+
+        for step in self.wave.derivation():
+            print(format_step(step, "--latex" in argv))
+        return 0
+
