@@ -83,6 +83,18 @@ class ModelDerivation:
     slope_at: dict[str, LocalBehaviour]
     prefactor: sp.Expr
 
+    def beta(self, label: str) -> sp.Expr | None:
+        """The late-order exponent ``beta_2`` at the singularity ``label`` (below 1:Lambda, e:v_outer):
+        with ``chi'^2 ~ (xi - xi_s)^a`` the singulant goes as ``(xi - xi_s)^p``, ``p = a/2 + 1``, and
+        ``V = Lambda / sqrt(chi')`` as ``(xi - xi_s)^(-a/4)``; consistency with ``v_0``'s pole of order
+        ``m`` gives ``p beta_2 + a/4 = m``. None where ``chi'^2`` is not algebraic there (an
+        essential singularity: the inner problem is not of power type)."""
+        slope, profile = self.slope_at[label], self.profile_at[label]
+        if slope.power is None or profile.kind != "pole":
+            return None
+        a = slope.power
+        return late_order.beta_from_local_behaviour(a / 2 + 1, -a / 4, -profile.power)
+
     def steps(self) -> list[tuple[str, str, sp.Basic]]:
         """(label, description, expression) for each step, in the paper's order."""
         lo, rec, bal = self.shared.leading, self.shared.recursion, self.shared.balance
@@ -108,7 +120,10 @@ class ModelDerivation:
             ("2:singulant, e:chisquare", "singulant equation", sp.Eq(bal.singulant_equation, 0)),
             ("2:singulant, e:chisquare", "chi'^2", sp.Eq(sp.Symbol("chi'^2"), self.slope_squared)),
         ]
-        out += [("e:chiloc2", f"chi'^2 at {label}", b.describe()) for label, b in self.slope_at.items()]
+        for label, b in self.slope_at.items():
+            out.append(("e:chiloc2", f"chi'^2 at {label}", b.describe()))
+            if self.beta(label) is not None:
+                out.append(("1:Lambda, e:v_outer", f"beta_2 at {label} from the local behaviour", self.beta(label)))
         out += [("2:singulant, e:V", "prefactor equation", sp.Eq(bal.prefactor_equation, 0)),
                 ("2:singulant, e:V", "prefactor V", sp.Eq(sp.Symbol("V"), self.prefactor))]
         return out + travelling_wave.derivation_steps(m, "1:gov1, e:diatomic1", "1:woodpile12, e:diatomic12")

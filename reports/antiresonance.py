@@ -1,4 +1,4 @@
-"""Anti-resonances of the diatomic chain measured: eta where the far-field tail changes sign.
+"""Anti-resonances of a period-two chain measured: eta where the far-field tail changes sign.
 
 A sweep evenly spaced in ``1/eta``, a zero wherever the phase of the tail against the pulse jumps
 between neighbours, each refined by bisection and reported with what was measured at its bracket's
@@ -26,6 +26,7 @@ import numpy as np
 from nanoptera.numerics.integrators import SPLITTINGS
 from nanoptera.numerics.simulate import SimulationConfig
 
+from . import registry
 from .adapter import Chain
 from .sweep import Search, failed, gather, run_once
 
@@ -94,12 +95,14 @@ def measured_tail(cfg: SimulationConfig) -> Search[dict]:
     return (yield from run_once(replace(cfg, sites=result["sites"], **ROUNDOFF_RUN)))
 
 
-def numerical_antiresonances(chain: Chain, delta_: float, eps_: float, eta_min: float, eta_max: float,
+def numerical_antiresonances(chain: Chain, wave: dict, eta_min: float, eta_max: float,
                              points: int, refine: int, base: dict) -> Search[dict]:
-    """Sweep eta (:func:`eta_grid`), find sign changes of the signed tail amplitude between resolved
-    neighbours and refine each by bisection; a root is the midpoint of its last bracket, +- half its
-    width, with what was measured at the bracket's ends (amplitude, floor, time-step error, precision)."""
-    tail = lambda h: measured_tail(chain.config(delta=delta_, eps=eps_, eta=float(h), **base))
+    """Sweep eta (:func:`eta_grid`) at the wave's other parameters ``wave`` (the chain's ``config``
+    keywords: eps and the force law's), find sign changes of the signed tail amplitude between
+    resolved neighbours and refine each by bisection; a root is the midpoint of its last bracket, +-
+    half its width, with what was measured at the bracket's ends (amplitude, floor, time-step error,
+    precision) and the solver's zero between them."""
+    tail = lambda h: measured_tail(chain.config(**wave, eta=float(h), **base))
     grid = eta_grid(eta_min, eta_max, points)
     sweep = yield from gather([tail(h) for h in grid])
     resolved = [r["phase"] for r in sweep if not failed(r) and r["amplitude_v"] is not None]
@@ -152,7 +155,7 @@ def _end(eta_: float, result: dict, axis: float) -> Search[dict]:
     whose sign is known, so never a failed one.)"""
     dt_error, check = result["dt_error"], {"sign_at_finer_step": None}
     if dt_error is None:
-        cfg = SimulationConfig(**result["config"])
+        cfg = registry.chain(result["config"]["chain"]).reconfigured(result["config"])
         fine = yield from run_once(replace(cfg, dt_per_period=2 * cfg.dt_per_period))
         gain = 2 ** SPLITTINGS[cfg.integrator].order
         if failed(fine):

@@ -256,14 +256,14 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
     speed = args.speed if args.eps is None else wave.speed(values, args.eps)
     out = {"speed_from": "given" if args.eps is None else f"c_eps(eps = {args.eps:g}) (1:u00, e:leading)"}
     if args.command == "antiresonance":
-        if args.numerical:
-            raise ParameterError(f"--numerical: the {wave.name} model has no simulations yet; its zeros are the solver's")
         for option in ("eta_min", "eta_max"):
             wave.values(values | {"eta": getattr(args, option)})  # its range, before any solve
         if not args.eta_min < args.eta_max:
             raise ParameterError("eta-min must be below eta-max")
-        emit(out | wave.antiresonances(values, speed=speed, eta_min=args.eta_min, eta_max=args.eta_max,
-                                       points=args.points), args.json)
+        out |= wave.antiresonances(values, speed=speed, eta_min=args.eta_min, eta_max=args.eta_max, points=args.points)
+        if args.numerical:
+            out["numerical"] = model_antiresonances(ModelChain(wave.spec), args)
+        emit(out, args.json)
         return 0
     if args.command == "predict":
         if args.core != "exact" or args.two_sided:
@@ -280,6 +280,23 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
         out["profile"] = args.profile
     emit(out, args.json)
     return 0
+
+
+def model_antiresonances(chain: ModelChain, args: argparse.Namespace) -> dict:
+    """``antiresonance --numerical`` on a model: the simulations' sign changes in eta at ``--eps``,
+    bisected, with the solver's zero in each bracket (reports.antiresonance)."""
+    from . import antiresonance
+    from .sweep import Pool, search
+
+    if args.eps is None:
+        raise ParameterError("--numerical asks for --eps: the runs' launch")
+    law = {name: value for name, value in model_values(args).items() if name not in ("eta", "k")}
+    wave = {"eps": args.eps, "params": law} | ({} if args.k is None else {"k": args.k})
+    run = antiresonance.numerical_antiresonances(chain, wave, args.eta_min, args.eta_max, args.points, args.refine,
+                                                 FIGURE_RUN)
+    cache.check_writable(chain.cache_kind)
+    with Pool(args.scheduler, args.workers) as pool:
+        return search(run, pool, desc="anti-resonance search")[0]
 
 
 def model_simulation(chain: ModelChain, args: argparse.Namespace) -> int:
@@ -332,8 +349,8 @@ def antiresonances(chain, args: argparse.Namespace) -> int:
     if args.numerical:
         from . import antiresonance
         from .sweep import Pool, search
-        run = antiresonance.numerical_antiresonances(chain, args.delta, args.eps, args.eta_min, args.eta_max,
-                                                     args.points, args.refine, FIGURE_RUN)
+        run = antiresonance.numerical_antiresonances(chain, {"delta": args.delta, "eps": args.eps}, args.eta_min,
+                                                     args.eta_max, args.points, args.refine, FIGURE_RUN)
         cache.check_writable(chain.cache_kind)
         with Pool(args.scheduler, args.workers) as pool:
             out["numerical"] = search(run, pool, desc="anti-resonance search")[0]

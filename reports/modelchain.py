@@ -132,6 +132,13 @@ class ModelChain(Chain):
         return SimulationConfig(0.0, 0.0, eps, values["eta"], values.get("k", 1.0), chain=self.name,
                                 params=tuple(law.items()), law=bound, **run)
 
+    def reconfigured(self, config: dict) -> SimulationConfig:
+        """The run whose ``key()`` is ``config``, its generated law bound again."""
+        run = {name: value for name, value in config.items()
+               if name not in ("alpha", "delta", "eps", "eta", "k", "chain", "params")}
+        return self.config(eps=config["eps"], eta=config["eta"], params=dict(config.get("params", ())),
+                           **({"k": config["k"]} if "k" in self.functions.parameters else {}), **run)
+
     def sample_interval(self, values: dict[str, float]) -> float:
         """The largest ``1/m`` sample interval whose Nyquist frequency clears the optical branch's top
         plus twice the band-pass width (the tail's frequency is not aliased)."""

@@ -63,6 +63,10 @@ class Parameters(ABC):
     def tail_exponent(self, cfg: SimulationConfig) -> float:
         """The exponent of the predicted tail, ``Re chi / eta`` (the tail is ``~ exp(-exponent)``)."""
 
+    def reconfigured(self, config: dict) -> SimulationConfig:
+        """The configuration whose ``key()`` is ``config`` (a result's), to run it again."""
+        return SimulationConfig(**config)
+
     def wave_values(self, cfg: SimulationConfig) -> dict[str, float]:
         """The parameters of the wave of ``cfg`` that its model's travelling-wave systems take, by name."""
         return wave_parameters(cfg)

@@ -23,7 +23,9 @@ from nanoptera.numerics import compiled
 
 from . import cache, latex, scenes
 from .cache import CacheError
-from .registry import CHAINS
+from nanoptera.derive.models import SHIPPED
+
+from .registry import chain
 from .scenes.base import SceneFailed, SceneFailure
 from .sweep import Job, MissingExtra, Pool, error_line, failed, sweep
 
@@ -137,7 +139,7 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
     runs = [b for b in built if isinstance(b, scenes.SceneRun)]
     failures = [b for b in built if isinstance(b, SceneFailure)]
     text = lambda b: b.output.latex if isinstance(b, scenes.SceneRun) else b.latex()
-    parts = {c.title: "".join(text(b) for b in built if b.scene.chain == name) for name, c in CHAINS.items()}
+    parts = {c.title: "".join(text(b) for b in built if b.scene.chain == c.name) for c in map(chain, SHIPPED)}
     wall = time.perf_counter() - start
     tex = scenes.base.BUILD / "nanoptera.tex"
     tex.parent.mkdir(parents=True, exist_ok=True)

@@ -29,7 +29,7 @@ def test_one_anti_resonance_located(without_light_response):
     the paper's eta ~ 0.32 (text below F:Diatomic): the search driven end to end on real runs (~25 s)."""
     lo, hi = 0.30, 0.33
     assert lo < paper.printed("F:Diatomic", "antiresonances")[0] < hi
-    search = antiresonance.numerical_antiresonances(DIATOMIC, 5.0, 0.5, lo, hi, points=2, refine=2,
+    search = antiresonance.numerical_antiresonances(DIATOMIC, {"delta": 5.0, "eps": 0.5}, lo, hi, points=2, refine=2,
                                                     base={"t_final": 1200.0})
     out = drive(search, lambda cfgs: [DIATOMIC.measure(c, progress=False) for c in cfgs])
     assert len(out["roots"]) == 1

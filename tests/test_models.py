@@ -70,6 +70,10 @@ def test_the_singulants_local_behaviour_is_found():
     assert found["woodpile"].slope_at["xi_0+"].kind == "regular"
     assert (found["fput-diatomic"].slope_at["xi_1-"].kind, found["fput-diatomic"].slope_at["xi_1-"].power) == ("pole", -1)
     assert found["toda-diatomic"].slope_at["xi_1-"].kind == "essential"
+    # beta_2 from the local behaviour: 3/2 for the diatomic chain (e:v_outer), 1 for the woodpile
+    # (1:Lambda), none where the singulant is not algebraic
+    assert found["diatomic"].beta("xi_1-") == sp.Rational(3, 2) and found["woodpile"].beta("xi_0+") == 1
+    assert found["fput-diatomic"].beta("xi_1-") == sp.Rational(5, 2) and found["toda-diatomic"].beta("xi_1-") is None
     assert all(b.kind == "pole" and b.power == -1 for d in found.values() for b in d.profile_at.values())
 
 
@@ -136,6 +140,12 @@ def test_a_users_model_runs_from_a_file_outside_the_package(tmp_path):
     assert abs(exact["amplitude"] / tail["raw_amplitude_v"] - 1) < 0.1
     refused = run_cli("nanopteron", *wave[:-3], "--param", "b=3", cwd=tmp_path)
     assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and "b must lie in" in refused.stderr
+    short = run_cli("simulate", "--model", str(path), "--eta", "0.4", "--eps", "0.4", "--param", "b=0.2", "--sites", "512",
+                    "--t-final", "200", "--t-max", "200", "--json", cwd=tmp_path)
+    assert short.returncode == 0, short.stderr
+    run = json.loads(short.stdout)
+    assert run["config"]["chain"] == "cubic-fput"
+    assert run["config"]["params"] == [["b", 0.2]] and run["speed"] > 0 and run["solver_raw_amplitude_v"] > 0
 
 
 @pytest.mark.parametrize("name, values, speed", [("fput-diatomic", {"eta": 0.3}, 1.42),

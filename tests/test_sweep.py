@@ -163,7 +163,7 @@ def test_the_root_search_takes_a_failed_run_as_one_whose_sign_is_unknown():
     # a failed run of the sweep next to the zero hides nothing: its neighbours pair across it
     grid = antiresonance.eta_grid(0.3, 0.8, 6)
     broken = grid[np.searchsorted(grid, 0.5)]
-    search = antiresonance.numerical_antiresonances(DIATOMIC, 5.0, 0.5, 0.3, 0.8, 6, 2, {})
+    search = antiresonance.numerical_antiresonances(DIATOMIC, {"delta": 5.0, "eps": 0.5}, 0.3, 0.8, 6, 2, {})
     out = sweep.drive(search, lambda cfgs: [fail(c.eta) if c.eta == broken else _tail(c.eta) for c in cfgs])
     assert len(out["roots"]) == 1 and abs(out["roots"][0]["eta"] - 0.5) <= out["roots"][0]["uncertainty"]
     (row,) = [r for r in out["sweep"] if r["eta"] == broken]

@@ -309,7 +309,8 @@ def agreement_text(what: str, a: dict) -> str:
     text = (f"{what}: {a['points']} converged runs with the solver's tail resolved; solver / simulation "
             f"{min(a['ratios']):.4f} to {max(a['ratios']):.4f}, {a['within']} of {a['points']} within {100 * SOLVER_AGREEMENT:g}\\% (median deviation "
             f"{latex.number(float(np.median(dev)), 2)}; largest at $\\eta = {w['config']['eta']:.4g}$, "
-            f"$\\epsilon = {w['config']['eps']:g}$, $\\delta = {w['config']['delta']:g}$, run error estimate "
+            f"$\\epsilon = {w['config']['eps']:g}$"
+            + (f", $\\delta = {w['config']['delta']:g}$" if w['config']['delta'] else "") + ", run error estimate "
             f"{latex.number(w['error'], 2)}).")
     if a["unresolved"]:
         text += f" {a['unresolved']} tails below the solver's floor (double, then long double)."
@@ -336,6 +337,7 @@ def validation_figure(groups: list[tuple[str, list[dict]]], formula: Callable[[d
                          [formula(r) / r["solver_raw_amplitude_v"] for r in solved], **style)
     for ax in axes:
         ax.set_xlabel(r"$\eta$")
+        ax.xaxis.set_major_locator(MaxNLocator(5))  # a panel 5 inches wide holds 5 tick labels
     figure_legend(fig, axes)
     axes[0].axhspan(1 - SOLVER_AGREEMENT, 1 + SOLVER_AGREEMENT, color="0.9")
     axes[0].set(ylabel="solver / simulation", title="exact tail: solver against converged runs")

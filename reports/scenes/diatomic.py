@@ -223,7 +223,8 @@ def _antiresonance_search(quick: bool) -> Search[list[dict]]:
     request is the scene's jobs, so the sweep hits F:Diatomic's cache), bisected 4 times (none when quick)."""
     grid, base = _diatomic_params(quick)
     lo, hi, n = grid["eta"]
-    return gather([antiresonance.numerical_antiresonances(DIATOMIC, ANTI_DELTA, e, lo, hi, n, 0 if quick else 4, base)
+    return gather([antiresonance.numerical_antiresonances(DIATOMIC, {"delta": ANTI_DELTA, "eps": e}, lo, hi, n,
+                                                         0 if quick else 4, base)
                    for e in grid["eps"]])
 
 

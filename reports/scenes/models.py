@@ -1,0 +1,138 @@
+"""The scenes of every shipped model with no adapter of its own (reports.modelchain), one report part
+a model: its derivation's steps (derive.derivation), and its tail against eta: converged runs, the
+nanopteron solver at each run's measured speed and the exact-core prediction at the same speed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nanoptera.derive.models import SHIPPED
+
+from .. import latex
+from ..registry import CHAINS, FIGURE_RUN, chain
+from ..sweep import Job
+from .base import (PREDICTION_TARGET, QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, scene, solver_agreement,
+                   validation_figure)
+
+
+@dataclass(frozen=True)
+class TailSweep:
+    """Where a model's tail is run: at ``eps``, over ``[eta_min, eta_max]`` (``points`` etas, two in the
+    quick version); the range keeps the tail above the double round-off floor of a run (~1e-12 of the
+    pulse) and eta below 1/2, where the light masses are light."""
+
+    eps: float
+    eta_min: float
+    eta_max: float
+    points: int = 8
+
+
+SWEEPS = {"fput-diatomic": TailSweep(0.5, 0.3, 0.5), "toda-diatomic": TailSweep(0.5, 0.3, 0.5),
+          "toda-woodpile": TailSweep(0.4, 0.2, 0.4)}
+# where the period-two models' anti-resonances are sought: the tails scene's eps and eta range, swept at
+# 12 etas (5 quick), each sign change halved 4 times (none quick), as the diatomic chain's (e:ortho)
+ZERO_POINTS, ZERO_REFINE = {True: 5, False: 12}, {True: 0, False: 4}
+ZERO_AGREEMENT = 0.002  # a zero by simulation and by the solver within 0.002 in eta: the issue's tolerance
+MEASURES = ("amplitude_v", "raw_amplitude_v", "converged", "measurements_agree", "error", "speed", "solver_raw_amplitude_v",
+            "solver_resolved", "solver_ratio", "solver_error", "solver_wall_s", "exact_amplitude_v", "exact_errors")
+MODELS = tuple(name for name in SHIPPED if name not in CHAINS)
+assert set(SWEEPS) == set(MODELS), "every model's part has its sweep"
+
+
+def tail_jobs(name: str, quick: bool) -> list[Job]:
+    """The model's planned runs to 1% (the figures' runs, registry.FIGURE_RUN) across its sweep."""
+    sw, ch = SWEEPS[name], chain(name)
+    etas = np.linspace(sw.eta_min, sw.eta_max, 2 if quick else sw.points)
+    return [Job("measure", ch.config(eps=sw.eps, eta=float(h), **FIGURE_RUN | (QUICK_RUN if quick else {})))
+            for h in etas]
+
+
+def exact_text(rows: list[dict]) -> str:
+    """How the exact-core prediction (every correction) compares with the solver's tail."""
+    both = [r for r in rows if r["solver_resolved"] and r["exact_amplitude_v"] is not None]
+    if not both:
+        return "The exact-core prediction gives no number at these runs' speeds."
+    ratios = [r["exact_amplitude_v"] / r["solver_raw_amplitude_v"] for r in both]
+    within = sum(abs(q - 1) <= PREDICTION_TARGET for q in ratios)
+    missing = [r for r in rows if r["exact_amplitude_v"] is None]
+    text = (f"Exact-core prediction / solver at the measured speeds: {min(ratios):.4f} to {max(ratios):.4f}, "
+            f"{within} of {len(both)} within {100 * PREDICTION_TARGET:g}\\%.")
+    if missing:
+        reason = next(iter((missing[0]["exact_errors"] or {}).values()), "")
+        text += f" No prediction at {len(missing)} runs: {latex.escape(reason)}."
+    return text
+
+
+def tail_table(rows: list[dict], name: str) -> str:
+    body = [[f"{r['config']['eta']:.4g}", f"{r['speed']:.5f}", latex.number(r["raw_amplitude_v"], 4),
+             latex.number(r["solver_ratio"], 5) if r["solver_ratio"] is not None else "--",
+             latex.number(r["exact_amplitude_v"] / r["solver_raw_amplitude_v"], 4)
+             if r["exact_amplitude_v"] is not None and r["solver_resolved"] else "--",
+             "yes" if r["converged"] and r["measurements_agree"] else "no"] for r in rows]
+    return latex.table([r"$\eta$", "speed", "tail (run)", "solver / run", "exact core / solver", "converged"], body,
+                       f"{latex.escape(name)}: each run's tail, the solver's and the exact core's at its measured speed.")
+
+
+def zero_search(name: str, quick: bool):
+    """The simulations' sign changes of the model's tail across its sweep, refined by bisection, with the
+    solver's zero between each bracket's ends (reports.antiresonance)."""
+    from ..antiresonance import numerical_antiresonances
+
+    sw = SWEEPS[name]
+    return numerical_antiresonances(chain(name), {"eps": sw.eps}, sw.eta_min, sw.eta_max, ZERO_POINTS[quick],
+                                    ZERO_REFINE[quick], FIGURE_RUN | (QUICK_RUN if quick else {}))
+
+
+def zero_table(name: str, found: dict) -> tuple[str, dict]:
+    """The zeros by simulation (bracket midpoint +- half width) and by the solver in each bracket."""
+    roots = found["roots"]
+    rows, within = [], 0
+    for z in roots:
+        solver = z["solver_eta"]
+        close = solver is not None and abs(solver - z["eta"]) <= max(ZERO_AGREEMENT, z["uncertainty"])
+        within += close
+        rows.append([f"{z['eta']:.4f}", f"{z['uncertainty']:.4f}", "--" if solver is None else f"{solver:.4f}",
+                     "--" if solver is None else f"{abs(solver - z['eta']):.4f}"])
+    caption = (f"{latex.escape(name)}: the tail's zeros in $\\eta$ at $\\epsilon = {SWEEPS[name].eps:g}$, by simulation "
+               "(a sign change between converged runs, bisected) and by the solver at the bracket ends' measured speeds.")
+    text = (f"{len(roots)} zeros found by simulation between $\\eta = {SWEEPS[name].eta_min:g}$ and "
+            f"${SWEEPS[name].eta_max:g}$; the solver's within {ZERO_AGREEMENT:g} (or the bracket) at {within}.")
+    table = latex.table([r"$\eta$ (runs)", r"$\pm$", r"$\eta$ (solver)", "difference"], rows, caption) if rows else ""
+    return text + "\n\n" + table, {"zeros": len(roots), "within": within}
+
+
+def _register(name: str) -> None:
+    title = chain(name).title
+    if chain(name).signed_tail:
+        @scene(f"{name}-antiresonances", "model", name, f"the {name} tail's zeros in eta, by simulation and by the solver",
+               measures=("roots", "phase_axis", "sweep"), search=lambda quick: zero_search(name, quick))
+        def zeros(quick: bool, found: dict) -> Output:
+            text, facts = zero_table(name, found)
+            return Output("\\section{Anti-resonances}\n" + text, [], facts)
+
+    @scene(f"{name}-derivation", "model", name, f"every shared step of the {name} derivation, printed by SymPy")
+    def derivation(quick: bool, results: list[dict]) -> Output:
+        from nanoptera.derive.derivation import derive
+
+        intro = (f"{latex.escape(title)}: {latex.escape(chain(name).wave.model.reference)}. The steps every chain of "
+                 "its family shares, generated from its lattice equations; the singularities' types are found.")
+        return Output(f"\\section{{Derivation}}\n{intro}\n" + latex.equations(derive(name).steps(), name.replace("-", "")))
+
+    @scene(f"{name}-tails", "model", name, f"the {name} tail against eta: runs, solver, exact core",
+           jobs=lambda quick: tail_jobs(name, quick), measures=MEASURES)
+    def tails(quick: bool, results: list[dict]) -> Output:
+        sw = SWEEPS[name]
+        text = agreement_text(f"Runs at $\\epsilon = {sw.eps:g}$", solver_agreement(results))
+        path = validation_figure([(name, results)], lambda r: r["exact_amplitude_v"] or np.nan, "exact core",
+                                 f"{name}_tails")
+        cap = (f"{latex.escape(name)}: left, the solver's tail at each converged run's measured speed over the run's "
+               f"(shaded: $\\pm {100 * SOLVER_AGREEMENT:g}\\%$); right, the exact-core prediction over the solver's.")
+        body = ("\\section{The tail against $\\eta$}\n" + text + "\n\n" + exact_text(results) + "\n\n"
+                + latex.figure(path, cap) + tail_table(results, name))
+        return Output(body, [path], {"points": len(results)})
+
+
+for _name in MODELS:
+    _register(_name)
