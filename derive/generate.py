@@ -42,7 +42,8 @@ def function(args: sp.Basic | tuple[sp.Basic, ...], expr: sp.Basic, modules: str
 
 @dataclass(frozen=True)
 class WoodpileFunctions:
-    """Generated numeric functions of the woodpile derivation.
+    """Generated numeric functions of the derivation of a resonator chain (the woodpile's; any other's
+    signatures lead with its force law's parameters instead of ``alpha, delta``).
 
     Signatures (numpy broadcasting):
 

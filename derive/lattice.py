@@ -113,7 +113,9 @@ class Family:
     ``spacing``: index distance between heavy neighbours; ``title``: in words; ``singularity_names``:
     the label stem of the nearest singularities by pole family ``N`` (e:xi, 1:u0loc);
     ``interfering``: whether two singularities' contributions interfere in the tail, so that it
-    changes sign with eta (the diatomic chain's anti-resonances, e:ortho).
+    changes sign with eta (the diatomic chain's anti-resonances, e:ortho); ``linear_light``: whether
+    the light equation is linear, so that its inner problem near a pole is the woodpile's (Appendix
+    A.1) for any force law and the far-field formula (e:woodpile_sn) follows (derive.woodpile).
     """
 
     name: str
@@ -122,6 +124,7 @@ class Family:
     spacing: int
     singularity_names: tuple[tuple[int, str], ...]
     interfering: bool
+    linear_light: bool
 
     def equations(self) -> tuple[sp.Eq, sp.Eq]:
         """``(heavy, light)`` lattice equations, the force law unapplied."""
@@ -168,10 +171,10 @@ class Resonator(Family):
 
 ETA = Parameter("eta", 0.3, 0.0, 1e12, "mass ratio's square root: light mass eta^2, heavy mass 1", open_low=True)
 PERIOD_TWO = PeriodTwo("period-two", "alternating heavy and light masses (mass ratio eta^2)", (ETA,), 2,
-                       ((0, "1"), (-1, "0")), True)
+                       ((0, "1"), (-1, "0")), True, False)
 RESONATOR = Resonator("resonator", "heavy masses, each carrying a light resonator of mass eta^2 on a linear "
                       "spring k", (Parameter("k", 1.0, 0.0, 1e12, "resonator spring", open_low=True), ETA), 1,
-                      ((0, "0"), (-1, "0")), False)
+                      ((0, "0"), (-1, "0")), False, True)
 FAMILIES = {f.name: f for f in (PERIOD_TWO, RESONATOR)}
 
 

@@ -22,36 +22,39 @@ if TYPE_CHECKING:
 
 
 def woodpile_functions(d: WoodpileDerivation) -> WoodpileFunctions:
-    """Generate every number the woodpile workbench prints from the derivation ``d`` (no cache)."""
+    """Generate every number the formula of a resonator chain (e:woodpile_sn) prints from the derivation
+    ``d`` (no cache); its force law's parameters (the woodpile's alpha, delta) lead every signature."""
     import sympy as sp
 
-    from .models import alpha, c, delta, eps, eta, k, xi
+    from .symbols import c, eps, eta, k, xi
 
     lo = d.leading
+    law = tuple(p for p in d.model.parameters if p not in (eta, k))
     x = sp.Symbol("x", real=True)
     re_chi = sp.re(sp.expand(d.singulant.subs(xi, x)))
     return WoodpileFunctions(
-        u0=function((xi, alpha, delta, eps), lo.u0),
-        du0=function((xi, alpha, delta, eps), sp.diff(lo.u0, xi)),
-        c_eps=function((alpha, delta, eps), lo.c_eps),
-        amplitude=function((alpha, delta, eps, eta, k, c), d.amplitude),
-        amplitude_two_sided=function((alpha, delta, eps, eta, k, c), d.amplitude_two_sided),
+        u0=function((xi, *law, eps), lo.u0),
+        du0=function((xi, *law, eps), sp.diff(lo.u0, xi)),
+        c_eps=function((*law, eps), lo.c_eps),
+        amplitude=function((*law, eps, eta, k, c), d.amplitude),
+        amplitude_two_sided=function((*law, eps, eta, k, c), d.amplitude_two_sided),
         wavenumber=function((eta, k, c), d.wavenumber),
         exponent=function((eps, eta, k, c), sp.simplify(re_chi / eta)),
-        Lambda=function((alpha, delta, k, c), d.inner.Lambda),
+        Lambda=function((*law, k, c), d.inner.Lambda),
     )
 
 
-@lru_cache(maxsize=1)
-def woodpile() -> WoodpileFunctions:
-    """:func:`woodpile_functions` of :func:`.woodpile.derive`, from the disk cache."""
+@lru_cache(maxsize=None)
+def woodpile(spec: str = "woodpile") -> WoodpileFunctions:
+    """:func:`woodpile_functions` of :func:`.woodpile.derive` of a resonator model (default the
+    woodpile), from the disk cache."""
 
     def build() -> WoodpileFunctions:
         from .woodpile import derive
 
-        return woodpile_functions(derive())
+        return woodpile_functions(derive(spec))
 
-    return cache.cached("woodpile", build)
+    return cache.cached(f"{_entry_name(spec)}-formula", build)
 
 
 @lru_cache(maxsize=1)

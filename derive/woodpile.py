@@ -1,4 +1,7 @@
-"""The woodpile chain, derived step by step (section s:woodpile and Appendix A.1).
+"""The woodpile chain, derived step by step (section s:woodpile and Appendix A.1), and with it every
+chain of its family: the inner problem (e:appendix_rescaled) is the resonator's linear light
+equation near a pole of the leading order, whatever the heavy chain's force law, so the Stokes jump
+and the far-field formula (e:woodpile_sn) follow for any resonator model (the Toda woodpile's).
 
 Run as a script (``python -m nanoptera.derive.woodpile [--latex]``) to print every step with the paper's
 equation label. :func:`derive` returns the symbolic results; :func:`.numeric.woodpile` the functions
@@ -14,14 +17,18 @@ import sympy as sp
 from . import inner, late_order, leading_order, singularities, stokes, travelling_wave
 from .dispersion import dispersion_branches, q
 from .method import shared_steps
-from .models import alpha, eta, woodpile, xi
+from .lattice import RESONATOR, ChainModel
+from .models import chain_model, woodpile
+from .symbols import T, alpha, eta, xi
 from .steps import print_steps
 
 
 @dataclass(frozen=True)
 class WoodpileDerivation:
-    """Every symbolic result of the woodpile derivation, with the paper's labels in ``steps``."""
+    """Every symbolic result of the derivation of a resonator chain (the woodpile's), with the paper's
+    labels in ``steps``."""
 
+    model: ChainModel
     leading: leading_order.LeadingOrder
     singularities: list[singularities.Singularity]
     recursion: late_order.Recursion
@@ -42,8 +49,8 @@ class WoodpileDerivation:
         lo = self.leading
         xs = self.singularities[0]
         return [
-            ("1:gov1-1:gov2", "woodpile lattice, heavy equation", woodpile().heavy_equation),
-            ("1:gov2", "woodpile lattice, light equation", woodpile().light_equation),
+            ("1:gov1-1:gov2", "lattice, heavy equation", self.model.heavy_equation),
+            ("1:gov2", "lattice, light equation", self.model.light_equation),
             ("1:leading", "eta -> 0 in the light equation", lo.light_relation),
             ("1:woodpile12", "effective monoatomic chain", lo.effective_chain),
             ("1:longwave", "O(eps^3): c_0^2", lo.c0_squared),
@@ -73,13 +80,16 @@ class WoodpileDerivation:
             ("e:woodpile_sn", "far-field amplitude of v (one-sided)", self.amplitude),
             ("e:woodpile_sn", "far-field amplitude (two-sided nanopteron)", self.amplitude_two_sided),
             ("e:woodpile_sn", "wavenumber", self.wavenumber),
-        ] + travelling_wave.derivation_steps(woodpile(), "1:gov1", "1:woodpile12")
+        ] + travelling_wave.derivation_steps(self.model, "1:gov1", "1:woodpile12")
 
 
-@lru_cache(maxsize=1)
-def derive() -> WoodpileDerivation:
-    """Run the woodpile derivation once per process."""
-    shared = shared_steps(woodpile(), {0: "0", -1: "0"})
+@lru_cache(maxsize=None)
+def derive(spec: str = "woodpile") -> WoodpileDerivation:
+    """Run the derivation of a resonator chain (by model name, default the woodpile) once per process."""
+    model = chain_model(spec)
+    if model.light_form.has(T):
+        raise ArithmeticError(f"{spec}: the inner problem of Appendix A.1 is the resonator's linear light equation")
+    shared = shared_steps(model, RESONATOR.singularity_names)
     lo, sings, rec, bal = shared.leading, shared.singularities, shared.recursion, shared.balance
     upper = next(s for s in sings if s.label == "xi_0+")
     chi = late_order.solve_singulant(bal.singulant_equation, upper.location)
@@ -95,7 +105,7 @@ def derive() -> WoodpileDerivation:
     positive = {sp.Abs(alpha - 1): alpha - 1}  # alpha > 1 for a KdV solitary wave
     amp = stokes.far_field_amplitude(jump, chi).subs(positive)
     return WoodpileDerivation(
-        lo, sings, rec, bal, chi, V, beta2, inn, stokes.optimal_truncation(), jump,
+        model, lo, sings, rec, bal, chi, V, beta2, inn, stokes.optimal_truncation(), jump,
         stokes.far_field(jump, chi), amp, amp / 2, stokes.far_field_wavenumber(chi),
     )
 

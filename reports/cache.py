@@ -201,13 +201,14 @@ TEXTS = Type("an object of texts", lambda v: isinstance(v, dict) and all(isinsta
 
 @lru_cache(maxsize=1)
 def config_keys() -> frozenset[str]:
-    """The fields of a run's configuration as a cached result holds it (``SimulationConfig.key``)."""
+    """The fields of a run's configuration as a cached result holds it (``SimulationConfig.key``: a
+    generated law's ``params`` only where there are any)."""
     from nanoptera.numerics.simulate import SimulationConfig
-    return frozenset(f.name for f in fields(SimulationConfig)) - {"kernel"}
+    return frozenset(f.name for f in fields(SimulationConfig)) - {"kernel", "law", "params"}
 
 
 CONFIG = Type("a run's configuration (every field of SimulationConfig.key)",
-              lambda v: isinstance(v, dict) and v.keys() == config_keys())
+              lambda v: isinstance(v, dict) and v.keys() - {"params"} == config_keys())
 
 # the type of each key of Measured.summary(); a key written there and not typed here is only required
 # (tests/test_cache_split.py holds the two together)

@@ -23,6 +23,7 @@ import numpy as np
 
 from nanoptera.errors import NanopteraError, NoWaveError, ParameterError, SettingError
 from nanoptera.numerics import compiled
+from nanoptera.numerics import bind
 from nanoptera.numerics.asymptotics import Corrections
 from nanoptera.numerics.integrators import SCHEMES, SPLITTINGS
 from nanoptera.numerics.control import PLANNED_START
@@ -164,6 +165,8 @@ def build_parser() -> Parser:
     r.add_argument("scene", help="scene name from 'nanoptera scenes', or 'all'")
     sweep_args(r)
     rep = sub.add_parser("report", help="build every scene into reports/build/nanoptera.tex and compile it")
+    rep.add_argument("--model", default=None, metavar="NAME",
+                     help="only this shipped model's part (its scenes, 'nanoptera scenes' lists them)")
     sweep_args(rep)
     rep.add_argument("--no-pdf", action="store_true", help="write the .tex only")
     b = sub.add_parser("bench", help="work-precision benchmark of the integrators (reports.bench)")
@@ -266,9 +269,18 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
         emit(out, args.json)
         return 0
     if args.command == "predict":
-        if args.core != "exact" or args.two_sided:
-            raise ParameterError(f"the {wave.name} model has no published formula: predict it with --core exact "
-                                 "(one-sided)")
+        if args.two_sided:
+            raise ParameterError(f"--two-sided: the {wave.name} predictions are one-sided")
+        if args.core == "kdv":
+            if args.without:
+                raise ParameterError("--without switches corrections of --core exact; the formula has none")
+            chain = ModelChain(wave.spec)
+            eps = args.eps if args.eps is not None else bind.eps_of(wave.functions.c_eps, {
+                name: values[name] for name in wave.functions.law_parameters}, speed=speed)
+            law = {name: values[name] for name in wave.functions.law_parameters}
+            cfg = chain.config(eps=eps, eta=values["eta"], k=values.get("k"), params=law)
+            emit(out | chain.predict(cfg, c=speed), args.json)
+            return 0
         off = {CORRECTIONS[name]: False for name in args.without}
         emit(out | wave.predict_exact(values, speed=speed, corrections=Corrections(**off)), args.json)
         return 0
@@ -476,8 +488,13 @@ def run_scenes(args: argparse.Namespace) -> int:
     check_build_folder(scenes.base.BUILD)
     if args.command == "report":
         from .report import write_report
+        names = None
+        if args.model is not None:
+            names = [name for name, sc in scenes.SCENES.items() if sc.chain == args.model]
+            if not names:
+                raise ParameterError(f"--model {args.model}: no part of the report; 'nanoptera scenes' lists them")
         with Pool(args.scheduler, args.workers) as pool:
-            rep = write_report(args.quick, pool, compile_pdf=not args.no_pdf)
+            rep = write_report(args.quick, pool, compile_pdf=not args.no_pdf, names=names)
         hits = sum(r.stats.cached for r in rep.runs)
         computed = sum(r.stats.computed for r in rep.runs)
         print(f"{rep.tex} ({rep.wall_s:.0f} s; runs: {hits} cached, {computed} computed)")

@@ -9,13 +9,13 @@ mirrored, ``u -> -u`` and ``T(r) -> -T(-r)``, the same motion, and its signed ta
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
 
-from nanoptera.derive.generate import ModelFunctions, TravellingWaveFunctions
-from nanoptera.derive.numeric import model_functions, travelling_wave_functions
+from nanoptera.derive.generate import ModelFunctions, TravellingWaveFunctions, WoodpileFunctions
+from nanoptera.derive.numeric import model_functions, travelling_wave_functions, woodpile
 from nanoptera.errors import ParameterError
 from nanoptera.numerics.chains import Law
 from nanoptera.numerics.control import Measured, Profiles
@@ -64,7 +64,6 @@ class ModelChain(Chain):
     solver and the exact core at their measured speeds, with no published formula."""
 
     commands = frozenset()
-    compare_keys = frozenset({"wavenumber_optical"})
 
     def __init__(self, spec) -> None:
         self.spec = spec
@@ -96,6 +95,17 @@ class ModelChain(Chain):
     @cached_property
     def generated(self) -> ModelFunctions:
         return model_functions(self.spec)
+
+    @cached_property
+    def formula(self) -> WoodpileFunctions | None:
+        """The far-field formula on the KdV leading order (e:woodpile_sn, derive.woodpile) where the
+        family's light equation is linear; None where the inner problem is the law's own."""
+        return woodpile(self.spec) if self.wave.model.family.linear_light else None
+
+    @property
+    def compare_keys(self) -> frozenset[str]:
+        formula = {"predicted_nominal", "predicted_measured"} if self.formula is not None else set()
+        return frozenset({"wavenumber_optical"} | formula)
 
     @property
     def measurement(self) -> Measurement:
@@ -190,10 +200,29 @@ class ModelChain(Chain):
         return {"amplitude_v": sign * m.tail.amplitude_v}
 
     def compare(self, cfg: SimulationConfig, run: dict) -> dict:
-        return {"wavenumber_optical": self.branch(cfg).crossing(run["speed"])}
+        """The optical crossing at the measured speed; the formula at nominal eps and speed, and at the
+        measured eps and speed, where there is one."""
+        out = {"wavenumber_optical": self.branch(cfg).crossing(run["speed"])}
+        if self.formula is None:
+            return out
+        measured = replace(cfg, eps=run["eps_measured"])
+        return out | {"predicted_nominal": self.predict(cfg)["amplitude"],
+                      "predicted_measured": self.predict(measured, c=run["speed"])["amplitude"]}
 
     def predict(self, cfg: SimulationConfig, c: float | None = None) -> dict:
-        raise ParameterError(f"the {self.name} model has no published formula: predict it with --core exact")
+        """The far-field formula (e:woodpile_sn on the KdV leading order) at ``cfg``, at speed ``c``
+        (default ``c_eps``); ParameterError where the model has none."""
+        f = self.formula
+        if f is None:
+            raise ParameterError(f"the {self.name} model has no published-style formula (its light equation's inner "
+                                 "problem is the law's own): predict it with --core exact")
+        law, e, h, k = self.law_values(cfg), cfg.eps, cfg.eta, cfg.k
+        speed = float(f.c_eps(**law, epsilon=e)) if c is None else c
+        q = float(f.wavenumber(eta=h, k=k, c=speed))
+        return {"c": speed, "wavenumber": q, "frequency": speed * q,
+                "exponent": float(f.exponent(epsilon=e, eta=h, k=k, c=speed)),
+                "Lambda": complex(f.Lambda(**law, k=k, c=speed)),
+                "amplitude": float(f.amplitude(**law, epsilon=e, eta=h, k=k, c=speed))}
 
     def derivation(self, argv: list[str]) -> int:
         from nanoptera.derive.steps import format_step

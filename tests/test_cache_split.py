@@ -256,9 +256,9 @@ COMPUTE = [(adapter.Chain, name) for name in ("nanopteron", "stokes_predictor", 
                                               "late_order_terms", "simulation", "check")]
 
 
-# the diatomic scenes pay for the diatomic chain's generated functions and cores (~15 s the first);
-# the woodpile's hold the same contract in the default tier
-@pytest.mark.parametrize("sc", [pytest.param(sc, marks=pytest.mark.slow) if sc.chain == "diatomic" else sc
+# the diatomic scenes pay for the diatomic chain's generated functions and cores (~15 s the first), the
+# other models' for their derivations; the woodpile's hold the same contract in the default tier
+@pytest.mark.parametrize("sc", [pytest.param(sc, marks=pytest.mark.slow) if sc.chain != "woodpile" else sc
                                 for sc in scenes.SCENES.values() if sc.jobs(True) or sc.search or sc.tables],
                          ids=lambda sc: sc.name)
 def test_a_scene_draws_from_its_jobs_results_computing_nothing(sc, monkeypatch, tmp_path):

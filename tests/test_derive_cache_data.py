@@ -148,12 +148,12 @@ def _stand_in() -> generate.WoodpileFunctions:
 def test_a_value_of_another_type_is_refused_by_the_loader(tmp_cache, monkeypatch, value):
     """The woodpile loader's entry, with its key and a valid digest, holding what is not a
     WoodpileFunctions: one warning, recomputed, never served (was: AttributeError on ``c_eps``)."""
-    monkeypatch.setattr("nanoptera.derive.woodpile.derive", lambda: None)
+    monkeypatch.setattr("nanoptera.derive.woodpile.derive", lambda spec="woodpile": None)
     monkeypatch.setattr(numeric, "woodpile_functions", lambda d: _stand_in())
     numeric.woodpile.cache_clear()
     try:
         numeric.woodpile()
-        path = cache.entry_path("woodpile")
+        path = cache.entry_path("woodpile-formula")
         _rewrite(path, lambda v: value)
         numeric.woodpile.cache_clear()
         again = _with_one_warning(path, numeric.woodpile)

@@ -8,6 +8,8 @@ from functools import lru_cache
 
 import pytest
 
+from nanoptera.derive.models import SHIPPED
+
 from nanoptera.reports import scenes, sweep
 from nanoptera.reports.registry import chain
 from nanoptera.reports.sweep import Job, drive
@@ -33,7 +35,9 @@ def first_job(sc: scenes.Scene) -> Job:
 RUN_SCENES = [sc for sc in scenes.SCENES.values() if sc.jobs(True)]
 
 
-SLOW_SCENES = {"diatomic-exact-core": "~11 s: the diatomic exact-core checks of its runs"}
+SLOW_SCENES = {"diatomic-exact-core": "~11 s: the diatomic exact-core checks of its runs",
+               "fput-diatomic-tails": "~40 s: a generated law's run on the numpy kernel, and its model's derivation",
+               "toda-diatomic-tails": "~20 s: the same", "toda-woodpile-tails": "~10 s: the same"}
 
 
 @pytest.mark.parametrize("sc", [pytest.param(sc, marks=pytest.mark.slow) if sc.name in SLOW_SCENES else sc
@@ -51,7 +55,7 @@ def test_a_search_scene_reads_only_keys_its_search_returns(sc):
 
 def test_every_run_scene_declares_what_it_reads():
     assert all(sc.measures for sc in RUN_SCENES)
-    assert {chain(first_job(sc).cfg.chain).name for sc in RUN_SCENES} == {"woodpile", "diatomic"}
+    assert {chain(first_job(sc).cfg.chain).name for sc in RUN_SCENES} == set(SHIPPED)  # every model has its part
 
 
 def test_plan_note_counts_the_runs_that_follow_a_slowing_pulse():

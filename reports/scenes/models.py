@@ -65,14 +65,23 @@ def exact_text(rows: list[dict]) -> str:
     return text
 
 
-def tail_table(rows: list[dict], name: str) -> str:
+def over_solver(r: dict, key: str) -> str:
+    """``r[key]`` over the solver's tail, or -- where either is missing."""
+    if r.get(key) is None or not r["solver_resolved"]:
+        return "--"
+    return latex.number(r[key] / r["solver_raw_amplitude_v"], 4)
+
+
+def tail_table(rows: list[dict], name: str, formula: bool) -> str:
+    """Each run's tail, the solver's over it, the exact core's (and the formula's) over the solver's."""
     body = [[f"{r['config']['eta']:.4g}", f"{r['speed']:.5f}", latex.number(r["raw_amplitude_v"], 4),
              latex.number(r["solver_ratio"], 5) if r["solver_ratio"] is not None else "--",
-             latex.number(r["exact_amplitude_v"] / r["solver_raw_amplitude_v"], 4)
-             if r["exact_amplitude_v"] is not None and r["solver_resolved"] else "--",
+             over_solver(r, "exact_amplitude_v"), *([over_solver(r, "predicted_measured")] if formula else []),
              "yes" if r["converged"] and r["measurements_agree"] else "no"] for r in rows]
-    return latex.table([r"$\eta$", "speed", "tail (run)", "solver / run", "exact core / solver", "converged"], body,
-                       f"{latex.escape(name)}: each run's tail, the solver's and the exact core's at its measured speed.")
+    header = [r"$\eta$", "speed", "tail (run)", "solver / run", "exact core / solver",
+              *(["formula / solver"] if formula else []), "converged"]
+    what = "the exact core's" + (" and the formula's (e:woodpile\\_sn, at the measured eps and speed)" if formula else "")
+    return latex.table(header, body, f"{latex.escape(name)}: each run's tail, the solver's, {what} at its measured speed.")
 
 
 def zero_search(name: str, quick: bool):
@@ -130,7 +139,7 @@ def _register(name: str) -> None:
         cap = (f"{latex.escape(name)}: left, the solver's tail at each converged run's measured speed over the run's "
                f"(shaded: $\\pm {100 * SOLVER_AGREEMENT:g}\\%$); right, the exact-core prediction over the solver's.")
         body = ("\\section{The tail against $\\eta$}\n" + text + "\n\n" + exact_text(results) + "\n\n"
-                + latex.figure(path, cap) + tail_table(results, name))
+                + latex.figure(path, cap) + tail_table(results, name, chain(name).formula is not None))
         return Output(body, [path], {"points": len(results)})
 
 
