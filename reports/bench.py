@@ -32,9 +32,9 @@ __all__ = ["BUILD", "absolute_state", "benchmark", "energy_error", "figure", "pr
            "wave"]
 
 
-def benchmark(quick: bool, progress=print) -> dict:
+def benchmark(quick: bool, progress=print, model: str | None = None) -> dict:
     points, refs, tails, speedups, by_sites = [], {}, {}, {}, {}
-    for case in cases(quick):
+    for case in cases(quick, model):
         ref, ref_sites, refs[case.name] = reference(case)
         difference = error(ref_sites.amplitude_v, ref.amplitude_v)
         tails[case.name] = {"amplitude_v": ref.amplitude_v, "noise_floor": ref.noise_floor,
@@ -57,7 +57,7 @@ def benchmark(quick: bool, progress=print) -> dict:
                 points.append(pt)
                 by_sites[kernel] = batched_speedup_by_sites(case, 8 if quick else 16, kernel)
     return {"quick": quick, "points": points, "reference_error": refs, "reference_tail": tails,
-            "summary": summarise(points, refs, speedups, cases(quick)[0]) | {"batched_speedup_by_sites": by_sites}}
+            "summary": summarise(points, refs, speedups, cases(quick, model)[0]) | {"batched_speedup_by_sites": by_sites}}
 
 
 
@@ -152,9 +152,10 @@ def predict_timings() -> dict:
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark; print the table and summary (or one JSON object); write JSON and figure."""
     quiet = lambda *_: None
-    result = benchmark(args.quick, progress=quiet if args.json else print)
+    result = benchmark(args.quick, progress=quiet if args.json else print, model=args.model)
     result["summary"]["predict_warm_s"] = predict_timings()
-    result["summary"]["solver"] = {"against_runs": solver_against_runs(args.quick), "grids": solver_grid(args.quick)}
+    result["summary"]["solver"] = {"against_runs": solver_against_runs(args.quick, args.model),
+                                   "grids": solver_grid(args.quick)}
     notes: list[str] = []
     clean = strict(result, "", notes) | {"warnings": notes}  # RFC 8259: what is not finite is null
     BUILD.mkdir(parents=True, exist_ok=True)

@@ -13,6 +13,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from nanoptera.errors import ParameterError
+
 from nanoptera.numerics import compiled
 from nanoptera.numerics.chains import Diatomic, Woodpile
 from nanoptera.numerics.control import Profiles, RunController
@@ -31,8 +33,9 @@ class Case:
     cfg: SimulationConfig
 
 
-def cases(quick: bool) -> list[Case]:
-    """Easy: a tail far above its noise floor at moderate stiffness (woodpile delta = 10, eta = 0.25,
+def cases(quick: bool, model: str | None = None) -> list[Case]:
+    """The paper's chains' cases, or a shipped ``model``'s: easy at the largest eta of its report sweep,
+    hard at the smallest (reports.scenes.models.SWEEPS). Easy: a tail far above its noise floor at moderate stiffness (woodpile delta = 10, eta = 0.25,
     even at the quick M = 512); hard: stiffer light particles and a smaller tail (woodpile delta = 5,
     eta = 0.2, sqrt(k)/eta just above the acoustic band; diatomic eta = 0.36, midway in 1/eta between
     two anti-resonances, so that its tail is small but far enough from a zero to converge with the
@@ -41,6 +44,16 @@ def cases(quick: bool) -> list[Case]:
     size = dict(sites=512, t_final=400.0) if quick else dict(sites=1024, t_final=1600.0)
     # quick diatomic: long enough at M = 512 for a steady tail (the report's test: its first 3/4 within 1%)
     size_d = dict(size, t_final=500.0) if quick else size
+    if model is not None:
+        from .registry import chain
+        from .scenes.models import SWEEPS
+
+        if model not in SWEEPS:
+            raise ParameterError(f"--model {model}: bench takes one of {', '.join(SWEEPS)} (the paper's chains are "
+                                 "its default cases)")
+        sw, ch = SWEEPS[model], chain(model)
+        return [Case(f"{model}-{what}", ch.config(eps=sw.eps, eta=h, **size_d))
+                for what, h in (("easy", sw.eta_max), ("hard", sw.eta_min))]
     return [Case("woodpile-easy", WOODPILE.config(alpha=1.5, delta=10.0, eps=0.3, eta=0.25, **size)),
             Case("woodpile-hard", WOODPILE.config(alpha=1.5, delta=5.0, eps=0.3, eta=0.2, **size)),
             Case("diatomic-easy", DIATOMIC.config(delta=5.0, eps=0.5, eta=0.5, **size_d)),

@@ -80,19 +80,19 @@ def solver_grid(quick: bool) -> dict:
     return out
 
 
-def solver_against_runs(quick: bool) -> dict:
+def solver_against_runs(quick: bool, model: str | None = None) -> dict:
     """Per case: the run the report plans to 1% (FIGURE_RUN) and the solver at the run's measured
     speed -- wall time per tail, their relative difference, and each one's accuracy (the run's error
     estimate; the solver's floor and precision), against which the timings are compared."""
     from .registry import FIGURE_RUN
     out = {}
-    for case in cases(quick):
+    for case in cases(quick, model):
         ad = chain(case.cfg.chain)
         cfg = replace(case.cfg, **FIGURE_RUN)
         start = time.perf_counter()  # the whole planned run, every trial of its plan
         run = ad.measure(cfg, progress=False, use_cache=False)
         run_wall = time.perf_counter() - start
-        solved = ad.nanopteron_resolved(alpha=cfg.alpha, delta=cfg.delta, eta=cfg.eta, k=cfg.k, speed=run["speed"])
+        solved = ad.wave.resolved(ad.wave_values(cfg), speed=run["speed"])
         out[case.name] = {"simulation_wall_s": run_wall, "simulation_error": run["error"],
                           "simulation_converged": run["converged"], "solver_wall_s": solved["wall_s"],
                           "solver_floor": solved["floor"], "solver_precision": solved["precision"],

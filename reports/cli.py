@@ -171,6 +171,8 @@ def build_parser() -> Parser:
     rep.add_argument("--no-pdf", action="store_true", help="write the .tex only")
     b = sub.add_parser("bench", help="work-precision benchmark of the integrators (reports.bench)")
     b.add_argument("--quick", action="store_true", help="smaller domain and shorter runs (a few minutes)")
+    b.add_argument("--model", default=None, metavar="NAME",
+                   help="a shipped model's cases instead of the paper's chains' (easy and hard: its report sweep's ends)")
     b.add_argument("--json", action="store_true", help="print one JSON object with every point")
     return parser
 

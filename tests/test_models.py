@@ -221,3 +221,15 @@ def test_a_models_converged_run_is_the_solvers_wave(name, eta, eps):
     assert abs(run["solver_ratio"] - 1) < 0.02
     if ch.signed_tail:
         assert np.sign(run["amplitude_v"]) == np.sign(run["solver_amplitude_v"])
+
+
+def test_a_models_run_is_reconfigured_from_its_key():
+    """A result's configuration (its cache key) gives the run again, its generated law bound (what the
+    anti-resonance search's time-step checks rerun): the same key and the same force."""
+    from nanoptera.reports.registry import chain
+
+    ch = chain("toda-woodpile")
+    cfg = ch.config(eps=0.4, eta=0.3, sites=256, t_final=100.0)
+    again = ch.reconfigured(json.loads(json.dumps(cfg.key())))
+    r = np.linspace(-0.2, 0.2, 5)
+    assert again.key() == cfg.key() and np.array_equal(again.law.force(r), cfg.law.force(r))

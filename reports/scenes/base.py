@@ -71,7 +71,7 @@ class Scene:
 
     def line(self) -> str:
         runs = f"{len(self.jobs(True))}/{len(self.jobs(False))} runs" if self.measures else "no runs"
-        return f"{self.name:28s} {self.label:14s} {self.chain:9s} {runs:14s} {self.summary}"
+        return f"{self.name:30s} {self.label:14s} {self.chain:13s} {runs:14s} {self.summary}"
 
 
 SCENES: dict[str, Scene] = {}

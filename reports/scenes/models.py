@@ -20,8 +20,9 @@ from .base import (PREDICTION_TARGET, QUICK_RUN, SOLVER_AGREEMENT, Output, agree
 @dataclass(frozen=True)
 class TailSweep:
     """Where a model's tail is run: at ``eps``, over ``[eta_min, eta_max]`` (``points`` etas, two in the
-    quick version); the range keeps the tail above the double round-off floor of a run (~1e-12 of the
-    pulse) and eta below 1/2, where the light masses are light."""
+    quick version); the range keeps the tail above the double round-off floor of a run (a tail of
+    ~1e-13 still converges to 1% at eps = 1/2) and the mass ratio eta^2 at most 0.16, where the light
+    masses are light."""
 
     eps: float
     eta_min: float
@@ -29,8 +30,8 @@ class TailSweep:
     points: int = 8
 
 
-SWEEPS = {"fput-diatomic": TailSweep(0.5, 0.3, 0.5), "toda-diatomic": TailSweep(0.5, 0.3, 0.5),
-          "toda-woodpile": TailSweep(0.4, 0.2, 0.4)}
+SWEEPS = {"fput-diatomic": TailSweep(0.5, 0.2, 0.4), "toda-diatomic": TailSweep(0.5, 0.2, 0.4),
+          "toda-woodpile": TailSweep(0.4, 0.15, 0.35)}
 # where the period-two models' anti-resonances are sought: the tails scene's eps and eta range, swept at
 # 12 etas (5 quick), each sign change halved 4 times (none quick), as the diatomic chain's (e:ortho)
 ZERO_POINTS, ZERO_REFINE = {True: 5, False: 12}, {True: 0, False: 4}
