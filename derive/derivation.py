@@ -23,7 +23,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from . import late_order, travelling_wave
+from . import late_order, leading_order, travelling_wave
 from .lattice import ChainModel, Model
 from .method import SharedSteps, shared_steps
 from .models import model as find
@@ -31,6 +31,10 @@ from .singularities import Singularity
 from .symbols import xi
 
 s = sp.Symbol("s")
+# the leading order's steps labelled with both chains' equations (1:... the woodpile's, e:... the diatomic's)
+LABELS = {"heavy": "1:gov1, e:diatomic1", "light": "1:gov2, e:diatomic2", "leading": "1:leading, e:diatomic22",
+          "effective": "1:woodpile12, e:diatomic12", "longwave": "1:longwave", "kdv": "1:kdv",
+          "soliton": "e:kdv_soliton", "u0": "1:u0, e:leading", "v0": "1:v0, e:leading", "c_eps": "1:u00, e:leading"}
 
 
 @dataclass(frozen=True)
@@ -99,18 +103,7 @@ class ModelDerivation:
         """(label, description, expression) for each step, in the paper's order."""
         lo, rec, bal = self.shared.leading, self.shared.recursion, self.shared.balance
         m = self.model
-        out = [
-            ("1:gov1, e:diatomic1", "lattice, heavy equation", m.heavy_equation),
-            ("1:gov2, e:diatomic2", "lattice, light equation", m.light_equation),
-            ("1:leading, e:diatomic22", "eta -> 0 in the light equation", lo.light_relation),
-            ("1:woodpile12, e:diatomic12", "effective monoatomic chain", lo.effective_chain),
-            ("1:longwave", "O(eps^3): c_0^2", lo.c0_squared),
-            ("1:kdv", "O(eps^5): travelling-wave KdV balance for W = U'", sp.Eq(lo.kdv_balance, 0)),
-            ("e:kdv_soliton", "sech^2 amplitude A (W' = A sech^2 z)", lo.amplitude),
-            ("1:u0, e:leading", "leading order u_0(xi)", sp.Eq(sp.Symbol("u_0"), lo.u0)),
-            ("1:v0, e:leading", "leading order v_0(xi)", sp.Eq(sp.Symbol("v_0"), lo.v0)),
-            ("1:u00, e:leading", "wave speed c_eps", sp.Eq(sp.Symbol("c_epsilon"), lo.c_eps)),
-        ]
+        out = leading_order.leading_order_steps(m, lo, LABELS)
         for sing in self.shared.singularities:
             out += [("1:u0loc, e:xi", f"singularity {sing.label}", sp.Eq(sp.Symbol(sing.label), sing.location)),
                     ("1:u0loc, e:v0sing", f"v_0 at {sing.label}", self.profile_at[sing.label].describe())]

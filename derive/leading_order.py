@@ -161,3 +161,22 @@ def derive_leading_order(model: ChainModel) -> LeadingOrder:
     speed = sp.sqrt(c0sq + eps**2 * c2_val)
     c_eps = sp.expand(sp.powsimp(sp.series(speed, eps, 0, 3).removeO(), force=True))
     return LeadingOrder(light, chain, wave, c0sq, kdv, amp, c2_val, u0, sp.simplify(v0), c_eps)
+
+
+STEP_KEYS = ("heavy", "light", "leading", "effective", "longwave", "kdv", "soliton", "u0", "v0", "c_eps")
+
+
+def leading_order_steps(model: ChainModel, lo: LeadingOrder, labels: dict[str, str]) -> list[tuple[str, str, sp.Basic]]:
+    """The lattice equations and steps 1-5 as derivation steps, each with its paper label from
+    ``labels`` (keys :data:`STEP_KEYS`: a chain's own labels, or the labels of both chains)."""
+    rows = [("heavy", "lattice, heavy equation", model.heavy_equation),
+            ("light", "lattice, light equation", model.light_equation),
+            ("leading", "eta -> 0 in the light equation", lo.light_relation),
+            ("effective", "effective monoatomic chain", lo.effective_chain),
+            ("longwave", "O(eps^3): c_0^2", lo.c0_squared),
+            ("kdv", "O(eps^5): travelling-wave KdV balance for W = U'", sp.Eq(lo.kdv_balance, 0)),
+            ("soliton", "sech^2 amplitude A (W' = A sech^2 z)", lo.amplitude),
+            ("u0", "leading order u_0(xi)", sp.Eq(sp.Symbol("u_0"), lo.u0)),
+            ("v0", "leading order v_0(xi)", sp.Eq(sp.Symbol("v_0"), lo.v0)),
+            ("c_eps", "wave speed c_eps", sp.Eq(sp.Symbol("c_epsilon"), lo.c_eps))]
+    return [(labels[key], text, expr) for key, text, expr in rows]

@@ -23,6 +23,11 @@ from .symbols import T, alpha, eta, xi
 from .steps import print_steps
 
 
+LABELS = {"heavy": "1:gov1-1:gov2", "light": "1:gov2", "leading": "1:leading", "effective": "1:woodpile12",
+          "longwave": "1:longwave", "kdv": "1:kdv", "soliton": "e:kdv_soliton", "u0": "1:u0", "v0": "1:v0",
+          "c_eps": "1:u00"}  # the leading order's steps' labels in s:woodLO
+
+
 @dataclass(frozen=True)
 class WoodpileDerivation:
     """Every symbolic result of the derivation of a resonator chain (the woodpile's), with the paper's
@@ -48,17 +53,7 @@ class WoodpileDerivation:
         """(label, description, expression) for each step, in the paper's order."""
         lo = self.leading
         xs = self.singularities[0]
-        return [
-            ("1:gov1-1:gov2", "lattice, heavy equation", self.model.heavy_equation),
-            ("1:gov2", "lattice, light equation", self.model.light_equation),
-            ("1:leading", "eta -> 0 in the light equation", lo.light_relation),
-            ("1:woodpile12", "effective monoatomic chain", lo.effective_chain),
-            ("1:longwave", "O(eps^3): c_0^2", lo.c0_squared),
-            ("1:kdv", "O(eps^5): travelling-wave KdV balance for W = U'", sp.Eq(lo.kdv_balance, 0)),
-            ("e:kdv_soliton", "sech^2 amplitude A (W' = A sech^2 z)", lo.amplitude),
-            ("1:u0", "leading order u_0(xi)", sp.Eq(sp.Symbol("u_0"), lo.u0)),
-            ("1:v0", "leading order v_0(xi)", sp.Eq(sp.Symbol("v_0"), lo.v0)),
-            ("1:u00", "wave speed c_eps", sp.Eq(sp.Symbol("c_epsilon"), lo.c_eps)),
+        return leading_order.leading_order_steps(self.model, lo, LABELS) + [
             ("1:u0loc", f"singularity {xs.label}", sp.Eq(sp.Symbol(xs.label), xs.location)),
             ("1:u0loc", "residue of v_0 there", xs.residue),
             ("2:govser1", "order eta^{2j}, heavy equation (linearised)", sp.Eq(self.recursion.heavy, 0)),

@@ -74,3 +74,14 @@ def test_diatomic_energy_error_of_verlet_is_second_order(steps):
     slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
     # Verlet's order, 2; a max over oscillations, not exactly dt^2: 0.15 (this code gave 1.97)
     assert slope == pytest.approx(2.0, abs=0.15)
+
+
+def test_a_models_bench_cases_are_its_sweeps_ends():
+    """``bench --model``: the model's easy and hard cases at its report sweep's largest and smallest eta."""
+    from nanoptera.reports.bench_runs import cases
+    from nanoptera.reports.scenes.models import SWEEPS
+
+    easy, hard = cases(True, "toda-woodpile")
+    assert (easy.cfg.chain, easy.cfg.eta, hard.cfg.eta) == ("toda-woodpile", SWEEPS["toda-woodpile"].eta_max,
+                                                           SWEEPS["toda-woodpile"].eta_min)
+    assert easy.cfg.law is not None and easy.cfg.eps == SWEEPS["toda-woodpile"].eps

@@ -31,7 +31,7 @@ class TailSweep:
 
 
 SWEEPS = {"fput-diatomic": TailSweep(0.5, 0.2, 0.4), "toda-diatomic": TailSweep(0.5, 0.2, 0.4),
-          "toda-woodpile": TailSweep(0.4, 0.15, 0.35)}
+          "toda-woodpile": TailSweep(0.4, 0.175, 0.35)}  # at eta = 0.15 the resonator's run's floor, ~1e-11, is the tail's
 # where the period-two models' anti-resonances are sought: the tails scene's eps and eta range, swept at
 # 12 etas (5 quick), each sign change halved 4 times (none quick), as the diatomic chain's (e:ortho)
 ZERO_POINTS, ZERO_REFINE = {True: 5, False: 12}, {True: 0, False: 4}
