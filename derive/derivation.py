@@ -50,8 +50,8 @@ class LocalBehaviour:
     def describe(self) -> sp.Basic:
         """A printable summary: ``coefficient * (xi - xi_s)^power``, or the kind alone."""
         if self.power is None:
-            return sp.Symbol(self.kind.replace(" ", "_"))
-        return self.coefficient * sp.Symbol("(xi - xi_s)") ** self.power
+            return sp.Symbol(f"\\text{{{self.kind} singularity}}")
+        return self.coefficient * sp.Pow(xi - sp.Symbol("xi_s"), self.power, evaluate=False)
 
 
 def _local(expr: sp.Expr, location: sp.Expr) -> sp.Expr:
@@ -111,7 +111,7 @@ class ModelDerivation:
             ("2:govser2, 2:govern2", "order eta^{2j}, light equation (linearised)", sp.Eq(rec.light, 0)),
             ("2:ansatz, e:lateorder1", "beta_2 - beta_1 from the dominant balance", bal.beta_gap),
             ("2:singulant, e:chisquare", "singulant equation", sp.Eq(bal.singulant_equation, 0)),
-            ("2:singulant, e:chisquare", "chi'^2", sp.Eq(sp.Symbol("chi'^2"), self.slope_squared)),
+            ("2:singulant, e:chisquare", "chi'^2", sp.Eq(late_order.chi(xi).diff(xi) ** 2, self.slope_squared)),
         ]
         for label, b in self.slope_at.items():
             out.append(("e:chiloc2", f"chi'^2 at {label}", b.describe()))
