@@ -144,3 +144,28 @@ def derive(spec: str | Model) -> ModelDerivation:
     V = late_order.solve_prefactor(shared.balance.prefactor_equation, sp.Symbol("Lambda"))
     return ModelDerivation(chain, shared, sq, {x.label: local_behaviour(shared.leading.v0, x.location) for x in sings},
                            {x.label: local_behaviour(sq, x.location) for x in sings}, V)
+
+
+def diatomic_steps() -> list[tuple[str, str, sp.Basic]]:
+    """The diatomic Hertzian chain's derivation with its far field (derive.diatomic)."""
+    from . import diatomic
+
+    return diatomic.derive().steps() + diatomic.derive().far_field_steps()
+
+
+# the paper's chains' own derivations, by model name, beyond the shared steps (derive.diatomic; the
+# resonator family's is derive.woodpile for every law, as its inner problem is the light equation's)
+PAPER_DERIVATIONS = {"diatomic": diatomic_steps}
+
+
+def steps_of(spec: str | Model) -> list[tuple[str, str, sp.Basic]]:
+    """The fullest derivation of a model: the paper's where it is one of its chains, the woodpile's for
+    a resonator model (through the formula, e:woodpile_sn), else the shared steps (:func:`derive`)."""
+    model = find(spec)
+    if model.name in PAPER_DERIVATIONS and not isinstance(spec, Model):
+        return PAPER_DERIVATIONS[model.name]()
+    if model.family.linear_light:
+        from . import woodpile
+
+        return woodpile.derive(spec).steps()
+    return derive(spec).steps()

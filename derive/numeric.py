@@ -12,6 +12,7 @@ from functools import lru_cache
 from typing import TYPE_CHECKING
 
 from . import cache
+from .steps import PrintedStep, printed
 from .generate import (AdvanceDelayFunctions, AmplitudeFunctions, DiatomicProfiles, Fn, LambdaEstimate,
                        LightResponseFunctions, LocalInnerConstants, ModelFunctions, TurningPointConstants,
                        OuterSeriesFunctions, SingulantFunctions, TravellingWaveFunctions, WoodpileFunctions, function)
@@ -344,3 +345,15 @@ def model_functions(spec: str | Model) -> ModelFunctions:
                               function((*law_args, eps), lo.c_eps), acoustic, optical)
 
     return cache.cached(f"{_entry_name(spec)}-model", build)
+
+
+@lru_cache(maxsize=None)
+def printed_derivation(spec: str | Model) -> tuple[PrintedStep, ...]:
+    """The fullest derivation of a model (derive.derivation.steps_of), printed, from the disk cache."""
+
+    def build() -> tuple[PrintedStep, ...]:
+        from .derivation import steps_of
+
+        return printed(steps_of(spec))
+
+    return cache.cached(f"{_entry_name(spec)}-steps", build)

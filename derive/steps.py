@@ -1,12 +1,15 @@
-"""Printing a derivation: each step with the paper's equation label, as text or LaTeX."""
+"""Printing a derivation: each step with the paper's equation label, as text or LaTeX; a printed
+derivation (:class:`PrintedStep`) is what the disk cache keeps, so that printing it again needs no SymPy."""
 from __future__ import annotations
 
 import argparse
-from typing import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Callable
 
-import sympy as sp
+if TYPE_CHECKING:
+    import sympy as sp
 
-Step = tuple[str, str, sp.Basic]
+Step = tuple[str, str, "sp.Basic"]
 
 
 def print_steps(steps: Callable[[], list[Step]], prog: str, argv: list[str] | None = None) -> int:
@@ -19,7 +22,26 @@ def print_steps(steps: Callable[[], list[Step]], prog: str, argv: list[str] | No
     return 0
 
 
-def format_step(step: Step, latex: bool) -> str:
+@dataclass(frozen=True)
+class PrintedStep:
+    """A derivation step printed: its paper label, what it is, the expression as SymPy prints it
+    (``plain``) and as LaTeX."""
+
+    label: str
+    text: str
+    plain: str
+    latex: str
+
+
+def printed(steps: list[Step]) -> tuple[PrintedStep, ...]:
+    """Each step's expression printed both ways."""
+    import sympy as sp
+
+    return tuple(PrintedStep(label, text, sp.sstr(expr), sp.latex(expr)) for label, text, expr in steps)
+
+
+def format_step(step: Step | PrintedStep, latex: bool) -> str:
     """``(label) text:`` and the expression, indented, as text or LaTeX."""
-    label, text, expr = step
-    return f"({label}) {text}:\n    {sp.latex(expr) if latex else sp.sstr(expr)}"
+    if not isinstance(step, PrintedStep):
+        (step,) = printed([step])
+    return f"({step.label}) {step.text}:\n    {step.latex if latex else step.plain}"

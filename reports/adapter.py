@@ -113,10 +113,6 @@ class Chain(ExactCore):
         """The formula's wavenumbers and predictions beside a simulation's result ``run`` of ``cfg``
         (its measured speed and eps), in the terms the chain reports its tail in."""
 
-    @abstractmethod
-    def derivation(self, argv: list[str]) -> int:
-        """Print the derivation step by step (``nanoptera derive``)."""
-
     def extras(self, cfg: SimulationConfig) -> dict:
         """What ``nanoptera simulate`` prints besides the measured result (none by default)."""
         return {}

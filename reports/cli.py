@@ -208,7 +208,7 @@ def spring(args: argparse.Namespace) -> float:
 def chain_command(chain, args: argparse.Namespace) -> int:
     """A command on one of the paper's chains, through its adapter (reports.adapter.Chain)."""
     if args.command == "derive":
-        return chain.derivation(["--latex"] if args.latex else [])
+        return derivation(chain.name, args.latex)
     if args.command == "lambda":
         emit(chain.lambda_estimate(args.terms), args.json)
         return 0
@@ -250,8 +250,7 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
     """``derive``, ``predict --core exact`` and ``nanopteron`` on a model with no adapter of its own
     (reports.model): from its generated functions alone."""
     if args.command == "derive":
-        print_steps(wave.derivation(), args.latex)
-        return 0
+        return derivation(wave.spec, args.latex)
     if args.command == "simulate":
         return model_simulation(ModelChain(wave.spec), args)
     if args.command not in ("predict", "nanopteron", "antiresonance"):
@@ -323,12 +322,15 @@ def model_simulation(chain: ModelChain, args: argparse.Namespace) -> int:
     return 0
 
 
-def print_steps(steps: list, latex: bool) -> None:
-    """Each derivation step with its paper label, as text or LaTeX (derive.steps)."""
+def derivation(spec, latex: bool) -> int:
+    """``nanoptera derive``: each step of the model's fullest derivation with its paper label, as text
+    or LaTeX, printed once and kept in the derived cache (derive.numeric.printed_derivation)."""
+    from nanoptera.derive.numeric import printed_derivation
     from nanoptera.derive.steps import format_step
 
-    for step in steps:
+    for step in printed_derivation(spec):
         print(format_step(step, latex))
+    return 0
 
 
 def prediction(chain, cfg, args: argparse.Namespace) -> dict:

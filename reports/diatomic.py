@@ -102,10 +102,6 @@ class Diatomic(Chain):
         return {"wavenumber_formula": q_formula, "wavenumber_optical": q_optical,
                 "predicted_envelope": pred["envelope"], "predicted_amplitude": pred["amplitude"]}
 
-    def derivation(self, argv: list[str]) -> int:
-        from nanoptera.derive.diatomic import main
-        return main(argv)
-
     def lambda_estimate(self, terms: int) -> dict:
         """Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda) with ``terms`` terms, with a
         warning where its error estimate is larger than the estimate with the default, fewer terms

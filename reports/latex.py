@@ -51,16 +51,16 @@ def math(expr: sp.Basic) -> str:
     return sp.latex(expr)
 
 
-def equation(label: str, text: str, expr: sp.Basic, key: str) -> str:
-    """One derived step: its description, then the expression tagged with the paper's label; wide
-    expressions are scaled to the line width."""
-    body = math(expr)
+def equation(label: str, text: str, body: str, key: str) -> str:
+    """One derived step: its description, then the expression (LaTeX ``body``) tagged with the paper's
+    label; wide expressions are scaled to the line width."""
     return (f"\\noindent {escape(text)}:\n\\begin{{equation}}\\tag{{{escape(label)}}}\\label{{{key}}}\n"
             f"\\fitline{{{body}}}\n\\end{{equation}}\n")
 
 
-def equations(steps: list[tuple[str, str, sp.Basic]], prefix: str) -> str:
-    return "".join(equation(lab, text, expr, f"{prefix}:{i}") for i, (lab, text, expr) in enumerate(steps))
+def equations(steps, prefix: str) -> str:
+    """Printed derivation steps (derive.steps.PrintedStep), each an equation labelled ``prefix:i``."""
+    return "".join(equation(s.label, s.text, s.latex, f"{prefix}:{i}") for i, s in enumerate(steps))
 
 
 def figure(path: Path, caption: str, width: str = r"\textwidth") -> str:

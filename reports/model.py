@@ -119,9 +119,3 @@ class ModelWave:
             raise ParameterError(f"the {self.name} model has no published formula's wavenumber: the exact core "
                                  "takes the matched one")
         return results.exact_prediction(self.name, speed, self.predictor(values, speed), corrections)
-
-    def derivation(self) -> list[tuple[str, str, object]]:
-        """The derivation's steps (derive.derivation): the lattice to the singulant and prefactor."""
-        from nanoptera.derive.derivation import derive
-
-        return derive(self.model).steps()

@@ -223,11 +223,3 @@ class ModelChain(Chain):
                 "exponent": float(f.exponent(epsilon=e, eta=h, k=k, c=speed)),
                 "Lambda": complex(f.Lambda(**law, k=k, c=speed)),
                 "amplitude": float(f.amplitude(**law, epsilon=e, eta=h, k=k, c=speed))}
-
-    def derivation(self, argv: list[str]) -> int:
-        from nanoptera.derive.steps import format_step
-
-        for step in self.wave.derivation():
-            print(format_step(step, "--latex" in argv))
-        return 0
-

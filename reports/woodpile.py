@@ -76,10 +76,6 @@ class Woodpile(Chain):
                 "ratio_nominal": nominal / tail if resolved else None,
                 "ratio_measured": measured / tail if resolved else None}
 
-    def derivation(self, argv: list[str]) -> int:
-        from nanoptera.derive.woodpile import main
-        return main(argv)
-
     def extras(self, cfg: SimulationConfig) -> dict:
         """The formula's own model: one light oscillator driven by u_0 (``driven_oscillator``)."""
         return {"driven_oscillator": self.driven_oscillator(cfg)}

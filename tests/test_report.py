@@ -60,11 +60,14 @@ def test_above_band_grid_puts_the_resonance_above_the_edge():
         assert woodpile_dispersion()[0](3.14159, c.alpha, c.delta, c.k, 0.05) ** 0.5 < edge * 1.01
 
 
-@pytest.mark.slow  # ~18 s: both chains' derivations printed
+@pytest.mark.slow  # ~18 s: the woodpile's derivation printed
 def test_equations_are_printed_by_sympy_with_the_papers_label():
+    """The report's equations are the cached printed derivation (derive.numeric.printed_derivation),
+    each SymPy's LaTeX of the derivation's own expression, tagged with the paper's label."""
+    from nanoptera.derive.numeric import printed_derivation
     from nanoptera.derive.woodpile import derive
     steps = derive().steps()
-    text = latex.equations(steps, "t")
+    text = latex.equations(printed_derivation("woodpile"), "t")
     label, _, expr = next(s for s in steps if s[0] == "e:woodpile_sn")
     assert "\\tag{e:woodpile\\_sn}" in text and sp.latex(expr) in text
     assert text.count("\\tag{") == len(steps)

@@ -20,9 +20,8 @@ from .base import (EXACT_MEASURES, Output, QUICK_RUN, SOLVER_AGREEMENT, STRUCTUR
 
 @scene("diatomic-derivation", "s:diatomic", "diatomic", "every step of the diatomic derivation and its far field")
 def diatomic_derivation(quick: bool, results: list[dict]) -> Output:
-    from nanoptera.derive.diatomic import derive
-    d = derive()
-    return Output("\\section{Derivation}\n" + latex.equations(d.steps() + d.far_field_steps(), "dd"))
+    from nanoptera.derive.numeric import printed_derivation
+    return Output("\\section{Derivation}\n" + latex.equations(printed_derivation("diatomic"), "dd"))
 
 
 PAPER_LAMBDA = paper.printed("e:Lambda", "value")  # c^2 Lambda_1- / delta^(3/2) ~ 38.41, as printed

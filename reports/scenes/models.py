@@ -124,11 +124,12 @@ def _register(name: str) -> None:
 
     @scene(f"{name}-derivation", "model", name, f"every shared step of the {name} derivation, printed by SymPy")
     def derivation(quick: bool, results: list[dict]) -> Output:
-        from nanoptera.derive.derivation import derive
+        from nanoptera.derive.numeric import printed_derivation
 
         intro = (f"{latex.escape(title)}: {latex.escape(chain(name).wave.model.reference)}. The steps every chain of "
                  "its family shares, generated from its lattice equations; the singularities' types are found.")
-        return Output(f"\\section{{Derivation}}\n{intro}\n" + latex.equations(derive(name).steps(), name.replace("-", "")))
+        return Output(f"\\section{{Derivation}}\n{intro}\n" + latex.equations(printed_derivation(name),
+                                                                             name.replace("-", "")))
 
     @scene(f"{name}-tails", "model", name, f"the {name} tail against eta: runs, solver, exact core",
            jobs=lambda quick: tail_jobs(name, quick), measures=MEASURES)

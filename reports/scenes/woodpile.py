@@ -17,8 +17,8 @@ from .base import (EXACT_MEASURES, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTIO
 
 @scene("woodpile-derivation", "s:woodpile", "woodpile", "every step of the woodpile derivation, printed by SymPy")
 def woodpile_derivation(quick: bool, results: list[dict]) -> Output:
-    from nanoptera.derive.woodpile import derive
-    return Output("\\section{Derivation}\n" + latex.equations(derive().steps(), "wd"))
+    from nanoptera.derive.numeric import printed_derivation
+    return Output("\\section{Derivation}\n" + latex.equations(printed_derivation("woodpile"), "wd"))
 
 
 @scene("woodpile-coefficients", "1:u0--e:woodpile_sn", "woodpile", "table: derived vs published woodpile coefficients")
