@@ -15,7 +15,7 @@ import sympy as sp
 import reference_models
 from nanoptera.derive import lattice, leading_order
 from nanoptera.derive.derivation import derive, local_behaviour
-from nanoptera.derive.models import MODELS, chain_model, model
+from nanoptera.derive.models import MODELS, SHIPPED, chain_model, model
 from nanoptera.derive.numeric import travelling_wave_functions
 from nanoptera.derive.symbols import r
 from nanoptera.errors import ModelError, NoWaveError
@@ -233,3 +233,14 @@ def test_a_models_run_is_reconfigured_from_its_key():
     again = ch.reconfigured(json.loads(json.dumps(cfg.key())))
     r = np.linspace(-0.2, 0.2, 5)
     assert again.key() == cfg.key() and np.array_equal(again.law.force(r), cfg.law.force(r))
+
+
+def test_report_model_names_a_part_of_the_report(capsys):
+    """``report --model`` builds one model's part; a name with none is one line, exit 2."""
+    from nanoptera.reports import scenes
+    from nanoptera.reports.cli import main
+
+    assert {sc.chain for sc in scenes.SCENES.values()} == set(SHIPPED)  # every model has its part
+    assert main(["report", "--model", "triatomic", "--no-pdf"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no part of the report" in err
