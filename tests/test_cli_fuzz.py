@@ -132,20 +132,33 @@ def test_predict_fuzz_few(args, capsys):
 @pytest.mark.slow  # ~13 s: 40 examples, some of them exact-core predictions
 @settings(max_examples=40, deadline=timedelta(seconds=20), **FUZZ)
 @given(args=argv("exact"))
-def test_predict_exact_core_fuzz(args, capsys):
+def test_predict_exact_core_fuzz(args, capsys, small_solver):
     check(args, capsys)
 
 
 # the default tier's share of the same strategy and checks: 8 examples
 @settings(max_examples=8, deadline=timedelta(seconds=20), **FUZZ)
 @given(args=argv("exact"))
-def test_predict_exact_core_fuzz_few(args, capsys):
+def test_predict_exact_core_fuzz_few(args, capsys, small_solver):
     check(args, capsys)
 
 
 @pytest.fixture
 def tiny_work(monkeypatch):
     monkeypatch.setattr(cli, "MAX_CELL_STEPS", TINY_WORK)
+
+
+SOLVER_POINTS = 3000  # the solver's unknowns: 3x the valid examples' (~940 for the woodpile at eta 0.06)
+
+
+@pytest.fixture
+def small_solver(monkeypatch):
+    """The solver's work bound (numerics.nanopteron.MAX_POINTS) lowered as the runs' is: a drawn value
+    that asks for a larger wave (a precompression of 788 gives a tail 0.08 in wavenumber, 8600
+    unknowns, ~1 min of LU) is refused by the check that refuses one too large for the real bound."""
+    from nanoptera.numerics import nanopteron
+
+    monkeypatch.setattr(nanopteron, "MAX_POINTS", SOLVER_POINTS)
 
 
 # no deadline: a valid run computes its solver and exact-core checks on a cache of the test's own
@@ -162,14 +175,14 @@ def test_simulate_fuzz(args, capsys, tiny_work, without_light_response):
 @pytest.mark.slow  # ~12 s: 60 examples, many of them solves
 @settings(max_examples=60, deadline=timedelta(seconds=30), **FUZZ)
 @given(args=argv("nanopteron"))
-def test_nanopteron_fuzz(args, capsys):
+def test_nanopteron_fuzz(args, capsys, small_solver):
     check(args, capsys)
 
 
 # the default tier's share of the same strategy and checks: 8 examples (~2 s)
 @settings(max_examples=8, deadline=timedelta(seconds=30), **FUZZ)
 @given(args=argv("nanopteron"))
-def test_nanopteron_fuzz_few(args, capsys):
+def test_nanopteron_fuzz_few(args, capsys, small_solver):
     check(args, capsys)
 
 
