@@ -91,10 +91,10 @@ class ModelDerivation:
         """The late-order exponent ``beta_2`` at the singularity ``label`` (below 1:Lambda, e:v_outer):
         with ``chi'^2 ~ (xi - xi_s)^a`` the singulant goes as ``(xi - xi_s)^p``, ``p = a/2 + 1``, and
         ``V = Lambda / sqrt(chi')`` as ``(xi - xi_s)^(-a/4)``; consistency with ``v_0``'s pole of order
-        ``m`` gives ``p beta_2 + a/4 = m``. None where ``chi'^2`` is not algebraic there (an
-        essential singularity: the inner problem is not of power type)."""
+        ``m`` gives ``p beta_2 + a/4 = m``. None where the singulant is not a power there: ``chi'^2``
+        not algebraic (an essential singularity), or ``a <= -2`` (``chi`` logarithmic or worse)."""
         slope, profile = self.slope_at[label], self.profile_at[label]
-        if slope.power is None or profile.kind != "pole":
+        if slope.power is None or profile.kind != "pole" or not slope.power > -2:
             return None
         a = slope.power
         return late_order.beta_from_local_behaviour(a / 2 + 1, -a / 4, -profile.power)
