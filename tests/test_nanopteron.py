@@ -96,16 +96,17 @@ def test_eta0_core_converges_to_kdv_at_second_order(name, alpha):
     slope fitted over eps = 0.05 .. 0.2, within 0.25 of 2 (the O(eps^4) terms bend it at the top)."""
     f = travelling_wave_functions(name)
     d = 10.0 if name == "woodpile" else 5.0
+    law = {p: {"alpha": alpha, "delta": d}[p] for p in f.law_parameters}  # the force law's parameters, by name
     eps = np.array([0.05, 0.1, 0.2])
     errors = []
     for e in eps:
-        c = float(f.c_eps(alpha, d, e))
+        c = float(f.c_eps(**law, epsilon=e))
         wave = problem(name, alpha=alpha, delta=d, eta=0.1, speed=c)
         lam = tw.core_decay(wave.effective(c))
         start = 1.15 * np.log(1e16) / lam
         grid = tw.grid_for(0.25, 3 * start, np.float64)  # a far field as long as the core
         core = tw.effective_core(wave, c, grid, start, 1e-15)
-        kdv = f.kdv(tw.centred(grid), alpha, d, e)
+        kdv = f.kdv(x=tw.centred(grid), **law, epsilon=e)
         errors.append(np.max(np.abs(core.y[0] - kdv)) / np.max(np.abs(kdv)))
     slope = np.polyfit(np.log(eps), np.log(errors), 1)[0]
     assert abs(slope - 2) < 0.25, (errors, slope)

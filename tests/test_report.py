@@ -9,6 +9,7 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 import sympy as sp
 
+from nanoptera.derive.models import SHIPPED
 from nanoptera import paper
 from nanoptera.numerics import compiled
 from nanoptera.numerics.simulate import SimulationConfig
@@ -27,7 +28,7 @@ def tmp_build(tmp_path, monkeypatch):
 @pytest.mark.slow  # ~10 s: every scene's jobs listed, quick and full
 def test_every_scene_declares_chain_label_and_quick_is_smaller():
     for sc in scenes.SCENES.values():
-        assert sc.chain in ("woodpile", "diatomic") and sc.label and sc.summary
+        assert sc.chain in SHIPPED and sc.label and sc.summary
         quick, full = sc.jobs(True), sc.jobs(False)
         assert len(quick) <= len(full) and bool(full) == bool(sc.measures)
         assert all(j.cfg.chain == sc.chain for j in full)  # a scene simulates only its own chain

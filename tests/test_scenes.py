@@ -37,7 +37,8 @@ RUN_SCENES = [sc for sc in scenes.SCENES.values() if sc.jobs(True)]
 
 SLOW_SCENES = {"diatomic-exact-core": "~11 s: the diatomic exact-core checks of its runs",
                "fput-diatomic-tails": "~40 s: a generated law's run on the numpy kernel, and its model's derivation",
-               "toda-diatomic-tails": "~20 s: the same", "toda-woodpile-tails": "~10 s: the same"}
+               "toda-diatomic-tails": "~20 s: the same", "toda-woodpile-tails": "~10 s: the same",
+               "fput-diatomic-antiresonances": "~20 s: the same", "toda-diatomic-antiresonances": "~20 s: the same"}
 
 
 @pytest.mark.parametrize("sc", [pytest.param(sc, marks=pytest.mark.slow) if sc.name in SLOW_SCENES else sc
@@ -46,7 +47,8 @@ def test_a_scene_reads_only_keys_its_runs_return(sc):
     assert set(sc.measures) <= set(short_result(first_job(sc), sc.checks))
 
 
-@pytest.mark.parametrize("sc", [sc for sc in RUN_SCENES if sc.search is not None], ids=lambda sc: sc.name)
+@pytest.mark.parametrize("sc", [pytest.param(sc, marks=pytest.mark.slow) if sc.name in SLOW_SCENES else sc
+                                for sc in RUN_SCENES if sc.search is not None], ids=lambda sc: sc.name)
 def test_a_search_scene_reads_only_keys_its_search_returns(sc):
     result = short_result(first_job(sc), sweep.SEARCH_CHECKS)  # every request answered with one real run of its chain
     found = drive(sc.search(True), lambda cfgs: [result | {"config": cfg.key()} for cfg in cfgs])

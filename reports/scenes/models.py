@@ -85,6 +85,16 @@ def tail_table(rows: list[dict], name: str, formula: bool) -> str:
     return latex.table(header, body, f"{latex.escape(name)}: each run's tail, the solver's, {what} at its measured speed.")
 
 
+def zero_jobs(name: str, quick: bool) -> list[Job]:
+    """The zero search's first sweep (reports.antiresonance.eta_grid), declared as the scene's runs so
+    that the report computes them ahead on the pool and the search reads them back."""
+    from ..antiresonance import eta_grid
+
+    sw, ch = SWEEPS[name], chain(name)
+    return [Job("measure", ch.config(eps=sw.eps, eta=float(h), **FIGURE_RUN | (QUICK_RUN if quick else {})))
+            for h in eta_grid(sw.eta_min, sw.eta_max, ZERO_POINTS[quick])]
+
+
 def zero_search(name: str, quick: bool):
     """The simulations' sign changes of the model's tail across its sweep, refined by bisection, with the
     solver's zero between each bracket's ends (reports.antiresonance)."""
@@ -117,7 +127,8 @@ def _register(name: str) -> None:
     title = chain(name).title
     if chain(name).signed_tail:
         @scene(f"{name}-antiresonances", "model", name, f"the {name} tail's zeros in eta, by simulation and by the solver",
-               measures=("roots", "phase_axis", "sweep"), search=lambda quick: zero_search(name, quick))
+               jobs=lambda quick: zero_jobs(name, quick), measures=("roots", "phase_axis", "sweep"),
+               search=lambda quick: zero_search(name, quick))
         def zeros(quick: bool, found: dict) -> Output:
             text, facts = zero_table(name, found)
             return Output("\\section{Anti-resonances}\n" + text, [], facts)
