@@ -99,10 +99,11 @@ def zero_search(name: str, quick: bool):
     """The simulations' sign changes of the model's tail across its sweep, refined by bisection, with the
     solver's zero between each bracket's ends (reports.antiresonance)."""
     from ..antiresonance import numerical_antiresonances
+    from ..sweep import gather
 
-    sw = SWEEPS[name]
-    return numerical_antiresonances(chain(name), {"eps": sw.eps}, sw.eta_min, sw.eta_max, ZERO_POINTS[quick],
-                                    ZERO_REFINE[quick], FIGURE_RUN | (QUICK_RUN if quick else {}))
+    sw = SWEEPS[name]  # one search, at the sweep's eps (a list of one, as a search scene's results are)
+    return gather([numerical_antiresonances(chain(name), {"eps": sw.eps}, sw.eta_min, sw.eta_max, ZERO_POINTS[quick],
+                                            ZERO_REFINE[quick], FIGURE_RUN | (QUICK_RUN if quick else {}))])
 
 
 def zero_table(name: str, found: dict) -> tuple[str, dict]:
@@ -129,8 +130,8 @@ def _register(name: str) -> None:
         @scene(f"{name}-antiresonances", "model", name, f"the {name} tail's zeros in eta, by simulation and by the solver",
                jobs=lambda quick: zero_jobs(name, quick), measures=("roots", "phase_axis", "sweep"),
                search=lambda quick: zero_search(name, quick))
-        def zeros(quick: bool, found: dict) -> Output:
-            text, facts = zero_table(name, found)
+        def zeros(quick: bool, found: list[dict]) -> Output:
+            text, facts = zero_table(name, found[0])
             return Output("\\section{Anti-resonances}\n" + text, [], facts)
 
     @scene(f"{name}-derivation", "model", name, f"every shared step of the {name} derivation, printed by SymPy")
