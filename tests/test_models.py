@@ -55,7 +55,7 @@ def test_the_solitary_waves_polarity_follows_the_laws_curvature():
     ones: the sign of the KdV amplitude A (e:kdv_soliton) is that of T''(0)."""
     for name, m in MODELS.items():
         A = leading_order.derive_leading_order(chain_model(name)).amplitude
-        assert sp.sign(A.subs(m.defaults() and {p.symbol: p.default for p in m.parameters})) == m.polarity({})
+        assert sp.sign(A.subs({p.symbol: p.default for p in m.parameters})) == m.polarity({})
 
 
 @pytest.mark.slow  # derives four chains' late-order balances (~18 s)
