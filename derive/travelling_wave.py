@@ -125,6 +125,9 @@ def in_strains(expr: sp.Expr, strains: tuple[sp.Function, ...], bonds: tuple[Bon
     lo, hi = min(reach) - SHIFT_REACH, max(reach) + SHIFT_REACH
     shifts = [sp.Rational(m, 2) for m in range(int(2 * lo), int(2 * hi) + 1)]
     cands = [(j, s) for j in range(len(bonds)) for s in shifts]
+    single = _one_strain(sp.expand(expr), atoms[0], strains, bonds, cands)
+    if single is not None:
+        return single
     coeffs = sp.symbols(f"a0:{len(cands)}")
     combo = sum(a * bonds[j].at(x + s) for a, (j, s) in zip(coeffs, cands))
     rest = sp.expand(expr - combo)
@@ -138,6 +141,20 @@ def in_strains(expr: sp.Expr, strains: tuple[sp.Function, ...], bonds: tuple[Bon
     (sol,) = solutions
     free = {s_: 0 for s_ in sp.Tuple(*sol).free_symbols if s_ in coeffs}
     return sum(sp.nsimplify(a.subs(free)) * strains[j](x + s) for a, (j, s) in zip(sol, cands) if a.subs(free) != 0)
+
+
+def _one_strain(expr: sp.Expr, atom: AppliedUndef, strains, bonds, cands) -> sp.Expr | None:
+    """``expr`` as a multiple of one shifted strain where it is one (a force law's argument, a
+    spring's stretch): the multiple fixed by ``atom``'s coefficient, then checked on every term."""
+    lead = expr.coeff(atom)
+    if lead.atoms(AppliedUndef):  # not linear in the displacements
+        return None
+    for j, s in cands:
+        bond = sp.expand(bonds[j].at(x + s))
+        own = bond.coeff(atom)
+        if own != 0 and sp.expand(expr - lead / own * bond) == 0:
+            return sp.nsimplify(lead / own) * strains[j](x + s)
+    return None
 
 
 def _force_term(term: sp.Expr, strains, bonds) -> tuple[sp.Expr, Force, sp.Expr] | None:

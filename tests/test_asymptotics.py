@@ -189,17 +189,16 @@ def test_without_the_outer_expansion_the_diatomic_residue_is_said(capsys):
 
 
 DIA = chain("diatomic")
-DIATOMIC = travelling_wave_functions("diatomic")
 
 
 def diatomic_problem(eta: float, speed: float) -> tw.Problem:
     """The solver's problem of the diatomic wave at delta = 5 (Hertzian, alpha = 3/2), bound directly."""
-    return bind.problem(DIATOMIC, {"delta": 5.0, "eta": eta}, speed=speed)
+    return bind.problem(travelling_wave_functions("diatomic"), {"delta": 5.0, "eta": eta}, speed=speed)
 
 
 def diatomic_light(eta: float) -> asymptotics.LightSystem:
     """The diatomic chain's light equations at delta = 5, bound directly."""
-    return bind.light_system(DIATOMIC, {"delta": 5.0, "eta": eta})
+    return bind.light_system(travelling_wave_functions("diatomic"), {"delta": 5.0, "eta": eta})
 
 
 @pytest.mark.slow  # ~7 s: the light equations simplified in SymPy, a diatomic core (e:chisquare's level and

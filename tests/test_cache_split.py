@@ -256,13 +256,22 @@ COMPUTE = [(adapter.Chain, name) for name in ("nanopteron", "stokes_predictor", 
                                               "late_order_terms", "simulation", "check")]
 
 
+def computes(sc) -> bool:
+    """Whether a scene has anything to draw from (its jobs, a search or tables)."""
+    return bool(sc.search or sc.tables or sc.jobs(True))
+
+
 # the diatomic scenes pay for the diatomic chain's generated functions and cores (~15 s the first), the
-# other models' for their derivations; the woodpile's hold the same contract in the default tier
-@pytest.mark.parametrize("sc", [pytest.param(sc, marks=pytest.mark.slow) if sc.chain != "woodpile" else sc
-                                for sc in scenes.SCENES.values() if sc.jobs(True) or sc.search or sc.tables],
+# other models' for their derivations, so their jobs are listed only when the slow tier runs them; the
+# woodpile's hold the same contract in the default tier
+@pytest.mark.parametrize("sc", [pytest.param(sc, marks=pytest.mark.slow) for sc in scenes.SCENES.values()
+                                if sc.chain != "woodpile"]
+                         + [sc for sc in scenes.SCENES.values() if sc.chain == "woodpile" and computes(sc)],
                          ids=lambda sc: sc.name)
 def test_a_scene_draws_from_its_jobs_results_computing_nothing(sc, monkeypatch, tmp_path):
     from nanoptera.numerics.control import RunController
+    if not computes(sc):
+        pytest.skip(f"{sc.name} draws from nothing")
     monkeypatch.setattr(scenes.base, "BUILD", tmp_path / "build")
     if sc.search is None:
         results = [fake(job) for job in sc.jobs(True)]
