@@ -18,6 +18,7 @@ import traceback
 import warnings as pywarnings
 from dataclasses import fields
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,12 +33,15 @@ from nanoptera.paths import probe_writable
 
 from nanoptera.derive import models
 
+if TYPE_CHECKING:
+    from nanoptera.derive.lattice import Model
+
 from . import cache, registry
 from .interrupts import INTERRUPTED, TERMINATED, Terminated, stopped
 from .model import ModelWave
 from .modelchain import ModelChain
 from .options import Parser, model_arg, model_values, number, pool_args, sweep_args, wave_args
-from .output import emit
+from .output import Answer, emit
 from .registry import FIGURE_RUN
 
 
@@ -177,7 +181,9 @@ def build_parser() -> Parser:
     return parser
 
 
-def run(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> Answer | int:
+    """The command ``args`` asks for: a wave command's :class:`~.output.Answer`, or the exit status
+    of one that prints as it goes (``derive``, ``bench``, the scenes)."""
     if args.command == "bench":
         from . import bench
         return bench.run(args)
@@ -200,18 +206,22 @@ def model_spec(args: argparse.Namespace) -> str:
     return given[0]
 
 
+def speed_from(args: argparse.Namespace) -> str:
+    """Where the wave's speed comes from: given (``--speed``), or the speed c_eps ``--eps`` stands for."""
+    return "given" if args.eps is None else f"c_eps(eps = {args.eps:g}) (1:u00, e:leading)"
+
+
 def spring(args: argparse.Namespace) -> float:
     """``--k``, the woodpile's resonator spring: 1 where not given (the paper does not state it)."""
     return 1.0 if args.k is None else args.k
 
 
-def chain_command(chain, args: argparse.Namespace) -> int:
+def chain_command(chain, args: argparse.Namespace) -> Answer | int:
     """A command on one of the paper's chains, through its adapter (reports.adapter.Chain)."""
     if args.command == "derive":
         return derivation(chain.name, args.latex)
     if args.command == "lambda":
-        emit(chain.lambda_estimate(args.terms), args.json)
-        return 0
+        return Answer(args.command, chain.lambda_estimate(args.terms))
     if args.command == "antiresonance":
         if "antiresonance" not in chain.commands:
             raise ParameterError(f"antiresonance: the {chain.name} chain's tail has no anti-resonances")
@@ -224,8 +234,7 @@ def chain_command(chain, args: argparse.Namespace) -> int:
         out = chain.turning_points(cfg, check=args.check)
         if out is None:
             raise NoWaveError("no turning point within the continuation's reach of the exact core")
-        emit(out, args.json, chain.assumptions(cfg))
-        return 0
+        return Answer(args.command, out, tuple(chain.assumptions(cfg)))
     if args.command == "nanopteron":
         return nanopteron(chain, args)
     if getattr(args, "param", None):
@@ -238,15 +247,14 @@ def chain_command(chain, args: argparse.Namespace) -> int:
         if args.two_sided and "two-sided" not in chain.commands:
             raise ParameterError(f"--two-sided: the {chain.name} asymptotics are one-sided")
         cfg = chain.config(**wave)
-        emit(prediction(chain, cfg, args), args.json, chain.assumptions(cfg))
-        return 0
+        out = {"speed_from": speed_from(args)} | prediction(chain, cfg, args)
+        return Answer(args.command, out, tuple(chain.assumptions(cfg)))
     cfg = simulation(chain, args)
     out = chain.measure(cfg, progress=True, use_cache=not args.no_cache)
-    emit(out | chain.extras(cfg), args.json, chain.assumptions(cfg))
-    return 0
+    return Answer(args.command, out | chain.extras(cfg), tuple(chain.assumptions(cfg)))
 
 
-def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
+def model_command(wave: ModelWave, args: argparse.Namespace) -> Answer | int:
     """``derive``, ``predict --core exact`` and ``nanopteron`` on a model with no adapter of its own
     (reports.model): from its generated functions alone."""
     if args.command == "derive":
@@ -258,7 +266,7 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
                              "(derive, predict --core exact, nanopteron, antiresonance and simulate are)")
     values = wave.values(model_values(args))
     speed = args.speed if args.eps is None else wave.speed(values, args.eps)
-    out = {"speed_from": "given" if args.eps is None else f"c_eps(eps = {args.eps:g}) (1:u00, e:leading)"}
+    out = {"speed_from": speed_from(args)}
     if args.command == "antiresonance":
         for option in ("eta_min", "eta_max"):
             wave.values(values | {"eta": getattr(args, option)})  # its range, before any solve
@@ -267,8 +275,7 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
         out |= wave.antiresonances(values, speed=speed, eta_min=args.eta_min, eta_max=args.eta_max, points=args.points)
         if args.numerical:
             out["numerical"] = model_antiresonances(ModelChain(wave.spec), args)
-        emit(out, args.json)
-        return 0
+        return Answer(args.command, out)
     if args.command == "predict":
         if args.two_sided:
             raise ParameterError(f"--two-sided: the {wave.name} predictions are one-sided")
@@ -280,19 +287,16 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> int:
                 name: values[name] for name in wave.functions.law_parameters}, speed=speed)
             law = {name: values[name] for name in wave.functions.law_parameters}
             cfg = chain.config(eps=eps, eta=values["eta"], k=values.get("k"), params=law)
-            emit(out | chain.predict(cfg, c=speed), args.json)
-            return 0
+            return Answer(args.command, out | chain.predict(cfg, c=speed))
         off = {CORRECTIONS[name]: False for name in args.without}
-        emit(out | wave.predict_exact(values, speed=speed, corrections=Corrections(**off)), args.json)
-        return 0
+        return Answer(args.command, out | wave.predict_exact(values, speed=speed, corrections=Corrections(**off)))
     if args.profile is not None:
         check_writable_file(args.profile)
     out |= wave.nanopteron(values, speed=speed, precision=args.precision, solution=args.profile is not None)
     if args.profile is not None:
         write_profile(args.profile, out.pop("solution"))
         out["profile"] = args.profile
-    emit(out, args.json)
-    return 0
+    return Answer(args.command, out)
 
 
 def model_antiresonances(chain: ModelChain, args: argparse.Namespace) -> dict:
@@ -312,14 +316,13 @@ def model_antiresonances(chain: ModelChain, args: argparse.Namespace) -> dict:
         return search(run, pool, desc="anti-resonance search")[0]
 
 
-def model_simulation(chain: ModelChain, args: argparse.Namespace) -> int:
+def model_simulation(chain: ModelChain, args: argparse.Namespace) -> Answer:
     """``nanoptera simulate`` on a model with no adapter of its own (reports.modelchain)."""
     given = model_values(args)
     law = {name: value for name, value in given.items() if name not in ("eta", "k")}
     cfg = simulation(chain, args, dict(eps=args.eps, eta=args.eta, k=args.k, params=law))
     out = chain.measure(cfg, progress=True, use_cache=not args.no_cache)
-    emit(out, args.json, chain.assumptions(cfg))
-    return 0
+    return Answer(args.command, out, tuple(chain.assumptions(cfg)))
 
 
 def derivation(spec, latex: bool) -> int:
@@ -346,7 +349,7 @@ def prediction(chain, cfg, args: argparse.Namespace) -> dict:
     return chain.predict_exact(cfg, c=args.speed, corrections=Corrections(**off))
 
 
-def antiresonances(chain, args: argparse.Namespace) -> int:
+def antiresonances(chain, args: argparse.Namespace) -> Answer:
     """``nanoptera antiresonance``: the orthogonality condition's zeros in ``[eta-min, eta-max]`` and,
     with ``--numerical``, the simulations' sign changes; the asymptotics' assumptions that fail at
     the range's end (the largest eta) are warned of."""
@@ -370,25 +373,23 @@ def antiresonances(chain, args: argparse.Namespace) -> int:
         cache.check_writable(chain.cache_kind)
         with Pool(args.scheduler, args.workers) as pool:
             out["numerical"] = search(run, pool, desc="anti-resonance search")[0]
-    emit(out, args.json, assumptions)
-    return 0
+    return Answer(args.command, out, tuple(assumptions))
 
 
-def nanopteron(chain, args: argparse.Namespace) -> int:
+def nanopteron(chain, args: argparse.Namespace) -> Answer:
     """``nanoptera nanopteron``: the solver at ``--speed``, or at the c_eps of ``--eps``."""
     chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args))
     if args.profile is not None:
         check_writable_file(args.profile)
     chain.exponent(args.alpha, spring(args))  # refuses a parameter the chain does not take
     speed = args.speed if args.eps is None else chain.speed(alpha=args.alpha, delta=args.delta, eps=args.eps)
-    out = {"speed_from": "given" if args.eps is None else f"c_eps(eps = {args.eps:g}) (1:u00, e:leading)"}
+    out = {"speed_from": speed_from(args)}
     out |= chain.nanopteron(alpha=args.alpha, delta=args.delta, eta=args.eta, k=spring(args), speed=speed,
                             precision=args.precision, solution=args.profile is not None)
     if args.profile is not None:
         write_profile(args.profile, out.pop("solution"))
         out["profile"] = args.profile
-    emit(out, args.json, wave_assumptions(chain, args))
-    return 0
+    return Answer(args.command, out, tuple(wave_assumptions(chain, args)))
 
 
 def wave_assumptions(chain, args: argparse.Namespace) -> list[str]:
@@ -526,6 +527,20 @@ def run_scenes(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def answer(argv: list[str], model: Model | None = None) -> Answer:
+    """A wave command's answer (the Python API's, :mod:`nanoptera.reports.api`): ``argv`` parsed as
+    the command line's, the model object ``model`` in place of the one it names where given; a
+    :class:`~nanoptera.errors.NanopteraError` for bad input, as the command line's one line."""
+    args = build_parser().parse_args(argv)
+    if model is not None:
+        args.chain = model
+    with np.errstate(all="ignore"):  # a number that is not finite is in the answer's warnings
+        out = run(args)
+    if not isinstance(out, Answer):
+        raise ParameterError(f"{args.command} prints as it goes; it has no answer to return")
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; the exit status: 0 done, 2 a :class:`~nanoptera.errors.NanopteraError`
     (one line on stderr), 130 interrupted, 1 a bug (any other exception: one line saying so, the
@@ -539,7 +554,11 @@ def main(argv: list[str] | None = None) -> int:
         with np.errstate(all="ignore"), pywarnings.catch_warnings():
             pywarnings.filterwarnings("ignore", category=RuntimeWarning, module=r"numpy\.|scipy\.")
             pywarnings.showwarning = _show_warning  # a warning (an unwritable derivation cache) is one line
-            status = run(build_parser().parse_args(argv))
+            args = build_parser().parse_args(argv)
+            status = run(args)
+            if isinstance(status, Answer):
+                emit(status, args.json)
+                status = 0
             sys.stdout.flush()  # a full disk or a closed pipe shows here, while it can still be said
             return status
     except NanopteraError as exc:

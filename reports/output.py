@@ -1,15 +1,20 @@
-"""What the command line and the bench print: strict JSON (RFC 8259), a number that is not finite
-being null with its reason in the result's ``warnings``."""
+"""What a command answers, and how the command line prints it: one :class:`Answer` for both the
+command line and the Python API (:mod:`nanoptera.api`).
+
+:meth:`Answer.to_dict` is the command line's ``--json`` object (strict JSON, RFC 8259: a number that
+is not finite is None, with its reason in ``warnings``); its attributes read the same values, a
+nested object as a :class:`Record` of its own.
+"""
 from __future__ import annotations
 
 import json
 import math
 import sys
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .cache import plain
-
 
 # why a result is not finite, where it is known (else what NaN or infinity says)
 NOT_FINITE = {"change": "run too short for the 3/4 comparison",
@@ -36,15 +41,79 @@ def strict(value, key: str, notes: list[str]):
     return value
 
 
-def emit(result: dict, as_json: bool, warnings: list[str] = ()) -> None:
-    """Print ``result`` as one strict JSON object (RFC 8259: no NaN or Infinity), or a line a key
-    (complex numbers as ``[re, im]``), with a ``warnings`` list: ``warnings`` given, the result's own
-    and one for each number that is not finite (printed as null). Each warning is also a line on stderr."""
-    notes = list(warnings) + list(result.get("warnings") or [])
-    out = strict({k: v for k, v in result.items() if k != "warnings"}, "", notes)
-    out["warnings"] = notes
-    text = json.dumps(out, default=plain, allow_nan=False)
-    for note in notes:
+class Record:
+    """Read-only attribute access to a JSON object (``record.amplitude`` is ``record["amplitude"]``);
+    a nested object is a Record too, a list stays a list."""
+
+    def __init__(self, values: dict) -> None:
+        self._values = values
+
+    def __getattr__(self, name: str):
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            value = self._values[name]
+        except KeyError:
+            raise AttributeError(f"no {name!r} here; the keys: {', '.join(self._values)}") from None
+        return Record(value) if isinstance(value, dict) else value
+
+    def __getitem__(self, key: str):
+        return self._values[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self._values
+
+    def __dir__(self) -> list[str]:
+        return [k for k in self._values if k.isidentifier()]
+
+    def to_dict(self) -> dict:
+        return dict(self._values)
+
+    def __repr__(self) -> str:
+        shown = ", ".join(f"{k}={_short(v)}" for k, v in self._values.items() if not isinstance(v, (dict, list)))
+        return f"{type(self).__name__}({shown})"
+
+
+def _short(value) -> str:
+    return f"{value:.6g}" if isinstance(value, float) else repr(value)
+
+
+@dataclass(frozen=True)
+class Answer:
+    """A command's result (``values``, as computed) and the asymptotics' assumptions that fail at
+    the parameters asked (``assumptions``, each a warning before the result's own)."""
+
+    command: str
+    values: dict
+    assumptions: tuple[str, ...] = field(default=())
+
+    def to_dict(self) -> dict:
+        """The answer as strict JSON: every number finite or None (a warning says why), a
+        ``warnings`` list last."""
+        notes = list(self.assumptions) + list(self.values.get("warnings") or [])
+        out = strict({k: v for k, v in self.values.items() if k != "warnings"}, "", notes)
+        out["warnings"] = notes
+        return out
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), default=plain, allow_nan=False)
+
+    def __getattr__(self, name: str):
+        return getattr(Record(self.to_dict()), name)
+
+    def __dir__(self) -> list[str]:
+        return ["command", "values", "assumptions", "to_dict", "to_json"] + dir(Record(self.to_dict()))
+
+    def __repr__(self) -> str:
+        return f"<{self.command}: {repr(Record(self.to_dict()))[len('Record('):-1]}>"
+
+
+def emit(answer: Answer, as_json: bool) -> None:
+    """Print ``answer`` as one strict JSON object (:meth:`Answer.to_dict`), or a line a key (complex
+    numbers as ``[re, im]``); each of its warnings is also a line on stderr."""
+    out = answer.to_dict()
+    text = answer.to_json()  # checked strict before anything is printed
+    for note in out["warnings"]:
         print(f"nanoptera: warning: {note}", file=sys.stderr)
     if as_json:
         print(text)

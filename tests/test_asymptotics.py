@@ -226,6 +226,7 @@ def test_light_response_holds_the_effective_chain_and_the_singulant():
     assert np.max(np.abs(mine - theirs)) < 1e-12 * np.max(np.abs(theirs))  # two derivations, round-off apart
 
 
+@pytest.mark.slow  # ~5 s: outer expansions and light residuals at a ladder of masses
 def test_light_offset_order_is_the_power_of_the_mass():
     """The outer expansion's light offset at order M leaves the light equation a residual of order
     mass^(M + 1) (each order one power of eta^2, 2:govern2): the slope of its log against the mass'."""

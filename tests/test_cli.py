@@ -233,8 +233,9 @@ def test_bounds_leave_the_reports_runs(argv, monkeypatch):
 
 
 def test_strict_json_non_finite_null_with_reason(capsys):
-    cli.emit({"change": float("nan"), "amplitude": np.float64(np.inf), "Lambda": complex(0.0, -np.inf),
-              "nested": {"plan": [1.0, -np.inf]}, "ok": 2.5, "warnings": ["from the run"]}, True)
+    cli.emit(cli.Answer("simulate", {"change": float("nan"), "amplitude": np.float64(np.inf),
+                                     "Lambda": complex(0.0, -np.inf), "nested": {"plan": [1.0, -np.inf]}, "ok": 2.5,
+                                     "warnings": ["from the run"]}), True)
     cap = capsys.readouterr()
     out = strict_json(cap.out)
     assert out["change"] is None and out["amplitude"] is None and out["Lambda"] == [0.0, None]

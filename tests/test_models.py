@@ -35,7 +35,9 @@ def test_the_paper_chains_are_generated_as_written(name):
         hand.parameters, hand.spacing, hand.bonds, hand.tail)
 
 
-@pytest.mark.parametrize("name", NEW)
+# the period-two models' travelling-wave derivations (~5 s each from an empty cache) in the slow tier;
+# the Toda woodpile holds the same contract in the default one
+@pytest.mark.parametrize("name", [pytest.param(m, marks=pytest.mark.slow) if m != "toda-woodpile" else m for m in NEW])
 def test_the_long_wave_sound_speed_is_the_exact_systems(name):
     """c_eps at eps = 0 (1:longwave from the KdV reduction's series) against the exact eta = 0
     advance-delay system's Fourier symbol (derive.travelling_wave, a different route from the same
