@@ -218,6 +218,8 @@ def spring(args: argparse.Namespace) -> float:
 
 def chain_command(chain, args: argparse.Namespace) -> Answer | int:
     """A command on one of the paper's chains, through its adapter (reports.adapter.Chain)."""
+    if getattr(args, "param", None):
+        raise ParameterError(f"--param: the {chain.name} chain's parameters have their own options")
     if args.command == "derive":
         return derivation(chain.name, args.latex)
     if args.command == "lambda":
@@ -237,8 +239,6 @@ def chain_command(chain, args: argparse.Namespace) -> Answer | int:
         return Answer(args.command, out, tuple(chain.assumptions(cfg)))
     if args.command == "nanopteron":
         return nanopteron(chain, args)
-    if getattr(args, "param", None):
-        raise ParameterError(f"--param: the {chain.name} chain's parameters have their own options")
     if args.command == "predict" and args.eps is None:
         raise ParameterError(f"predict {chain.name} asks for --eps (the wave's launch and the formula's eps)")
     wave = dict(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args))

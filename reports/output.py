@@ -110,7 +110,7 @@ class Answer:
 
 def emit(answer: Answer, as_json: bool) -> None:
     """Print ``answer`` as one strict JSON object (:meth:`Answer.to_dict`), or a line a key (complex
-    numbers as ``[re, im]``); each of its warnings is also a line on stderr."""
+    numbers as ``[re, im]``, :func:`_shown`); each of its warnings is also a line on stderr."""
     out = answer.to_dict()
     text = answer.to_json()  # checked strict before anything is printed
     for note in out["warnings"]:
@@ -119,4 +119,14 @@ def emit(answer: Answer, as_json: bool) -> None:
         print(text)
         return
     for key, val in out.items():
-        print(f"{key:>22}: {val}")
+        print(f"{key:>22}: {_shown(val)}")
+
+
+def _shown(value) -> str:
+    """A value as the plain output shows it: a number to six significant figures (``--json`` has
+    every digit), a nested object or list as compact JSON."""
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, (dict, list)):
+        return json.dumps(value, default=plain, separators=(", ", ": "))
+    return str(value)
