@@ -1,10 +1,13 @@
 """The command line's option parsers: a number checked for what it must be (finite, its bounds, an
 integer of any size), named in one line when it is not; the options every wave or sweep command
-shares; a parser whose errors are :class:`~nanoptera.errors.ParameterError` (one line, exit 2)."""
+shares; choices computed on first use; a parser whose errors are
+:class:`~nanoptera.errors.ParameterError` (one line, exit 2)."""
 from __future__ import annotations
 
 import argparse
 import math
+from functools import cached_property
+from typing import Callable, Iterable, Iterator
 
 from nanoptera.errors import ParameterError
 
@@ -12,6 +15,28 @@ from nanoptera.errors import ParameterError
 class Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one clear line, no usage dump
         raise ParameterError(message)
+
+
+class LazyChoices:
+    """An option's choices computed when first asked for (a value checked, a help printed), so that
+    building the parser imports none of the modules that define them; give the option a metavar, or
+    argparse lists the choices as it builds."""
+
+    def __init__(self, compute: Callable[[], Iterable[str]]) -> None:
+        self._compute = compute
+
+    @cached_property
+    def _values(self) -> tuple[str, ...]:
+        return tuple(self._compute())
+
+    def __contains__(self, value: object) -> bool:
+        return value in self._values
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
 
 
 def number(name: str, low: float | None = None, strict: bool = True, integer: bool = False,

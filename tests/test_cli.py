@@ -132,7 +132,7 @@ from types import SimpleNamespace  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from nanoptera.reports import cli  # noqa: E402
+from nanoptera.reports import cli, commands, output  # noqa: E402
 from nanoptera.reports.adapter import Chain  # noqa: E402
 from nanoptera.reports.results import contact_warnings  # noqa: E402
 from nanoptera.reports.diatomic import Diatomic  # noqa: E402
@@ -207,7 +207,7 @@ def test_work_bounded_before_starting(capsys, no_computing, argv, names):
 
 
 def test_memory_bounded_before_starting(capsys, no_computing, monkeypatch):
-    monkeypatch.setattr(cli, "memory_limit", lambda: 2.0**20)  # a machine of 1 MiB
+    monkeypatch.setattr(commands, "memory_limit", lambda: 2.0**20)  # a machine of 1 MiB
     assert main(["simulate", "woodpile", *GOOD]) == 2
     assert "GiB" in one_error_line(capsys)
 
@@ -220,20 +220,20 @@ def test_memory_bounded_before_starting(capsys, no_computing, monkeypatch):
 def test_bounds_leave_the_reports_runs(argv, monkeypatch):
     """The report's runs pass the work and memory bounds (no refusal), and the bound is what decides:
     the same run under a work limit just below its own estimate is refused by it."""
-    monkeypatch.setattr(cli, "memory_limit", lambda: 16.0 * 2**30)  # they fit a 16 GiB machine
+    monkeypatch.setattr(commands, "memory_limit", lambda: 16.0 * 2**30)  # they fit a 16 GiB machine
     args = cli.build_parser().parse_args(argv)
     from nanoptera.errors import ParameterError
     from nanoptera.reports import registry
     ch = registry.chain(args.chain)
-    cfg = cli.simulation(ch, args)  # no refusal
+    cfg = commands.simulation(ch, args)  # no refusal
     assert (cfg.chain, cfg.eta, cfg.target) == (args.chain, args.eta, args.target)  # the run asked for
-    monkeypatch.setattr(cli, "MAX_CELL_STEPS", 0.99 * ch.footprint(cfg)[0].cell_steps)
+    monkeypatch.setattr(commands, "MAX_CELL_STEPS", 0.99 * ch.footprint(cfg)[0].cell_steps)
     with pytest.raises(ParameterError, match="cell-steps"):
-        cli.simulation(ch, args)
+        commands.simulation(ch, args)
 
 
 def test_strict_json_non_finite_null_with_reason(capsys):
-    cli.emit(cli.Answer("simulate", {"change": float("nan"), "amplitude": np.float64(np.inf),
+    output.emit(output.Answer("simulate", {"change": float("nan"), "amplitude": np.float64(np.inf),
                                      "Lambda": complex(0.0, -np.inf), "nested": {"plan": [1.0, -np.inf]}, "ok": 2.5,
                                      "warnings": ["from the run"]}), True)
     cap = capsys.readouterr()

@@ -21,7 +21,7 @@ import pytest
 hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
 
-from nanoptera.reports import cli  # noqa: E402
+from nanoptera.reports import cli, commands  # noqa: E402
 
 EDGES = ["0", "-0", "-1", "-2.5", "1e308", "-1e308", "1e-308", "5e-324", "nan", "NaN", "inf", "-inf", "Infinity",
          "1e12", "1e-12", "1.0000000001", "10", "3", "1", "abc", "", " ", "1,5", "0x10", "1e", "--json"]
@@ -145,7 +145,7 @@ def test_predict_exact_core_fuzz_few(args, capsys, small_solver):
 
 @pytest.fixture
 def tiny_work(monkeypatch):
-    monkeypatch.setattr(cli, "MAX_CELL_STEPS", TINY_WORK)
+    monkeypatch.setattr(commands, "MAX_CELL_STEPS", TINY_WORK)
 
 
 SOLVER_POINTS = 3000  # the solver's unknowns: 3x the valid examples' (~940 for the woodpile at eta 0.06)

@@ -31,3 +31,12 @@ def test_the_command_line_restores_the_warnings_hooks(capsys):
     shown = warnings.showwarning
     assert cli.main(["scenes"]) == 0
     assert warnings.showwarning is shown
+
+
+def test_the_parser_is_built_without_the_numerical_stack():
+    """``nanoptera --help`` builds the parser only: no numpy, SciPy or SymPy imported for it (its time
+    is in ``nanoptera bench``'s costs, not asserted here)."""
+    probe = ("import sys; from nanoptera.reports import cli; cli.build_parser().format_help(); "
+             "heavy = sorted({'numpy', 'scipy', 'sympy'} & set(sys.modules)); assert not heavy, heavy")
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
