@@ -129,24 +129,25 @@ _PREDICT = "import sys, runpy; sys.argv = ['nanoptera'] + sys.argv[1:]; " \
            "except SystemExit as e: code = e.code\nprint('sympy' in sys.modules, file=sys.stderr); sys.exit(code)"
 
 
-def predict_timings() -> dict:
-    """Wall time of ``nanoptera predict CHAIN`` in fresh processes with a warm derivation cache
-    (``summary.predict_warm_s``), and whether SymPy was imported on that path."""
+def fresh_process_times(argv: list[str]) -> dict:
+    """Wall time of ``nanoptera ARGV`` in fresh processes, after one that warms the caches: the
+    fastest and the median of ``PREDICT_REPEATS``, and whether SymPy was imported on that path."""
     import subprocess
     import sys
-    out = {}
-    for name, argv in PREDICT_ARGS.items():
-        cmd = [sys.executable, "-c", _PREDICT, "predict", name, *argv, "--json"]
-        subprocess.run(cmd, capture_output=True, check=True)  # warms the cache
-        times, sympy = [], []
-        for _ in range(PREDICT_REPEATS):
-            start = time.perf_counter()
-            done = subprocess.run(cmd, capture_output=True, text=True, check=True)
-            times.append(time.perf_counter() - start)
-            sympy.append(done.stderr.strip().splitlines()[-1] == "True")
-        out[name] = {"fastest_s": min(times), "median_s": float(np.median(times)), "imports_sympy": any(sympy)}
-    return out
+    cmd = [sys.executable, "-c", _PREDICT, *argv]
+    subprocess.run(cmd, capture_output=True, check=True)  # warms the cache
+    times, sympy = [], []
+    for _ in range(PREDICT_REPEATS):
+        start = time.perf_counter()
+        done = subprocess.run(cmd, capture_output=True, text=True, check=True)
+        times.append(time.perf_counter() - start)
+        sympy.append(done.stderr.strip().splitlines()[-1] == "True")
+    return {"fastest_s": min(times), "median_s": float(np.median(times)), "imports_sympy": any(sympy)}
 
+
+def predict_timings() -> dict:
+    """``nanoptera predict CHAIN`` with a warm derivation cache (``summary.predict_warm_s``)."""
+    return {name: fresh_process_times(["predict", name, *argv, "--json"]) for name, argv in PREDICT_ARGS.items()}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -154,6 +155,7 @@ def run(args: argparse.Namespace) -> int:
     quiet = lambda *_: None
     result = benchmark(args.quick, progress=quiet if args.json else print, model=args.model)
     result["summary"]["predict_warm_s"] = predict_timings()
+    result["summary"]["help_s"] = fresh_process_times(["--help"])  # the parser alone, no command's modules
     result["summary"]["solver"] = {"against_runs": solver_against_runs(args.quick, args.model),
                                    "grids": solver_grid(args.quick)}
     notes: list[str] = []
