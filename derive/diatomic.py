@@ -128,13 +128,19 @@ def interference_offset(ratio: sp.Expr) -> sp.Expr:
 
 
 @lru_cache(maxsize=1)
+def far_slope() -> sp.Expr:
+    """``chi'`` far behind the wave (xi -> -oo): the root of the singulant equation's limit there whose
+    singulant has Re chi > 0 (f:contour); ``Im chi' / eta`` is the tail's wavenumber (e:diatomicamp)."""
+    slope = sp.Symbol("slope")
+    far = sp.limit(derive().balance.singulant_equation.subs(late_order.chi(xi).diff(xi), slope), xi, -sp.oo)
+    return next(r for r in sp.solve(far, slope) if sp.im(r).is_positive)
+
+
+@lru_cache(maxsize=1)
 def far_field() -> DiatomicFarField:
     """Sum the contributions of xi_1- and xi_1+ (and conjugates) far behind the wave (e:4singularities)."""
     d = derive()
-    slope = sp.Symbol("slope")
-    far = sp.limit(d.balance.singulant_equation.subs(late_order.chi(xi).diff(xi), slope), xi, -sp.oo)
-    roots = sp.solve(far, slope)
-    chi_p = next(r for r in roots if sp.im(r).is_positive)  # the root with Re(chi) > 0 (f:contour)
+    chi_p = far_slope()
     ratio = lambda_ratio()
     Lam1m = Lam * delta ** sp.Rational(3, 2) / c**2
     jump = stokes.stokes_jump(Lam1m / sp.sqrt(chi_p), d.beta2)

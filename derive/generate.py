@@ -87,7 +87,6 @@ class AmplitudeFunctions:
     amplitude_paper_phase: Fn
     offset: float
     paper_offset: float
-    wavenumber: Fn  # (delta, eta, c): Im chi'(xi -> -oo) / eta, the tail's wavenumber in the formula
 
 
 @dataclass(frozen=True)

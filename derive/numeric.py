@@ -120,10 +120,25 @@ def diatomic_amplitude() -> AmplitudeFunctions:
         _, paper_amp = far_field_amplitude(ff.jump, paper_offset)
         args = (delta, eta, c, Lam, R, Theta)
         return AmplitudeFunctions(function(args, ff.envelope), function(args, ff.amplitude),
-                                  function(args, paper_amp), float(ff.offset), float(paper_offset),
-                                  function((delta, eta, c), sp.im(ff.far_slope) / eta))
+                                  function(args, paper_amp), float(ff.offset), float(paper_offset))
 
     return cache.cached("diatomic-amplitude", build)
+
+
+@lru_cache(maxsize=1)
+def diatomic_wavenumber() -> Fn:
+    """The tail's wavenumber in e:diatomicamp, ``(delta, eta, c) -> Im chi'(xi -> -oo) / eta``
+    (:func:`.diatomic.far_slope`): the singulant's alone, without the inner problem's Lambda."""
+
+    def build() -> Fn:
+        import sympy as sp
+
+        from .diatomic import far_slope
+        from .models import c, delta, eta
+
+        return function((delta, eta, c), sp.im(far_slope()) / eta)
+
+    return cache.cached("diatomic-wavenumber", build)
 
 
 @lru_cache(maxsize=1)

@@ -74,7 +74,7 @@ class Diatomic(Chain):
         """Wavenumbers near which the tail's line is searched, at pulse speed ``s``: the formula's
         (e:diatomicamp) and where ``omega = s q`` crosses the optical branch, the tail's branch."""
         d, h = cfg.delta, cfg.eta
-        formula = lambda s: float(numeric.diatomic_amplitude().wavenumber(d, h, s))
+        formula = lambda s: float(numeric.diatomic_wavenumber()(d, h, s))
         optical = lambda x: numeric.diatomic_dispersion()[1](x, d, h)
         return TailBranch(self.named(cfg, lambda s: [formula(s), resonant_wavenumber(optical, s, 4 * np.pi)]), optical)
 
