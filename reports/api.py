@@ -79,12 +79,13 @@ class Lattice:
         return self._ask("simulate", eta=eta, eps=eps, target=target, no_cache=not cache, **settings)
 
     def antiresonances(self, eta_min: float, eta_max: float, *, speed: float | None = None,
-                       eps: float | None = None, numerical: bool = False, points: int | None = None,
+                       eps: float | None = None, method: str = "solver", points: int | None = None,
                        refine: int | None = None, workers: int | None = None) -> Answer:
-        """The mass ratios sqrt(m_light/m_heavy) in ``[eta_min, eta_max]`` where the tail vanishes;
-        ``numerical``: also by simulation; ``nanoptera antiresonance``."""
+        """The mass ratios sqrt(m_light/m_heavy) in ``[eta_min, eta_max]`` where the tail vanishes,
+        found by ``method``: ``"solver"``, ``"asymptotic"``, ``"simulation"`` or ``"condition"``
+        (e:ortho); ``nanoptera antiresonance``."""
         return self._ask("antiresonance", eta_min=eta_min, eta_max=eta_max, speed=speed, eps=eps,
-                         numerical=numerical, points=points, refine=refine, workers=workers, eta=False)
+                         method=method, points=points, refine=refine, workers=workers, eta=False)
 
     def derivation(self) -> tuple[PrintedStep, ...]:
         """Each step of the model's derivation with its paper label, printed as text and LaTeX

@@ -53,6 +53,8 @@ def kernels() -> tuple[str, ...]:
     from nanoptera.numerics.compiled import KERNELS
     return KERNELS
 
+ANTIRESONANCE_METHODS = ("solver", "asymptotic", "simulation", "condition")
+
 # Bounds on the work one command may ask for, checked before it starts; each well above what the
 # report's own runs need, so only a run that could not finish or fit is refused.
 MAX_SITES = 16384  # 8x the largest domain a planned run grows to (numerics.control.PLANNED_MAX_SITES); the tail
@@ -137,23 +139,34 @@ def build_parser() -> Parser:
     tp.add_argument("--check", action="store_true",
                     help="also integrate the same core's linear response exactly (DOP853, seconds) and give the ratio")
 
-    ar = sub.add_parser("antiresonance", help="eta where the tail of a period-two chain vanishes (e:ortho)")
+    ar = sub.add_parser("antiresonance", help="the mass ratios at which the tail of a period-two chain vanishes "
+                                              "(anti-resonances, e:ortho)",
+                        epilog="example: nanoptera antiresonance diatomic --delta 5 --eps 0.5 --eta-min 0.18 "
+                               "--eta-max 0.45 (the solver's zeros at c_eps(0.5))")
     model_arg(ar)
     wave_args(ar, with_eta=False, with_eps=False)
     ar_speed = ar.add_mutually_exclusive_group(required=True)
     ar_speed.add_argument("--eps", type=number("eps", 0.0), help="long-wave parameter: the wave at the speed c_eps "
-                                                                  "it stands for (1:u00, e:leading)")
-    ar_speed.add_argument("--speed", type=number("speed", 0.0),
-                          help="wave speed c (a model with no adapter of its own: the solver's zeros at it)")
-    ar.add_argument("--eta-min", type=number("eta-min", 0.0), required=True)
-    ar.add_argument("--eta-max", type=number("eta-max", 0.0), required=True)
-    ar.add_argument("--numerical", action="store_true", help="also locate them in simulations (slow)")
+                                                                  "it stands for (1:u00, e:leading), and where the "
+                                                                  "simulations are launched")
+    ar_speed.add_argument("--speed", type=number("speed", 0.0), help="wave speed c (the solver's and the "
+                                                                      "asymptotics' zeros at it)")
+    ar.add_argument("--eta-min", type=number("eta-min", 0.0), required=True,
+                    help="the range's lower end: eta = sqrt(light mass / heavy mass)")
+    ar.add_argument("--eta-max", type=number("eta-max", 0.0), required=True, help="the range's upper end")
+    ar.add_argument("--method", choices=ANTIRESONANCE_METHODS, default="solver",
+                    help="how the zeros are found: solver (default, under a minute): the nanopteron solver's tail at "
+                         "the wave's speed; asymptotic: the exact-core prediction's (minutes: an outer expansion at "
+                         "each eta); simulation: planned simulations launched at --eps, bisected (minutes a point); condition: the orthogonality condition "
+                         "(e:ortho), with the derived and the paper's phase (the paper's diatomic chain)")
     # the report's sweep takes 15 points and 4 halvings; each point is a planned run of up to minutes,
     # and 20 halvings bracket a zero to 1e-6 of the spacing, far under any run's time-step resolution
     ar.add_argument("--points", type=number("points", 2, strict=False, integer=True, high=200,
-                                             why=" (each point is a planned run)"), default=12)
+                                             why=" (each point is a planned run)"), default=12,
+                    help="etas sampled evenly across the range for the tail's sign (default 12)")
     ar.add_argument("--refine", type=number("refine", 0, strict=False, integer=True, high=20,
-                                             why=" (halvings of a bracket)"), default=4)
+                                             why=" (halvings of a bracket)"), default=4,
+                    help="with --method simulation: halvings of each bracket (default 4)")
     pool_args(ar)
 
     sub.add_parser("scenes", help="list the scenes (figures, tables, checks): runs quick/full, summary")

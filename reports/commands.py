@@ -96,8 +96,6 @@ def chain_command(chain, args: argparse.Namespace) -> Answer | int:
     if args.command == "antiresonance":
         if "antiresonance" not in chain.commands:
             raise ParameterError(f"antiresonance: the {chain.name} chain's tail has no anti-resonances")
-        if args.eps is None:
-            raise ParameterError(f"antiresonance {chain.name} asks for --eps (the runs' launch)")
         return antiresonances(chain, args)
     if args.command == "turning-point":
         chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta)
@@ -139,12 +137,18 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> Answer | int:
     if args.command == "antiresonance":
         for option in ("eta_min", "eta_max"):
             wave.values(values | {"eta": getattr(args, option)})  # its range, before any solve
-        if not args.eta_min < args.eta_max:
-            raise ParameterError("eta-min must be below eta-max")
-        out |= wave.antiresonances(values, speed=speed, eta_min=args.eta_min, eta_max=args.eta_max, points=args.points)
-        if args.numerical:
-            out["numerical"] = model_antiresonances(ModelChain(wave.spec), args)
-        return Answer(args.command, out)
+        check_eta_range(args)
+        if args.method == "condition":
+            raise ParameterError(f"--method condition: the orthogonality condition (e:ortho) is derived for the "
+                                 f"paper's diatomic chain; the {wave.name} model's zeros are the solver's or the "
+                                 "asymptotics' (--method solver, asymptotic) or the simulations' (simulation)")
+        if args.method == "simulation":
+            law = {name: value for name, value in model_values(args).items() if name not in ("eta", "k")}
+            launch = {"eps": eps_of_runs(args), "params": law} | ({} if args.k is None else {"k": args.k})
+            return Answer(args.command, out | {"method": args.method,
+                                               "simulation": simulated_antiresonances(ModelChain(wave.spec), launch, args)})
+        return Answer(args.command, out | wave.antiresonances(values, speed=speed, eta_min=args.eta_min,
+                                                              eta_max=args.eta_max, points=args.points, method=args.method))
     if args.command == "predict":
         if args.two_sided:
             raise ParameterError(f"--two-sided: the {wave.name} predictions are one-sided")
@@ -168,17 +172,26 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> Answer | int:
     return Answer(args.command, out)
 
 
-def model_antiresonances(chain: ModelChain, args: argparse.Namespace) -> dict:
-    """``antiresonance --numerical`` on a model: the simulations' sign changes in eta at ``--eps``,
-    bisected, with the solver's zero in each bracket (reports.antiresonance)."""
+def check_eta_range(args: argparse.Namespace) -> None:
+    if not args.eta_min < args.eta_max:
+        raise ParameterError("eta-min must be below eta-max")
+
+
+def eps_of_runs(args: argparse.Namespace) -> float:
+    """``--eps``, where the simulations are launched; ParameterError where the zeros were asked by speed."""
+    if args.eps is None:
+        raise ParameterError("--method simulation asks for --eps: the runs' launch (a pulse settles at its own speed)")
+    return args.eps
+
+
+def simulated_antiresonances(chain, launch: dict, args: argparse.Namespace) -> dict:
+    """``antiresonance --method simulation``: planned runs launched at ``launch`` (the wave keywords
+    of ``chain.config`` but eta), their tail's sign changes in eta bisected, with the solver's zero in
+    each bracket (reports.antiresonance), on the process pool or the Dask cluster."""
     from . import antiresonance
     from .sweep import Pool, search
 
-    if args.eps is None:
-        raise ParameterError("--numerical asks for --eps: the runs' launch")
-    law = {name: value for name, value in model_values(args).items() if name not in ("eta", "k")}
-    wave = {"eps": args.eps, "params": law} | ({} if args.k is None else {"k": args.k})
-    run = antiresonance.numerical_antiresonances(chain, wave, args.eta_min, args.eta_max, args.points, args.refine,
+    run = antiresonance.numerical_antiresonances(chain, launch, args.eta_min, args.eta_max, args.points, args.refine,
                                                  FIGURE_RUN)
     cache.check_writable(chain.cache_kind)
     with Pool(args.scheduler, args.workers) as pool:
@@ -219,30 +232,34 @@ def prediction(chain, cfg, args: argparse.Namespace) -> dict:
 
 
 def antiresonances(chain, args: argparse.Namespace) -> Answer:
-    """``nanoptera antiresonance``: the orthogonality condition's zeros in ``[eta-min, eta-max]`` and,
-    with ``--numerical``, the simulations' sign changes; the asymptotics' assumptions that fail at
-    the range's end (the largest eta) are warned of."""
+    """``nanoptera antiresonance`` on a paper chain: the zeros in ``[eta-min, eta-max]`` by
+    ``--method`` (the solver's and the asymptotics' through the chain's wave, reports.model; the
+    simulations'; the orthogonality condition's, e:ortho, with the derived and the paper's phase);
+    the asymptotics' assumptions that fail at the range's end (the largest eta) are warned of."""
     chain.check_parameters(alpha=args.alpha, delta=args.delta, eps=args.eps, k=spring(args))
-    chain.exponent(args.alpha, spring(args))  # refuses a parameter the chain does not take
+    alpha = chain.exponent(args.alpha, spring(args))  # refuses a parameter the chain does not take
     for option in ("eta_min", "eta_max"):
         try:
             chain.check_parameters(eta=getattr(args, option))
         except ParameterError as exc:
             raise ParameterError(str(exc).replace("eta", option.replace("_", "-"), 1)) from None
-    if not args.eta_min < args.eta_max:
-        raise ParameterError("eta-min must be below eta-max")
-    assumptions = chain.assumptions(chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta_max,
-                                                 k=spring(args)))
-    out = {"predicted": chain.predicted_antiresonances(args.delta, args.eps, args.eta_min, args.eta_max)}
-    if args.numerical:
-        from . import antiresonance
-        from .sweep import Pool, search
-        run = antiresonance.numerical_antiresonances(chain, {"delta": args.delta, "eps": args.eps}, args.eta_min,
-                                                     args.eta_max, args.points, args.refine, FIGURE_RUN)
-        cache.check_writable(chain.cache_kind)
-        with Pool(args.scheduler, args.workers) as pool:
-            out["numerical"] = search(run, pool, desc="anti-resonance search")[0]
-    return Answer(args.command, out, tuple(assumptions))
+    check_eta_range(args)
+    out = {"speed_from": speed_from(args), "method": args.method}
+    if args.method in ("condition", "simulation"):
+        eps = eps_of_runs(args) if args.method == "simulation" else args.eps
+        if eps is None:
+            raise ParameterError("--method condition asks for --eps: the condition is stated at c_eps")
+        assumptions = chain.assumptions(chain.config(alpha=args.alpha, delta=args.delta, eps=eps, eta=args.eta_max,
+                                                     k=spring(args)))
+        found = (chain.predicted_antiresonances(args.delta, eps, args.eta_min, args.eta_max)
+                 if args.method == "condition" else simulated_antiresonances(chain, {"delta": args.delta, "eps": eps}, args))
+        return Answer(args.command, out | {args.method: found}, tuple(assumptions))
+    speed = args.speed if args.eps is None else chain.speed(alpha=args.alpha, delta=args.delta, eps=args.eps)
+    given = {"alpha": alpha, "delta": args.delta, "k": spring(args)}
+    values = {name: given[name] for name in chain.functions.parameters if name != "eta"}
+    out |= chain.wave.antiresonances(values, speed=speed, eta_min=args.eta_min, eta_max=args.eta_max,
+                                     points=args.points, method=args.method)
+    return Answer(args.command, out, tuple(wave_assumptions(chain, args, args.eta_max)))
 
 
 def nanopteron(chain, args: argparse.Namespace) -> Answer:
@@ -258,15 +275,15 @@ def nanopteron(chain, args: argparse.Namespace) -> Answer:
     if args.profile is not None:
         write_profile(args.profile, out.pop("solution"))
         out["profile"] = args.profile
-    return Answer(args.command, out, tuple(wave_assumptions(chain, args)))
+    return Answer(args.command, out, tuple(wave_assumptions(chain, args, args.eta)))
 
 
-def wave_assumptions(chain, args: argparse.Namespace) -> list[str]:
-    """The asymptotics' assumptions that fail for the wave solved where it is asked by ``--eps``
+def wave_assumptions(chain, args: argparse.Namespace, eta: float) -> list[str]:
+    """The asymptotics' assumptions that fail for the wave at ``eta`` where it is asked by ``--eps``
     (they are stated in eps; a wave asked by ``--speed`` is the solver's alone)."""
     if args.eps is None:
         return []
-    return chain.assumptions(chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args)))
+    return chain.assumptions(chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=eta, k=spring(args)))
 
 
 def check_writable_file(path: str) -> None:

@@ -11,12 +11,12 @@ goes through here too.
 """
 from __future__ import annotations
 
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import TYPE_CHECKING
 
 from nanoptera.derive.generate import TravellingWaveFunctions
 from nanoptera.derive.numeric import travelling_wave_functions
-from nanoptera.errors import ParameterError
+from nanoptera.errors import NanopteraError, ParameterError
 from nanoptera.numerics import asymptotics, bind, nanopteron
 
 from . import results
@@ -81,20 +81,35 @@ class ModelWave:
         return out
 
     def antiresonances(self, values: dict[str, float], *, speed: float, eta_min: float, eta_max: float,
-                       points: int) -> dict:
-        """The etas in ``[eta_min, eta_max]`` where the solver's tail at ``speed`` vanishes (the
-        anti-resonances, e:ortho, where the family's two singularities interfere): sign changes of
-        its projected tail at ``points`` etas, each refined by Brent's method (reports.zeros), with
-        the tail at each sample."""
-        from .roots import projected_tail, zeros_between
+                       points: int, method: str = "solver") -> dict:
+        """The etas in ``[eta_min, eta_max]`` where the tail of the wave at ``speed`` vanishes (the
+        anti-resonances, e:ortho, where the family's two singularities interfere), found from its
+        sign at ``points`` etas: ``method`` ``"solver"``, the solver's projected tail, each sign change
+        refined by Brent's method; ``"asymptotic"``, the exact-core prediction's light response, at one
+        order held through each zero (reports.roots)."""
+        from .roots import held_order_zeros_between, projected_tail, zeros_between
 
         if not self.model.family.interfering:
             raise ParameterError(f"the {self.name} model's tail has one singularity's contribution: it does not "
                                  "vanish between resonances (no anti-resonances)")
-        value = projected_tail(lambda h: self.resolved(values | {"eta": h}, speed=speed))
-        zeros = zeros_between(value, eta_min, eta_max, points)
-        return {"speed": speed, "method": "solver", "zeros": zeros, "eta_min": eta_min, "eta_max": eta_max,
+        if method == "solver":
+            value = projected_tail(lambda h: self.resolved(values | {"eta": h}, speed=speed))
+            zeros = zeros_between(value, eta_min, eta_max, points)
+        elif method == "asymptotic":
+            zeros = held_order_zeros_between(lru_cache(maxsize=None)(lambda h: self.light_orders(values | {"eta": h}, speed)),
+                                             eta_min, eta_max, points)
+        else:
+            raise ParameterError(f"anti-resonances by {method!r}: a model's are found by the solver or the asymptotics")
+        return {"speed": speed, "method": method, "zeros": zeros, "eta_min": eta_min, "eta_max": eta_max,
                 "points": points}
+
+    def light_orders(self, values: dict[str, float], speed: float) -> list[tuple[int, float]] | None:
+        """The exact-core prediction's light response at every order of its outer expansion
+        (``StokesPredictor.light_orders``), None where there is no outer expansion at these values."""
+        try:
+            return self.predictor(values, speed).light_orders()
+        except NanopteraError:  # Newton's method fails past the first order: no series here
+            return None
 
     def solve(self, values: dict[str, float], *, speed: float, precision: str = "double") -> nanopteron.Nanopteron:
         """The solver's :class:`~numerics.nanopteron.Nanopteron` of the wave at ``speed``."""

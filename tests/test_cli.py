@@ -75,8 +75,8 @@ def test_lambda_and_antiresonance_json(capsys):
     lam = json.loads(capsys.readouterr().out)
     assert {"value", "error_estimate", "terms"} <= lam.keys() and lam["terms"] == 100
     assert main(["antiresonance", "diatomic", "--delta", "5", "--eps", "0.5", "--eta-min", "0.15",
-                 "--eta-max", "0.4", "--json"]) == 0
-    pred = json.loads(capsys.readouterr().out)["predicted"]
+                 "--eta-max", "0.4", "--method", "condition", "--json"]) == 0
+    pred = json.loads(capsys.readouterr().out)["condition"]
     assert pred["derived"] and pred["paper_e_ortho0"]
 
 

@@ -46,7 +46,8 @@ NANOPTERON = {"woodpile": {"alpha": ["2.5"], "delta": ["10"], "eta": ["0.06", "0
 LAMBDA = {"diatomic": {"terms": ["20", "40"]}}
 TURNING_POINT = {"diatomic": {"alpha": [None, "1.5"], "delta": ["5"], "eps": ["0.5"], "eta": ["0.3"], "k": [None, "1"]}}
 ANTIRESONANCE = {"diatomic": {"alpha": [None], "delta": ["5"], "eps": ["0.5"], "eta-min": ["0.18", "0.2"],
-                              "eta-max": ["0.45", "0.4"], "k": [None], "points": [None], "refine": [None]}}
+                              "eta-max": ["0.45", "0.4"], "k": [None], "points": [None], "refine": [None],
+                              "method": ["condition"]}}  # the condition's zeros: the solver's scan is tested apart
 OPTIONS = {"predict": PREDICT, "exact": PREDICT, "simulate": SIMULATE, "nanopteron": NANOPTERON, "lambda": LAMBDA,
            "turning-point": TURNING_POINT, "antiresonance": ANTIRESONANCE}
 TINY_WORK = 3e6  # cell-steps: a few of the tiny runs above (each ~1e6); anything more is refused up front

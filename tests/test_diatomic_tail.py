@@ -5,7 +5,7 @@ import pytest
 from conftest import measured
 
 from nanoptera import paper
-from nanoptera.reports import antiresonance, zeros as predicted
+from nanoptera.reports import antiresonance, roots, zeros as predicted
 from nanoptera.reports.registry import DIATOMIC
 from nanoptera.reports.sweep import drive, run_once
 
@@ -80,22 +80,22 @@ def test_bisection_steps_round_a_midpoint_at_the_floor():
 
 
 def test_zero_near_refines_the_sign_change_nearest():
-    """:func:`predicted.zero_near` on a tail with two zeros in reach, one sample not given and one
+    """:func:`roots.zero_near` on a tail with two zeros in reach, one sample not given and one
     under its floor (0): the zero nearest the measured one, to the tolerance, with the error over the
     slope as its uncertainty."""
     def value(h: float):
         if abs(h - 0.205) < 1e-9:
             return None
         return (h - 0.2123) * (h - 0.2279) * 1e-3, 1e-9
-    found = predicted.zero_near(value, 0.214)
-    assert found["eta"] == pytest.approx(0.2123, abs=predicted.EXACT_ZERO_XTOL)
+    found = roots.zero_near(value, 0.214)
+    assert found["eta"] == pytest.approx(0.2123, abs=roots.EXACT_ZERO_XTOL)
     # error 1e-9 over the slope 1.6e-5: 6e-5, under the tolerance that bounds it below
-    assert found["uncertainty"] == predicted.EXACT_ZERO_XTOL
-    assert predicted.zero_near(lambda h: (1.0, 0.0), 0.3)["eta"] is None
+    assert found["uncertainty"] == roots.EXACT_ZERO_XTOL
+    assert roots.zero_near(lambda h: (1.0, 0.0), 0.3)["eta"] is None
 
 
 def test_held_order_zero_is_the_zero_of_the_order_chosen_away_from_it():
-    """:func:`predicted.held_order_zero_near` on a series whose orders' zeros converge (z_m = 0.25 +
+    """:func:`roots.held_order_zero_near` on a series whose orders' zeros converge (z_m = 0.25 +
     0.02 / 2^m, m = 1 ... 6, slope 1) but whose first two orders cross at z_6 (order 1's slope
     chosen so): there the pointwise optimal truncation picks order 2 (their difference vanishes),
     negative, within 6e-4 of z_6, which would move the sign change by that much. The held order is 6
@@ -106,10 +106,10 @@ def test_held_order_zero_is_the_zero_of_the_order_chosen_away_from_it():
 
     def orders(h: float):
         return [(m, slopes[m] * (h - zeros[m])) for m in sorted(zeros)]
-    found = predicted.held_order_zero_near(orders, 0.2513)
+    found = roots.held_order_zero_near(orders, 0.2513)
     assert found["order"] == 6
-    assert found["eta"] == pytest.approx(zeros[6], abs=predicted.EXACT_ZERO_XTOL)
-    assert found["uncertainty"] == pytest.approx(zeros[5] - zeros[6], abs=predicted.EXACT_ZERO_XTOL)
+    assert found["eta"] == pytest.approx(zeros[6], abs=roots.EXACT_ZERO_XTOL)
+    assert found["uncertainty"] == pytest.approx(zeros[5] - zeros[6], abs=roots.EXACT_ZERO_XTOL)
 
 
 def test_held_order_zero_uncertainty_is_what_the_later_orders_add():
@@ -121,9 +121,24 @@ def test_held_order_zero_uncertainty_is_what_the_later_orders_add():
 
     def orders(h: float):
         return [(m, h - zeros[m]) for m in sorted(zeros)]
-    found = predicted.held_order_zero_near(orders, zeros[6])
-    assert found["order"] == 6 and found["eta"] == pytest.approx(zeros[6], abs=predicted.EXACT_ZERO_XTOL)
+    found = roots.held_order_zero_near(orders, zeros[6])
+    assert found["order"] == 6 and found["eta"] == pytest.approx(zeros[6], abs=roots.EXACT_ZERO_XTOL)
     assert found["uncertainty"] == pytest.approx(zeros[6] - 0.25, rel=0.05)
+
+
+def test_held_order_zeros_across_a_range_are_each_sign_changes():
+    """:func:`roots.held_order_zeros_between` on a series with two zeros whose orders converge
+    (a_m = 0.22 + 0.01 / 2^m, b_m = 0.31 - 0.01 / 2^m, m = 1 ... 6): the sign of its optimal
+    truncation at 11 etas brackets both, each found at the last order (the straight lines' zeros,
+    Brent's method, to the tolerance)."""
+    a = {m: 0.22 + 0.01 / 2**m for m in range(1, 7)}
+    b = {m: 0.31 - 0.01 / 2**m for m in range(1, 7)}
+
+    def orders(h: float):
+        return [(m, (h - a[m]) * (h - b[m])) for m in sorted(a)]
+    found = roots.held_order_zeros_between(orders, 0.15, 0.40, 11)
+    assert [z["order"] for z in found] == [6, 6]
+    assert [z["eta"] for z in found] == pytest.approx([a[6], b[6]], abs=roots.EXACT_ZERO_XTOL)
 
 
 @pytest.mark.parametrize("zero, before, expected", [
@@ -131,10 +146,10 @@ def test_held_order_zero_uncertainty_is_what_the_later_orders_add():
     (0.25 + 0.004 * 0.36, [0.25 + 0.004 * 0.6, 0.254], 0.004 * 0.36),
     (0.25, [0.251, 0.2515], 0.001),  # steps that grow: the last step
     (0.25, [0.251, None], 0.001),  # one order before: its step
-    (0.25, [None], predicted.EXACT_ZERO_REACH),  # no zero before: the reach
-    (0.25, [], predicted.EXACT_ZERO_REACH)])
+    (0.25, [None], roots.EXACT_ZERO_REACH),  # no zero before: the reach
+    (0.25, [], roots.EXACT_ZERO_REACH)])
 def test_order_remainder(zero, before, expected):
-    assert predicted.order_remainder(zero, before) == pytest.approx(expected, rel=1e-9)
+    assert roots.order_remainder(zero, before) == pytest.approx(expected, rel=1e-9)
 
 
 @pytest.mark.slow  # ~14 s: a zero search of the solver
@@ -146,3 +161,23 @@ def test_solver_zero_is_the_measured_one(monkeypatch, tmp_path):
     monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path))
     found = predicted.solver_zero_near(DIATOMIC, 5.0, 0.5, 0.3150)
     assert found["eta"] == pytest.approx(0.3150, abs=0.0009)
+
+
+@pytest.mark.slow  # ~30 s: the solver's tail at 12 etas and the Brent refinements of five zeros
+def test_the_solvers_scan_finds_the_zero_its_near_search_finds(capsys, monkeypatch, tmp_path):
+    """``nanoptera antiresonance diatomic`` (the solver's zeros across a range, its default method)
+    against :func:`zeros.solver_zero_near` started from the simulations' zero near 0.315 (a bracket
+    of its own, of 9 samples across +-0.02): the same zero to their two Brent tolerances; and the
+    five zeros of F:Diatomic's range."""
+    import json
+
+    from nanoptera.reports.cli import main
+
+    monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path))
+    assert main(["antiresonance", "diatomic", "--delta", "5", "--eps", "0.5", "--eta-min", "0.18", "--eta-max",
+                 "0.45", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    etas = [z["eta"] for z in out["zeros"]]
+    assert out["method"] == "solver" and len(etas) == 5
+    near = predicted.solver_zero_near(DIATOMIC, 5.0, 0.5, 0.3150)["eta"]
+    assert min(abs(h - near) for h in etas) < 2 * roots.EXACT_ZERO_XTOL

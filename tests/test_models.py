@@ -172,7 +172,7 @@ def test_the_solvers_anti_resonance_is_the_exact_cores():
     projected tail, refined) and the exact-core prediction's (its signed amplitude), two independent
     computations, within 0.002 in eta, the tolerance the issue sets zeros to."""
     from nanoptera.reports.model import ModelWave
-    from nanoptera.reports.zeros import zero_near
+    from nanoptera.reports.roots import zero_near
 
     wave = ModelWave("fput-diatomic")
     found = wave.antiresonances(wave.values({}), speed=1.5, eta_min=0.18, eta_max=0.21, points=7)["zeros"]
