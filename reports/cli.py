@@ -53,6 +53,21 @@ def kernels() -> tuple[str, ...]:
     from nanoptera.numerics.compiled import KERNELS
     return KERNELS
 
+EXAMPLES = {  # one command line each subcommand's help ends with
+    "derive": "nanoptera derive woodpile --latex",
+    "predict": "nanoptera predict woodpile --alpha 1.5 --delta 5 --eta 0.2 --eps 0.3 --core exact",
+    "simulate": "nanoptera simulate woodpile --alpha 1.5 --delta 5 --eta 0.2 --eps 0.3 --target 1e-2",
+    "nanopteron": "nanoptera nanopteron woodpile --alpha 1.5 --delta 5 --eta 0.2 --speed 1.82106",
+    "lambda": "nanoptera lambda diatomic --terms 200",
+    "turning-point": "nanoptera turning-point diatomic --delta 5 --eps 0.5 --eta 0.3 --check",
+    "antiresonance": "nanoptera antiresonance diatomic --delta 5 --eps 0.5 --eta-min 0.18 --eta-max 0.45",
+    "scenes": "nanoptera scenes",
+    "run": "nanoptera run woodpile-timeseries --quick",
+    "report": "nanoptera report --quick",
+    "bench": "nanoptera bench --quick",
+}
+
+
 ANTIRESONANCE_METHODS = ("solver", "asymptotic", "simulation", "condition")
 
 # Bounds on the work one command may ask for, checked before it starts; each well above what the
@@ -62,15 +77,20 @@ MAX_SITES = 16384  # 8x the largest domain a planned run grows to (numerics.cont
 MAX_T_FINAL = 1e5  # ~15x the longest the report's runs are extended to (SimulationConfig.t_max = 6400)
 MAX_TERMS = 2000  # lambda --terms: ~1 min; past ~400 terms the 50-digit working precision of
 # derive.inner.extrapolate_diatomic_lambda loses digits (error estimate 1e-16 at 400, 8e-12 at 800), so more never helps
+def command(sub, name: str, summary: str) -> Parser:
+    """The subcommand ``name``: ``summary`` in the command list and atop its help, its example below."""
+    return sub.add_parser(name, help=summary, description=summary, epilog="example: " + EXAMPLES[name])
+
+
 def build_parser() -> Parser:
     parser = Parser(prog="nanoptera", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
-    d = sub.add_parser("derive", help="print a derivation step by step")
+    d = command(sub, "derive", "print a derivation step by step")
     model_arg(d)
     d.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
 
-    p = sub.add_parser("predict", help="the asymptotic prediction at one parameter set")
+    p = command(sub, "predict", "the asymptotic prediction at one parameter set")
     model_arg(p)
     wave_args(p, with_eps=False)
     p_speed = p.add_mutually_exclusive_group(required=True)
@@ -84,7 +104,7 @@ def build_parser() -> Parser:
     p.add_argument("--without", choices=LazyChoices(corrections), action="append", default=[], metavar="CORRECTION",
                    help="with --core exact: switch a finite-eta correction off (repeatable): %(choices)s")
 
-    s = sub.add_parser("simulate", help="simulate, measure the tail and compare with the prediction")
+    s = command(sub, "simulate", "simulate, measure the tail and compare with the prediction")
     model_arg(s)
     wave_args(s)
     s.add_argument("--integrator", choices=LazyChoices(integrators), default=None, metavar="NAME",
@@ -111,7 +131,7 @@ def build_parser() -> Parser:
                         "has one (the same numbers bit for bit), else numpy")
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
 
-    tw = sub.add_parser("nanopteron", help="the travelling wave solved directly: its exact one-sided tail")
+    tw = command(sub, "nanopteron", "the travelling wave solved directly: its exact one-sided tail")
     model_arg(tw)
     wave_args(tw, with_eps=False)
     speed = tw.add_mutually_exclusive_group(required=True)
@@ -124,14 +144,15 @@ def build_parser() -> Parser:
                     help="write the wave's profile as CSV: x, each strain r1, r2 (the measured tail is a combination "
                          "of them, as the simulator's), the eta = 0 core r_eta0")
 
-    lam = sub.add_parser("lambda", help="Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda)")
+    lam = command(sub, "lambda", "Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda)")
     lam.add_argument("chain", choices=LazyChoices(lambda: with_command("lambda")), metavar="CHAIN",
                      help="a chain with the inner problem's Lambda: %(choices)s")
     lam.add_argument("--terms", type=number("terms", 20, strict=False, integer=True, high=MAX_TERMS,
-                                             why=" (past ~400 the working precision loses digits)"), default=200)
-    lam.add_argument("--json", action="store_true")
+                                             why=" (past ~400 the working precision loses digits)"), default=200,
+                     help="terms of the inner problem's series before its Richardson extrapolation (default 200)")
+    lam.add_argument("--json", action="store_true", help="print one JSON object")
 
-    tp = sub.add_parser("turning-point", help="the light response's turning point on the exact eta = 0 core: "
+    tp = command(sub, "turning-point", "the light response's turning point on the exact eta = 0 core: "
                                               "its singulant, Lambda and the tail it switches on")
     tp.add_argument("chain", choices=LazyChoices(lambda: with_command("turning-point")), metavar="CHAIN",
                     help="a chain whose light response has turning points: %(choices)s")
@@ -139,10 +160,8 @@ def build_parser() -> Parser:
     tp.add_argument("--check", action="store_true",
                     help="also integrate the same core's linear response exactly (DOP853, seconds) and give the ratio")
 
-    ar = sub.add_parser("antiresonance", help="the mass ratios at which the tail of a period-two chain vanishes "
-                                              "(anti-resonances, e:ortho)",
-                        epilog="example: nanoptera antiresonance diatomic --delta 5 --eps 0.5 --eta-min 0.18 "
-                               "--eta-max 0.45 (the solver's zeros at c_eps(0.5))")
+    ar = command(sub, "antiresonance", "the mass ratios at which the tail of a period-two chain vanishes "
+                                              "(anti-resonances, e:ortho)")
     model_arg(ar)
     wave_args(ar, with_eta=False, with_eps=False)
     ar_speed = ar.add_mutually_exclusive_group(required=True)
@@ -169,16 +188,16 @@ def build_parser() -> Parser:
                     help="with --method simulation: halvings of each bracket (default 4)")
     pool_args(ar)
 
-    sub.add_parser("scenes", help="list the scenes (figures, tables, checks): runs quick/full, summary")
-    r = sub.add_parser("run", help="build one scene, or all")
+    command(sub, "scenes", "list the scenes (figures, tables, checks): runs quick/full, summary")
+    r = command(sub, "run", "build one scene, or all")
     r.add_argument("scene", help="scene name from 'nanoptera scenes', or 'all'")
     sweep_args(r)
-    rep = sub.add_parser("report", help="build every scene into reports/build/nanoptera.tex and compile it")
+    rep = command(sub, "report", "build every scene into reports/build/nanoptera.tex and compile it")
     rep.add_argument("--model", default=None, metavar="NAME",
                      help="only this shipped model's part (its scenes, 'nanoptera scenes' lists them)")
     sweep_args(rep)
     rep.add_argument("--no-pdf", action="store_true", help="write the .tex only")
-    b = sub.add_parser("bench", help="work-precision benchmark of the integrators (reports.bench)")
+    b = command(sub, "bench", "work-precision benchmark of the integrators (reports.bench)")
     b.add_argument("--quick", action="store_true", help="smaller domain and shorter runs (a few minutes)")
     b.add_argument("--model", default=None, metavar="NAME",
                    help="a shipped model's cases instead of the paper's chains' (easy and hard: its report sweep's ends)")
