@@ -108,9 +108,24 @@ class Answer:
         return f"<{self.command}: {repr(Record(self.to_dict()))[len('Record('):-1]}>"
 
 
+# the keys a command's plain output shows, in the answer's order (--json has every key): the wave it
+# answers for, the tail and how far to trust it; a command not named here shows every key
+HEADLINE = {
+    "predict": ("speed_from", "c", "speed", "amplitude", "signed_amplitude", "envelope", "wavenumber", "core",
+                "truncation_error"),
+    "nanopteron": ("speed_from", "chain", "speed", "eta", "amplitude_v", "raw_amplitude_v", "resolved", "floor",
+                   "wavenumber", "profile"),
+    "simulate": ("raw_amplitude_v", "amplitude_v", "resolved", "noise_floor", "error", "converged", "stopped",
+                 "amplitude_v_sites", "measurements_agree", "speed", "eps_measured", "solver_raw_amplitude_v",
+                 "solver_ratio"),
+    "antiresonance": ("speed_from", "method", "speed", "zeros", "condition", "simulation"),
+}
+
+
 def emit(answer: Answer, as_json: bool) -> None:
-    """Print ``answer`` as one strict JSON object (:meth:`Answer.to_dict`), or a line a key (complex
-    numbers as ``[re, im]``, :func:`_shown`); each of its warnings is also a line on stderr."""
+    """Print ``answer`` as one strict JSON object (:meth:`Answer.to_dict`), or its :data:`HEADLINE`
+    keys a line each (complex numbers as ``[re, im]``, :func:`_shown`) and how many more ``--json``
+    has; each of its warnings is also a line on stderr."""
     out = answer.to_dict()
     text = answer.to_json()  # checked strict before anything is printed
     for note in out["warnings"]:
@@ -118,8 +133,13 @@ def emit(answer: Answer, as_json: bool) -> None:
     if as_json:
         print(text)
         return
+    shown = HEADLINE.get(answer.command, tuple(out)) + ("warnings",)
     for key, val in out.items():
-        print(f"{key:>22}: {_shown(val)}")
+        if key in shown:
+            print(f"{key:>22}: {_shown(val)}")
+    hidden = sum(key not in shown for key in out)
+    if hidden:
+        print(f"{'':>22}  ({hidden} more with --json)")
 
 
 def _shown(value) -> str:

@@ -322,3 +322,17 @@ def test_contacts_opened_in_a_run(capsys):
     out = strict_json(capsys.readouterr().out)
     assert any(w.startswith("contacts opened") for w in out["warnings"])
     assert any("eps small" in w for w in out["warnings"])
+
+
+def test_plain_output_is_the_headline_and_says_what_json_adds(capsys):
+    """Without --json a command prints its headline keys (reports.output.HEADLINE), in the answer's
+    order, and how many more keys --json has; --json has them all."""
+    argv = ["nanopteron", "woodpile", "--alpha", "1.5", "--delta", "5", "--eta", "0.2", "--speed", "1.82106"]
+    assert main(argv) == 0
+    lines = capsys.readouterr().out.splitlines()
+    keys = [line.split(":")[0].strip() for line in lines[:-1]]
+    assert set(keys) <= set(output.HEADLINE["nanopteron"]) | {"warnings"} and "amplitude_v" in keys
+    assert main(argv + ["--json"]) == 0
+    everything = json.loads(capsys.readouterr().out)
+    assert lines[-1].strip() == f"({len(everything) - len(keys)} more with --json)"
+    assert [k for k in everything if k in keys] == keys
