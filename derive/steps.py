@@ -45,3 +45,23 @@ def format_step(step: Step | PrintedStep, latex: bool) -> str:
     if not isinstance(step, PrintedStep):
         (step,) = printed([step])
     return f"({step.label}) {step.text}:\n    {step.latex if latex else step.plain}"
+
+
+LATEX_SPECIALS = {"\\": r"\textbackslash{}", "_": r"\_", "^": r"\^{}", "%": r"\%", "&": r"\&", "#": r"\#",
+                  "$": r"\$", "{": r"\{", "}": r"\}", "~": r"\~{}", "<": r"\textless{}",
+                  ">": r"\textgreater{}", "|": r"\textbar{}"}
+
+
+def latex_text(text: str) -> str:
+    """``text`` as LaTeX text mode prints it (its special characters escaped)."""
+    return "".join(LATEX_SPECIALS.get(ch, ch) for ch in text)
+
+
+def latex_fragment(steps: tuple[PrintedStep, ...], name: str) -> str:
+    """The derivation as a LaTeX fragment for a document with amsmath: each step's paper label and
+    what it is, then its expression in an ``align`` environment labelled ``name:N`` (N from 1)."""
+    out = [f"% the {latex_text(name)} derivation, printed by nanoptera; needs \\usepackage{{amsmath}}"]
+    for i, step in enumerate(steps, 1):
+        out += [f"\\noindent ({latex_text(step.label)}) {latex_text(step.text)}:",
+                "\\begin{align}", f"  {step.latex} \\label{{{name}:{i}}}", "\\end{align}"]
+    return "\n".join(out)

@@ -88,7 +88,8 @@ def build_parser() -> Parser:
 
     d = command(sub, "derive", "print a derivation step by step")
     model_arg(d)
-    d.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
+    d.add_argument("--latex", action="store_true",
+                   help="print a LaTeX fragment instead: amsmath align environments, labelled MODEL:N")
 
     p = command(sub, "predict", "the asymptotic prediction at one parameter set")
     model_arg(p)

@@ -209,13 +209,25 @@ def model_simulation(chain: ModelChain, args: argparse.Namespace) -> Answer:
 
 def derivation(spec, latex: bool) -> int:
     """``nanoptera derive``: each step of the model's fullest derivation with its paper label, as text
-    or LaTeX, printed once and kept in the derived cache (derive.numeric.printed_derivation)."""
+    or as a LaTeX fragment (``align`` environments labelled by the model's name), printed once and
+    kept in the derived cache (derive.numeric.printed_derivation)."""
     from nanoptera.derive.numeric import printed_derivation
-    from nanoptera.derive.steps import format_step
+    from nanoptera.derive.steps import format_step, latex_fragment
 
-    for step in printed_derivation(spec):
-        print(format_step(step, latex))
+    steps = printed_derivation(spec)
+    if latex:
+        print(latex_fragment(steps, model_name(spec)))
+        return 0
+    for step in steps:
+        print(format_step(step, False))
     return 0
+
+
+def model_name(spec) -> str:
+    """A model's name without building it: a shipped one's, a file's stem, a Model's own."""
+    if isinstance(spec, str):
+        return spec if spec in SHIPPED else Path(spec).stem
+    return spec.name
 
 
 def prediction(chain, cfg, args: argparse.Namespace) -> dict:

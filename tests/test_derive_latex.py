@@ -1,0 +1,33 @@
+"""``nanoptera derive --latex``: a fragment that compiles, each step labelled, its text escaped."""
+from __future__ import annotations
+
+import shutil
+import subprocess
+
+import pytest
+
+from nanoptera.derive.steps import PrintedStep, latex_fragment, latex_text
+from nanoptera.reports.cli import main
+
+
+def test_text_is_escaped_for_latex():
+    assert latex_text("chi'^2 of T_1 -> 0 & 50% {x}") == r"chi'\^{}2 of T\_1 -\textgreater{} 0 \& 50\% \{x\}"
+
+
+def test_each_step_is_one_labelled_align():
+    steps = (PrintedStep("e:a", "first", "x", "x"), PrintedStep("e:b", "second", "y = 1", "y = 1"))
+    fragment = latex_fragment(steps, "cubic")
+    assert fragment.count(r"\begin{align}") == 2 == fragment.count(r"\end{align}")
+    assert r"\label{cubic:1}" in fragment and r"\label{cubic:2}" in fragment and "(e:b) second:" in fragment
+
+
+@pytest.mark.skipif(shutil.which("pdflatex") is None, reason="no pdflatex (Debian: texlive-latex-base)")
+def test_the_printed_fragment_compiles(capsys, tmp_path):
+    assert main(["derive", "woodpile", "--latex"]) == 0
+    (tmp_path / "steps.tex").write_text(capsys.readouterr().out)
+    (tmp_path / "doc.tex").write_text("\\documentclass{article}\n\\usepackage{amsmath}\n\\begin{document}\n"
+                                      "\\input{steps}\n\\end{document}\n")
+    done = subprocess.run(["pdflatex", "-halt-on-error", "-interaction=nonstopmode", "doc.tex"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stdout[-2000:]
+    assert (tmp_path / "doc.pdf").exists()
