@@ -47,13 +47,14 @@ def format_step(step: Step | PrintedStep, latex: bool) -> str:
     return f"({step.label}) {step.text}:\n    {step.latex if latex else step.plain}"
 
 
-LATEX_SPECIALS = {"\\": r"\textbackslash{}", "_": r"\_", "^": r"\^{}", "%": r"\%", "&": r"\&", "#": r"\#",
-                  "$": r"\$", "{": r"\{", "}": r"\}", "~": r"\~{}", "<": r"\textless{}",
-                  ">": r"\textgreater{}", "|": r"\textbar{}"}
+LATEX_SPECIALS = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
+                  "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}",
+                  "<": r"\textless{}", ">": r"\textgreater{}", "|": r"\textbar{}"}
 
 
 def latex_text(text: str) -> str:
-    """``text`` as LaTeX text mode prints it (its special characters escaped)."""
+    """``text`` as LaTeX text mode prints it (its special characters escaped): the derivation's
+    fragment and the report (:func:`nanoptera.reports.latex.escape`) alike."""
     return "".join(LATEX_SPECIALS.get(ch, ch) for ch in text)
 
 

@@ -13,14 +13,10 @@ from pathlib import Path
 
 import sympy as sp
 
+from nanoptera.derive.steps import latex_text
+
 TEMPLATE = Path(__file__).resolve().parent / "templates" / "nanoptera.tex"
-_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
-            "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}"}
-
-
-def escape(text: str) -> str:
-    """Plain text for LaTeX (underscores in labels, percent signs, ...)."""
-    return "".join(_SPECIAL.get(ch, ch) for ch in text)
+escape = latex_text  # plain text for LaTeX (underscores in labels, percent signs, ...)
 
 
 def plain_text(text: str) -> str:

@@ -34,9 +34,16 @@ def zeros_between(value: Callable[[float], tuple[float, float] | None], low: flo
                   points: int) -> list[dict]:
     """Every zero of ``value`` that its sign at ``points`` etas across ``[low, high]`` brackets, each
     :func:`refined`."""
+    return [refined(value, bracket) for bracket in sign_changes(value, low, high, points)]
+
+
+def sign_changes(value: Callable[[float], tuple[float, float] | None], low: float, high: float,
+                 points: int) -> list[tuple[float, float, float, float]]:
+    """The brackets ``(a, b, value(a), value(b))`` where the sign of ``value`` at ``points`` etas
+    across ``[low, high]`` changes (a sample with no value, or a value of 0, left out)."""
     etas = np.linspace(low, high, points)
     signed = [(h, v[0]) for h, v in ((float(h), value(float(h))) for h in etas) if v is not None and v[0] != 0]
-    return [refined(value, (a, b, va, vb)) for (a, va), (b, vb) in zip(signed, signed[1:]) if va * vb < 0]
+    return [(a, b, va, vb) for (a, va), (b, vb) in zip(signed, signed[1:]) if va * vb < 0]
 
 
 def zero_near(value: Callable[[float], tuple[float, float] | None], near: float) -> dict:
@@ -120,9 +127,7 @@ def held_order_zeros_between(orders: Callable[[float], list[tuple[int, float]] |
         _, values, error = optimal_truncation(((m, [v]) for m, v in read), LIGHT_ENOUGH)
         return values[0], error[0]
 
-    etas = np.linspace(low, high, points)
-    signed = [(h, v[0]) for h, v in ((float(h), truncated(float(h))) for h in etas) if v is not None and v[0] != 0]
-    return [held_order_zero_near(orders, (a + b) / 2) for (a, va), (b, vb) in zip(signed, signed[1:]) if va * vb < 0]
+    return [held_order_zero_near(orders, (a + b) / 2) for a, b, _, _ in sign_changes(truncated, low, high, points)]
 
 
 def projected_tail(solve: Callable[[float], dict]) -> Callable[[float], tuple[float, float] | None]:

@@ -11,7 +11,7 @@ from nanoptera.reports.cli import main
 
 
 def test_text_is_escaped_for_latex():
-    assert latex_text("chi'^2 of T_1 -> 0 & 50% {x}") == r"chi'\^{}2 of T\_1 -\textgreater{} 0 \& 50\% \{x\}"
+    assert latex_text("chi'^2 of T_1 -> 0 & 50% {x}") == r"chi'\textasciicircum{}2 of T\_1 -\textgreater{} 0 \& 50\% \{x\}"
 
 
 def test_each_step_is_one_labelled_align():
