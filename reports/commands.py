@@ -106,16 +106,14 @@ def chain_command(chain, args: argparse.Namespace) -> Answer | int:
         return Answer(args.command, out, tuple(chain.assumptions(cfg)))
     if args.command == "nanopteron":
         return nanopteron(chain, args)
-    if args.command == "predict" and args.eps is None:
-        raise ParameterError(f"predict {chain.name} asks for --eps (the wave's launch and the formula's eps)")
     wave = dict(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args))
     chain.check_parameters(**wave)  # before anything is computed from them
     if args.command == "predict":
         if args.two_sided and "two-sided" not in chain.commands:
             raise ParameterError(f"--two-sided: the {chain.name} asymptotics are one-sided")
-        cfg = chain.config(**wave)
+        cfg = chain.config(**wave | {"eps": formula_eps(chain, args)})
         out = {"speed_from": speed_from(args)} | prediction(chain, cfg, args)
-        return Answer(args.command, out, tuple(chain.assumptions(cfg)))
+        return Answer(args.command, out, () if cfg.eps is None else tuple(chain.assumptions(cfg)))
     cfg = simulation(chain, args)
     out = chain.measure(cfg, progress=True, use_cache=not args.no_cache)
     return Answer(args.command, out | chain.extras(cfg), tuple(chain.assumptions(cfg)))
@@ -228,6 +226,19 @@ def model_name(spec) -> str:
     if isinstance(spec, str):
         return spec if spec in SHIPPED else Path(spec).stem
     return spec.name
+
+
+def formula_eps(chain, args: argparse.Namespace) -> float | None:
+    """The eps of ``predict``'s wave: ``--eps``; for a wave asked by ``--speed``, the eps whose c_eps
+    is that speed where the published formula (in eps) is asked, None for the exact core (the core
+    at the speed itself, which may lie below the long-wave sound speed: a settled pulse's does)."""
+    if args.eps is not None or args.core == "exact":
+        return args.eps
+    try:
+        return chain.eps_of(alpha=args.alpha, delta=args.delta, speed=args.speed)
+    except NoWaveError as exc:
+        raise NoWaveError(f"{exc}, where the published formula (in eps) has no eps: --core exact predicts at "
+                          "any speed with a tail") from None
 
 
 def prediction(chain, cfg, args: argparse.Namespace) -> dict:

@@ -219,7 +219,7 @@ class ModelChain(Chain):
         law, e, h, k = self.law_values(cfg), cfg.eps, cfg.eta, cfg.k
         speed = float(f.c_eps(**law, epsilon=e)) if c is None else c
         q = float(f.wavenumber(eta=h, k=k, c=speed))
-        return {"c": speed, "wavenumber": q, "frequency": speed * q,
+        return {"speed": speed, "wavenumber": q, "frequency": speed * q,
                 "exponent": float(f.exponent(epsilon=e, eta=h, k=k, c=speed)),
                 "Lambda": complex(f.Lambda(**law, k=k, c=speed)),
                 "amplitude": float(f.amplitude(**law, epsilon=e, eta=h, k=k, c=speed))}

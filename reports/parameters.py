@@ -15,6 +15,7 @@ import numpy as np
 from nanoptera.derive.generate import TravellingWaveFunctions
 from nanoptera.derive.numeric import travelling_wave_functions
 from nanoptera.errors import NoWaveError, ParameterError
+from nanoptera.numerics import bind
 from nanoptera.numerics.control import MAX_REFINEMENTS, PLANNED_MAX_SITES as MAX_SITES, Profiles
 from nanoptera.numerics.measure import MIN_SEGMENT, TailBranch, smallest_domain, tail_segment
 from nanoptera.numerics.simulate import Footprint, SimulationConfig, footprint
@@ -120,6 +121,12 @@ class Parameters(ABC):
         law = {"alpha": self.exponent(alpha), "delta": delta}
         return float(self.functions.c_eps(**{n: law[n] for n in self.functions.law_parameters}, epsilon=eps))
 
+    def eps_of(self, *, alpha: float | None = None, delta: float, speed: float) -> float:
+        """The eps whose ``c_eps`` (1:u00, e:leading) is ``speed`` (numerics.bind.eps_of): the formula's
+        eps of a wave asked by its speed; NoWaveError for a speed not above the sound speed."""
+        law = {"alpha": self.exponent(alpha), "delta": delta}
+        return bind.eps_of(self.functions.c_eps, {n: law[n] for n in self.functions.law_parameters}, speed=speed)
+
     def wave_speed(self, cfg: SimulationConfig, c: float | None = None) -> float:
         """``c``, or where None the speed that ``cfg``'s eps stands for (:meth:`speed`)."""
         return self.speed(alpha=cfg.alpha, delta=cfg.delta, eps=cfg.eps) if c is None else c
@@ -135,8 +142,7 @@ class Parameters(ABC):
                 return wavenumbers(speed)
             except NoWaveError as exc:
                 given = ", ".join(f"{n} = {getattr(cfg, n):g}" for n in names)
-                raise NoWaveError(f"{exc}: the {self.name} tail has no wavenumber at {given}, "
-                                  f"eps = {cfg.eps:g}") from None
+                raise NoWaveError(f"{exc}: the {self.name} tail has no wavenumber at {given}") from None
         return at
 
     def assumptions(self, cfg: SimulationConfig) -> list[str]:

@@ -44,7 +44,7 @@ def exact_prediction(chain: str, speed: float, predictor: asymptotics.StokesPred
     main = max(tails, key=lambda t: t.amplitude)
     outer = corrections.outer and (predictor.outer is not None or predictor.light is not None)
     light = outer and predictor.light is not None
-    return {"c": speed, "wavenumber": main.q, "frequency": speed * main.q, "amplitude": main.amplitude,
+    return {"speed": speed, "wavenumber": main.q, "frequency": speed * main.q, "amplitude": main.amplitude,
             "signed_amplitude": main.phasor.real if main.phasor.imag == 0 else None,
             "core": "exact", "core_speed": main.core_speed, "outer_order": main.order,
             "truncation_error": main.truncation_error,

@@ -32,7 +32,7 @@ class Woodpile(Chain):
         speed = float(f.c_eps(a, d, e)) if c is None else c
         amp = f.amplitude_two_sided if two_sided else f.amplitude
         q = float(f.wavenumber(h, k, speed))
-        return {"c": speed, "wavenumber": q, "frequency": speed * q, "exponent": float(f.exponent(e, h, k, speed)),
+        return {"speed": speed, "wavenumber": q, "frequency": speed * q, "exponent": float(f.exponent(e, h, k, speed)),
                 "Lambda": complex(f.Lambda(a, d, k, speed)), "amplitude": float(amp(a, d, e, h, k, speed)),
                 "two_sided": two_sided}
 

@@ -59,3 +59,19 @@ def test_bad_input_is_the_packages_error_with_the_commands_line():
 def test_the_derivation_is_its_printed_steps():
     steps = nanoptera.model("woodpile").derivation()
     assert steps and all(s.label and s.plain and s.latex for s in steps)
+
+
+@pytest.mark.slow  # a converged simulation: ~10 s from an empty cache
+def test_one_wave_three_answers():
+    """A run launched at eps, the solver and the exact-core prediction at the run's measured speed
+    answer for one wave: each names it, and their tails agree within what each states."""
+    wood = nanoptera.model("woodpile", alpha=1.5, delta=5.0, k=1.0)
+    run = wood.simulate(0.2, eps=0.3, target=1e-2)
+    wave = wood.nanopteron(0.2, speed=run.speed)
+    exact = wood.predict(0.2, speed=run.speed, core="exact")
+    assert run.converged and run.speed < wood.predict(0.2, eps=0.3, core="exact").speed  # the pulse settles lower
+    assert wave.speed_from == exact.speed_from == "given" and wave.speed == exact.speed == run.speed
+    # the run's stated error (its relative error budget) and the solver's spread across its domains
+    assert abs(wave.raw_amplitude_v / run.raw_amplitude_v - 1) < run.error + wave.spread
+    # the exact core is leading order in the mass ratio: the report measures it within 10% of the solver
+    assert abs(exact.amplitude / wave.amplitude_v - 1) < 0.1 + exact.truncation_error / exact.amplitude

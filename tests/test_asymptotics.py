@@ -91,7 +91,7 @@ def test_corrections_switch_and_matter():
     cfg = WOOD.config(alpha=1.5, delta=10.0, eps=0.5, eta=0.15, k=4.0)
     off = lambda **kw: WOOD.predict_exact(cfg, corrections=asymptotics.Corrections(outer=False, **kw))
     on, unloaded, unmatched = off(), off(loaded_speed=False), off(matched_wavenumber=False)
-    assert on["core_speed"] != on["c"] and unloaded["core_speed"] == unloaded["c"]
+    assert on["core_speed"] != on["speed"] and unloaded["core_speed"] == unloaded["speed"]
     assert unmatched["transform_wavenumber"] == unmatched["wavenumber_formula"] != unmatched["wavenumber"]
     assert unloaded["amplitude"] < 0.5 * on["amplitude"]  # measured: 0.12 of it
     assert unmatched["amplitude"] != pytest.approx(on["amplitude"], rel=0.01)
@@ -103,7 +103,7 @@ def test_predict_exact_core_json(capsys):
     args = ["predict", "woodpile", "--alpha", "1.5", "--delta", "10", "--eps", "0.5", "--eta", "0.15", "--k", "4"]
     assert main([*args, "--core", "exact", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert {"c", "wavenumber", "frequency", "amplitude", "core_speed", "corrections", "tails"} <= out.keys()
+    assert {"speed", "wavenumber", "frequency", "amplitude", "core_speed", "corrections", "tails"} <= out.keys()
     assert out["corrections"] == {"outer": True, "loaded_speed": None, "matched_wavenumber": True, "recoil": None,
                                   "exact_solutions": None, "recoil_amplitude": None, "light_residual": None}
     assert main([*args, "--core", "exact", "--without", "outer", "--without", "loaded-speed", "--json"]) == 0

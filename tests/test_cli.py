@@ -12,7 +12,7 @@ GOOD = ["--alpha", "1.5", "--delta", "5", "--eps", "0.3", "--eta", "0.2"]
 def test_predict_json(capsys):
     assert main(["predict", "woodpile", *GOOD, "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert {"c", "wavenumber", "exponent", "Lambda", "amplitude"} <= out.keys()
+    assert {"speed", "wavenumber", "exponent", "Lambda", "amplitude"} <= out.keys()
     assert isinstance(out["Lambda"], list) and len(out["Lambda"]) == 2  # complex as [re, im]
 
 
@@ -56,7 +56,7 @@ DIA = ["--delta", "5", "--eps", "0.5", "--eta", "0.3"]
 def test_predict_diatomic_json(capsys):
     assert main(["predict", "diatomic", *DIA, "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert {"c", "Lambda_1m", "Lambda_scaled", "re_chi", "theta", "envelope", "amplitude"} <= out.keys()
+    assert {"speed", "Lambda_1m", "Lambda_scaled", "re_chi", "theta", "envelope", "amplitude"} <= out.keys()
     assert len(out["Lambda_1m"]) == 2
     assert abs(out["amplitude"]) <= out["envelope"]
 
