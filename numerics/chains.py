@@ -81,6 +81,12 @@ def shifted_difference(a: np.ndarray, b: np.ndarray, shift: int) -> np.ndarray:
     return out
 
 
+def from_start(y: np.ndarray) -> np.ndarray:
+    """The values a row of differences ``y`` (last axis) adds up to, from 0 at the first entry: the
+    displacements (velocities) of particles from their bonds' strains (strain rates)."""
+    return np.concatenate([np.zeros((*y.shape[:-1], 1)), np.cumsum(y, axis=-1)[..., :-1]], axis=-1)
+
+
 @dataclass(frozen=True)
 class Law:
     """A generated force law (derive.numeric.model_functions, bound to its parameters), in place of
@@ -119,6 +125,15 @@ class Bonds:
         """The potential energy of bonds at strains ``r`` (e:potential with c = 1/(alpha+1) for the contact)."""
         if self.law is None:
             return np.maximum(self.delta - r, 0.0) ** (self.alpha + 1) / (self.alpha + 1)
+        return self.law.potential(r)
+
+    def excess_energy(self, r: np.ndarray) -> np.ndarray:
+        """The potential energy of bonds at strains ``r`` above its tangent at rest, ``W(r) - W(0) -
+        W'(0) r`` (``W'(0) = -delta^alpha`` for the contact; a law's potential is already so): what
+        the chain conserves less ``T(0)`` times the total strain, itself conserved, so that a small
+        wave's share is quadratic in its amplitude."""
+        if self.law is None:
+            return self.bond_energy(r) - self.bond_energy(np.zeros_like(r)) + self.delta**self.alpha * r
         return self.law.potential(r)
 
     @property
@@ -206,6 +221,17 @@ class Woodpile(Bonds):
         r1[..., -1] += twist
         kinetic = 0.5 * np.sum(p[0] ** 2 + self.eta**2 * p[1] ** 2, axis=-1)
         return kinetic + np.sum(self.bond_energy(r1), axis=-1) + 0.5 * self.k * np.sum((uu - vv) ** 2, axis=-1)
+
+    def energy(self, r: np.ndarray, pr: np.ndarray) -> float:
+        """The energy above rest (:meth:`excess_energy`) of the relative state ``(r, pr)`` of an open
+        chain whose first cell is at rest, undisplaced (the chain ahead of a pulse)."""
+        (u, v), (pu, pv) = from_start(r), from_start(pr)
+        kinetic = 0.5 * np.sum(pu**2 + self.eta**2 * pv**2)
+        return float(kinetic + np.sum(self.excess_energy(r[0])) + 0.5 * self.k * np.sum((u - v) ** 2))
+
+    def bond_positions(self, M: int, x0: float) -> np.ndarray:
+        """Where each row's strains sit, centred at ``x0``: both rows' at the bond midpoints ``n + 1/2``."""
+        return np.stack([np.arange(M) + 0.5 - x0] * 2)
 
     def fastest_frequency(self, max_compression: float) -> float:
         """Gershgorin bound on the linear frequencies at the largest compression in the chain."""
@@ -298,6 +324,19 @@ class Diatomic(Bonds):
         kinetic = 0.5 * np.sum(p[0] ** 2 + self.eta**2 * p[1] ** 2, axis=-1)
         bonds = self.bond_energy(vv - uu) + self.bond_energy(unext - vv)  # bonds (2n, 2n+1) and (2n+1, 2n+2)
         return kinetic + np.sum(bonds, axis=-1)
+
+    def energy(self, r: np.ndarray, pr: np.ndarray) -> float:
+        """The energy above rest (:meth:`excess_energy`) of the relative state ``(r, pr)`` of an open
+        chain whose first particle is at rest, undisplaced (the chain ahead of a pulse)."""
+        strains, rates = self.strain(r)[1], self.strain(pr)[1]
+        p = from_start(rates)
+        kinetic = 0.5 * np.sum(p[0::2] ** 2 + self.eta**2 * p[1::2] ** 2)
+        return float(kinetic + np.sum(self.excess_energy(strains)))
+
+    def bond_positions(self, M: int, x0: float) -> np.ndarray:
+        """Where each row's strains sit, centred at ``x0``: ``2m + 1/2`` and ``2m + 3/2``."""
+        m = 2.0 * np.arange(M // 2) - x0
+        return np.stack([m + 0.5, m + 1.5])
 
     def fastest_frequency(self, max_compression: float) -> float:
         """Gershgorin bound on the linear frequencies at the largest compression."""

@@ -24,12 +24,12 @@ from nanoptera.errors import NoWaveError, SolverError
 from .advance_delay import AdvanceDelay, Symbol, core_decay, same_decay, tail_wavenumbers
 from .collocation import Collocation, centred, far_window, grid_for, newton
 from .one_sided import Solution, Tail, one_sided_tails, residual_error, tail_phasors
-from .spectral import Grid, Spectral, fourier_coefficients, series_weights
+from .spectral import Grid, Spectral
 
 __all__ = [
     "AdvanceDelay", "Collocation", "Grid", "NEWTON_TOL", "Nanopteron", "Problem", "SPECTRAL_MARGIN", "SolverError",
     "Symbol", "TAIL_WAVELENGTHS", "Tail", "WAVENUMBER_REACH", "centred", "core_decay", "effective_core",
-    "far_window", "grid_for", "layout", "lift_core", "newton", "off_rest", "profile_table", "solve",
+    "far_window", "grid_for", "layout", "lift_core", "newton", "off_rest", "profile_table", "quietest", "solve",
     "tail_wavenumbers",
 ]
 
@@ -103,9 +103,7 @@ def _resample(sol: Solution, grid: Grid) -> np.ndarray:
     """``sol``'s strains on another grid: trigonometric interpolation at each point's nearest image
     of the origin, zero past the old domain's half (where the core has decayed)."""
     old, x = sol.grid, centred(grid)
-    coef = fourier_coefficients(sol.y.astype(float)) * series_weights(old.N)
-    vals = (np.exp(1j * np.outer(x, old.kappa.astype(float))) @ coef.T).real.T
-    return np.where(np.abs(x) <= old.L / 2, vals, 0.0)
+    return np.where(np.abs(x) <= old.L / 2, Spectral(old).at(sol.y, x), 0.0)
 
 
 def layout(problem: Problem, precision: str) -> tuple[list[float], float, float, float]:
@@ -238,11 +236,17 @@ def lift_core(problem: Problem, col: Collocation, core: np.ndarray) -> np.ndarra
     return op.filtered(core[0], np.asarray(np.broadcast_to(problem.lift(op.kappa), (col.system.size, op.kappa.size))))
 
 
+def quietest(sol: Nanopteron) -> Solution:
+    """The symmetric member whose far-field tail is smallest: the closest of the three to the
+    solitary part of the wave."""
+    return min(sol.members, key=lambda m: float(np.max(np.abs(m.Z))) if m.Z.size else 0.0)
+
+
 def profile_table(sol: Nanopteron) -> tuple[str, np.ndarray]:
     """CSV header and columns of a solution's profile, sorted by ``x`` (centred on the core): each
     strain of the symmetric member whose tail is smallest (its far field holds that member's
     two-sided tail) and the eta = 0 core's heavy strain on the same grid."""
-    member = min(sol.members, key=lambda m: float(np.max(np.abs(m.Z))) if m.Z.size else 0.0)
+    member = quietest(sol)
     x = centred(member.grid)
     order = np.argsort(x)
     core = _resample(sol.core, member.grid)[0]

@@ -91,6 +91,14 @@ class Spectral:
         F[0] = 0.0
         return np.fft.irfft(F, n=self.N)
 
+    def at(self, f: np.ndarray, points: np.ndarray, derivative: bool = False) -> np.ndarray:
+        """The trigonometric series of real samples ``f`` (along the last axis) evaluated at any
+        ``points`` (``x`` on the grid's coordinate, periodic), or its derivative there."""
+        coef = fourier_coefficients(np.asarray(f, float)) * series_weights(self.N)
+        if derivative:
+            coef = coef * (1j * self.kappa)
+        return (np.exp(1j * np.outer(np.asarray(points, float), self.kappa)) @ coef.T).real.T
+
     def band_limited(self, f: np.ndarray, reach: float) -> np.ndarray:
         """``f`` with its Fourier content above wavenumber ``reach`` removed."""
         F = np.fft.rfft(f)

@@ -19,9 +19,10 @@ from abc import abstractmethod
 from dataclasses import dataclass
 
 from nanoptera.errors import NanopteraError, NoWaveError, SolverError
-from nanoptera.numerics import asymptotics
+from nanoptera.numerics import asymptotics, settled
 from nanoptera.numerics.asymptotics import Corrections
 from nanoptera.numerics.control import Measured, RunController
+from nanoptera.numerics.nanopteron import quietest
 from nanoptera.numerics.simulate import SimulationConfig
 
 from . import cache, results
@@ -65,15 +66,26 @@ SOLVER_FIELDS: dict[str, cache.Type] = {
     "precision": cache.TEXT}
 # the predictions a measured run is joined with, each cached apart at the run's measured speed
 # (Chain.check): its name -> its own part of the key (besides the wave and the speed)
-CHECKS: dict[str, dict] = {"solver": {"precisions": list(SOLVER_PRECISIONS)}, "exact": {"precision": "double"}}
+CHECKS: dict[str, dict] = {"solver": {"precisions": list(SOLVER_PRECISIONS)}, "exact": {"precision": "double"},
+                           "settled": {"precisions": list(SOLVER_PRECISIONS)}}
+LAUNCH_CHECKS = frozenset({"settled"})  # checks of the run's launch, not of its measured speed (keyed without it)
+# the wave a run's launch settles into (Chain.settled_check), each as "settled_" + key, with "settled_error":
+# its speed, the launch's speed and energy, and the solver's tail at its speed (keys of Chain.nanopteron)
+SETTLED_FIELDS: dict[str, cache.Type] = {
+    "speed": cache.NONNEGATIVE, "launch_speed": cache.NONNEGATIVE, "launch_energy": cache.NONNEGATIVE,
+    **{key: SOLVER_FIELDS[key] for key in ("amplitude_v", "raw_amplitude_v", "resolved", "floor", "wavenumber",
+                                           "precision")}}
 BOOKKEEPING = ("cached", "compute_s")  # what the cache and the pool add to a result: not joined
 cache.SCHEMAS["solver"] = lambda: {"solver_error": cache.optional(cache.TEXT)} | {
     f"solver_{key}": cache.optional(t) for key, t in SOLVER_FIELDS.items()}
 cache.SCHEMAS["exact"] = lambda: ({v.key: cache.optional(cache.NONNEGATIVE) for v in EXACT_VARIANTS}
                                   | {"exact_errors": cache.TEXTS})
+cache.SCHEMAS["settled"] = lambda: {"settled_error": cache.optional(cache.TEXT)} | {
+    f"settled_{key}": cache.optional(t) for key, t in SETTLED_FIELDS.items()}
 # the keys each check adds to a joined run (the scenes that read one trigger its jobs)
 CHECK_KEYS: dict[str, frozenset[str]] = {"solver": frozenset(cache.SCHEMAS["solver"]()) | {"solver_ratio"},
-                                         "exact": frozenset(cache.SCHEMAS["exact"]())}
+                                         "exact": frozenset(cache.SCHEMAS["exact"]()),
+                                         "settled": frozenset(cache.SCHEMAS["settled"]())}
 
 
 def wave_key(cfg: SimulationConfig) -> dict:
@@ -85,7 +97,7 @@ def wave_key(cfg: SimulationConfig) -> dict:
 
 def check_key(name: str, cfg: SimulationConfig, speed: float) -> dict:
     """The cache key of the check ``name`` (``CHECKS``) of the wave at ``cfg`` at ``speed``."""
-    return wave_key(cfg) | {"speed": speed} | CHECKS[name]
+    return wave_key(cfg) | ({} if name in LAUNCH_CHECKS else {"speed": speed}) | CHECKS[name]
 
 
 class Chain(ExactCore):
@@ -150,7 +162,7 @@ class Chain(ExactCore):
 
     def check(self, name: str, cfg: SimulationConfig, speed: float) -> dict:
         """The check ``name`` (``CHECKS``) of the wave at ``cfg`` moving at ``speed``."""
-        return {"solver": self.solver_check, "exact": self.exact_check}[name](cfg, speed)
+        return {"solver": self.solver_check, "exact": self.exact_check, "settled": self.settled_check}[name](cfg, speed)
 
     def join(self, cfg: SimulationConfig, run: dict, checks: dict[str, dict]) -> dict:
         """A measured run as the scenes and ``nanoptera simulate`` read it: the simulation ``run`` of
@@ -193,6 +205,40 @@ class Chain(ExactCore):
         except (SolverError, NoWaveError) as exc:
             return {"solver_error": str(exc), **{f"solver_{k}": None for k in SOLVER_FIELDS}}
         return {"solver_error": None, **{f"solver_{k}": solved[k] for k in SOLVER_FIELDS}}
+
+    def orientation(self, cfg: SimulationConfig) -> float:
+        """The sign that takes the solver's strains to the simulator's: 1 (a chain whose solitary
+        waves are compressions, run as they are)."""
+        return 1.0
+
+    def settled(self, cfg: SimulationConfig, use_cache: bool = True) -> dict:
+        """The travelling wave a pulse launched at ``cfg`` settles into (:meth:`settled_check`, cached:
+        the entry the run's check shares), each key without its prefix; NoWaveError where there is none."""
+        out = self._cached(self.kind("settled"), check_key("settled", cfg, None), lambda: self.settled_check(cfg),
+                           use_cache)
+        if out["settled_error"] is not None:
+            raise NoWaveError(out["settled_error"])
+        return {key.removeprefix("settled_"): value for key, value in out.items()
+                if key.startswith("settled_") and key != "settled_error"}
+
+    def settled_check(self, cfg: SimulationConfig, speed: float | None = None) -> dict:
+        """The travelling wave the pulse launched at ``cfg`` settles into, predicted without
+        simulating (numerics.settled): the solver's wave holding the launch's energy, at its speed,
+        with its tail as :meth:`nanopteron_resolved` gives it, and the launch's speed and energy
+        (``SETTLED_FIELDS``, each ``settled_`` + key); a launch with no such wave is its error line
+        (``settled_error``), every other key None. ``speed``, a run's, is not used: the prediction is
+        the launch's."""
+        lattice, values, sign = cfg.lattice(), self.wave_values(cfg), self.orientation(cfg)
+        launch = self.profiles(cfg)
+        target = settled.launch_energy(lattice, launch)
+        energy = lambda c: settled.wave_energy(lattice, quietest(self.wave.solve(values, speed=c)), c, sign)
+        try:
+            found = settled.settled_speed(energy, target, launch.c)
+            tail = self.wave.resolved(values, speed=found)
+        except (SolverError, NoWaveError) as exc:
+            return {"settled_error": str(exc), **{f"settled_{key}": None for key in SETTLED_FIELDS}}
+        out = {"speed": found, "launch_speed": launch.c, "launch_energy": target} | tail
+        return {"settled_error": None, **{f"settled_{key}": out[key] for key in SETTLED_FIELDS}}
 
     def nanopteron_resolved(self, *, alpha: float | None = None, delta: float, eta: float, k: float = 1.0,
                             speed: float) -> dict:

@@ -56,19 +56,23 @@ class Lattice:
         return f"nanoptera.model({self.spec if isinstance(self.spec, str) else self.spec.name!r}{', ' if given else ''}{given})"
 
     def predict(self, eta: float | None = None, *, speed: float | None = None, eps: float | None = None,
-                core: str = "kdv", two_sided: bool = False, without: Iterable[str] = ()) -> Answer:
+                core: str = "kdv", two_sided: bool = False, without: Iterable[str] = (),
+                settled: bool = False) -> Answer:
         """The asymptotic tail amplitude: the published formula (``core="kdv"``) or the Stokes jump on
         the exact eta = 0 core (``core="exact"``, with the finite-eta corrections not named in
-        ``without``); ``nanoptera predict``."""
+        ``without``); ``settled`` (with ``eps``): also the slower wave a simulation launched at eps
+        settles into (``answer.settled``); ``nanoptera predict``."""
         return self._ask("predict", eta=eta, speed=speed, eps=eps, core=core, two_sided=two_sided,
-                         without=list(without))
+                         without=list(without), settled=settled)
 
     def nanopteron(self, eta: float | None = None, *, speed: float | None = None, eps: float | None = None,
-                   precision: str = "double", profile: str | os.PathLike | None = None) -> Answer:
+                   precision: str = "double", profile: str | os.PathLike | None = None,
+                   settled: bool = False) -> Answer:
         """The travelling wave solved directly and its exact one-sided tail; ``profile``: a CSV file
-        for its strains; ``nanoptera nanopteron``."""
+        for its strains; ``settled`` (with ``eps``): also the wave a simulation launched at eps
+        settles into; ``nanoptera nanopteron``."""
         return self._ask("nanopteron", eta=eta, speed=speed, eps=eps, precision=precision,
-                         profile=None if profile is None else os.fspath(profile))
+                         profile=None if profile is None else os.fspath(profile), settled=settled)
 
     def simulate(self, eta: float | None = None, *, eps: float, target: float | None = None,
                  cache: bool = True, **settings) -> Answer:

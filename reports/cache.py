@@ -65,6 +65,7 @@ SOURCES: dict[str, tuple[str, ...]] = {
     "structure": ASYMPTOTICS,
     "late-order": ASYMPTOTICS,
     "turning-points": (*ASYMPTOTICS, "numerics/turning_points.py"),
+    "settled": (*SOLVER, "numerics/settled.py", "numerics/chains.py", "numerics/control.py", "reports/modelchain.py"),
     "solver-zero": (*SOLVER, *ROOTS),
     "exact-zero": (*ASYMPTOTICS, *ROOTS),
 }

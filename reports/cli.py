@@ -77,6 +77,15 @@ MAX_SITES = 16384  # 8x the largest domain a planned run grows to (numerics.cont
 MAX_T_FINAL = 1e5  # ~15x the longest the report's runs are extended to (SimulationConfig.t_max = 6400)
 MAX_TERMS = 2000  # lambda --terms: ~1 min; past ~400 terms the 50-digit working precision of
 # derive.inner.extrapolate_diatomic_lambda loses digits (error estimate 1e-16 at 400, 8e-12 at 800), so more never helps
+
+
+def settled_arg(p: Parser) -> None:
+    """``--settled``: the wave a run launched at ``--eps`` settles into, beside the one asked."""
+    p.add_argument("--settled", action="store_true",
+                   help="with --eps: also the slower wave a simulation launched at eps settles into, its speed and "
+                        "tail (the solver's wave that holds the launch's energy; seconds, then cached)")
+
+
 def command(sub, name: str, summary: str) -> Parser:
     """The subcommand ``name``: ``summary`` in the command list and atop its help, its example below."""
     return sub.add_parser(name, help=summary, description=summary, epilog="example: " + EXAMPLES[name])
@@ -98,6 +107,7 @@ def build_parser() -> Parser:
     p_speed.add_argument("--eps", type=number("eps", 0.0), help="long-wave parameter: the wave at the speed c_eps "
                                                                  "it stands for (1:u00, e:leading)")
     p_speed.add_argument("--speed", type=number("speed", 0.0), help="wave speed c")
+    settled_arg(p)
     p.add_argument("--two-sided", action="store_true", help="symmetric two-sided nanopteron (half amplitude)")
     p.add_argument("--core", choices=("kdv", "exact"), default="kdv",
                    help="kdv (default): the published formula on the KdV leading order; exact: the Stokes jump "
@@ -139,6 +149,7 @@ def build_parser() -> Parser:
     speed.add_argument("--speed", type=number("speed", 0.0), help="wave speed c (e.g. a simulation's measured speed)")
     speed.add_argument("--eps", type=number("eps", 0.0),
                        help="long-wave parameter: the speed c_eps it stands for (1:u00, e:leading)")
+    settled_arg(tw)
     tw.add_argument("--precision", choices=("double", "long"), default="double",
                     help="working precision of the residual (long: numpy's long double, a ~1e3 lower floor)")
     tw.add_argument("--profile", default=None, metavar="FILE",

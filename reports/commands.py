@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -60,11 +60,26 @@ def run(args: argparse.Namespace) -> Answer | int:
         return run_scenes(args)
     spec = model_spec(args)
     adapter = registry.CHAINS.get(spec)
+    if getattr(args, "settled", False) and args.eps is None:
+        raise ParameterError("--settled asks for --eps: the launch whose pulse settles")
     if adapter is None:  # a model with no adapter of its own: the commands its generated functions answer
-        return model_command(ModelWave(spec), args)
-    if hasattr(args, "delta") and args.delta is None and args.command != "derive":
-        raise ParameterError(f"the {adapter.name} chain needs --delta, the precompression")
-    return chain_command(adapter, args)
+        answer = model_command(ModelWave(spec), args)
+    else:
+        if hasattr(args, "delta") and args.delta is None and args.command != "derive":
+            raise ParameterError(f"the {adapter.name} chain needs --delta, the precompression")
+        answer = chain_command(adapter, args)
+    if getattr(args, "settled", False):
+        chain = adapter or ModelChain(spec)
+        answer = replace(answer, values=answer.values | {"settled": chain.settled(launch(chain, args))})
+    return answer
+
+
+def launch(chain, args: argparse.Namespace):
+    """The run a simulation at ``--eps`` would make of the wave the command names (its configuration)."""
+    if isinstance(chain, ModelChain):
+        law = {name: value for name, value in model_values(args).items() if name not in ("eta", "k")}
+        return chain.config(eps=args.eps, eta=args.eta, k=args.k, params=law)
+    return chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args))
 
 
 def model_spec(args: argparse.Namespace) -> str:

@@ -129,6 +129,10 @@ class ModelChain(Chain):
         """-1 where the law's solitary waves are extensions (run mirrored), else 1."""
         return -1.0 if float(self.generated.curvature(**law)) > 0 else 1.0
 
+    def orientation(self, cfg: SimulationConfig) -> float:
+        """-1 where the law is run mirrored (:meth:`mirror`): the solver's strains are the law's own."""
+        return self.mirror(self.law_values(cfg))
+
     def config(self, *, eps: float, eta: float, k: float | None = None, params: dict[str, float] | None = None,
                **run) -> SimulationConfig:
         """A run of the model at the law's ``params``, ``eta`` (and ``k``, the resonator family's) and

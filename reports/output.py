@@ -112,9 +112,9 @@ class Answer:
 # answers for, the tail and how far to trust it; a command not named here shows every key
 HEADLINE = {
     "predict": ("speed_from", "speed", "amplitude", "signed_amplitude", "envelope", "wavenumber", "core",
-                "truncation_error"),
+                "truncation_error", "settled"),
     "nanopteron": ("speed_from", "chain", "speed", "eta", "amplitude_v", "raw_amplitude_v", "resolved", "floor",
-                   "wavenumber", "profile"),
+                   "wavenumber", "profile", "settled"),
     "simulate": ("raw_amplitude_v", "amplitude_v", "resolved", "noise_floor", "error", "converged", "stopped",
                  "amplitude_v_sites", "measurements_agree", "speed", "eps_measured", "solver_raw_amplitude_v",
                  "solver_ratio"),
@@ -144,9 +144,18 @@ def emit(answer: Answer, as_json: bool) -> None:
 
 def _shown(value) -> str:
     """A value as the plain output shows it: a number to six significant figures (``--json`` has
-    every digit), a nested object or list as compact JSON."""
+    every digit), a nested object or list as compact JSON of such numbers."""
     if isinstance(value, float):
         return f"{value:.6g}"
     if isinstance(value, (dict, list)):
-        return json.dumps(value, default=plain, separators=(", ", ": "))
+        return json.dumps(_rounded(value), default=plain, separators=(", ", ": "))
     return str(value)
+
+
+def _rounded(value):
+    """``value`` with every float in it to six significant figures (a nested object's plain form)."""
+    if isinstance(value, dict):
+        return {k: _rounded(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_rounded(v) for v in value]
+    return float(f"{value:.6g}") if isinstance(value, float) else value

@@ -73,7 +73,8 @@ class Job:
     """One computation a scene needs, on the pool and through the cache: ``task`` is ``"measure"``
     (simulate until steady, measure pulse and tail), ``"timeseries"`` (record the tail signal of the
     cell ``probe`` cells ahead of the initial pulse, f:numerics), a check of a measured run at its
-    measured ``speed`` (``"solver"``, ``"exact"``: ``reports.adapter.CHECKS``), a table of the wave
+    measured ``speed`` (``"solver"``, ``"exact"``) or of its launch (``"settled"``;
+    ``reports.adapter.CHECKS``), a table of the wave
     at ``cfg`` (``"structure"``, ``"late-order"``, ``"turning-points"``), or a zero search near the
     measured zero ``cfg.eta`` (``"exact-zero"``, ``"solver-zero"``: ``reports.zeros``)."""
 
@@ -124,7 +125,7 @@ def _zero(search: Callable) -> Callable[[Job], dict]:
 
 
 TASKS: dict[str, Callable[[Job], dict]] = {
-    "measure": _measure, "timeseries": _timeseries, "solver": _check, "exact": _check,
+    "measure": _measure, "timeseries": _timeseries, **{name: _check for name in CHECKS},
     "structure": lambda job: _chain(job).core_structure(job.cfg),
     "late-order": lambda job: {"terms": _chain(job).late_order_terms(job.cfg)},
     "turning-points": lambda job: {"turning_points": _chain(job).turning_points(job.cfg, check=True)},

@@ -75,3 +75,9 @@ def test_one_wave_three_answers():
     assert abs(wave.raw_amplitude_v / run.raw_amplitude_v - 1) < run.error + wave.spread
     # the exact core is leading order in the mass ratio: the report measures it within 10% of the solver
     assert abs(exact.amplitude / wave.amplitude_v - 1) < 0.1 + exact.truncation_error / exact.amplitude
+    settled = wood.nanopteron(0.2, eps=0.3, settled=True).settled
+    drop = settled.launch_speed - run.speed
+    # the radiation takes energy the balance keeps, so the run settles at or below the prediction (to
+    # its speed's standard error); that energy is second order in the radiation: 1% of the speed's drop
+    assert -3 * run.speed_stderr <= settled.speed - run.speed < 0.01 * drop
+    assert abs(settled.raw_amplitude_v / run.raw_amplitude_v - 1) < 0.1  # the tail's exp. sensitivity x 1% of the drop

@@ -234,7 +234,10 @@ def fake_run(cfg: SimulationConfig, phase: float = 0.0) -> dict:
                                            "solver_resolved": True, "solver_phase": phase, "solver_wall_s": 0.5,
                                            "solver_floor": 1e-12, "solver_precision": "double"}
     exact = {v.key: 2.1e-6 for v in adapter.EXACT_VARIANTS} | {"exact_errors": {}}
-    return c.join(cfg, run, {"solver": solver, "exact": exact})
+    settled = sample(f"{c.name}-settled") | {"settled_error": None, "settled_speed": run["speed"] * 1.001,
+                                            "settled_launch_speed": run["speed"] * 1.02, "settled_resolved": True,
+                                            "settled_raw_amplitude_v": 2.05e-6, "settled_precision": "double"}
+    return c.join(cfg, run, {"solver": solver, "exact": exact, "settled": settled})
 
 
 def fake(job) -> dict:

@@ -1,0 +1,74 @@
+"""The wave a launch settles into (numerics.settled): the lattice energy it balances, held against
+the energy the simulator conserves and against quadrature of the long-wave profile, and its root."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nanoptera.errors import NoWaveError
+from nanoptera.numerics import settled
+from nanoptera.numerics.chains import Diatomic, Woodpile
+from nanoptera.reports.registry import chain
+
+from conftest import absolute_state
+
+LAUNCHES = {"woodpile": dict(alpha=1.5, delta=5.0, eps=0.3, eta=0.2, k=1.0),
+            "diatomic": dict(delta=5.0, eps=0.3, eta=0.3)}
+
+
+def _random_state(cells: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return -0.5 * rng.random((2, cells)), rng.standard_normal((2, cells))
+
+
+@pytest.mark.parametrize("lattice", [Woodpile(1.5, 5.0, 1.0, 0.3), Diatomic(1.5, 5.0, 0.3)], ids=["woodpile", "diatomic"])
+def test_the_energy_is_the_conserved_one_less_its_tangent_at_rest(lattice):
+    """:meth:`energy` of a relative state is the simulator's conserved ``energy_absolute`` of the same
+    state (first particle at rest at 0) less each bond's rest energy and the rest force times the
+    total strain: the two differ by what is conserved on its own."""
+    r, pr = _random_state(64, 1)
+    x, p, twist = absolute_state(lattice, r, pr, at_rest=False)
+    strains = lattice.strain(r)[1]
+    tangent = strains.size * lattice.bond_energy(np.zeros(1))[0] - lattice.delta**lattice.alpha * np.sum(strains)
+    assert lattice.energy(r, pr) == pytest.approx(lattice.energy_absolute(x, p, twist) - tangent, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", LAUNCHES)
+def test_a_launchs_lattice_energy_is_its_profiles_integral(name):
+    """The energy of the run's initial state, summed over the lattice, is the integral of the
+    long-wave profile's energy density (sums of a smooth pulse over its sites are its integral to
+    exponential accuracy): kinetic ``c^2 (u0'^2 + eta^2 v0'^2) / 2`` a site of each kind and each
+    bond's excess potential, computed here on the profile's own strains."""
+    ch = chain(name)
+    cfg = ch.config(**LAUNCHES[name])
+    lattice, p = cfg.lattice(), ch.profiles(cfg)
+    x = np.linspace(-400.0, 400.0, 800_001)
+    dx, eta = x[1] - x[0], cfg.eta
+    kinetic = 0.5 * p.c**2 * (p.du0(x) ** 2 + eta**2 * p.dv0(x) ** 2)
+    if isinstance(lattice, Woodpile):  # a heavy and a light particle a site; heavy bonds u(n+1) - u(n)
+        bonds = lattice.excess_energy(p.u0(x + 0.5) - p.u0(x - 0.5))
+        density = kinetic + bonds  # u0 = v0 (1:v0): the resonator's spring is unstretched
+    else:  # a heavy and a light particle every two sites, two bonds between
+        bonds = lattice.excess_energy(p.v0(x + 0.5) - p.u0(x - 0.5)) + lattice.excess_energy(p.u0(x + 0.5) - p.v0(x - 0.5))
+        density = (kinetic + bonds) / 2
+    # trapezoidal quadrature of a pulse decayed to e^-40 at the ends: exact to round-off
+    assert settled.launch_energy(lattice, p) == pytest.approx(np.sum(density) * dx, rel=1e-9)
+
+
+def test_the_settled_speed_is_where_the_energy_is_the_launchs():
+    """On ``E(c) = (c - 1)^(3/2)`` (a long wave's) the root is found by the secant steps to the
+    tolerance; where the waves end above the root's bracket (no wave below 1.5) it is refused in one
+    error; a launch that holds more energy than the wave at its speed has no settled wave below."""
+    energy = lambda c: (c - 1.0) ** 1.5
+    assert settled.settled_speed(energy, energy(1.8), 2.0) == pytest.approx(1.8, rel=1e-8)
+
+    def ends(c: float) -> float:
+        if c < 1.5:
+            raise NoWaveError(f"speed {c} is not above the sound speed 1.5")
+        return energy(c)
+
+    assert settled.settled_speed(ends, ends(1.6), 2.0) == pytest.approx(1.6, rel=1e-8)
+    with pytest.raises(NoWaveError):
+        settled.settled_speed(ends, energy(1.2), 2.0)
+    with pytest.raises(NoWaveError, match="no more energy"):
+        settled.settled_speed(energy, energy(2.5), 2.0)
