@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from typing import Callable
 
-import numpy as np
 
 from nanoptera.derive.models import SHIPPED
 
