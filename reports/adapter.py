@@ -68,6 +68,7 @@ SOLVER_FIELDS: dict[str, cache.Type] = {
 # (Chain.check): its name -> its own part of the key (besides the wave and the speed)
 CHECKS: dict[str, dict] = {"solver": {"precisions": list(SOLVER_PRECISIONS)}, "exact": {"precision": "double"},
                            "settled": {"precisions": list(SOLVER_PRECISIONS)}}
+RUN_CHECKS = ("solver", "exact")  # what a measured run is joined with unless more is asked
 LAUNCH_CHECKS = frozenset({"settled"})  # checks of the run's launch, not of its measured speed (keyed without it)
 # the wave a run's launch settles into (Chain.settled_check), each as "settled_" + key, with "settled_error":
 # its speed, the launch's speed and energy, and the solver's tail at its speed (keys of Chain.nanopteron)
@@ -134,15 +135,17 @@ class Chain(ExactCore):
         """Cache folder of the chain's measured runs (shared by ``simulate`` and the sweeps)."""
         return self.kind("simulation")
 
-    def measure(self, cfg: SimulationConfig, progress: bool = True, use_cache: bool = True) -> dict:
-        """Simulate and measure pulse and tail (:meth:`simulation`), then join the formula, the
-        solver's tail and the exact-core predictions at the run's measured speed (:meth:`join`):
-        the run and each check cached apart (``use_cache``), so an edit to the solver or the
-        asymptotics leaves the run's entry valid."""
+    def measure(self, cfg: SimulationConfig, progress: bool = True, use_cache: bool = True,
+                checks: tuple[str, ...] = RUN_CHECKS) -> dict:
+        """Simulate and measure pulse and tail (:meth:`simulation`), then join the formula and the
+        ``checks`` (``CHECKS``: by default the solver's tail and the exact-core predictions at the
+        run's measured speed; ``settled``, the wave its launch settles into) (:meth:`join`): the run
+        and each check cached apart (``use_cache``), so an edit to the solver or the asymptotics
+        leaves the run's entry valid."""
         run = self._cached(self.cache_kind, cfg.key(), lambda: self.simulation(cfg, progress), use_cache)
         checks = {name: self._cached(self.kind(name), check_key(name, cfg, run["speed"]),
                                     lambda name=name: self.check(name, cfg, run["speed"]), use_cache)
-                  for name in CHECKS}
+                  for name in checks}
         return self.join(cfg, run, checks)
 
     @staticmethod

@@ -141,6 +141,9 @@ def build_parser() -> Parser:
                    help="%(choices)s; auto (default): the compiled span where numba is installed and the scheme "
                         "has one (the same numbers bit for bit), else numpy")
     s.add_argument("--no-cache", action="store_true", help="recompute even if a cached result exists")
+    s.add_argument("--settled", action="store_true",
+                   help="also the wave the launch is predicted to settle into, without simulating (settled_*: "
+                        "the solver's wave that holds the launch's energy), beside the speed the run measured")
 
     tw = command(sub, "nanopteron", "the travelling wave solved directly: its exact one-sided tail")
     model_arg(tw)

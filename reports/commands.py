@@ -24,6 +24,7 @@ from nanoptera.numerics.integrators import SPLITTINGS
 from nanoptera.paths import probe_writable
 
 from . import cache, registry
+from .adapter import RUN_CHECKS
 from .model import ModelWave
 from .modelchain import ModelChain
 from .options import model_values
@@ -68,10 +69,16 @@ def run(args: argparse.Namespace) -> Answer | int:
         if hasattr(args, "delta") and args.delta is None and args.command != "derive":
             raise ParameterError(f"the {adapter.name} chain needs --delta, the precompression")
         answer = chain_command(adapter, args)
-    if getattr(args, "settled", False):
+    if getattr(args, "settled", False) and args.command != "simulate":
         chain = adapter or ModelChain(spec)
         answer = replace(answer, values=answer.values | {"settled": chain.settled(launch(chain, args))})
     return answer
+
+
+def run_checks(args: argparse.Namespace) -> tuple[str, ...]:
+    """What ``simulate`` joins its run with: the solver and the exact core at its measured speed, and
+    with ``--settled`` the wave its launch is predicted to settle into (keys ``settled_*``)."""
+    return RUN_CHECKS + (("settled",) if args.settled else ())
 
 
 def launch(chain, args: argparse.Namespace):
@@ -130,7 +137,7 @@ def chain_command(chain, args: argparse.Namespace) -> Answer | int:
         out = {"speed_from": speed_from(args)} | prediction(chain, cfg, args)
         return Answer(args.command, out, () if cfg.eps is None else tuple(chain.assumptions(cfg)))
     cfg = simulation(chain, args)
-    out = chain.measure(cfg, progress=True, use_cache=not args.no_cache)
+    out = chain.measure(cfg, progress=True, use_cache=not args.no_cache, checks=run_checks(args))
     return Answer(args.command, out | chain.extras(cfg), tuple(chain.assumptions(cfg)))
 
 
@@ -216,7 +223,7 @@ def model_simulation(chain: ModelChain, args: argparse.Namespace) -> Answer:
     given = model_values(args)
     law = {name: value for name, value in given.items() if name not in ("eta", "k")}
     cfg = simulation(chain, args, dict(eps=args.eps, eta=args.eta, k=args.k, params=law))
-    out = chain.measure(cfg, progress=True, use_cache=not args.no_cache)
+    out = chain.measure(cfg, progress=True, use_cache=not args.no_cache, checks=run_checks(args))
     return Answer(args.command, out, tuple(chain.assumptions(cfg)))
 
 

@@ -117,7 +117,7 @@ HEADLINE = {
                    "wavenumber", "profile", "settled"),
     "simulate": ("raw_amplitude_v", "amplitude_v", "resolved", "noise_floor", "error", "converged", "stopped",
                  "amplitude_v_sites", "measurements_agree", "speed", "eps_measured", "solver_raw_amplitude_v",
-                 "solver_ratio"),
+                 "solver_ratio", "settled_speed", "settled_raw_amplitude_v"),
     "antiresonance": ("speed_from", "method", "speed", "zeros", "condition", "simulation"),
 }
 
