@@ -61,6 +61,7 @@ EXAMPLES = {  # one command line each subcommand's help ends with
     "lambda": "nanoptera lambda diatomic --terms 200",
     "turning-point": "nanoptera turning-point diatomic --delta 5 --eps 0.5 --eta 0.3 --check",
     "antiresonance": "nanoptera antiresonance diatomic --delta 5 --eps 0.5 --eta-min 0.18 --eta-max 0.45",
+    "keys": "nanoptera keys raw_amplitude_v settled",
     "scenes": "nanoptera scenes",
     "run": "nanoptera run woodpile-timeseries --quick",
     "report": "nanoptera report --quick",
@@ -203,6 +204,9 @@ def build_parser() -> Parser:
                     help="with --method simulation: halvings of each bracket (default 4)")
     pool_args(ar)
 
+    kg = command(sub, "keys", "what every key of the commands' answers means (their --json objects)")
+    kg.add_argument("key", nargs="*", help="only these keys (default: every key)")
+    kg.add_argument("--json", action="store_true", help="print one JSON object, key -> meaning")
     command(sub, "scenes", "list the scenes (figures, tables, checks): runs quick/full, summary")
     r = command(sub, "run", "build one scene, or all")
     r.add_argument("scene", help="scene name from 'nanoptera scenes', or 'all'")

@@ -59,6 +59,8 @@ def run(args: argparse.Namespace) -> Answer | int:
         return bench.run(args)
     if args.command in ("scenes", "run", "report"):
         return run_scenes(args)
+    if args.command == "keys":
+        return glossary(args)
     spec = model_spec(args)
     adapter = registry.CHAINS.get(spec)
     if getattr(args, "settled", False) and args.eps is None:
@@ -87,6 +89,26 @@ def launch(chain, args: argparse.Namespace):
         law = {name: value for name, value in model_values(args).items() if name not in ("eta", "k")}
         return chain.config(eps=args.eps, eta=args.eta, k=args.k, params=law)
     return chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args))
+
+
+def glossary(args: argparse.Namespace) -> int:
+    """``nanoptera keys``: each key asked (default every key) and its meaning (reports.keys), a line
+    each or one JSON object; ParameterError naming a key no answer holds."""
+    import json
+
+    from .keys import glossary as every
+
+    known = every()
+    unknown = [key for key in args.key if key not in known]
+    if unknown:
+        raise ParameterError(f"no answer has the key {unknown[0]!r} ('nanoptera keys' lists them)")
+    asked = {key: known[key] for key in args.key or known}
+    if args.json:
+        print(json.dumps(asked))
+    else:
+        for key, meaning in asked.items():
+            print(f"{key:>26}  {meaning}")
+    return 0
 
 
 def model_spec(args: argparse.Namespace) -> str:

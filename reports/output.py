@@ -124,8 +124,8 @@ HEADLINE = {
 
 def emit(answer: Answer, as_json: bool) -> None:
     """Print ``answer`` as one strict JSON object (:meth:`Answer.to_dict`), or its :data:`HEADLINE`
-    keys a line each (complex numbers as ``[re, im]``, :func:`_shown`) and how many more ``--json``
-    has; each of its warnings is also a line on stderr."""
+    keys a line each with its meaning (reports.keys; complex numbers as ``[re, im]``, :func:`_shown`)
+    and how many more ``--json`` has; each of its warnings is also a line on stderr."""
     out = answer.to_dict()
     text = answer.to_json()  # checked strict before anything is printed
     for note in out["warnings"]:
@@ -133,10 +133,19 @@ def emit(answer: Answer, as_json: bool) -> None:
     if as_json:
         print(text)
         return
+    from .keys import glossary
+
+    meaning = glossary()
     shown = HEADLINE.get(answer.command, tuple(out)) + ("warnings",)
     for key, val in out.items():
-        if key in shown:
-            print(f"{key:>22}: {_shown(val)}")
+        if key not in shown:
+            continue
+        if isinstance(val, dict):  # a nested object: its meaning, then a line a key
+            print(f"{key:>22}: {'':<14}  {meaning.get(key, '')}".rstrip())
+            for inner, value in val.items():
+                print(f"{inner:>36} = {_shown(value)}")
+        else:
+            print(f"{key:>22}: {_shown(val):<14}  {meaning.get(key, '')}".rstrip())
     hidden = sum(key not in shown for key in out)
     if hidden:
         print(f"{'':>22}  ({hidden} more with --json)")

@@ -71,7 +71,7 @@ def turning_point(points: list[turning.TurningPoint], consts: turning.LightSingu
     (``pi / |Im chi0|``), every singular point found (location, ``chi0``, Lambda, beta) and the tail
     they switch on at ``eta`` (``amplitude``, numerics.turning_points.far_field)."""
     tp = next(p for p in points if p.location.real >= 0 and p.beta == consts.turning.beta)
-    return {"loaded_speed": loaded, "location": tp.location, "chi0": tp.chi0, "Lambda": tp.Lambda,
+    return {"core_speed": loaded, "location": tp.location, "chi0": tp.chi0, "Lambda": tp.Lambda,
             "forcing": tp.forcing, "stokes_crossing": tp.stokes_crossing,
             "continuation_error": tp.continuation_error, "beta": tp.beta, "universal": consts.turning.universal,
             "universal_error": abs(consts.turning.universal - consts.turning.extrapolated)

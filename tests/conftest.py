@@ -206,3 +206,24 @@ def without_light_response(monkeypatch, tmp_path):
 
     monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path / "cache"))
     monkeypatch.setattr(bind, "light_system", lambda *args, **kwargs: None)
+
+
+# ---------------------------------------------------------------- every key an answer holds is explained
+
+
+@pytest.fixture(autouse=True)
+def answers_hold_only_explained_keys(monkeypatch):
+    """Every answer any test computes (a command's, printed or returned by the Python API) holds
+    only keys ``nanoptera keys`` explains (reports.keys): checked in its ``to_dict``, which both go
+    through."""
+    from nanoptera.reports import keys, output
+
+    original = output.Answer.to_dict
+
+    def checked(self) -> dict:
+        out = original(self)
+        missing = keys.keys_of(out) - keys.glossary().keys()
+        assert not missing, f"{self.command}: keys nanoptera keys does not explain (reports/keys.py): {sorted(missing)}"
+        return out
+
+    monkeypatch.setattr(output.Answer, "to_dict", checked)

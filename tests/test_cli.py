@@ -234,12 +234,12 @@ def test_bounds_leave_the_reports_runs(argv, monkeypatch):
 
 def test_strict_json_non_finite_null_with_reason(capsys):
     output.emit(output.Answer("simulate", {"change": float("nan"), "amplitude": np.float64(np.inf),
-                                     "Lambda": complex(0.0, -np.inf), "nested": {"plan": [1.0, -np.inf]}, "ok": 2.5,
+                                     "Lambda": complex(0.0, -np.inf), "settled": {"plan": [1.0, -np.inf]}, "speed": 2.5,
                                      "warnings": ["from the run"]}), True)
     cap = capsys.readouterr()
     out = strict_json(cap.out)
     assert out["change"] is None and out["amplitude"] is None and out["Lambda"] == [0.0, None]
-    assert out["nested"]["plan"] == [1.0, None] and out["ok"] == 2.5
+    assert out["settled"]["plan"] == [1.0, None] and out["speed"] == 2.5
     assert "change: not finite (run too short for the 3/4 comparison)" in out["warnings"]
     assert out["warnings"][0] == "from the run" and len(out["warnings"]) == 5
     assert len(cap.err.strip().splitlines()) == 5  # one stderr line per warning

@@ -1,0 +1,190 @@
+"""What every key of a command's answer means (``nanoptera keys``): one declaration a key, in plain
+words (a paper label in parentheses), and the keys a check adds to a run generated from the
+declarations they are made from (the solver's ``solver_*`` and the settled wave's ``settled_*``
+from their fields, the exact-core variants from their labels, the corrections from their fields).
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import fields
+from functools import lru_cache
+
+# a key's meaning wherever it appears (top level, or nested in the object named in parentheses)
+MEANINGS: dict[str, str] = {
+    # the wave asked
+    "speed_from": "where the speed comes from: given (--speed), or c_eps of --eps",
+    "speed": "the wave's speed c, sites per unit time (a run's: measured)",
+    "chain": "the model the answer is for",
+    "alpha": "contact exponent of the Hertzian force law",
+    "delta": "precompression of each contact",
+    "eps": "long-wave parameter of the launch (1:u00, e:leading)",
+    "eta": "sqrt of the mass ratio: light mass eta^2, heavy mass 1",
+    "k": "the resonator's spring (woodpile family)",
+    "c_eps": "the speed eps stands for: the long-wave solitary wave's (1:u00, e:leading)",
+    "warnings": "failed assumptions of the asymptotics; values that are not finite",
+    "cached": "whether the result was read from the cache",
+    "wall_s": "wall-clock seconds it took",
+    "precision": "working precision: double, or long (numpy's long double)",
+    "method": "how the zeros were found: solver, asymptotic, simulation or condition",
+    # the tail
+    "amplitude": "predicted amplitude of the light displacement's one-sided tail",
+    "amplitude_v": "tail amplitude of the light displacement (None where unresolved)",
+    "raw_amplitude_v": "tail amplitude of the light displacement, resolved or not",
+    "signed_amplitude": "the tail amplitude with its sign, where the wave's symmetry fixes it",
+    "amplitude_r2": "tail amplitude of the light strain r2 = v(n+1) - v(n) (woodpile)",
+    "amplitude_v_sites": "the tail by the second measurement: site by site in time, no pulse locator",
+    "envelope": "the tail's envelope: its amplitude without the interference factor (e:diatomicamp)",
+    "amplitude_paper_phase": "the amplitude with the paper's phase in the interference factor (e:ortho0)",
+    "wavenumber": "the tail's wavenumber q, where omega = c q meets the optical branch",
+    "frequency": "the tail's frequency omega = c q",
+    "phase": "the tail's phase against the pulse",
+    "resolved": "whether the tail lies above its noise floor",
+    "floor": "the solver's round-off floor: a tail below it is unresolved",
+    "spread": "the solver's tail across its three domains (relative): its discretisation error",
+    "tails": "every tail wavenumber's amplitude",
+    "two_sided": "whether the symmetric two-sided nanopteron is asked (half the amplitude)",
+    "profile": "the CSV file the wave's profile was written to",
+    # the published formula and the exact core
+    "exponent": "Re chi / eta: the formula's tail is ~ exp(-exponent) (e:woodpile_sn)",
+    "Lambda": "the inner problem's constant Lambda [re, im] (1:Lambda)",
+    "Lambda_scaled": "Lambda_1- c^2 / delta^(3/2) (e:Lambda)",
+    "Lambda_1m": "Lambda_1- of the diatomic inner problem [re, im] (e:Lambda)",
+    "re_chi": "Re chi_1- / eta: the exponent of the diatomic tail (e:diatomicamp)",
+    "theta": "the interference angle between the two singularities' contributions (e:ortho)",
+    "phase_offset": "the derived phase in the interference factor (e:ortho)",
+    "core": "kdv (the published formula) or exact (the Stokes jump on the eta = 0 core)",
+    "core_speed": "speed of the eta = 0 core the prediction is made on (mass-loaded where switched on)",
+    "outer_order": "order of the outer expansion at which it is truncated",
+    "truncation_error": "the prediction's truncation error: the last order's change",
+    "wavenumber_formula": "the formula's tail wavenumber at the speed",
+    "transform_wavenumber": "the wavenumber of the resonance the exact core's residue is taken at",
+    "corrections": "which finite-eta corrections of the exact core were on",
+    "driven_oscillator": "tail of one light oscillator driven by u0 at c_eps: the formula's own model",
+    "frequency_formula": "the formula's frequency at the run's speed",
+    "wavenumber_optical": "where omega = c q crosses the optical branch at the run's speed",
+    "predicted_nominal": "the formula at the launch's eps and c_eps",
+    "predicted_measured": "the formula at the run's measured eps and speed",
+    "ratio_nominal": "predicted_nominal over the run's tail",
+    "ratio_measured": "predicted_measured over the run's tail",
+    "predicted_envelope": "the formula's envelope at the launch's eps (e:diatomicamp)",
+    "predicted_amplitude": "the formula's amplitude at the launch's eps (e:diatomicamp)",
+    # the solver
+    "residual": "the solver's largest residual, relative to the largest force term",
+    "iterations": "Newton steps the solver took",
+    "decay": "the core's decay rate: the rest state's slowest evanescent mode",
+    "points": "collocation points a domain (nanopteron); etas sampled (antiresonance)",
+    "domain": "length of the solver's periodic domain, sites",
+    # a run
+    "noise_floor": "the run's noise floor: a tail below it is unresolved",
+    "drift": "the tail's change between the two halves of its average (relative)",
+    "steady": "whether the tail no longer changes with the run's length",
+    "change": "the tail's change between the whole run and its first 3/4 (relative)",
+    "dt_error": "the tail's time-step error, by a run at twice the steps a period (relative)",
+    "follows_speed": "whether the tail follows its slowing pulse's speed (measured cut by cut)",
+    "follow_error": "the error of following the slowing pulse's speed (relative)",
+    "floor_error": "the noise floor over the tail: the floor's share of the error",
+    "error": "the tail's estimated relative error (run length, time step and floor)",
+    "converged": "whether the run's tail is resolved and within its target (or steady)",
+    "cuts": "the parts of the run measured: its end time t, speed and tail",
+    "plan": "each trial of a planned run: domain, steps a period, length, tail, floor, time",
+    "t": "the time a part of the run ends at",
+    "t_run": "how long the run ran, time units",
+    "stopped": "why the run ended",
+    "sites": "cells in the run's periodic domain",
+    "dt_per_period": "time steps per shortest linear period",
+    "sites_noise_floor": "the second measurement's noise floor",
+    "sites_stderr": "the second measurement's standard error",
+    "sites_resolved": "whether the second measurement is above its floor",
+    "measurements_difference": "the two measurements' relative difference",
+    "measurements_agree": "whether the two measurements agree within their errors",
+    "speed_stderr": "standard error of the pulse's measured speed",
+    "eps_measured": "the eps of the settled pulse, fitted to its strain",
+    "dt": "the time step",
+    "steps": "time steps taken",
+    "force_evals": "force evaluations made",
+    "config": "the run's configuration (numerics.simulate.SimulationConfig)",
+    "solver_ratio": "the solver's tail at the run's speed over the run's",
+    "exact_errors": "why an exact-core variant gives no number, by variant",
+    # a run's configuration (config)
+    "t_final": "run length, time units (a planned run's first length)",
+    "t_max": "the longest a run that is not yet steady is extended to",
+    "sample_dt": "time between recorded samples",
+    "integrator": "the time integrator",
+    "window": "whether the moving window follows the pulse",
+    "rtol": "relative tolerance of an adaptive integrator",
+    "target": "the relative error allowed in the tail (a planned run)",
+    "params": "a generated force law's parameters",
+    # anti-resonances
+    "zeros": "the etas where the tail vanishes: eta, uncertainty, error",
+    "uncertainty": "half the bracket the zero lies in",
+    "eta_min": "the low end of the eta range searched",
+    "eta_max": "the high end of the eta range searched",
+    "condition": "the orthogonality condition's zeros (e:ortho): derived and the paper's phase",
+    "derived": "with the derived phase",
+    "paper_e_ortho0": "with the paper's phase (e:ortho0)",
+    "simulation": "the zeros found by planned runs, bisected in eta",
+    "roots": "each zero: its bracket's middle and half-width, its ends, the solver's zero",
+    "phase_axis": "the tails' common phase axis: a tail's sign is its phase against it",
+    "sweep": "each eta sampled: its run's signed tail and measurements",
+    "ends": "the runs at a zero's bracket's ends",
+    "solver_eta": "the solver's zero in the bracket",
+    "held_at_finer_step": "whether the bracket's ends keep their signs at twice the steps a period",
+    "sign_at_finer_step": "whether the end's sign holds at twice the steps a period",
+    "dt_check_failed": "why the end's run at twice the steps failed",
+    "failed": "why the run failed",
+    # Lambda and turning points
+    "value": "Lambda_1- c^2 / delta^(3/2) from the inner problem (e:Lambda)",
+    "error_estimate": "the extrapolation's error estimate",
+    "terms": "terms of the inner problem's series",
+    "digits": "the value to its working precision's digits",
+    "location": "the turning point in the complex plane [re, im]",
+    "chi0": "the singulant at the turning point [re, im]",
+    "forcing": "the light response's forcing coefficient at the turning point [re, im]",
+    "stokes_crossing": "where the turning point's Stokes line crosses the real axis",
+    "continuation_error": "the error of continuing the core off the axis",
+    "beta": "the late-order exponent beta at the turning point",
+    "universal": "the universal constant of the turning point's inner problem",
+    "universal_error": "the universal constant's error estimate",
+    "zero_spacing": "the spacing in eta of the tail's zeros the turning point predicts",
+    "singular_points": "every singular point: location, chi, Lambda, beta",
+    # the settled wave (settled)
+    "settled": "the slower wave a run launched at eps settles into, from the launch's energy",
+    "launch_speed": "the launch's speed c_eps",
+    "launch_energy": "the launch's energy above the rest state (numerics.settled)",
+}
+
+# the keys a check adds to a run, each as a prefix and what it is of
+PREFIXED = {"solver": "the nanopteron solver at the run's measured speed",
+            "settled": "the wave the run's launch is predicted to settle into"}
+
+
+def _plain(label: str) -> str:
+    """A LaTeX label's words: math delimiters and backslashes dropped (``$\\eta = 0$`` -> ``eta = 0``)."""
+    return re.sub(r"[$\\{}]", "", label)
+
+
+@lru_cache(maxsize=1)
+def glossary() -> dict[str, str]:
+    """Every key a command's answer can hold and its meaning, sorted: :data:`MEANINGS`, each check's
+    fields with its prefix, each exact-core variant by its label, each correction by its field."""
+    from nanoptera.numerics.asymptotics import Corrections
+
+    from .adapter import EXACT_VARIANTS, SETTLED_FIELDS, SOLVER_FIELDS
+
+    out = dict(MEANINGS)
+    for prefix, fields_ in (("solver", SOLVER_FIELDS), ("settled", SETTLED_FIELDS)):
+        out[f"{prefix}_error"] = f"why {PREFIXED[prefix]} gives no wave (None where it does)"
+        out |= {f"{prefix}_{key}": f"{PREFIXED[prefix]}: {MEANINGS[key]}" for key in fields_}
+    out |= {v.key: f"the exact-core prediction's tail, {_plain(v.label)}" for v in EXACT_VARIANTS}
+    out |= {f.name: f"whether the exact core's correction {f.name.replace('_', '-')} was on (corrections: None "
+                    "where it does not apply; --without switches it off)" for f in fields(Corrections)}
+    return dict(sorted(out.items(), key=lambda kv: kv[0].lower()))
+
+
+def keys_of(value) -> set[str]:
+    """Every key of a JSON value, nested ones too."""
+    if isinstance(value, dict):
+        return set(value) | {k for v in value.values() for k in keys_of(v)}
+    if isinstance(value, list):
+        return {k for v in value for k in keys_of(v)}
+    return set()

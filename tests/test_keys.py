@@ -1,0 +1,41 @@
+"""``nanoptera keys``: the glossary of the answers' keys (reports.keys). That it covers every key a
+command prints is checked on every answer any test computes, every command's on every model the
+suite asks (conftest's ``answers_hold_only_explained_keys``)."""
+from __future__ import annotations
+
+import json
+
+from nanoptera.reports import keys
+from nanoptera.reports.cli import main
+
+PREDICT = ["predict", "woodpile", "--alpha", "1.5", "--delta", "5", "--k", "1", "--eps", "0.3", "--eta", "0.2"]
+
+
+def test_the_plain_output_gives_each_key_its_meaning(capsys):
+    assert main(PREDICT) == 0
+    lines = capsys.readouterr().out.splitlines()
+    speed = next(line for line in lines if line.strip().startswith("speed:"))
+    assert speed.endswith(keys.glossary()["speed"])
+
+
+def test_keys_lists_every_key_or_those_asked_and_refuses_an_unknown_one(capsys):
+    assert main(["keys", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == keys.glossary()
+    assert main(["keys", "settled_speed", "speed"]) == 0
+    assert [line.split()[0] for line in capsys.readouterr().out.splitlines()] == ["settled_speed", "speed"]
+    assert main(["keys", "no_such_key"]) == 2
+    assert "no_such_key" in capsys.readouterr().err
+
+
+def test_a_checks_keys_come_from_its_fields():
+    """The solver's and the settled wave's keys are their fields' meanings with the check's prefix;
+    the exact-core variants and the corrections are each declared once, where they are computed."""
+    from nanoptera.numerics.asymptotics import Corrections
+    from nanoptera.reports.adapter import EXACT_VARIANTS, SETTLED_FIELDS, SOLVER_FIELDS
+
+    found = keys.glossary()
+    for prefix, declared in (("solver", SOLVER_FIELDS), ("settled", SETTLED_FIELDS)):
+        for key in declared:
+            assert found[f"{prefix}_{key}"].endswith(keys.MEANINGS[key])
+    assert {v.key for v in EXACT_VARIANTS} | set(Corrections.__dataclass_fields__) <= found.keys()
+    assert all(meaning and meaning == meaning.strip() for meaning in found.values())
