@@ -147,6 +147,10 @@ MEANINGS: dict[str, str] = {
     "universal_error": "the universal constant's error estimate",
     "zero_spacing": "the spacing in eta of the tail's zeros the turning point predicts",
     "singular_points": "every singular point: location, chi, Lambda, beta",
+    "asymptotic_amplitude": "the tail the singular points switch on at eta, on the exact core",
+    "linear_response": "the same core's linear light response, integrated (DOP853): its cosine part",
+    "linear_response_sin": "the linear light response's sine part",
+    "ratio": "asymptotic_amplitude over linear_response",
     # the settled wave (settled)
     "settled": "the slower wave a run launched at eps settles into, from the launch's energy",
     "launch_speed": "the launch's speed c_eps",

@@ -74,6 +74,16 @@ def table(header: list[str], rows: list[list[str]], caption: str, spec: str | No
             "\n\\bottomrule\n\\end{tabular}\n\\end{table}\n")
 
 
+def long_table(header: list[str], rows: list[list[str]], caption: str, spec: str | None = None) -> str:
+    """A booktabs table that breaks across pages (longtable), its header repeated on each; cells are
+    LaTeX already."""
+    spec = spec or "l" * len(header)
+    head = " & ".join(header) + r" \\ \midrule"
+    return (f"{{\\scriptsize\\begin{{longtable}}{{{spec}}}\n\\caption{{{caption}}}\\\\\n\\toprule\n{head}\n"
+            f"\\endfirsthead\n\\toprule\n{head}\n\\endhead\n"
+            + "\n".join(" & ".join(r) + r" \\" for r in rows) + "\n\\bottomrule\n\\end{longtable}}\n")
+
+
 def number(x: float | None, digits: int = 4) -> str:
     """A float in LaTeX math (mantissa and power of ten), or an en dash when there is none."""
     if x is None:

@@ -100,8 +100,6 @@ def provenance(runs: list[scenes.SceneRun], quick: bool, pool: Pool, wall_s: flo
                 f"({len(full_jobs)} runs at this build's mean of {mean:.0f} s a run; full runs that extend "
                 "towards $t_{\\max}$ take up to 4 times longer)") if mean else "unknown (no timed runs)"
     versions = ", ".join(f"{word} \\texttt{{{cache.code_version(word)}}}" for word in ("simulation", "solver", "exact"))
-    params = "\n".join(f"\\item \\texttt{{{latex.escape(json.dumps(j.params(), sort_keys=True))}}}"
-                       for j in _unique_jobs(quick).values())
     return (
         "\\section{Build}\n\\begin{itemize}\n"
         f"\\item version: \\texttt{{{'quick' if quick else 'full'}}}; code versions (hashes of the sources behind "
@@ -112,7 +110,42 @@ def provenance(runs: list[scenes.SceneRun], quick: bool, pool: Pool, wall_s: flo
         "paper, so that a time-step refinement keeps the absorber fixed (\\texttt{numerics/window.py})\n"
         f"\\item distinct simulations: {len(quick_jobs)} in the quick version, {len(full_jobs)} in the full one; "
         f"the full version takes {estimate}\n" + failed + "\\end{itemize}\n" + table +
-        "\\section{Parameters of every run}\n{\\scriptsize\\begin{itemize}\n" + params + "\n\\end{itemize}}\n")
+        "\\section{Parameters of every run}\n" + parameter_tables(list(_unique_jobs(quick).values())))
+
+
+def _flat(params: dict, prefix: str = "") -> dict[str, object]:
+    """A job's parameters one level deep (a nested configuration's fields by their own names)."""
+    out = {}
+    for key, value in params.items():
+        if isinstance(value, dict):
+            out |= _flat(value, "" if key == "cfg" else f"{prefix}{key}.")
+        else:
+            out[prefix + key] = value
+    return out
+
+
+def _cell(value) -> str:
+    return "--" if value is None else latex.escape(f"{value:.10g}" if isinstance(value, float) else str(value))
+
+
+def parameter_tables(jobs: list) -> str:
+    """The parameters of every run, a table a kind of job (its cache folder): the parameters shared
+    by every run of the kind in a line, a column each for those that vary, a row a run."""
+    kinds: dict[str, list[dict]] = {}
+    for job in jobs:
+        kinds.setdefault(job.kind, []).append(_flat(job.params()))
+    out = []
+    for kind, rows in kinds.items():
+        names = list(dict.fromkeys(name for row in rows for name in row))
+        varies = [n for n in names if len({json.dumps(row.get(n), default=str) for row in rows}) > 1]
+        shared = ", ".join(f"{latex.escape(n)} = {_cell(rows[0].get(n))}" for n in names if n not in varies)
+        what = f"\\texttt{{{latex.escape(kind)}}}: {len(rows)} run{'s' if len(rows) > 1 else ''}"
+        if not varies:
+            out.append(f"{what}, with {shared}.\n")
+            continue
+        out.append(latex.long_table([latex.escape(n) for n in varies], [[_cell(row.get(n)) for n in varies] for row in rows],
+                                    f"{what}; every one with {shared or 'nothing in common'}.", "r" * len(varies)))
+    return "\n".join(out)
 
 
 def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bool = True,

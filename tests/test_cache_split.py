@@ -3,6 +3,7 @@ exact-core predictions in entries of their own joined when a scene or a command 
 entry checked by type and range before use, and scenes whose drawing computes nothing. Cheap: no
 simulation runs here (a subprocess imports the run path; the scenes draw from made-up results)."""
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -272,10 +273,19 @@ def computes(sc) -> bool:
                          + [sc for sc in scenes.SCENES.values() if sc.chain == "woodpile" and computes(sc)],
                          ids=lambda sc: sc.name)
 def test_a_scene_draws_from_its_jobs_results_computing_nothing(sc, monkeypatch, tmp_path):
-    from nanoptera.numerics.control import RunController
     if not computes(sc):
         pytest.skip(f"{sc.name} draws from nothing")
     monkeypatch.setattr(scenes.base, "BUILD", tmp_path / "build")
+    out = drawn_from_fakes(sc)
+    assert out.latex
+    for caption in captions(out.latex):  # what is plotted and what each marker is; the method in the body
+        assert sentences(caption) <= 3, caption
+
+
+def drawn_from_fakes(sc):
+    """``sc`` drawn from made-up results of its jobs, search and tables, with every computation
+    refused while it draws."""
+    from nanoptera.numerics.control import RunController
     if sc.search is None:
         results = [fake(job) for job in sc.jobs(True)]
     else:
@@ -284,7 +294,48 @@ def test_a_scene_draws_from_its_jobs_results_computing_nothing(sc, monkeypatch, 
 
     def refuse(*args, **kwargs):
         raise AssertionError("a scene's draw computed")
-    for owner, name in COMPUTE + [(RunController, "run")]:
-        monkeypatch.setattr(owner, name, refuse)
-    out = sc.draw(True, results) if tables is None else sc.draw(True, results, tables)
-    assert out.latex
+    with pytest.MonkeyPatch.context() as mp:
+        for owner, name in COMPUTE + [(RunController, "run")]:
+            mp.setattr(owner, name, refuse)
+        return sc.draw(True, results) if tables is None else sc.draw(True, results, tables)
+
+
+CAPTION = re.compile(r"\\caption\{((?:[^{}]|\{(?:[^{}]|\{[^{}]*\})*\})*)\}")
+
+
+def captions(text: str) -> list[str]:
+    """Every ``\\caption{...}`` of a LaTeX fragment (braces nested three deep)."""
+    return CAPTION.findall(text)
+
+
+def sentences(text: str) -> int:
+    """Sentences of a caption: its full stops (or ? !) that end it or precede a new sentence."""
+    return len(re.findall(r"[.!?](?:\s+(?=[A-Z(\\$])|\s*$)", text.strip()))
+
+
+def test_sentences_of_a_caption_are_counted():
+    assert sentences("(F:Woodpile) Tail of $v$. Dotted: the edge. Each run planned to 0.01 (verlet).") == 3
+    assert sentences("One sentence with $x = 0.5$ and e:ortho.") == 1
+    assert captions("a \\caption{A $\\sqrt{k}$ b.} c \\caption{D.}") == ["A $\\sqrt{k}$ b.", "D."]
+
+
+@pytest.mark.slow  # every scene drawn (the models' derivations from an empty cache) and a LaTeX run
+@pytest.mark.skipif(shutil.which("pdflatex") is None, reason="needs pdflatex")
+def test_every_table_of_the_report_fits_the_page(monkeypatch, tmp_path):
+    """The document of every scene drawn from made-up results, with the parameters appendix, compiles
+    with no box more than 10 pt wider than the page's text (LaTeX's log: ``Overfull \\hbox (X too wide)``)."""
+    from nanoptera.reports import latex, report
+
+    build = tmp_path / "build"
+    parts = []
+    for sc in scenes.SCENES.values():
+        if computes(sc):
+            monkeypatch.setattr(scenes.base, "BUILD", build)
+            parts.append(drawn_from_fakes(sc).latex)
+    tex = build / "fits.tex"
+    tex.write_text(latex.render({"scenes": "\n".join(parts)}, report.parameter_tables(
+        list(report._unique_jobs(True).values())), "fits"))
+    pdf, message = latex.compile_pdf(tex)
+    assert pdf is not None, message
+    widths = [float(w) for w in re.findall(r"Overfull \\hbox \(([0-9.]+)pt too wide\)", tex.with_suffix(".log").read_text())]
+    assert max(widths, default=0.0) <= 10.0, widths

@@ -463,14 +463,14 @@ def structure_jobs(configs: list) -> list[Job]:
 
 def structure_table(chain, configs: list, structures: list[dict], caption: str) -> str:
     """The analytic structure of the eta = 0 core at each configuration (``structures``: the results of
-    :func:`structure_jobs`): the KdV and the exact core's nearest AAA pole (and its spread under
-    resampling), and the distance and power of their spectra's decay."""
+    :func:`structure_jobs`): a paragraph of what both cores show, then their table: the KdV and the
+    exact core's nearest AAA pole (and its spread under resampling), and the distance and power of
+    their spectra's decay."""
     rows, found = [], {"kdv": [], "exact": []}
     for cfg, s in zip(configs, structures):
         for name in found:
             found[name].append(s[name])
-        where = (f"$\\alpha = {cfg.alpha:g}$, $\\delta = {cfg.delta:g}$, $\\epsilon = {cfg.eps:g}$, "
-                 f"$\\eta = {cfg.eta:g}$" + (f", $k = {cfg.k:g}$" if chain.alpha is None else ""))
+        where = f"${cfg.alpha:g}, {cfg.delta:g}, {cfg.eps:g}, {cfg.eta:g}" + (f", {cfg.k:g}$" if chain.alpha is None else "$")
         for name in ("kdv", "exact"):
             c = s[name]
             pole = complex(*c["aaa_pole"])
@@ -483,8 +483,9 @@ def structure_table(chain, configs: list, structures: list[dict], caption: str) 
         f"{spread([c['aaa_spread'] for c in found[name]])}), decay power {spread([c['power'] for c in found[name]])}, "
         f"fit rms {spread([c['fit_residual'] for c in found[name]])}."
         for name, label in (("kdv", "KdV core (simple poles: power 0)"), ("exact", "Exact core")))
-    return latex.table(["wave", "core", "nearest AAA pole", "spread", "stable", "decay distance", "power",
-                        "fit rms"], rows, caption + " " + summary, "llrrrrrr")
+    wave = "$\\alpha, \\delta, \\epsilon, \\eta" + (", k$" if chain.alpha is None else "$")
+    return summary + "\n\n" + latex.table([wave, "core", "nearest AAA pole", "spread", "stable", "decay distance",
+                                             "power", "fit rms"], rows, caption, "llrrrrrr")
 
 
 def late_order_figure(terms: dict, stem: str) -> Path:

@@ -199,7 +199,7 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
                "with the paper's $+\\pi/4$; dots, runs converged to their target; open triangles, unresolved "
                "or unconverged runs (at their floor or raw amplitude); red crosses, the nanopteron solver at each "
                "run's measured speed; dashed, derived anti-resonances.")
-    return Output(latex.figure(path, cap + " " + plan_note(results)), [path])
+    return Output(plan_note(results) + "\n\n" + latex.figure(path, cap), [path])
 
 
 for _ratios in (False, True):
@@ -255,23 +255,22 @@ def diatomic_antiresonances(quick: bool, results: list[dict], zeros: list[dict])
                      "; ".join(_solver_root(r) for r in found["roots"]) or "--",
                      "; ".join(_exact_root(*pair) for pair in exact) or "--"])
     cap = (f"Anti-resonant $\\eta$ in $[{lo}, {hi}]$ at $\\delta = {ANTI_DELTA:g}$: zeros of the derived bracket "
-           "(phase $-\\pi/4$), of e:ortho0 (the paper's $+\\pi/4$), and sign changes of the measured tail "
-           "(bracket midpoint $\\pm$ half width; in brackets the larger noise floor of the bracket's two ends and "
-           "their larger time-step error estimate; L: an end run with the state in long double; S: both ends "
-           "keep their sign at twice the steps a period, so the zero stays in its bracket). The paper "
-           f"observes $\\eta \\approx {_etas(list(PAPER_ANTIRESONANCES))}$ in every panel of F:Diatomic and says "
-           "e:ortho captures every second one. " + _root_pattern(found_by_eps))
+           "(phase $-\\pi/4$), of e:ortho0 (the paper's $+\\pi/4$), of the measured tail, the solver and the "
+           "exact core. Measured: bracket midpoint $\\pm$ half width (in brackets the ends' larger noise floor and "
+           "time-step error; L: an end in long double; S: both ends keep their sign at twice the steps a period).")
+    body = (f"The paper observes $\\eta \\approx {_etas(list(PAPER_ANTIRESONANCES))}$ in every panel of F:Diatomic "
+            "and says e:ortho captures every second one. " + _root_pattern(found_by_eps))
     located = [r for found in results for r in found["roots"] if r["solver_eta"] is not None]
     offsets = [abs(r["solver_eta"] - r["eta"]) for r in located]
     missing = sum(r["solver_eta"] is None for found in results for r in found["roots"])
     if offsets:
-        cap += (f" Solver: the nanopteron solver's zero in each bracket, its tail at the ends' measured speeds "
+        body += (f" Solver: the nanopteron solver's zero in each bracket, its tail at the ends' measured speeds "
                 f"interpolated; it lies within {max(offsets):.4f} of the measured midpoint, whose half widths are "
                 f"{min(r['uncertainty'] for r in located):.4f} to {max(r['uncertainty'] for r in located):.4f} "
                 f"({sum(o <= 0.002 for o in offsets)} of {len(offsets)} within 0.002)"
                 + (f", and changes sign in {len(offsets)} of {len(offsets) + missing} brackets." if missing else "."))
     if exact_offsets:
-        cap += (" Exact core: the zero of the light particles' response on the outer expansion's core "
+        body += (" Exact core: the zero of the light particles' response on the outer expansion's core "
                 "(the exact-core prediction at nominal speed) nearest each measured zero, "
                 "Brent-refined at the outer order chosen where the response is not small and held through the zero, "
                 "$\\pm$ what the later orders would still move it (the last step between the orders' zeros, or "
@@ -282,7 +281,7 @@ def diatomic_antiresonances(quick: bool, results: list[dict], zeros: list[dict])
                     f"; {beyond} of {len(exact_offsets)} miss by more than the two zeros' uncertainties together: "
                     "there what the prediction leaves out, not the outer expansion's truncation as its orders show "
                     "it, sets the miss." if beyond else "."))
-    return Output("\\section{Anti-resonances}\n" + latex.table(
+    return Output("\\section{Anti-resonances}\n" + body + "\n\n" + latex.table(
         [r"$\epsilon$", "derived", "paper's e:ortho0", "measured", "solver", "exact core"], rows, cap),
         facts={"roots": {str(e): v for e, v in found_by_eps.items()}, "solver_offsets": offsets,
                "exact_core_offsets": exact_offsets})
@@ -397,9 +396,12 @@ def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
                   [path], {"validation_points": a["points"], "validation_within": a["within"]})
 
 
+CORE_DELTA = 5.0  # the precompression of the waves whose exact core is tabulated
+
+
 def _core_configs(quick: bool) -> list:
     """The waves whose core the exact-core scene tabulates (structure, turning point): one per eps."""
-    return [DIATOMIC.config(delta=5.0, eps=e, eta=0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))]
+    return [DIATOMIC.config(delta=CORE_DELTA, eps=e, eta=0.3) for e in ((0.5,) if quick else (0.4, 0.5, 0.6))]
 
 
 def _exact_core_tables(quick: bool, found: None) -> list[Job]:
@@ -438,34 +440,38 @@ def diatomic_exact_core(quick: bool, results: list[dict], tables: list[dict]) ->
 
 
 TURNING_CAPTION = (
-    "(Late-order singularities of the exact core.) The light response's turning point: where the exact "
-    "$\\eta = 0$ core (at the loaded speed), continued off the real axis by its resolved Fourier series, "
-    "reaches $r = 2\\delta$ and the light contacts' stiffness $3(\\delta - r/2)^{1/2}$ (e:chisquare) vanishes. "
-    "The outer terms of 2:govern2 are singular there while the core is analytic (its own singularities, "
-    "$r - 2\\delta \\sim (\\xi - \\xi_*)^{7/2}$ and their images two sites apart, are weaker): the late-order "
-    "terms are born there with $\\beta = -17/10$ and $\\Lambda = U F \\zeta^2 \\chi^\\beta \\sqrt{\\chi'}/c^2$ "
-    "(the inner problem, derive.inner; $U$ closed and, from the recurrence alone, Richardson-extrapolated: "
-    "difference in the last column), not at the KdV core's poles. $\\chi_0$: the singulant from $\\xi_*$ to "
-    "the centre; its imaginary part sets the zeros' spacing $\\pi/|\\mathrm{Im}\\,\\chi_0|$ in $1/\\eta$. "
-    "Last columns: the tail the turning points and the forcing's branch points at $\\xi_* \\pm 2$ (where a heavy "
-    "neighbour's contact opens; their own inner problem, derive.inner) switch on at $\\eta$ on this core, over "
-    "the same core's linear response integrated by DOP853. On an entire model core that ratio tends to 1 as "
-    "$1 - C\\eta$ and on a model branch point of the forcing as $1 + a(\\phi + 1)\\eta/\\chi'$ (tests); here "
-    "its distance from 1 is of that size (the next order is not computed).")
+    "(Late-order singularities of the exact core.) The light response's turning point $\\xi_*$ on the exact "
+    "$\\eta = 0$ core at $\\delta = " + f"{CORE_DELTA:g}" + "$, its singulant $\\chi_0$ and $\\Lambda$, the zero spacing $\\pi/|\\mathrm{Im}\\,\\chi_0|$ "
+    "in $1/\\eta$, and the tail the singular points switch on over the same core's linear response (DOP853).")
+TURNING_METHOD = (
+    "The light response's turning point is where the exact $\\eta = 0$ core (at the loaded speed), continued off "
+    "the real axis by its resolved Fourier series, reaches $r = 2\\delta$ and the light contacts' stiffness "
+    "$3(\\delta - r/2)^{1/2}$ (e:chisquare) vanishes. The outer terms of 2:govern2 are singular there while the "
+    "core is analytic (its own singularities, $r - 2\\delta \\sim (\\xi - \\xi_*)^{7/2}$ and their images two "
+    "sites apart, are weaker): the late-order terms are born there with $\\beta = -17/10$ and $\\Lambda = U F "
+    "\\zeta^2 \\chi^\\beta \\sqrt{\\chi'}/c^2$ (the inner problem, derive.inner; $U$ closed and, from the "
+    "recurrence alone, Richardson-extrapolated: their difference is the table's last column), not at the KdV "
+    "core's poles. $\\chi_0$ is the singulant from $\\xi_*$ to the centre. The asymptotic column is the tail the "
+    "turning points and the forcing's branch points at $\\xi_* \\pm 2$ (where a heavy neighbour's contact opens; "
+    "their own inner problem, derive.inner) switch on at $\\eta$ on this core, over the same core's linear "
+    "response integrated by DOP853. On an entire model core that ratio tends to 1 as $1 - C\\eta$ and on a model "
+    "branch point of the forcing as $1 + a(\\phi + 1)\\eta/\\chi'$ (tests); here its distance from 1 is of that "
+    "size (the next order is not computed).")
 
 
 def turning_point_table(configs: list, found: list[dict | None]) -> str:
-    """The turning point of the light response on each configuration's exact core (``found``: each
-    one's ``Chain.turning_points``, None where there is none)."""
+    """How the light response's turning point is found (``TURNING_METHOD``), then its table on each
+    configuration's exact core (``found``: each one's ``Chain.turning_points``, None where there is none)."""
     rows = []
     for cfg, t in zip(configs, found):
         if t is None:
-            rows.append([f"$\\epsilon = {cfg.eps:g}$"] + ["--"] * 7)
+            rows.append([f"${cfg.eps:g}$"] + ["--"] * 7)
             continue
         z, chi, lam = (complex(*t[key]) for key in ("location", "chi0", "Lambda"))
-        rows.append([f"$\\epsilon = {cfg.eps:g}$, $\\eta = {cfg.eta:g}$", f"${z.real:.4f} + {z.imag:.4f}\\,i$",
+        rows.append([f"${cfg.eps:g}, {cfg.eta:g}$", f"${z.real:.4f} + {z.imag:.4f}\\,i$",
                      latex.number(t["continuation_error"], 2), f"${chi.real:.4f} {chi.imag:+.4f}\\,i$",
                      f"{t['zero_spacing']:.4f}", f"{abs(lam):.4f}", f"{t['ratio']:.3f}",
                      latex.number(t["universal_error"], 2)])
-    return latex.table(["wave ($\\delta = 5$)", "$\\xi_*$", "error in $r$", "$\\chi_0$", "zero spacing",
-                        "$|\\Lambda|$", "asymptotic / exact", "$U$ error"], rows, TURNING_CAPTION, "lrrrrrrr")
+    return TURNING_METHOD + "\n\n" + latex.table(
+        ["$\\epsilon, \\eta$", "$\\xi_*$", "$r$ error", "$\\chi_0$", "spacing", "$|\\Lambda|$", "asym./exact",
+         "$U$ error"], rows, TURNING_CAPTION, "lrrrrrrr")

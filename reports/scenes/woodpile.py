@@ -202,7 +202,7 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
                "prediction (e:woodpile\\_sn); filled, resolved measurements; open triangles, unresolved runs "
                "(at the noise floor); crosses, the nanopteron solver (numerics.nanopteron) at each run's "
                "measured speed. Dotted vertical: $\\sqrt{k}/\\eta$ at the band edge.")
-    return Output(latex.figure(path, cap + " " + plan_note(results)), [path])
+    return Output(plan_note(results) + "\n\n" + latex.figure(path, cap), [path])
 
 
 for _g in WOODPILE_GRIDS:
