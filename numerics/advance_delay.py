@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import brentq
 
 from nanoptera.errors import NoWaveError, ParameterError
 
@@ -64,6 +63,7 @@ def tail_wavenumbers(system: AdvanceDelay, reach: float, samples: int = 4000) ->
     k = np.linspace(reach / samples, reach, samples)
     d = dispersion_determinant(system, k).real
     f = lambda q: float(dispersion_determinant(system, np.array([q]))[0].real)
+    from scipy.optimize import brentq  # on use: slow to import
     return [brentq(f, k[i], k[i + 1], xtol=1e-14) for i in np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)[0]]
 
 
@@ -90,6 +90,7 @@ def _first_decay_root(system: AdvanceDelay, grid: np.ndarray) -> float | None:
     if not change.size:
         return None
     f = lambda lam: float(dispersion_determinant(system, np.array([1j * lam]))[0].real)
+    from scipy.optimize import brentq  # on use: slow to import
     return brentq(f, grid[change[0]], grid[change[0] + 1], xtol=1e-14)
 
 
@@ -105,4 +106,5 @@ def same_decay(system: Callable[[float], AdvanceDelay], decay: float, speed: flo
         hi *= 1.05
     while f(lo) > 0:
         lo /= 1.05
+    from scipy.optimize import brentq  # on use: slow to import
     return brentq(f, lo, hi, xtol=1e-13 * speed)

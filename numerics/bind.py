@@ -20,7 +20,6 @@ import math
 from typing import Any, Callable, Mapping
 
 import numpy as np
-from scipy.optimize import brentq
 
 from nanoptera.errors import NoWaveError, ParameterError
 
@@ -121,6 +120,7 @@ def eps_of(c_eps: Callable, law: Mapping[str, float], *, speed: float) -> float:
     hi = 1.0
     while f(hi) < 0:
         hi *= 2
+    from scipy.optimize import brentq  # on use: slow to import
     return brentq(f, 0.0, hi, xtol=EPS_TOL)
 
 

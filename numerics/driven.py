@@ -10,7 +10,6 @@ from __future__ import annotations
 from typing import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 
 def driven_tail_amplitude(u0: Callable[[np.ndarray], np.ndarray], du0: Callable[[np.ndarray], np.ndarray],
@@ -21,6 +20,8 @@ def driven_tail_amplitude(u0: Callable[[np.ndarray], np.ndarray], du0: Callable[
     ``40 width`` behind; the amplitude is ``sqrt(w^2 + (w'/omega)^2)`` there (exact for a free
     oscillator).
     """
+    from scipy.integrate import solve_ivp  # on use: slow to import
+
     omega = np.sqrt(k) / eta
     t0, t1 = -40 * width / c, 40 * width / c
 

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import brentq, least_squares
 
 from nanoptera.errors import NoWaveError, ParameterError
 
@@ -93,6 +92,7 @@ def measure_pulse(record: Record, r1_model: Callable[[np.ndarray, float], np.nda
     def resid(par):
         return r1_model(zeta[near] - par[1], par[0]) - r1
 
+    from scipy.optimize import least_squares  # on use: slow to import
     fit = least_squares(resid, x0=[eps_guess, 0.0], x_scale=[eps_guess, 1.0])
     return PulseMeasurement(speed, stderr, float(fit.x[0]))
 
@@ -417,4 +417,5 @@ def resonant_wavenumber(branch: Callable[[np.ndarray], np.ndarray], speed: float
     i = np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))
     if i.size == 0:
         raise NoWaveError(f"the line omega = c q (c = {speed:.4g}) does not cross this branch for 0 < q <= {q_max:.4g}")
+    from scipy.optimize import brentq  # on use: slow to import
     return float(brentq(f, grid[i[0]], grid[i[0] + 1]))

@@ -15,7 +15,6 @@ from functools import lru_cache
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import brentq, root_scalar
 
 from nanoptera.errors import NoWaveError, SolverError
 
@@ -63,6 +62,8 @@ def settled_speed(energy: Callable[[float], float], target: float, launch_speed:
     if f(launch_speed) <= 0:
         raise NoWaveError(f"the solver's wave at the launch speed {launch_speed:.6g} holds no more energy than the "
                           "launch: no settled wave below it")
+    from scipy.optimize import root_scalar  # on use: slow to import
+
     try:
         found = root_scalar(f, x0=launch_speed, x1=(1 - FIRST_STEP) * launch_speed, method="secant",
                             xtol=SPEED_TOL * launch_speed)
@@ -76,6 +77,8 @@ def settled_speed(energy: Callable[[float], float], target: float, launch_speed:
 def bracketed(f: Callable[[float], float], launch_speed: float) -> float:
     """The root of ``f`` (positive at ``launch_speed``) below ``launch_speed``, by Brent's method in
     the bracket found by steps doubling from ``FIRST_STEP`` (shrunk where a step has no wave)."""
+    from scipy.optimize import brentq  # on use: slow to import
+
     high, step = launch_speed, FIRST_STEP * launch_speed
     for _ in range(STEPS):
         low = launch_speed - step

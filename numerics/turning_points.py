@@ -31,8 +31,6 @@ from dataclasses import dataclass
 from typing import Callable, Protocol
 
 import numpy as np
-from scipy.integrate import simpson
-from scipy.optimize import brentq
 
 from .spectral import wavenumbers
 
@@ -87,6 +85,7 @@ class Continuation:
         if not self.error(0.0) < tolerance:
             return 0.0
         top = math.log(tolerance / float(self.error(0.0))) / float(LAST_BAND * np.max(np.abs(self.kappa)))
+        from scipy.optimize import brentq  # on use: slow to import
         return float(brentq(lambda y: float(self.error(1j * y)) - tolerance, 0.0, top))
 
 
@@ -162,6 +161,8 @@ def turning_point(location: complex, stiffness: Callable, forcing: Callable, spe
     """:class:`TurningPoint` at ``location`` for the continued stiffness ``stiffness(z)`` and the
     forcing's singular part ``forcing(z)`` (principal branches; continued here along the straight path
     from the centre, where both are real)."""
+    from scipy.integrate import simpson  # on use: slow to import
+
     u = np.linspace(1.0, 0.0, PATH_POINTS)
     path = location * (1 - u**4)  # dense near the point, where chi' ~ zeta^(gamma/2) is not smooth
     K = continued(np.asarray(stiffness(path), complex), inner.branches)
@@ -182,6 +183,9 @@ def turning_point(location: complex, stiffness: Callable, forcing: Callable, spe
 
 def _stokes_crossing(stiffness: Callable, speed: float, chi0: complex) -> float:
     """The real ``x`` where ``Im chi(x) = 0``: ``chi(x) = chi(0) + i int_0^x sqrt(K) / c``."""
+    from scipy.integrate import simpson  # on use: slow to import
+    from scipy.optimize import brentq
+
     phase = lambda x: float(simpson(np.sqrt(np.real(stiffness(np.linspace(0, x, 2001)))), x=np.linspace(0, x, 2001))) / speed
     return float(brentq(lambda x: chi0.imag + phase(x), -60.0, 60.0))
 
