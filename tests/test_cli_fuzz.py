@@ -155,8 +155,9 @@ SOLVER_POINTS = 3000  # the solver's unknowns: 3x the valid examples' (~940 for 
 @pytest.fixture
 def small_solver(monkeypatch):
     """The solver's work bound (numerics.nanopteron.MAX_POINTS) lowered as the runs' is: a drawn value
-    that asks for a larger wave (a precompression of 788 gives a tail 0.08 in wavenumber, 8600
-    unknowns, ~1 min of LU) is refused by the check that refuses one too large for the real bound."""
+    that asks for a larger wave (a large precompression gives a tail of small wavenumber, thousands of
+    unknowns and a dense LU of minutes) is refused by the check that refuses one too large for the
+    real bound."""
     from nanoptera.numerics import nanopteron
 
     monkeypatch.setattr(nanopteron, "MAX_POINTS", SOLVER_POINTS)
