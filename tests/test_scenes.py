@@ -38,7 +38,9 @@ RUN_SCENES = [sc for sc in scenes.SCENES.values() if sc.jobs(True)]
 SLOW_SCENES = {"diatomic-exact-core": "~11 s: the diatomic exact-core checks of its runs",
                "fput-diatomic-tails": "~40 s: a generated law's run on the numpy kernel, and its model's derivation",
                "toda-diatomic-tails": "~20 s: the same", "toda-woodpile-tails": "~10 s: the same",
-               "fput-diatomic-antiresonances": "~20 s: the same", "toda-diatomic-antiresonances": "~20 s: the same"}
+               "fput-diatomic-antiresonances": "~20 s: the same", "toda-diatomic-antiresonances": "~20 s: the same",
+               **{f"{name}-settled": "3-5 s: a run's settled check solves the wave at several speeds"
+                  for name in ("diatomic", "fput-diatomic", "toda-diatomic", "toda-woodpile")}}
 
 
 @pytest.mark.parametrize("sc", [pytest.param(sc, marks=pytest.mark.slow) if sc.name in SLOW_SCENES else sc
