@@ -86,7 +86,7 @@ def provenance(runs: list[scenes.SceneRun], quick: bool, pool: Pool, wall_s: flo
     rows += [[f"\\texttt{{{latex.escape(f.scene.name)}}} (not built)", latex.escape(f.scene.label)]
              + ([str(f.stats.total), str(f.stats.cached), str(f.stats.computed), str(f.stats.failed),
                  f"{f.stats.run_s:.1f}"] if f.stats else ["--"] * 5) + [f"{f.wall_s:.1f}"] for f in failures]
-    table = latex.table(["scene", "paper", "jobs", "cached", "computed", "failed", "job s", "scene s"], rows,
+    table = latex.long_table(["scene", "paper", "jobs", "cached", "computed", "failed", "job s", "scene s"], rows,
                         "Scenes of this build: jobs (runs, the checks they are joined with, tables), cache hits, jobs "
                         "computed and failed, summed compute time of the computed jobs, and wall time of the scene "
                         "(its jobs not computed ahead, and drawing).", "llrrrrrr")

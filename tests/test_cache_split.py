@@ -322,16 +322,16 @@ def test_sentences_of_a_caption_are_counted():
 @pytest.mark.slow  # every scene drawn (the models' derivations from an empty cache) and a LaTeX run
 @pytest.mark.skipif(shutil.which("pdflatex") is None, reason="needs pdflatex")
 def test_every_table_of_the_report_fits_the_page(monkeypatch, tmp_path):
-    """The document of every scene drawn from made-up results, with the parameters appendix, compiles
-    with no box more than 10 pt wider than the page's text (LaTeX's log: ``Overfull \\hbox (X too wide)``)."""
+    """The document of every scene (drawn from made-up results where it computes), with the parameters
+    appendix, compiles with no box more than 10 pt wider than the page's text (LaTeX's log:
+    ``Overfull \\hbox (X too wide)``)."""
     from nanoptera.reports import latex, report
 
     build = tmp_path / "build"
     parts = []
-    for sc in scenes.SCENES.values():
-        if computes(sc):
-            monkeypatch.setattr(scenes.base, "BUILD", build)
-            parts.append(drawn_from_fakes(sc).latex)
+    monkeypatch.setattr(scenes.base, "BUILD", build)
+    for sc in scenes.SCENES.values():  # those that compute from made-up results, the others as they are
+        parts.append((drawn_from_fakes(sc) if computes(sc) else sc.draw(True, [])).latex)
     tex = build / "fits.tex"
     tex.write_text(latex.render({"scenes": "\n".join(parts)}, report.parameter_tables(
         list(report._unique_jobs(True).values())), "fits"))

@@ -196,9 +196,11 @@ def _agreement(derived: sp.Expr, published: sp.Expr) -> str:
 def coefficient_table(rows: list[tuple[str, str, str, sp.Expr]], caption: str, notation: dict | None = None) -> Output:
     """Derived expressions against the paper's: each row ``(label, name, what, derived)``, the published
     side :func:`nanoptera.paper.printed` at ``(label, name)``, written in the derivation's symbols by
-    ``notation`` (a substitution) where the paper prints it in others."""
+    ``notation`` (a substitution) where the paper prints it in others ("as derived" where it prints
+    the same, so that the table fits the page)."""
     published = lambda lab, name: sp.sympify(paper.printed(lab, name)).subs(notation or {})
-    body = [[latex.escape(lab), what, f"${latex.math(d)}$", f"${latex.math(p)}$", _agreement(d, p)]
+    shown = lambda d, p: "as derived" if latex.math(d) == latex.math(p) else f"${latex.math(p)}$"
+    body = [[latex.escape(lab), what, f"${latex.math(d)}$", shown(d, p), _agreement(d, p)]
             for lab, what, d, p in ((lab, what, d, published(lab, name)) for lab, name, what, d in rows)]
     return Output(latex.table(["label", "quantity", "derived", "published", "agreement"], body, caption))
 
@@ -484,7 +486,7 @@ def structure_table(chain, configs: list, structures: list[dict], caption: str) 
         f"fit rms {spread([c['fit_residual'] for c in found[name]])}."
         for name, label in (("kdv", "KdV core (simple poles: power 0)"), ("exact", "Exact core")))
     wave = "$\\alpha, \\delta, \\epsilon, \\eta" + (", k$" if chain.alpha is None else "$")
-    return summary + "\n\n" + latex.table([wave, "core", "nearest AAA pole", "spread", "stable", "decay distance",
+    return summary + "\n\n" + latex.table([wave, "core", "AAA pole", "spread", "stable", "decay distance",
                                              "power", "fit rms"], rows, caption, "llrrrrrr")
 
 
