@@ -10,7 +10,7 @@ particles' equations (e:diatomic2). Every generated function is called with its 
 (``kappa, c`` and the model's parameters; ``y`` and the force law's; ``x``, the law's and
 ``epsilon``...), so a function whose parameters differ from these fails loudly instead of taking the
 wrong number. In
-long double (``precision="long"``) the systems' parameters are cast to ``np.longdouble`` so that
+long double (``precision="longdouble"``) the systems' parameters are cast to ``np.longdouble`` so that
 their symbols carry its digits; the lift, tail, coupling and ratio symbols take the parameters as
 given.
 """
@@ -33,8 +33,8 @@ EPS_TOL = 1e-14  # the eps of a speed (the first guess's KdV wave) to 1e-14
 
 
 def _real_type(precision: str) -> type:
-    """The float type of ``precision``: ``"long"`` is ``np.longdouble``, anything else double."""
-    return np.longdouble if precision == "long" else np.float64
+    """The float type of ``precision``: ``"longdouble"`` is ``np.longdouble``, anything else double."""
+    return np.longdouble if precision == "longdouble" else np.float64
 
 
 def _named(functions: Any, params: Mapping[str, float]) -> tuple[dict[str, float], dict[str, float]]:

@@ -111,7 +111,7 @@ def layout(problem: Problem, precision: str) -> tuple[list[float], float, float,
     the far field starts where the core ``exp(-lambda |x|)`` has decayed past the working precision;
     ``TAIL_WAVELENGTHS`` of the slowest tail on each side; grid wavenumbers up to
     ``SPECTRAL_MARGIN`` times the fastest tail's."""
-    eps = float(np.finfo(np.longdouble if precision == "long" else np.float64).eps)
+    eps = float(np.finfo(np.longdouble if precision == "longdouble" else np.float64).eps)
     decay = core_decay(problem.system)
     q = tail_wavenumbers(problem.system, WAVENUMBER_REACH)
     if not q:
@@ -133,7 +133,7 @@ def solve(problem: Problem, precision: str = "double") -> Nanopteron:
     domains a third of the fastest tail's wavelength apart (the first reached by continuation in eta
     where Newton's method does not converge from the core directly), the one-sided tails from them."""
     t0 = time.perf_counter()
-    dtype = np.longdouble if precision == "long" else np.float64
+    dtype = np.longdouble if precision == "longdouble" else np.float64
     tol = NEWTON_TOL * float(np.finfo(dtype).eps)
     q, start, h, base = layout(problem, precision)
     first = grid_for(h, base, dtype)

@@ -154,8 +154,8 @@ def build_parser() -> Parser:
     speed.add_argument("--eps", type=number("eps", 0.0),
                        help="long-wave parameter: the speed c_eps it stands for (1:u00, e:leading)")
     settled_arg(tw)
-    tw.add_argument("--precision", choices=("double", "long"), default="double",
-                    help="working precision of the residual (long: numpy's long double, a ~1e3 lower floor)")
+    tw.add_argument("--precision", choices=("double", "longdouble"), default="double",
+                    help="working precision of the residual (longdouble: numpy's long double, a lower round-off floor)")
     tw.add_argument("--profile", default=None, metavar="FILE",
                     help="write the wave's profile as CSV: x, each strain r1, r2 (the measured tail is a combination "
                          "of them, as the simulator's), the eta = 0 core r_eta0")

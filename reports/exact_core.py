@@ -27,9 +27,9 @@ class ExactCore(Parameters):
         """The KdV and the exact eta = 0 core at the loaded speed of the wave at ``cfg`` moving at
         ``speed``, on the solver's long-double grid: ``(loaded speed, grid, centred x, {"kdv": ...,
         "exact": ...})``."""
-        problem = bind.problem(self.functions, self.wave_values(cfg), speed=speed, precision="long")
+        problem = bind.problem(self.functions, self.wave_values(cfg), speed=speed, precision="longdouble")
         loaded = problem.loaded_speed()
-        grid, start, tol = asymptotics.solver_grid(problem, "long")
+        grid, start, tol = asymptotics.solver_grid(problem, "longdouble")
         x = nanopteron.centred(grid)
         return loaded, grid, x, {"kdv": np.asarray(problem.guess(x.astype(float), loaded), dtype=grid.dtype),
                                  "exact": nanopteron.effective_core(problem, loaded, grid, start, tol).y[0]}
@@ -88,7 +88,7 @@ class ExactCore(Parameters):
         residue, delta/(alpha - 1) for the woodpile, 1:u0loc). None where the chain has no outer
         expansion."""
         speed = self.wave_speed(cfg)
-        outer = bind.outer_system(self.functions, self.wave_values(cfg), speed=speed, precision="long")
+        outer = bind.outer_system(self.functions, self.wave_values(cfg), speed=speed, precision="longdouble")
         if outer is None:
             return None
         _, grid, x, cores = self.cores(cfg, speed)

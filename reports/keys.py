@@ -24,7 +24,7 @@ MEANINGS: dict[str, str] = {
     "warnings": "failed assumptions of the asymptotics; values that are not finite",
     "cached": "whether the result was read from the cache",
     "wall_s": "wall-clock seconds it took",
-    "precision": "working precision: double, or long (numpy's long double)",
+    "precision": "working precision: double, or longdouble (numpy's long double)",
     "method": "how the zeros were found: solver, asymptotic, simulation or condition",
     # the tail
     "amplitude": "predicted amplitude of the light displacement's one-sided tail",

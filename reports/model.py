@@ -21,7 +21,7 @@ from nanoptera.numerics import asymptotics, bind, nanopteron
 
 from . import results
 
-SOLVER_PRECISIONS = ("double", "long")  # the solver in double, in long double where double leaves the tail unresolved
+SOLVER_PRECISIONS = ("double", "longdouble")  # the solver in double, in long double where double leaves the tail unresolved
 
 if TYPE_CHECKING:
     from nanoptera.derive.lattice import Model

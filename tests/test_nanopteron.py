@@ -125,7 +125,7 @@ def test_tail_wavenumber_is_the_optical_crossing():
 
 @pytest.mark.parametrize("precision", [
     "double",  # ~4 s, the same checks
-    pytest.param("long", marks=pytest.mark.slow)])  # ~6 s: two long-double solves
+    pytest.param("longdouble", marks=pytest.mark.slow)])  # ~6 s: two long-double solves
 def test_grid_and_domain_convergence(precision, monkeypatch):
     """The tail does not change when the grid step is halved and the far field doubled (relative
     change within 1e-6: far below the 2% the validation asks, above the floor's ~1e-9 of this tail)."""
@@ -142,7 +142,7 @@ def test_long_double_lowers_the_floor():
     """Near the anti-resonance at eta ~ 0.2494 the tail (~4e-12) lies a few times above the double
     floor; in long double the floor falls by more than 100x and the two agree within the double floor."""
     args = dict(delta=5.0, eta=0.25, speed=2.6094747)
-    double, long = DIA.nanopteron(**args), DIA.nanopteron(**args, precision="long")
+    double, long = DIA.nanopteron(**args), DIA.nanopteron(**args, precision="longdouble")
     assert long["floor"] < double["floor"] / 100
     assert long["resolved"]
     assert abs(double["raw_amplitude_v"] - long["raw_amplitude_v"]) < 2 * double["floor"]
@@ -154,7 +154,7 @@ def test_sign_changes_through_a_zero():
     (a tail jumping by pi in phase without vanishing would keep its size there)."""
     speed = lambda eta: 2.6094747 - 0.61 * (eta - 0.25)  # the measured speeds near 0.25 (slope from 0.25-0.3 runs)
     etas = [0.244, 0.249, 0.254]
-    amps = [DIA.nanopteron(delta=5.0, eta=h, speed=speed(h), precision="long")["amplitude_v"] for h in etas]
+    amps = [DIA.nanopteron(delta=5.0, eta=h, speed=speed(h), precision="longdouble")["amplitude_v"] for h in etas]
     assert amps[0] * amps[2] < 0
     assert abs(amps[1]) < 0.2 * min(abs(amps[0]), abs(amps[2]))
 

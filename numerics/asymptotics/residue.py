@@ -110,7 +110,7 @@ class Core:
 def solver_grid(problem: nanopteron.Problem, precision: str) -> tuple[nanopteron.Grid, float, float]:
     """The grid the solver would use for ``problem``'s first domain, its far-field start and the
     Newton tolerance of ``precision``."""
-    dtype = np.longdouble if precision == "long" else np.float64
+    dtype = np.longdouble if precision == "longdouble" else np.float64
     _, start, h, length = nanopteron.layout(problem, precision)
     return nanopteron.grid_for(h, length, dtype), start, nanopteron.NEWTON_TOL * float(np.finfo(dtype).eps)
 
