@@ -1,18 +1,7 @@
-"""What every scene shares: the declaration, the registry of scenes, building one, saving a figure,
-coefficient tables and the note on how a figure's runs were planned.
-
-A :class:`Scene` declares what it needs -- the chain whose derivation it uses (a woodpile scene
-never triggers the diatomic derivation), the simulations (``jobs(quick)``, run by
-:func:`reports.sweep.sweep`, so a scene whose runs are cached runs none; or a ``search(quick)``
-that chooses its runs from the results so far, driven on the same pool by
-:func:`reports.sweep.search`), the keys of each run's result it reads (``measures``) -- and a
-``draw(quick, results)`` that writes its files under ``reports/build/`` and returns its LaTeX
-fragment. Drawing never simulates. ``quick`` gives a small representative version.
-
-A scene whose runs failed is not drawn: :func:`build` caches the others and raises
-:class:`SceneFailed`, whose :class:`SceneFailure` states each failed run (its parameters and error
-line) for the report to print in the scene's place; a search scene is drawn from what its search
-found without its failed runs, and its fragment lists them.
+"""What every scene shares: the declaration (:class:`Scene`: the chain whose derivation it uses, its
+runs, ``jobs(quick)`` or a ``search(quick)``, the keys of each run it reads, ``measures``, and a
+``draw`` that computes nothing), the registry, building one (a scene whose runs failed is stated
+in its place, :class:`SceneFailure`), saving a figure, and the tables and notes scenes share.
 """
 from __future__ import annotations
 
