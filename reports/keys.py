@@ -27,7 +27,7 @@ MEANINGS: dict[str, str] = {
     "precision": "working precision: double, or longdouble (numpy's long double)",
     "method": "how the zeros were found: solver, asymptotic, simulation or condition",
     # the tail
-    "amplitude": "predicted amplitude of the light displacement's one-sided tail",
+    "amplitude": "predicted one-sided tail of the light displacement (what amplitude_v measures)",
     "amplitude_v": "tail amplitude of the light displacement (None where unresolved)",
     "raw_amplitude_v": "tail amplitude of the light displacement, resolved or not",
     "signed_amplitude": "the tail amplitude with its sign, where the wave's symmetry fixes it",
