@@ -23,7 +23,7 @@ from .control import Profiles
 from .one_sided import Solution
 from .spectral import Spectral
 
-__all__ = ["launch_energy", "settled_speed", "wave_energy"]
+__all__ = ["finite", "launch_energy", "settled_speed", "wave_energy"]
 
 LAUNCH_WIDTHS = 20  # the launch's chain spans 20 pulse widths each side: a sech^2 profile is e^-40 of its peak there
 FIRST_STEP = 0.01  # the first trial below the launch speed, relative: the light masses' loading is O(eta^2)
@@ -36,7 +36,7 @@ def launch_energy(lattice: Woodpile | Diatomic, profiles: Profiles) -> float:
     (1:u0, e:leading) moving at its speed on a chain ``2 LAUNCH_WIDTHS`` widths long."""
     sites = 2 * math.ceil(LAUNCH_WIDTHS * profiles.width)
     p = profiles
-    return lattice.energy(*lattice.initial_state(p.u0, p.du0, p.v0, p.dv0, p.c, sites, sites / 2))
+    return finite(lattice.energy(*lattice.initial_state(p.u0, p.du0, p.v0, p.dv0, p.c, sites, sites / 2)), "launch")
 
 
 def wave_energy(lattice: Woodpile | Diatomic, member: Solution, speed: float, orientation: float = 1.0) -> float:
@@ -48,7 +48,15 @@ def wave_energy(lattice: Woodpile | Diatomic, member: Solution, speed: float, or
     where = lattice.bond_positions(sites, sites / 2)
     rows = [orientation * op.at(y, x) for y, x in zip(member.y, where)]
     rates = [-speed * orientation * op.at(y, x, derivative=True) for y, x in zip(member.y, where)]
-    return lattice.energy(np.stack(rows), np.stack(rates))
+    return finite(lattice.energy(np.stack(rows), np.stack(rates)), f"travelling wave at speed {speed:.6g}")
+
+
+def finite(energy: float, what: str) -> float:
+    """``energy``, or NoWaveError where it is not a number (a bond strained where its law's
+    potential is not real: a contact opened)."""
+    if not math.isfinite(energy):
+        raise NoWaveError(f"the {what}'s energy is not finite: a bond is strained where its potential is not real")
+    return energy
 
 
 def settled_speed(energy: Callable[[float], float], target: float, launch_speed: float) -> float:

@@ -27,7 +27,7 @@ from . import cache, registry
 from .adapter import RUN_CHECKS
 from .model import ModelWave
 from .modelchain import ModelChain
-from .options import model_values
+from .options import law_values, model_values
 from .output import Answer
 from .registry import FIGURE_RUN
 
@@ -86,8 +86,7 @@ def run_checks(args: argparse.Namespace) -> tuple[str, ...]:
 def launch(chain, args: argparse.Namespace):
     """The run a simulation at ``--eps`` would make of the wave the command names (its configuration)."""
     if isinstance(chain, ModelChain):
-        law = {name: value for name, value in model_values(args).items() if name not in ("eta", "k")}
-        return chain.config(eps=args.eps, eta=args.eta, k=args.k, params=law)
+        return chain.config(eps=args.eps, eta=args.eta, k=args.k, params=law_values(args))
     return chain.config(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args))
 
 
@@ -185,8 +184,7 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> Answer | int:
                                  f"paper's diatomic chain; the {wave.name} model's zeros are the solver's or the "
                                  "asymptotics' (--method solver, asymptotic) or the simulations' (simulation)")
         if args.method == "simulation":
-            law = {name: value for name, value in model_values(args).items() if name not in ("eta", "k")}
-            launch = {"eps": eps_of_runs(args), "params": law} | ({} if args.k is None else {"k": args.k})
+            launch = {"eps": eps_of_runs(args), "params": law_values(args)} | ({} if args.k is None else {"k": args.k})
             return Answer(args.command, out | {"method": args.method,
                                                "simulation": simulated_antiresonances(ModelChain(wave.spec), launch, args)})
         return Answer(args.command, out | wave.antiresonances(values, speed=speed, eta_min=args.eta_min,
@@ -242,9 +240,7 @@ def simulated_antiresonances(chain, launch: dict, args: argparse.Namespace) -> d
 
 def model_simulation(chain: ModelChain, args: argparse.Namespace) -> Answer:
     """``nanoptera simulate`` on a model with no adapter of its own (reports.modelchain)."""
-    given = model_values(args)
-    law = {name: value for name, value in given.items() if name not in ("eta", "k")}
-    cfg = simulation(chain, args, dict(eps=args.eps, eta=args.eta, k=args.k, params=law))
+    cfg = simulation(chain, args, dict(eps=args.eps, eta=args.eta, k=args.k, params=law_values(args)))
     out = chain.measure(cfg, progress=True, use_cache=not args.no_cache, checks=run_checks(args))
     return Answer(args.command, out, tuple(chain.assumptions(cfg)))
 

@@ -111,3 +111,8 @@ def model_values(args: argparse.Namespace) -> dict[str, float]:
         except argparse.ArgumentTypeError as exc:
             raise ParameterError(str(exc)) from None
     return {name: value for name, value in given.items() if value is not None}
+
+
+def law_values(args: argparse.Namespace) -> dict[str, float]:
+    """The force law's parameters among :func:`model_values`: every one but the family's ``eta`` and ``k``."""
+    return {name: value for name, value in model_values(args).items() if name not in ("eta", "k")}

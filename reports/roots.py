@@ -42,7 +42,13 @@ def sign_changes(value: Callable[[float], tuple[float, float] | None], low: floa
     """The brackets ``(a, b, value(a), value(b))`` where the sign of ``value`` at ``points`` etas
     across ``[low, high]`` changes (a sample with no value, or a value of 0, left out)."""
     etas = np.linspace(low, high, points)
-    signed = [(h, v[0]) for h, v in ((float(h), value(float(h))) for h in etas) if v is not None and v[0] != 0]
+    return _pairs(etas, [value(float(h)) for h in etas])
+
+
+def _pairs(etas, values: list[tuple[float, float] | None]) -> list[tuple[float, float, float, float]]:
+    """The neighbouring samples ``(a, b, value(a), value(b))`` whose signs differ (a sample with no
+    value, or a value of 0, left out: a zero lies between its neighbours)."""
+    signed = [(float(h), v[0]) for h, v in zip(etas, values) if v is not None and v[0] != 0]
     return [(a, b, va, vb) for (a, va), (b, vb) in zip(signed, signed[1:]) if va * vb < 0]
 
 
@@ -106,12 +112,12 @@ def _bracket_near(value: Callable[[float], tuple[float, float] | None], near: fl
     ``near +- EXACT_ZERO_REACH``: ``(a, b, value(a), value(b))``, or why there is none."""
     etas = near + EXACT_ZERO_REACH * np.linspace(-1.0, 1.0, EXACT_ZERO_POINTS)
     values = [value(float(h)) for h in etas]
-    signed = [(h, v[0]) for h, v in zip(etas, values) if v is not None and v[0] != 0]  # a zero lies between
-    pairs = [(a, b, va, vb) for (a, va), (b, vb) in zip(signed, signed[1:]) if va * vb < 0]
+    pairs = _pairs(etas, values)
     if not pairs:
         given = sum(v is not None for v in values)
         return f"no sign change within {EXACT_ZERO_REACH} ({given} of {len(etas)} given)"
     return min(pairs, key=lambda p: abs((p[0] + p[1]) / 2 - near))
+
 
 def held_order_zeros_between(orders: Callable[[float], list[tuple[int, float]] | None], low: float, high: float,
                              points: int) -> list[dict]:

@@ -33,6 +33,18 @@ def test_the_energy_is_the_conserved_one_less_its_tangent_at_rest(lattice):
     assert lattice.energy(r, pr) == pytest.approx(lattice.energy_absolute(x, p, twist) - tangent, rel=1e-12)
 
 
+def test_the_contacts_excess_energy_is_the_derived_potential():
+    """The Hertzian contact's energy above its rest tangent (written in the lattice) is the potential
+    the derivation integrates from the force law, ``int_0^r (T(s) - T(0)) ds`` (derive.numeric,
+    e:potential), from compression to the contact's opening at ``r = delta`` (past it the derived
+    potential, integrated without the contact's ``Max``, is not real)."""
+    from nanoptera.derive.numeric import model_functions
+
+    r = np.linspace(-3.0, 5.0, 81)
+    derived = model_functions("woodpile").potential(r, 1.5, 5.0)
+    assert Woodpile(1.5, 5.0, 1.0, 0.2).excess_energy(r) == pytest.approx(derived, rel=1e-12, abs=1e-12)
+
+
 @pytest.mark.parametrize("name", LAUNCHES)
 def test_a_launchs_lattice_energy_is_its_profiles_integral(name):
     """The energy of the run's initial state, summed over the lattice, is the integral of the
