@@ -11,6 +11,7 @@ wavenumbers just outside the tail's spectral line.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -410,12 +411,26 @@ class TailBranch:
 
 def resonant_wavenumber(branch: Callable[[np.ndarray], np.ndarray], speed: float, q_max: float) -> float:
     """Wavenumber where ``omega = speed * q`` crosses the branch ``omega(q) = sqrt(branch(q))``;
-    ``branch`` takes arrays (a generated function): the bracket is found on a grid in one call."""
-    f = lambda q: float(speed * q - np.sqrt(branch(q)))
+    ``branch`` takes arrays (a generated function): the bracket is found on a grid in one call,
+    between neighbours where the branch is real and finite (where it is not, the parameters are
+    past what double precision resolves: then NoWaveError says so)."""
+    def f(q: float) -> float:
+        with np.errstate(invalid="ignore", over="ignore"):
+            value = float(speed * q - np.sqrt(branch(q)))
+        if not math.isfinite(value):
+            raise NoWaveError(f"the branch is not finite at q = {q:.4g}: its parameters are past what double "
+                              "precision resolves")
+        return value
+
     grid = np.linspace(1e-6, q_max, 4000)
-    vals = speed * grid - np.sqrt(branch(grid))
-    i = np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))
+    with np.errstate(invalid="ignore", over="ignore"):
+        vals = speed * grid - np.sqrt(branch(grid))
+    ok = np.isfinite(vals)
+    i = np.flatnonzero((np.sign(vals[:-1]) != np.sign(vals[1:])) & ok[:-1] & ok[1:])
     if i.size == 0:
-        raise NoWaveError(f"the line omega = c q (c = {speed:.4g}) does not cross this branch for 0 < q <= {q_max:.4g}")
+        lost = "" if ok.all() else f" (the branch is not finite at {np.count_nonzero(~ok)} of {grid.size} samples: " \
+                                   "its parameters are past what double precision resolves)"
+        raise NoWaveError(f"the line omega = c q (c = {speed:.4g}) does not cross this branch for 0 < q <= {q_max:.4g}"
+                          + lost)
     from scipy.optimize import brentq  # on use: slow to import
     return float(brentq(f, grid[i[0]], grid[i[0] + 1]))

@@ -19,7 +19,7 @@ from datetime import timedelta
 import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+from hypothesis import HealthCheck, example, given, settings, strategies as st  # noqa: E402
 
 from nanoptera.reports import cli, commands  # noqa: E402
 
@@ -133,6 +133,9 @@ def test_predict_fuzz_few(args, capsys):
 @pytest.mark.slow  # ~13 s: 40 examples, some of them exact-core predictions
 @settings(max_examples=40, deadline=timedelta(seconds=20), **FUZZ)
 @given(args=argv("exact"))
+# a precompression at its limit: the optical branch is not real between its samples (round-off)
+@example(args=["predict", "woodpile", "--core", "exact", "--alpha", "2.5", "--eps", "0.3", "--eta", "0.2",
+               "--delta", "1e12", "--json"])
 def test_predict_exact_core_fuzz(args, capsys, small_solver):
     check(args, capsys)
 
