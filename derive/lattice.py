@@ -18,7 +18,6 @@ it (:meth:`Model.analysed_law`), the simulator keeps it.
 from __future__ import annotations
 
 import hashlib
-import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,36 +26,13 @@ import sympy as sp
 
 from nanoptera.errors import ModelError
 
+from .parameters import FAMILY_PARAMETERS, Parameter
 from .symbols import T, eta, k, n, r, t, u, v
 
 RESERVED = {"n", "t", "xi", "r", "c", "epsilon", "eps", "eta", "k", "x", "y", "kappa", "z", "T", "N"}
 # the names a force law may call, as SymPy functions (a model file is parsed against these alone)
 FUNCTIONS = {name: getattr(sp, name) for name in ("exp", "log", "sqrt", "Max", "Min", "tanh", "sinh", "cosh",
                                                   "atan", "Abs", "pi", "E")}
-
-
-@dataclass(frozen=True)
-class Parameter:
-    """A named parameter of a force law: its default, its range ``[low, high]`` (``low`` excluded
-    where ``open_low``) and what it means."""
-
-    name: str
-    default: float
-    low: float
-    high: float
-    meaning: str = ""
-    open_low: bool = False
-
-    @property
-    def symbol(self) -> sp.Symbol:
-        return sp.Symbol(self.name, positive=True)
-
-    def check(self, value: float) -> None:
-        """ModelError naming the parameter and its range for a value outside it."""
-        below = value <= self.low if self.open_low else value < self.low
-        if not math.isfinite(value) or below or value > self.high:
-            bound = "(" if self.open_low else "["
-            raise ModelError(f"{self.name} must lie in {bound}{self.low:g}, {self.high:g}], got {value:g}")
 
 
 @dataclass(frozen=True)
@@ -169,12 +145,10 @@ class Resonator(Family):
         return v(n, t)
 
 
-ETA = Parameter("eta", 0.3, 0.0, 1e12, "mass ratio's square root: light mass eta^2, heavy mass 1", open_low=True)
-PERIOD_TWO = PeriodTwo("period-two", "alternating heavy and light masses (mass ratio eta^2)", (ETA,), 2,
-                       ((0, "1"), (-1, "0")), True, False)
+PERIOD_TWO = PeriodTwo("period-two", "alternating heavy and light masses (mass ratio eta^2)",
+                       FAMILY_PARAMETERS["period-two"], 2, ((0, "1"), (-1, "0")), True, False)
 RESONATOR = Resonator("resonator", "heavy masses, each carrying a light resonator of mass eta^2 on a linear "
-                      "spring k", (Parameter("k", 1.0, 0.0, 1e12, "resonator spring", open_low=True), ETA), 1,
-                      ((0, "0"), (-1, "0")), False, True)
+                      "spring k", FAMILY_PARAMETERS["resonator"], 1, ((0, "0"), (-1, "0")), False, True)
 FAMILIES = {f.name: f for f in (PERIOD_TWO, RESONATOR)}
 
 

@@ -21,13 +21,29 @@ from typing import TYPE_CHECKING, Any
 
 from nanoptera.errors import ModelError
 
+from .parameters import FAMILY_PARAMETERS, Parameter
+
 if TYPE_CHECKING:
     from .lattice import ChainModel, Model
 
-SHIPPED = ("woodpile", "diatomic", "fput-diatomic", "toda-diatomic", "toda-woodpile")
-"""The shipped models' names: known without SymPy, which building the models imports."""
-
 SYMBOLS = ("T", "alpha", "c", "delta", "eps", "eta", "k", "n", "r", "t", "u", "v", "xi")  # from .symbols
+
+ALPHA = Parameter("alpha", 1.5, 1.0, 10.0, "contact exponent (Hertz 3/2)", open_low=True)
+DELTA = Parameter("delta", 5.0, 1e-12, 1e12, "precompression: the bonds' rest compression")
+SHIPPED: dict[str, tuple[str, tuple[Parameter, ...]]] = {
+    "woodpile": ("resonator", (ALPHA, DELTA)), "diatomic": ("period-two", (DELTA,)),
+    "fput-diatomic": ("period-two", ()), "toda-diatomic": ("period-two", ()), "toda-woodpile": ("resonator", ())}
+"""The shipped models by name: each one's family and its force law's parameters, known without SymPy
+(which building the models, :func:`shipped`, imports)."""
+
+
+def parameters(spec: str | Path | Model) -> tuple[Parameter, ...]:
+    """A model's parameters, the law's then the family's (:attr:`.lattice.Model.all_parameters`):
+    for a shipped one without building it."""
+    if isinstance(spec, str) and spec in SHIPPED:
+        family, law = SHIPPED[spec]
+        return law + FAMILY_PARAMETERS[family]
+    return model(spec).all_parameters
 
 
 @lru_cache(maxsize=1)
@@ -35,26 +51,18 @@ def shipped() -> dict[str, Model]:
     """The shipped models by name (:data:`SHIPPED`), built on first use."""
     import sympy as sp
 
-    from .lattice import PERIOD_TWO, RESONATOR, Model, Parameter
+    from .lattice import FAMILIES, Model
     from .symbols import alpha, delta, r
 
-    alpha_p = Parameter("alpha", 1.5, 1.0, 10.0, "contact exponent (Hertz 3/2)", open_low=True)
-    delta_p = Parameter("delta", 5.0, 1e-12, 1e12, "precompression: the bonds' rest compression")
     hertz = lambda exponent: -sp.Max(delta - r, 0) ** exponent  # -[delta - r]_+^exponent (e:potential)
     toda = 1 - sp.exp(-r)
-    found = {m.name: m for m in (
-        Model("woodpile", RESONATOR, hertz(alpha), (alpha_p, delta_p), "The woodpile chain",
-              "Deng, Lustri and Porter, s:woodpile"),
-        Model("diatomic", PERIOD_TWO, hertz(sp.Rational(3, 2)), (delta_p,), "The diatomic Hertzian chain",
-              "Deng, Lustri and Porter, s:diatomic"),
-        Model("fput-diatomic", PERIOD_TWO, r + r**2, (), "The period-two FPUT chain",
-              "Lustri 2020 (arXiv 1905.07092); Hoffman and Wright 2017"),
-        Model("toda-diatomic", PERIOD_TWO, toda, (), "The period-two Toda chain",
-              "Lustri and Porter 2018 (arXiv 1607.07065)"),
-        Model("toda-woodpile", RESONATOR, toda, (), "The Toda woodpile", "Deng and Lustri 2022 (arXiv 2205.03066)"),
-    )}
-    assert tuple(found) == SHIPPED, "SHIPPED names the shipped models, in order"
-    return found
+    laws = {"woodpile": (hertz(alpha), "The woodpile chain", "Deng, Lustri and Porter, s:woodpile"),
+            "diatomic": (hertz(sp.Rational(3, 2)), "The diatomic Hertzian chain", "Deng, Lustri and Porter, s:diatomic"),
+            "fput-diatomic": (r + r**2, "The period-two FPUT chain", "Lustri 2020 (arXiv 1905.07092); Hoffman and Wright 2017"),
+            "toda-diatomic": (toda, "The period-two Toda chain", "Lustri and Porter 2018 (arXiv 1607.07065)"),
+            "toda-woodpile": (toda, "The Toda woodpile", "Deng and Lustri 2022 (arXiv 2205.03066)")}
+    return {name: Model(name, FAMILIES[family], laws[name][0], params, *laws[name][1:])
+            for name, (family, params) in SHIPPED.items()}
 
 
 def model(spec: str | Path | Model) -> Model:

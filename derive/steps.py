@@ -24,8 +24,8 @@ def print_steps(steps: Callable[[], list[Step]], prog: str, argv: list[str] | No
 
 @dataclass(frozen=True)
 class PrintedStep:
-    """A derivation step printed: its paper label, what it is, the expression as SymPy prints it
-    (``plain``) and as LaTeX."""
+    """A derivation step printed: its paper label, what it is, the expression as text (``plain``,
+    :func:`plain`) and as LaTeX."""
 
     label: str
     text: str
@@ -34,10 +34,43 @@ class PrintedStep:
 
 
 def printed(steps: list[Step]) -> tuple[PrintedStep, ...]:
-    """Each step's expression printed both ways."""
+    """Each step's expression printed both ways: as text (:func:`plain`) and as LaTeX."""
     import sympy as sp
 
-    return tuple(PrintedStep(label, text, sp.sstr(expr), sp.latex(expr)) for label, text, expr in steps)
+    return tuple(PrintedStep(label, text, plain(expr), sp.latex(expr)) for label, text, expr in steps)
+
+
+def plain(expr: sp.Basic) -> str:
+    """``expr`` as a formula is written in text: ``lhs = rhs`` for an equation, ``^`` for a power, a
+    function's derivative in one variable by primes (``W''(z)``, ``W^(4)(z)``) and in several by
+    subscripts (``u_tt(n, t)``), any other derivative as ``d^2/dx^2 (...)``."""
+    return _plain_printer().doprint(expr).replace("**", "^")
+
+
+def _plain_printer():
+    """SymPy's string printer with :func:`plain`'s equations and derivatives."""
+    from sympy.core.function import AppliedUndef
+    from sympy.printing.str import StrPrinter
+
+    class Plain(StrPrinter):
+        def _print_Equality(self, eq) -> str:
+            return f"{self._print(eq.lhs)} = {self._print(eq.rhs)}"
+
+        def _print_Derivative(self, d) -> str:
+            counts = [(str(x), int(n)) for x, n in d.variable_count]
+            f = d.expr
+            if isinstance(f, AppliedUndef) and len(f.args) == 1:
+                order = counts[0][1]
+                return f"{f.func.__name__}{chr(39) * order if order <= 3 else f'^({order})'}({self._print(f.args[0])})"
+            if isinstance(f, AppliedUndef):
+                names = [x for x, n in counts for _ in range(n)]
+                sub = "".join(names) if all(len(x) == 1 for x in names) else "(" + ",".join(names) + ")"
+                return f"{f.func.__name__}_{sub}({', '.join(self._print(a) for a in f.args)})"
+            order = sum(n for _, n in counts)
+            over = " ".join(f"d{x}^{n}" if n > 1 else f"d{x}" for x, n in counts)
+            return f"d{f'^{order}' if order > 1 else ''}/{over} ({self._print(f)})"
+
+    return Plain()
 
 
 def format_step(step: Step | PrintedStep, latex: bool) -> str:

@@ -17,7 +17,6 @@ if TYPE_CHECKING:
     from nanoptera.derive.lattice import Model
     from nanoptera.derive.steps import PrintedStep
 
-OPTIONS = ("alpha", "delta", "k")  # the parameters the command line names by an option; any other is --param
 
 
 def model(spec: str | os.PathLike | Model, **values: float) -> Lattice:
@@ -57,22 +56,22 @@ class Lattice:
 
     def predict(self, eta: float | None = None, *, speed: float | None = None, eps: float | None = None,
                 core: str = "kdv", two_sided: bool = False, without: Iterable[str] = (),
-                settled: bool = False) -> Answer:
+                settled: bool | None = None) -> Answer:
         """The asymptotic tail amplitude: the published formula (``core="kdv"``) or the Stokes jump on
         the exact eta = 0 core (``core="exact"``, with the finite-eta corrections not named in
-        ``without``); ``settled`` (with ``eps``): also the slower wave a simulation launched at eps
-        settles into (``answer.settled``); ``nanoptera predict``."""
+        ``without``); with ``eps``, also the slower wave a simulation launched at eps settles into
+        (``answer.settled``) unless ``settled`` is False; ``nanoptera predict``."""
         return self._ask("predict", eta=eta, speed=speed, eps=eps, core=core, two_sided=two_sided,
-                         without=list(without), settled=settled)
+                         without=list(without), **_settled(settled))
 
     def nanopteron(self, eta: float | None = None, *, speed: float | None = None, eps: float | None = None,
                    precision: str = "double", profile: str | os.PathLike | None = None,
-                   settled: bool = False) -> Answer:
+                   settled: bool | None = None) -> Answer:
         """The travelling wave solved directly and its exact one-sided tail; ``profile``: a CSV file
-        for its strains; ``settled`` (with ``eps``): also the wave a simulation launched at eps
-        settles into; ``nanoptera nanopteron``."""
+        for its strains; with ``eps``, also the wave a simulation launched at eps settles into
+        unless ``settled`` is False; ``nanoptera nanopteron``."""
         return self._ask("nanopteron", eta=eta, speed=speed, eps=eps, precision=precision,
-                         profile=None if profile is None else os.fspath(profile), settled=settled)
+                         profile=None if profile is None else os.fspath(profile), **_settled(settled))
 
     def simulate(self, eta: float | None = None, *, eps: float, target: float | None = None,
                  cache: bool = True, **settings) -> Answer:
@@ -108,10 +107,15 @@ class Lattice:
             given.pop("eta")
         argv = [command, self.spec if isinstance(self.spec, str) else "model"]
         for name, value in given.items():
-            argv += _option(name, value) if name in OPTIONS + ("eta",) else ["--param", f"{name}={_text(value)}"]
+            argv += _option(name, value)
         for name, value in options.items():
             argv += _option(name, value)
         return answer(argv, None if isinstance(self.spec, str) else self.spec)
+
+
+def _settled(settled: bool | None) -> dict[str, bool]:
+    """``--settled`` (True), ``--no-settled`` (False) or neither (None: the command's default)."""
+    return {"settled": settled is True, "no_settled": settled is False}
 
 
 def _option(name: str, value) -> list[str]:

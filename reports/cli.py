@@ -11,17 +11,18 @@ exit status 130; SIGTERM: one line, exit status 143 (reports.interrupts).
 """
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 import traceback
 import warnings as pywarnings
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Sequence
 
 from nanoptera.errors import NanopteraError, ParameterError
 
 from .interrupts import INTERRUPTED, TERMINATED, Terminated, stopped
-from .options import LazyChoices, Parser, model_arg, number, pool_args, sweep_args, wave_args
+from .options import LazyChoices, Parser, model_arg, named_model, number, pool_args, sweep_args, wave_args
 
 if TYPE_CHECKING:  # the commands' modules (.commands) are imported once a command line is parsed
     from nanoptera.derive.lattice import Model
@@ -81,10 +82,12 @@ MAX_TERMS = 2000  # lambda --terms: ~1 min; past ~400 terms the 50-digit working
 
 
 def settled_arg(p: Parser) -> None:
-    """``--settled``: the wave a run launched at ``--eps`` settles into, beside the one asked."""
-    p.add_argument("--settled", action="store_true",
-                   help="with --eps: also the slower wave a simulation launched at eps settles into, its speed and "
-                        "tail (the solver's wave that holds the launch's energy; seconds, then cached)")
+    """``--settled/--no-settled``: the wave a run launched at ``--eps`` settles into, beside the one
+    asked (by default where the wave is asked by eps)."""
+    p.add_argument("--settled", action=argparse.BooleanOptionalAction, default=None,
+                   help="the slower wave a simulation launched at --eps settles into, its speed and tail (the "
+                        "solver's wave that holds the launch's energy): given by default with --eps (seconds the "
+                        "first time, then cached); --no-settled leaves it out")
 
 
 def command(sub, name: str, summary: str) -> Parser:
@@ -92,7 +95,16 @@ def command(sub, name: str, summary: str) -> Parser:
     return sub.add_parser(name, help=summary, description=summary, epilog="example: " + EXAMPLES[name])
 
 
-def build_parser() -> Parser:
+def build_parser(argv: Sequence[str] = (), model: Model | None = None) -> Parser:
+    """The parser of command line ``argv``: a wave command's options include the parameters of the
+    model it names (``model``, where given as an object, else :func:`.options.named_model`)."""
+    spec = model if model is not None else named_model(argv)
+    if spec is not None:
+        from nanoptera.derive.models import parameters
+
+        params = parameters(spec)
+    else:
+        params = None
     parser = Parser(prog="nanoptera", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
@@ -103,13 +115,14 @@ def build_parser() -> Parser:
 
     p = command(sub, "predict", "the asymptotic prediction at one parameter set")
     model_arg(p)
-    wave_args(p, with_eps=False)
+    wave_args(p, params, with_eps=False)
     p_speed = p.add_mutually_exclusive_group(required=True)
     p_speed.add_argument("--eps", type=number("eps", 0.0), help="long-wave parameter: the wave at the speed c_eps "
                                                                  "it stands for (1:u00, e:leading)")
     p_speed.add_argument("--speed", type=number("speed", 0.0), help="wave speed c")
     settled_arg(p)
-    p.add_argument("--two-sided", action="store_true", help="symmetric two-sided nanopteron (half amplitude)")
+    p.add_argument("--two-sided", action="store_true",
+                   help="symmetric two-sided nanopteron, half the amplitude (the woodpile's formula, e:woodpile_sn)")
     p.add_argument("--core", choices=("kdv", "exact"), default="kdv",
                    help="kdv (default): the published formula on the KdV leading order; exact: the Stokes jump "
                         "on the exact eta = 0 core (numerics.asymptotics)")
@@ -118,7 +131,7 @@ def build_parser() -> Parser:
 
     s = command(sub, "simulate", "simulate, measure the tail and compare with the prediction")
     model_arg(s)
-    wave_args(s)
+    wave_args(s, params)
     s.add_argument("--integrator", choices=LazyChoices(integrators), default=None, metavar="NAME",
                    help="time integrator, %(choices)s (default verlet; blanes_moan4 with --target)")
     s.add_argument("--target", type=number("target", 0.0), default=None,
@@ -148,7 +161,7 @@ def build_parser() -> Parser:
 
     tw = command(sub, "nanopteron", "the travelling wave solved directly: its exact one-sided tail")
     model_arg(tw)
-    wave_args(tw, with_eps=False)
+    wave_args(tw, params, with_eps=False)
     speed = tw.add_mutually_exclusive_group(required=True)
     speed.add_argument("--speed", type=number("speed", 0.0), help="wave speed c (e.g. a simulation's measured speed)")
     speed.add_argument("--eps", type=number("eps", 0.0),
@@ -172,14 +185,14 @@ def build_parser() -> Parser:
                                               "its singulant, Lambda and the tail it switches on")
     tp.add_argument("chain", choices=LazyChoices(lambda: with_command("turning-point")), metavar="CHAIN",
                     help="a chain whose light response has turning points: %(choices)s")
-    wave_args(tp)
+    wave_args(tp, params)
     tp.add_argument("--check", action="store_true",
                     help="also integrate the same core's linear response exactly (DOP853, seconds) and give the ratio")
 
     ar = command(sub, "antiresonance", "the mass ratios at which the tail of a period-two chain vanishes "
                                               "(anti-resonances, e:ortho)")
     model_arg(ar)
-    wave_args(ar, with_eta=False, with_eps=False)
+    wave_args(ar, params, with_eta=False, with_eps=False)
     ar_speed = ar.add_mutually_exclusive_group(required=True)
     ar_speed.add_argument("--eps", type=number("eps", 0.0), help="long-wave parameter: the wave at the speed c_eps "
                                                                   "it stands for (1:u00, e:leading), and where the "
@@ -228,7 +241,7 @@ def answer(argv: list[str], model: Model | None = None) -> Answer:
     """A wave command's answer (the Python API's, :mod:`nanoptera.reports.api`): ``argv`` parsed as
     the command line's, the model object ``model`` in place of the one it names where given; a
     :class:`~nanoptera.errors.NanopteraError` for bad input, as the command line's one line."""
-    args = build_parser().parse_args(argv)
+    args = build_parser(argv, model).parse_args(argv)
     if model is not None:
         args.chain = model
     import numpy as np
@@ -255,7 +268,8 @@ def main(argv: list[str] | None = None) -> int:
         with pywarnings.catch_warnings():
             pywarnings.filterwarnings("ignore", category=RuntimeWarning, module=r"numpy\.|scipy\.")
             pywarnings.showwarning = _show_warning  # a warning (an unwritable derivation cache) is one line
-            args = build_parser().parse_args(argv)  # before the commands' modules: --help imports none
+            argv = sys.argv[1:] if argv is None else argv
+            args = build_parser(argv).parse_args(argv)  # before the commands' modules: --help imports none
             import numpy as np
 
             from .commands import run

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nanoptera.derive.models import SHIPPED
+from nanoptera.derive.models import SHIPPED, parameters
 from nanoptera.errors import NoWaveError, ParameterError, SettingError
 from nanoptera.numerics import bind, compiled
 from nanoptera.numerics.asymptotics import Corrections
@@ -63,18 +63,32 @@ def run(args: argparse.Namespace) -> Answer | int:
         return glossary(args)
     spec = model_spec(args)
     adapter = registry.CHAINS.get(spec)
-    if getattr(args, "settled", False) and args.eps is None:
+    if getattr(args, "settled", None) and args.eps is None:
         raise ParameterError("--settled asks for --eps: the launch whose pulse settles")
     if adapter is None:  # a model with no adapter of its own: the commands its generated functions answer
         answer = model_command(ModelWave(spec), args)
     else:
-        if hasattr(args, "delta") and args.delta is None and args.command != "derive":
-            raise ParameterError(f"the {adapter.name} chain needs --delta, the precompression")
+        defaults = {p.name: p.default for p in parameters(adapter.name)}
+        for name in getattr(args, "parameters", ()):  # a parameter not given: the model's default, as the Python API's
+            if getattr(args, name) is None:
+                setattr(args, name, defaults[name])
         answer = chain_command(adapter, args)
-    if getattr(args, "settled", False) and args.command != "simulate":
-        chain = adapter or ModelChain(spec)
-        answer = replace(answer, values=answer.values | {"settled": chain.settled(launch(chain, args))})
+    if args.command in ("predict", "nanopteron") and args.eps is not None and args.settled is not False:
+        answer = with_settled(answer, adapter or ModelChain(spec), args)
     return answer
+
+
+def with_settled(answer: Answer, chain, args: argparse.Namespace) -> Answer:
+    """``answer`` with the wave a pulse launched at ``--eps`` settles into (``settled``); where there
+    is none, the reason: an error where ``--settled`` asked for it, else a warning and ``settled`` None."""
+    try:
+        found = chain.settled(launch(chain, args))
+    except NoWaveError as exc:
+        if args.settled:
+            raise
+        return replace(answer, values=answer.values | {"settled": None},
+                       assumptions=answer.assumptions + (f"no settled wave predicted: {exc}",))
+    return replace(answer, values=answer.values | {"settled": found})
 
 
 def run_checks(args: argparse.Namespace) -> tuple[str, ...]:
@@ -130,8 +144,6 @@ def spring(args: argparse.Namespace) -> float:
 
 def chain_command(chain, args: argparse.Namespace) -> Answer | int:
     """A command on one of the paper's chains, through its adapter (reports.adapter.Chain)."""
-    if getattr(args, "param", None):
-        raise ParameterError(f"--param: the {chain.name} chain's parameters have their own options")
     if args.command == "derive":
         return derivation(chain.name, args.latex)
     if args.command == "lambda":

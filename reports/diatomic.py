@@ -66,7 +66,7 @@ class Diatomic(Chain):
         lam = lambda_scaled()
         args = (d, h, speed, lam, ex.re_chi, ex.theta)
         return {"speed": speed, "Lambda_scaled": lam, "Lambda_1m": complex(lam * d**1.5 / speed**2),
-                "re_chi": ex.re_chi, "theta": ex.theta, "phase_offset": f.offset,
+                "exponent": ex.re_chi / h, "re_chi": ex.re_chi, "theta": ex.theta, "phase_offset": f.offset,
                 "envelope": float(f.envelope(*args)), "amplitude": float(f.amplitude(*args)),
                 "amplitude_paper_phase": float(f.amplitude_paper_phase(*args))}
 

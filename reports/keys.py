@@ -45,11 +45,11 @@ MEANINGS: dict[str, str] = {
     "two_sided": "whether the symmetric two-sided nanopteron is asked (half the amplitude)",
     "profile": "the CSV file the wave's profile was written to",
     # the published formula and the exact core
-    "exponent": "Re chi / eta: the formula's tail is ~ exp(-exponent) (e:woodpile_sn)",
+    "exponent": "Re chi / eta: the formula's tail is ~ exp(-exponent) (e:woodpile_sn, e:diatomicamp)",
     "Lambda": "the inner problem's constant Lambda [re, im] (1:Lambda)",
     "Lambda_scaled": "Lambda_1- c^2 / delta^(3/2) (e:Lambda)",
     "Lambda_1m": "Lambda_1- of the diatomic inner problem [re, im] (e:Lambda)",
-    "re_chi": "Re chi_1- / eta: the exponent of the diatomic tail (e:diatomicamp)",
+    "re_chi": "Re chi_1-: the singulant's real part, the same at both singularities (e:diatomicamp)",
     "theta": "the interference angle between the two singularities' contributions (e:ortho)",
     "phase_offset": "the derived phase in the interference factor (e:ortho)",
     "core": "kdv (the published formula) or exact (the Stokes jump on the eta = 0 core)",

@@ -7,9 +7,12 @@ from __future__ import annotations
 import argparse
 import math
 from functools import cached_property
-from typing import Callable, Iterable, Iterator
+from typing import TYPE_CHECKING, Callable, Iterable, Iterator, Sequence
 
-from nanoptera.errors import ParameterError
+from nanoptera.errors import ModelError, ParameterError
+
+if TYPE_CHECKING:
+    from nanoptera.derive.parameters import Parameter
 
 
 class Parser(argparse.ArgumentParser):
@@ -61,16 +64,51 @@ def number(name: str, low: float | None = None, strict: bool = True, integer: bo
     return parse
 
 
-def wave_args(p: argparse.ArgumentParser, with_eta: bool = True, with_eps: bool = True) -> None:
-    p.add_argument("--alpha", type=number("alpha", 1.0), default=None,
-                   help="contact exponent, > 1 (where the chain's asymptotics fix it, that value)")
-    p.add_argument("--delta", type=number("delta", 0.0), default=None, help="precompression, > 0 (the Hertzian chains')")
+WAVE_COMMANDS = ("derive", "predict", "simulate", "nanopteron", "lambda", "turning-point", "antiresonance")
+"""The commands that answer for one model: their options include the model's parameters."""
+
+SHARED = ("alpha", "delta", "k")
+"""Parameters the paper's chains' commands read by name: None on a command line whose model has none."""
+
+
+def named_model(argv: Sequence[str]) -> str | None:
+    """The model a wave command's line names, found before it is parsed (its parameters are options):
+    the value of ``--model``, else the first word naming a shipped model or a ``.toml`` file."""
+    from nanoptera.derive.models import SHIPPED
+
+    if not argv or argv[0] not in WAVE_COMMANDS:
+        return None
+    for i, word in enumerate(argv):
+        if word == "--model" and i + 1 < len(argv):
+            return argv[i + 1]
+        if word.startswith("--model="):
+            return word.partition("=")[2]
+    return next((word for word in argv[1:] if word in SHIPPED or word.endswith(".toml")), None)
+
+
+def wave_args(p: argparse.ArgumentParser, params: tuple[Parameter, ...] | None, with_eta: bool = True,
+              with_eps: bool = True) -> None:
+    """The options of a wave command on a model with parameters ``params``: each (``--NAME``, with
+    its meaning, range and default) but ``eta``, then ``--eta`` (required where ``with_eta``), ``--eps``
+    (where ``with_eps``) and ``--json``. Without a model (``params`` None) no parameter; the help says
+    how to see them."""
+    taken = {option for action in p._actions for option in action.option_strings}
+    names = tuple(param.name for param in params or () if param.name != "eta")
+    for param in params or ():
+        if param.name == "eta":
+            continue
+        if f"--{param.name}" in taken:
+            raise ModelError(f"the model's parameter {param.name} is an option of the command already (rename it)")
+        p.add_argument(f"--{param.name}", type=number(param.name), default=None, metavar=param.name.upper(),
+                       help=f"{param.meaning}, in {param.range} (default {param.default:g})")
+    p.set_defaults(parameters=names, **{name: None for name in SHARED if name not in names})
+    if params is None:
+        p.epilog = (p.epilog or "") + "; the model's parameters are options too: 'nanoptera COMMAND MODEL --help' lists them"
     if with_eps:
         p.add_argument("--eps", type=number("eps", 0.0), required=True, help="long-wave parameter, > 0")
     if with_eta:
-        p.add_argument("--eta", type=number("eta", 0.0), required=True, help="sqrt of the mass ratio, > 0")
-    p.add_argument("--k", type=number("k", 0.0), default=None,
-                   help="resonator spring of the woodpile family (default 1; the paper does not state it)")
+        p.add_argument("--eta", type=number("eta", 0.0), required=True,
+                       help="sqrt of the mass ratio (light mass eta^2, heavy mass 1), > 0")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -94,22 +132,12 @@ def model_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument("chain", nargs="?", default=None, metavar="MODEL",
                    help=f"a shipped model ({', '.join(SHIPPED)}) or a model file (.toml)")
     p.add_argument("--model", default=None, metavar="FILE", help="a model file (TOML: name, family, force, parameters)")
-    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                   help="a parameter of the model's force law not named by an option (repeatable)")
+    p.set_defaults(parameters=())
 
 
 def model_values(args: argparse.Namespace) -> dict[str, float]:
-    """The model parameters given on the command line: the shared options that were given and every
-    ``--param NAME=VALUE``; ParameterError for a malformed one."""
-    given = {name: getattr(args, name, None) for name in ("alpha", "delta", "eta", "k")}
-    for item in args.param:
-        name, sep, text = item.partition("=")
-        if not sep or not name.isidentifier():
-            raise ParameterError(f"--param must be NAME=VALUE, got {item!r}")
-        try:
-            given[name] = number(name)(text)
-        except argparse.ArgumentTypeError as exc:
-            raise ParameterError(str(exc)) from None
+    """The model's parameters given on the command line (``eta`` among them where the command takes it)."""
+    given = {name: getattr(args, name) for name in args.parameters + ("eta",) if hasattr(args, name)}
     return {name: value for name, value in given.items() if value is not None}
 
 

@@ -34,7 +34,7 @@ def test_a_question_answers_what_the_command_prints(capsys):
 
 def test_a_model_object_and_a_law_parameter(capsys):
     """A :class:`~nanoptera.derive.lattice.Model` object answers as its shipped name does; a law's own
-    parameter goes in as the command line's ``--param``."""
+    parameter goes in as the command line's option of its name."""
     from nanoptera.derive.models import model
 
     by_name = nanoptera.model("toda-woodpile", k=1.0).nanopteron(0.2, speed=1.02)
@@ -52,7 +52,7 @@ def test_bad_input_is_the_packages_error_with_the_commands_line():
         wood.predict(0.2, eps=-1.0)
     with pytest.raises(NanopteraError, match="unknown model"):
         nanoptera.model("no-such-chain").nanopteron(0.2, speed=1.0)
-    with pytest.raises(ParameterError, match="--param"):  # the paper's chains take their parameters by name
+    with pytest.raises(ParameterError, match="--gamma"):  # an option only where the model has the parameter
         nanoptera.model("woodpile", alpha=1.5, delta=5.0, gamma=2.0).nanopteron(0.2, speed=1.9)
 
 

@@ -100,7 +100,8 @@ def test_corrections_switch_and_matter():
 
 
 def test_predict_exact_core_json(capsys):
-    args = ["predict", "woodpile", "--alpha", "1.5", "--delta", "10", "--eps", "0.5", "--eta", "0.15", "--k", "4"]
+    args = ["predict", "woodpile", "--alpha", "1.5", "--delta", "10", "--eps", "0.5", "--eta", "0.15", "--k", "4",
+            "--no-settled"]  # the c_eps wave's prediction alone (the settled wave: test_settled)
     assert main([*args, "--core", "exact", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert {"speed", "wavenumber", "frequency", "amplitude", "core_speed", "corrections", "tails"} <= out.keys()
@@ -119,7 +120,8 @@ def test_predict_exact_diatomic_recoil_amplitude_switch(capsys):
     recoil it does not apply (null). ``--without light-residual`` drives the response by the heavy
     motion alone: another tail at eta 0.2, and at 0.3, where its orders drift by 7% to 9% an order,
     none (one line, exit 2)."""
-    args = ["predict", "diatomic", "--delta", "5", "--eps", "0.5", "--eta", "0.3", "--core", "exact", "--json"]
+    args = ["predict", "diatomic", "--delta", "5", "--eps", "0.5", "--eta", "0.3", "--core", "exact", "--json",
+            "--no-settled"]
     read = lambda extra: (main([*args, *extra]), json.loads(capsys.readouterr().out))[1]
     full, phase = read([]), read(["--without", "recoil-amplitude"])
     assert full["corrections"]["recoil_amplitude"] is True and phase["corrections"]["recoil_amplitude"] is False
@@ -180,7 +182,7 @@ def test_without_the_outer_expansion_the_diatomic_residue_is_said(capsys):
     state, and says what that misses: a warning in the JSON and on stderr, the corrections reporting
     the outer expansion off."""
     assert main(["predict", "diatomic", "--delta", "5", "--eps", "0.5", "--eta", "0.3", "--core", "exact",
-                 "--without", "outer", "--json"]) == 0
+                 "--without", "outer", "--json", "--no-settled"]) == 0
     captured = capsys.readouterr()
     out = json.loads(captured.out)
     assert out["corrections"]["outer"] is False and out["outer_order"] is None

@@ -221,7 +221,7 @@ def test_bounds_leave_the_reports_runs(argv, monkeypatch):
     """The report's runs pass the work and memory bounds (no refusal), and the bound is what decides:
     the same run under a work limit just below its own estimate is refused by it."""
     monkeypatch.setattr(commands, "memory_limit", lambda: 16.0 * 2**30)  # they fit a 16 GiB machine
-    args = cli.build_parser().parse_args(argv)
+    args = cli.build_parser(argv).parse_args(argv)
     from nanoptera.errors import ParameterError
     from nanoptera.reports import registry
     ch = registry.chain(args.chain)

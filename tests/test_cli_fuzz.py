@@ -31,8 +31,7 @@ ANY = st.one_of(st.sampled_from(EDGES), st.floats(allow_nan=True, allow_infinity
 # per option, what a valid, tiny run takes (None: the option left out)
 PREDICT = {"woodpile": {"alpha": ["1.5", "2.5"], "delta": ["5", "3"], "eps": ["0.3", "0.5"], "eta": ["0.2", "0.4"],
                         "k": [None, "1", "2"]},
-           "diatomic": {"alpha": [None, "1.5"], "delta": ["5", "10"], "eps": ["0.4", "0.5"], "eta": ["0.3", "0.45"],
-                        "k": [None, "1"]}}
+           "diatomic": {"delta": ["5", "10"], "eps": ["0.4", "0.5"], "eta": ["0.3", "0.45"]}}
 SIMULATE = {"woodpile": PREDICT["woodpile"] | {"eps": ["0.4", "0.5"], "k": [None, "1"], "sites": ["320", "384"],
                                                "t-final": ["50", "60"], "t-max": ["50", "60"],
                                                "dt-per-period": [None, "20"], "target": [None]},
@@ -40,13 +39,12 @@ SIMULATE = {"woodpile": PREDICT["woodpile"] | {"eps": ["0.4", "0.5"], "k": [None
                                                "t-max": ["100"], "dt-per-period": [None, "20"], "target": [None]}}
 NANOPTERON = {"woodpile": {"alpha": ["2.5"], "delta": ["10"], "eta": ["0.06", "0.1"], "k": [None, "1"],
                            "eps": ["0.25"], "speed": [None]},
-              "diatomic": {"alpha": [None, "1.5"], "delta": ["5"], "eta": ["0.3", "0.35"], "k": [None, "1"],
-                           "eps": [None], "speed": ["2.58"]}}
+              "diatomic": {"delta": ["5"], "eta": ["0.3", "0.35"], "eps": [None], "speed": ["2.58"]}}
 # the diatomic chain's own commands (the woodpile has none of them): cheap valid values
 LAMBDA = {"diatomic": {"terms": ["20", "40"]}}
-TURNING_POINT = {"diatomic": {"alpha": [None, "1.5"], "delta": ["5"], "eps": ["0.5"], "eta": ["0.3"], "k": [None, "1"]}}
-ANTIRESONANCE = {"diatomic": {"alpha": [None], "delta": ["5"], "eps": ["0.5"], "eta-min": ["0.18", "0.2"],
-                              "eta-max": ["0.45", "0.4"], "k": [None], "points": [None], "refine": [None],
+TURNING_POINT = {"diatomic": {"delta": ["5"], "eps": ["0.5"], "eta": ["0.3"]}}
+ANTIRESONANCE = {"diatomic": {"delta": ["5"], "eps": ["0.5"], "eta-min": ["0.18", "0.2"],
+                              "eta-max": ["0.45", "0.4"], "points": [None], "refine": [None],
                               "method": ["condition"]}}  # the condition's zeros: the solver's scan is tested apart
 OPTIONS = {"predict": PREDICT, "exact": PREDICT, "simulate": SIMULATE, "nanopteron": NANOPTERON, "lambda": LAMBDA,
            "turning-point": TURNING_POINT, "antiresonance": ANTIRESONANCE}
@@ -80,6 +78,8 @@ def argv(draw, command: str) -> list[str]:
                                       ["--two-sided"]]))
         if chain == "diatomic":  # its light response costs seconds a point; the input checks are the same
             args += ["--without", "outer"]
+    if command in ("predict", "exact", "nanopteron"):  # the c_eps wave alone: the settled wave's solves are test_settled's
+        args += ["--no-settled"]
     return args + draw(st.sampled_from([["--json"], ["--json", "--two-sided"]] if command == "predict" else [["--json"]]))
 
 

@@ -1,4 +1,5 @@
-"""``nanoptera derive --latex``: a fragment that compiles, each step labelled, its text escaped."""
+"""``nanoptera derive``: as text, formulas written as in a paper's text (no SymPy constructors); with
+``--latex``, a fragment that compiles, each step labelled, its text escaped."""
 from __future__ import annotations
 
 import shutil
@@ -6,8 +7,24 @@ import subprocess
 
 import pytest
 
-from nanoptera.derive.steps import PrintedStep, latex_fragment, latex_text
+from nanoptera.derive.steps import PrintedStep, latex_fragment, latex_text, plain
 from nanoptera.reports.cli import main
+
+
+def test_the_plain_form_writes_equations_powers_and_derivatives_as_text():
+    import sympy as sp
+
+    n, t, z, x, a = sp.symbols("n t z x alpha")
+    u, W = sp.Function("u"), sp.Function("W")
+    assert plain(sp.Eq(u(n, t).diff(t, 2), (1 - u(n, t)) ** a)) == "u_tt(n, t) = (1 - u(n, t))^alpha"
+    assert plain(sp.Eq(W(z).diff(z) * W(z).diff(z, 2) - W(z).diff(z, 4), 0)) == "W'(z)*W''(z) - W^(4)(z) = 0"
+    assert plain(sp.Derivative(x * sp.sin(x), x, 2)) == "d^2/dx^2 (x*sin(x))"
+
+
+def test_the_printed_derivation_has_no_sympy_constructor(capsys):
+    assert main(["derive", "diatomic"]) == 0
+    out = capsys.readouterr().out
+    assert "Eq(" not in out and "Derivative(" not in out and "**" not in out
 
 
 def test_text_is_escaped_for_latex():

@@ -133,16 +133,16 @@ def test_a_users_model_runs_from_a_file_outside_the_package(tmp_path):
     derived = run_cli("derive", "--model", str(path), cwd=tmp_path)
     assert derived.returncode == 0, derived.stderr
     assert "b*r" in derived.stdout.replace(" ", "") or "b*" in derived.stdout
-    wave = ["--model", str(path), "--eta", "0.3", "--speed", "1.42", "--param", "b=0.2", "--json"]
+    wave = ["--model", str(path), "--eta", "0.3", "--speed", "1.42", "--b", "0.2", "--json"]
     solved = run_cli("nanopteron", *wave, cwd=tmp_path)
     predicted = run_cli("predict", *wave, "--core", "exact", cwd=tmp_path)
     assert solved.returncode == 0 and predicted.returncode == 0, solved.stderr + predicted.stderr
     tail, exact = json.loads(solved.stdout), json.loads(predicted.stdout)
     assert tail["chain"] == "cubic-fput" and tail["b"] == 0.2 and tail["resolved"]
     assert abs(exact["amplitude"] / tail["raw_amplitude_v"] - 1) < 0.1
-    refused = run_cli("nanopteron", *wave[:-3], "--param", "b=3", cwd=tmp_path)
+    refused = run_cli("nanopteron", *wave[:-3], "--b", "3", cwd=tmp_path)
     assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and "b must lie in" in refused.stderr
-    short = run_cli("simulate", "--model", str(path), "--eta", "0.4", "--eps", "0.4", "--param", "b=0.2", "--sites", "512",
+    short = run_cli("simulate", "--model", str(path), "--eta", "0.4", "--eps", "0.4", "--b", "0.2", "--sites", "512",
                     "--t-final", "200", "--t-max", "200", "--json", cwd=tmp_path)
     assert short.returncode == 0, short.stderr
     run = json.loads(short.stdout)

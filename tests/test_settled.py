@@ -84,3 +84,33 @@ def test_the_settled_speed_is_where_the_energy_is_the_launchs():
         settled.settled_speed(ends, energy(1.2), 2.0)
     with pytest.raises(NoWaveError, match="no more energy"):
         settled.settled_speed(energy, energy(2.5), 2.0)
+
+
+def test_an_answer_asked_by_eps_gives_the_settled_wave_unless_told_not_to():
+    """Asked by eps, ``predict`` and ``nanopteron`` answer for c_eps and also for the slower wave the
+    launch settles into (the command line's default); ``--no-settled`` leaves it out, and a wave asked
+    by speed has no launch."""
+    import nanoptera
+
+    wood = nanoptera.model("woodpile", alpha=1.5, delta=5.0, k=1.0)
+    by_eps = wood.predict(0.2, eps=0.3).to_dict()
+    assert by_eps["settled"]["speed"] < by_eps["speed"]  # loaded by the light masses, the pulse slows
+    assert by_eps["settled"] == wood.nanopteron(0.2, eps=0.3).to_dict()["settled"]  # one launch, one settled wave
+    assert "settled" not in wood.predict(0.2, eps=0.3, settled=False).to_dict()
+    assert "settled" not in wood.predict(0.2, speed=by_eps["settled"]["speed"], core="exact").to_dict()
+
+
+def test_a_launch_with_no_settled_wave_is_a_warning_unless_asked_for(monkeypatch, capsys):
+    """By default a settled wave the solver cannot give leaves the answer standing, ``settled`` None
+    and one warning saying why; asked for (``--settled``), it is the command's one-line error."""
+    from nanoptera.reports import cli
+
+    def none(self, cfg, use_cache=True):
+        raise NoWaveError("no wave holds the launch's energy")
+    monkeypatch.setattr(type(chain("woodpile")), "settled", none)
+    argv = ["predict", "woodpile", "--eps", "0.3", "--eta", "0.2", "--json"]
+    assert cli.main(argv) == 0
+    captured = capsys.readouterr()
+    assert '"settled": null' in captured.out and "no settled wave predicted: no wave holds" in captured.err
+    assert cli.main(argv + ["--settled"]) == 2
+    assert capsys.readouterr().err.strip() == "nanoptera: error: no wave holds the launch's energy"
