@@ -95,11 +95,21 @@ def number(x: float | None, digits: int = 4) -> str:
     return f"${text}$"
 
 
-def render(parts: dict[str, str], provenance: str, title: str) -> str:
-    """The whole document: the template with its parts and the record of how it was made."""
+def render(parts: dict[str, str], provenance: str, title: str, findings: str = "") -> str:
+    """The whole document: the template with its summary of findings, its parts and the record of
+    how it was made."""
     body = "".join(f"\\part{{{escape(name)}}}\n{text}\n" for name, text in parts.items())
-    return (TEMPLATE.read_text().replace("<<TITLE>>", escape(title)).replace("<<PARTS>>", body)
-            .replace("<<PROVENANCE>>", provenance))
+    return (TEMPLATE.read_text().replace("<<TITLE>>", escape(title)).replace("<<FINDINGS>>", findings)
+            .replace("<<PARTS>>", body).replace("<<PROVENANCE>>", provenance))
+
+
+def plain(text: str) -> str:
+    """LaTeX text as plain text: math delimiters, braces and commands' backslashes dropped
+    (``$\\eta \\le 0.2$, 5\\%`` -> ``eta le 0.2, 5%``), for the findings' Markdown."""
+    text = text.replace("\\%", "%").replace("\\_", "_").replace("\\,", " ").replace("\\pm", "+-")
+    text = re.sub(r"\\times 10\^\{(-?\d+)\}", r"e\1", text)  # number()'s power of ten
+    text = re.sub(r"\\(textit|texttt|emph|mathrm)\{([^}]*)\}", r"\2", text)
+    return " ".join(re.sub(r"\\([A-Za-z]+)", r"\1", text).replace("$", "").replace("{", "").replace("}", "").split())
 
 
 ERROR = re.compile(r"^! |^LaTeX Error|Undefined control sequence", re.M)

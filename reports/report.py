@@ -148,6 +148,33 @@ def parameter_tables(jobs: list) -> str:
     return "\n".join(out)
 
 
+FINDINGS = "findings.md"  # beside the .tex: what each scene of the build found, as Markdown
+
+
+def findings(runs: list[scenes.SceneRun]) -> list[tuple[scenes.Scene, str]]:
+    """Each built scene that states a finding (:attr:`.scenes.base.Output.finding`), with it."""
+    return [(r.scene, r.output.finding) for r in runs if r.output.finding]
+
+
+def findings_table(found: list[tuple[scenes.Scene, str]]) -> str:
+    """The report's summary of :func:`findings`: a row a scene, its paper label and what it found."""
+    rows = [[f"\\texttt{{{latex.escape(sc.name)}}}", latex.escape(sc.label), text] for sc, text in found]
+    if not rows:
+        return ""
+    return "\\section*{What this build found}\n" + latex.long_table(
+        ["scene", "paper", "found"], rows, "What each scene of this build found, in its own words and numbers; "
+        "its section gives the evidence.", "llp{0.5\\textwidth}")
+
+
+def findings_markdown(found: list[tuple[scenes.Scene, str]], quick: bool) -> str:
+    """:func:`findings_table` as Markdown (``reports/build/findings.md``), for a reader without LaTeX."""
+    lines = [f"# What this build found ({'quick' if quick else 'full'} report)", "",
+             "Each row is computed by the scene named; its section of `nanoptera.tex` gives the evidence.", "",
+             "| scene | paper | found |", "|---|---|---|"]
+    lines += [f"| `{sc.name}` | {sc.label} | {latex.plain(text).replace('|', '/')} |" for sc, text in found]
+    return "\n".join(lines) + "\n"
+
+
 def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bool = True,
                  names: list[str] | None = None) -> Report:
     """Build the scenes (all, or ``names``), write the document and its figures, compile it when
@@ -177,7 +204,9 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
     tex = scenes.base.BUILD / "nanoptera.tex"
     tex.parent.mkdir(parents=True, exist_ok=True)
     tex.write_text(latex.render(parts, provenance(runs, quick, pool, wall, failures), "Nanoptera in woodpile and "
-                                "diatomic granular chains, re-derived" + (" (quick version)" if quick else "")))
+                                "diatomic granular chains, re-derived" + (" (quick version)" if quick else ""),
+                                findings_table(findings(runs))))
+    (tex.parent / FINDINGS).write_text(findings_markdown(findings(runs), quick))
     pdf, message = latex.compile_pdf(tex) if compile_pdf else (None, "not compiled (--no-pdf)")
     return Report(tex, pdf, message, time.perf_counter() - start, runs, failures)
 

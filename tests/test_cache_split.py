@@ -322,19 +322,21 @@ def test_sentences_of_a_caption_are_counted():
 @pytest.mark.slow  # every scene drawn (the models' derivations from an empty cache) and a LaTeX run
 @pytest.mark.skipif(shutil.which("pdflatex") is None, reason="needs pdflatex")
 def test_every_table_of_the_report_fits_the_page(monkeypatch, tmp_path):
-    """The document of every scene (drawn from made-up results where it computes), with the parameters
-    appendix, compiles with no box more than 10 pt wider than the page's text (LaTeX's log:
+    """The document of every scene (drawn from made-up results where it computes), with the summary of
+    findings and the parameters appendix, compiles with no box more than 10 pt wider than the page's text (LaTeX's log:
     ``Overfull \\hbox (X too wide)``)."""
     from nanoptera.reports import latex, report
 
     build = tmp_path / "build"
-    parts = []
+    parts, found = [], []
     monkeypatch.setattr(scenes.base, "BUILD", build)
     for sc in scenes.SCENES.values():  # those that compute from made-up results, the others as they are
-        parts.append((drawn_from_fakes(sc) if computes(sc) else sc.draw(True, [])).latex)
+        out = drawn_from_fakes(sc) if computes(sc) else sc.draw(True, [])
+        parts.append(out.latex)
+        found += [(sc, out.finding)] if out.finding else []
     tex = build / "fits.tex"
     tex.write_text(latex.render({"scenes": "\n".join(parts)}, report.parameter_tables(
-        list(report._unique_jobs(True).values())), "fits"))
+        list(report._unique_jobs(True).values())), "fits", report.findings_table(found)))
     pdf, message = latex.compile_pdf(tex)
     assert pdf is not None, message
     widths = [float(w) for w in re.findall(r"Overfull \\hbox \(([0-9.]+)pt too wide\)", tex.with_suffix(".log").read_text())]

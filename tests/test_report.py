@@ -115,6 +115,9 @@ def test_report_compiles_without_errors():
     assert "\\part{The woodpile chain}" in tex and "\\part{The diatomic Hertzian chain}" in tex
     assert str(paper.printed("e:Lambda", "value")) in tex and "identical" in tex and "differs" in tex
     assert "simulation kernel: " + latex.escape(compiled.describe()) in tex  # which code ran the runs
+    found = (rep.tex.parent / "findings.md").read_text()  # each scene's finding, computed, in both forms
+    assert "What this build found" in tex and "| `woodpile-coefficients` | 1:u0--e:woodpile_sn | " in found
+    assert "derived coefficients are identical to the paper's printed ones" in found and "$" not in found
 
 
 @pytest.mark.slow

@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
@@ -26,11 +26,14 @@ BUILD = Path(os.environ.get("NANOPTERA_BUILD", "reports/build"))  # relative to 
 
 @dataclass(frozen=True)
 class Output:
-    """What a scene produced: its LaTeX fragment, its files and the numbers it quotes (``facts``)."""
+    """What a scene produced: its LaTeX fragment, its files, the numbers it quotes (``facts``) and
+    ``finding``, what it found in a sentence or two with those numbers (LaTeX text; the report's
+    summary of findings, :func:`reports.report.findings`)."""
 
     latex: str
     files: list[Path] = field(default_factory=list)
     facts: dict = field(default_factory=dict)
+    finding: str = ""
 
 
 @dataclass(frozen=True)
@@ -144,11 +147,11 @@ def build(name: str, quick: bool, pool: Pool, progress: bool = True) -> SceneRun
         out = sc.draw(quick, results, tables)
     if stats.failed:  # a search that went on without them
         note = f"{stats.failed} of the {stats.total} runs of this scene failed; its search went on without them:"
-        out = Output(out.latex + latex.failed_runs(note, _run_items(stats.failures)), out.files, out.facts)
+        out = replace(out, latex=out.latex + latex.failed_runs(note, _run_items(stats.failures)))
     frag = BUILD / "scenes" / f"{name}.tex"
     frag.parent.mkdir(parents=True, exist_ok=True)
     frag.write_text(out.latex)
-    return SceneRun(sc, Output(out.latex, out.files + [frag], out.facts), stats, time.perf_counter() - start)
+    return SceneRun(sc, replace(out, files=out.files + [frag]), stats, time.perf_counter() - start)
 
 
 def _raise_failed(sc: Scene, quick: bool, stats: SweepStats, start: float, what: str) -> None:
@@ -191,7 +194,11 @@ def coefficient_table(rows: list[tuple[str, str, str, sp.Expr]], caption: str, n
     shown = lambda d, p: "as derived" if latex.math(d) == latex.math(p) else f"${latex.math(p)}$"
     body = [[latex.escape(lab), what, f"${latex.math(d)}$", shown(d, p), _agreement(d, p)]
             for lab, what, d, p in ((lab, what, d, published(lab, name)) for lab, name, what, d in rows)]
-    return Output(latex.table(["label", "quantity", "derived", "published", "agreement"], body, caption))
+    differ = [row[0] for row in body if row[-1] != "identical"]
+    finding = (f"{len(body) - len(differ)} of {len(body)} derived coefficients are identical to the paper's printed ones"
+               + (f"; differing: {', '.join(differ)}." if differ else "."))
+    return Output(latex.table(["label", "quantity", "derived", "published", "agreement"], body, caption),
+                  finding=finding)
 
 
 def panels(rows: int, cols: int, sharey: bool = False):
@@ -291,18 +298,25 @@ def solver_agreement(results: list[dict]) -> dict:
             "wall_s": float(np.median(walls)) if walls else None}
 
 
-def agreement_text(what: str, a: dict) -> str:
-    """One paragraph on :func:`solver_agreement` ``a`` over the runs ``what``."""
+def agreement_sentence(what: str, a: dict) -> str:
+    """The sentence of :func:`agreement_text` that says how far the solver and the runs agree."""
     if not a["points"]:
         return f"{what}: no run is both converged and resolved by the solver."
     dev = [abs(q - 1) for q in a["ratios"]]
     w = a["worst"]
-    text = (f"{what}: {a['points']} converged runs with the solver's tail resolved; solver / simulation "
+    return (f"{what}: {a['points']} converged runs with the solver's tail resolved; solver / simulation "
             f"{min(a['ratios']):.4f} to {max(a['ratios']):.4f}, {a['within']} of {a['points']} within {100 * SOLVER_AGREEMENT:g}\\% (median deviation "
             f"{latex.number(float(np.median(dev)), 2)}; largest at $\\eta = {w['config']['eta']:.4g}$, "
             f"$\\epsilon = {w['config']['eps']:g}$"
             + (f", $\\delta = {w['config']['delta']:g}$" if w['config']['delta'] else "") + ", run error estimate "
             f"{latex.number(w['error'], 2)}).")
+
+
+def agreement_text(what: str, a: dict) -> str:
+    """One paragraph on :func:`solver_agreement` ``a`` over the runs ``what``."""
+    text = agreement_sentence(what, a)
+    if not a["points"]:
+        return text
     if a["unresolved"]:
         text += f" {a['unresolved']} tails below the solver's floor (double, then long double)."
     if a["failed"]:

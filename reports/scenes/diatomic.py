@@ -2,6 +2,7 @@
 F:Diatomic and the anti-resonances."""
 from __future__ import annotations
 
+from dataclasses import replace
 
 import numpy as np
 import sympy as sp
@@ -12,7 +13,8 @@ from .. import antiresonance, latex
 from ..layout import subplots
 from ..registry import DIATOMIC, FIGURE_RUN
 from ..sweep import Job, Search, gather
-from .base import (EXACT_MEASURES, Output, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text,
+from .base import (EXACT_MEASURES, Output, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_sentence,
+                   agreement_text,
                    coefficient_table, exact_core_figure, exact_core_table, figure_legend, finish_panels, misses_text,
                    panels, plan_note, save, scene, solver_agreement, spread, structure_jobs, structure_table,
                    validation_figure)
@@ -50,8 +52,8 @@ def diatomic_coefficients(quick: bool, results: list[dict]) -> Output:
         ("e:diatomic_oscillation", "offset", "interference phase", ff.offset),
         ("e:diatomicamp", "envelope", "envelope", ff.envelope),
     ]
-    return Output("\\section{Coefficients}\n" + coefficient_table(rows, "Diatomic chain: derived and published "
-                                                                   "coefficients.", scaled).latex)
+    out = coefficient_table(rows, "Diatomic chain: derived and published coefficients.", scaled)
+    return replace(out, latex="\\section{Coefficients}\n" + out.latex)
 
 
 @scene("diatomic-singularities", "f:singularity", "diatomic",
@@ -281,10 +283,14 @@ def diatomic_antiresonances(quick: bool, results: list[dict], zeros: list[dict])
                     f"; {beyond} of {len(exact_offsets)} miss by more than the two zeros' uncertainties together: "
                     "there what the prediction leaves out, not the outer expansion's truncation as its orders show "
                     "it, sets the miss." if beyond else "."))
+    finding = (f"{sum(len(v) for v in found_by_eps.values())} zeros of the measured tail in $\\eta \\in [{lo}, {hi}]$ "
+               f"at $\\epsilon = {', '.join(f'{e:g}' for e in found_by_eps)}$"
+               + (f"; the solver's within {max(offsets):.4f} of each" if offsets else "")
+               + (f", the exact core's within {max(exact_offsets):.4f} of the solver's" if exact_offsets else "") + ".")
     return Output("\\section{Anti-resonances}\n" + body + "\n\n" + latex.table(
         [r"$\epsilon$", "derived", "paper's e:ortho0", "measured", "solver", "exact core"], rows, cap),
         facts={"roots": {str(e): v for e, v in found_by_eps.items()}, "solver_offsets": offsets,
-               "exact_core_offsets": exact_offsets})
+               "exact_core_offsets": exact_offsets}, finding=finding)
 
 
 def _exact_root(zero: dict, solver: dict) -> str:
@@ -362,7 +368,10 @@ def diatomic_discrepancies(quick: bool, results: list[dict]) -> Output:
         "\\paragraph{The inner series (e:v\\_inner) holds as $|\\bar\\xi| \\to \\infty$, not $\\bar\\xi \\to 0$.} "
         f"Term {last + 1} over term 1 at $|\\bar\\xi| = 100$: {latex.number(term(last, 100) / term(0, 100), 2)}; "
         f"at $|\\bar\\xi| = 0.01$: {latex.number(term(last, 0.01) / term(0, 0.01), 2)}.\n")
-    return Output(text, facts={"lambda": float(lam.value), "crossing": crossing})
+    return Output(text, facts={"lambda": float(lam.value), "crossing": crossing},
+                  finding=f"$\\Lambda_{{1-}} c^2/\\delta^{{3/2}} = {mpmath.nstr(lam.value, 12)}$ (error estimate "
+                          f"{latex.number(float(lam.error_estimate), 2)}), not the printed {float(PAPER_LAMBDA):g}, a partial "
+                          f"value near $j = {crossing}$.")
 
 
 VALIDATION = {"delta": 5.0, "eps": 0.5, "eta": (0.22, 0.45)}  # the solver's validation set on F:Diatomic
@@ -380,9 +389,9 @@ def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
     path = validation_figure(groups, lambda r: abs(r["predicted_amplitude"]), "|formula|", "diatomic_nanopteron")
     solved = [r for r in results if r["solver_resolved"]]
     q = [abs(r["predicted_amplitude"]) / r["solver_raw_amplitude_v"] for r in solved]
-    text = [agreement_text(f"The validation set ($\\delta = {VALIDATION['delta']:g}$, $\\epsilon = {VALIDATION['eps']:g}$, "
-                           f"$\\eta \\in [{lo:g}, {hi:g}]$)", solver_agreement(chosen)),
-            agreement_text("Every F:Diatomic run", solver_agreement(results))]
+    validation = (f"The validation set ($\\delta = {VALIDATION['delta']:g}$, $\\epsilon = {VALIDATION['eps']:g}$, "
+                  f"$\\eta \\in [{lo:g}, {hi:g}]$)")
+    text = [agreement_text(validation, solver_agreement(chosen)), agreement_text("Every F:Diatomic run", solver_agreement(results))]
     if q:
         text.append(f"The formula (e:diatomicamp, nominal $\\epsilon$) over the solver's exact tail: {spread(q)} over "
                     f"{len(q)} points, {sum(abs(v - 1) <= 0.1 for v in q)} within 10\\%, "
@@ -393,7 +402,8 @@ def diatomic_nanopteron(quick: bool, results: list[dict]) -> Output:
            "$\\epsilon$ over the solver's tail.")
     a = solver_agreement(chosen)
     return Output("\\section{The exact tail: nanopteron solver}\n" + "\n\n".join(text) + "\n\n" + latex.figure(path, cap),
-                  [path], {"validation_points": a["points"], "validation_within": a["within"]})
+                  [path], {"validation_points": a["points"], "validation_within": a["within"]},
+                  agreement_sentence(validation, a))
 
 
 CORE_DELTA = 5.0  # the precompression of the waves whose exact core is tabulated
@@ -436,7 +446,7 @@ def diatomic_exact_core(quick: bool, results: list[dict], tables: list[dict]) ->
             + exact_core_table(groups, lambda r: abs(r["predicted_amplitude"]), "$|$formula$|$ (e:diatomicamp)", None)
             + "\n\n" + misses_text(groups, None) + "\n\n" + latex.figure(path, cap) + "\n\n" + structure
             + "\n\n" + turning)
-    return Output(body, [path], {})
+    return Output(body, [path], {}, misses_text(groups, None))
 
 
 TURNING_CAPTION = (

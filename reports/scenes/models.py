@@ -13,7 +13,8 @@ from nanoptera.derive.models import SHIPPED
 from .. import latex
 from ..registry import CHAINS, FIGURE_RUN, chain
 from ..sweep import Job
-from .base import (PREDICTION_TARGET, QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_text, scene, solver_agreement,
+from .base import (PREDICTION_TARGET, QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_sentence, agreement_text, scene,
+                   solver_agreement,
                    validation_figure)
 
 
@@ -132,7 +133,7 @@ def _register(name: str) -> None:
                search=lambda quick: zero_search(name, quick))
         def zeros(quick: bool, found: list[dict]) -> Output:
             text, facts = zero_table(name, found[0])
-            return Output("\\section{Anti-resonances}\n" + text, [], facts)
+            return Output("\\section{Anti-resonances}\n" + text, [], facts, text.split("\n\n")[0])
 
     @scene(f"{name}-derivation", "model", name, f"every shared step of the {name} derivation, printed by SymPy")
     def derivation(quick: bool, results: list[dict]) -> Output:
@@ -154,7 +155,8 @@ def _register(name: str) -> None:
                f"(shaded: $\\pm {100 * SOLVER_AGREEMENT:g}\\%$); right, the exact-core prediction over the solver's.")
         body = ("\\section{The tail against $\\eta$}\n" + text + "\n\n" + exact_text(results) + "\n\n"
                 + latex.figure(path, cap) + tail_table(results, name, chain(name).formula is not None))
-        return Output(body, [path], {"points": len(results)})
+        finding = agreement_sentence(f"Runs at $\\epsilon = {sw.eps:g}$", solver_agreement(results)) + " " + exact_text(results)
+        return Output(body, [path], {"points": len(results)}, finding)
 
 
 for _name in MODELS:

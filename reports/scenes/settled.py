@@ -64,22 +64,32 @@ def settled_rows(results: list[dict]) -> list[list[str]]:
 
 
 def settled_text(results: list[dict]) -> str:
-    """How far the prediction is from the runs, over every launch; the launches it gave no wave for."""
+    """How far the prediction is from the runs, over every launch (:func:`settled_finding`); the
+    launches it gave no wave for."""
     runs = [r for r in results if r["converged"] and r["settled_error"] is None]
     failed = [r["settled_error"] for r in results if r["settled_error"] is not None]
     if not runs:
-        return "No converged run has a settled prediction." + (f" {latex.escape(failed[0])}." if failed else "")
-    below = sum(r["speed"] <= r["settled_speed"] + 3 * r["speed_stderr"] for r in runs)
-    worst = max(abs(r["settled_speed"] - r["speed"]) for r in runs)
-    text = (f"A pulse launched from the long-wave profile at $\\epsilon$ sheds radiation and settles into a slower "
-            f"travelling wave. The lattice conserves its energy, and the radiation's share is quadratic in its "
-            f"amplitude, so the settled wave is predicted, without simulating, as the solver's wave that holds the "
-            f"launch's energy; the radiated energy it neglects makes it an upper bound on the speed. Of "
-            f"{len(runs)} converged runs, {below} settle at or below the predicted speed (within three standard "
-            f"errors of the measured speed); the largest difference is {latex.number(worst, 2)} in the speed.")
+        return settled_finding(results) + (f" {latex.escape(failed[0])}." if failed else "")
+    text = ("A pulse launched from the long-wave profile at $\\epsilon$ sheds radiation and settles into a slower "
+            "travelling wave. The lattice conserves its energy, and the radiation's share is quadratic in its "
+            "amplitude, so the settled wave is predicted, without simulating, as the solver's wave that holds the "
+            "launch's energy; the radiated energy it neglects makes it an upper bound on the speed. "
+            + settled_finding(results))
     if failed:
         text += f" The prediction gave no wave at {len(failed)} launches: {latex.escape(failed[0])}."
     return text
+
+
+def settled_finding(results: list[dict]) -> str:
+    """How many converged runs settle at or below the predicted speed, and the largest difference."""
+    runs = [r for r in results if r["converged"] and r["settled_error"] is None]
+    if not runs:
+        return "No converged run has a settled prediction."
+    below = sum(r["speed"] <= r["settled_speed"] + 3 * r["speed_stderr"] for r in runs)
+    worst = max(abs(r["settled_speed"] - r["speed"]) for r in runs)
+    return (f"Of {len(runs)} converged runs, {below} settle at or below the speed predicted from the launch's "
+            f"energy (within three standard errors of the measured speed); the largest difference is "
+            f"{latex.number(worst, 2)} in the speed.")
 
 
 def _register(name: str) -> None:
@@ -94,7 +104,7 @@ def _register(name: str) -> None:
                             "predicted speed over the run's.", "lrrrrr")
         facts = {"runs": sum(r["converged"] and r["settled_error"] is None for r in results)}
         return Output("\\section{Which wave a launch settles into}\n" + settled_text(results) + "\n\n" + table,
-                      [], facts)
+                      [], facts, settled_finding(results))
 
 
 for _name in SHIPPED:

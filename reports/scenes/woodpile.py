@@ -1,7 +1,7 @@
 """The woodpile chain's scenes (s:woodpile): its derivation, coefficients, a single particle, F:Woodpile."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -9,9 +9,9 @@ from .. import latex
 from ..layout import subplots
 from ..registry import FIGURE_RUN, WOODPILE
 from ..sweep import Job
-from .base import (EXACT_MEASURES, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_text, coefficient_table,
-                   exact_core_figure, exact_core_table, finish_panels, late_order_figure, misses_text, Output,
-                   panels, plan_note, save, scene, solver_agreement, spread, structure_jobs, structure_table,
+from .base import (EXACT_MEASURES, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_sentence, agreement_text,
+                   coefficient_table, exact_core_figure, exact_core_table, finish_panels, late_order_figure, misses_text,
+                   Output, panels, plan_note, save, scene, solver_agreement, spread, structure_jobs, structure_table,
                    validation_figure)
 
 
@@ -37,7 +37,7 @@ def woodpile_coefficients(quick: bool, results: list[dict]) -> Output:
         ("e:woodpile_sn", "amplitude", "amplitude", d.amplitude),
     ]
     out = coefficient_table(rows, "Woodpile: derived and published coefficients.")
-    return Output("\\section{Coefficients}\n" + out.latex)
+    return replace(out, latex="\\section{Coefficients}\n" + out.latex)
 
 
 def _timeseries_job(quick: bool) -> list[Job]:
@@ -236,7 +236,8 @@ def woodpile_discrepancies(quick: bool, results: list[dict]) -> Output:
         f"the crossing of $\\omega = c q$ with the optical branch: {spread(q_optical)}. The formula is exactly "
         "the tail of one light oscillator driven by the prescribed leading order; the difference is the "
         "lattice's back-reaction.\n")
-    return Output(text, facts={"ratio_range": [min(ratios), max(ratios)] if ratios else None})
+    return Output(text, facts={"ratio_range": [min(ratios), max(ratios)] if ratios else None},
+                  finding=f"The formula e:woodpile\\_sn over the {len(ok)} converged runs at $k = 1$: {spread(ratios)}.")
 
 
 
@@ -258,12 +259,13 @@ def _formula_failure(rows: list[dict]) -> str:
 def woodpile_nanopteron(quick: bool, results: list[dict]) -> Output:
     sizes = [len(woodpile_jobs(g, quick)) for g in WOODPILE_GRIDS]
     parts = np.split(np.arange(len(results)), np.cumsum(sizes)[:-1])
-    text, facts, groups = [], {}, []
+    text, facts, groups, found = [], {}, [], []
     for g, idx in zip(WOODPILE_GRIDS, parts):
         rows = [results[i] for i in idx]
         a = solver_agreement(rows)
         groups.append((f"k = {g.k:g}", rows))
         text.append(agreement_text(_grid_caption(g), a))
+        found.append(agreement_sentence(_grid_caption(g), a))
         text.append(f"Formula (e:woodpile\\_sn, at the measured speed) / solver at $k = {g.k:g}$: {_formula_failure(rows)}.")
         facts[g.name] = {"points": a["points"], "within": a["within"],
                          "ratio_range": [min(a["ratios"]), max(a["ratios"])] if a["ratios"] else None}
@@ -272,7 +274,7 @@ def woodpile_nanopteron(quick: bool, results: list[dict]) -> Output:
            f"the run's tail (shaded: $\\pm {100 * SOLVER_AGREEMENT:g}\\%$); right: the formula at the same speed over "
            "the solver's tail, at every point the solver resolves.")
     body = "\\section{The exact tail: nanopteron solver}\n" + "\n\n".join(text) + "\n\n" + latex.figure(path, cap)
-    return Output(body, [path], facts)
+    return Output(body, [path], facts, " ".join(found))
 
 
 def _structure_configs(quick: bool) -> list:
@@ -321,4 +323,4 @@ def woodpile_exact_core(quick: bool, results: list[dict], tables: list[dict]) ->
             + exact_core_table(groups, lambda r: r["predicted_measured"], "formula (e:woodpile\\_sn)") + "\n\n"
             + misses_text(groups) + "\n\n" + latex.figure(path, cap) + "\n\n" + structure + "\n\n"
             + latex.figure(late, late_cap, r"0.6\textwidth"))
-    return Output(body, [path, late], {})
+    return Output(body, [path, late], {}, misses_text(groups))
