@@ -25,6 +25,7 @@ from nanoptera.numerics.simulate import Record, Simulation, SimulationConfig
 from .registry import DIATOMIC, WOODPILE, chain
 
 REF_STEPS = 48.0  # Blanes-Moan steps a period for the reference (its error estimate: reference())
+CASE_LEVELS = ("easy", "hard")  # each chain's cases, named CHAIN-LEVEL
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,7 @@ def cases(quick: bool, model: str | None = None) -> list[Case]:
                                  "its default cases)")
         sw, ch = SWEEPS[model], chain(model)
         return [Case(f"{model}-{what}", ch.config(eps=sw.eps, eta=h, **size_d))
-                for what, h in (("easy", sw.eta_max), ("hard", sw.eta_min))]
+                for what, h in zip(CASE_LEVELS, (sw.eta_max, sw.eta_min))]
     return [Case("woodpile-easy", WOODPILE.config(alpha=1.5, delta=10.0, eps=0.3, eta=0.25, **size)),
             Case("woodpile-hard", WOODPILE.config(alpha=1.5, delta=5.0, eps=0.3, eta=0.2, **size)),
             Case("diatomic-easy", DIATOMIC.config(delta=5.0, eps=0.5, eta=0.5, **size_d)),

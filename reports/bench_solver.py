@@ -6,6 +6,8 @@ accuracy).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from functools import partial
 from dataclasses import replace
 
 import numpy as np
@@ -55,16 +57,23 @@ def exact_summary(done: list[dict]) -> dict:
             "per_point_s": float(np.median(walls)) if walls else None}
 
 
+def grids() -> dict[str, Callable[[], list]]:
+    """The report's figure grids the solver is timed on, by label (F:Woodpile's two and F:Diatomic),
+    each a function giving its jobs."""
+    from .scenes.diatomic import diatomic_jobs
+    from .scenes.woodpile import WOODPILE_GRIDS, woodpile_jobs
+
+    return {f"F:Woodpile k={g.k:g}": partial(woodpile_jobs, g, False) for g in WOODPILE_GRIDS} | {
+        "F:Diatomic": partial(diatomic_jobs, False)}
+
+
 def solver_grid(quick: bool) -> dict:
     """The solver over every point of the F:Woodpile grids and F:Diatomic (nominal speeds; quick: the
     first ``QUICK_GRID`` points of each), timed on ``SOLVER_WORKERS`` processes: total wall time, per
     point, resolved and failed counts; and the exact-core prediction against it (:func:`exact_summary`)."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from .scenes.diatomic import diatomic_jobs
-    from .scenes.woodpile import WOODPILE_GRIDS, woodpile_jobs
-    figures = {f"F:Woodpile k={g.k:g}": woodpile_jobs(g, False) for g in WOODPILE_GRIDS}
-    figures["F:Diatomic"] = diatomic_jobs(False)
+    figures = {label: jobs() for label, jobs in grids().items()}
     out = {}
     with ProcessPoolExecutor(SOLVER_WORKERS) as pool:
         list(pool.map(_solve_point, [("diatomic", 5.0, 0.5, 0.3, None, 1.0)] * SOLVER_WORKERS))  # warm the workers

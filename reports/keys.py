@@ -72,7 +72,7 @@ MEANINGS: dict[str, str] = {
     "residual": "the solver's largest residual, relative to the largest force term",
     "iterations": "Newton steps the solver took",
     "decay": "the core's decay rate: the rest state's slowest evanescent mode",
-    "points": "collocation points a domain (nanopteron); etas sampled (antiresonance)",
+    "points": "collocation points a domain (nanopteron); etas sampled (antiresonance); the bench's points",
     "domain": "length of the solver's periodic domain, sites",
     # a run
     "noise_floor": "the run's noise floor: a tail below it is unresolved",
@@ -131,7 +131,7 @@ MEANINGS: dict[str, str] = {
     "held_at_finer_step": "whether the bracket's ends keep their signs at twice the steps a period",
     "sign_at_finer_step": "whether the end's sign holds at twice the steps a period",
     "dt_check_failed": "why the end's run at twice the steps failed",
-    "failed": "why the run failed",
+    "failed": "why the run failed (the bench's solver grids: how many points failed)",
     # Lambda and turning points
     "value": "Lambda_1- c^2 / delta^(3/2) from the inner problem (e:Lambda)",
     "error_estimate": "the extrapolation's error estimate",
@@ -157,6 +157,98 @@ MEANINGS: dict[str, str] = {
     "launch_energy": "the launch's energy above the rest state (numerics.settled)",
 }
 
+# the bench's own keys (nanoptera bench --json); the names it keys results by are generated (bench_names)
+BENCH: dict[str, str] = {
+    "quick": "whether the bench's quick version ran (smaller domain, shorter runs)",
+    "case": "the bench case a point is of (its chain and how hard)",
+    "scheme": "the time integrator a point ran",
+    "kernel": "numpy, or the compiled kernel (numba)",
+    "setting": "a point's steps a period (an adaptive integrator's tolerance)",
+    "error_sites": "the point's tail error by the second measurement, site by site",
+    "energy_error": "the scheme's relative energy error in absolute coordinates, no window",
+    "ns_per_site_step": "wall nanoseconds per degree of freedom and time step",
+    "reference_error": "each case's reference tail's error estimate (Blanes-Moan at 48 steps a period)",
+    "reference_tail": "each case's reference tail, by both measurements",
+    "summary": "the bench's summary: costs at the target error, speedups, timings",
+    "force_eval_ratio_at_1e-4": "force evaluations of each scheme over the best's, at a tail error of 1e-4",
+    "force_eval_ratio_at_1e-4_by_case": "force_eval_ratio_at_1e-4 case by case",
+    "best_scheme_at_1e-4": "the scheme with the fewest force evaluations at a tail error of 1e-4",
+    "force_evals_at_1e-4": "force evaluations each scheme needs for a tail error of 1e-4, by case",
+    "extrapolated": "whether the cost is extrapolated past the points measured",
+    "batched_speedup": "one-at-a-time wall time over the batched run's, numpy",
+    "batched_speedup_limit": "the batched speedup and its bound from numpy's pass costs",
+    "batched_by_kernel": "the batched speedup for each kernel",
+    "batched_speedup_by_sites": "the batched speedup at each domain size, by kernel",
+    "speedup": "one wall time over the other (the ratio its key names)",
+    "members": "runs stepped together in one batch",
+    "one_at_a_time_wall_s": "the batch's members' wall time run one at a time",
+    "one_at_a_time_ns_per_site_step": "ns_per_site_step of the runs one at a time",
+    "batched_ns_per_site_step": "ns_per_site_step of the runs batched",
+    "numpy_pass_bound_ns": "the least a numpy step can cost: its array passes at the measured rates",
+    "speedup_limit": "the batched speedup the numpy pass bound allows",
+    "compiled_speedup": "the compiled kernel's speedup over numpy, and whether their errors are identical",
+    "by_case": "the quantity case by case",
+    "numpy_one_at_a_time_over_compiled_batch": "numpy one run at a time over the compiled batch, wall time",
+    "identical_errors": "whether numpy and the compiled kernel give the same errors bit for bit",
+    "cost_per_site_step": "the measured cost per degree of freedom and step against its bounds",
+    "measured_ns_per_site_step": "ns_per_site_step measured",
+    "compiled_ns_per_site_step": "ns_per_site_step of the compiled kernel",
+    "rates_ns_per_element": "numpy's measured cost per array element of a simple and a sqrt pass",
+    "simple": "a simple arithmetic pass",
+    "sqrt": "a square-root (power) pass",
+    "passes_per_site": "array passes a Verlet step makes per site",
+    "sqrt_per_site": "power evaluations a step makes per site",
+    "distance": "measured cost over the pass bound",
+    "longdouble": "the long-double state against the double one",
+    "double_ns_per_site_step": "ns_per_site_step of the double state",
+    "longdouble_ns_per_site_step": "ns_per_site_step of the long-double state",
+    "cost_ratio": "long double's cost over double's",
+    "unit_roundoff": "each precision's unit round-off",
+    "double": "of the double precision",
+    "predict_warm_s": "wall time of nanoptera predict on a warm cache, in fresh processes",
+    "fastest_s": "the fastest of the repeats, seconds",
+    "median_s": "the median of the repeats, seconds",
+    "imports_sympy": "whether that path imported SymPy",
+    "help_s": "wall time of nanoptera --help, in fresh processes",
+    "solver": "the nanopteron solver's timings",
+    "against_runs": "per case, the solver at a run's measured speed against the run planned to 1%",
+    "simulation_wall_s": "the planned run's wall time, every trial of its plan",
+    "simulation_error": "the planned run's error estimate",
+    "simulation_converged": "whether the planned run converged",
+    "relative_difference": "the solver's tail against the run's (relative)",
+    "grids": "the solver over the report's figure grids",
+    "per_point_s": "median wall time a point",
+    "errors": "the first distinct reasons the solver gave no wave",
+    "exact_core": "the exact-core prediction against the solver over the grid",
+    "predicted": "points with an exact-core prediction",
+    "within_10pct": "predictions within 10% of the solver",
+    "within_2pct": "predictions within 2% of the solver",
+    "max_deviation": "the largest relative deviation",
+    "median_deviation": "the median relative deviation",
+}
+
+
+def bench_names() -> dict[str, str]:
+    """What the bench keys its results by, from the declarations it runs: its cases (each chain's
+    easy and hard one), the time integrators, the kernels, the batched runs' domain sizes, the
+    figure grids the solver is timed on, the chains."""
+    from nanoptera.derive.models import SHIPPED
+    from nanoptera.numerics.compiled import KERNELS
+    from nanoptera.numerics.integrators import SCHEMES
+
+    from .bench_costs import BATCH_SITES
+    from .bench_runs import CASE_LEVELS
+    from .bench_solver import grids
+
+    return ({f"{name}-{level}": f"the bench's {level} case of the {name} chain" for name in SHIPPED
+             for level in CASE_LEVELS}
+            | {name: f"the time integrator {name}" for name in SCHEMES}
+            | {name: f"the {name} kernel" for name in KERNELS if name != "auto"}
+            | {str(sites): f"at {sites} sites" for sites in BATCH_SITES}
+            | {label: f"the solver over the grid of {label}" for label in grids()}
+            | {name: f"the {name} chain" for name in SHIPPED})
+
+
 # the keys a check adds to a run, each as a prefix and what it is of
 PREFIXED = {"solver": "the nanopteron solver at the run's measured speed",
             "settled": "the wave the run's launch is predicted to settle into"}
@@ -175,7 +267,7 @@ def glossary() -> dict[str, str]:
 
     from .adapter import EXACT_VARIANTS, SETTLED_FIELDS, SOLVER_FIELDS
 
-    out = dict(MEANINGS)
+    out = dict(MEANINGS) | BENCH | bench_names()
     for prefix, fields_ in (("solver", SOLVER_FIELDS), ("settled", SETTLED_FIELDS)):
         out[f"{prefix}_error"] = f"why {PREFIXED[prefix]} gives no wave (None where it does)"
         out |= {f"{prefix}_{key}": f"{PREFIXED[prefix]}: {MEANINGS[key]}" for key in fields_}

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from nanoptera.reports import keys
 from nanoptera.reports.cli import main
 
@@ -39,3 +41,22 @@ def test_a_checks_keys_come_from_its_fields():
             assert found[f"{prefix}_{key}"].endswith(keys.MEANINGS[key])
     assert {v.key for v in EXACT_VARIANTS} | set(Corrections.__dataclass_fields__) <= found.keys()
     assert all(meaning and meaning == meaning.strip() for meaning in found.values())
+
+
+@pytest.mark.slow  # a bench cut to two settings a scheme, the easy cases and the smallest grids (~2 min)
+def test_the_bench_prints_only_explained_keys(monkeypatch, capsys, tmp_path):
+    """``nanoptera bench --json``: every key of what it prints is in the glossary (its fields and the
+    names it keys results by: cases, schemes, kernels, domain sizes, grids, chains)."""
+    from nanoptera.reports import bench, bench_costs, bench_solver, scenes
+
+    full, every = bench.settings, bench.cases
+    monkeypatch.setattr(bench, "settings", lambda quick: {s: v[:2] for s, v in full(quick).items()})
+    for module in (bench, bench_solver):  # each chain's easy case (the woodpile's is batched)
+        monkeypatch.setattr(module, "cases", lambda quick, model=None: every(quick, model)[::2])
+    monkeypatch.setattr(bench_costs, "BATCH_SITES", (128, 256))
+    monkeypatch.setattr(bench_solver, "QUICK_GRID", 2)
+    monkeypatch.setattr(bench, "PREDICT_REPEATS", 1)
+    monkeypatch.setattr(scenes.base, "BUILD", tmp_path)
+    assert main(["bench", "--quick", "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert not keys.keys_of(printed) - keys.glossary().keys()
