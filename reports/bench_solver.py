@@ -37,7 +37,7 @@ def _solve_point(point: tuple) -> dict:
                 "exact_ratio": None, "eta": h}
     start = time.perf_counter()
     try:
-        p = ad.predict_exact(ad.config(alpha=a, delta=d, eps=e, eta=h, k=k))["amplitude"]
+        p = ad.predict_exact(ad.config(alpha=a, delta=d, eps=e, eta=h, k=k))["amplitude_v"]
     except NanopteraError:  # the asymptotics give no number here
         p = None
     ratio = p / r["raw_amplitude_v"] if p is not None and r["resolved"] else None

@@ -67,7 +67,8 @@ class Diatomic(Chain):
         args = (d, h, speed, lam, ex.re_chi, ex.theta)
         return {"speed": speed, "Lambda_scaled": lam, "Lambda_1m": complex(lam * d**1.5 / speed**2),
                 "exponent": ex.re_chi / h, "re_chi": ex.re_chi, "theta": ex.theta, "phase_offset": f.offset,
-                "envelope": float(f.envelope(*args)), "amplitude": float(f.amplitude(*args)),
+                "envelope": float(f.envelope(*args)), "amplitude_v": abs(float(f.amplitude(*args))),
+                "signed_amplitude": float(f.amplitude(*args)),
                 "amplitude_paper_phase": float(f.amplitude_paper_phase(*args))}
 
     def branch(self, cfg: SimulationConfig) -> TailBranch:
@@ -100,7 +101,7 @@ class Diatomic(Chain):
         q_formula, q_optical = self.branch(cfg)(run["speed"])
         pred = self.predict(cfg)
         return {"wavenumber_formula": q_formula, "wavenumber_optical": q_optical,
-                "predicted_envelope": pred["envelope"], "predicted_amplitude": pred["amplitude"]}
+                "predicted_envelope": pred["envelope"], "predicted_amplitude": pred["signed_amplitude"]}
 
     def lambda_estimate(self, terms: int) -> dict:
         """Lambda_1- c^2/delta^(3/2) from the inner problem (e:Lambda) with ``terms`` terms, with a

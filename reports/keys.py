@@ -27,8 +27,7 @@ MEANINGS: dict[str, str] = {
     "precision": "working precision: double, or longdouble (numpy's long double)",
     "method": "how the zeros were found: solver, asymptotic, simulation or condition",
     # the tail
-    "amplitude": "predicted one-sided tail of the light displacement (what amplitude_v measures)",
-    "amplitude_v": "tail amplitude of the light displacement (None where unresolved)",
+    "amplitude_v": "one-sided tail of the light displacement: predicted, solved or measured (None: unresolved)",
     "raw_amplitude_v": "tail amplitude of the light displacement, resolved or not",
     "signed_amplitude": "the tail amplitude with its sign, where the wave's symmetry fixes it",
     "amplitude_r2": "tail amplitude of the light strain r2 = v(n+1) - v(n) (woodpile)",

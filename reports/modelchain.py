@@ -210,8 +210,8 @@ class ModelChain(Chain):
         if self.formula is None:
             return out
         measured = replace(cfg, eps=run["eps_measured"])
-        return out | {"predicted_nominal": self.predict(cfg)["amplitude"],
-                      "predicted_measured": self.predict(measured, c=run["speed"])["amplitude"]}
+        return out | {"predicted_nominal": self.predict(cfg)["amplitude_v"],
+                      "predicted_measured": self.predict(measured, c=run["speed"])["amplitude_v"]}
 
     def predict(self, cfg: SimulationConfig, c: float | None = None) -> dict:
         """The far-field formula (e:woodpile_sn on the KdV leading order) at ``cfg``, at speed ``c``
@@ -226,4 +226,4 @@ class ModelChain(Chain):
         return {"speed": speed, "wavenumber": q, "frequency": speed * q,
                 "exponent": float(f.exponent(epsilon=e, eta=h, k=k, c=speed)),
                 "Lambda": complex(f.Lambda(**law, k=k, c=speed)),
-                "amplitude": float(f.amplitude(**law, epsilon=e, eta=h, k=k, c=speed))}
+                "amplitude_v": float(f.amplitude(**law, epsilon=e, eta=h, k=k, c=speed))}

@@ -111,7 +111,7 @@ class Answer:
 # the keys a command's plain output shows, in the answer's order (--json has every key): the wave it
 # answers for, the tail and how far to trust it; a command not named here shows every key
 HEADLINE = {
-    "predict": ("speed_from", "speed", "amplitude", "signed_amplitude", "envelope", "wavenumber", "core",
+    "predict": ("speed_from", "speed", "amplitude_v", "signed_amplitude", "envelope", "wavenumber", "core",
                 "truncation_error", "settled"),
     "nanopteron": ("speed_from", "chain", "speed", "eta", "amplitude_v", "raw_amplitude_v", "resolved", "floor",
                    "wavenumber", "profile", "settled"),

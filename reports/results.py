@@ -44,12 +44,12 @@ def exact_prediction(chain: str, speed: float, predictor: asymptotics.StokesPred
     main = max(tails, key=lambda t: t.amplitude)
     outer = corrections.outer and (predictor.outer is not None or predictor.light is not None)
     light = outer and predictor.light is not None
-    return {"speed": speed, "wavenumber": main.q, "frequency": speed * main.q, "amplitude": main.amplitude,
+    return {"speed": speed, "wavenumber": main.q, "frequency": speed * main.q, "amplitude_v": main.amplitude,
             "signed_amplitude": main.phasor.real if main.phasor.imag == 0 else None,
             "core": "exact", "core_speed": main.core_speed, "outer_order": main.order,
             "truncation_error": main.truncation_error,
             "wavenumber_formula": predictor.formula_wavenumber, "transform_wavenumber": main.transform_q,
-            "tails": [{"wavenumber": t.q, "amplitude": t.amplitude, "truncation_error": t.truncation_error}
+            "tails": [{"wavenumber": t.q, "amplitude_v": t.amplitude, "truncation_error": t.truncation_error}
                       for t in tails],
             "warnings": [] if outer or predictor.light is None else [
                 f"without the outer expansion the {chain} chain's tail is the residue linearised about the "

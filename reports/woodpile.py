@@ -33,7 +33,7 @@ class Woodpile(Chain):
         amp = f.amplitude_two_sided if two_sided else f.amplitude
         q = float(f.wavenumber(h, k, speed))
         return {"speed": speed, "wavenumber": q, "frequency": speed * q, "exponent": float(f.exponent(e, h, k, speed)),
-                "Lambda": complex(f.Lambda(a, d, k, speed)), "amplitude": float(amp(a, d, e, h, k, speed)),
+                "Lambda": complex(f.Lambda(a, d, k, speed)), "amplitude_v": float(amp(a, d, e, h, k, speed)),
                 "two_sided": two_sided}
 
     def branch(self, cfg: SimulationConfig) -> TailBranch:
@@ -69,8 +69,8 @@ class Woodpile(Chain):
         """The formula at nominal and at the measured eps and speed, and over the resolved tail."""
         speed, resolved, tail = run["speed"], run["resolved"], run["raw_amplitude_v"]
         q_formula, q_optical = self.branch(cfg)(speed)
-        nominal = self.predict(cfg)["amplitude"]
-        measured = self.predict(replace(cfg, eps=run["eps_measured"]), c=speed)["amplitude"]
+        nominal = self.predict(cfg)["amplitude_v"]
+        measured = self.predict(replace(cfg, eps=run["eps_measured"]), c=speed)["amplitude_v"]
         return {"wavenumber_formula": q_formula, "frequency_formula": speed * q_formula,
                 "wavenumber_optical": q_optical, "predicted_nominal": nominal, "predicted_measured": measured,
                 "ratio_nominal": nominal / tail if resolved else None,

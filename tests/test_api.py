@@ -28,8 +28,8 @@ def test_a_question_answers_what_the_command_prints(capsys):
     printed = cli_json(["predict", "woodpile", "--alpha", "1.5", "--delta", "5", "--k", "1", "--eta", "0.2",
                         "--eps", "0.3", "--core", "exact"], capsys)
     assert answer.to_dict() == printed
-    assert answer.amplitude == printed["amplitude"] and answer.speed_from.startswith("c_eps(eps = 0.3)")
-    assert "amplitude=" in repr(answer) and repr(answer).startswith("<predict:")
+    assert answer.amplitude_v == printed["amplitude_v"] and answer.speed_from.startswith("c_eps(eps = 0.3)")
+    assert "amplitude_v=" in repr(answer) and repr(answer).startswith("<predict:")
 
 
 def test_a_model_object_and_a_law_parameter(capsys):

@@ -77,11 +77,11 @@ def test_exact_core_against_the_solver(delta, eps, k):
         assert solved["resolved"]
         cfg = WOOD.config(alpha=1.5, delta=delta, eps=eps, eta=eta, k=k)
         p = WOOD.predict_exact(cfg)
-        error = abs(p["amplitude"] - solved["raw_amplitude_v"])
+        error = abs(p["amplitude_v"] - solved["raw_amplitude_v"])
         assert error < 0.03 * solved["raw_amplitude_v"]
         assert error < 4 * p["truncation_error"]
         if eta in (0.15, 0.2):
-            loaded = WOOD.predict_exact(cfg, corrections=asymptotics.Corrections(outer=False))["amplitude"]
+            loaded = WOOD.predict_exact(cfg, corrections=asymptotics.Corrections(outer=False))["amplitude_v"]
             assert abs(loaded - solved["raw_amplitude_v"]) > 2 * error
 
 
@@ -93,8 +93,8 @@ def test_corrections_switch_and_matter():
     on, unloaded, unmatched = off(), off(loaded_speed=False), off(matched_wavenumber=False)
     assert on["core_speed"] != on["speed"] and unloaded["core_speed"] == unloaded["speed"]
     assert unmatched["transform_wavenumber"] == unmatched["wavenumber_formula"] != unmatched["wavenumber"]
-    assert unloaded["amplitude"] < 0.5 * on["amplitude"]  # measured: 0.12 of it
-    assert unmatched["amplitude"] != pytest.approx(on["amplitude"], rel=0.01)
+    assert unloaded["amplitude_v"] < 0.5 * on["amplitude_v"]  # measured: 0.12 of it
+    assert unmatched["amplitude_v"] != pytest.approx(on["amplitude_v"], rel=0.01)
     full = WOOD.predict_exact(cfg)
     assert full["corrections"]["outer"] and full["outer_order"] >= 2 and on["outer_order"] is None
 
@@ -104,7 +104,7 @@ def test_predict_exact_core_json(capsys):
             "--no-settled"]  # the c_eps wave's prediction alone (the settled wave: test_settled)
     assert main([*args, "--core", "exact", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert {"speed", "wavenumber", "frequency", "amplitude", "core_speed", "corrections", "tails"} <= out.keys()
+    assert {"speed", "wavenumber", "frequency", "amplitude_v", "core_speed", "corrections", "tails"} <= out.keys()
     assert out["corrections"] == {"outer": True, "loaded_speed": None, "matched_wavenumber": True, "recoil": None,
                                   "exact_solutions": None, "recoil_amplitude": None, "light_residual": None}
     assert main([*args, "--core", "exact", "--without", "outer", "--without", "loaded-speed", "--json"]) == 0
@@ -125,7 +125,7 @@ def test_predict_exact_diatomic_recoil_amplitude_switch(capsys):
     read = lambda extra: (main([*args, *extra]), json.loads(capsys.readouterr().out))[1]
     full, phase = read([]), read(["--without", "recoil-amplitude"])
     assert full["corrections"]["recoil_amplitude"] is True and phase["corrections"]["recoil_amplitude"] is False
-    assert phase["amplitude"] != pytest.approx(full["amplitude"], rel=1e-3)  # measured 9% apart at eta 0.3
+    assert phase["amplitude_v"] != pytest.approx(full["amplitude_v"], rel=1e-3)  # measured 9% apart at eta 0.3
     assert read(["--without", "recoil"])["corrections"]["recoil_amplitude"] is None
     assert main([*args, "--without", "light-residual"]) == 2
     assert "does not converge" in capsys.readouterr().err
@@ -133,7 +133,7 @@ def test_predict_exact_diatomic_recoil_amplitude_switch(capsys):
     at = lambda extra: (main([*at02, *extra]), json.loads(capsys.readouterr().out))[1]
     full, heavy = at([]), at(["--without", "light-residual"])
     assert full["corrections"]["light_residual"] is True and heavy["corrections"]["light_residual"] is False
-    assert heavy["amplitude"] != pytest.approx(full["amplitude"], rel=1e-3)  # measured 1.8% apart at eta 0.2
+    assert heavy["amplitude_v"] != pytest.approx(full["amplitude_v"], rel=1e-3)  # measured 1.8% apart at eta 0.2
 
 
 @pytest.mark.parametrize("extra", [["--without", "loaded-speed"], ["--core", "exact", "--two-sided"],
@@ -359,7 +359,7 @@ def test_diatomic_prediction_and_its_zero_against_the_solver():
     assert predicted["corrections"]["outer"] and predicted["outer_order"] >= 2
     assert all(predicted["corrections"][name] for name in ("recoil", "exact_solutions", "recoil_amplitude",
                                                            "light_residual"))
-    assert predicted["amplitude"] == pytest.approx(solved, rel=0.10)
+    assert predicted["amplitude_v"] == pytest.approx(solved, rel=0.10)
     for zero in (0.18815, 0.21277, 0.24972, 0.31505):
         signs = [np.sign(DIA.stokes_predictor(DIA.config(delta=5.0, eps=0.5, eta=e), speed).tails()[0].phasor.real)
                  for e in (zero - 0.002, zero + 0.002)]

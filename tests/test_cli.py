@@ -12,15 +12,15 @@ GOOD = ["--alpha", "1.5", "--delta", "5", "--eps", "0.3", "--eta", "0.2"]
 def test_predict_json(capsys):
     assert main(["predict", "woodpile", *GOOD, "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert {"speed", "wavenumber", "exponent", "Lambda", "amplitude"} <= out.keys()
+    assert {"speed", "wavenumber", "exponent", "Lambda", "amplitude_v"} <= out.keys()
     assert isinstance(out["Lambda"], list) and len(out["Lambda"]) == 2  # complex as [re, im]
 
 
 def test_two_sided_is_half(capsys):
     main(["predict", "woodpile", *GOOD, "--json"])
-    one = json.loads(capsys.readouterr().out)["amplitude"]
+    one = json.loads(capsys.readouterr().out)["amplitude_v"]
     main(["predict", "woodpile", *GOOD, "--two-sided", "--json"])
-    two = json.loads(capsys.readouterr().out)["amplitude"]
+    two = json.loads(capsys.readouterr().out)["amplitude_v"]
     # half the one-sided amplitude (text below e:woodpile_sn); the same double halved: 1e-14 is round-off
     assert two == pytest.approx(one / 2, rel=1e-14)
 
@@ -56,9 +56,9 @@ DIA = ["--delta", "5", "--eps", "0.5", "--eta", "0.3"]
 def test_predict_diatomic_json(capsys):
     assert main(["predict", "diatomic", *DIA, "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert {"speed", "Lambda_1m", "Lambda_scaled", "re_chi", "theta", "envelope", "amplitude"} <= out.keys()
+    assert {"speed", "Lambda_1m", "Lambda_scaled", "re_chi", "theta", "envelope", "amplitude_v", "signed_amplitude"} <= out.keys()
     assert len(out["Lambda_1m"]) == 2
-    assert abs(out["amplitude"]) <= out["envelope"]
+    assert out["amplitude_v"] == abs(out["signed_amplitude"]) <= out["envelope"]
 
 
 @pytest.mark.slow  # ~10 s of CPU (~30 s under load): the diatomic exact core in double and long double
@@ -233,12 +233,12 @@ def test_bounds_leave_the_reports_runs(argv, monkeypatch):
 
 
 def test_strict_json_non_finite_null_with_reason(capsys):
-    output.emit(output.Answer("simulate", {"change": float("nan"), "amplitude": np.float64(np.inf),
+    output.emit(output.Answer("simulate", {"change": float("nan"), "amplitude_v": np.float64(np.inf),
                                      "Lambda": complex(0.0, -np.inf), "settled": {"plan": [1.0, -np.inf]}, "speed": 2.5,
                                      "warnings": ["from the run"]}), True)
     cap = capsys.readouterr()
     out = strict_json(cap.out)
-    assert out["change"] is None and out["amplitude"] is None and out["Lambda"] == [0.0, None]
+    assert out["change"] is None and out["amplitude_v"] is None and out["Lambda"] == [0.0, None]
     assert out["settled"]["plan"] == [1.0, None] and out["speed"] == 2.5
     assert "change: not finite (run too short for the 3/4 comparison)" in out["warnings"]
     assert out["warnings"][0] == "from the run" and len(out["warnings"]) == 5

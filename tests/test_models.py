@@ -139,7 +139,7 @@ def test_a_users_model_runs_from_a_file_outside_the_package(tmp_path):
     assert solved.returncode == 0 and predicted.returncode == 0, solved.stderr + predicted.stderr
     tail, exact = json.loads(solved.stdout), json.loads(predicted.stdout)
     assert tail["chain"] == "cubic-fput" and tail["b"] == 0.2 and tail["resolved"]
-    assert abs(exact["amplitude"] / tail["raw_amplitude_v"] - 1) < 0.1
+    assert abs(exact["amplitude_v"] / tail["raw_amplitude_v"] - 1) < 0.1
     refused = run_cli("nanopteron", *wave[:-3], "--b", "3", cwd=tmp_path)
     assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and "b must lie in" in refused.stderr
     short = run_cli("simulate", "--model", str(path), "--eta", "0.4", "--eps", "0.4", "--b", "0.2", "--sites", "512",
@@ -162,7 +162,7 @@ def test_the_exact_core_predicts_the_solver_on_the_new_models(name, values, spee
     solved = wave.nanopteron(values, speed=speed)
     predicted = wave.predict_exact(values, speed=speed)
     assert solved["resolved"]
-    assert abs(predicted["amplitude"] / solved["raw_amplitude_v"] - 1) < 0.1
+    assert abs(predicted["amplitude_v"] / solved["raw_amplitude_v"] - 1) < 0.1
 
 
 @pytest.mark.slow  # ~20 solver and ~20 exact-core waves (~40 s)

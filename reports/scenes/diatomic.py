@@ -170,7 +170,7 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
             xs = [r["config"]["eta"] for r in solved]
             if ratios:
                 ax.semilogy(x, [abs(r["predicted_amplitude"]) / r["amplitude_v"] for r in ok], "o-", label="nominal")
-                ax.semilogy(x, [abs(DIATOMIC.predict(DIATOMIC.config(delta=d, eps=r["eps_measured"], eta=r["config"]["eta"]))["amplitude"])
+                ax.semilogy(x, [abs(DIATOMIC.predict(DIATOMIC.config(delta=d, eps=r["eps_measured"], eta=r["config"]["eta"]))["amplitude_v"])
                                 / r["amplitude_v"] for r in ok], "s--", mfc="none", label=r"measured $\epsilon$")
                 ax.semilogy(xs, [abs(r["predicted_amplitude"]) / r["solver_raw_amplitude_v"] for r in solved], "kx:",
                             lw=0.8, label="nominal / solver")
@@ -178,7 +178,7 @@ def _draw_diatomic(ratios: bool, quick: bool, results: list[dict]) -> Output:
             else:
                 fine = np.linspace(etas.min(), etas.max(), 400)
                 preds = [DIATOMIC.predict(DIATOMIC.config(delta=d, eps=e, eta=h)) for h in fine]
-                ax.semilogy(fine, [abs(p["amplitude"]) for p in preds], "C0", label="derived phase")
+                ax.semilogy(fine, [p["amplitude_v"] for p in preds], "C0", label="derived phase")
                 ax.semilogy(fine, [abs(p["amplitude_paper_phase"]) for p in preds], "C1:", lw=0.8, label="paper's phase")
                 bad = [r for r in rows if r["amplitude_v"] is None]
                 ax.semilogy(x, [r["amplitude_v"] for r in ok], "ko", ms=4, label="measured")

@@ -170,7 +170,7 @@ def _draw_woodpile(grid: WoodpileGrid, ratios: bool, quick: bool, results: list[
                 lo, hi = eta_window(a, d, e, grid, quick)
                 if lo < hi:
                     fine = np.linspace(lo, hi, 100)
-                    ax.semilogy(fine, [WOODPILE.predict(WOODPILE.config(alpha=a, delta=d, eps=e, eta=h, k=grid.k))["amplitude"] for h in fine], color=col,
+                    ax.semilogy(fine, [WOODPILE.predict(WOODPILE.config(alpha=a, delta=d, eps=e, eta=h, k=grid.k))["amplitude_v"] for h in fine], color=col,
                                 label=fr"$\epsilon={e}$")
                 bad = [r for r in rows if not r["resolved"]]
                 ax.semilogy(x(ok), [r["amplitude_v"] for r in ok], "o", color=col)
