@@ -74,7 +74,7 @@ def test_one_wave_three_answers():
     # the run's stated error (its relative error budget) and the solver's spread across its domains
     assert abs(wave.raw_amplitude_v / run.raw_amplitude_v - 1) < run.error + wave.spread
     # the exact core is leading order in the mass ratio: the report measures it within 10% of the solver
-    assert abs(exact.amplitude / wave.amplitude_v - 1) < 0.1 + exact.truncation_error / exact.amplitude
+    assert abs(exact.amplitude_v / wave.amplitude_v - 1) < 0.1 + exact.truncation_error / exact.amplitude_v
     settled = wood.nanopteron(0.2, eps=0.3, settled=True).settled
     drop = settled.launch_speed - run.speed
     # the radiation takes energy the balance keeps, so the run settles at or below the prediction (to
