@@ -54,7 +54,7 @@ DIA = ["--delta", "5", "--eps", "0.5", "--eta", "0.3"]
 
 
 def test_predict_diatomic_json(capsys):
-    assert main(["predict", "diatomic", *DIA, "--json"]) == 0
+    assert main(["predict", "diatomic", *DIA, "--json", "--no-settled"]) == 0  # its settled wave: the slow tier's scenes
     out = json.loads(capsys.readouterr().out)
     assert {"speed", "Lambda_1m", "Lambda_scaled", "re_chi", "theta", "envelope", "amplitude_v", "signed_amplitude"} <= out.keys()
     assert len(out["Lambda_1m"]) == 2
@@ -278,7 +278,9 @@ def test_failed_assumptions_warned(capsys, chain, base, flag, value, assumption)
     assert len(lines) == len(out["warnings"]) and all(line.startswith("nanoptera: warning: ") for line in lines)
 
 
-@pytest.mark.parametrize("chain,base", [("woodpile", GOOD), ("diatomic", DIA)])
+# the woodpile's with its settled wave (the README's launch); the diatomic's settled wave (seconds of
+# solves) is the slow tier's (its settled scene)
+@pytest.mark.parametrize("chain,base", [("woodpile", GOOD), ("diatomic", DIA + ["--no-settled"])])
 def test_paper_parameters_warn_nothing(capsys, chain, base):
     assert main(["predict", chain, *base, "--json"]) == 0
     cap = capsys.readouterr()
