@@ -354,6 +354,6 @@ def test_a_warm_cache_predicts_without_sympy(warm):
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("['nanoptera.derive.cache', 'nanoptera.derive.contour', 'nanoptera.derive.exprdata', "
                                   "'nanoptera.derive.generate', 'nanoptera.derive.models', 'nanoptera.derive.numeric', "
-                                  "'nanoptera.derive.steps']")
+                                  "'nanoptera.derive.parameters', 'nanoptera.derive.steps']")
     w = fresh["woodpile"]
     assert repr(w.amplitude(1.5, 5.0, 0.3, 0.4, 1.0, float(w.c_eps(1.5, 5.0, 0.3)))) in done.stdout
