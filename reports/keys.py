@@ -259,21 +259,33 @@ def _plain(label: str) -> str:
 
 
 @lru_cache(maxsize=1)
-def glossary() -> dict[str, str]:
-    """Every key a command's answer can hold and its meaning, sorted: :data:`MEANINGS`, each check's
-    fields with its prefix, each exact-core variant by its label, each correction by its field."""
+def answer_keys() -> dict[str, str]:
+    """Every key a wave command's answer can hold and its meaning, sorted: :data:`MEANINGS`, each
+    check's fields with its prefix, each exact-core variant by its label, each correction by its
+    field (what the plain output reads; no scene or bench module is imported for it)."""
     from nanoptera.numerics.asymptotics import Corrections
 
     from .adapter import EXACT_VARIANTS, SETTLED_FIELDS, SOLVER_FIELDS
 
-    out = dict(MEANINGS) | BENCH | bench_names()
+    out = dict(MEANINGS)
     for prefix, fields_ in (("solver", SOLVER_FIELDS), ("settled", SETTLED_FIELDS)):
         out[f"{prefix}_error"] = f"why {PREFIXED[prefix]} gives no wave (None where it does)"
         out |= {f"{prefix}_{key}": f"{PREFIXED[prefix]}: {MEANINGS[key]}" for key in fields_}
     out |= {v.key: f"the exact-core prediction's tail, {_plain(v.label)}" for v in EXACT_VARIANTS}
     out |= {f.name: f"whether the exact core's correction {f.name.replace('_', '-')} was on (corrections: None "
                     "where it does not apply; --without switches it off)" for f in fields(Corrections)}
-    return dict(sorted(out.items(), key=lambda kv: kv[0].lower()))
+    return _sorted(out)
+
+
+@lru_cache(maxsize=1)
+def glossary() -> dict[str, str]:
+    """Every key any command prints and its meaning, sorted (``nanoptera keys``): the answers'
+    (:func:`answer_keys`), the bench's (:data:`BENCH`) and the names it keys results by."""
+    return _sorted(answer_keys() | BENCH | bench_names())
+
+
+def _sorted(meanings: dict[str, str]) -> dict[str, str]:
+    return dict(sorted(meanings.items(), key=lambda kv: kv[0].lower()))
 
 
 def keys_of(value) -> set[str]:

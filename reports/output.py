@@ -133,9 +133,9 @@ def emit(answer: Answer, as_json: bool) -> None:
     if as_json:
         print(text)
         return
-    from .keys import glossary
+    from .keys import answer_keys
 
-    meaning = glossary()
+    meaning = answer_keys()
     shown = HEADLINE.get(answer.command, tuple(out)) + ("warnings",)
     for key, val in out.items():
         if key not in shown:

@@ -222,7 +222,7 @@ def answers_hold_only_explained_keys(monkeypatch):
 
     def checked(self) -> dict:
         out = original(self)
-        missing = keys.keys_of(out) - keys.glossary().keys()
+        missing = keys.keys_of(out) - keys.answer_keys().keys()
         assert not missing, f"{self.command}: keys nanoptera keys does not explain (reports/keys.py): {sorted(missing)}"
         return out
 

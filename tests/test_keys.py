@@ -60,3 +60,19 @@ def test_the_bench_prints_only_explained_keys(monkeypatch, capsys, tmp_path):
     assert main(["bench", "--quick", "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
     assert not keys.keys_of(printed) - keys.glossary().keys()
+
+
+def test_the_plain_output_reads_the_answers_keys_alone():
+    """A command's plain output takes its meanings from :func:`keys.answer_keys`: no scene, bench or
+    figure module is imported to print an answer (the bench's names are :func:`keys.glossary`'s)."""
+    import subprocess
+    import sys
+
+    probe = ("import sys; from nanoptera.reports.cli import main; "
+             "main(['predict', 'woodpile', '--eps', '0.3', '--eta', '0.2', '--no-settled']); "
+             "print(sorted(m for m in sys.modules if m.startswith(('matplotlib', 'nanoptera.reports.scenes', "
+             "'nanoptera.reports.bench'))))")
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "[]"
+    assert keys.answer_keys().items() <= keys.glossary().items()
