@@ -22,7 +22,7 @@ def test_the_plain_form_writes_equations_powers_and_derivatives_as_text():
 
 
 def test_the_printed_derivation_has_no_sympy_constructor(capsys):
-    assert main(["derive", "diatomic"]) == 0
+    assert main(["derive", "woodpile"]) == 0  # the README's (the diatomic's is the slow tier's report)
     out = capsys.readouterr().out
     assert "Eq(" not in out and "Derivative(" not in out and "**" not in out
 
