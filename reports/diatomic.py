@@ -65,10 +65,10 @@ class Diatomic(Chain):
         f = numeric.diatomic_amplitude()
         lam = lambda_scaled()
         args = (d, h, speed, lam, ex.re_chi, ex.theta)
+        signed = float(f.amplitude(*args))
         return {"speed": speed, "Lambda_scaled": lam, "Lambda_1m": complex(lam * d**1.5 / speed**2),
                 "exponent": ex.re_chi / h, "re_chi": ex.re_chi, "theta": ex.theta, "phase_offset": f.offset,
-                "envelope": float(f.envelope(*args)), "amplitude_v": abs(float(f.amplitude(*args))),
-                "signed_amplitude": float(f.amplitude(*args)),
+                "envelope": float(f.envelope(*args)), "amplitude_v": abs(signed), "signed_amplitude": signed,
                 "amplitude_paper_phase": float(f.amplitude_paper_phase(*args))}
 
     def branch(self, cfg: SimulationConfig) -> TailBranch:

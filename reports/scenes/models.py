@@ -14,8 +14,7 @@ from .. import latex
 from ..registry import CHAINS, FIGURE_RUN, chain
 from ..sweep import Job
 from .base import (PREDICTION_TARGET, QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_sentence, agreement_text, scene,
-                   solver_agreement,
-                   validation_figure)
+                   solver_agreement, validation_figure)
 
 
 @dataclass(frozen=True)
