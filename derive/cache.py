@@ -17,12 +17,14 @@ or misplaced file), not against a writer of the folder, who can store a well-for
 function with its own digest; no entry, however written, runs code.
 
 Entries are written to a temporary file in their own folder and moved into place with
-``os.replace``: concurrent processes see the old entry or a whole new one, never half of one. The
+``os.replace``: concurrent processes see the old entry or a whole new one, never half of one; a
+miss is built under the entry's lock file, so that processes missing it at once build it once. The
 folder is ``derived`` under the workbench's one cache root (:mod:`nanoptera.paths`).
 """
 from __future__ import annotations
 
 import collections.abc
+import contextlib
 import dataclasses
 import hashlib
 import importlib.metadata
@@ -34,9 +36,14 @@ import typing
 import warnings
 from functools import lru_cache, partial
 from pathlib import Path
-from typing import Any, Callable, TypeVar
+from typing import Any, Callable, Iterator, TypeVar
 
 import mpmath
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: entries are built without a lock
+    fcntl = None
 
 from nanoptera.paths import cache_root
 
@@ -120,6 +127,17 @@ def cached(name: str, build: Callable[[], T], expected: Any = None) -> T:
     except Exception as exc:  # truncated, corrupted, misplaced or not of its type: recomputed, never served
         warnings.warn(f"derived cache entry {path} is damaged and is recomputed: {_line(exc)}", RuntimeWarning,
                       stacklevel=2)
+    with _building(path):
+        try:  # another process may have written it while this one waited for the lock
+            return _load(path, key, expected)
+        except Exception:
+            pass
+        return _store(name, build, expected, path, key)
+
+
+def _store(name: str, build: Callable[[], T], expected: Any, path: Path, key: dict) -> T:
+    """``build()``, encoded, checked against ``expected``, written to ``path`` and decoded (see
+    :func:`cached`)."""
     data = encode(build())
     try:
         value = decode(data, expected)
@@ -136,6 +154,25 @@ def cached(name: str, build: Callable[[], T], expected: Any = None) -> T:
 
 
 _UNWRITABLE: set[Path] = set()  # folders a write has failed in, this process
+
+
+@contextlib.contextmanager
+def _building(path: Path) -> Iterator[None]:
+    """Hold an exclusive lock on ``path``'s ``.lock`` file while its value is built, so that
+    processes missing the same entry at once (a report's workers, parallel tests) build it once:
+    the others wait, then read it. Locks nest along the build's calls, whose order is fixed by the
+    code (an entry's build asks only for entries it depends on), so two processes never wait on
+    each other. Where the folder cannot hold a lock file (or locks are not POSIX), nothing is locked."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        handle = open(path.with_suffix(".lock"), "a")
+    except OSError:
+        yield
+        return
+    with handle:
+        if fcntl is not None:
+            fcntl.flock(handle, fcntl.LOCK_EX)
+        yield
 
 
 def _load(path: Path, key: dict, expected: Any) -> Any:

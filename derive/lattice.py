@@ -29,6 +29,7 @@ from nanoptera.errors import ModelError
 from .parameters import FAMILY_PARAMETERS, Parameter
 from .symbols import T, eta, k, n, r, t, u, v
 
+MODELS_KEPT = 16  # models whose derivation steps a process keeps in memory (functools.lru_cache)
 RESERVED = {"n", "t", "xi", "r", "c", "epsilon", "eps", "eta", "k", "x", "y", "kappa", "z", "T", "N"}
 # the names a force law may call, as SymPy functions (a model file is parsed against these alone)
 FUNCTIONS = {name: getattr(sp, name) for name in ("exp", "log", "sqrt", "Max", "Min", "tanh", "sinh", "cosh",

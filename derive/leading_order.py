@@ -11,11 +11,12 @@ chain model (its force law and heavy-particle spacing come from its equations), 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy as sp
 from sympy.core.function import AppliedUndef
 
-from .lattice import ChainModel
+from .lattice import MODELS_KEPT, ChainModel
 from .symbols import T, c, eps, eta, n, t, u, v, xi
 
 z = sp.Symbol("z", real=True)
@@ -145,6 +146,7 @@ def solitary_wave(kdv_balance: sp.Expr, spacing: int) -> tuple[sp.Expr, sp.Expr]
     raise ArithmeticError("no non-trivial sech^2 solitary wave balances the KdV equation")
 
 
+@lru_cache(maxsize=MODELS_KEPT)
 def derive_leading_order(model: ChainModel) -> LeadingOrder:
     """Walk steps 1-5 of the module docstring for ``model``."""
     light = light_leading_order(model)

@@ -21,7 +21,7 @@ from sympy.codegen.cfunctions import expm1, log1p
 from sympy.core.function import AppliedUndef
 
 from .leading_order import derive_leading_order, effective_chain, travelling_wave_equation
-from .lattice import ChainModel
+from .lattice import MODELS_KEPT, ChainModel
 from .symbols import T, c, eta, n, t, u, v, xi
 
 x = sp.Symbol("x", real=True)
@@ -220,7 +220,7 @@ def strain_functions(count: int) -> tuple[sp.Function, ...]:
     return tuple(sp.Function(f"r{j + 1}") for j in range(count))
 
 
-@lru_cache(maxsize=4)
+@lru_cache(maxsize=MODELS_KEPT)
 def travelling_wave(model: ChainModel) -> TravellingWaveSystem:
     """The chain's travelling waves at finite eta: each strain's equation is the difference of its two
     particles' accelerations (the relative-coordinate equations below e:window and e:diatomicamp),
@@ -245,7 +245,7 @@ class EffectiveWave:
     kdv: sp.Expr
 
 
-@lru_cache(maxsize=4)
+@lru_cache(maxsize=MODELS_KEPT)
 def effective_travelling_wave(model: ChainModel) -> EffectiveWave:
     """eta = 0: the light equation solved for the light displacement (1:leading, e:diatomic22), the
     heavy equation (1:woodpile12, e:diatomic12) in the moving frame, as an equation for the strain
@@ -336,7 +336,7 @@ class OuterSeries:
     kept: tuple[int, ...]
 
 
-@lru_cache(maxsize=4)
+@lru_cache(maxsize=MODELS_KEPT)
 def outer_series(model: ChainModel) -> OuterSeries | None:
     """The outer expansion of the finite-eta system (:class:`OuterSeries`), or None where every
     strain's equation carries a contact force (the diatomic chain's light particles sit between two

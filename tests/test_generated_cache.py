@@ -247,21 +247,30 @@ RACE = dict[str, generate.Fn | int | list[int]]
 
 
 def _race(rounds: int) -> list:
-    """One of several processes: every round all of them miss the same entry and write it."""
+    """One of several processes: every round all of them miss the same entry; each build that runs
+    appends its round to ``builds.log`` beside the cache."""
     out = []
+    log = cache.cache_dir().parent / "builds.log"
     for r in range(rounds):
-        build = lambda: (time.sleep(0.02), {"f": generate.function(x, x**r), "r": r, "pad": [r] * 2000})[1]
+        def build(r=r):
+            with log.open("a") as fh:
+                fh.write(f"{r}\n")
+            time.sleep(0.02)
+            return {"f": generate.function(x, x**r), "r": r, "pad": [r] * 2000}
         out.append(cache.cached(f"race-{r}", build, RACE)["r"])
     return out
 
 
-def test_concurrent_writers_leave_a_readable_entry(tmp_cache):
+def test_concurrent_misses_build_once_and_leave_a_readable_entry(tmp_cache):
     rounds, workers = 8, 4
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
         results = list(pool.map(_race, [rounds] * workers))
     assert results == [list(range(rounds))] * workers
+    built = (tmp_cache.parent / "builds.log").read_text().split()
+    assert sorted(built) == [str(r) for r in range(rounds)]  # each entry built by one process, the others waited
     folder = cache.entry_path("race-0").parent
-    assert sorted(p.name for p in folder.iterdir()) == sorted(f"race-{r}.json" for r in range(rounds))  # no temp files
+    assert sorted(p.name for p in folder.iterdir() if p.suffix != ".lock") == sorted(
+        f"race-{r}.json" for r in range(rounds))  # no temp files
     for r in range(rounds):
         entry = cache.cached(f"race-{r}", lambda: pytest.fail("a written entry did not read back"), RACE)
         assert entry["r"] == r and entry["f"](2.0) == 2.0**r

@@ -29,8 +29,8 @@ def test_small_eta_tail_below_round_off_is_reported_unresolved(record_property):
     q = woodpile_branch(cfg).crossing(pulse.speed)
     tail = measure_tail(rec, [q], pulse.speed, prof.width, cfg.lattice().tail_to_v)
     predicted = printed_amplitude(cfg)  # e:woodpile_sn
-    record_property("predicted", predicted)
-    record_property("noise_floor", tail.noise_floor)
+    record_property("predicted", float(predicted))
+    record_property("noise_floor", float(tail.noise_floor))
     print(f"eta = {ETA_SMALL}: predicted {predicted:.2e}, measured {tail.amplitude_v:.2e}, floor {tail.noise_floor:.2e}, "
           f"resolved {tail.resolved}, drift {tail.drift:.2f}")
     assert np.isfinite(tail.noise_floor)  # (a floor of 0 or less fails the next line: predicted > 0)
@@ -64,8 +64,8 @@ def test_small_delta_open_contacts_conserve_energy(scheme, record_property):
 
     worst = energy_drift(chain, x, p, twist, scheme, 0.01, 40.0, each=count_open)
     opened = max(opened)
-    record_property("open_bonds", opened)
-    record_property("energy_error", worst)
+    record_property("open_bonds", int(opened))
+    record_property("energy_error", float(worst))
     print(f"delta = 0.05, {scheme}: up to {opened} of 128 bonds open, energy error {worst:.1e}")
     assert all(finite)
     assert opened > 10  # [.]_+ is active: a real test of contact loss
@@ -88,13 +88,13 @@ def test_large_eps_alpha_near_one_prediction_and_mismatch(record_property):
         predicted, rel=1e-12)
     assert np.isfinite(out["raw_amplitude_v"]) and np.isfinite(out["speed"])
     mismatch = predicted / out["raw_amplitude_v"] if out["resolved"] else None
-    record_property("ratio_nominal", mismatch)
-    record_property("eps_measured", out["eps_measured"])
+    record_property("ratio_nominal", None if mismatch is None else float(mismatch))
+    record_property("eps_measured", float(out["eps_measured"]))
     print(f"alpha = 1.1, eps = 0.8: formula/measured = {mismatch}, fitted eps {out['eps_measured']:.3g}, "
           f"speed {out['speed']:.4g} vs c_eps {c_eps:.4g}; resolved={out['resolved']}")
     # weakly nonlinear assumptions fail: the speed departs from c_eps (1:u00) by more than 1e-3, the
     # pulse locator's speed error (its stderr, recorded: 1e-5 relative here) 100 times over (this code: 13%)
-    record_property("speed_stderr", out["speed_stderr"])
+    record_property("speed_stderr", float(out["speed_stderr"]))
     assert abs(out["speed"] / c_eps - 1) > 1e-3
 
 

@@ -34,8 +34,8 @@ def test_formula_ratio_is_recorded(runs, record_property):
     and checked to be what it says: the paper's printed one-sided amplitude (e:woodpile_sn at the
     printed c_eps below 1:u00, evaluated here from ``nanoptera.paper``) over the measured amplitude."""
     base, _ = runs
-    record_property("ratio_nominal", base["ratio_nominal"])
-    record_property("ratio_measured", base["ratio_measured"])
+    record_property("ratio_nominal", float(base["ratio_nominal"]))
+    record_property("ratio_measured", float(base["ratio_measured"]))
     print(f"formula / measured: nominal {base['ratio_nominal']:.3g}, measured parameters {base['ratio_measured']:.3g}")
     # the adapter's generated functions against the printed expression, both in double: 1e-12 bounds
     # their round-off (a product of powers and an exp of O(10))
