@@ -18,7 +18,11 @@ Nodes (``...`` one or more operands; ``add``, ``sub``, ``mul``, ``div`` fold lef
 * ``["add", a, b, ...]``, ``["sub", ...]``, ``["mul", ...]``, ``["div", ...]``, ``["pow", a, b]``,
   ``["neg", a]``;
 * ``["tuple", ...]``, ``["list", ...]``: several outputs (and mpmath's exact float literals,
-  ``mpf((sign, man, exp, bc))``).
+  ``mpf((sign, man, exp, bc))``);
+* a piecewise expression (a law with a contact that opens, its derivative and potential):
+  ``["bool", b]``, ``["select", ["list", condition, ...], ["list", value, ...]]``
+  (``numpy.select(conditions, values, default=nan)``) over the comparison ufuncs of :data:`NAMES`;
+  lambdify's ``reduce(maximum, [a, b, c])`` is the node ``maximum(maximum(a, b), c)``.
 
 A tree is ``{"params": [name, ...], "body": node}``.
 """
@@ -26,6 +30,7 @@ from __future__ import annotations
 
 import ast
 import builtins
+import functools
 import inspect
 import math
 import operator
@@ -48,11 +53,14 @@ NAMES: dict[str, tuple[Any, int | None]] = {
                                                         "arg", "gamma", "mpf")},
     "mpmath.atan2": (mpmath.atan2, 2), "mpmath.pi": (mpmath.pi, None), "mpmath.e": (mpmath.e, None),
     "math.gamma": (math.gamma, 1), "builtins.abs": (builtins.abs, 1),
+    **{f"numpy.{f}": (getattr(np, f), 2) for f in ("maximum", "minimum", "less", "less_equal", "greater",
+                                                   "greater_equal", "equal", "not_equal")},
 }
+_REDUCIBLE = ("numpy.maximum", "numpy.minimum")  # lambdify prints Max and Min as reduce(maximum, [...])
 _BY_ID = {id(obj): name for name, (obj, _) in NAMES.items()}
 _FOLDS = {"add": operator.add, "sub": operator.sub, "mul": operator.mul, "div": operator.truediv}
 _AST_OPS = {ast.Add: "add", ast.Sub: "sub", ast.Mult: "mul", ast.Div: "div", ast.Pow: "pow"}
-KINDS = ("sym", "int", "float", "complex", "const", "fn", *_FOLDS, "pow", "neg", "tuple", "list")
+KINDS = ("sym", "int", "float", "complex", "bool", "const", "fn", *_FOLDS, "pow", "neg", "tuple", "list", "select")
 INT_BITS = 4096  # an integer literal's bound (an mpmath literal's mantissa has the precision's bits)
 
 
@@ -126,12 +134,18 @@ def _from_ast(node: ast.expr, params: set[str], env: dict) -> list:
         return ["const", _name(node.id, env, None)]
     if isinstance(node, ast.Constant) and type(node.value) in (int, float, complex):
         return _number(node.value)
+    if isinstance(node, ast.Constant) and type(node.value) is bool:
+        return ["bool", node.value]
     if isinstance(node, ast.BinOp) and type(node.op) in _AST_OPS:
         kind, left = _AST_OPS[type(node.op)], sub(node.left)
         flat = kind in _FOLDS and isinstance(node.left, ast.BinOp) and left[0] == kind
         return [*left, sub(node.right)] if flat else [kind, left, sub(node.right)]
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
         return ["neg", sub(node.operand)]
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and _bound(node.func.id, env) is functools.reduce:
+        return _reduced(node, sub, env)
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and _bound(node.func.id, env) is np.select:
+        return _selected(node, sub, env)
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
         return ["fn", _name(node.func.id, env, len(node.args)), *map(sub, node.args)]
     if isinstance(node, (ast.Tuple, ast.List)):
@@ -139,9 +153,37 @@ def _from_ast(node: ast.expr, params: set[str], env: dict) -> list:
     raise TypeError(f"generated code {ast.unparse(node)!r} is not made of the cache's node kinds")
 
 
+def _bound(name: str, env: dict) -> Any:
+    """What a global name of generated code is bound to."""
+    return env[name] if name in env else getattr(builtins, name, None)
+
+
+def _reduced(node: ast.Call, sub: Callable[[ast.expr], list], env: dict) -> list:
+    """``reduce(f, [a, b, c])`` (lambdify's Max and Min) as ``f(f(a, b), c)``."""
+    if node.keywords or len(node.args) != 2 or not isinstance(node.args[0], ast.Name) \
+            or not isinstance(node.args[1], (ast.List, ast.Tuple)) or len(node.args[1].elts) < 2:
+        raise TypeError(f"generated code {ast.unparse(node)!r} is not a reduce of a list by a function of two")
+    name = _name(node.args[0].id, env, 2)
+    if name not in _REDUCIBLE:
+        raise TypeError(f"generated code reduces by {name}, which is not one of {', '.join(_REDUCIBLE)}")
+    first, *rest = map(sub, node.args[1].elts)
+    return functools.reduce(lambda acc, x: ["fn", name, acc, x], rest, first)
+
+
+def _selected(node: ast.Call, sub: Callable[[ast.expr], list], env: dict) -> list:
+    """``select([c, ...], [v, ...], default=nan)`` (lambdify's Piecewise) as a ``select`` node."""
+    keywords = {k.arg: k.value for k in node.keywords}
+    default = keywords.get("default")
+    if not (len(node.args) == 2 and set(keywords) == {"default"} and isinstance(default, ast.Name)
+            and _bound(default.id, env) is not None and np.isnan(_bound(default.id, env))
+            and all(isinstance(a, ast.List) for a in node.args) and len(node.args[0].elts) == len(node.args[1].elts)):
+        raise TypeError(f"generated code {ast.unparse(node)!r} is not select(conditions, values, default=nan)")
+    return ["select", *map(sub, node.args)]
+
+
 def _name(name: str, env: dict, arity: int | None) -> str:
     """The :data:`NAMES` entry a global name of generated code is bound to, with that arity."""
-    obj = env[name] if name in env else getattr(builtins, name, None)
+    obj = _bound(name, env)
     qualname = _BY_ID.get(id(obj))
     if qualname is None or NAMES[qualname][1] != arity:
         raise TypeError(f"generated code uses {name} = {obj!r}, which is not in the cache's table of names"
@@ -182,10 +224,12 @@ def _closure(node: Any, index: dict[str, int]) -> Closure:
     if not (isinstance(node, list) and node and node[0] in KINDS):
         raise ValueError(f"{_short(node)} is not a node of a known kind")
     kind, body = node[0], node[1:]
-    if kind in ("sym", "int", "float", "complex", "const"):
+    if kind in ("sym", "int", "float", "complex", "bool", "const"):
         return _leaf(kind, body, index)
     if kind == "fn":
         return _call(body, index)
+    if kind == "select":
+        return _select(body, index)
     parts = [_closure(n, index) for n in body]
     if kind in _FOLDS:
         return _folded(_fold(_FOLDS[kind], parts, node), parts)
@@ -208,6 +252,8 @@ def _leaf(kind: str, body: list, index: dict[str, int]) -> Closure:
         return operator.itemgetter(index[body[0]])
     if kind == "const" and len(body) == 1 and isinstance(body[0], str) and NAMES.get(body[0], (0, 0))[1] is None:
         value = NAMES[body[0]][0]
+    elif kind == "bool" and len(body) == 1 and type(body[0]) is bool:
+        value = body[0]
     elif kind == "int" and len(body) == 1 and type(body[0]) is int and body[0].bit_length() <= INT_BITS:
         value = body[0]
     elif kind == "float" and len(body) == 1 and isinstance(body[0], str):
@@ -237,6 +283,21 @@ def _call(body: list, index: dict[str, int]) -> Closure:
         (x,) = parts
         return lambda a: fn(x(a))
     return lambda a: fn(*[p(a) for p in parts])
+
+
+def _select(body: list, index: dict[str, int]) -> Closure:
+    """``["select", ["list", c, ...], ["list", v, ...]]``: ``numpy.select`` with lambdify's default nan."""
+    if not (len(body) == 2 and all(isinstance(b, list) and b[:1] == ["list"] for b in body)
+            and len(body[0]) == len(body[1]) > 1):
+        raise ValueError(f"{_short(['select', *body])}: not a select of as many conditions as values")
+    conditions, values = (_closure(b, index) for b in body)
+
+    def select(a: tuple) -> Any:
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # every branch is evaluated,
+            choices = values(a)  # past its own piece too (a negative base's power there): not warned of
+        return np.select(conditions(a), choices, default=np.nan)
+
+    return select
 
 
 class _Constant:

@@ -239,7 +239,8 @@ class ModelFunctions:
     derive.dispersion), the force law's parameters by name:
 
     * ``force(r, law)``: the bond's compressive force ``-T(r)``; ``stiffness(r, law)``: ``T'(r)``;
-      ``potential(r, law)``: ``int_0^r (T(s) - T(0)) ds`` (the chain's energy); ``curvature(law)``:
+      ``potential(r, law)``: ``int_0^r (T(s) - T(0)) ds`` (the chain's energy), all three with the
+      law's contact brackets, so finite past a contact's opening; ``curvature(law)``:
       ``T''(0)``, whose sign is the solitary wave's polarity (the law as the analysis takes it);
     * ``u0``, ``du0``, ``v0``, ``dv0`` ``(xi, law, epsilon)``: the leading order and its derivatives
       (1:u0, 1:v0, e:leading); ``c_eps(law, epsilon)``: its speed;

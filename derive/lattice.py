@@ -159,6 +159,25 @@ def without_contact(expr: sp.Expr) -> sp.Expr:
                         lambda e: sp.Max(*[a for a in e.args if a != 0]))
 
 
+def contact_derivative(expr: sp.Expr) -> sp.Expr:
+    """``d/dr`` of a law with contact brackets ``Max(z, 0)``, each bracket's part written
+    ``dF/db z'(r) Heaviside(z)`` with ``b = Max(z, 0)``: finite where the contact is open (``b = 0``),
+    where the chain rule through ``Max(z, 0)**alpha`` prints ``0/0``."""
+    brackets = sorted((e for e in expr.atoms(sp.Max) if sp.S.Zero in e.args), key=sp.default_sort_key)
+    held = {b: sp.Dummy(f"b{i}") for i, b in enumerate(brackets)}
+    body = expr.subs(held)
+    total = sp.diff(body, r) + sum(sp.diff(body, d) * sp.diff(without_contact(b), r) * sp.Heaviside(without_contact(b))
+                                   for b, d in held.items())
+    return total.subs({d: b for b, d in held.items()})
+
+
+def contact_potential(expr: sp.Expr, rest: sp.Expr) -> sp.Expr:
+    """``int_0^r (T(s) - rest) ds`` of a law with contact brackets (``rest``: ``T(0)`` in contact),
+    piecewise past each opening."""
+    s = sp.Dummy("s")
+    return sp.integrate((expr.subs(r, s) - rest).rewrite(sp.Piecewise), (s, 0, r))
+
+
 @dataclass(frozen=True)
 class Model:
     """A lattice: a family and the force law of its bonds.
@@ -171,7 +190,8 @@ class Model:
         :data:`PERIOD_TWO` or :data:`RESONATOR` (or their names).
     tension : sympy.Expr
         ``T(r)``: a bond's tension at strain (extension) ``r`` (symbol :data:`derive.symbols.r`), in
-        the parameters' symbols; ``Max(z, 0)`` marks a contact that opens.
+        the parameters' symbols; ``Max(z, 0)`` marks a contact that opens. Its decimals are read as
+        the rationals they write.
     parameters : tuple of Parameter
         The force law's parameters.
     title, reference : str
@@ -197,7 +217,8 @@ class Model:
             if self.family not in FAMILIES:
                 raise ModelError(f"unknown family {self.family!r}: choose from {', '.join(FAMILIES)}")
             object.__setattr__(self, "family", FAMILIES[self.family])
-        object.__setattr__(self, "tension", sp.sympify(self.tension))
+        # a decimal is the exact rational it writes (1.5 is 3/2), so that the derivation is exact
+        object.__setattr__(self, "tension", sp.nsimplify(sp.sympify(self.tension), rational=True))
         names = [p.name for p in self.parameters]
         clash = sorted(set(names) & (RESERVED | {p.name for p in self.family.parameters}))
         if clash or len(set(names)) != len(names):

@@ -338,6 +338,7 @@ def model_functions(spec: str | Model) -> ModelFunctions:
         import sympy as sp
 
         from .dispersion import dispersion_branches, q
+        from .lattice import contact_derivative, contact_potential
         from .leading_order import derive_leading_order
         from .models import model as find
         from .symbols import eps, r, xi
@@ -345,15 +346,14 @@ def model_functions(spec: str | Model) -> ModelFunctions:
         found = find(spec)
         chain = found.chain_model()
         law_args = tuple(p.symbol for p in found.parameters)
-        tension = chain.law(r)
-        s_ = sp.Dummy("s")
-        potential = sp.integrate(chain.law(s_) - chain.law(0), (s_, 0, r))
+        tension = found.tension  # with its contact brackets: the simulated bonds open, the analysed do not
+        potential = contact_potential(tension, chain.law(0))
         lo = derive_leading_order(chain)
         profile = lambda e: function((xi, *law_args, eps), e)
         branches = sorted(dispersion_branches(chain), key=lambda b: float(b.subs(q, 0.1).subs(
             {p: 1.0 for p in chain.parameters})))
         acoustic, optical = (function((q, *chain.parameters), b) for b in branches)
-        return ModelFunctions(function((r, *law_args), -tension), function((r, *law_args), sp.diff(tension, r)),
+        return ModelFunctions(function((r, *law_args), -tension), function((r, *law_args), contact_derivative(tension)),
                               function((r, *law_args), potential),
                               function(law_args, sp.diff(tension, r, 2).subs(r, 0)),
                               profile(lo.u0), profile(sp.diff(lo.u0, xi)), profile(lo.v0), profile(sp.diff(lo.v0, xi)),

@@ -210,7 +210,7 @@ def test_only_lambdified_expressions_become_trees():
     with pytest.raises(TypeError, match="one expression"):
         exprdata.tree(statements)
     with pytest.raises(TypeError, match="node kinds"):
-        exprdata.tree(generate.function((x, y), sp.Piecewise((x, x < y), (y, True))))  # not in the whitelist
+        exprdata.tree(generate.function((x, y), sp.Piecewise((x, sp.And(x < y, y < 2)), (y, True))))  # a method call
 
 
 # ---------------------------------------------------------------- no code from data

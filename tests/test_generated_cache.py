@@ -116,6 +116,21 @@ def test_a_rebuilt_function_is_the_lambdified_one_bit_for_bit(modules):
     assert _round_trip(rebuilt, generate.Fn).tree == rebuilt.tree == cache.encode(fresh)["function"]  # stores again
 
 
+# a law with a contact that opens (derive.lattice.contact_derivative, contact_potential): Max, Min,
+# Heaviside and Piecewise, which lambdify prints as reduce(maximum, ...) and select(..., default=nan)
+PIECEWISE = (sp.Piecewise((x, x < 1), (2 * x - y, x <= 2), (sp.Max(x, y, 3 * z), True))
+             + sp.Heaviside(y - x) * sp.sqrt(sp.Max(0, y - x)) + sp.Min(x, y) ** sp.Rational(5, 2))
+
+
+def test_a_piecewise_function_is_the_lambdified_one_bit_for_bit():
+    fresh = generate.function((x, y, z), PIECEWISE)
+    rebuilt = _round_trip(fresh, generate.Fn)
+    rng = np.random.default_rng(2)
+    for args in [rng.uniform(-3, 4, (3, 50)), rng.uniform(0.5, 2.5, (3, 50)), [1.0, 1.0, 0.0], [2.0, 3.0, 1.0]]:
+        assert _outcome(rebuilt, list(args)) == _outcome(fresh, list(args))  # the pieces' edges among them
+    assert _round_trip(rebuilt, generate.Fn).tree == rebuilt.tree
+
+
 def test_several_outputs_keep_their_containers():
     fresh = generate.function((x, y), [sp.tanh(x), (x, 2 * y)])
     assert _round_trip(fresh, generate.Fn)(1.0, 2.0) == fresh(1.0, 2.0) == [np.tanh(1.0), (1.0, 4.0)]

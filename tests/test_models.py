@@ -209,6 +209,30 @@ def test_a_generated_law_gives_the_lattices_accelerations():
     assert np.allclose(cfg.lattice().relative(x), expected, rtol=1e-14, atol=1e-15)  # a few ulp of the terms
 
 
+@pytest.mark.slow  # derives the model (~6 s)
+def test_a_users_contact_law_opens_as_the_hertz_kernel_does(tmp_path, monkeypatch):
+    """A user's Hertzian law with its contact bracket (a decimal exponent, read as 3/2): the generated
+    force past the bond's opening is the hand-written contact of numerics.chains (1:gov1), its
+    stiffness finite there, and its potential's derivative T(r) - T(0) on both sides of the opening."""
+    from nanoptera.derive.numeric import model_functions
+    from nanoptera.numerics.chains import contact
+
+    monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path))
+    d = lattice.Parameter("d", 2.0, 0.1, 10.0, "precompression")
+    user = lattice.Model("hertz-user", "period-two", -sp.Max(d.symbol - r, 0) ** 1.5, (d,))
+    assert user.tension == -sp.Max(d.symbol - r, 0) ** sp.Rational(3, 2)
+    f = model_functions(user)
+    strain = np.linspace(-1.5, 4.0, 56)  # the bond opens at r = d = 2
+    with np.errstate(all="raise"):  # no branch past the opening warns or overflows
+        force, stiffness, potential = (g(strain, d=2.0) for g in (f.force, f.stiffness, f.potential))
+    assert np.allclose(force, contact(2.0 - strain, 1.5), rtol=1e-14, atol=0)  # a few ulp of the power
+    assert np.all(np.isfinite(stiffness)) and np.all(stiffness[strain > 2.0] == 0)
+    h = 1e-5  # central difference: h^2 max|W^(3)| / 6 < 1e-10 here, away from the opening (W^(3) jumps)
+    away = np.abs(strain - 2.0) > 2 * h
+    slope = (f.potential(strain + h, d=2.0) - f.potential(strain - h, d=2.0)) / (2 * h)
+    assert np.allclose(slope[away], (-force + 2.0**1.5)[away], rtol=0, atol=1e-8)  # and round-off 1e-16/h
+
+
 @pytest.mark.slow  # planned runs to 1% (~20-40 s each)
 @pytest.mark.parametrize("name, eta, eps", [("fput-diatomic", 0.4, 0.4), ("toda-woodpile", 0.3, 0.4)])
 def test_a_models_converged_run_is_the_solvers_wave(name, eta, eps):
