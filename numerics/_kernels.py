@@ -44,12 +44,142 @@ def contacts(x, b, row, delta, whole, half, out, c):
 
 
 @_jit
-def woodpile_force(x, a, params, whole, half, f, _, c):
+def unary(op, v):
+    """A unary instruction of :mod:`numerics.lawprogram` on one value."""
+    if op == 16:
+        return np.sqrt(v)
+    if op == 17:
+        return np.exp(v)
+    if op == 18:
+        return np.expm1(v)
+    if op == 19:
+        return np.log(v)
+    if op == 20:
+        return np.log1p(v)
+    if op == 21:
+        return np.sin(v)
+    if op == 22:
+        return np.cos(v)
+    if op == 23:
+        return np.tan(v)
+    if op == 24:
+        return np.sinh(v)
+    if op == 25:
+        return np.cosh(v)
+    if op == 26:
+        return np.tanh(v)
+    if op == 27:
+        return abs(v)
+    return np.arctan(v)
+
+
+@_jit
+def binary(op, u, v):
+    """An arithmetic, comparison or extremum instruction of :mod:`numerics.lawprogram`
+    (``maximum``/``minimum`` propagate a NaN, as numpy's do)."""
+    if op == 2:
+        return u + v
+    if op == 3:
+        return u - v
+    if op == 4:
+        return u * v
+    if op == 5:
+        return u / v
+    if op == 6:
+        return u**v
+    if op == 48:
+        return u if (u != u or u >= v) else v
+    if op == 49:
+        return u if (u != u or u <= v) else v
+    if op == 50:
+        return 1.0 if u < v else 0.0
+    if op == 51:
+        return 1.0 if u <= v else 0.0
+    if op == 52:
+        return 1.0 if u > v else 0.0
+    if op == 53:
+        return 1.0 if u >= v else 0.0
+    if op == 54:
+        return 1.0 if u == v else 0.0
+    return 1.0 if u != v else 0.0
+
+
+@_jit
+def scalar_power(u, e):
+    """``u**e`` for a constant ``e`` as ``ndarray.__pow__`` takes it (its fast paths)."""
+    if e == 2.0:
+        return u * u
+    if e == 0.5:
+        return np.sqrt(u)
+    if e == -1.0:
+        return 1.0 / u
+    if e == 1.0:
+        return u
+    return u**e
+
+
+@_jit
+def law_row(code, constants, row, out, stack):
+    """``out = F(row)`` for the :mod:`numerics.lawprogram` program ``code``/``constants``, an
+    instruction a pass over the cells; ``stack`` holds the program's depth of rows."""
+    C = row.shape[0]
+    top = -1
+    for i in range(code.shape[0]):
+        op, arg = code[i, 0], code[i, 1]
+        if op == 0:
+            top += 1
+            for n in range(C):
+                stack[top, n] = row[n]
+        elif op == 1:
+            top += 1
+            value = constants[arg]
+            for n in range(C):
+                stack[top, n] = value
+        elif op == 7:
+            for n in range(C):
+                stack[top, n] = -stack[top, n]
+        elif op == 8:  # select: pairs (condition, value) on top, the first true condition's value, else NaN
+            base = top - 2 * arg + 1
+            for n in range(C):
+                value = np.nan
+                for j in range(arg):
+                    if stack[base + 2 * j, n] != 0.0:
+                        value = stack[base + 2 * j + 1, n]
+                        break
+                stack[base, n] = value
+            top = base
+        elif op == 9:
+            e = constants[arg]
+            for n in range(C):
+                stack[top, n] = scalar_power(stack[top, n], e)
+        elif op >= 48 or op <= 6:
+            for n in range(C):
+                stack[top - 1, n] = binary(op, stack[top - 1, n], stack[top, n])
+            top -= 1
+        else:
+            for n in range(C):
+                stack[top, n] = unary(op, stack[top, n])
+    for n in range(C):
+        out[n] = stack[0, n]
+
+
+@_jit
+def compression(x, b, row, delta, whole, half, out, c, code, constants, stack):
+    """The bonds' compressive forces of one row: the Hertzian contact (:func:`contacts`) where
+    ``code`` is empty, else the generated law's program (:func:`law_row`)."""
+    if code.shape[0] == 0:
+        contacts(x, b, row, delta, whole, half, out, c)
+    else:
+        law_row(code, constants, x[row, b], out, stack)
+
+
+@_jit
+def woodpile_force(x, a, params, whole, half, f, _, c, code, constants, stack):
     """:meth:`numerics.chains.Woodpile.relative`; ``params[b] = (delta, k, eta^2)``; ``f``, ``c`` work rows."""
     _, B, C = x.shape
     for b in range(B):
         delta, k, eta2 = params[b, 0], params[b, 1], params[b, 2]
-        contacts(x, b, 0, delta, whole, half, f, c)
+        compression(x, b, 0, delta, whole, half, f, c, code, constants, stack)
         for n in range(C):
             before, after = f[n - 1 if n > 0 else C - 1], f[n + 1 if n < C - 1 else 0]
             spring = (x[0, b, n] - x[1, b, n]) * k
@@ -58,27 +188,28 @@ def woodpile_force(x, a, params, whole, half, f, _, c):
 
 
 @_jit
-def diatomic_force(x, a, params, whole, half, fe, fo, c):
+def diatomic_force(x, a, params, whole, half, fe, fo, c, code, constants, stack):
     """:meth:`numerics.chains.Diatomic.relative`; ``params[b] = (delta, w, 1 + w)``, ``w = eta^-2``;
     ``fe``, ``fo``, ``c`` work rows."""
     _, B, C = x.shape
     for b in range(B):
         delta, w, w1 = params[b, 0], params[b, 1], params[b, 2]
-        contacts(x, b, 0, delta, whole, half, fe, c)
-        contacts(x, b, 1, delta, whole, half, fo, c)
+        compression(x, b, 0, delta, whole, half, fe, c, code, constants, stack)
+        compression(x, b, 1, delta, whole, half, fo, c, code, constants, stack)
         for n in range(C):
             a[0, b, n] = (w1 * fe[n] - fo[n - 1 if n > 0 else C - 1]) - w * fo[n]
             a[1, b, n] = (w1 * fo[n] - fe[n + 1 if n < C - 1 else 0]) - w * fe[n]
 
 
 @_jit
-def force(chain, x, a, params, whole, half, work):
+def force(chain, x, a, params, whole, half, work, code, constants, stack):
     """The chain's accelerations ``a`` at ``x`` (``chain``: the lattice's ``kernel_code``, see
-    :class:`numerics.chains.Woodpile`); ``work`` is three rows of the cells' length."""
+    :class:`numerics.chains.Woodpile`); ``work`` is three rows of the cells' length; ``code``,
+    ``constants``: a generated law's program (empty: the Hertzian contact), ``stack`` its rows."""
     if chain == WOODPILE:
-        woodpile_force(x, a, params, whole, half, work[0], work[1], work[2])
+        woodpile_force(x, a, params, whole, half, work[0], work[1], work[2], code, constants, stack)
     else:
-        diatomic_force(x, a, params, whole, half, work[0], work[1], work[2])
+        diatomic_force(x, a, params, whole, half, work[0], work[1], work[2], code, constants, stack)
 
 
 @_jit
@@ -126,16 +257,17 @@ def axpy(y, h, z):
 
 @_jit
 def span(chain, x, p, a, params, whole, half, kicks, drifts, joined, steps, table, sites, rows, at, w,
-         windowed):
+         windowed, code, constants, depth):
     """:func:`numerics.integrators.compose` with the drift, the window and one chain's force."""
     last = drifts.shape[0] - 1
     work = np.empty((3, x.shape[2]))
+    stack = np.empty((depth, x.shape[2]))
     axpy(p, kicks[0], a)
     for step in range(steps):
         for i in range(last + 1):
             axpy(x, drifts[i], p)
-            force(chain, x, a, params, whole, half, work)
+            force(chain, x, a, params, whole, half, work, code, constants, stack)
             axpy(p, joined if i == last and step < steps - 1 else kicks[i + 1], a)
     if windowed:
         window(x, p, table, sites, rows, at, w)
-        force(chain, x, a, params, whole, half, work)
+        force(chain, x, a, params, whole, half, work, code, constants, stack)

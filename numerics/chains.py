@@ -17,6 +17,8 @@ import numpy as np
 
 from nanoptera.errors import ParameterError
 
+from .lawprogram import LawProgram
+
 Profile = Callable[[np.ndarray], np.ndarray]
 
 
@@ -100,6 +102,8 @@ class Law:
     stiffness: Callable[[np.ndarray], np.ndarray]
     potential: Callable[[np.ndarray], np.ndarray]
     lattice: str
+    program: LawProgram | None = None  # ``force`` as the compiled kernels run it (numerics.lawprogram)
+    why: str = "none was made"  # why there is no program
 
 
 class Bonds:

@@ -7,10 +7,11 @@ span's steps (kick, drift, window, force, kick ...) cell by cell.
 
 The loops repeat the arithmetic of :func:`numerics.integrators.compose`, of the chains' kernels
 (:meth:`~numerics.chains.Woodpile.relative`, :meth:`~numerics.chains.Diatomic.relative`,
-:func:`~numerics.chains.contact`) and of the moving window (:class:`~numerics.window.MovingWindow`)
-operation for operation, in the same order and without fused multiply-adds (numba's default, no
+:func:`~numerics.chains.contact`, or a generated law's program, :mod:`numerics.lawprogram`) and of
+the moving window (:class:`~numerics.window.MovingWindow`) operation for operation, in the same order and without fused multiply-adds (numba's default, no
 ``fastmath``), so a compiled span gives the numpy span's numbers bit for bit
-(tests/test_compiled.py). The numpy kernels stay the reference and the fallback: numba is an
+(tests/test_compiled.py); a generated law's elementary functions are libm's, not numpy's, and may
+differ from them in the last bit. The numpy kernels stay the reference and the fallback: numba is an
 optional dependency (``pip install 'nanoptera[fast]'``), and what it does not cover (the
 ``resonator`` splittings, ``solve_ivp``, ``longdouble``, contact exponents that are not half
 integers) runs in numpy.
@@ -67,7 +68,7 @@ def unsupported(chain, integrator: str, precision: str) -> str | None:
     if not isinstance(chain, (Woodpile, Diatomic)):
         return f"no compiled kernel for {type(chain).__name__}"
     if chain.law is not None:
-        return "a generated force law has no compiled kernel (the Hertzian contact's only)"
+        return None if chain.law.program is not None else f"the force law has no compiled program: {chain.law.why}"
     if half_integer(chain.alpha) is None:
         return f"alpha = {chain.alpha:g} is not a half integer up to {HALF_INTEGER_MAX}"
     return None
@@ -93,7 +94,10 @@ class CompiledScheme:
     def __init__(self, split: Splitting, chain, window: MovingWindow) -> None:
         self.kernels = kernels()
         self.split, self.chain, self.window = split, chain, window
-        self.whole, self.half = half_integer(chain.alpha)
+        self.whole, self.half = (0, 0) if chain.law is not None else half_integer(chain.alpha)
+        program = chain.law.program if chain.law is not None else None  # a generated law's, else the contact
+        self.program = ((program.code, program.constants, program.depth) if program is not None
+                        else (np.empty((0, 2), dtype=np.int64), np.empty(0), 1))
         self.rows = 2 if isinstance(chain, Diatomic) else 1
         self.sites = np.ascontiguousarray(window.sites)
         self.code = chain.kernel_code
@@ -119,12 +123,13 @@ class CompiledScheme:
         first = a is None
         if first:
             a = np.empty_like(x)
+            code, constants, depth = self.program
             self.kernels.force(self.code, xs, view(a), self.params, self.whole, self.half,
-                               np.empty((3, x.shape[-1])))
+                               np.empty((3, x.shape[-1])), code, constants, np.empty((depth, x.shape[-1])))
         joined = self.kicks[-1] + self.kicks[0]
         self.kernels.span(self.code, xs, ps, view(a), self.params, self.whole, self.half, self.kicks,
                           self.drifts, joined, steps, self.window.table, self.sites, self.rows, self.at, self.w,
-                          after_span is not None)
+                          after_span is not None, *self.program)
         evals = steps * self.split.evaluations + int(first) + int(after_span is not None)
         accel.calls += evals
         return x, p, evals, a

@@ -18,6 +18,7 @@ from nanoptera.derive.generate import ModelFunctions, TravellingWaveFunctions, W
 from nanoptera.derive.numeric import model_functions, travelling_wave_functions, woodpile
 from nanoptera.errors import ParameterError
 from nanoptera.numerics.chains import Law
+from nanoptera.numerics.lawprogram import LawProgram, NoProgram, law_program
 from nanoptera.numerics.control import Measured, Profiles
 from nanoptera.numerics.measure import TailBranch, resonant_wavenumber
 from nanoptera.numerics.simulate import SimulationConfig
@@ -140,11 +141,20 @@ class ModelChain(Chain):
         values = self.wave.values((params or {}) | {"eta": eta} | ({} if k is None else {"k": k}))
         law = {name: values[name] for name in self.functions.law_parameters}
         bound_law = tuple(law.items())
-        term = lambda what: LawTerm(self.spec, what, bound_law, self.mirror(law))
-        bound = Law(term("force"), term("stiffness"), term("potential"), self.measurement.lattice)
+        mirror = self.mirror(law)
+        term = lambda what: LawTerm(self.spec, what, bound_law, mirror)
+        bound = Law(term("force"), term("stiffness"), term("potential"), self.measurement.lattice,
+                    *self.program(law, mirror))
         run.setdefault("sample_dt", self.sample_interval(values))
         return SimulationConfig(0.0, 0.0, eps, values["eta"], values.get("k", 1.0), chain=self.name,
                                 params=tuple(law.items()), law=bound, **run)
+
+    def program(self, law: dict[str, float], mirror: float) -> tuple[LawProgram | None, str]:
+        """The force ``mirror F(mirror r)`` as the compiled kernels run it, or why it cannot be."""
+        try:
+            return law_program(self.generated.force.tree, law, mirror), ""
+        except NoProgram as exc:
+            return None, str(exc)
 
     def reconfigured(self, config: dict) -> SimulationConfig:
         """The run whose ``key()`` is ``config``, its generated law bound again."""

@@ -52,8 +52,62 @@ def test_compiled_force_is_the_numpy_kernel_with_open_bonds_and_columns(chain):
     assert np.any(x[0] > 0.05)  # some bonds of the second member are open
     code = chain.kernel_code
     a = np.empty_like(x)
-    _kernels.force(code, x, a, compiled._parameters(chain, 2), 1, 1, np.empty((3, x.shape[-1])))
+    no_law = np.empty((0, 2), dtype=np.int64), np.empty(0), np.empty((1, x.shape[-1]))
+    _kernels.force(code, x, a, compiled._parameters(chain, 2), 1, 1, np.empty((3, x.shape[-1])), *no_law)
     assert np.array_equal(a, chain.relative(x))
+
+
+MODELS = ("fput-diatomic", "toda-diatomic", "toda-woodpile")  # the generated laws of both families
+
+
+def model_run(name: str, kernel: str, scheme: str) -> Simulation:
+    from nanoptera.reports.registry import chain
+
+    cfg = replace(chain(name).config(eps=0.4, eta=0.3, sites=128, t_final=20.0, integrator=scheme), kernel=kernel)
+    f = chain(name).profiles(cfg)
+    sim = Simulation.start(cfg, f.u0, f.du0, f.v0, f.dv0, f.c)
+    sim.advance(cfg.t_final, progress=False)
+    return sim
+
+
+@needs_numba
+@pytest.mark.parametrize("scheme", ["verlet", "blanes_moan4"])
+@pytest.mark.parametrize("name", MODELS)
+def test_a_generated_laws_compiled_run_is_its_numpy_run(name, scheme):
+    """A generated law's program (numerics.lawprogram) in the compiled spans against the rebuilt numpy
+    function: the same run bit for bit here (their exp and arithmetic agree on these strains; libm and
+    numpy's exp may differ in the last bit elsewhere, which a run would carry on as round-off)."""
+    fast, slow = model_run(name, "compiled", scheme), model_run(name, "numpy", scheme)
+    assert isinstance(fast.scheme, compiled.CompiledScheme) and not isinstance(slow.scheme, compiled.CompiledScheme)
+    assert_same_run(fast, slow)
+
+
+@needs_numba
+def test_a_laws_program_is_its_numpy_function_past_a_contacts_opening():
+    """Every instruction on strains of both signs, NaN and infinities: a law with a contact bracket
+    (select, maximum, a constant power), exp, log1p, tanh and division, mirrored, against the
+    rebuilt numpy function it is compiled from."""
+    import sympy as sp
+
+    from nanoptera.derive import exprdata, generate
+    from nanoptera.numerics import _kernels
+    from nanoptera.numerics.lawprogram import law_program
+
+    r, d = sp.symbols("r d", positive=True)
+    law = (-sp.Max(d - r, 0) ** sp.Rational(3, 2) + sp.Piecewise((sp.exp(-r), r < 1), (sp.log(1 + r**2), True))
+           + sp.tanh(r) / (2 + r**2) - sp.Min(r, 3 * d) ** 2)
+    fn = exprdata.rebuild(exprdata.tree(generate.function((r, d), law)))
+    strain = np.concatenate([np.linspace(-4, 6, 201), [np.nan, np.inf, -np.inf, 0.0, -0.0]])
+    for mirror in (1.0, -1.0):
+        program = law_program(fn.tree, {"d": 1.25}, mirror)
+        out = np.empty_like(strain)
+        _kernels.law_row(program.code, program.constants, strain, out, np.empty((program.depth, strain.size)))
+        with np.errstate(all="ignore"):
+            expected = mirror * fn(mirror * strain, 1.25)
+        # libm's exp, log and tanh against numpy's: within an ulp of each term; terms of up to ~40
+        # cancel to the results here, so an ulp of 40 (1e-14) bounds the difference
+        assert np.allclose(out, expected, rtol=0, atol=1e-14, equal_nan=True)
+        assert np.array_equal(np.isnan(out), np.isnan(expected))
 
 
 @needs_numba
