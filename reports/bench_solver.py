@@ -16,7 +16,7 @@ from nanoptera.errors import NanopteraError, NoWaveError, SolverError
 
 from .bench_runs import cases
 from .registry import chain
-from .scenes.base import EXACT_ETA_MAX
+from .scenes.exact import EXACT_ETA_MAX
 
 SOLVER_WORKERS = 2  # the machine the timing target is for has 2 cores
 QUICK_GRID = 24  # grid points per figure timed by the quick bench

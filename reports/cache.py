@@ -356,8 +356,13 @@ def _write(path: Path, text: str) -> None:
 
 def store(kind: str, params: dict, result: dict) -> dict:
     """Write ``result`` atomically and return it as it reads back (plain JSON types). A write that
-    fails returns it all the same, with one warning on stderr (:func:`_not_cached`)."""
+    fails returns it all the same, with one warning on stderr (:func:`_not_cached`). A result that
+    is not one of its kind (:func:`invalid`), which every later read would refuse, is a bug of the
+    code that computed it: TypeError, and nothing is written."""
     text = json.dumps({"key": key_of(kind, params), "result": result}, default=plain)
+    why = invalid(kind, json.loads(text)["result"])
+    if why is not None:
+        raise TypeError(f"a computed {kind} result is not one of its kind ({why}): a bug, not stored")
     path = path_of(kind, params)
     try:
         _write(path, text)

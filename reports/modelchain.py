@@ -5,7 +5,7 @@ measured speed (:class:`~reports.adapter.Chain`).
 
 The simulator works with compression pulses (its moving window and pulse locator follow the most
 compressed bond): a law whose solitary waves are extensions (``T''(0) > 0``, the FPUT law) is run
-mirrored, ``u -> -u`` and ``T(r) -> -T(-r)``, the same motion, and its signed tail turned back.
+mirrored, ``u -> -u`` and ``T(r) -> -T(-r)``, the same motion, its tail the law's turned over.
 """
 from __future__ import annotations
 
@@ -206,12 +206,10 @@ class ModelChain(Chain):
         return out
 
     def reported(self, m: Measured) -> dict:
-        """The tail where the run converged, signed (turned back where the run was mirrored) where
-        the family's tail changes sign."""
-        if not m.converged:
-            return {"amplitude_v": None}
-        sign = self.mirror(dict(m.cfg.params)) if self.signed_tail else 1.0
-        return {"amplitude_v": sign * m.tail.amplitude_v}
+        """The tail's amplitude where the run converged. A mirrored run's tail is the law's turned
+        over, its phase shifted by pi at every eta alike, so the sign changes in eta the
+        anti-resonance search finds in the phases are the law's own."""
+        return {"amplitude_v": m.tail.amplitude_v if m.converged else None}
 
     def compare(self, cfg: SimulationConfig, run: dict) -> dict:
         """The optical crossing at the measured speed; the formula at nominal eps and speed, and at the

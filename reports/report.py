@@ -27,7 +27,7 @@ from nanoptera.derive.models import SHIPPED
 
 from .registry import chain
 from .scenes.base import SceneFailed, SceneFailure
-from .sweep import Job, MissingExtra, Pool, error_line, failed, sweep
+from .sweep import Job, MissingExtra, Pool, error_line, failed, gather, search, sweep
 
 
 @dataclass(frozen=True)
@@ -186,8 +186,9 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
     chosen = names or list(scenes.SCENES)
     ahead = [scenes.SCENES[name] for name in chosen if _computes(scenes.SCENES[name], quick)]
     plan, tables = _plan(ahead, quick)
+    searched = [sc for sc in ahead if sc.search is not None]
     with ThreadPoolExecutor(1) as background:
-        fetched = background.submit(prefetch, plan, tables, pool, progress)
+        fetched = background.submit(prefetch, plan, tables, pool, progress, searched, quick)
         try:
             built = {name: _build(name, quick, pool, progress) for name in chosen if scenes.SCENES[name] not in ahead}
             fetched.result()
@@ -238,15 +239,32 @@ def _plan(ahead: list[scenes.Scene], quick: bool) -> tuple[dict[Job, set[str]], 
     return plan, list(dict.fromkeys(tables))
 
 
-def prefetch(plan: dict[Job, set[str]], tables: list[Job], pool: Pool, progress: bool) -> None:
+def prefetch(plan: dict[Job, set[str]], tables: list[Job], pool: Pool, progress: bool,
+             searched: list[scenes.Scene] = (), quick: bool = True) -> None:
     """Compute into the cache every job of ``plan`` and ``tables`` on ``pool`` (one sweep, so that
-    the pool is never short of work while a scene draws), then each run's checks at its measured
-    speed (a second sweep). Nothing is returned and nothing fails here: each scene's build reads
-    its results from the cache, and a job that failed is tried again there and stated."""
+    the pool is never short of work while a scene draws); then drive the ``searched`` scenes'
+    searches, which start from those runs; then, in one last sweep, each run's checks at its
+    measured speed with the tables the searches' results call for (an anti-resonance's zeros by the
+    exact core), so that the longest of them runs beside the others. Nothing is returned and
+    nothing fails here: each scene's build reads its results from the cache, and a job that failed,
+    or a search that could not be driven, is tried again there and stated."""
     runs, _ = sweep([*plan, *tables], pool, "every scene: runs and tables", progress)
     checks = [Job(name, job.cfg, speed=r["speed"]) for job, r in zip(plan, runs)
               if job.task == "measure" and not failed(r) for name in sorted(plan[job])]
-    sweep(checks, pool, "every scene: checks at the measured speeds", progress)
+    # the searches' tables first: one of them (an exact-core zero) may take as long as all the checks
+    sweep(_search_tables(searched, quick, pool, progress) + checks, pool,
+          "every scene: the searches' tables, and checks at the measured speeds", progress)
+
+
+def _search_tables(searched: list[scenes.Scene], quick: bool, pool: Pool, progress: bool) -> list[Job]:
+    """The tables of the ``searched`` scenes at their searches' results, the searches driven on
+    ``pool`` in lockstep; none where a search cannot be driven (its scene's build states why)."""
+    try:
+        found, _ = search(gather([sc.search(quick) for sc in searched]), pool, "every scene: searches", progress)
+        return [job for sc, result in zip(searched, found) if sc.tables is not None
+                for job in sc.tables(quick, result)]
+    except Exception:  # the scene's build meets it again and states it in the scene's place
+        return []
 
 
 def _build(name: str, quick: bool, pool: Pool, progress: bool) -> scenes.SceneRun | SceneFailure:

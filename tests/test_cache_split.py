@@ -88,9 +88,21 @@ def test_a_simulation_entry_of_garbage_values_is_not_served(capsys):
     assert all(key in err for key in ("amplitude_v", "resolved", "config"))
 
 
+def test_a_computed_result_not_of_its_kind_is_a_bug_and_not_stored():
+    """What every later read would refuse (a negative amplitude) is never written: the computation
+    that returned it is wrong, so storing it raises TypeError (a bug, not a user's error)."""
+    kind, params = "woodpile-simulation", CFG.key()
+    with pytest.raises(TypeError, match="amplitude_v"):
+        cache.store(kind, params, sample(kind) | {"amplitude_v": -1.0})
+    assert not cache.path_of(kind, params).exists()
+
+
 def test_a_solver_entry_with_a_string_amplitude_is_recomputed(capsys):
     kind, params = "woodpile-solver", adapter.check_key("solver", CFG, 2.2)
-    cache.store(kind, params, sample(kind) | {"solver_raw_amplitude_v": "3.2e-5"})
+    path = cache.path_of(kind, params)
+    path.parent.mkdir(parents=True)
+    path.write_text(json.dumps({"key": cache.key_of(kind, params),
+                                "result": sample(kind) | {"solver_raw_amplitude_v": "3.2e-5"}}))
     assert cache.lookup(kind, params) is None
     assert "solver_raw_amplitude_v" in capsys.readouterr().err
 
@@ -215,8 +227,8 @@ def test_only_scenes_that_read_a_check_trigger_it():
 
 
 def test_the_exact_core_variants_are_declared_once():
-    assert list(scenes.base.EXACT_COLUMNS.values()) == [v.key for v in adapter.EXACT_VARIANTS]
-    assert set(scenes.base.EXACT_COLUMNS) == {v.label for v in adapter.EXACT_VARIANTS}
+    assert list(scenes.exact.EXACT_COLUMNS.values()) == [v.key for v in adapter.EXACT_VARIANTS]
+    assert set(scenes.exact.EXACT_COLUMNS) == {v.label for v in adapter.EXACT_VARIANTS}
 
 
 # ---------------------------------------------------------------- drawing computes nothing

@@ -270,3 +270,18 @@ def test_report_model_names_a_part_of_the_report(capsys):
     assert main(["report", "--model", "triatomic", "--no-pdf"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "no part of the report" in err
+
+
+def test_a_mirrored_models_run_is_a_result_the_cache_serves(tmp_path, monkeypatch):
+    """The FPUT law runs mirrored (its solitary waves are extensions): its measured result is one of
+    its kind (the tail's amplitude a magnitude), so the simulation cache serves it back instead of
+    refusing and recomputing it at every read."""
+    from nanoptera.reports import cache
+    from nanoptera.reports.registry import chain
+
+    monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path))
+    ch = chain("fput-diatomic")
+    cfg = ch.config(eps=0.5, eta=0.4, sites=512, t_final=200.0)
+    stored = cache.store("fput-diatomic-simulation", cfg.key(), ch.simulation(cfg))
+    assert stored["converged"] and stored["amplitude_v"] > 0
+    assert cache.lookup("fput-diatomic-simulation", cfg.key()) == stored

@@ -149,6 +149,7 @@ def test_the_report_builds_with_failing_scenes_and_states_each_failure(tmp_path,
     monkeypatch.setitem(sweep.TASKS, "measure", echo)
     from nanoptera.reports.adapter import Chain
     monkeypatch.setattr(sweep, "SEARCH_CHECKS", ())  # the echo's runs have no speed to check at
+    monkeypatch.setattr(sweep.cache, "invalid", lambda kind, result, needs=(): None)  # ... nor a run's keys
     monkeypatch.setattr(Chain, "join", lambda self, cfg, run, checks: run)  # ... nor the formula
     cfg = lambda h: SimulationConfig(1.5, 5.0, 0.3, h)
 

@@ -129,6 +129,7 @@ def test_a_search_is_sent_a_failed_run(echo, monkeypatch):
                         else 1 / 0)
     from nanoptera.reports.adapter import Chain
     monkeypatch.setattr(sweep, "SEARCH_CHECKS", ())  # the echo's runs have no speed to check at
+    monkeypatch.setattr(sweep.cache, "invalid", lambda kind, result, needs=(): None)  # ... nor a run's keys
     monkeypatch.setattr(Chain, "join", lambda self, cfg, run, checks: run)  # ... nor the formula
     good = SimulationConfig(1.5, 5.0, 0.3, 0.2)
 

@@ -13,11 +13,11 @@ from .. import antiresonance, latex
 from ..layout import subplots
 from ..registry import DIATOMIC, FIGURE_RUN
 from ..sweep import Job, Search, gather
-from .base import (EXACT_MEASURES, Output, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_sentence,
-                   agreement_text,
-                   coefficient_table, exact_core_figure, exact_core_table, figure_legend, finish_panels, misses_text,
-                   panels, plan_note, save, scene, solver_agreement, spread, structure_jobs, structure_table,
+from .base import (Output, QUICK_RUN, SOLVER_AGREEMENT, agreement_sentence, agreement_text, coefficient_table,
+                   figure_legend, finish_panels, panels, plan_note, save, scene, solver_agreement, spread,
                    validation_figure)
+from .exact import (EXACT_MEASURES, STRUCTURE_CAPTION, exact_core_figure, exact_core_table, misses_text,
+                    structure_jobs, structure_table)
 
 
 @scene("diatomic-derivation", "s:diatomic", "diatomic", "every step of the diatomic derivation and its far field")

@@ -13,8 +13,9 @@ from nanoptera.derive.models import SHIPPED
 from .. import latex
 from ..registry import CHAINS, FIGURE_RUN, chain
 from ..sweep import Job
-from .base import (PREDICTION_TARGET, QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_sentence, agreement_text, scene,
-                   solver_agreement, validation_figure)
+from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_sentence, agreement_text, scene, solver_agreement,
+                   validation_figure)
+from .exact import PREDICTION_TARGET
 
 
 @dataclass(frozen=True)

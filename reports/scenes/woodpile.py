@@ -9,10 +9,10 @@ from .. import latex
 from ..layout import subplots
 from ..registry import FIGURE_RUN, WOODPILE
 from ..sweep import Job
-from .base import (EXACT_MEASURES, QUICK_RUN, SOLVER_AGREEMENT, STRUCTURE_CAPTION, agreement_sentence, agreement_text,
-                   coefficient_table, exact_core_figure, exact_core_table, finish_panels, late_order_figure, misses_text,
-                   Output, panels, plan_note, save, scene, solver_agreement, spread, structure_jobs, structure_table,
-                   validation_figure)
+from .base import (QUICK_RUN, SOLVER_AGREEMENT, agreement_sentence, agreement_text, coefficient_table, finish_panels,
+                   Output, panels, plan_note, save, scene, solver_agreement, spread, validation_figure)
+from .exact import (EXACT_MEASURES, STRUCTURE_CAPTION, exact_core_figure, exact_core_table, late_order_figure,
+                    misses_text, structure_jobs, structure_table)
 
 
 @scene("woodpile-derivation", "s:woodpile", "woodpile", "every step of the woodpile derivation, printed by SymPy")
