@@ -259,7 +259,7 @@ class Model:
         """``T'(0)`` and ``T''(0)`` at the law's parameters ``values`` (defaults where missing)."""
         law = self.analysed_law().expr
         at = {p.symbol: values.get(p.name, p.default) for p in self.parameters}
-        return tuple(sp.simplify(sp.diff(law, r, m).subs(r, 0)).subs(at) for m in (1, 2))
+        return tuple(sp.diff(law, r, m).subs(r, 0).subs(at) for m in (1, 2))
 
     def check_rest_state(self, values: dict[str, float]) -> None:
         """ModelError unless the rest state ``r = 0`` has a KdV long-wave limit: ``T'(0) > 0`` (it

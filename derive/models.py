@@ -46,9 +46,9 @@ def parameters(spec: str | Path | Model) -> tuple[Parameter, ...]:
     return model(spec).all_parameters
 
 
-@lru_cache(maxsize=1)
-def shipped() -> dict[str, Model]:
-    """The shipped models by name (:data:`SHIPPED`), built on first use."""
+@lru_cache(maxsize=None)
+def shipped_model(name: str) -> Model:
+    """The shipped model ``name`` (:data:`SHIPPED`), built on first use."""
     import sympy as sp
 
     from .lattice import FAMILIES, Model
@@ -61,8 +61,13 @@ def shipped() -> dict[str, Model]:
             "fput-diatomic": (r + r**2, "The period-two FPUT chain", "Lustri 2020 (arXiv 1905.07092); Hoffman and Wright 2017"),
             "toda-diatomic": (toda, "The period-two Toda chain", "Lustri and Porter 2018 (arXiv 1607.07065)"),
             "toda-woodpile": (toda, "The Toda woodpile", "Deng and Lustri 2022 (arXiv 2205.03066)")}
-    return {name: Model(name, FAMILIES[family], laws[name][0], params, *laws[name][1:])
-            for name, (family, params) in SHIPPED.items()}
+    family, params = SHIPPED[name]
+    return Model(name, FAMILIES[family], laws[name][0], params, *laws[name][1:])
+
+
+def shipped() -> dict[str, Model]:
+    """Every shipped model by name (:data:`SHIPPED`)."""
+    return {name: shipped_model(name) for name in SHIPPED}
 
 
 def model(spec: str | Path | Model) -> Model:
@@ -72,7 +77,7 @@ def model(spec: str | Path | Model) -> Model:
     if isinstance(spec, Model):
         return spec
     if str(spec) in SHIPPED:
-        return shipped()[str(spec)]
+        return shipped_model(str(spec))
     if str(spec).endswith(".toml") or Path(spec).is_file():
         return load(spec)
     raise ModelError(f"unknown model {spec!r}: name one of {', '.join(SHIPPED)}, or a TOML model file")
