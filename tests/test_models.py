@@ -238,15 +238,14 @@ def test_a_users_contact_law_opens_as_the_hertz_kernel_does(tmp_path, monkeypatc
 def test_a_models_converged_run_is_the_solvers_wave(name, eta, eps):
     """A planned run of a new model (the FPUT one mirrored, its solitary wave an extension) to 1%,
     its two measurements agreeing, against the solver at the run's measured speed: within 2%, the
-    issue's tolerance for the new models, and of the same sign where the tail is signed."""
+    issue's tolerance for the new models. (A run's tail is a magnitude; where the family's tail
+    changes sign, the sign changes in eta are found from the phases: reports.antiresonance, tests/test_sweep.py.)"""
     from nanoptera.reports.registry import FIGURE_RUN, chain
 
     ch = chain(name)
     run = ch.measure(ch.config(eps=eps, eta=eta, **FIGURE_RUN), progress=False, use_cache=False)
-    assert run["converged"] and run["measurements_agree"]
+    assert run["converged"] and run["measurements_agree"] and run["amplitude_v"] > 0
     assert abs(run["solver_ratio"] - 1) < 0.02
-    if ch.signed_tail:
-        assert np.sign(run["amplitude_v"]) == np.sign(run["solver_amplitude_v"])
 
 
 def test_a_models_run_is_reconfigured_from_its_key():
