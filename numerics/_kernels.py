@@ -12,6 +12,9 @@ import numpy as np
 from nanoptera.paths import cache_root
 
 from .chains import Woodpile
+from .lawprogram import (ABS, ADD, COS, COSH, DIV, EQUAL, EXP, EXPM1, GREATER, GREATER_EQUAL, LESS, LESS_EQUAL, LOG,
+                         LOG1P, MAXIMUM, MINIMUM, MUL, NEG, POW, POW_CONST, PUSH_CONST, PUSH_R, SELECT, SIN, SINH,
+                         SQRT, SUB, TAN, TANH)
 
 WOODPILE = Woodpile.kernel_code  # a module constant, as numba compiles it in
 
@@ -46,62 +49,62 @@ def contacts(x, b, row, delta, whole, half, out, c):
 @_jit
 def unary(op, v):
     """A unary instruction of :mod:`numerics.lawprogram` on one value."""
-    if op == 16:
+    if op == SQRT:
         return np.sqrt(v)
-    if op == 17:
+    if op == EXP:
         return np.exp(v)
-    if op == 18:
+    if op == EXPM1:
         return np.expm1(v)
-    if op == 19:
+    if op == LOG:
         return np.log(v)
-    if op == 20:
+    if op == LOG1P:
         return np.log1p(v)
-    if op == 21:
+    if op == SIN:
         return np.sin(v)
-    if op == 22:
+    if op == COS:
         return np.cos(v)
-    if op == 23:
+    if op == TAN:
         return np.tan(v)
-    if op == 24:
+    if op == SINH:
         return np.sinh(v)
-    if op == 25:
+    if op == COSH:
         return np.cosh(v)
-    if op == 26:
+    if op == TANH:
         return np.tanh(v)
-    if op == 27:
+    if op == ABS:
         return abs(v)
-    return np.arctan(v)
+    return np.arctan(v)  # ARCTAN
 
 
 @_jit
 def binary(op, u, v):
     """An arithmetic, comparison or extremum instruction of :mod:`numerics.lawprogram`
     (``maximum``/``minimum`` propagate a NaN, as numpy's do)."""
-    if op == 2:
+    if op == ADD:
         return u + v
-    if op == 3:
+    if op == SUB:
         return u - v
-    if op == 4:
+    if op == MUL:
         return u * v
-    if op == 5:
+    if op == DIV:
         return u / v
-    if op == 6:
+    if op == POW:
         return u**v
-    if op == 48:
+    if op == MAXIMUM:
         return u if (u != u or u >= v) else v
-    if op == 49:
+    if op == MINIMUM:
         return u if (u != u or u <= v) else v
-    if op == 50:
+    if op == LESS:
         return 1.0 if u < v else 0.0
-    if op == 51:
+    if op == LESS_EQUAL:
         return 1.0 if u <= v else 0.0
-    if op == 52:
+    if op == GREATER:
         return 1.0 if u > v else 0.0
-    if op == 53:
+    if op == GREATER_EQUAL:
         return 1.0 if u >= v else 0.0
-    if op == 54:
+    if op == EQUAL:
         return 1.0 if u == v else 0.0
-    return 1.0 if u != v else 0.0
+    return 1.0 if u != v else 0.0  # NOT_EQUAL
 
 
 @_jit
@@ -126,19 +129,19 @@ def law_row(code, constants, row, out, stack):
     top = -1
     for i in range(code.shape[0]):
         op, arg = code[i, 0], code[i, 1]
-        if op == 0:
+        if op == PUSH_R:
             top += 1
             for n in range(C):
                 stack[top, n] = row[n]
-        elif op == 1:
+        elif op == PUSH_CONST:
             top += 1
             value = constants[arg]
             for n in range(C):
                 stack[top, n] = value
-        elif op == 7:
+        elif op == NEG:
             for n in range(C):
                 stack[top, n] = -stack[top, n]
-        elif op == 8:  # select: pairs (condition, value) on top, the first true condition's value, else NaN
+        elif op == SELECT:  # select: pairs (condition, value) on top, the first true condition's value, else NaN
             base = top - 2 * arg + 1
             for n in range(C):
                 value = np.nan
@@ -148,11 +151,11 @@ def law_row(code, constants, row, out, stack):
                         break
                 stack[base, n] = value
             top = base
-        elif op == 9:
+        elif op == POW_CONST:
             e = constants[arg]
             for n in range(C):
                 stack[top, n] = scalar_power(stack[top, n], e)
-        elif op >= 48 or op <= 6:
+        elif op >= MAXIMUM or ADD <= op <= POW:
             for n in range(C):
                 stack[top - 1, n] = binary(op, stack[top - 1, n], stack[top, n])
             top -= 1

@@ -19,11 +19,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# opcodes: the stack's top rows are the operands, the result replaces them
+# opcodes (the compiled kernels compare with these names): the stack's top rows are the operands,
+# the result replaces them
 PUSH_R, PUSH_CONST, ADD, SUB, MUL, DIV, POW, NEG, SELECT, POW_CONST = range(10)
-UNARY = {f"numpy.{name}": 16 + i for i, name in enumerate(
+SQRT, EXP, EXPM1, LOG, LOG1P, SIN, COS, TAN, SINH, COSH, TANH, ABS, ARCTAN = range(16, 29)
+MAXIMUM, MINIMUM, LESS, LESS_EQUAL, GREATER, GREATER_EQUAL, EQUAL, NOT_EQUAL = range(48, 56)
+UNARY = {f"numpy.{name}": SQRT + i for i, name in enumerate(
     ("sqrt", "exp", "expm1", "log", "log1p", "sin", "cos", "tan", "sinh", "cosh", "tanh", "abs", "arctan"))}
-BINARY = {f"numpy.{name}": 48 + i for i, name in enumerate(
+BINARY = {f"numpy.{name}": MAXIMUM + i for i, name in enumerate(
     ("maximum", "minimum", "less", "less_equal", "greater", "greater_equal", "equal", "not_equal"))}
 CONSTANTS = {"numpy.pi": np.pi, "numpy.e": np.e}
 _FOLDS = {"add": ADD, "sub": SUB, "mul": MUL, "div": DIV}

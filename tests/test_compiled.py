@@ -179,3 +179,25 @@ def test_unknown_kernel_is_refused_and_the_kernel_is_not_in_the_cache_key():
     with pytest.raises(ParameterError, match="unknown kernel 'gpu'"):
         Simulation.start(replace(cfg, kernel="gpu"), *wave(cfg))
     assert replace(cfg, kernel="numpy").key() == replace(cfg, kernel="compiled").key()  # same numbers
+
+
+@needs_numba
+def test_every_instruction_is_its_numpy_function():
+    """Each unary and binary instruction of numerics.lawprogram, alone on strains of both signs and at
+    the pieces' edges, against the numpy function it stands for (libm's elementary functions: within
+    an ulp of numpy's, 4e-16 relative; comparisons and extrema exactly)."""
+    from nanoptera.derive import exprdata
+    from nanoptera.numerics import _kernels
+    from nanoptera.numerics.lawprogram import BINARY, UNARY, law_program
+
+    strain = np.concatenate([np.linspace(-3, 3, 61), [0.5, -0.0, np.nan]])
+    half = ["float", (0.5).hex()]
+    trees = [(name, ["fn", name, ["sym", "r"]]) for name in UNARY]
+    trees += [(name, ["fn", name, ["sym", "r"], half]) for name in BINARY]
+    for name, body in trees:
+        program = law_program({"params": ["r"], "body": body}, {})
+        out = np.empty_like(strain)
+        _kernels.law_row(program.code, program.constants, strain, out, np.empty((program.depth, strain.size)))
+        with np.errstate(all="ignore"):
+            expected = np.asarray(exprdata.NAMES[name][0](strain, *([0.5] if name in BINARY else [])), float)
+        assert np.allclose(out, expected, rtol=4e-16, atol=0, equal_nan=True), name
