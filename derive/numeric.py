@@ -11,7 +11,9 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import TYPE_CHECKING
 
-from . import cache
+from nanoptera.errors import ModelError
+
+from . import cache, exprdata
 from .steps import PrintedStep, printed
 from .generate import (AdvanceDelayFunctions, AmplitudeFunctions, DiatomicProfiles, Fn, LambdaEstimate,
                        LightResponseFunctions, LocalInnerConstants, ModelFunctions, TurningPointConstants,
@@ -353,13 +355,27 @@ def model_functions(spec: str | Model) -> ModelFunctions:
         branches = sorted(dispersion_branches(chain), key=lambda b: float(b.subs(q, 0.1).subs(
             {p: 1.0 for p in chain.parameters})))
         acoustic, optical = (function((q, *chain.parameters), b) for b in branches)
-        return ModelFunctions(function((r, *law_args), -tension), function((r, *law_args), contact_derivative(tension)),
-                              function((r, *law_args), potential),
+        law = lambda what, expr: _law_function(found.name, what, (r, *law_args), expr)
+        return ModelFunctions(law("force", -tension), law("stiffness", contact_derivative(tension)),
+                              law("potential", potential),
                               function(law_args, sp.diff(tension, r, 2).subs(r, 0)),
                               profile(lo.u0), profile(sp.diff(lo.u0, xi)), profile(lo.v0), profile(sp.diff(lo.v0, xi)),
                               function((*law_args, eps), lo.c_eps), acoustic, optical)
 
     return cache.cached(f"{_entry_name(spec)}-model", build)
+
+
+def _law_function(model: str, what: str, args: tuple, expr) -> Fn:
+    """A force law's generated ``what`` (force, stiffness, potential); ModelError, one line, where
+    its expression needs an operation the derived cache does not store (:mod:`.exprdata`: e.g. a
+    potential in ``erf``), so the simulator cannot evaluate it."""
+    fn = function(args, expr)
+    try:
+        exprdata.tree(fn)
+    except TypeError as exc:
+        raise ModelError(f"model {model}: the force law's {what} {str(expr)[:60]} cannot be evaluated by the "
+                         f"simulator ({str(exc)[:100]})") from None
+    return fn
 
 
 @lru_cache(maxsize=None)

@@ -8,11 +8,11 @@ span's steps (kick, drift, window, force, kick ...) cell by cell.
 The loops repeat the arithmetic of :func:`numerics.integrators.compose`, of the chains' kernels
 (:meth:`~numerics.chains.Woodpile.relative`, :meth:`~numerics.chains.Diatomic.relative`,
 :func:`~numerics.chains.contact`, or a generated law's program, :mod:`numerics.lawprogram`) and of
-the moving window (:class:`~numerics.window.MovingWindow`) operation for operation, in the same order and without fused multiply-adds (numba's default, no
-``fastmath``), so a compiled span gives the numpy span's numbers bit for bit
-(tests/test_compiled.py); a generated law's elementary functions are libm's, not numpy's, and may
-differ from them in the last bit. The numpy kernels stay the reference and the fallback: numba is an
-optional dependency (``pip install 'nanoptera[fast]'``), and what it does not cover (the
+the moving window (:class:`~numerics.window.MovingWindow`) operation for operation, in the same
+order and without fused multiply-adds (numba's default, no ``fastmath``), so a compiled span gives
+the numpy span's numbers bit for bit (tests/test_compiled.py); a generated law's elementary
+functions are libm's, not numpy's, and may differ from them in the last bit. The numpy kernels stay
+the reference and the fallback: numba is an optional dependency (``pip install 'nanoptera[fast]'``), and what it does not cover (the
 ``resonator`` splittings, ``solve_ivp``, ``longdouble``, contact exponents that are not half
 integers) runs in numpy.
 """

@@ -15,6 +15,7 @@ push) or counts a select's pairs.
 """
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,6 +31,7 @@ BINARY = {f"numpy.{name}": MAXIMUM + i for i, name in enumerate(
     ("maximum", "minimum", "less", "less_equal", "greater", "greater_equal", "equal", "not_equal"))}
 CONSTANTS = {"numpy.pi": np.pi, "numpy.e": np.e}
 _FOLDS = {"add": ADD, "sub": SUB, "mul": MUL, "div": DIV}
+_PYTHON_FOLDS = {"add": operator.add, "sub": operator.sub, "mul": operator.mul, "div": operator.truediv}
 
 
 class NoProgram(Exception):
@@ -50,7 +52,7 @@ def law_program(tree: dict, values: dict[str, float], mirror: float = 1.0) -> La
     """The program of ``mirror * f(mirror * r, **values)`` for the tree of ``f(r, *params)``, as
     :class:`numerics.chains.Law` evaluates a mirrored law. Raises :class:`NoProgram` where the tree
     uses an operation outside the instruction set."""
-    builder = _Builder(values, float(mirror))
+    builder = _Builder(tree["params"][0], values, float(mirror))
     if mirror != 1.0:
         builder.constant(builder.mirror)
     builder.node(tree["body"])
@@ -63,8 +65,8 @@ def law_program(tree: dict, values: dict[str, float], mirror: float = 1.0) -> La
 class _Builder:
     """Postfix code of a tree, the stack depth tracked as it is emitted."""
 
-    def __init__(self, values: dict[str, float], mirror: float) -> None:
-        self.values, self.mirror = values, mirror
+    def __init__(self, strain: str, values: dict[str, float], mirror: float) -> None:
+        self.strain, self.values, self.mirror = strain, values, mirror
         self.code: list[tuple[int, int]] = []
         self.constants: list[float] = []
         self.height = self.deepest = 0
@@ -83,6 +85,8 @@ class _Builder:
         value = _constant(node, self.values)
         if value is not None:
             self.constant(value)
+        elif kind == "sym" and body[0] != self.strain:
+            raise NoProgram(f"the law's parameter {body[0]} is given no value")
         elif kind == "sym":  # the strain (the parameters are constants above)
             if self.mirror != 1.0:
                 self.constant(self.mirror)
@@ -134,8 +138,8 @@ def _constant(node: list, values: dict[str, float]) -> float | None:
         return CONSTANTS[body[0]]
     if kind in _FOLDS or kind in ("pow", "neg"):
         parts = [_exact(n) for n in body]
-        if all(p is not None for p in parts):
-            return float(_python(kind, parts))
+        value = _python(kind, parts) if all(p is not None for p in parts) else None
+        return float(value) if isinstance(value, (int, float)) else None
     return None
 
 
@@ -148,16 +152,26 @@ def _exact(node: list) -> int | float | None:
         return float.fromhex(body[0])
     if kind in _FOLDS or kind in ("pow", "neg"):
         parts = [_exact(n) for n in body]
-        return _python(kind, parts) if all(p is not None for p in parts) else None
+        value = _python(kind, parts) if all(p is not None for p in parts) else None
+        return value if isinstance(value, (int, float)) else None  # a complex one is no law's
     return None
 
 
-def _python(kind: str, parts: list) -> int | float:
+def _python(kind: str, parts: list) -> int | float | complex | None:
+    """Python's arithmetic of literals, as the rebuilt function folds it; None where it raises
+    (``1/0``: left to the instructions, which give numpy's inf or NaN)."""
+    try:
+        return _folded(kind, parts)
+    except (ArithmeticError, OverflowError):
+        return None
+
+
+def _folded(kind: str, parts: list) -> int | float | complex:
     if kind == "neg":
         return -parts[0]
     if kind == "pow":
         return parts[0] ** parts[1]
     out = parts[0]
     for p in parts[1:]:
-        out = {"add": out + p, "sub": out - p, "mul": out * p, "div": out / p}[kind]
+        out = _PYTHON_FOLDS[kind](out, p)
     return out

@@ -360,7 +360,8 @@ def store(kind: str, params: dict, result: dict) -> dict:
     is not one of its kind (:func:`invalid`), which every later read would refuse, is a bug of the
     code that computed it: TypeError, and nothing is written."""
     text = json.dumps({"key": key_of(kind, params), "result": result}, default=plain)
-    why = invalid(kind, json.loads(text)["result"])
+    readback = json.loads(text)["result"]
+    why = invalid(kind, readback)
     if why is not None:
         raise TypeError(f"a computed {kind} result is not one of its kind ({why}): a bug, not stored")
     path = path_of(kind, params)
@@ -368,7 +369,7 @@ def store(kind: str, params: dict, result: dict) -> dict:
         _write(path, text)
     except OSError as exc:
         _not_cached(path, exc)
-    return json.loads(text)["result"]
+    return readback
 
 
 def cached(kind: str, params: dict, compute: Callable[[], dict]) -> dict:

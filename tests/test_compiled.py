@@ -201,3 +201,17 @@ def test_every_instruction_is_its_numpy_function():
         with np.errstate(all="ignore"):
             expected = np.asarray(exprdata.NAMES[name][0](strain, *([0.5] if name in BINARY else [])), float)
         assert np.allclose(out, expected, rtol=4e-16, atol=0, equal_nan=True), name
+
+
+def test_a_law_program_refuses_a_parameter_without_a_value_and_folds_literals_as_python():
+    """A law's parameter missing from the values is no strain (NoProgram, not a silent r); literal
+    arithmetic is folded as the rebuilt function folds it, 1/0 left to the instructions."""
+    from nanoptera.numerics.lawprogram import NoProgram, law_program
+
+    tree = {"params": ["r", "b"], "body": ["mul", ["sym", "b"], ["sym", "r"]]}
+    with pytest.raises(NoProgram, match="b"):
+        law_program(tree, {})
+    folded = law_program({"params": ["r"], "body": ["add", ["sym", "r"], ["div", ["int", 3], ["int", 2]]]}, {})
+    assert list(folded.constants) == [1.5]
+    unfolded = law_program({"params": ["r"], "body": ["add", ["sym", "r"], ["div", ["int", 1], ["int", 0]]]}, {})
+    assert list(unfolded.constants) == [1.0, 0.0]  # 1/0 is the instructions' to evaluate

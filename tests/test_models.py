@@ -284,3 +284,14 @@ def test_a_mirrored_models_run_is_a_result_the_cache_serves(tmp_path, monkeypatc
     stored = cache.store("fput-diatomic-simulation", cfg.key(), ch.simulation(cfg))
     assert stored["converged"] and stored["amplitude_v"] > 0
     assert cache.lookup("fput-diatomic-simulation", cfg.key()) == stored
+
+
+def test_a_law_whose_potential_the_simulator_cannot_evaluate_is_refused(tmp_path, monkeypatch):
+    """T(r) = r + r^2 exp(-r^2) has a KdV limit, but its potential needs erf, which the derived
+    cache does not store: ModelError naming the potential, not an internal error."""
+    from nanoptera.derive.numeric import model_functions
+
+    monkeypatch.setenv("NANOPTERA_CACHE", str(tmp_path))
+    user = lattice.Model("erf-law", "period-two", r + r**2 * sp.exp(-r**2))
+    with pytest.raises(ModelError, match="potential .*erf"):
+        model_functions(user)
