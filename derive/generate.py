@@ -159,7 +159,10 @@ class TravellingWaveFunctions:
     * ``parameters``: the model's parameters' names (the force law's, then the family's), which the
       symbols take besides ``kappa`` and ``c``; ``law_parameters``: the force law's, which the force,
       ``kdv``, ``c_eps`` and the light equations take;
-    * ``opening(law parameters)``: the strain at which a bond's contact opens, None where it never does.
+    * ``opening(law parameters)``: the strain at which a bond's contact opens, None where it never does;
+    * ``rest(law parameters)``: ``T'(0)`` and ``T''(0)``, whose signs say whether the rest state has a
+      KdV long-wave limit (derive.parameters.check_rest_state);
+    * ``interfering``: whether two singularities' contributions interfere in the tail (the family's).
     """
 
     system: AdvanceDelayFunctions
@@ -174,6 +177,8 @@ class TravellingWaveFunctions:
     parameters: tuple[str, ...]
     law_parameters: tuple[str, ...]
     opening: Fn | None
+    rest: tuple[Fn, Fn]
+    interfering: bool
 
 
 @dataclass(frozen=True)

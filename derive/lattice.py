@@ -26,7 +26,8 @@ import sympy as sp
 
 from nanoptera.errors import ModelError
 
-from .parameters import FAMILY_PARAMETERS, Parameter
+from .parameters import FAMILY_PARAMETERS, Parameter, check_rest_state
+from .parameters import values as parameter_values
 from .symbols import T, eta, k, n, r, t, u, v
 
 MODELS_KEPT = 16  # models whose derivation steps a process keeps in memory (functools.lru_cache)
@@ -241,13 +242,7 @@ class Model:
     def values(self, given: dict[str, float | None]) -> dict[str, float]:
         """Every parameter's value: ``given`` where not None, else its default; each checked
         against its range, and the rest state at them (:meth:`check_rest_state`)."""
-        unknown = sorted(set(given) - {p.name for p in self.all_parameters})
-        if unknown:
-            raise ModelError(f"model {self.name} has no parameter {', '.join(unknown)} "
-                             f"(its parameters: {', '.join(p.name for p in self.all_parameters)})")
-        out = self.defaults() | {name: float(x) for name, x in given.items() if x is not None}
-        for p in self.all_parameters:
-            p.check(out[p.name])
+        out = parameter_values(self.name, self.all_parameters, given)
         self.check_rest_state(out)
         return out
 
@@ -255,22 +250,20 @@ class Model:
         """``r -> T(r)`` with the contact bracket dropped: the law the derivation takes."""
         return sp.Lambda(r, without_contact(self.tension))
 
+    def rest_slopes(self) -> tuple[sp.Expr, sp.Expr]:
+        """``T'(0)`` and ``T''(0)`` of the analysed law, functions of the law's parameters."""
+        law = self.analysed_law().expr
+        return tuple(sp.diff(law, r, m).subs(r, 0) for m in (1, 2))
+
     def rest_derivatives(self, values: dict[str, float]) -> tuple[sp.Expr, sp.Expr]:
         """``T'(0)`` and ``T''(0)`` at the law's parameters ``values`` (defaults where missing)."""
-        law = self.analysed_law().expr
         at = {p.symbol: values.get(p.name, p.default) for p in self.parameters}
-        return tuple(sp.diff(law, r, m).subs(r, 0).subs(at) for m in (1, 2))
+        return tuple(d.subs(at) for d in self.rest_slopes())
 
     def check_rest_state(self, values: dict[str, float]) -> None:
         """ModelError unless the rest state ``r = 0`` has a KdV long-wave limit: ``T'(0) > 0`` (it
         carries sound) and ``T''(0) != 0`` (a quadratic nonlinearity balances the dispersion)."""
-        d1, d2 = self.rest_derivatives(values)
-        if not (d1.is_real and d1 > 0):
-            raise ModelError(f"model {self.name}: a KdV long-wave limit needs T'(0) > 0 (a rest state that "
-                             f"carries sound); here T'(0) = {d1}")
-        if d2 == 0 or not d2.is_real:
-            raise ModelError(f"model {self.name}: a KdV long-wave limit needs T''(0) != 0 (a quadratic "
-                             f"nonlinearity); here T''(0) = {d2}")
+        check_rest_state(self.name, *map(complex, self.rest_derivatives(values)))
 
     def polarity(self, values: dict[str, float]) -> int:
         """The sign of the solitary wave's strain: -1 for compression (``T''(0) < 0``, the Hertz and

@@ -274,7 +274,8 @@ def travelling_wave_functions(spec: str | Model) -> TravellingWaveFunctions:
     """:class:`TravellingWaveFunctions` of a model (by name, ``derive.models.MODELS``, a model file, or
     object), from the disk cache; every function takes the model's parameters by name. A shipped
     model's entry is named by the model (its definition is among the derive sources the entry is
-    keyed on), so a warm process reads it without SymPy; any other's by its fingerprint."""
+    keyed on), so a warm process reads it, and checks values against it, without SymPy; any other's
+    by its fingerprint."""
 
     def build() -> TravellingWaveFunctions:
         from .leading_order import derive_leading_order
@@ -299,7 +300,9 @@ def travelling_wave_functions(spec: str | Model) -> TravellingWaveFunctions:
                                            function(args, outer.ratio), outer.kept),
                                        chain.spacing, _light_response(light_response(chain), law_args),
                                        tuple(str(p) for p in chain.parameters), tuple(str(p) for p in law_args),
-                                       _opening(found.tension, law_args))
+                                       _opening(found.tension, law_args),
+                                       tuple(function(law_args, d) for d in found.rest_slopes()),
+                                       found.family.interfering)
 
     return cache.cached(f"{_entry_name(spec)}-travelling-wave", build)
 

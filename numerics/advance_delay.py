@@ -17,6 +17,8 @@ import numpy as np
 
 from nanoptera.errors import NoWaveError, ParameterError
 
+from .brent import brentq
+
 Symbol = Callable[[np.ndarray], np.ndarray]  # kappa -> (rows, columns, len(kappa)) complex
 
 MAX_DECAY = 20.0  # the fastest core decay a site the solver's grid resolves (its spacing is far below a site)
@@ -63,7 +65,6 @@ def tail_wavenumbers(system: AdvanceDelay, reach: float, samples: int = 4000) ->
     k = np.linspace(reach / samples, reach, samples)
     d = dispersion_determinant(system, k).real
     f = lambda q: float(dispersion_determinant(system, np.array([q]))[0].real)
-    from scipy.optimize import brentq  # on use: slow to import
     return [brentq(f, k[i], k[i + 1], xtol=1e-14) for i in np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)[0]]
 
 
@@ -90,7 +91,6 @@ def _first_decay_root(system: AdvanceDelay, grid: np.ndarray) -> float | None:
     if not change.size:
         return None
     f = lambda lam: float(dispersion_determinant(system, np.array([1j * lam]))[0].real)
-    from scipy.optimize import brentq  # on use: slow to import
     return brentq(f, grid[change[0]], grid[change[0] + 1], xtol=1e-14)
 
 
@@ -106,5 +106,4 @@ def same_decay(system: Callable[[float], AdvanceDelay], decay: float, speed: flo
         hi *= 1.05
     while f(lo) > 0:
         lo /= 1.05
-    from scipy.optimize import brentq  # on use: slow to import
     return brentq(f, lo, hi, xtol=1e-13 * speed)

@@ -25,6 +25,7 @@ from nanoptera.errors import NoWaveError, ParameterError
 
 from .advance_delay import AdvanceDelay, Symbol
 from .asymptotics import LightSystem, OuterSystem
+from .brent import brentq
 from .nanopteron import Problem
 
 __all__ = ["eps_of", "light_system", "outer_system", "problem"]
@@ -120,7 +121,6 @@ def eps_of(c_eps: Callable, law: Mapping[str, float], *, speed: float) -> float:
     hi = 1.0
     while f(hi) < 0:
         hi *= 2
-    from scipy.optimize import brentq  # on use: slow to import
     return brentq(f, 0.0, hi, xtol=EPS_TOL)
 
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from nanoptera.errors import NoWaveError, ParameterError
 
+from .brent import brentq
 from .simulate import Record
 from .spectral import log_peak, wavenumbers
 
@@ -432,5 +433,4 @@ def resonant_wavenumber(branch: Callable[[np.ndarray], np.ndarray], speed: float
                                    "its parameters are past what double precision resolves)"
         raise NoWaveError(f"the line omega = c q (c = {speed:.4g}) does not cross this branch for 0 < q <= {q_max:.4g}"
                           + lost)
-    from scipy.optimize import brentq  # on use: slow to import
     return float(brentq(f, grid[i[0]], grid[i[0] + 1]))

@@ -18,6 +18,7 @@ import numpy as np
 
 from nanoptera.errors import NoWaveError, SolverError
 
+from .brent import brentq
 from .chains import Diatomic, Woodpile
 from .control import Profiles
 from .one_sided import Solution
@@ -85,7 +86,6 @@ def settled_speed(energy: Callable[[float], float], target: float, launch_speed:
 def bracketed(f: Callable[[float], float], launch_speed: float) -> float:
     """The root of ``f`` (positive at ``launch_speed``) below ``launch_speed``, by Brent's method in
     the bracket found by steps doubling from ``FIRST_STEP`` (shrunk where a step has no wave)."""
-    from scipy.optimize import brentq  # on use: slow to import
 
     high, step = launch_speed, FIRST_STEP * launch_speed
     for _ in range(STEPS):

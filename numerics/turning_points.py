@@ -32,6 +32,7 @@ from typing import Callable, Protocol
 
 import numpy as np
 
+from .brent import brentq
 from .spectral import wavenumbers
 
 RESOLVED = 1e3  # a coefficient is resolved where it stands 1e3 above the spectrum's round-off plateau
@@ -85,7 +86,6 @@ class Continuation:
         if not self.error(0.0) < tolerance:
             return 0.0
         top = math.log(tolerance / float(self.error(0.0))) / float(LAST_BAND * np.max(np.abs(self.kappa)))
-        from scipy.optimize import brentq  # on use: slow to import
         return float(brentq(lambda y: float(self.error(1j * y)) - tolerance, 0.0, top))
 
 
@@ -184,7 +184,6 @@ def turning_point(location: complex, stiffness: Callable, forcing: Callable, spe
 def _stokes_crossing(stiffness: Callable, speed: float, chi0: complex) -> float:
     """The real ``x`` where ``Im chi(x) = 0``: ``chi(x) = chi(0) + i int_0^x sqrt(K) / c``."""
     from scipy.integrate import simpson  # on use: slow to import
-    from scipy.optimize import brentq
 
     phase = lambda x: float(simpson(np.sqrt(np.real(stiffness(np.linspace(0, x, 2001)))), x=np.linspace(0, x, 2001))) / speed
     return float(brentq(lambda x: chi0.imag + phase(x), -60.0, 60.0))

@@ -15,7 +15,10 @@ from functools import cached_property, lru_cache
 from typing import TYPE_CHECKING
 
 from nanoptera.derive.generate import TravellingWaveFunctions
+from nanoptera.derive.models import SHIPPED, parameters
 from nanoptera.derive.numeric import travelling_wave_functions
+from nanoptera.derive.parameters import check_rest_state
+from nanoptera.derive.parameters import values as parameter_values
 from nanoptera.errors import NanopteraError, ParameterError
 from nanoptera.numerics import asymptotics, bind, nanopteron
 
@@ -44,7 +47,7 @@ class ModelWave:
 
     @property
     def name(self) -> str:
-        return self.model.name
+        return self.spec if isinstance(self.spec, str) and self.spec in SHIPPED else self.model.name
 
     @cached_property
     def functions(self) -> TravellingWaveFunctions:
@@ -52,9 +55,13 @@ class ModelWave:
         return travelling_wave_functions(self.spec)
 
     def values(self, given: dict[str, float | None]) -> dict[str, float]:
-        """Every parameter's value (:meth:`~nanoptera.derive.lattice.Model.values`): ``given`` where
-        not None, else the default; ModelError for one outside its range or unknown."""
-        return self.model.values(given)
+        """Every parameter's value (:meth:`~nanoptera.derive.lattice.Model.values`, checked here on
+        the generated functions): ``given`` where not None, else the default; ModelError for one
+        outside its range or unknown, or where the rest state has no KdV limit at these values."""
+        out = parameter_values(self.name, parameters(self.spec), given)
+        law = {name: out[name] for name in self.functions.law_parameters}
+        check_rest_state(self.name, *(complex(d(**law)) for d in self.functions.rest))
+        return out
 
     def speed(self, values: dict[str, float], eps: float) -> float:
         """``c_eps`` (1:u00, e:leading): the speed the long-wave parameter eps stands for."""
@@ -68,7 +75,7 @@ class ModelWave:
         ``raw_amplitude_v`` and the ``floor``), every tail wavenumber's, and how it was solved;
         ``solution``: also the :class:`~numerics.nanopteron.Nanopteron` (key ``solution``)."""
         sol = self.solve(values, speed=speed, precision=precision)
-        out = results.solved_wave(sol, self.model.family.interfering, {"chain": self.name, **values})
+        out = results.solved_wave(sol, self.functions.interfering, {"chain": self.name, **values})
         return out | ({"solution": sol} if solution else {})
 
     def resolved(self, values: dict[str, float], *, speed: float) -> dict:
@@ -89,7 +96,7 @@ class ModelWave:
         order held through each zero (reports.roots)."""
         from .roots import held_order_zeros_between, projected_tail, zeros_between
 
-        if not self.model.family.interfering:
+        if not self.functions.interfering:
             raise ParameterError(f"the {self.name} model's tail has one singularity's contribution: it does not "
                                  "vanish between resonances (no anti-resonances)")
         if method == "solver":

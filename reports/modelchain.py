@@ -87,7 +87,7 @@ class ModelChain(Chain):
 
     @property
     def signed_tail(self) -> bool:
-        return self.wave.model.family.interfering
+        return self.wave.functions.interfering
 
     @property
     def functions(self) -> TravellingWaveFunctions:

@@ -11,6 +11,7 @@ from typing import Callable
 import numpy as np
 
 from nanoptera.errors import NanopteraError, PredictionError
+from nanoptera.numerics.brent import brentq
 
 EXACT_ZERO_XTOL = 1e-4  # a refined zero to 1e-4 in eta: 20x under the 0.002 it is held to
 EXACT_ZERO_REACH = 0.02  # a predicted or solved zero is sought within 0.02 of a measured zero
@@ -158,7 +159,6 @@ def projected_tail(solve: Callable[[float], dict]) -> Callable[[float], tuple[fl
 
 def brent(f: Callable[[float], float], a: float, b: float) -> float | str:
     """``f``'s zero in ``[a, b]`` by Brent's method to ``EXACT_ZERO_XTOL``, or why there is none."""
-    from scipy.optimize import brentq
 
     def checked(h: float) -> float:
         v = f(h)

@@ -295,3 +295,39 @@ def test_a_law_whose_potential_the_simulator_cannot_evaluate_is_refused(tmp_path
     user = lattice.Model("erf-law", "period-two", r + r**2 * sp.exp(-r**2))
     with pytest.raises(ModelError, match="potential .*erf"):
         model_functions(user)
+
+
+WARM_WAVE = """
+import runpy, sys
+sys.argv = ['nanoptera', 'nanopteron', 'fput-diatomic', '--eta', '0.3', '--speed', '1.42', '--json']
+try:
+    runpy.run_module('nanoptera', run_name='__main__')
+except SystemExit as stop:
+    assert not stop.code, stop.code
+print(sorted({'sympy', 'scipy.optimize'} & set(sys.modules)), file=sys.stderr)
+"""
+
+
+def test_a_shipped_models_wave_once_derived_needs_neither_sympy_nor_scipy_optimize(tmp_path):
+    """A one-wave command on a shipped model reads the model's parameters, rest state and functions
+    from the derived cache (no SymPy) and brackets its roots with numerics.brent (no scipy.optimize):
+    the imports that would take most of its second."""
+    runs = [subprocess.run([sys.executable, "-c", WARM_WAVE], cwd=tmp_path, capture_output=True, text=True,
+                           timeout=300) for _ in range(2)]  # the first may derive
+    assert all(run.returncode == 0 for run in runs), runs[-1].stderr
+    assert runs[-1].stderr.strip().splitlines()[-1] == "[]"
+    assert json.loads(runs[0].stdout) == json.loads(runs[1].stdout) | {"wall_s": json.loads(runs[0].stdout)["wall_s"]}
+
+
+def test_a_wave_checks_its_rest_state_on_the_generated_functions_as_the_model_does():
+    """ModelWave.values takes T'(0) and T''(0) from the generated functions; the model from SymPy:
+    both refuse a value of the law's parameter at which the rest state carries no sound."""
+    from nanoptera.reports.model import ModelWave
+
+    soft = lattice.Model("soft-fput", "period-two", (1 - sp.Symbol("a", positive=True)) * r + r**2,
+                         (lattice.Parameter("a", 0.5, 0.0, 2.0),))
+    wave = ModelWave(soft)
+    assert wave.values({"a": 0.25}) == soft.values({"a": 0.25}) == {"a": 0.25, "eta": 0.3}
+    for check in (wave.values, soft.values):
+        with pytest.raises(ModelError, match=r"needs T'\(0\) > 0 .* here T'\(0\) = -0.5"):
+            check({"a": 1.5})
