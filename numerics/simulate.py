@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, fields, replace
-from functools import partial
+from functools import cached_property, partial
 from typing import Callable, Self
 
 import numpy as np
@@ -160,20 +160,26 @@ class PulseLocator:
         """A locator whose window is ``LOCATOR_WIDTHS`` half-maximum widths of this strain's pulse."""
         return cls(int(np.ceil(LOCATOR_WIDTHS * max(compression_width(strain), 1.0))))
 
+    @cached_property
+    def offsets(self) -> np.ndarray:
+        """The window's bonds relative to the strain minimum."""
+        return np.arange(-self.half_width, self.half_width + 1)
+
     def __call__(self, positions: np.ndarray, strain: np.ndarray) -> float:
         n, h = strain.size, positions[1] - positions[0]
-        i = int(np.argmin(strain))
-        j = np.arange(i - self.half_width, i + self.half_width + 1)
-        compression = -strain[j % n]
-        x = positions[i] + h * (j - i)
+        i = int(strain.argmin())
+        compression = -strain[(i + self.offsets) % n]
+        x = positions[i] + h * self.offsets
         centre = x[self.half_width] + vertex_offset(compression[self.half_width - 1: self.half_width + 2]) * h
+        squared, scale = np.maximum(compression, 0.0) ** 2, h * self.half_width
         for _ in range(2):
-            u = np.abs(x - centre) / (h * self.half_width)
-            taper = np.where(u < 0.5, 1.0, np.cos(np.pi * np.clip(u - 0.5, 0.0, 0.5)) ** 2)
-            weight = np.maximum(compression, 0.0) ** 2 * taper
-            if weight.sum() <= 0:  # no bond compressed (a pulse that has dispersed): the vertex stands
+            u = np.abs(x - centre) / scale
+            taper = np.where(u < 0.5, 1.0, np.cos(np.pi * np.minimum(np.maximum(u - 0.5, 0.0), 0.5)) ** 2)
+            weight = squared * taper
+            total = weight.sum()
+            if total <= 0:  # no bond compressed (a pulse that has dispersed): the vertex stands
                 break
-            centre = float(weight @ x / weight.sum())
+            centre = float(weight @ x / total)
         return centre
 
 

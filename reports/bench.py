@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 
 import numpy as np
@@ -122,6 +123,8 @@ def figure(result: dict) -> list:
 
 PREDICT_ARGS = {"woodpile": ["--alpha", "1.5", "--delta", "5", "--eps", "0.3", "--eta", "0.4"],
                 "diatomic": ["--delta", "5", "--eps", "0.5", "--eta", "0.3"]}
+# one wave of each model without an adapter of its own, solved directly (the one-wave command's budget is a second)
+NANOPTERON_ARGS = {name: ["--eta", "0.3", "--speed", "1.42"] for name in ("fput-diatomic", "toda-diatomic", "toda-woodpile")}
 PREDICT_REPEATS = 3  # fresh processes timed after one that warms the cache; the fastest and the median reported
 # what the predict path runs in a fresh process: the command, then whether SymPy was imported
 _PREDICT = "import sys, runpy; sys.argv = ['nanoptera'] + sys.argv[1:]; " \
@@ -133,7 +136,6 @@ def fresh_process_times(argv: list[str]) -> dict:
     """Wall time of ``nanoptera ARGV`` in fresh processes, after one that warms the caches: the
     fastest and the median of ``PREDICT_REPEATS``, and whether SymPy was imported on that path."""
     import subprocess
-    import sys
     cmd = [sys.executable, "-c", _PREDICT, *argv]
     subprocess.run(cmd, capture_output=True, check=True)  # warms the cache
     times, sympy = [], []
@@ -150,14 +152,23 @@ def predict_timings() -> dict:
     return {name: fresh_process_times(["predict", name, *argv, "--json"]) for name, argv in PREDICT_ARGS.items()}
 
 
+def nanopteron_timings() -> dict:
+    """``nanoptera nanopteron MODEL`` with a warm derivation cache (``summary.nanopteron_warm_s``)."""
+    return {name: fresh_process_times(["nanopteron", name, *argv, "--json"]) for name, argv in NANOPTERON_ARGS.items()}
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark; print the table and summary (or one JSON object); write JSON and figure."""
     quiet = lambda *_: None
     result = benchmark(args.quick, progress=quiet if args.json else print, model=args.model)
     result["summary"]["predict_warm_s"] = predict_timings()
+    result["summary"]["nanopteron_warm_s"] = nanopteron_timings()
     result["summary"]["help_s"] = fresh_process_times(["--help"])  # the parser alone, no command's modules
     result["summary"]["solver"] = {"against_runs": solver_against_runs(args.quick, args.model),
                                    "grids": solver_grid(args.quick)}
+    skipped = result["summary"]["cost_per_site_step"]["against_c_loop"].get("skipped")
+    if skipped:
+        print(f"nanoptera bench: {skipped}", file=sys.stderr)
     notes: list[str] = []
     clean = strict(result, "", notes) | {"warnings": notes}  # RFC 8259: what is not finite is null
     BUILD.mkdir(parents=True, exist_ok=True)

@@ -18,6 +18,7 @@ from nanoptera.numerics.batch import Batch
 from nanoptera.numerics.integrators import SPLITTINGS
 from nanoptera.numerics.simulate import Record, Simulation, SimulationConfig
 
+from .bench_c import NoCompiler, c_loop_ns_per_site_step
 from .bench_runs import Case, error, integrate, series, tail, timed_kernels, wave
 
 TARGET = 1e-4  # tail-amplitude error at which force evaluations are compared
@@ -118,6 +119,29 @@ def ns_per_site_step(cfg: SimulationConfig, t: float = 20.0) -> float:
     return 1e9 * (sim.wall_s - wall) / (sim.steps - steps) / sim.x.size
 
 
+C_LOOP_SITES = (512, 2048)  # domains at which a run's advance is read against the C loop: in cache, and past it
+
+
+def against_c_loop(cfg: SimulationConfig) -> dict:
+    """The whole advance (compiled where numba is installed, else numpy; window and samples
+    included) against the plain C loop of its Verlet steps (:mod:`.bench_c`), on the same state and
+    step, at each of ``C_LOOP_SITES``; ``{"skipped": why}`` where the loop cannot be built."""
+    kernel = "compiled" if "compiled" in timed_kernels() else "numpy"
+    out = {}
+    for sites in C_LOOP_SITES:
+        run = replace(cfg, sites=sites, kernel=kernel, integrator="verlet")
+        sim = Simulation.start(run, *wave(run)[1])
+        chain = sim.chain
+        try:
+            c_loop = c_loop_ns_per_site_step(sim.x, sim.p, sim.dt, chain.alpha, chain.delta, chain.k, chain.eta)
+        except NoCompiler as exc:
+            return {"skipped": str(exc)}
+        advance = ns_per_site_step(run)
+        out[sites] = {"kernel": kernel, "advance_ns_per_site_step": advance, "c_loop_ns_per_site_step": c_loop,
+                      "over_c_loop": advance / c_loop}
+    return out
+
+
 def cost_summary(points: list[dict], case: Case) -> dict:
     """Verlet's measured cost per site and step against the numpy passes it needs, and the cost of
     the extended-precision (longdouble) state on the same run."""
@@ -129,7 +153,7 @@ def cost_summary(points: list[dict], case: Case) -> dict:
                         for p in ("double", "longdouble"))
     fused = ns_per_site_step(replace(case.cfg, kernel="compiled")) if "compiled" in timed_kernels() else None
     return {"case": case.name, "measured_ns_per_site_step": measured, "numpy_pass_bound_ns": bound,
-            "compiled_ns_per_site_step": fused,
+            "compiled_ns_per_site_step": fused, "against_c_loop": against_c_loop(case.cfg),
             "rates_ns_per_element": rates, "passes_per_site": PASSES_PER_SITE,
             "sqrt_per_site": SQRT_PER_SITE, "distance": measured / bound,
             "longdouble": {"double_ns_per_site_step": double, "longdouble_ns_per_site_step": extended,

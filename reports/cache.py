@@ -43,17 +43,17 @@ ROOT = Path(__file__).resolve().parent.parent  # where derive/, numerics/ and re
 
 # what a simulation runs: the lattice kernels, the schemes, the stepping and its compiled spans (with a
 # generated law's program), the moving window, the measurements and the run controller, the Fourier
-# helpers they use, and the chains' adapters (the paper's two and the generated one), whose profiles
+# and root-finding helpers they use, and the chains' adapters (the paper's two and the generated one), whose profiles
 # (the initial condition), tail branch and force law it is handed
 SIMULATION = ("numerics/chains.py", "numerics/integrators.py", "numerics/simulate.py", "numerics/window.py",
               "numerics/compiled.py", "numerics/_kernels.py", "numerics/lawprogram.py", "numerics/measure.py",
-              "numerics/control.py", "numerics/spectral.py", "reports/woodpile.py", "reports/diatomic.py",
-              "reports/modelchain.py")
+              "numerics/control.py", "numerics/spectral.py", "numerics/brent.py", "reports/woodpile.py",
+              "reports/diatomic.py", "reports/modelchain.py")
 # the generated symbols bound, and the adapters' layers that compose and shape what they give
 ADAPTERS = ("numerics/bind.py", "reports/model.py", "reports/adapter.py", "reports/parameters.py",
             "reports/exact_core.py", "reports/results.py", "reports/woodpile.py", "reports/diatomic.py")
 SOLVER = ("numerics/nanopteron.py", "numerics/advance_delay.py", "numerics/collocation.py", "numerics/one_sided.py",
-          "numerics/spectral.py", *ADAPTERS)  # the travelling wave solved directly
+          "numerics/spectral.py", "numerics/brent.py", *ADAPTERS)  # the travelling wave solved directly
 ASYMPTOTICS = (*SOLVER, "numerics/asymptotics/**/*.py")  # on the exact core
 ROOTS = ("reports/zeros.py", "reports/roots.py")  # the zero searches of the anti-resonance scene
 # the sources of each kind, by the words after its chain ("woodpile-simulation" -> "simulation"); the

@@ -192,6 +192,11 @@ BENCH: dict[str, str] = {
     "cost_per_site_step": "the measured cost per degree of freedom and step against its bounds",
     "measured_ns_per_site_step": "ns_per_site_step measured",
     "compiled_ns_per_site_step": "ns_per_site_step of the compiled kernel",
+    "against_c_loop": "the whole advance against a plain C loop of its Verlet steps, by domain size",
+    "advance_ns_per_site_step": "ns_per_site_step of the whole advance (steps, window and samples)",
+    "c_loop_ns_per_site_step": "ns_per_site_step of the plain C loop of the same Verlet steps",
+    "over_c_loop": "the advance's cost over the C loop's",
+    "skipped": "why a measurement was not made",
     "rates_ns_per_element": "numpy's measured cost per array element of a simple and a sqrt pass",
     "simple": "a simple arithmetic pass",
     "sqrt": "a square-root (power) pass",
@@ -205,6 +210,7 @@ BENCH: dict[str, str] = {
     "unit_roundoff": "each precision's unit round-off",
     "double": "of the double precision",
     "predict_warm_s": "wall time of nanoptera predict on a warm cache, in fresh processes",
+    "nanopteron_warm_s": "wall time of nanoptera nanopteron on a warm cache, in fresh processes",
     "fastest_s": "the fastest of the repeats, seconds",
     "median_s": "the median of the repeats, seconds",
     "imports_sympy": "whether that path imported SymPy",
@@ -235,7 +241,7 @@ def bench_names() -> dict[str, str]:
     from nanoptera.numerics.compiled import KERNELS
     from nanoptera.numerics.integrators import SCHEMES
 
-    from .bench_costs import BATCH_SITES
+    from .bench_costs import BATCH_SITES, C_LOOP_SITES
     from .bench_runs import CASE_LEVELS
     from .bench_solver import grids
 
@@ -243,7 +249,7 @@ def bench_names() -> dict[str, str]:
              for level in CASE_LEVELS}
             | {name: f"the time integrator {name}" for name in SCHEMES}
             | {name: f"the {name} kernel" for name in KERNELS if name != "auto"}
-            | {str(sites): f"at {sites} sites" for sites in BATCH_SITES}
+            | {str(sites): f"at {sites} sites" for sites in (*BATCH_SITES, *C_LOOP_SITES)}
             | {label: f"the solver over the grid of {label}" for label in grids()}
             | {name: f"the {name} chain" for name in SHIPPED})
 
