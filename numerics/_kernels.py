@@ -274,3 +274,57 @@ def span(chain, x, p, a, params, whole, half, kicks, drifts, joined, steps, tabl
     if windowed:
         window(x, p, table, sites, rows, at, w)
         force(chain, x, a, params, whole, half, work, code, constants, stack)
+
+
+@_jit
+def record(chain, x, rows, s, signal, least, largest, windows, widths):
+    """Sample ``s`` of every member, as ``Run._sample`` reads it from the state: the tail signal
+    (the chains' ``tail_signal``), the strain minimum's index in site order (``np.argmin``'s first;
+    strain ``i = rows m + r`` is ``x[r, b, m]``), the largest strain (``np.max``'s) and the strains
+    ``widths[b]`` either side of the minimum (periodic) that :class:`~numerics.simulate.PulseLocator`
+    weighs, centred in ``windows[s, b]``. The state is finite here (checked before)."""
+    R, B, C = x.shape
+    n = rows * C
+    middle = (windows.shape[2] - 1) // 2
+    for b in range(B):
+        for m in range(C):
+            signal[s, b, m] = x[1, b, m] if chain == WOODPILE else 0.5 * (x[0, b, m] - x[1, b, m])
+        j, low, high = 0, x[0, b, 0], x[0, b, 0]
+        for m in range(C):
+            for r in range(rows):
+                v = x[r, b, m]
+                if v < low:
+                    j, low = rows * m + r, v
+                if v > high:
+                    high = v
+        least[s, b], largest[s, b] = j, high
+        for o in range(-widths[b], widths[b] + 1):
+            i = (j + o) % n
+            windows[s, b, middle + o] = x[i % rows, b, i // rows]
+
+
+@_jit
+def finite(x):
+    """Whether every entry of the state is finite (``np.all(np.isfinite(x))``)."""
+    R, B, C = x.shape
+    for r in range(R):
+        for b in range(B):
+            for n in range(C):
+                if not np.isfinite(x[r, b, n]):
+                    return False
+    return True
+
+
+@_jit
+def samples(chain, x, p, a, params, whole, half, kicks, drifts, joined, steps, table, sites, rows, at, w,
+            windowed, code, constants, depth, signal, least, largest, windows, widths):
+    """``signal.shape[0]`` samples: each a :func:`span` of ``steps`` steps, then :func:`record` of
+    the state; returns how many were recorded, fewer where a span leaves a non-finite state (that
+    span's state stays in ``x``, unrecorded, as the numpy run raises on it)."""
+    for s in range(signal.shape[0]):
+        span(chain, x, p, a, params, whole, half, kicks, drifts, joined, steps, table, sites, rows, at, w,
+             windowed, code, constants, depth)
+        if not finite(x):
+            return s
+        record(chain, x, rows, s, signal, least, largest, windows, widths)
+    return signal.shape[0]

@@ -27,6 +27,7 @@ from nanoptera.errors import ParameterError
 
 from .chains import HALF_INTEGER_MAX, Diatomic, Woodpile, half_integer
 from .integrators import EXACT_LINEAR, SPLITTINGS, Advanced, Counter, Hook, Splitting
+from .sampling import Sampled
 from .window import MovingWindow
 
 KERNELS = ("auto", "numpy", "compiled")  # SimulationConfig.kernel: auto = compiled where it can be
@@ -109,30 +110,59 @@ class CompiledScheme:
         self.dt: float | None = None
         self.kicks = self.drifts = np.empty(0)
 
-    def __call__(self, accel: Counter, x: np.ndarray, p: np.ndarray, span: float, dt: float,
-                 after_span: Hook | None = None, a: np.ndarray | None = None) -> Advanced:
-        steps = max(1, int(round(span / dt)))
-        view = lambda y: y.reshape(2, -1, y.shape[-1])  # one run is a batch of one (a view: in place)
-        xs, ps = view(x), view(p)
-        if self.w is None or self.w.shape != xs.shape:  # the first call: what every span shares
+    def _prepare(self, x: np.ndarray, dt: float, a: np.ndarray | None) -> tuple[np.ndarray, bool]:
+        """What every span shares, set on the first call or a new step; the force at ``x`` where
+        none is carried in (``a`` None): the force and whether it was evaluated here."""
+        xs = _members(x)
+        if self.w is None or self.w.shape != xs.shape:
             self.at, self.w = np.full(xs.shape[1], -1), np.empty_like(xs)
             self.params = _parameters(self.chain, xs.shape[1])
         if dt != self.dt:
             self.dt = dt
             self.kicks, self.drifts = np.array(self.split.kicks) * dt, np.array(self.split.drifts) * dt
-        first = a is None
-        if first:
-            a = np.empty_like(x)
-            code, constants, depth = self.program
-            self.kernels.force(self.code, xs, view(a), self.params, self.whole, self.half,
-                               np.empty((3, x.shape[-1])), code, constants, np.empty((depth, x.shape[-1])))
-        joined = self.kicks[-1] + self.kicks[0]
-        self.kernels.span(self.code, xs, ps, view(a), self.params, self.whole, self.half, self.kicks,
-                          self.drifts, joined, steps, self.window.table, self.sites, self.rows, self.at, self.w,
-                          after_span is not None, *self.program)
-        evals = steps * self.split.evaluations + int(first) + int(after_span is not None)
+        if a is not None:
+            return a, False
+        a = np.empty_like(x)
+        code, constants, depth = self.program
+        self.kernels.force(self.code, xs, _members(a), self.params, self.whole, self.half,
+                           np.empty((3, x.shape[-1])), code, constants, np.empty((depth, x.shape[-1])))
+        return a, True
+
+    def _span_arguments(self, x: np.ndarray, p: np.ndarray, a: np.ndarray, span: float, dt: float,
+                        windowed: bool) -> tuple:
+        steps = max(1, int(round(span / dt)))
+        return (self.code, _members(x), _members(p), _members(a), self.params, self.whole, self.half, self.kicks,
+                self.drifts, self.kicks[-1] + self.kicks[0], steps, self.window.table, self.sites, self.rows,
+                self.at, self.w, windowed, *self.program)
+
+    def _evaluations(self, span: float, dt: float, windowed: bool) -> int:
+        """Force evaluations of one span: its steps', and the window's re-evaluation."""
+        return max(1, int(round(span / dt))) * self.split.evaluations + int(windowed)
+
+    def __call__(self, accel: Counter, x: np.ndarray, p: np.ndarray, span: float, dt: float,
+                 after_span: Hook | None = None, a: np.ndarray | None = None) -> Advanced:
+        a, first = self._prepare(x, dt, a)
+        self.kernels.span(*self._span_arguments(x, p, a, span, dt, after_span is not None))
+        evals = self._evaluations(span, dt, after_span is not None) + int(first)
         accel.calls += evals
         return x, p, evals, a
+
+    def samples(self, accel: Counter, x: np.ndarray, p: np.ndarray, span: float, dt: float, windowed: bool,
+                a: np.ndarray | None, out: Sampled) -> tuple[np.ndarray, int]:
+        """``len(out)`` spans in one call, each followed by the window (where ``windowed``) and the
+        sample ``out`` records (:func:`numerics._kernels.samples`); ``x``, ``p`` in place. Returns
+        the force at ``x`` and the spans recorded: fewer than asked where a span left a non-finite
+        state (that span is counted, and its state left in ``x``)."""
+        a, first = self._prepare(x, dt, a)
+        done = int(self.kernels.samples(*self._span_arguments(x, p, a, span, dt, windowed), out.signal, out.least,
+                                        out.largest, out.windows, out.widths))
+        accel.calls += (done + (done < len(out))) * self._evaluations(span, dt, windowed) + int(first)
+        return a, done
+
+
+def _members(y: np.ndarray) -> np.ndarray:
+    """A state as ``(2, members, cells)``: one run is a batch of one (a view: in place)."""
+    return y.reshape(2, -1, y.shape[-1])
 
 
 def scheme_for(kernel: str, chain, integrator: str, precision: str, window: MovingWindow) -> CompiledScheme | None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, fields, replace
-from functools import cached_property, partial
+from functools import partial
 from typing import Callable, Self
 
 import numpy as np
@@ -20,7 +20,7 @@ from nanoptera.errors import ParameterError
 from . import compiled
 from .chains import LATTICES, Diatomic, Law, Profile, Woodpile
 from .integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, Scheme, force_for, stability_limit
-from .spectral import vertex_offset
+from .sampling import PulseLocator, Sampled, unwrap
 from .window import MovingWindow
 
 
@@ -119,70 +119,6 @@ class Record:
                        minimum=None if self.minimum is None else self.minimum[:n])
 
 
-def unwrap(position: np.ndarray | float, previous: np.ndarray | float | None, length: int) -> np.ndarray | float:
-    """``position`` moved by whole domains to lie within half a domain of ``previous`` (a track round
-    the periodic domain, unwrapped sample by sample)."""
-    if previous is None:
-        return position
-    return position + length * np.round((previous - position) / length)
-
-
-LOCATOR_WIDTHS = 4  # the centroid's half window in half-maximum widths: the squared profile is ~1e-5 of its peak where the taper starts
-
-
-def compression_width(strain: np.ndarray) -> float:
-    """Full width at half maximum of the compression ``-strain``, in bonds (a count of the bonds over half
-    the largest compression): the scale of the pulse, read from the state itself."""
-    compression = -np.asarray(strain, float)
-    return float(np.count_nonzero(compression > 0.5 * compression.max()))
-
-
-@dataclass(frozen=True)
-class PulseLocator:
-    """Pulse position as the centroid of the squared compression ``[-strain]_+^2`` over the bonds
-    within ``half_width`` of the strain minimum, under a flat-top taper (1 over the central half, a
-    cosine to 0 at the ends) centred on the previous estimate.
-
-    The centroid is smooth in time where a vertex fit is not: of a smooth pulse sampled on bonds one
-    site apart it is exact up to the profile's Fourier transform at wavenumber ``2 pi`` (Poisson
-    summation; exponentially small in the width), and the diatomic chain's alternation of its two
-    bonds is a pattern at ``pi``, just as small. A three-point vertex on the diatomic chain, whose two
-    bonds in a cell are equal at leading order, snaps to the middle of a pair (a sawtooth in time). Two passes: the first taper is centred on the vertex, the second on the first
-    centroid, where the taper is flat across the pulse, so the estimate does not jump with the
-    minimum's bond. The square weighs the core: the tail and the start-up ringing behind it, slowly
-    leaving the window, move the centroid of the compression itself, and that of its square far
-    less."""
-
-    half_width: int
-
-    @classmethod
-    def for_strain(cls, strain: np.ndarray) -> "PulseLocator":
-        """A locator whose window is ``LOCATOR_WIDTHS`` half-maximum widths of this strain's pulse."""
-        return cls(int(np.ceil(LOCATOR_WIDTHS * max(compression_width(strain), 1.0))))
-
-    @cached_property
-    def offsets(self) -> np.ndarray:
-        """The window's bonds relative to the strain minimum."""
-        return np.arange(-self.half_width, self.half_width + 1)
-
-    def __call__(self, positions: np.ndarray, strain: np.ndarray) -> float:
-        n, h = strain.size, positions[1] - positions[0]
-        i = int(strain.argmin())
-        compression = -strain[(i + self.offsets) % n]
-        x = positions[i] + h * self.offsets
-        centre = x[self.half_width] + vertex_offset(compression[self.half_width - 1: self.half_width + 2]) * h
-        squared, scale = np.maximum(compression, 0.0) ** 2, h * self.half_width
-        for _ in range(2):
-            u = np.abs(x - centre) / scale
-            taper = np.where(u < 0.5, 1.0, np.cos(np.pi * np.minimum(np.maximum(u - 0.5, 0.0), 0.5)) ** 2)
-            weight = squared * taper
-            total = weight.sum()
-            if total <= 0:  # no bond compressed (a pulse that has dispersed): the vertex stands
-                break
-            centre = float(weight @ x / total)
-        return centre
-
-
 def stiffest_frequency(chain: Woodpile | Diatomic, integrator: str, max_compression: float) -> float:
     """Bound on the fastest linear frequency the scheme must resolve: the whole chain's, or for the
     exact-linear splittings the contact part's alone."""
@@ -264,6 +200,7 @@ def scheme_for(cfg: SimulationConfig, chain: Woodpile | Diatomic, window: Moving
 
 
 Wave = tuple[Profile, Profile, Profile, Profile, float]  # u0, du0, v0, dv0, c of one run
+SAMPLES_A_CALL = 64  # samples the compiled scheme takes in one call: the progress bar's stride
 
 
 @dataclass
@@ -313,7 +250,7 @@ class Run:
         run = cls(cfgs, chain, stack([x for x, _ in states]), stack([p for _, p in states]), dt,
                   force_for(chain, cfg.integrator), window, scheme_for(cfg, chain, window),
                   [PulseLocator.for_strain(lattice.strain(x)[1]) for lattice, (x, _) in zip(lattices, states)])
-        run._sample(0.0)
+        run._record(Sampled.of_state(run.chain, run.x, run.widths), 1)
         return run
 
     @property
@@ -331,18 +268,27 @@ class Run:
         """The time of the last sample."""
         return self.times[-1]
 
-    def _sample(self, t: float) -> None:
-        """Record, at time ``t``, each member's tail signal and its pulse tracks, unwrapped."""
+    @property
+    def widths(self) -> np.ndarray:
+        """Each member's locator half width."""
+        return np.array([locate.half_width for locate in self.locators], dtype=np.int64)
+
+    def _record(self, sampled: Sampled, count: int) -> None:
+        """Append the first ``count`` samples of ``sampled``, one ``sample_dt`` apart after the last
+        (the first of a run at 0): each member's tail signal and pulse tracks, unwrapped."""
         positions, strain = self.chain.strain(self.x)
-        last = (self.pulse[-1], self.minimum[-1]) if self.pulse else (None, None)
-        rows = strain.reshape(-1, strain.shape[-1])
-        located = np.array([locate(positions, s) for locate, s in zip(self.locators, rows)])
-        located = located.reshape(strain.shape[:-1])[()]  # one run's a scalar: cheaper to unwrap than a 0-d array
-        self.times.append(t)
-        self.signal.append(self.chain.tail_signal(self.x)[1].astype(float))
-        self.pulse.append(unwrap(located, last[0], self.cfg.sites))
-        self.minimum.append(unwrap(positions[np.argmin(strain, axis=-1)], last[1], self.cfg.sites))
-        self.max_strain = np.maximum(self.max_strain, np.max(strain, axis=-1))
+        h, shape = positions[1] - positions[0], strain.shape[:-1]
+        located = np.stack([locate.centres(positions[sampled.least[:count, b]], h, sampled.member(b, count))
+                            for b, locate in enumerate(self.locators)], axis=1)
+        for s in range(count):
+            last = (self.pulse[-1], self.minimum[-1]) if self.pulse else (None, None)
+            self.times.append(self.t + self.cfg.sample_dt if self.times else 0.0)
+            self.signal.append(sampled.signal[s])
+            # one run's a scalar: cheaper to unwrap than a 0-d array
+            self.pulse.append(unwrap(located[s].reshape(shape)[()], last[0], self.cfg.sites))
+            self.minimum.append(unwrap(positions[sampled.least[s]].reshape(shape)[()], last[1], self.cfg.sites))
+        if count:
+            self.max_strain = np.maximum(self.max_strain, sampled.largest[:count].max(axis=0).reshape(shape)[()])
 
     def _window(self, xs: np.ndarray, ps: np.ndarray) -> None:
         """Each member's window (e:window) about its own strain minimum, once a sample (:mod:`numerics.window`)."""
@@ -351,26 +297,52 @@ class Run:
         xs *= w
         ps *= w
 
-    def advance(self, duration: float, progress: bool = False) -> None:
-        """Integrate every member ``duration`` more time units, sampling every ``sample_dt``; with
-        ``progress``, a progress bar on stderr (shown once an advance has taken 3 s)."""
+    def _numpy_samples(self, count: int) -> int:
+        """``count`` spans of the numpy scheme, each sampled after it."""
         cfg = self.cfg
         hook = self._window if cfg.window else None
+        for _ in range(count):
+            self.x, self.p, _, self.a = self.scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt, hook,
+                                                    a=self.a)
+            self.steps += int(round(cfg.sample_dt / self.dt))
+            if not np.all(np.isfinite(self.x)):
+                self._non_finite()
+            self._record(Sampled.of_state(self.chain, self.x, self.widths), 1)
+        return count
+
+    def _compiled_samples(self, count: int) -> int:
+        """``count`` spans of the compiled scheme and their samples in one call."""
+        cfg = self.cfg
+        sampled = Sampled.empty(count, self.size, self.x.shape[-1], self.widths)
+        self.a, done = self.scheme.samples(self.counter, self.x, self.p, cfg.sample_dt, self.dt, cfg.window,
+                                           self.a, sampled)
+        self.steps += (done + (done < count)) * int(round(cfg.sample_dt / self.dt))
+        self._record(sampled, done)
+        if done < count:
+            self._non_finite()
+        return done
+
+    def _non_finite(self) -> None:
+        """FloatingPointError: the last span left a non-finite state (the members it did, in a batch)."""
+        bad = np.flatnonzero(~np.all(np.isfinite(self.x), axis=(0, -1)))
+        members = f" of members {bad.tolist()}" if self.x.ndim > 2 else ""
+        raise FloatingPointError(f"non-finite state{members} by t = {self.t + self.cfg.sample_dt:.4g}: "
+                                 "the time step is unstable")
+
+    def advance(self, duration: float, progress: bool = False) -> None:
+        """Integrate every member ``duration`` more time units, sampling every ``sample_dt``; with
+        ``progress``, a progress bar on stderr (shown once an advance has taken 3 s). The compiled
+        scheme steps and samples ``SAMPLES_A_CALL`` samples a call."""
+        cfg = self.cfg
         n = int(round(duration / cfg.sample_dt))
+        batched = isinstance(self.scheme, compiled.CompiledScheme)
         start = time.perf_counter()
         with tqdm(total=n, desc=f"simulate {cfg.chain} {cfg.integrator}", unit="sample",
                   disable=not progress, delay=3.0, leave=False) as bar:
-            for _ in range(n):
-                self.x, self.p, _, self.a = self.scheme(self.counter, self.x, self.p, cfg.sample_dt, self.dt,
-                                                        hook, a=self.a)
-                self.steps += int(round(cfg.sample_dt / self.dt))
-                if not np.all(np.isfinite(self.x)):
-                    bad = np.flatnonzero(~np.all(np.isfinite(self.x), axis=(0, -1)))
-                    members = f" of members {bad.tolist()}" if self.x.ndim > 2 else ""
-                    raise FloatingPointError(f"non-finite state{members} by t = {self.t + cfg.sample_dt:.4g}: "
-                                             "the time step is unstable")
-                self._sample(self.t + cfg.sample_dt)
-                bar.update()
+            while n > 0:
+                done = (self._compiled_samples if batched else self._numpy_samples)(min(n, SAMPLES_A_CALL))
+                n -= done
+                bar.update(done)
         self.wall_s += time.perf_counter() - start
 
     def records(self) -> list[Record]:

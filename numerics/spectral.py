@@ -122,12 +122,13 @@ class Spectral:
         return x[order], [f[order] for f in out]
 
 
-def vertex_offset(three: np.ndarray) -> float:
+def vertex_offset(three: np.ndarray) -> np.ndarray:
     """Offset, in grid steps, of the vertex of the parabola through three equally spaced values
-    (0 where they lie on a line)."""
+    along ``three``'s first axis (one parabola, or one a column); 0 where they lie on a line."""
     ym, y0, yp = three
     denom = ym - 2 * y0 + yp
-    return 0.5 * (ym - yp) / denom if denom != 0 else 0.0
+    curved = denom != 0
+    return np.where(curved, 0.5 * (ym - yp) / np.where(curved, denom, 1.0), 0.0)
 
 
 def log_peak(values: np.ndarray, grid: np.ndarray) -> float:

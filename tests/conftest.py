@@ -131,13 +131,13 @@ def integrate(scheme: str, accel, x: np.ndarray, p: np.ndarray, t: float, dt: fl
 
 
 def assert_same_run(a, b) -> None:
-    """Two runs (``Simulation`` or ``Batch``) in the same state bit for bit, with the same samples and
-    force count."""
-    for name in ("x", "p", "a"):
-        assert np.array_equal(getattr(a, name), getattr(b, name)), name
-    assert np.array_equal(np.array(a.signal), np.array(b.signal))
-    assert np.array_equal(np.array(a.pulse), np.array(b.pulse))
-    assert a.counter.calls == b.counter.calls
+    """Two runs (``Simulation`` or ``Batch``) in the same state bit for bit, with the same samples
+    (times, tail signal, both pulse tracks, largest strain), steps and force count."""
+    for name in ("x", "p", "a", "max_strain"):
+        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
+    for name in ("times", "signal", "pulse", "minimum"):
+        assert np.array_equal(np.array(getattr(a, name)), np.array(getattr(b, name))), name
+    assert (a.steps, a.counter.calls) == (b.steps, b.counter.calls)
 
 
 def line_deviation(t: np.ndarray, x: np.ndarray) -> float:

@@ -113,16 +113,19 @@ def test_a_laws_program_is_its_numpy_function_past_a_contacts_opening():
 @needs_numba
 def test_compiled_window_centres_on_a_nan_as_numpy_does():
     """A blown-up entry: np.argmin takes the first NaN as the strain minimum, so the window centres
-    there; the compiled window must too, so that both kernels leave the same state when they raise."""
+    there; the compiled window must too, so that both kernels leave the same state when they raise,
+    with the same samples recorded before it, steps and force evaluations counted."""
     cfg = replace(CHAINS["woodpile"], dt_per_period=12.0)
-    states = []
+    runs = []
     for kernel in ("compiled", "numpy"):
         sim = Simulation.start(replace(cfg, kernel=kernel), *wave(cfg))
+        sim.advance(3 * cfg.sample_dt, progress=False)
         sim.x[0, 40] = np.nan  # far from the pulse, so the window moves to it
-        with np.errstate(all="ignore"), pytest.raises(FloatingPointError, match="non-finite"):
-            sim.advance(cfg.sample_dt, progress=False)
-        states.append(sim.x)
-    assert np.array_equal(*states, equal_nan=True)
+        with np.errstate(all="ignore"), pytest.raises(FloatingPointError, match="non-finite .* by t = 2"):
+            sim.advance(10 * cfg.sample_dt, progress=False)
+        runs.append(sim)
+    assert len(runs[0].times) == 4
+    assert_same_run(*runs)
 
 
 @needs_numba

@@ -11,7 +11,8 @@ import pytest
 from conftest import line_deviation, measured
 
 from nanoptera.numerics.measure import TailBranch, frame, measure_tail, measure_tail_sites, pulse_speed
-from nanoptera.numerics.simulate import PulseLocator, Record
+from nanoptera.numerics.sampling import PulseLocator
+from nanoptera.numerics.simulate import Record
 from nanoptera.numerics.control import RunController
 from nanoptera.reports import antiresonance
 from nanoptera.reports.registry import CHAINS
