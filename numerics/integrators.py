@@ -203,10 +203,13 @@ def force_for(chain, scheme: str) -> Counter:
     return Counter(chain.contact_accel, flow=chain.resonator_flow)
 
 
-def transfer_matrix(split: Splitting, h: float) -> np.ndarray:
-    """One step of ``split`` on ``x'' = -x`` with step ``h`` (= omega dt), as a 2x2 matrix on ``(x, p)``."""
-    kick = lambda b: np.array([[1.0, 0.0], [-b * h, 1.0]])
-    move = lambda d: np.array([[1.0, d * h], [0.0, 1.0]])
+def transfer_matrix(split: Splitting, h: float | np.ndarray) -> np.ndarray:
+    """One step of ``split`` on ``x'' = -x`` with step ``h`` (= omega dt), as a 2x2 matrix on ``(x, p)``
+    (one a step where ``h`` is an array: shape ``(*h.shape, 2, 2)``)."""
+    h = np.asarray(h, dtype=float)
+    one, zero = np.ones_like(h), np.zeros_like(h)
+    kick = lambda b: np.stack([np.stack([one, zero], -1), np.stack([-b * h, one], -1)], -2)
+    move = lambda d: np.stack([np.stack([one, d * h], -1), np.stack([zero, one], -1)], -2)
     m = kick(split.kicks[0])
     for d, b in zip(split.drifts, split.kicks[1:]):
         m = kick(b) @ move(d) @ m
@@ -218,7 +221,7 @@ def stability_limit(split: Splitting, resolution: float = 1e-3) -> float:
     """Largest ``omega dt`` below which ``split`` is stable on ``x'' = -omega^2 x``: the step's matrix
     has determinant 1, so it is stable while ``|trace| < 2`` (scanned on a grid of ``resolution``)."""
     grid = np.arange(resolution, 8.0, resolution)
-    stable = np.array([abs(np.trace(transfer_matrix(split, h))) < 2.0 for h in grid])
+    stable = np.abs(np.trace(transfer_matrix(split, grid), axis1=-2, axis2=-1)) < 2.0
     return float(grid[np.argmin(stable)] - resolution) if not stable.all() else float(grid[-1])
 
 

@@ -11,7 +11,7 @@ from nanoptera.errors import ParameterError
 from nanoptera.numerics.batch import Batch, check_members
 from nanoptera.numerics.chains import Woodpile
 from nanoptera.numerics.integrators import (SCHEMES, SPLITTINGS, STORMER_VERLET, YOSHIDA4, Counter, force_for,
-                                  solve_ivp_scheme, stability_limit)
+                                  solve_ivp_scheme, stability_limit, transfer_matrix)
 from nanoptera.numerics.simulate import SimulationConfig, time_step
 
 ORDER = {name: split.order for name, split in SPLITTINGS.items()}
@@ -44,6 +44,24 @@ def test_yoshida_weights_cancel_the_third_order_error():
 def test_stability_limit_of_verlet_is_two():
     # trace of the Verlet step on x'' = -x is 2 - h^2: stable iff h < 2 (the scan's resolution is 1e-3)
     assert stability_limit(STORMER_VERLET) == pytest.approx(2.0, abs=2e-3)
+
+
+@pytest.mark.parametrize("name", list(SPLITTINGS))
+def test_a_steps_matrix_has_determinant_one_and_the_limit_bounds_its_trace(name):
+    """The transfer matrices of a grid of steps, as the scan takes them: each that of its step taken
+    alone, of determinant 1 (a symplectic step; round-off of a few products ~1e-15 of the entries),
+    and |trace| < 2 just below the stability limit, >= 2 just past it (the scan's resolution 1e-3)."""
+    split = SPLITTINGS[name]
+    limit = stability_limit(split)
+    h = np.array([0.3, limit - 1e-3, limit, limit + 1e-3])
+    stacked = transfer_matrix(split, h)
+    for i, hi in enumerate(h):
+        alone = transfer_matrix(split, float(hi))
+        assert np.allclose(stacked[i], alone, rtol=1e-14, atol=1e-14)
+        assert abs(np.linalg.det(alone) - 1) < 1e-12 * max(1.0, np.abs(alone).max() ** 2)
+    traces = np.abs(np.trace(stacked, axis1=-2, axis2=-1))
+    if limit < 7.99:  # unstable somewhere on the scan
+        assert traces[1] < 2 and traces[3] >= 2
 
 
 @pytest.mark.parametrize("name", list(SPLITTINGS))
