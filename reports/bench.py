@@ -7,8 +7,10 @@ relative error of the tail amplitude of ``v`` against a Blanes-Moan reference, a
 time and force evaluations, with the numpy kernel and, where numba is installed, the compiled one
 (same errors bit for bit: ``summary.compiled_speedup.identical_errors``); the costs at a target
 error and the speedups are summarised (:mod:`.bench_costs`). Also timed: ``nanoptera predict`` on a
-warm cache (:func:`predict_timings`) and the solver (:mod:`.bench_solver`). Timings are printed,
-never asserted.
+warm cache (:func:`predict_timings`), ``nanoptera nanopteron`` on the models without an adapter
+(:func:`nanopteron_timings`), the solver (:mod:`.bench_solver`), a plain C loop beside the compiled
+advance (:mod:`.bench_c`) and a scene's sweep on a Dask cluster of 1 and 2 workers
+(:mod:`.bench_cluster`). Timings are printed, never asserted.
 """
 from __future__ import annotations
 
@@ -21,6 +23,7 @@ import numpy as np
 
 from nanoptera.numerics.integrators import EXACT_LINEAR
 
+from .bench_cluster import cluster_scaling
 from .bench_costs import TARGET, batched_points, batched_speedup_by_sites, summarise
 from .bench_runs import (absolute_state, cases, configure, energy_error, error, kernels, point, reference, series,
                          settings, timed_kernels, wave)
@@ -166,9 +169,11 @@ def run(args: argparse.Namespace) -> int:
     result["summary"]["help_s"] = fresh_process_times(["--help"])  # the parser alone, no command's modules
     result["summary"]["solver"] = {"against_runs": solver_against_runs(args.quick, args.model),
                                    "grids": solver_grid(args.quick)}
-    skipped = result["summary"]["cost_per_site_step"]["against_c_loop"].get("skipped")
-    if skipped:
-        print(f"nanoptera bench: {skipped}", file=sys.stderr)
+    result["summary"]["cluster_scaling"] = cluster_scaling()
+    for skipped in (result["summary"]["cost_per_site_step"]["against_c_loop"].get("skipped"),
+                    result["summary"]["cluster_scaling"].get("skipped")):
+        if skipped:
+            print(f"nanoptera bench: {skipped}", file=sys.stderr)
     notes: list[str] = []
     clean = strict(result, "", notes) | {"warnings": notes}  # RFC 8259: what is not finite is null
     BUILD.mkdir(parents=True, exist_ok=True)

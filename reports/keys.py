@@ -211,6 +211,10 @@ BENCH: dict[str, str] = {
     "double": "of the double precision",
     "predict_warm_s": "wall time of nanoptera predict on a warm cache, in fresh processes",
     "nanopteron_warm_s": "wall time of nanoptera nanopteron on a warm cache, in fresh processes",
+    "cluster_scaling": "a scene's sweep on a local Dask cluster of 1 and of 2 workers, and the speedup",
+    "scene": "the report's scene whose runs are timed",
+    "runs": "the runs of the sweep",
+    "computed": "the runs computed (none served from the cache)",
     "fastest_s": "the fastest of the repeats, seconds",
     "median_s": "the median of the repeats, seconds",
     "imports_sympy": "whether that path imported SymPy",
@@ -241,6 +245,7 @@ def bench_names() -> dict[str, str]:
     from nanoptera.numerics.compiled import KERNELS
     from nanoptera.numerics.integrators import SCHEMES
 
+    from .bench_cluster import WORKERS
     from .bench_costs import BATCH_SITES, C_LOOP_SITES
     from .bench_runs import CASE_LEVELS
     from .bench_solver import grids
@@ -251,7 +256,8 @@ def bench_names() -> dict[str, str]:
             | {name: f"the {name} kernel" for name in KERNELS if name != "auto"}
             | {str(sites): f"at {sites} sites" for sites in (*BATCH_SITES, *C_LOOP_SITES)}
             | {label: f"the solver over the grid of {label}" for label in grids()}
-            | {name: f"the {name} chain" for name in SHIPPED})
+            | {name: f"the {name} chain" for name in SHIPPED}
+            | {str(n): f"on {n} Dask worker{'s' if n > 1 else ''}" for n in WORKERS})
 
 
 # the keys a check adds to a run, each as a prefix and what it is of

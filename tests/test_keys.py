@@ -56,6 +56,8 @@ def test_the_bench_prints_only_explained_keys(monkeypatch, capsys, tmp_path):
     monkeypatch.setattr(bench_costs, "BATCH_SITES", (128, 256))
     monkeypatch.setattr(bench_solver, "QUICK_GRID", 2)
     monkeypatch.setattr(bench, "PREDICT_REPEATS", 1)
+    scaling = bench.cluster_scaling
+    monkeypatch.setattr(bench, "cluster_scaling", lambda: scaling("woodpile-timeseries"))  # one short run
     monkeypatch.setattr(scenes.base, "BUILD", tmp_path)
     assert main(["bench", "--quick", "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
