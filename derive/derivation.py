@@ -11,10 +11,13 @@ singularity found from the expressions, not assumed.
    singulant equation and its ``chi'^2`` with its local behaviour at each singularity (a pole, a
    branch point or an essential singularity: what the inner problem there must resolve), the
    prefactor equation and ``V = Lambda / sqrt(chi')`` (2:ansatz, 2:singulant, e:chisquare, e:V).
+   At each singularity where the singulant is a power, for a period-two model: the inner equation
+   from the dominant balance (app:local1, e:innerequation) and, where it is linear (a law growing as
+   ``r^2``, the FPUT law), its series and Lambda in closed form (e:v_inner, e:Lambda).
 5. The exact travelling-wave equations the nanopteron solver solves (``derive.travelling_wave``).
 
-The paper's chains go further (``derive.woodpile``, ``derive.diatomic``: the inner problems, Lambda,
-the Stokes jump and the far field); these steps are the common trunk, for any model.
+The paper's chains go further (``derive.woodpile``, ``derive.diatomic``: the Hertz law's nonlinear
+inner problem, the Stokes jump and the far field); these steps are the common trunk, for any model.
 """
 from __future__ import annotations
 
@@ -78,7 +81,8 @@ class ModelDerivation:
     """The shared steps of a model (:class:`~.method.SharedSteps`) and what they say at its
     singularities: ``slope_squared`` is ``chi'^2`` from the singulant equation (e:chisquare, its
     first root), ``profile_at`` and ``slope_at`` the local behaviour of ``v_0`` and of ``chi'^2`` at
-    each singularity (by label), ``prefactor`` ``V`` from the prefactor equation (e:V)."""
+    each singularity (by label), ``prefactor`` ``V`` from the prefactor equation (e:V);
+    ``linear_light``: the family's light equation is linear (the resonator family's)."""
 
     model: ChainModel
     shared: SharedSteps
@@ -86,6 +90,7 @@ class ModelDerivation:
     profile_at: dict[str, LocalBehaviour]
     slope_at: dict[str, LocalBehaviour]
     prefactor: sp.Expr
+    linear_light: bool = False
 
     def beta(self, label: str) -> sp.Expr | None:
         """The late-order exponent ``beta_2`` at the singularity ``label`` (below 1:Lambda, e:v_outer):
@@ -98,6 +103,35 @@ class ModelDerivation:
             return None
         a = slope.power
         return late_order.beta_from_local_behaviour(a / 2 + 1, -a / 4, -profile.power)
+
+    def inner_steps(self, label: str) -> list[tuple[str, str, sp.Basic]]:
+        """The inner problem at the singularity ``label`` of a period-two model (app:local1): its inner
+        equation from the dominant balance (e:innerequation) and, where that is linear in ``v_hat``,
+        Lambda in closed form (e:v_inner, e:Lambda; :mod:`.inner.linear`), its late-order exponent
+        checked against the outer one. Nothing for a family whose inner problem is not this one."""
+        from .inner.diatomic import diatomic_inner_equation
+        from .inner.linear import is_linear, linear_inner_problem
+
+        if self.linear_light:  # the resonator family's inner problem is its light equation's (derive.woodpile)
+            return []
+        sing = next(x for x in self.shared.singularities if x.label == label)
+        not_derived = lambda why: [("e:Lambda", f"Lambda at {label}", sp.Symbol(f"\\text{{not derived: {why}}}"))]
+        try:
+            q, equation = diatomic_inner_equation(self.model, self.shared.leading, sing)
+        except ArithmeticError as exc:
+            return not_derived(str(exc))
+        out = [("app:local1, e:innerequation", f"inner equation at {label} (xi - xi_s = eta^{sp.latex(q)} xi_bar)",
+                sp.Eq(equation, 0))]
+        if not is_linear(sp.expand(equation.doit())):
+            return out + not_derived("the inner equation is nonlinear (of such laws, the Hertz law's is solved)")
+        inner = linear_inner_problem(equation)
+        if inner.beta != self.beta(label):
+            raise ArithmeticError(f"the inner series at {label} matches beta = {inner.beta}, "
+                                  f"the outer terms {self.beta(label)}")
+        return out + [("e:v_inner", f"inner series coefficients a_j at {label}",
+                       sp.Eq(sp.Symbol("a_j"), inner.coefficients)),
+                      ("e:Lambda", f"Lambda at {label} (K the principal root of K^2 = {inner.singulant_squared})",
+                       sp.Eq(sp.Symbol(f"Lambda_{label}"), inner.Lambda))]
 
     def steps(self) -> list[tuple[str, str, sp.Basic]]:
         """(label, description, expression) for each step, in the paper's order."""
@@ -117,6 +151,7 @@ class ModelDerivation:
             out.append(("e:chiloc2", f"chi'^2 at {label}", b.describe()))
             if self.beta(label) is not None:
                 out.append(("1:Lambda, e:v_outer", f"beta_2 at {label} from the local behaviour", self.beta(label)))
+                out += self.inner_steps(label)
         out += [("2:singulant, e:V", "prefactor equation", sp.Eq(bal.prefactor_equation, 0)),
                 ("2:singulant, e:V", "prefactor V", sp.Eq(sp.Symbol("V"), self.prefactor))]
         return out + travelling_wave.derivation_steps(m, "1:gov1, e:diatomic1", "1:woodpile12, e:diatomic12")
@@ -143,7 +178,7 @@ def derive(spec: str | Model) -> ModelDerivation:
     sings: list[Singularity] = shared.singularities
     V = late_order.solve_prefactor(shared.balance.prefactor_equation, sp.Symbol("Lambda"))
     return ModelDerivation(chain, shared, sq, {x.label: local_behaviour(shared.leading.v0, x.location) for x in sings},
-                           {x.label: local_behaviour(sq, x.location) for x in sings}, V)
+                           {x.label: local_behaviour(sq, x.location) for x in sings}, V, model.family.linear_light)
 
 
 def diatomic_steps() -> list[tuple[str, str, sp.Basic]]:

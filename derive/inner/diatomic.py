@@ -43,7 +43,10 @@ def diatomic_inner_equation(
     ``v_0``) and each ``u(xi + m) = R_m/(ell xi_bar) + (regular)``, ``R_m`` the residue of
     ``u_0`` at ``xi_s + m`` (``2r`` for the singular neighbour, 0 for the other), the bracket
     ``b`` is written ``(ell b)/ell`` so that ``(.)^(3/2)`` splits off ``ell^(-3/2)``. The leading term
-    of each part as ``ell -> 0``, with ``eta = ell^(1/q)``, balances only for one ``q``.
+    of each part as ``ell -> 0``, with ``eta = ell^(1/q)``: the inertia balances the most singular
+    force for one ``q``, and the terms of that order are the inner equation (for a law ``T ~ r^m`` at
+    large strain the forces go as ``ell^-m``: ``q = 4/3`` for the Hertz law, ``q = 2`` for the FPUT
+    law, whose inner equation is linear).
 
     Returns
     -------
@@ -66,16 +69,29 @@ def diatomic_inner_equation(
         lambda e: (sp.expand(ell * e.base) / ell) ** e.exp,
     )
     leading = [term.as_leading_term(ell).subs(eta, ell ** (1 / q_exp)) for term in sp.Add.make_args(residual)]
-    powers = {sp.powsimp(term, force=True).as_independent(ell)[1].as_base_exp()[1] for term in leading}
-    if len(powers) != 2:
-        raise ArithmeticError(f"no two-term dominant balance in the inner equation: {powers}")
-    q_val = sp.solve(sp.Eq(*powers), q_exp)[0]
-    dominant = powers.pop().subs(q_exp, q_val)
-    equation = sp.Add(*[sp.powsimp(term.subs(q_exp, q_val) * ell ** (-dominant), force=True) for term in leading])
+    powers = [(_ell_power(term), term) for term in leading]
+    inertia = {p for p, _ in powers if p.has(q_exp)}
+    forces = {p for p, _ in powers if not p.has(q_exp)}
+    if len(inertia) != 1 or not forces:
+        raise ArithmeticError(f"no dominant balance of the inertia in the inner equation: {inertia | forces}")
+    dominant = min(forces)  # the most singular force balances the inertia
+    solved = sp.solve(sp.Eq(inertia.pop(), dominant), q_exp)
+    if not solved:
+        raise ArithmeticError(f"no inner scaling eta^q balances the inertia with forces of order ell^{dominant}")
+    q_val = solved[0]
+    equation = sp.Add(*[sp.powsimp(term.subs(q_exp, q_val) * ell ** (-dominant), force=True)
+                        for p, term in powers if p.subs(q_exp, q_val) == dominant])
     equation = equation.replace(lambda e: e.is_Pow and not e.exp.is_Integer, lambda e: sp.expand(e.base) ** e.exp)
     if equation.has(ell):
         raise ArithmeticError("inner rescaling leaves powers of ell: no balance")
     return q_val, equation
+
+
+def _ell_power(term: sp.Expr) -> sp.Expr:
+    """The power of ``ell`` in a term's leading part (0 for a term without ``ell``)."""
+    if not term.has(ell):
+        return sp.Integer(0)
+    return sp.powsimp(term, force=True).as_independent(ell)[1].as_base_exp()[1]
 
 
 def continue_brackets(equation: sp.Expr, residue: sp.Expr) -> sp.Expr:

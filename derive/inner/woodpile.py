@@ -12,9 +12,8 @@ import sympy as sp
 
 from .. import generate
 from ..models import c, eta, k
+from .linear import a, closed_coefficients, series_recurrence
 from .local import jj, vhat, xb
-
-a = sp.Function("a")
 
 
 @dataclass(frozen=True)
@@ -44,33 +43,11 @@ def woodpile_inner_equation(residue: sp.Expr) -> sp.Expr:
     return residual.coeff(eta, 0)
 
 
-def series_recurrence(equation: sp.Expr, terms: int = 4) -> tuple[sp.Expr, sp.Expr]:
-    """Insert ``v_hat = sum_{j>=1} a_j xi_bar^-(2j+1)`` (e:appendix_inner) and match powers (recur).
-
-    Returns ``a_1`` and the general recurrence ``F(a_j, a_{j+1}) = 0`` read off the coefficient of
-    ``xi_bar^-(2j+3)``.
-    """
-    series = sum(a(j) * xb ** (-(2 * j + 1)) for j in range(1, terms + 2))
-    expanded = sp.expand(equation.subs(vhat(xb), series).doit() * xb ** (2 * terms + 3))
-    expanded = sp.Add(*[sp.cancel(term) for term in sp.Add.make_args(expanded)])
-    a1 = sp.solve(expanded.coeff(xb, 2 * terms), a(1))[0]
-    general = sp.expand(
-        equation.subs(vhat(xb), a(jj) * xb ** (-(2 * jj + 1)) + a(jj + 1) * xb ** (-(2 * jj + 3)))
-        .doit()
-        * xb ** (2 * jj + 3)
-    )
-    general = sp.expand(sp.powsimp(general, force=True))
-    rec = sum(term for term in sp.Add.make_args(general) if not term.has(xb))
-    return a1, rec
-
-
 def woodpile_inner_problem(residue: sp.Expr) -> InnerProblem:
     """Inner problem of Appendix A.1: recurrence, closed form (series_app) and Lambda_+ (A:Lambda)."""
     eq = woodpile_inner_equation(residue)
     a1, rec = series_recurrence(eq)
-    m = sp.Symbol("m", integer=True, positive=True)
-    step = sp.cancel(sp.solve(rec, a(jj + 1))[0] / a(jj))  # first order: a_{j+1} = step(j) a_j
-    closed = sp.gammasimp(a1 * sp.product(step.subs(jj, m), (m, 1, jj - 1)))  # (series_app)
+    closed = closed_coefficients(a1, rec)  # (series_app)
     kappa = sp.I * sp.sqrt(k) / c  # chi = kappa (xi - xi_0+) = kappa eta xi_bar (2:singulant)
     ratio = sp.simplify(sp.powsimp(sp.expand_power_exp(closed * kappa ** (2 * jj + 1) / sp.gamma(2 * jj + 1)), force=True))
     Lam = sp.simplify(sp.limit(ratio, jj, sp.oo)) if ratio.has(jj) else sp.simplify(ratio)
