@@ -86,7 +86,8 @@ def core_decay(system: AdvanceDelay) -> float:
 def _first_decay_root(system: AdvanceDelay, grid: np.ndarray) -> float | None:
     """The smallest decay rate on ``grid`` where ``det(A + B D)(i lambda)`` changes sign, refined by
     Brent's method (None: no sign change on the grid)."""
-    vals = dispersion_determinant(system, 1j * grid).real
+    with np.errstate(over="ignore", invalid="ignore"):  # cosh(lambda) overflows past ~700 a site: inf or NaN,
+        vals = dispersion_determinant(system, 1j * grid).real  # where no sign change is read
     change = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]
     if not change.size:
         return None

@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 import textwrap
+import warnings
 
 import numpy as np
 import pytest
@@ -42,13 +43,15 @@ def test_the_long_wave_sound_speed_is_the_exact_systems(name):
     """c_eps at eps = 0 (1:longwave from the KdV reduction's series) against the exact eta = 0
     advance-delay system's Fourier symbol (derive.travelling_wave, a different route from the same
     lattice): just above it the symbol has a decaying core, just below none. 1e-3 brackets it well
-    outside the root finder's tolerance (advance_delay, 1e-14)."""
+    outside the root finder's tolerance (advance_delay, 1e-14). Below it the search goes on to decay
+    rates whose cosh overflows: that is no root, and no floating-point warning either."""
     f = travelling_wave_functions(name)
     values = model(name).defaults()
     c0 = float(f.c_eps(**{p: values[p] for p in f.law_parameters}, epsilon=0.0))
     problem = bind.problem(f, values, speed=c0)
     assert advance_delay.core_decay(problem.effective(c0 * 1.001)) > 0
-    with pytest.raises(NoWaveError):
+    with warnings.catch_warnings(), pytest.raises(NoWaveError):
+        warnings.simplefilter("error")
         advance_delay.core_decay(problem.effective(c0 * 0.999))
 
 
