@@ -128,9 +128,11 @@ class ModelDerivation:
         if inner.beta != self.beta(label):
             raise ArithmeticError(f"the inner series at {label} matches beta = {inner.beta}, "
                                   f"the outer terms {self.beta(label)}")
-        return out + [("e:v_inner", f"inner series coefficients a_j at {label}",
+        return out + [("e:chiloc1", f"chi ~ K (xi - xi_s)^({inner.p}) at {label}, from the inner equation linearised",
+                       sp.Eq(sp.Symbol("K^2"), inner.singulant_squared)),
+                      ("e:v_inner", f"inner series coefficients a_j at {label}",
                        sp.Eq(sp.Symbol("a_j"), inner.coefficients)),
-                      ("e:Lambda", f"Lambda at {label} (K the principal root of K^2 = {inner.singulant_squared})",
+                      ("e:Lambda", f"Lambda at {label} (K the principal root of K^2)",
                        sp.Eq(sp.Symbol(f"Lambda_{label}"), inner.Lambda))]
 
     def steps(self) -> list[tuple[str, str, sp.Basic]]:
