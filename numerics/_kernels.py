@@ -278,10 +278,10 @@ def span(chain, x, p, a, params, whole, half, kicks, drifts, joined, steps, tabl
 
 @_jit
 def record(chain, x, rows, s, signal, least, largest, windows, widths):
-    """Sample ``s`` of every member, as ``Run._sample`` reads it from the state: the tail signal
+    """Sample ``s`` of every member, as ``Sampled.of_state`` reads it from the state: the tail signal
     (the chains' ``tail_signal``), the strain minimum's index in site order (``np.argmin``'s first;
     strain ``i = rows m + r`` is ``x[r, b, m]``), the largest strain (``np.max``'s) and the strains
-    ``widths[b]`` either side of the minimum (periodic) that :class:`~numerics.simulate.PulseLocator`
+    ``widths[b]`` either side of the minimum (periodic) that :class:`~numerics.sampling.PulseLocator`
     weighs, centred in ``windows[s, b]``. The state is finite here (checked before)."""
     R, B, C = x.shape
     n = rows * C
