@@ -1,9 +1,9 @@
 """Brent's root of a bracketed scalar function (Brent 1973, *Algorithms for Minimization without
 Derivatives*, ch. 4), step for step as ``scipy.optimize.brentq`` takes it (SciPy's ``brentq.c``):
 inverse quadratic interpolation or the secant where it stays inside the bracket and shrinks it fast
-enough, else bisection. Written here because importing ``scipy.optimize`` costs more than a whole
-solve of one wave (a one-wave command's budget is a second); ``tests/test_brent.py`` checks it returns
-SciPy's root bit for bit.
+enough, else bisection. Written here so that a one-wave command need not import ``scipy.optimize``
+(a package of many modules, slow to load, for one function); ``tests/test_brent.py`` checks it
+returns SciPy's root bit for bit.
 """
 from __future__ import annotations
 

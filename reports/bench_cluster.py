@@ -1,5 +1,5 @@
-"""How the report's sweeps scale on a Dask cluster: one sweep of a scene's runs (the quick report's
-woodpile tails, each a converged run) computed on a local Dask cluster of 1, then of 2 workers (one
+"""How the report's sweeps scale on a Dask cluster: one sweep of a scene's runs (the quick version's
+runs of the woodpile's tails, each controlled to convergence) computed on a local Dask cluster of 1, then of 2 workers (one
 thread each), from a results cache of its own, so every run is computed; the derived functions and
 numba's compiled kernels are copied in, so what is timed is the runs. Skipped, with the reason, where
 ``dask.distributed`` (the ``cluster`` extra) is not installed.
@@ -16,7 +16,7 @@ from nanoptera.paths import CACHE_ENV, cache_root
 
 from .sweep import Pool, sweep
 
-SCENE = "woodpile-amplitude-k1"  # the quick version's runs of this scene: six, of a few seconds each
+SCENE = "woodpile-amplitude-k1"  # its quick version's runs: several, enough to keep two workers busy
 WORKERS = (1, 2)
 
 

@@ -15,6 +15,7 @@ from dataclasses import replace
 import numpy as np
 
 from nanoptera.numerics.batch import Batch
+from nanoptera.numerics.chains import Woodpile
 from nanoptera.numerics.integrators import SPLITTINGS
 from nanoptera.numerics.simulate import Record, Simulation, SimulationConfig
 
@@ -125,13 +126,16 @@ C_LOOP_SITES = (512, 2048)  # domains at which a run's advance is read against t
 def against_c_loop(cfg: SimulationConfig) -> dict:
     """The whole advance (compiled where numba is installed, else numpy; window and samples
     included) against the plain C loop of its Verlet steps (:mod:`.bench_c`), on the same state and
-    step, at each of ``C_LOOP_SITES``; ``{"skipped": why}`` where the loop cannot be built."""
+    step, at each of ``C_LOOP_SITES``; ``{"skipped": why}`` where the loop cannot be built, or is not
+    this chain's step (it is the Hertzian woodpile's alone)."""
     kernel = "compiled" if "compiled" in timed_kernels() else "numpy"
     out = {}
     for sites in C_LOOP_SITES:
         run = replace(cfg, sites=sites, kernel=kernel, integrator="verlet")
         sim = Simulation.start(run, *wave(run)[1])
         chain = sim.chain
+        if not isinstance(chain, Woodpile) or chain.law is not None:
+            return {"skipped": f"the C loop is the Hertzian woodpile's Verlet step, not the {cfg.chain} chain's"}
         try:
             c_loop = c_loop_ns_per_site_step(sim.x, sim.p, sim.dt, chain.alpha, chain.delta, chain.k, chain.eta)
         except NoCompiler as exc:

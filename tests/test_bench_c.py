@@ -36,3 +36,12 @@ def test_without_a_compiler_the_loop_is_one_line_not_an_error(monkeypatch, tmp_p
     monkeypatch.setattr(bench_c.shutil, "which", lambda name: None)
     with pytest.raises(bench_c.NoCompiler, match="no C compiler"):
         bench_c.build(tmp_path)
+
+
+@pytest.mark.parametrize("model", ["fput-diatomic", "toda-woodpile"])
+def test_a_chain_other_than_the_hertzian_woodpile_is_not_read_against_the_c_loop(model):
+    """The loop repeats the Hertzian woodpile's step: a model's bench case (another family, or a
+    generated law) is skipped with the reason, not timed against arithmetic that is not its own."""
+    from nanoptera.reports.bench_costs import against_c_loop
+
+    assert "not the" in against_c_loop(cases(True, model)[0].cfg)["skipped"]

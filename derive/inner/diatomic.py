@@ -16,7 +16,7 @@ from sympy.core.function import AppliedUndef
 from ..leading_order import LeadingOrder
 from ..models import ChainModel, c, eta, n, u, v
 from ..singularities import Singularity, residue_at
-from .local import vhat, xb
+from .local import power_of, vhat, xb
 
 ell = sp.Symbol("ell", positive=True)  # inner length: xi - xi_s = ell xi_bar, ell = eta^q
 q_exp = sp.Symbol("q", positive=True)
@@ -69,7 +69,7 @@ def diatomic_inner_equation(
         lambda e: (sp.expand(ell * e.base) / ell) ** e.exp,
     )
     leading = [term.as_leading_term(ell).subs(eta, ell ** (1 / q_exp)) for term in sp.Add.make_args(residual)]
-    powers = [(_ell_power(term), term) for term in leading]
+    powers = [(power_of(term, ell), term) for term in leading]
     inertia = {p for p, _ in powers if p.has(q_exp)}
     forces = {p for p, _ in powers if not p.has(q_exp)}
     if len(inertia) != 1 or not forces:
@@ -85,13 +85,6 @@ def diatomic_inner_equation(
     if equation.has(ell):
         raise ArithmeticError("inner rescaling leaves powers of ell: no balance")
     return q_val, equation
-
-
-def _ell_power(term: sp.Expr) -> sp.Expr:
-    """The power of ``ell`` in a term's leading part (0 for a term without ``ell``)."""
-    if not term.has(ell):
-        return sp.Integer(0)
-    return sp.powsimp(term, force=True).as_independent(ell)[1].as_base_exp()[1]
 
 
 def continue_brackets(equation: sp.Expr, residue: sp.Expr) -> sp.Expr:

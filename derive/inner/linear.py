@@ -13,16 +13,9 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .local import inner_singulant_squared, jj, vhat, xb
+from .local import inner_singulant_squared, jj, power_of, vhat, xb
 
 a = sp.Function("a")
-
-
-def _xb_power(term: sp.Expr) -> sp.Expr:
-    """The power of ``xi_bar`` in a term (0 for a term without it)."""
-    if not term.has(xb):
-        return sp.Integer(0)
-    return sp.powsimp(sp.factor(term), force=True).as_independent(xb)[1].as_base_exp()[1]
 
 
 def is_linear(equation: sp.Expr) -> bool:
@@ -41,8 +34,8 @@ def series_recurrence(equation: sp.Expr, p: sp.Expr = sp.Integer(1)) -> tuple[sp
     """
     e = lambda j: 2 * p * j + 1
     first = sp.Add.make_args(sp.expand(equation.subs(vhat(xb), a(1) * xb ** (-e(1))).doit()))
-    top = max(_xb_power(t) for t in first)
-    a1 = sp.solve(sum(t for t in first if _xb_power(t) == top), a(1))[0]
+    top = max(power_of(t, xb) for t in first)
+    a1 = sp.solve(sum(t for t in first if power_of(t, xb) == top), a(1))[0]
     pair = equation.subs(vhat(xb), a(jj) * xb ** (-e(jj)) + a(jj + 1) * xb ** (-e(jj + 1))).doit()
     general = sp.expand(sp.powsimp(sp.expand(pair) * xb ** (e(jj) + 2), force=True))
     rec = sum(term for term in map(sp.cancel, sp.Add.make_args(general)) if not term.has(xb))

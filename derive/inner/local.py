@@ -18,6 +18,14 @@ vhat = sp.Function("vhat")
 jj = sp.Symbol("j", integer=True, positive=True)
 
 
+def power_of(term: sp.Expr, x: sp.Symbol) -> sp.Expr:
+    """The power of ``x`` in one term of a sum (0 for a term without it), read off the term's
+    factored form (so that ``1/(a x^3 - x^3)`` is ``x^-3``)."""
+    if not term.has(x):
+        return sp.Integer(0)
+    return sp.powsimp(sp.factor(term), force=True).as_independent(x)[1].as_base_exp()[1]
+
+
 def inner_singulant_squared(equation: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     """Local singulant from the inner equation linearised about ``v_hat = 0`` (e:chiloc, e:chiloc1, e:chiloc2).
 
