@@ -216,11 +216,12 @@ def force(chain, x, a, params, whole, half, work, code, constants, stack):
 
 
 @_jit
-def window(x, p, table, sites, rows, at, w):
-    """:class:`~numerics.window.MovingWindow` and ``Simulation._window``: each member's strain
-    minimum (``np.argmin``'s, in site order: strain ``i = rows m + r`` is ``x[r, b, m]``) is the bond ``j``,
-    and every entry is multiplied by ``table[(site - j) mod M]``. ``w[:, b]`` holds member ``b``'s
-    window for the bond ``at[b]``, looked up again only when the pulse has moved to another bond."""
+def window_weights(x, table, sites, rows, at, w):
+    """Each member's window of :class:`~numerics.window.MovingWindow` and ``Simulation._window``
+    about its strain minimum (``np.argmin``'s, in site order: strain ``i = rows m + r`` is
+    ``x[r, b, m]``), the bond ``j``: ``w[r, b, n] = table[(site - j) mod M]``. ``w[:, b]`` holds
+    member ``b``'s window for the bond ``at[b]``, looked up again only when the pulse has moved to
+    another bond."""
     R, B, C = x.shape
     M = table.shape[0]
     for b in range(B):
@@ -242,7 +243,16 @@ def window(x, p, table, sites, rows, at, w):
                 for n in range(C):
                     d = sites[r, n] - j
                     w[r, b, n] = table[d + M if d < 0 else d]
-        for r in range(R):
+
+
+@_jit
+def window(x, p, table, sites, rows, at, w):
+    """The moving window: every entry of ``x`` and ``p`` multiplied by its member's
+    :func:`window_weights`."""
+    window_weights(x, table, sites, rows, at, w)
+    R, B, C = x.shape
+    for r in range(R):
+        for b in range(B):
             for n in range(C):
                 x[r, b, n] *= w[r, b, n]
                 p[r, b, n] *= w[r, b, n]

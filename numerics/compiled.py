@@ -12,13 +12,16 @@ the moving window (:class:`~numerics.window.MovingWindow`) operation for operati
 order and without fused multiply-adds (numba's default, no ``fastmath``), so a compiled span gives
 the numpy span's numbers bit for bit (tests/test_compiled.py); a generated law's elementary
 functions are libm's, not numpy's, and may differ from them in the last bit. The numpy kernels stay
-the reference and the fallback: numba is an optional dependency (``pip install 'nanoptera[fast]'``), and what it does not cover (the
-``resonator`` splittings, ``solve_ivp``, ``longdouble``, contact exponents that are not half
-integers) runs in numpy.
+the reference and the fallback: numba is an optional dependency (``pip install 'nanoptera[fast]'``),
+and what it does not cover (the ``resonator`` splittings, ``solve_ivp``, ``longdouble``, contact
+exponents that are not half integers) runs in numpy. The double-double state
+(:class:`DoubleDoubleScheme`, :mod:`numerics._double_double`) has no numpy twin: it is checked
+against exact and 60-digit arithmetic and against numpy's long double (tests/test_double_double.py).
 """
 from __future__ import annotations
 
 import importlib.metadata
+from fractions import Fraction
 from functools import lru_cache
 
 import numpy as np
@@ -32,6 +35,8 @@ from .window import MovingWindow
 
 KERNELS = ("auto", "numpy", "compiled")  # SimulationConfig.kernel: auto = compiled where it can be
 SCHEMES = tuple(s for s in SPLITTINGS if s not in EXACT_LINEAR)  # the kick-drift ones: verlet, yoshida4, ...
+DOUBLE_DOUBLE = "double-double"  # the state as an unevaluated sum of two doubles (numerics._double_double)
+COMPILED_PRECISIONS = ("double", DOUBLE_DOUBLE)
 
 
 @lru_cache(maxsize=1)
@@ -45,6 +50,13 @@ def kernels():
     return _kernels
 
 
+@lru_cache(maxsize=1)
+def double_double_kernels():
+    """The double-double loops (:mod:`numerics._double_double`), imported on first use."""
+    from . import _double_double
+    return _double_double
+
+
 def available() -> bool:
     """Whether the compiled kernel can run here: numba installed and importable."""
     return kernels() is not None
@@ -55,7 +67,8 @@ def describe() -> str:
     if not available():
         return "numpy (numba is not installed or does not import)"
     return (f"compiled with numba {importlib.metadata.version('numba')} for {', '.join(SCHEMES)} in double "
-            "precision (the numpy kernels' numbers bit for bit), numpy otherwise")
+            "precision (the numpy kernels' numbers bit for bit) and in double-double (compiled only), numpy "
+            "otherwise")
 
 
 def unsupported(chain, integrator: str, precision: str) -> str | None:
@@ -64,15 +77,26 @@ def unsupported(chain, integrator: str, precision: str) -> str | None:
         return "numba is not installed or does not import (pip install 'nanoptera[fast]')"
     if integrator not in SCHEMES:
         return f"scheme {integrator!r} has no compiled kernel (only {', '.join(SCHEMES)})"
-    if precision != "double":
-        return f"precision {precision!r} has no compiled kernel (double only: numba has no long double)"
+    if precision not in COMPILED_PRECISIONS:
+        return (f"precision {precision!r} has no compiled kernel (numba has no long double; "
+                f"compiled: {', '.join(COMPILED_PRECISIONS)})")
     if not isinstance(chain, (Woodpile, Diatomic)):
         return f"no compiled kernel for {type(chain).__name__}"
+    if chain.law is not None and precision == DOUBLE_DOUBLE:
+        return "a generated force law has no double-double kernel (the Hertzian contact has)"
     if chain.law is not None:
         return None if chain.law.program is not None else f"the force law has no compiled program: {chain.law.why}"
     if half_integer(chain.alpha) is None:
         return f"alpha = {chain.alpha:g} is not a half integer up to {HALF_INTEGER_MAX}"
     return None
+
+
+def extended_precision(chain, integrator: str, kernel: str = "auto") -> str:
+    """The precision of a run that must go past double's round-off: the compiled double-double where
+    it runs (numba installed, a kick-drift scheme, the Hertzian contact, a ``kernel`` other than
+    numpy), else numpy's long double."""
+    fits = kernel != "numpy" and unsupported(chain, integrator, DOUBLE_DOUBLE) is None
+    return DOUBLE_DOUBLE if fits else "longdouble"
 
 
 def _parameters(chain, members: int) -> np.ndarray:
@@ -160,6 +184,67 @@ class CompiledScheme:
         return a, done
 
 
+def _double_double(value: Fraction) -> tuple[float, float]:
+    """``value`` rounded to a double-double: its nearest double and the nearest double to the rest."""
+    hi = float(value)
+    return hi, float(value - Fraction(hi))
+
+
+def _double_double_parameters(chain, members: int) -> tuple[np.ndarray, np.ndarray]:
+    """The leading and trailing parts of ``params[b]`` per member, each the double-double nearest
+    the exact value from the chain's doubles: ``(delta, k, eta^-2)`` for the woodpile, ``(delta, w,
+    1 + w)``, ``w = eta^-2``, for the diatomic chain (:func:`numerics._double_double.force`)."""
+    column = lambda v: np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (members,))
+    delta, eta = column(chain.delta), column(chain.eta)
+    rows = []
+    for b in range(members):
+        w = 1 / Fraction(float(eta[b])) ** 2
+        middle = Fraction(float(column(chain.k)[b])) if isinstance(chain, Woodpile) else w
+        last = w if isinstance(chain, Woodpile) else 1 + w
+        rows.append([_double_double(v) for v in (Fraction(float(delta[b])), middle, last)])
+    parts = np.array(rows)  # (members, 3, 2)
+    return np.ascontiguousarray(parts[..., 0]), np.ascontiguousarray(parts[..., 1])
+
+
+class DoubleDoubleScheme(CompiledScheme):
+    """:class:`CompiledScheme` on a double-double state (:mod:`numerics._double_double`): the
+    arrays ``x``, ``p`` handed in hold each entry's leading double (what the run and every reader of
+    the state see), and the scheme carries their trailing parts (zero for a state it has not seen:
+    its doubles are then exact) and the force's between calls."""
+
+    def __init__(self, split: Splitting, chain, window: MovingWindow) -> None:
+        super().__init__(split, chain, window)
+        self.kernels = double_double_kernels()
+        self.state: np.ndarray | None = None  # the leading array whose trailing parts are held
+        self.low = self.force_low = np.empty(0)
+        self.force_high: np.ndarray | None = None
+
+    def _prepare(self, x: np.ndarray, dt: float, a: np.ndarray | None) -> tuple[np.ndarray, bool]:
+        xs = _members(x)
+        if self.w is None or self.w.shape != xs.shape:
+            self.at, self.w = np.full(xs.shape[1], -1), np.empty_like(xs)
+            self.params = _double_double_parameters(self.chain, xs.shape[1])
+        if x is not self.state:
+            self.state, self.low, self.force_high = x, np.zeros((2, *xs.shape)), None
+        if dt != self.dt:
+            self.dt = dt
+            self.kicks, self.drifts = np.array(self.split.kicks) * dt, np.array(self.split.drifts) * dt
+        if a is not None and a is self.force_high:
+            return a, False
+        self.force_high, self.force_low = np.empty_like(x), np.empty(xs.shape)
+        self.kernels.force(self.code, xs, self.low[0], _members(self.force_high), self.force_low, *self.params,
+                           self.whole, self.half,
+                           np.empty((self.kernels.WORK_ROWS, x.shape[-1])))
+        return self.force_high, True
+
+    def _span_arguments(self, x: np.ndarray, p: np.ndarray, a: np.ndarray, span: float, dt: float,
+                        windowed: bool) -> tuple:
+        steps = max(1, int(round(span / dt)))
+        return (self.code, _members(x), self.low[0], _members(p), self.low[1], _members(a), self.force_low,
+                *self.params, self.whole, self.half, self.kicks, self.drifts, self.kicks[-1] + self.kicks[0], steps,
+                self.window.table, self.sites, self.rows, self.at, self.w, windowed)
+
+
 def _members(y: np.ndarray) -> np.ndarray:
     """A state as ``(2, members, cells)``: one run is a batch of one (a view: in place)."""
     return y.reshape(2, -1, y.shape[-1])
@@ -167,14 +252,18 @@ def _members(y: np.ndarray) -> np.ndarray:
 
 def scheme_for(kernel: str, chain, integrator: str, precision: str, window: MovingWindow) -> CompiledScheme | None:
     """The compiled scheme a run takes under ``kernel`` (see :data:`KERNELS`), or None for numpy;
-    ParameterError when ``kernel`` is unknown, or ``compiled`` is asked for and cannot be had."""
+    ParameterError when ``kernel`` is unknown, or ``compiled`` is asked for and cannot be had, or the
+    run is in double-double, which has no numpy kernel, and cannot have the compiled one."""
     if kernel not in KERNELS:
         raise ParameterError(f"unknown kernel {kernel!r}: choose from {', '.join(KERNELS)}")
-    if kernel == "numpy":
+    if kernel == "numpy" and precision != DOUBLE_DOUBLE:
         return None  # without asking for numba (its import is slow)
-    why = unsupported(chain, integrator, precision)
+    why = "the numpy kernel was asked for" if kernel == "numpy" else unsupported(chain, integrator, precision)
+    if why is not None and precision == DOUBLE_DOUBLE:
+        raise ParameterError(f"precision {DOUBLE_DOUBLE!r} runs only in the compiled kernel: {why}")
     if kernel == "compiled" and why is not None:
         raise ParameterError(f"no compiled kernel: {why}")
     if why is not None:
         return None
-    return CompiledScheme(SPLITTINGS[integrator], chain, window)
+    scheme = DoubleDoubleScheme if precision == DOUBLE_DOUBLE else CompiledScheme
+    return scheme(SPLITTINGS[integrator], chain, window)

@@ -35,7 +35,8 @@ class SimulationConfig:
     (:meth:`numerics.control.RunController.run_to_target`: ``sites``, ``dt_per_period`` and ``t_final`` are where
     the plan starts). ``precision`` is the state's float type: ``"longdouble"`` (numpy's extended
     type, 64-bit mantissa on x86) lowers the round-off floor of a tail, at the cost of scalar
-    arithmetic; fixed-step schemes only. The recorded signals are kept in double. ``kernel`` picks
+    arithmetic; ``"double-double"`` (an unevaluated sum of two doubles, 106 bits, compiled only:
+    :mod:`numerics._double_double`) lowers it further; fixed-step schemes only. The recorded signals are kept in double. ``kernel`` picks
     the code that integrates (:data:`numerics.compiled.KERNELS`): ``"auto"`` takes the compiled
     span where numba is installed and the scheme has one, else numpy. Both give the same numbers bit
     for bit, so the kernel is left out of :meth:`key`, which names a run's result in the cache."""
@@ -77,7 +78,9 @@ class SimulationConfig:
         return LATTICES[name].of(self.alpha, self.delta, self.eta, self.k, self.law)
 
 
-PRECISIONS = {"double": np.float64, "longdouble": np.longdouble}
+PRECISIONS = {"double": np.float64, "longdouble": np.longdouble,
+              compiled.DOUBLE_DOUBLE: np.float64}  # the state's array; a double-double's trailing parts are the scheme's
+STATE_BYTES = {"double": 8, "longdouble": np.dtype(np.longdouble).itemsize, compiled.DOUBLE_DOUBLE: 16}
 
 
 def state_type(cfg: SimulationConfig) -> type:
@@ -181,7 +184,7 @@ def footprint(cfg: SimulationConfig, max_compression: float, duration: float) ->
         dt = np.float64(cfg.dt) if cfg.dt is not None else np.minimum(cfg.sample_dt, period / cfg.dt_per_period)
         steps = np.float64(duration) / dt
         samples = np.float64(duration) / cfg.sample_dt + 1
-        itemsize = np.dtype(PRECISIONS.get(cfg.precision, np.float64)).itemsize
+        itemsize = STATE_BYTES.get(cfg.precision, 8)
         held = STATE_ARRAYS * 2.0 * cells * itemsize + RECORD_COPIES * samples * (cells + 3) * 8.0
         if not np.isfinite(steps) or steps < 0:  # NaN from a NaN compression: as costly as can be
             steps = np.inf

@@ -23,6 +23,7 @@ from typing import Callable
 
 import numpy as np
 
+from nanoptera.numerics import compiled
 from nanoptera.numerics.integrators import SPLITTINGS
 from nanoptera.numerics.simulate import SimulationConfig
 
@@ -71,13 +72,18 @@ def _signed(result: dict, axis: float) -> float | None:
 
 
 ROUNDOFF_TAIL = 1e-13  # 100x the float64 round-off floor at the tail's frequency (~1e-15, the per-site scatter)
-# a tail under it that double cannot converge is run again with the state in long double (numpy's
-# kernel, ~10x slower a step than the compiled one): not planned, whose time-step checks at this level
-# take tens of minutes, but on the domain the plan ended with, Blanes-Moan at 6 steps a period from
-# t = 1200, extended until steady to 1% and both measurements agree; a root's bracket ends get a
-# time-step check of their own (:func:`_end`)
-ROUNDOFF_RUN = {"precision": "longdouble", "target": None, "integrator": "blanes_moan4", "dt_per_period": 6.0,
-                "t_final": 1200.0}
+# a tail under it that double cannot converge is run again with an extended-precision state (the
+# compiled double-double where it runs, else numpy's long double: numerics.compiled.extended_precision):
+# not planned, whose time-step checks at this level take tens of minutes, but on the domain the plan
+# ended with, Blanes-Moan at 6 steps a period from t = 1200, extended until steady to 1% and both
+# measurements agree; a root's bracket ends get a time-step check of their own (:func:`_end`)
+ROUNDOFF_RUN = {"target": None, "integrator": "blanes_moan4", "dt_per_period": 6.0, "t_final": 1200.0}
+
+
+def roundoff_run(cfg: SimulationConfig, sites: int) -> SimulationConfig:
+    """``cfg`` as ``ROUNDOFF_RUN`` on ``sites``, in the extended precision its chain runs best."""
+    run = replace(cfg, sites=sites, **ROUNDOFF_RUN)
+    return replace(run, precision=compiled.extended_precision(run.lattice(), run.integrator, run.kernel))
 
 
 def eta_grid(eta_min: float, eta_max: float, points: int) -> np.ndarray:
@@ -92,7 +98,7 @@ def measured_tail(cfg: SimulationConfig) -> Search[dict]:
     result = yield from run_once(cfg)
     if failed(result) or result["converged"] or cfg.precision != "double" or result["raw_amplitude_v"] >= ROUNDOFF_TAIL:
         return result
-    return (yield from run_once(replace(cfg, sites=result["sites"], **ROUNDOFF_RUN)))
+    return (yield from run_once(roundoff_run(cfg, result["sites"])))
 
 
 def numerical_antiresonances(chain: Chain, wave: dict, eta_min: float, eta_max: float,

@@ -147,23 +147,41 @@ def against_c_loop(cfg: SimulationConfig) -> dict:
 
 
 def cost_summary(points: list[dict], case: Case) -> dict:
-    """Verlet's measured cost per site and step against the numpy passes it needs, and the cost of
-    the extended-precision (longdouble) state on the same run."""
+    """Verlet's measured cost per site and step against the numpy passes it needs, against the C
+    loop, and the cost of the extended-precision states (:func:`extended_precision`)."""
     rates = machine_rates(2 * case.cfg.sites)
     verlet = [p for p in points if p["case"] == case.name and series(p) == "verlet"]
     measured = float(np.median([p["ns_per_site_step"] for p in verlet]))
     bound = PASSES_PER_SITE * rates["simple"] + SQRT_PER_SITE * rates["sqrt"]
-    double, extended = (ns_per_site_step(replace(case.cfg, precision=p, kernel="numpy"))
-                        for p in ("double", "longdouble"))
     fused = ns_per_site_step(replace(case.cfg, kernel="compiled")) if "compiled" in timed_kernels() else None
     return {"case": case.name, "measured_ns_per_site_step": measured, "numpy_pass_bound_ns": bound,
             "compiled_ns_per_site_step": fused, "against_c_loop": against_c_loop(case.cfg),
             "rates_ns_per_element": rates, "passes_per_site": PASSES_PER_SITE,
             "sqrt_per_site": SQRT_PER_SITE, "distance": measured / bound,
-            "longdouble": {"double_ns_per_site_step": double, "longdouble_ns_per_site_step": extended,
-                           "cost_ratio": extended / double,
-                           "unit_roundoff": {"double": float(np.finfo(float).eps),
-                                             "longdouble": float(np.finfo(np.longdouble).eps)}}}
+            "extended_precision": extended_precision(case.cfg)}
+
+
+UNIT_ROUNDOFF = {"double": float(np.finfo(float).eps) / 2, "longdouble": float(np.finfo(np.longdouble).eps) / 2,
+                 "double-double": 2.0**-104}  # 2^-104: Hida, Li & Bailey 2001, the double-double's round-off
+
+
+def extended_precision(cfg: SimulationConfig) -> dict:
+    """Each extended-precision state's cost per site and step against the double state's, Verlet at
+    each of ``C_LOOP_SITES``: numpy's long double against numpy's double, and where numba is
+    installed the compiled double-double against the compiled double."""
+    out = {"unit_roundoff": UNIT_ROUNDOFF}
+    for sites in C_LOOP_SITES:
+        run = replace(cfg, sites=sites, integrator="verlet")
+        cost = lambda precision, kernel: ns_per_site_step(replace(run, precision=precision, kernel=kernel))
+        double, extended = cost("double", "numpy"), cost("longdouble", "numpy")
+        row = {"double_ns_per_site_step": double, "longdouble_ns_per_site_step": extended,
+               "longdouble_over_double": extended / double}
+        if "compiled" in timed_kernels():
+            fused, dd = cost("double", "compiled"), cost("double-double", "compiled")
+            row |= {"compiled_ns_per_site_step": fused, "double_double_ns_per_site_step": dd,
+                    "double_double_over_compiled": dd / fused}
+        out[sites] = row
+    return out
 
 def summarise(points: list[dict], refs: dict, speedups: dict, costed: Case) -> dict:
     """Force evaluations of each fixed-step scheme at tail-amplitude error ``TARGET``, per case, and

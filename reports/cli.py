@@ -137,7 +137,8 @@ def build_parser(argv: Sequence[str] = (), model: Model | None = None) -> Parser
     s.add_argument("--target", type=number("target", 0.0), default=None,
                    help="relative error allowed in the tail amplitude: plan domain, step and run length from it")
     s.add_argument("--precision", choices=LazyChoices(precisions), default="double", metavar="PRECISION",
-                   help="float type of the state, %(choices)s (longdouble: lower round-off floor, slower)")
+                   help="float type of the state, %(choices)s (longdouble, numpy's; double-double, compiled: lower "
+                        "round-off floors)")
     s.add_argument("--dt-per-period", type=number("dt-per-period", 2.0), default=None,
                    help="time steps per shortest linear period (default 40; with --target, 3 to start)")
     s.add_argument("--sites", type=number("sites", 256, strict=False, integer=True, high=MAX_SITES,

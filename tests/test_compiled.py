@@ -147,7 +147,7 @@ def test_compiled_batch_is_the_numpy_batch_bit_for_bit():
 @needs_numba
 @pytest.mark.parametrize("change, reason", [({"integrator": "resonator"}, "has no compiled kernel"),
                                             ({"integrator": "dop853"}, "has no compiled kernel"),
-                                            ({"precision": "longdouble"}, "double only"),
+                                            ({"precision": "longdouble"}, "numba has no long double"),
                                             ({"alpha": 1.7}, "not a half integer")])
 def test_compiled_refused_where_it_has_no_kernel_and_auto_takes_numpy(change, reason):
     cfg = replace(CHAINS["woodpile"], **change)

@@ -259,7 +259,7 @@ def diatomic_antiresonances(quick: bool, results: list[dict], zeros: list[dict])
     cap = (f"Anti-resonant $\\eta$ in $[{lo}, {hi}]$ at $\\delta = {ANTI_DELTA:g}$: zeros of the derived bracket "
            "(phase $-\\pi/4$), of e:ortho0 (the paper's $+\\pi/4$), of the measured tail, the solver and the "
            "exact core. Measured: bracket midpoint $\\pm$ half width (in brackets the ends' larger noise floor and "
-           "time-step error; L: an end in long double; S: both ends keep their sign at twice the steps a period).")
+           "time-step error; L, DD: an end in long double, in double-double; S: both ends keep their sign at twice the steps a period).")
     body = (f"The paper observes $\\eta \\approx {_etas(list(PAPER_ANTIRESONANCES))}$ in every panel of F:Diatomic "
             "and says e:ortho captures every second one. " + _root_pattern(found_by_eps))
     located = [r for found in results for r in found["roots"] if r["solver_eta"] is not None]
@@ -310,10 +310,13 @@ def _root(root: dict) -> str:
     ends = root["ends"]
     floor = max(e["noise_floor"] for e in ends)
     dt_error = max((e["dt_error"] for e in ends if e["dt_error"] is not None), default=None)
-    long = "L" if any(e["precision"] == "longdouble" for e in ends) else ""
+    long = "".join(sorted({f", {EXTENDED[e['precision']]}" for e in ends if e["precision"] in EXTENDED}))
     dt = "" if dt_error is None else f", {latex.number(dt_error, 1)}"
     held = {True: ", S", False: ", sign lost at 2x steps", None: ""}[root["held_at_finer_step"]]
     return f"${root['eta']:.4f} \\pm {root['uncertainty']:.4f}$ ({latex.number(floor, 1)}{dt}{long}{held})"
+
+
+EXTENDED = {"longdouble": "L", "double-double": "DD"}  # the marks of a bracket end run in extended precision
 
 
 def _root_pattern(found: dict[float, list[float]]) -> str:
