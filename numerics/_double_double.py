@@ -2,28 +2,31 @@
 :class:`numerics.compiled.DoubleDoubleScheme`, imported with :mod:`numerics._kernels`.
 
 A double-double number is an unevaluated sum ``hi + lo`` of two doubles with ``|lo| <= ulp(hi)/2``,
-about 106 bits of mantissa (unit round-off ``2^-104``, Dekker 1971, Numer. Math. 18, 224; Hida, Li
-& Bailey 2001, "Algorithms for quad-double precision floating point arithmetic", ARITH-15). Its
+about 106 bits of mantissa (its operations within small multiples of ``u^2 = 2^-106``: Dekker 1971,
+Numer. Math. 18, 224; Hida, Li & Bailey 2001, "Algorithms for quad-double precision floating point
+arithmetic", ARITH-15; Joldes, Muller & Popescu 2017, ACM TOMS 44, art. 15). Its
 operations are built from error-free transformations: :func:`two_sum` (Knuth, TAOCP vol. 2,
 4.2.2 Theorem B) gives ``a + b = s + e`` exactly, :func:`two_prod` gives ``a b = p + e`` exactly by
 one fused multiply-add (LLVM's ``llvm.fma``: one rounding, in hardware where the CPU has it, else
-libm's ``fma``). The loops are those of :mod:`numerics._kernels` (the same kicks, drifts, window and
-bond forces in the same order) with each double operation replaced by its double-double one; the
-state, the force and the parameters each have a leading and a trailing array. The window's
+libm's ``fma``). The loops are those of :mod:`numerics._kernels` (the same kicks, drifts, window,
+bond forces and law programs) with each double operation replaced by its double-double one, the
+forces taken in passes over few arrays each so that the compiler vectorises every pass; the state,
+the force and the parameters each have a leading and a trailing array. The window's
 position and everything a sample records are read from the leading parts (:func:`_kernels.record`):
 the double nearest the state.
 """
 from __future__ import annotations
 
-import numba
+import math
+from fractions import Fraction
+
 import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
 from ._kernels import WOODPILE, _jit, finite, record, window_weights
-
-_inline = numba.njit(cache=True, nogil=True, inline="always")  # a cell's body, inlined into its loop
+from .lawprogram import ADD, DIV, EXP, MUL, NEG, POW_CONST, PUSH_CONST, PUSH_R, SQRT, SUB
 
 WORK_ROWS = 6  # the force's work rows: two bond forces and a compression, each a leading and a trailing row
 
@@ -98,6 +101,142 @@ def sqrt(ah, al):
     return quick_two_sum(s, (((ah - p) - e) + al) * half_inverse)
 
 
+def _nearest(value: Fraction) -> tuple[float, float]:
+    hi = float(value)
+    return hi, float(value - Fraction(hi))
+
+
+LN2 = (0.6931471805599453, 2.3190468138462996e-17)  # log 2 as a double-double (Hida, Li & Bailey's constant)
+TAYLOR_TERMS = 11  # 1/k!, k < 11: the series of exp(r) - 1 past its last term is under 2^-106 |r| for |r| < 2^-10
+INVERSE_FACTORIALS = np.array([_nearest(Fraction(1, math.factorial(k))) for k in range(TAYLOR_TERMS)])
+HALVINGS = 9  # exp(r) - 1 summed at r / 2^9, then doubled back 9 times
+K_MAX = 1100  # |k| of exp's reduction a = k log 2 + r: past the double range either way
+POWERS_OF_TWO = np.array([math.ldexp(1.0, j) for j in range(-K_MAX // 2, K_MAX // 2 + 1)])  # 2^j, |j| <= K_MAX/2
+
+
+@_jit
+def divide(ah, al, bh, bl):
+    """``a / b``: the double quotient and one correction from the exact remainder (Hida, Li &
+    Bailey's sloppy division)."""
+    q = ah / bh
+    ph, pl = scale(bh, bl, q)
+    rh, rl = add(ah, al, -ph, -pl)
+    return quick_two_sum(q, rh / bh)
+
+
+@_jit
+def exp_row(h, l, minus_one):
+    """``exp(a)`` (``exp(a) - 1`` where ``minus_one``) of every double-double ``a = (h, l)`` of a row,
+    in place: ``a = k log 2 + r``, ``|r| <= log(2)/2`` (``k = 0`` for ``exp(a) - 1`` at ``|a| <= 1/2``,
+    so that it keeps its accuracy relative to itself), the Taylor series of ``exp(r) - 1`` at
+    ``r / 2^HALVINGS`` (exact scaling), then ``HALVINGS`` doublings ``e(2r) = 2 e(r) + e(r)^2``, which
+    keep its relative accuracy (Hida, Li & Bailey sec. 5; Muller, Elementary Functions, ch. 11), and
+    ``2^k (1 + e)``; 0 and inf past the double range, a NaN a NaN. Pass by pass over the row (each
+    pass one step of the series for every entry), so that the compiler vectorises each."""
+    C = h.shape[0]
+    k, rh, rl, sh, sl = np.empty(C), np.empty(C), np.empty(C), np.empty(C), np.empty(C)
+    for n in range(C):
+        small = minus_one and abs(h[n]) <= 0.5
+        k[n] = 0.0 if small else min(max(np.floor(h[n] / LN2[0] + 0.5), -K_MAX), K_MAX)
+        th, tl = scale(LN2[0], LN2[1], k[n])
+        uh, ul = add(h[n], l[n], -th, -tl)
+        rh[n], rl[n] = uh * 2.0**-HALVINGS, ul * 2.0**-HALVINGS
+        sh[n], sl[n] = INVERSE_FACTORIALS[TAYLOR_TERMS - 1, 0], INVERSE_FACTORIALS[TAYLOR_TERMS - 1, 1]
+    for j in range(TAYLOR_TERMS - 2, 0, -1):
+        ch, cl = INVERSE_FACTORIALS[j, 0], INVERSE_FACTORIALS[j, 1]
+        for n in range(C):
+            uh, ul = mul(sh[n], sl[n], rh[n], rl[n])
+            sh[n], sl[n] = add(uh, ul, ch, cl)
+    for n in range(C):
+        sh[n], sl[n] = mul(sh[n], sl[n], rh[n], rl[n])
+    for _ in range(HALVINGS):
+        for n in range(C):
+            uh, ul = mul(sh[n], sl[n], sh[n], sl[n])
+            sh[n], sl[n] = add(2.0 * sh[n], 2.0 * sl[n], uh, ul)
+    for n in range(C):
+        a = h[n]
+        if minus_one and k[n] == 0.0:
+            h[n], l[n] = sh[n], sl[n]
+            continue
+        eh, el = add(sh[n], sl[n], 1.0, 0.0)
+        half = int(k[n]) // 2  # 2^k in two exact factors, each within the double range
+        f, g = POWERS_OF_TWO[half + K_MAX // 2], POWERS_OF_TWO[int(k[n]) - half + K_MAX // 2]
+        eh, el = (eh * f) * g, (el * f) * g
+        if minus_one:
+            eh, el = add(eh, el, -1.0, 0.0)
+        if a > 709.78:
+            eh, el = np.inf, 0.0
+        elif a < -745.2:
+            eh, el = (-1.0 if minus_one else 0.0), 0.0
+        h[n], l[n] = (eh, el) if a == a else (a, a)
+
+
+@_jit
+def power(ah, al, e):
+    """``a^e`` for ``e = 1/2`` (:func:`sqrt`) or an integer (binary powering; its reciprocal for
+    ``e < 0``): the exponents :func:`numerics.lawprogram.double_double_unsupported` lets through."""
+    if e == 0.5:
+        return sqrt(ah, al)
+    m = int(abs(e))
+    ph, pl, bh, bl = 1.0, 0.0, ah, al
+    while m > 0:
+        if m & 1:
+            ph, pl = mul(ph, pl, bh, bl)
+        bh, bl = mul(bh, bl, bh, bl)
+        m >>= 1
+    return divide(1.0, 0.0, ph, pl) if e < 0 else (ph, pl)
+
+
+@_jit
+def law_row(code, constants, rh, rl, oh, ol, sh, sl):
+    """:func:`numerics._kernels.law_row` in double-double: ``o = F(r)`` by the program
+    ``code``/``constants`` (its constants doubles, exact as double-doubles), an instruction a pass;
+    ``sh``, ``sl`` the stack's rows."""
+    C = rh.shape[0]
+    top = -1
+    for i in range(code.shape[0]):
+        op, arg = code[i, 0], code[i, 1]
+        if op == PUSH_R or op == PUSH_CONST:
+            top += 1
+            for n in range(C):
+                sh[top, n], sl[top, n] = (rh[n], rl[n]) if op == PUSH_R else (constants[arg], 0.0)
+        elif op == NEG:
+            for n in range(C):
+                sh[top, n], sl[top, n] = -sh[top, n], -sl[top, n]
+        elif op == POW_CONST:
+            for n in range(C):
+                sh[top, n], sl[top, n] = power(sh[top, n], sl[top, n], constants[arg])
+        elif ADD <= op <= DIV:
+            for n in range(C):
+                uh, ul, vh, vl = sh[top - 1, n], sl[top - 1, n], sh[top, n], sl[top, n]
+                if op == ADD:
+                    sh[top - 1, n], sl[top - 1, n] = add(uh, ul, vh, vl)
+                elif op == SUB:
+                    sh[top - 1, n], sl[top - 1, n] = add(uh, ul, -vh, -vl)
+                elif op == MUL:
+                    sh[top - 1, n], sl[top - 1, n] = mul(uh, ul, vh, vl)
+                else:
+                    sh[top - 1, n], sl[top - 1, n] = divide(uh, ul, vh, vl)
+            top -= 1
+        elif op == SQRT:  # a loop an operation, the dispatch outside it
+            for n in range(C):
+                sh[top, n], sl[top, n] = sqrt(sh[top, n], sl[top, n])
+        else:  # EXP, EXPM1
+            exp_row(sh[top], sl[top], op != EXP)
+    for n in range(C):
+        oh[n], ol[n] = sh[0, n], sl[0, n]
+
+
+@_jit
+def bonds(xh, xl, b, row, ph, pl, whole, half, oh, ol, ch, cl, code, constants, sh, sl):
+    """The bonds' compressive forces of one row: the Hertzian contact (:func:`contacts`) where
+    ``code`` is empty, else the generated law's program (:func:`law_row`)."""
+    if code.shape[0] == 0:
+        contacts(xh, xl, b, row, ph[b, 0], pl[b, 0], whole, half, oh, ol, ch, cl)
+    else:
+        law_row(code, constants, xh[row, b], xl[row, b], oh, ol, sh, sl)
+
+
 @_jit
 def contacts(xh, xl, b, row, dh, dl, whole, half, oh, ol, ch, cl):
     """:func:`numerics._kernels.contacts` in double-double: ``o = [delta - x[row, b]]_+^alpha``,
@@ -129,14 +268,14 @@ def neighbour_difference(fh, fl, th, tl):
 
 
 @_jit
-def woodpile_force(xh, xl, ah, al, ph, pl, whole, half, work):
+def woodpile_force(xh, xl, ah, al, ph, pl, whole, half, work, code, constants, stack_h, stack_l):
     """:func:`numerics._kernels.woodpile_force` in double-double; ``p[b] = (delta, k, eta^-2)``
     (leading ``ph``, trailing ``pl``); ``work`` four rows. A pass an operation, each over few
     arrays, so that the compiler vectorises it."""
     _, B, C = xh.shape
     fh, fl, th, tl = work[0], work[1], work[2], work[3]
     for b in range(B):
-        contacts(xh, xl, b, 0, ph[b, 0], pl[b, 0], whole, half, fh, fl, th, tl)
+        bonds(xh, xl, b, 0, ph, pl, whole, half, fh, fl, th, tl, code, constants, stack_h, stack_l)
         neighbour_difference(fh, fl, th, tl)
         x0h, x0l, x1h, x1l = xh[0, b], xl[0, b], xh[1, b], xl[1, b]
         sh, sl, kh, kl, mh, ml = ah[1, b], al[1, b], ph[b, 1], pl[b, 1], ph[b, 2], pl[b, 2]
@@ -166,27 +305,28 @@ def shifted_difference(vh, vl, fh, fl, gh, gl, wh, wl, shift, oh, ol):
 
 
 @_jit
-def diatomic_force(xh, xl, ah, al, ph, pl, whole, half, work):
+def diatomic_force(xh, xl, ah, al, ph, pl, whole, half, work, code, constants, stack_h, stack_l):
     """:func:`numerics._kernels.diatomic_force` in double-double; ``p[b] = (delta, w, 1 + w)``,
     ``w = eta^-2``; ``work`` six rows (the even and odd bonds' forces, a compression)."""
     _, B, C = xh.shape
     eh, el, oh, ol = work[0], work[1], work[2], work[3]
     for b in range(B):
-        contacts(xh, xl, b, 0, ph[b, 0], pl[b, 0], whole, half, eh, el, work[4], work[5])
-        contacts(xh, xl, b, 1, ph[b, 0], pl[b, 0], whole, half, oh, ol, work[4], work[5])
+        bonds(xh, xl, b, 0, ph, pl, whole, half, eh, el, work[4], work[5], code, constants, stack_h, stack_l)
+        bonds(xh, xl, b, 1, ph, pl, whole, half, oh, ol, work[4], work[5], code, constants, stack_h, stack_l)
         wh, wl, vh, vl = ph[b, 1], pl[b, 1], ph[b, 2], pl[b, 2]
         shifted_difference(vh, vl, eh, el, oh, ol, wh, wl, 1, ah[0, b], al[0, b])
         shifted_difference(vh, vl, oh, ol, eh, el, wh, wl, -1, ah[1, b], al[1, b])
 
 
 @_jit
-def force(chain, xh, xl, ah, al, ph, pl, whole, half, work):
+def force(chain, xh, xl, ah, al, ph, pl, whole, half, work, code, constants, stack_h, stack_l):
     """The chain's accelerations ``a`` at ``x`` (:func:`numerics._kernels.force`); ``work`` is
-    ``WORK_ROWS`` rows of the cells' length."""
+    ``WORK_ROWS`` rows of the cells' length; ``code``, ``constants``: a generated law's program
+    (empty: the Hertzian contact), ``stack_h``, ``stack_l`` its rows."""
     if chain == WOODPILE:
-        woodpile_force(xh, xl, ah, al, ph, pl, whole, half, work)
+        woodpile_force(xh, xl, ah, al, ph, pl, whole, half, work, code, constants, stack_h, stack_l)
     else:
-        diatomic_force(xh, xl, ah, al, ph, pl, whole, half, work)
+        diatomic_force(xh, xl, ah, al, ph, pl, whole, half, work, code, constants, stack_h, stack_l)
 
 
 @_jit
@@ -215,29 +355,31 @@ def window(xh, xl, vh, vl, table, sites, rows, at, w):
 
 @_jit
 def span(chain, xh, xl, vh, vl, ah, al, ph, pl, whole, half, kicks, drifts, joined, steps, table, sites, rows,
-         at, w, windowed):
+         at, w, windowed, code, constants, depth):
     """:func:`numerics._kernels.span` in double-double (``v`` the momenta)."""
     last = drifts.shape[0] - 1
     work = np.empty((WORK_ROWS, xh.shape[2]))
+    stack_h, stack_l = np.empty((depth, xh.shape[2])), np.empty((depth, xh.shape[2]))
+    law = (code, constants, stack_h, stack_l)
     axpy(vh, vl, kicks[0], ah, al)
     for step in range(steps):
         for i in range(last + 1):
             axpy(xh, xl, drifts[i], vh, vl)
-            force(chain, xh, xl, ah, al, ph, pl, whole, half, work)
+            force(chain, xh, xl, ah, al, ph, pl, whole, half, work, *law)
             axpy(vh, vl, joined if i == last and step < steps - 1 else kicks[i + 1], ah, al)
     if windowed:
         window(xh, xl, vh, vl, table, sites, rows, at, w)
-        force(chain, xh, xl, ah, al, ph, pl, whole, half, work)
+        force(chain, xh, xl, ah, al, ph, pl, whole, half, work, *law)
 
 
 @_jit
 def samples(chain, xh, xl, vh, vl, ah, al, ph, pl, whole, half, kicks, drifts, joined, steps, table, sites, rows,
-            at, w, windowed, signal, least, largest, windows, widths):
+            at, w, windowed, code, constants, depth, signal, least, largest, windows, widths):
     """:func:`numerics._kernels.samples` in double-double: each sample recorded from the leading
     parts; returns how many were recorded."""
     for s in range(signal.shape[0]):
         span(chain, xh, xl, vh, vl, ah, al, ph, pl, whole, half, kicks, drifts, joined, steps, table, sites, rows,
-             at, w, windowed)
+             at, w, windowed, code, constants, depth)
         if not finite(xh):
             return s
         record(chain, xh, rows, s, signal, least, largest, windows, widths)

@@ -30,6 +30,7 @@ from nanoptera.errors import ParameterError
 
 from .chains import HALF_INTEGER_MAX, Diatomic, Woodpile, half_integer
 from .integrators import EXACT_LINEAR, SPLITTINGS, Advanced, Counter, Hook, Splitting
+from .lawprogram import double_double_unsupported
 from .sampling import Sampled
 from .window import MovingWindow
 
@@ -82,10 +83,10 @@ def unsupported(chain, integrator: str, precision: str) -> str | None:
                 f"compiled: {', '.join(COMPILED_PRECISIONS)})")
     if not isinstance(chain, (Woodpile, Diatomic)):
         return f"no compiled kernel for {type(chain).__name__}"
-    if chain.law is not None and precision == DOUBLE_DOUBLE:
-        return "a generated force law has no double-double kernel (the Hertzian contact has)"
+    if chain.law is not None and chain.law.program is None:
+        return f"the force law has no compiled program: {chain.law.why}"
     if chain.law is not None:
-        return None if chain.law.program is not None else f"the force law has no compiled program: {chain.law.why}"
+        return double_double_unsupported(chain.law.program) if precision == DOUBLE_DOUBLE else None
     if half_integer(chain.alpha) is None:
         return f"alpha = {chain.alpha:g} is not a half integer up to {HALF_INTEGER_MAX}"
     return None
@@ -93,8 +94,8 @@ def unsupported(chain, integrator: str, precision: str) -> str | None:
 
 def extended_precision(chain, integrator: str, kernel: str = "auto") -> str:
     """The precision of a run that must go past double's round-off: the compiled double-double where
-    it runs (numba installed, a kick-drift scheme, the Hertzian contact, a ``kernel`` other than
-    numpy), else numpy's long double."""
+    it runs (numba installed, a kick-drift scheme, a force it has instructions for, a ``kernel``
+    other than numpy), else numpy's long double."""
     fits = kernel != "numpy" and unsupported(chain, integrator, DOUBLE_DOUBLE) is None
     return DOUBLE_DOUBLE if fits else "longdouble"
 
@@ -232,9 +233,11 @@ class DoubleDoubleScheme(CompiledScheme):
         if a is not None and a is self.force_high:
             return a, False
         self.force_high, self.force_low = np.empty_like(x), np.empty(xs.shape)
+        code, constants, depth = self.program
+        stack = np.empty((depth, x.shape[-1]))
         self.kernels.force(self.code, xs, self.low[0], _members(self.force_high), self.force_low, *self.params,
-                           self.whole, self.half,
-                           np.empty((self.kernels.WORK_ROWS, x.shape[-1])))
+                           self.whole, self.half, np.empty((self.kernels.WORK_ROWS, x.shape[-1])), code, constants,
+                           stack, stack.copy())
         return self.force_high, True
 
     def _span_arguments(self, x: np.ndarray, p: np.ndarray, a: np.ndarray, span: float, dt: float,
@@ -242,7 +245,7 @@ class DoubleDoubleScheme(CompiledScheme):
         steps = max(1, int(round(span / dt)))
         return (self.code, _members(x), self.low[0], _members(p), self.low[1], _members(a), self.force_low,
                 *self.params, self.whole, self.half, self.kicks, self.drifts, self.kicks[-1] + self.kicks[0], steps,
-                self.window.table, self.sites, self.rows, self.at, self.w, windowed)
+                self.window.table, self.sites, self.rows, self.at, self.w, windowed, *self.program)
 
 
 def _members(y: np.ndarray) -> np.ndarray:

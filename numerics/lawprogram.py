@@ -62,6 +62,24 @@ def law_program(tree: dict, values: dict[str, float], mirror: float = 1.0) -> La
                       np.array(builder.constants, dtype=float), builder.deepest)
 
 
+DOUBLE_DOUBLE_OPS = {PUSH_R, PUSH_CONST, ADD, SUB, MUL, DIV, NEG, POW_CONST, SQRT, EXP, EXPM1}  # numerics._double_double's
+POWERS_MAX = 64  # the largest integer exponent the double-double power takes (binary powering)
+
+
+def double_double_unsupported(program: LawProgram) -> str | None:
+    """Why the double-double kernel cannot run ``program`` (None when it can): an instruction outside
+    ``DOUBLE_DOUBLE_OPS``, or a constant exponent other than 1/2 or an integer up to ``POWERS_MAX``."""
+    names = {code: name.removeprefix("numpy.") for name, code in (UNARY | BINARY).items()} | {
+        POW: "power of the strain", SELECT: "piecewise definition"}
+    for op, arg in program.code:
+        if op not in DOUBLE_DOUBLE_OPS:
+            return f"the force law's {names.get(int(op), int(op))} has no double-double instruction"
+        e = program.constants[arg] if op == POW_CONST else 0.0
+        if e != 0.5 and (e != round(e) or abs(e) > POWERS_MAX):
+            return f"the force law's power {e:g} has no double-double instruction (1/2 or an integer up to {POWERS_MAX})"
+    return None
+
+
 class _Builder:
     """Postfix code of a tree, the stack depth tracked as it is emitted."""
 

@@ -162,7 +162,7 @@ def cost_summary(points: list[dict], case: Case) -> dict:
 
 
 UNIT_ROUNDOFF = {"double": float(np.finfo(float).eps) / 2, "longdouble": float(np.finfo(np.longdouble).eps) / 2,
-                 "double-double": 2.0**-104}  # 2^-104: Hida, Li & Bailey 2001, the double-double's round-off
+                 "double-double": 2.0**-106}  # u^2: its operations are within small multiples of it (numerics._double_double)
 
 
 def extended_precision(cfg: SimulationConfig) -> dict:

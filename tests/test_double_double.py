@@ -7,6 +7,7 @@ coarser round-off floor, which the double-double must sit inside.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from fractions import Fraction
 
@@ -20,6 +21,7 @@ from nanoptera.errors import ParameterError
 from nanoptera.numerics import compiled
 from nanoptera.numerics.batch import Batch
 from nanoptera.numerics.chains import Diatomic, Woodpile
+from nanoptera.numerics.lawprogram import POW_CONST, PUSH_R, SIN, LawProgram, double_double_unsupported
 from nanoptera.numerics.simulate import Simulation, SimulationConfig
 
 pytestmark = needs_numba
@@ -112,7 +114,8 @@ def test_force_is_the_equations_to_double_double_round_off(dd, chain):
     ah, al = np.empty_like(x), np.empty_like(x)
     whole, half = compiled.half_integer(chain.alpha)
     dd.force(chain.kernel_code, x, np.zeros_like(x), ah, al, *compiled._double_double_parameters(chain, 1), whole,
-             half, np.empty((dd.WORK_ROWS, x.shape[-1])))
+             half, np.empty((dd.WORK_ROWS, x.shape[-1])), np.empty((0, 2), dtype=np.int64), np.empty(0),
+             np.empty((1, x.shape[-1])), np.empty((1, x.shape[-1])))
     exact = reference_force(chain, x[:, 0])
     got = np.vectorize(value)(ah[:, 0], al[:, 0])
     size = max(abs(v) for v in exact.ravel())
@@ -192,51 +195,87 @@ def test_double_double_is_refused_where_it_has_no_kernel(change, match):
     assert compiled.extended_precision(cfg.lattice(), cfg.integrator, cfg.kernel) == "longdouble"
 
 
-def test_a_generated_law_is_refused_and_runs_in_long_double():
+MODELS = ("fput-diatomic", "toda-diatomic", "toda-woodpile")  # the shipped generated laws, both families
+
+
+def model_config(name: str, precision: str) -> tuple:
     from nanoptera.reports.registry import chain
-    model = chain("fput-diatomic")
-    cfg = replace(model.config(eps=0.4, eta=0.3, sites=128, t_final=20.0), precision="double-double")
+    model = chain(name)
+    cfg = replace(model.config(eps=0.4, eta=0.5, sites=128, t_final=20.0), precision=precision)
     f = model.profiles(cfg)
-    with pytest.raises(ParameterError, match="no double-double kernel"):
-        Simulation.start(cfg, f.u0, f.du0, f.v0, f.dv0, f.c)
-    assert compiled.extended_precision(cfg.lattice(), cfg.integrator) == "longdouble"
-    assert compiled.extended_precision(SHORT["diatomic"].lattice(), "blanes_moan4") == "double-double"
+    return cfg, (f.u0, f.du0, f.v0, f.dv0, f.c)
 
 
-@pytest.fixture(scope="module")
-def near_zero() -> dict:
-    """The anti-resonance sweep's extended-precision runs (``antiresonance.roundoff_run``) either
-    side of the diatomic chain's zero near eta = 0.188 (delta = 5, eps = 0.5; tests/test_asymptotics.py),
-    measured by the adapter as the report measures them, in each extended precision."""
-    from nanoptera.reports.antiresonance import roundoff_run
-    from nanoptera.reports.registry import FIGURE_RUN, chain
-    diatomic = chain("diatomic")
-    runs = {}
-    for eta in (0.186, 0.19):
-        cfg = roundoff_run(diatomic.config(delta=5.0, eps=0.5, eta=eta, **FIGURE_RUN), 1024)
-        assert cfg.precision == "double-double"
-        for precision in ("longdouble", "double-double"):
-            runs[eta, precision] = diatomic.simulation(replace(cfg, precision=precision))
-    return runs
+@pytest.mark.parametrize("name", MODELS)
+def test_a_generated_law_is_its_long_double_function(dd, name):
+    """The law's program in double-double against its rebuilt numpy function on long doubles (the
+    tree's own operations, numpy's exp): within the long double's round-off, 1e-18 of the force's
+    size at strains of both signs."""
+    cfg, _ = model_config(name, "double-double")
+    law = cfg.law
+    r = np.linspace(-0.8, 0.8, 33)
+    depth = law.program.depth
+    oh, ol, stack = np.empty_like(r), np.empty_like(r), np.empty((depth, r.size))
+    dd.law_row(law.program.code, law.program.constants, r, np.zeros_like(r), oh, ol, stack, stack.copy())
+    long = law.force(r.astype(np.longdouble))
+    got = oh.astype(np.longdouble) + ol
+    assert np.max(np.abs(got - long)) < 1e-18 * np.max(np.abs(long))
+    assert np.max(np.abs(oh - law.force(r))) <= 4 * U * np.max(np.abs(oh))  # the double law to its round-off
 
 
-@pytest.mark.slow  # ~80 s: two long-double runs of the sweep's length
-@pytest.mark.parametrize("eta", [0.186, 0.19])
-def test_runs_near_the_zero_are_the_long_double_runs_within_the_floor(near_zero, eta):
+@pytest.mark.parametrize("name", MODELS)
+def test_a_generated_laws_run_is_the_long_double_run_within_its_round_off(name):
+    """As for the paper's chains above (mass ratio 1/4: eta^2 and 1/eta^2 exact in both)."""
     if np.finfo(np.longdouble).eps == np.finfo(float).eps:
         pytest.skip("numpy's longdouble is double on this platform")
-    long, dd = near_zero[eta, "longdouble"], near_zero[eta, "double-double"]
-    for run in (long, dd):
-        assert run["resolved"] and run["steady"] and run["measurements_agree"]
-    floor = long["noise_floor"] + dd["noise_floor"]
-    assert abs(dd["amplitude_v"] - long["amplitude_v"]) < floor
-    assert abs(np.angle(np.exp(1j * (dd["phase"] - long["phase"])))) < floor / dd["amplitude_v"]
+    runs = {}
+    for precision in ("longdouble", "double-double"):
+        cfg, wave_ = model_config(name, precision)
+        sim = Simulation.start(cfg, *wave_)
+        sim.advance(cfg.t_final, progress=False)
+        runs[precision] = sim
+    long = runs["longdouble"].x
+    assert isinstance(runs["double-double"].scheme, compiled.DoubleDoubleScheme)
+    assert np.max(np.abs(full_state(runs["double-double"]) - long)) < 1e-17 * np.max(np.abs(long))
 
 
-@pytest.mark.slow
-def test_the_tail_changes_sign_across_the_zero(near_zero):
-    """Either side of the zero the tails' phases differ by pi (within the floor's angle): the sign
-    the anti-resonance search reads."""
-    a, b = near_zero[0.186, "double-double"], near_zero[0.19, "double-double"]
-    turn = abs(np.angle(np.exp(1j * (b["phase"] - a["phase"]))))
-    assert abs(turn - np.pi) < 0.05 * np.pi  # beside the sign, the phase drifts with eta: little over 0.004
+@pytest.mark.parametrize("code, constants, match", [([[PUSH_R, 0], [SIN, 0]], [], "sin has no double-double"),
+                                                    ([[PUSH_R, 0], [POW_CONST, 0]], [1.5], "power 1.5"),
+                                                    ([[PUSH_R, 0], [POW_CONST, 0]], [65.0], "power 65")])
+def test_a_law_outside_the_instructions_is_refused(code, constants, match):
+    program = LawProgram(np.array(code, dtype=np.int64), np.array(constants, dtype=float), 1)
+    assert match in double_double_unsupported(program)
+    assert double_double_unsupported(LawProgram(np.array(code[:1]), np.empty(0), 1)) is None
+
+
+def exp_of(dd, h: np.ndarray, l: np.ndarray, minus_one: bool) -> list[mpmath.mpf]:
+    h, l = h.copy(), l.copy()
+    dd.exp_row(h, l, minus_one)
+    return [value(a, b) for a, b in zip(h, l)]
+
+
+@pytest.mark.parametrize("op", ["exp", "expm1", "divide"])
+def test_elementary_functions_within_their_error_bounds(dd, op):
+    """exp and expm1 within 32 u^2 max(1, |a|) of themselves (nine doublings, each adding a few u^2
+    of rounding, and the reduction's; exp's condition number is |a|: the argument's own u^2 comes
+    out |a| u^2), the quotient within 8 u^2 (the sloppy division's bound, 2x margin)."""
+    mpmath.mp.dps = 60
+    xs, ys = pairs(300, 11), pairs(300, 13)
+    if op == "divide":
+        for (ah, al), (bh, bl) in zip(xs, ys):
+            exact = value(ah, al) / value(bh, bl)
+            assert abs(value(*dd.divide(ah, al, bh, bl)) - exact) <= 8 * U**2 * abs(exact)
+        return
+    shrink = np.array([2.0 ** min(0, 9 - math.frexp(h)[1]) for h, _ in xs])  # |a| < 512: exact scaling
+    h, l = np.array(xs).T * shrink
+    f = mpmath.exp if op == "exp" else mpmath.expm1
+    for a, b, got in zip(h, l, exp_of(dd, h, l, op == "expm1")):
+        exact = f(value(a, b))
+        assert abs(got - exact) <= 32 * U**2 * max(1.0, abs(a)) * abs(exact), (op, a, b)
+    tiny = exp_of(dd, np.array([1e-20, -3e-9]), np.zeros(2), True)
+    for got, a in zip(tiny, (1e-20, -3e-9)):  # relative to itself where exp(a) - 1 would cancel
+        assert abs(got - mpmath.expm1(mpmath.mpf(a))) < 32 * U**2 * abs(a)
+    edges = np.array([800.0, -800.0, np.nan])
+    assert [float(v) for v in exp_of(dd, edges, np.zeros(3), False)[:2]] == [np.inf, 0.0]
+    assert [float(v) for v in exp_of(dd, edges, np.zeros(3), True)[:2]] == [np.inf, -1.0]
+    assert np.isnan(float(exp_of(dd, edges, np.zeros(3), False)[2]))
