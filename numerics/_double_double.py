@@ -188,6 +188,36 @@ def power(ah, al, e):
 
 
 @_jit
+def binary_row(op, uh, ul, vh, vl):
+    """``u = u op v`` entry by entry for the arithmetic instructions, each in a loop of its own."""
+    C = uh.shape[0]
+    if op == ADD:
+        for n in range(C):
+            uh[n], ul[n] = add(uh[n], ul[n], vh[n], vl[n])
+    elif op == SUB:
+        for n in range(C):
+            uh[n], ul[n] = add(uh[n], ul[n], -vh[n], -vl[n])
+    elif op == MUL:
+        for n in range(C):
+            uh[n], ul[n] = mul(uh[n], ul[n], vh[n], vl[n])
+    else:  # DIV
+        for n in range(C):
+            uh[n], ul[n] = divide(uh[n], ul[n], vh[n], vl[n])
+
+
+@_jit
+def power_row(h, l, e):
+    """``a = a^e`` entry by entry (:func:`power`), the square in a loop of its own."""
+    C = h.shape[0]
+    if e == 2.0:
+        for n in range(C):
+            h[n], l[n] = mul(h[n], l[n], h[n], l[n])
+    else:
+        for n in range(C):
+            h[n], l[n] = power(h[n], l[n], e)
+
+
+@_jit
 def law_row(code, constants, rh, rl, oh, ol, sh, sl):
     """:func:`numerics._kernels.law_row` in double-double: ``o = F(r)`` by the program
     ``code``/``constants`` (its constants doubles, exact as double-doubles), an instruction a pass;
@@ -204,19 +234,9 @@ def law_row(code, constants, rh, rl, oh, ol, sh, sl):
             for n in range(C):
                 sh[top, n], sl[top, n] = -sh[top, n], -sl[top, n]
         elif op == POW_CONST:
-            for n in range(C):
-                sh[top, n], sl[top, n] = power(sh[top, n], sl[top, n], constants[arg])
+            power_row(sh[top], sl[top], constants[arg])
         elif ADD <= op <= DIV:
-            for n in range(C):
-                uh, ul, vh, vl = sh[top - 1, n], sl[top - 1, n], sh[top, n], sl[top, n]
-                if op == ADD:
-                    sh[top - 1, n], sl[top - 1, n] = add(uh, ul, vh, vl)
-                elif op == SUB:
-                    sh[top - 1, n], sl[top - 1, n] = add(uh, ul, -vh, -vl)
-                elif op == MUL:
-                    sh[top - 1, n], sl[top - 1, n] = mul(uh, ul, vh, vl)
-                else:
-                    sh[top - 1, n], sl[top - 1, n] = divide(uh, ul, vh, vl)
+            binary_row(op, sh[top - 1], sl[top - 1], sh[top], sl[top])
             top -= 1
         elif op == SQRT:  # a loop an operation, the dispatch outside it
             for n in range(C):

@@ -122,6 +122,55 @@ def scalar_power(u, e):
 
 
 @_jit
+def binary_row(op, u, v):
+    """``u = u op v`` entry by entry: the arithmetic in loops of their own (the dispatch outside
+    them, so that they vectorise), the rest through :func:`binary`."""
+    C = u.shape[0]
+    if op == ADD:
+        for n in range(C):
+            u[n] = u[n] + v[n]
+    elif op == SUB:
+        for n in range(C):
+            u[n] = u[n] - v[n]
+    elif op == MUL:
+        for n in range(C):
+            u[n] = u[n] * v[n]
+    elif op == DIV:
+        for n in range(C):
+            u[n] = u[n] / v[n]
+    else:
+        for n in range(C):
+            u[n] = binary(op, u[n], v[n])
+
+
+@_jit
+def unary_row(op, u):
+    """``u = op(u)`` entry by entry, the square root and exp in loops of their own."""
+    C = u.shape[0]
+    if op == SQRT:
+        for n in range(C):
+            u[n] = np.sqrt(u[n])
+    elif op == EXP:
+        for n in range(C):
+            u[n] = np.exp(u[n])
+    else:
+        for n in range(C):
+            u[n] = unary(op, u[n])
+
+
+@_jit
+def power_row(u, e):
+    """``u = u**e`` for a constant ``e`` (:func:`scalar_power`), the square in a loop of its own."""
+    C = u.shape[0]
+    if e == 2.0:
+        for n in range(C):
+            u[n] = u[n] * u[n]
+    else:
+        for n in range(C):
+            u[n] = scalar_power(u[n], e)
+
+
+@_jit
 def law_row(code, constants, row, out, stack):
     """``out = F(row)`` for the :mod:`numerics.lawprogram` program ``code``/``constants``, an
     instruction a pass over the cells; ``stack`` holds the program's depth of rows."""
@@ -152,16 +201,12 @@ def law_row(code, constants, row, out, stack):
                 stack[base, n] = value
             top = base
         elif op == POW_CONST:
-            e = constants[arg]
-            for n in range(C):
-                stack[top, n] = scalar_power(stack[top, n], e)
+            power_row(stack[top], constants[arg])
         elif op >= MAXIMUM or ADD <= op <= POW:
-            for n in range(C):
-                stack[top - 1, n] = binary(op, stack[top - 1, n], stack[top, n])
+            binary_row(op, stack[top - 1], stack[top])
             top -= 1
         else:
-            for n in range(C):
-                stack[top, n] = unary(op, stack[top, n])
+            unary_row(op, stack[top])
     for n in range(C):
         out[n] = stack[0, n]
 
