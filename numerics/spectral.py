@@ -71,14 +71,26 @@ class Spectral:
 
     def filtered(self, f: np.ndarray, symbol: np.ndarray) -> np.ndarray:
         """The samples whose spectrum is ``symbol`` (its values at ``kappa``) times ``f``'s."""
-        return np.fft.irfft(symbol * np.fft.rfft(f, axis=-1), n=self.N, axis=-1)
+        return self.spectrum_filtered(np.fft.rfft(f, axis=-1), symbol)
 
-    def shift(self, f: np.ndarray, d: float) -> np.ndarray:
-        """``f(x + d)``: the spectrum times ``exp(i kappa d)``."""
-        F = np.fft.rfft(f, axis=-1) * np.exp(1j * self.kappa * d)
+    def spectrum_filtered(self, spectrum: np.ndarray, symbol: np.ndarray) -> np.ndarray:
+        """:meth:`filtered` from ``f``'s :meth:`spectrum`."""
+        return np.fft.irfft(symbol * spectrum, n=self.N, axis=-1)
+
+    def spectrum(self, f: np.ndarray) -> np.ndarray:
+        """The one-sided spectrum of real samples, for several :meth:`shifted` of one ``f``."""
+        return np.fft.rfft(f, axis=-1)
+
+    def shifted(self, spectrum: np.ndarray, d: float) -> np.ndarray:
+        """``f(x + d)`` from ``f``'s :meth:`spectrum`: the spectrum times ``exp(i kappa d)``."""
+        F = spectrum * np.exp(1j * self.kappa * d)
         if self.N % 2 == 0:  # the Nyquist mode of a real signal shifts as a cosine
             F[..., -1] = F[..., -1].real * np.cos(self.kappa[-1] * d)
         return np.fft.irfft(F, n=self.N, axis=-1)
+
+    def shift(self, f: np.ndarray, d: float) -> np.ndarray:
+        """``f(x + d)``."""
+        return self.shifted(self.spectrum(f), d)
 
     def d2(self, f: np.ndarray) -> np.ndarray:
         """``f''``: the spectrum times ``-kappa^2``."""

@@ -8,7 +8,7 @@ e:chiint); the predictors that compose them (:mod:`.predictor`); the core's near
 """
 from ..spectral import Spectral
 from .late_order import outer_terms, simple_pole_terms
-from .light import (LightCollocation, LightSystem, heavy_accelerations, heavy_tangent, light_offset,
+from .light import (LightCollocation, LightSystem, heavy_accelerations, light_offset,
                     light_offset_tangent, light_outer_cores)
 from .predictor import (LIGHT_ENOUGH, UNCONVERGED, LightResponsePredictor, OuterSeriesPredictor, StokesPredictor,
                         stokes_predictor)
@@ -23,7 +23,7 @@ __all__ = [
     "AAASingularity", "Core", "Corrections", "FourierSingularity", "LIGHT_ENOUGH", "LightCollocation",
     "LightResponsePredictor", "LightSystem", "MAX_ORDER", "OuterSeriesPredictor", "OuterSystem", "Spectral",
     "StokesPredictor", "StokesTail", "UNCONVERGED", "aaa_singularity", "core_residues", "eta0_core",
-    "fourier_singularity", "heavy_accelerations", "heavy_tangent", "homogeneous_solution", "light_offset",
+    "fourier_singularity", "heavy_accelerations", "homogeneous_solution", "light_offset",
     "light_offset_tangent", "light_outer_cores", "light_tail", "local_recoil", "nonlinear_remainder",
     "null_vectors", "optimal_truncation", "outer_cores", "outer_terms", "recoil_terms", "resonant_residue",
     "rest_recoil", "simple_pole_terms", "solver_grid", "stokes_predictor",

@@ -42,8 +42,18 @@ def heavy_accelerations(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndar
     ``H(x) = c^2 U''(x + h/2)``: ``r'' = U''(x + h/2) - U''(x - h/2)``, ``V_0 = sum mean_j U(x + s_j)``."""
     h = ls.spacing
     H = ls.heavy(r, w, op.shift(r, h), op.shift(w, h))
-    mean = sum(weight * op.shift(H, s - h / 2) for weight, s in ls.mean)
-    return H - op.shift(H, -h), mean
+    F = op.spectrum(H)
+    return _strain(ls, op, H, F), _mean(ls, op, F)
+
+
+def _strain(ls: LightSystem, op: Spectral, H: np.ndarray, spectrum: np.ndarray) -> np.ndarray:
+    """``c^2 r''`` from the heavy accelerations ``H`` and their spectrum."""
+    return H - op.shifted(spectrum, -ls.spacing)
+
+
+def _mean(ls: LightSystem, op: Spectral, spectrum: np.ndarray) -> np.ndarray:
+    """``c^2 V_0''`` from the spectrum of the heavy accelerations."""
+    return sum(weight * op.shifted(spectrum, s - ls.spacing / 2) for weight, s in ls.mean)
 
 
 def partials(f: Callable[..., np.ndarray], *args: np.ndarray) -> list[np.ndarray]:
@@ -56,14 +66,14 @@ def partials(f: Callable[..., np.ndarray], *args: np.ndarray) -> list[np.ndarray
     return out
 
 
-def heavy_tangent(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray,
-                  dr: np.ndarray, dw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`heavy_accelerations` linearised at ``(r, w)``, applied to ``(dr, dw)`` (rows: directions)."""
+def heavy_increment(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray,
+                    dr: tuple[np.ndarray, np.ndarray], dw: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """The heavy accelerations ``H`` linearised at ``(r, w)``, applied to the directions ``dr``,
+    ``dw`` (rows), each handed with itself shifted by the spacing (a direction that stays fixed is
+    shifted once for every call; one spectrum serves a direction's shift and its derivatives)."""
     h = ls.spacing
     g = partials(ls.heavy, r, w, op.shift(r, h), op.shift(w, h))
-    dH = g[0] * dr + g[1] * dw + g[2] * op.shift(dr, h) + g[3] * op.shift(dw, h)
-    mean = sum(weight * op.shift(dH, s - h / 2) for weight, s in ls.mean)
-    return dH - op.shift(dH, -h), mean
+    return g[0] * dr[0] + g[1] * dw[0] + g[2] * dr[1] + g[3] * dw[1]
 
 
 def _light_step(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray, speed: float) -> np.ndarray:
@@ -90,14 +100,17 @@ def light_offset(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, ord
 
 
 def light_offset_tangent(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, order: int,
-                         dr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`light_offset` and its derivative in the directions ``dr`` (rows), order by order."""
-    w, dw = np.zeros_like(r), np.zeros_like(dr)
+                         dr: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`light_offset` and its derivative in the directions ``dr`` (rows, with themselves
+    shifted by the spacing), order by order."""
+    w, dw = np.zeros_like(r), np.zeros_like(dr[0])
     for _ in range(order):
-        dmean = heavy_tangent(ls, op, r, w, dr, dw)[1]
+        spectrum = op.spectrum(dw)
+        ahead = (dw, op.shifted(spectrum, ls.spacing))
+        dmean = _mean(ls, op, op.spectrum(heavy_increment(ls, op, r, w, dr, ahead)))
         new = _light_step(ls, op, r, w, speed)
         lr, lw = partials(ls.light, r, new)
-        dw = (ls.mass * (dmean + speed**2 * op.d2(dw)) - lr * dr) / lw
+        dw = (ls.mass * (dmean + speed**2 * op.spectrum_filtered(spectrum, -op.kappa**2)) - lr * dr[0]) / lw
         w = new
     return w, dw
 
@@ -111,6 +124,7 @@ class LightCollocation(nanopteron.Collocation):
     def __init__(self, system: nanopteron.AdvanceDelay, grid: Grid, ls: LightSystem, speed: float, order: int):
         super().__init__(system, grid)
         self.ls, self.speed, self.order, self.op = ls, speed, order, Spectral(grid)
+        self._directions: tuple[np.ndarray, np.ndarray] | None = None
 
     def extra(self, r: np.ndarray) -> np.ndarray:
         """What the offsets add to ``c^2 r''`` (rows: one heavy strain); not finite where a trial
@@ -122,14 +136,29 @@ class LightCollocation(nanopteron.Collocation):
     def residual(self, y: np.ndarray) -> np.ndarray:
         return super().residual(y) - self.extra(y[0].astype(float))[None, :].astype(y.dtype)
 
+    def directions(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every symmetric unknown's direction as a strain (rows), and shifted by the spacing: the
+        same at every Newton step, so computed once."""
+        if self._directions is None:
+            dr = np.stack([self.unfold(e)[0] for e in np.eye(self.rep.size)])
+            self._directions = dr, self.op.shift(dr, self.ls.spacing)
+        return self._directions
+
+    def strain_tangent(self, r: np.ndarray, w: np.ndarray, dw: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+        """``c^2 r''`` of :func:`heavy_accelerations` linearised at ``(r, w)`` in the directions, the
+        light offsets' ``dw`` (with itself shifted by the spacing)."""
+        dH = heavy_increment(self.ls, self.op, r, w, self.directions(), dw)
+        return _strain(self.ls, self.op, dH, self.op.spectrum(dH))
+
     def matrix(self, y: np.ndarray, weight: np.ndarray) -> np.ndarray:
         J = super().matrix(y, weight)
         r, m = y[0].astype(float), self.rep.size
-        dr = np.stack([self.unfold(e)[0] for e in np.eye(m)])
+        dr = self.directions()
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             w, dw = light_offset_tangent(self.ls, self.op, r, self.speed, self.order, dr)
-            D = (heavy_tangent(self.ls, self.op, r, w, dr, dw)[0]
-                 - heavy_tangent(self.ls, self.op, r, 0 * r, dr, 0 * dr)[0])
+            none = 0 * dr[0]  # no offset: its shift is zero too
+            D = (self.strain_tangent(r, w, (dw, self.op.shift(dw, self.ls.spacing)))
+                 - self.strain_tangent(r, 0 * r, (none, none)))
         J[:m, :m] -= D[:, self.rep].T
         return J
 
