@@ -121,7 +121,7 @@ def _check(job: Job) -> dict:
 
 
 def _zero(search: Callable) -> Callable[[Job], dict]:
-    return lambda job: search(_chain(job), job.cfg.delta, job.cfg.eps, job.cfg.eta)
+    return lambda job: search(_chain(job), job.cfg.delta, job.cfg.eps, zeros.zero_start(job.cfg.eta))
 
 
 TASKS: dict[str, Callable[[Job], dict]] = {

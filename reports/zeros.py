@@ -15,9 +15,17 @@ from nanoptera.errors import NanopteraError
 from .adapter import Chain
 from .roots import EXACT_ZERO_REACH, held_order_zero_near, projected_tail, zero_near
 
+NEAR_DIGITS = 4  # a search starts from the measured zero to 1e-4 (well inside its bracket), as its key names it
+
+
+def zero_start(near: float) -> float:
+    """Where a search for the zero near the measured ``near`` starts: ``near`` to ``NEAR_DIGITS``."""
+    return round(float(near), NEAR_DIGITS)
+
+
 def zero_key(delta_: float, eps_: float, near: float) -> dict:
-    """A zero search's cache key: its wave, the measured zero it starts from and its reach."""
-    return {"delta": delta_, "eps": eps_, "near": round(float(near), 4), "reach": EXACT_ZERO_REACH}
+    """A zero search's cache key: its wave, where it starts (:func:`zero_start`) and its reach."""
+    return {"delta": delta_, "eps": eps_, "near": zero_start(near), "reach": EXACT_ZERO_REACH}
 
 
 def exact_core_zero(chain: Chain, delta_: float, eps_: float, near: float) -> dict:
