@@ -25,7 +25,12 @@ class NoWaveError(NanopteraError):
 
 class SolverError(NanopteraError):
     """A solve that does not converge (the nanopteron solver's Newton iteration, a continuation, an
-    outer order): the wave at these parameters could not be computed."""
+    outer order): the wave at these parameters could not be computed. ``residual``: the relative
+    residual a Newton iteration ended at, where one did."""
+
+    def __init__(self, message: str, residual: float | None = None) -> None:
+        super().__init__(message)
+        self.residual = residual
 
 
 class PredictionError(NanopteraError):

@@ -184,7 +184,8 @@ def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float,
                 continue
             if err <= ACCEPT:  # no step lowers the residual: round-off
                 return y, it - 1, err
-            raise SolverError(f"Newton's method does not converge (relative residual {err:.1e} after {it - 1} steps)")
+            raise SolverError(f"Newton's method does not converge (relative residual {err:.1e} after {it - 1} steps)",
+                              residual=err)
         gain = err / err_new
         y, r, err = y + t * step, r_new, err_new
         if fresh and gain < 4 and err <= ACCEPT:  # a fresh step barely helps: the round-off floor
@@ -192,4 +193,5 @@ def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float,
         refresh = gain < 4  # keep the matrix while its (chord) steps divide the residual by 4
     if err <= ACCEPT:
         return y, MAX_NEWTON, err
-    raise SolverError(f"Newton's method does not converge in {MAX_NEWTON} steps (relative residual {err:.1e})")
+    raise SolverError(f"Newton's method does not converge in {MAX_NEWTON} steps (relative residual {err:.1e})",
+                      residual=err)

@@ -18,6 +18,9 @@ from .residue import MAX_ORDER, solver_grid
 LIGHT_NEWTON = 12  # pointwise Newton steps at most for the light offset (quadratic from the linear guess)
 COMPLEX_STEP = 1e-30  # the complex-step derivative's step: exact to round-off for an analytic force law
 MASS_STEPS = (0.25, 0.5, 0.75, 1.0)  # the light mass's fractions of the continuation where Newton fails directly
+# a direct Newton attempt that stalls below this relative residual (its tolerance is ~1e-15) is at its
+# order's round-off floor: past the optimal order the outer equations lose their solution there
+STALLED = 1e-6
 
 
 @dataclass(frozen=True)
@@ -185,11 +188,15 @@ def light_outer_cores(problem: nanopteron.Problem, ls: LightSystem, first: np.nd
 def _light_newton(effective: nanopteron.AdvanceDelay, grid: Grid, ls: LightSystem, speed: float, order: int,
                   guesses: tuple[np.ndarray, np.ndarray], weight: np.ndarray, tol: float) -> np.ndarray:
     """The heavy strain at ``order`` by Newton from ``guesses[0]`` (the previous order's); where that
-    fails, by continuation in the light mass (``MASS_STEPS``) from ``guesses[1]`` (the eta = 0 core)."""
+    fails, by continuation in the light mass (``MASS_STEPS``) from ``guesses[1]`` (the eta = 0 core),
+    unless it stalled below ``STALLED``: then the order's equations have no nearer solution in double,
+    and the continuation's last step would stall there too."""
     y, first = guesses
     try:
         return nanopteron.newton(LightCollocation(effective, grid, ls, speed, order), y, weight, tol)[0]
-    except nanopteron.SolverError:
+    except nanopteron.SolverError as exc:
+        if exc.residual is not None and exc.residual < STALLED:
+            raise
         y = first
         for fraction in MASS_STEPS:
             lighter = replace(ls, mass=ls.mass * fraction)
