@@ -11,7 +11,7 @@ goes through here too.
 """
 from __future__ import annotations
 
-from functools import cached_property, lru_cache
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 from nanoptera.derive.generate import TravellingWaveFunctions
@@ -94,7 +94,7 @@ class ModelWave:
         sign at ``points`` etas: ``method`` ``"solver"``, the solver's projected tail, each sign change
         refined by Brent's method; ``"asymptotic"``, the exact-core prediction's light response, at one
         order held through each zero (reports.roots)."""
-        from .roots import held_order_zeros_between, projected_tail, zeros_between
+        from .roots import held_order_zeros_between, memoized_orders, projected_tail, zeros_between
 
         if not self.functions.interfering:
             raise ParameterError(f"the {self.name} model's tail has one singularity's contribution: it does not "
@@ -103,18 +103,20 @@ class ModelWave:
             value = projected_tail(lambda h: self.resolved(values | {"eta": h}, speed=speed))
             zeros = zeros_between(value, eta_min, eta_max, points)
         elif method == "asymptotic":
-            zeros = held_order_zeros_between(lru_cache(maxsize=None)(lambda h: self.light_orders(values | {"eta": h}, speed)),
-                                             eta_min, eta_max, points)
+            orders = memoized_orders(lambda h, up_to: self.light_orders(values | {"eta": h}, speed, up_to),
+                                     asymptotics.MAX_ORDER)
+            zeros = held_order_zeros_between(orders, eta_min, eta_max, points)
         else:
             raise ParameterError(f"anti-resonances by {method!r}: a model's are found by the solver or the asymptotics")
         return {"speed": speed, "method": method, "zeros": zeros, "eta_min": eta_min, "eta_max": eta_max,
                 "points": points}
 
-    def light_orders(self, values: dict[str, float], speed: float) -> list[tuple[int, float]] | None:
-        """The exact-core prediction's light response at every order of its outer expansion
-        (``StokesPredictor.light_orders``), None where there is no outer expansion at these values."""
+    def light_orders(self, values: dict[str, float], speed: float,
+                     up_to: int = asymptotics.MAX_ORDER) -> list[tuple[int, float]] | None:
+        """The exact-core prediction's light response at every order of its outer expansion up to
+        ``up_to`` (``StokesPredictor.light_orders``), None where there is no outer expansion at these values."""
         try:
-            return self.predictor(values, speed).light_orders()
+            return self.predictor(values, speed).light_orders(up_to=up_to)
         except NanopteraError:  # Newton's method fails past the first order: no series here
             return None
 

@@ -63,9 +63,29 @@ def zero_near(value: Callable[[float], tuple[float, float] | None], near: float)
     return refined(value, bracket)
 
 
-def held_order_zero_near(orders: Callable[[float], list[tuple[int, float]] | None], near: float) -> dict:
+Orders = Callable[..., list[tuple[int, float]] | None]  # (eta[, up_to]) -> (order, value) at each order, or None
+
+
+def memoized_orders(compute: Callable[[float, int], list[tuple[int, float]] | None], most: int) -> Orders:
+    """``compute(eta, up_to)`` (the orders up to ``up_to``, at most ``most``) computed once an eta:
+    a read of more orders answers a later one of fewer, and a read that ended before its ``up_to``
+    (the series has no more orders there) answers any."""
+    done: dict[float, tuple[int, list[tuple[int, float]] | None]] = {}
+
+    def orders(h: float, up_to: int = most) -> list[tuple[int, float]] | None:
+        if h in done:
+            reach, read = done[h]
+            if read is None or reach >= up_to or (read and read[-1][0] < reach):
+                return None if read is None else [(m, v) for m, v in read if m <= up_to]
+        done[h] = (up_to, compute(h, up_to))
+        return done[h][1]
+    return orders
+
+
+def held_order_zero_near(orders: Orders, near: float) -> dict:
     """The zero nearest ``near`` of a truncated series in ``eta`` (``orders(eta)``: its ``(order,
-    value)`` at every order there is, None where there are none), at one order held through it: the
+    value)`` at every order there is, None where there are none; ``orders(eta, m)`` those up to ``m``,
+    all a search at a held order ``m`` reads), at one order held through it: the
     optimal truncation's order (:func:`~nanoptera.numerics.asymptotics.optimal_truncation`) at the
     ``EXACT_ZERO_POINTS`` samples across ``near +- EXACT_ZERO_REACH``, their median (the lower); the
     zero is that order's (:func:`zero_near`), its uncertainty what the orders after it would still
@@ -78,7 +98,7 @@ def held_order_zero_near(orders: Callable[[float], list[tuple[int, float]] | Non
 
     def at(m: int) -> Callable[[float], tuple[float, float] | None]:
         def value(h: float) -> tuple[float, float] | None:
-            v = dict(orders(h) or ()).get(m)
+            v = dict(orders(h, m) or ()).get(m)
             return None if v is None else (v, 0.0)
         return value
 

@@ -8,12 +8,11 @@ starts from and this module's code with the solver's or the asymptotics' (``repo
 """
 from __future__ import annotations
 
-from functools import lru_cache
-
 from nanoptera.errors import NanopteraError
+from nanoptera.numerics.asymptotics import MAX_ORDER
 
 from .adapter import Chain
-from .roots import EXACT_ZERO_REACH, held_order_zero_near, projected_tail, zero_near
+from .roots import EXACT_ZERO_REACH, held_order_zero_near, memoized_orders, projected_tail, zero_near
 
 NEAR_DIGITS = 4  # a search starts from the measured zero to 1e-4 (well inside its bracket), as its key names it
 
@@ -34,14 +33,13 @@ def exact_core_zero(chain: Chain, delta_: float, eps_: float, near: float) -> di
     ``{"eta", "uncertainty", "error"}``."""
     speed = chain.speed(delta=delta_, eps=eps_)
 
-    @lru_cache(maxsize=None)
-    def orders(h: float) -> list[tuple[int, float]] | None:
+    def orders(h: float, up_to: int) -> list[tuple[int, float]] | None:
         try:
-            return chain.stokes_predictor(chain.config(delta=delta_, eps=eps_, eta=h), speed).light_orders()
+            return chain.stokes_predictor(chain.config(delta=delta_, eps=eps_, eta=h), speed).light_orders(up_to=up_to)
         except NanopteraError:  # no outer expansion at this eta (Newton's method fails past the first order)
             return None
 
-    out = held_order_zero_near(orders, near)
+    out = held_order_zero_near(memoized_orders(orders, MAX_ORDER), near)
     return {k: out[k] for k in ("eta", "uncertainty", "error")}
 
 

@@ -104,8 +104,8 @@ def test_held_order_zero_is_the_zero_of_the_order_chosen_away_from_it():
     zeros = {m: 0.25 + 0.02 / 2**m for m in range(1, 7)}
     slopes = {m: 1.0 for m in zeros} | {1: (zeros[2] - zeros[6]) / (zeros[1] - zeros[6])}
 
-    def orders(h: float):
-        return [(m, slopes[m] * (h - zeros[m])) for m in sorted(zeros)]
+    def orders(h: float, up_to: int = 6):
+        return [(m, slopes[m] * (h - zeros[m])) for m in sorted(zeros) if m <= up_to]
     found = roots.held_order_zero_near(orders, 0.2513)
     assert found["order"] == 6
     assert found["eta"] == pytest.approx(zeros[6], abs=roots.EXACT_ZERO_XTOL)
@@ -119,8 +119,8 @@ def test_held_order_zero_uncertainty_is_what_the_later_orders_add():
     exact for these straight lines (Brent's method), so only the ratio's round-off is left."""
     zeros = {m: 0.25 + 0.02 * 0.75**m for m in range(1, 7)}
 
-    def orders(h: float):
-        return [(m, h - zeros[m]) for m in sorted(zeros)]
+    def orders(h: float, up_to: int = 6):
+        return [(m, h - zeros[m]) for m in sorted(zeros) if m <= up_to]
     found = roots.held_order_zero_near(orders, zeros[6])
     assert found["order"] == 6 and found["eta"] == pytest.approx(zeros[6], abs=roots.EXACT_ZERO_XTOL)
     assert found["uncertainty"] == pytest.approx(zeros[6] - 0.25, rel=0.05)
@@ -134,8 +134,8 @@ def test_held_order_zeros_across_a_range_are_each_sign_changes():
     a = {m: 0.22 + 0.01 / 2**m for m in range(1, 7)}
     b = {m: 0.31 - 0.01 / 2**m for m in range(1, 7)}
 
-    def orders(h: float):
-        return [(m, (h - a[m]) * (h - b[m])) for m in sorted(a)]
+    def orders(h: float, up_to: int = 6):
+        return [(m, (h - a[m]) * (h - b[m])) for m in sorted(a) if m <= up_to]
     found = roots.held_order_zeros_between(orders, 0.15, 0.40, 11)
     assert [z["order"] for z in found] == [6, 6]
     assert [z["eta"] for z in found] == pytest.approx([a[6], b[6]], abs=roots.EXACT_ZERO_XTOL)

@@ -7,6 +7,7 @@ converging (:func:`~.residue.optimal_truncation`). :func:`stokes_predictor` pick
 """
 from __future__ import annotations
 
+import itertools
 import math
 from abc import ABC, abstractmethod
 
@@ -14,7 +15,7 @@ from nanoptera.errors import ParameterError, PredictionError
 
 from .. import nanopteron
 from .light import LightSystem, light_outer_cores
-from .residue import (Core, Corrections, OuterSystem, StokesTail, core_residues, eta0_core, optimal_truncation,
+from .residue import (MAX_ORDER, Core, Corrections, OuterSystem, StokesTail, core_residues, eta0_core, optimal_truncation,
                       outer_cores, solver_grid)
 from .response import light_tail
 
@@ -142,16 +143,12 @@ class LightResponsePredictor(_SeriesPredictor):
         self._light_cores: list = []
         self._source = None
 
-    def light_orders(self, corrections: Corrections = Corrections()) -> list[tuple[int, float]]:
+    def light_orders(self, corrections: Corrections = Corrections(), up_to: int = MAX_ORDER) -> list[tuple[int, float]]:
         """The light response at the resonance, signed, at every order the outer expansion has
-        (``(order, tail)``, up to ``MAX_ORDER`` or where Newton's method fails), not only those
+        (``(order, tail)``, up to ``up_to`` or where Newton's method fails), not only those
         :meth:`truncated` reads to choose its own."""
-        pairs = tuple((q, q) for q in self.resonances)
-        key = (pairs, self._options(corrections))
-        self.truncated(pairs, corrections)
-        read = self._read[key]
-        read += [self._values(key, core) for core in self._outer_cores() if core[0] > read[-1][0]]
-        return [(m, float(values[0].real)) for m, values in read]
+        key = (tuple((q, q) for q in self.resonances), self._options(corrections))
+        return [(m, float(values[0].real)) for m, values in self._orders(key, up_to)]
 
     @staticmethod
     def _options(corrections: Corrections) -> tuple[bool, bool, bool, bool]:
@@ -164,14 +161,18 @@ class LightResponsePredictor(_SeriesPredictor):
         resonance: the optical branch's); the orders read on the way are kept (:meth:`light_orders`)."""
         key = (pairs, self._options(corrections))
         if key not in self._truncations:
-            read = self._read[key] = []
-
-            def orders():
-                for core in self._outer_cores():
-                    read.append(self._values(key, core))
-                    yield read[-1]
-            self._truncations[key] = optimal_truncation(orders(), LIGHT_ENOUGH)
+            self._truncations[key] = optimal_truncation(self._orders(key), LIGHT_ENOUGH)
         return self._truncations[key]
+
+    def _orders(self, key: tuple, up_to: int = MAX_ORDER):
+        """Each order's light response at ``key = (pairs, options)`` (:meth:`_values`), up to ``up_to``,
+        each read once however many readers ask: a generator over those read so far, then new ones."""
+        read = self._read.setdefault(key, [])
+        yield from itertools.takewhile(lambda values: values[0] <= up_to, list(read))
+        for core in itertools.takewhile(lambda core: core[0] <= up_to, self._outer_cores()):
+            if not read or core[0] > read[-1][0]:
+                read.append(self._values(key, core))
+                yield read[-1]
 
     def _values(self, key: tuple, core: tuple) -> tuple[int, list[complex]]:
         """One order's light response at each transform wavenumber of ``key = (pairs, options)``."""
