@@ -9,8 +9,10 @@ time and force evaluations, with the numpy kernel and, where numba is installed,
 error and the speedups are summarised (:mod:`.bench_costs`). Also timed: ``nanoptera predict`` on a
 warm cache (:func:`predict_timings`), ``nanoptera nanopteron`` on the models without an adapter
 (:func:`nanopteron_timings`), the solver (:mod:`.bench_solver`), a plain C loop beside the compiled
-advance (:mod:`.bench_c`) and a scene's sweep on a Dask cluster of 1 and 2 workers
-(:mod:`.bench_cluster`). Timings are printed, never asserted.
+advance (:mod:`.bench_c`), a scene's sweep on a Dask cluster of 1 and 2 workers
+(:mod:`.bench_cluster`) and the report from an empty cache, by phase, scene and kind of result
+(:mod:`.bench_report`: the quick version with ``--quick``, else the full one). Timings are printed,
+never asserted.
 """
 from __future__ import annotations
 
@@ -24,6 +26,7 @@ import numpy as np
 from nanoptera.numerics.integrators import EXACT_LINEAR
 
 from .bench_cluster import cluster_scaling
+from .bench_report import report_timing
 from .bench_costs import TARGET, batched_points, batched_speedup_by_sites, summarise
 from .bench_runs import (absolute_state, cases, configure, energy_error, error, kernels, point, reference, series,
                          settings, timed_kernels, wave)
@@ -170,6 +173,7 @@ def run(args: argparse.Namespace) -> int:
     result["summary"]["solver"] = {"against_runs": solver_against_runs(args.quick, args.model),
                                    "grids": solver_grid(args.quick)}
     result["summary"]["cluster_scaling"] = cluster_scaling()
+    result["summary"]["report"] = report_timing(args.quick)
     for skipped in (result["summary"]["cost_per_site_step"]["against_c_loop"].get("skipped"),
                     result["summary"]["cluster_scaling"].get("skipped")):
         if skipped:

@@ -175,6 +175,23 @@ def findings_markdown(found: list[tuple[scenes.Scene, str]], quick: bool) -> str
     return "\n".join(lines) + "\n"
 
 
+BUILD_RECORD = "build.json"  # beside the .tex: how long the build took, by phase and by scene (nanoptera bench reads it)
+
+
+def build_record(quick: bool, pool: Pool, wall_s: float, phases: dict[str, float], runs: list[scenes.SceneRun],
+                 failures: list[SceneFailure]) -> dict:
+    """The build's times: in all (to the document written), the computing ahead by phase
+    (:func:`prefetch`), and each scene's own (its jobs not computed ahead, and drawing), with its
+    jobs and how many were cached, computed and failed."""
+    scene = lambda b: {"scene": b.scene.name, "label": b.scene.label, "scene_s": b.wall_s,
+                       "built": isinstance(b, scenes.SceneRun)} | (
+        {"jobs": b.stats.total, "cached_jobs": b.stats.cached, "computed_jobs": b.stats.computed,
+         "failed_jobs": b.stats.failed}
+        if b.stats else {})
+    return {"quick": quick, "executor": pool.describe(), "wall_s": wall_s, "ahead_s": phases,
+            "scenes": [scene(b) for b in [*runs, *failures]]}
+
+
 def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bool = True,
                  names: list[str] | None = None) -> Report:
     """Build the scenes (all, or ``names``), write the document and its figures, compile it when
@@ -191,7 +208,7 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
         fetched = background.submit(prefetch, plan, tables, pool, progress, searched, quick)
         try:
             built = {name: _build(name, quick, pool, progress) for name in chosen if scenes.SCENES[name] not in ahead}
-            fetched.result()
+            phases = fetched.result()
         except BaseException:  # an interrupt: the prefetch waits on the pool, so stop it before waiting for that
             pool.stop()
             raise
@@ -208,6 +225,7 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
                                 "diatomic granular chains, re-derived" + (" (quick version)" if quick else ""),
                                 findings_table(findings(runs))))
     (tex.parent / FINDINGS).write_text(findings_markdown(findings(runs), quick))
+    (tex.parent / BUILD_RECORD).write_text(json.dumps(build_record(quick, pool, wall, phases, runs, failures), indent=1))
     pdf, message = latex.compile_pdf(tex) if compile_pdf else (None, "not compiled (--no-pdf)")
     return Report(tex, pdf, message, time.perf_counter() - start, runs, failures)
 
@@ -240,20 +258,25 @@ def _plan(ahead: list[scenes.Scene], quick: bool) -> tuple[dict[Job, set[str]], 
 
 
 def prefetch(plan: dict[Job, set[str]], tables: list[Job], pool: Pool, progress: bool,
-             searched: list[scenes.Scene] = (), quick: bool = True) -> None:
+             searched: list[scenes.Scene] = (), quick: bool = True) -> dict[str, float]:
     """Compute into the cache every job of ``plan`` and ``tables`` on ``pool`` (one sweep, so that
     the pool is never short of work while a scene draws); then drive the ``searched`` scenes'
     searches, which start from those runs; then, in one last sweep, each run's checks at its
     measured speed with the tables the searches' results call for (an anti-resonance's zeros by the
-    exact core), so that the longest of them runs beside the others. Nothing is returned and
-    nothing fails here: each scene's build reads its results from the cache, and a job that failed,
-    or a search that could not be driven, is tried again there and stated."""
-    runs, _ = sweep([*plan, *tables], pool, "every scene: runs and tables", progress)
+    exact core), so that the longest of them runs beside the others. It returns the wall time of each
+    of the three (:data:`BUILD_RECORD`) and fails nowhere: each scene's build reads its results from
+    the cache, and a job that failed, or a search that could not be driven, is tried again there and
+    stated."""
+    runs, first = sweep([*plan, *tables], pool, "every scene: runs and tables", progress)
     checks = [Job(name, job.cfg, speed=r["speed"]) for job, r in zip(plan, runs)
               if job.task == "measure" and not failed(r) for name in sorted(plan[job])]
     # the searches' tables first: one of them (an exact-core zero) may take as long as all the checks
-    sweep(_search_tables(searched, quick, pool, progress) + checks, pool,
-          "every scene: the searches' tables, and checks at the measured speeds", progress)
+    start = time.perf_counter()
+    found = _search_tables(searched, quick, pool, progress)
+    searches = time.perf_counter() - start
+    _, last = sweep(found + checks, pool, "every scene: the searches' tables, and checks at the measured speeds",
+                    progress)
+    return {"runs_and_tables": first.wall_s, "searches": searches, "checks_and_search_tables": last.wall_s}
 
 
 def _search_tables(searched: list[scenes.Scene], quick: bool, pool: Pool, progress: bool) -> list[Job]:

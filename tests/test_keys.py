@@ -43,7 +43,7 @@ def test_a_checks_keys_come_from_its_fields():
     assert all(meaning and meaning == meaning.strip() for meaning in found.values())
 
 
-@pytest.mark.slow  # a bench cut to two settings a scheme, the easy cases and the smallest grids (~2 min)
+@pytest.mark.slow  # a bench cut to two settings a scheme, the easy cases, the smallest grids, one report section (~3 min)
 def test_the_bench_prints_only_explained_keys(monkeypatch, capsys, tmp_path):
     """``nanoptera bench --json``: every key of what it prints is in the glossary (its fields and the
     names it keys results by: cases, schemes, kernels, domain sizes, grids, chains)."""
@@ -58,6 +58,8 @@ def test_the_bench_prints_only_explained_keys(monkeypatch, capsys, tmp_path):
     monkeypatch.setattr(bench, "PREDICT_REPEATS", 1)
     scaling = bench.cluster_scaling
     monkeypatch.setattr(bench, "cluster_scaling", lambda: scaling("woodpile-timeseries"))  # one short run
+    timing = bench.report_timing
+    monkeypatch.setattr(bench, "report_timing", lambda quick: timing(quick, ("--model", "toda-woodpile")))  # one section
     monkeypatch.setattr(scenes.base, "BUILD", tmp_path)
     assert main(["bench", "--quick", "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)

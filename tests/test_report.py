@@ -126,6 +126,9 @@ def test_quick_report_end_to_end():
     with Pool() as pool:
         rep = write_report(True, pool, progress=False)
     assert rep.ok, rep.summary  # every scene built, no run failed
+    record = json.loads((rep.tex.parent / "build.json").read_text())  # the build's times, as the bench reads them
+    assert [s["scene"] for s in record["scenes"]] == [r.scene.name for r in rep.runs]
+    assert record["wall_s"] >= sum(record["ahead_s"].values()) and all(s["built"] for s in record["scenes"])
     if shutil.which("latexmk") or shutil.which("pdflatex"):
         assert rep.pdf is not None and rep.pdf.exists(), rep.message
     assert rep.pdf is None or not latex.ERROR.search(rep.tex.with_suffix(".log").read_text(errors="replace"))

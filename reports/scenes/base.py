@@ -21,7 +21,8 @@ from ... import paper
 from ..adapter import CHECK_KEYS
 from ..sweep import Failure, Job, Pool, Search, SweepStats, combined, measure, search, sweep
 
-BUILD = Path(os.environ.get("NANOPTERA_BUILD", "reports/build"))  # relative to the working directory
+BUILD_ENV = "NANOPTERA_BUILD"  # where a build writes, if set
+BUILD = Path(os.environ.get(BUILD_ENV, "reports/build"))  # relative to the working directory
 
 
 @dataclass(frozen=True)
