@@ -26,6 +26,7 @@ from numba import types
 from numba.extending import intrinsic
 
 from ._kernels import WOODPILE, _jit, finite, record, window_weights
+from .doubleword import nearest
 from .lawprogram import ADD, DIV, EXP, MUL, NEG, POW_CONST, PUSH_CONST, PUSH_R, SQRT, SUB
 
 WORK_ROWS = 6  # the force's work rows: two bond forces and a compression, each a leading and a trailing row
@@ -101,14 +102,9 @@ def sqrt(ah, al):
     return quick_two_sum(s, (((ah - p) - e) + al) * half_inverse)
 
 
-def _nearest(value: Fraction) -> tuple[float, float]:
-    hi = float(value)
-    return hi, float(value - Fraction(hi))
-
-
 LN2 = (0.6931471805599453, 2.3190468138462996e-17)  # log 2 as a double-double (Hida, Li & Bailey's constant)
 TAYLOR_TERMS = 11  # 1/k!, k < 11: the series of exp(r) - 1 past its last term is under 2^-106 |r| for |r| < 2^-10
-INVERSE_FACTORIALS = np.array([_nearest(Fraction(1, math.factorial(k))) for k in range(TAYLOR_TERMS)])
+INVERSE_FACTORIALS = np.array([nearest(Fraction(1, math.factorial(k))) for k in range(TAYLOR_TERMS)])
 HALVINGS = 9  # exp(r) - 1 summed at r / 2^9, then doubled back 9 times
 K_MAX = 1100  # |k| of exp's reduction a = k log 2 + r: past the double range either way
 POWERS_OF_TWO = np.array([math.ldexp(1.0, j) for j in range(-K_MAX // 2, K_MAX // 2 + 1)])  # 2^j, |j| <= K_MAX/2

@@ -29,6 +29,7 @@ import numpy as np
 from nanoptera.errors import ParameterError
 
 from .chains import HALF_INTEGER_MAX, Diatomic, Woodpile, half_integer
+from .doubleword import nearest
 from .integrators import EXACT_LINEAR, SPLITTINGS, Advanced, Counter, Hook, Splitting
 from .lawprogram import double_double_unsupported
 from .sampling import Sampled
@@ -135,16 +136,24 @@ class CompiledScheme:
         self.dt: float | None = None
         self.kicks = self.drifts = np.empty(0)
 
-    def _prepare(self, x: np.ndarray, dt: float, a: np.ndarray | None) -> tuple[np.ndarray, bool]:
-        """What every span shares, set on the first call or a new step; the force at ``x`` where
-        none is carried in (``a`` None): the force and whether it was evaluated here."""
+    def _ready(self, x: np.ndarray, dt: float) -> np.ndarray:
+        """What every span shares, set on the first call or a new step; ``x`` as members."""
         xs = _members(x)
         if self.w is None or self.w.shape != xs.shape:
             self.at, self.w = np.full(xs.shape[1], -1), np.empty_like(xs)
-            self.params = _parameters(self.chain, xs.shape[1])
+            self.params = self._parameter_values(xs.shape[1])
         if dt != self.dt:
             self.dt = dt
             self.kicks, self.drifts = np.array(self.split.kicks) * dt, np.array(self.split.drifts) * dt
+        return xs
+
+    def _parameter_values(self, members: int):
+        return _parameters(self.chain, members)
+
+    def _prepare(self, x: np.ndarray, dt: float, a: np.ndarray | None) -> tuple[np.ndarray, bool]:
+        """:meth:`_ready`, and the force at ``x`` where none is carried in (``a`` None): the force
+        and whether it was evaluated here."""
+        xs = self._ready(x, dt)
         if a is not None:
             return a, False
         a = np.empty_like(x)
@@ -185,12 +194,6 @@ class CompiledScheme:
         return a, done
 
 
-def _double_double(value: Fraction) -> tuple[float, float]:
-    """``value`` rounded to a double-double: its nearest double and the nearest double to the rest."""
-    hi = float(value)
-    return hi, float(value - Fraction(hi))
-
-
 def _double_double_parameters(chain, members: int) -> tuple[np.ndarray, np.ndarray]:
     """The leading and trailing parts of ``params[b]`` per member, each the double-double nearest
     the exact value from the chain's doubles: ``(delta, k, eta^-2)`` for the woodpile, ``(delta, w,
@@ -202,7 +205,7 @@ def _double_double_parameters(chain, members: int) -> tuple[np.ndarray, np.ndarr
         w = 1 / Fraction(float(eta[b])) ** 2
         middle = Fraction(float(column(chain.k)[b])) if isinstance(chain, Woodpile) else w
         last = w if isinstance(chain, Woodpile) else 1 + w
-        rows.append([_double_double(v) for v in (Fraction(float(delta[b])), middle, last)])
+        rows.append([nearest(v) for v in (Fraction(float(delta[b])), middle, last)])
     parts = np.array(rows)  # (members, 3, 2)
     return np.ascontiguousarray(parts[..., 0]), np.ascontiguousarray(parts[..., 1])
 
@@ -220,16 +223,13 @@ class DoubleDoubleScheme(CompiledScheme):
         self.low = self.force_low = np.empty(0)
         self.force_high: np.ndarray | None = None
 
+    def _parameter_values(self, members: int):
+        return _double_double_parameters(self.chain, members)
+
     def _prepare(self, x: np.ndarray, dt: float, a: np.ndarray | None) -> tuple[np.ndarray, bool]:
-        xs = _members(x)
-        if self.w is None or self.w.shape != xs.shape:
-            self.at, self.w = np.full(xs.shape[1], -1), np.empty_like(xs)
-            self.params = _double_double_parameters(self.chain, xs.shape[1])
+        xs = self._ready(x, dt)
         if x is not self.state:
             self.state, self.low, self.force_high = x, np.zeros((2, *xs.shape)), None
-        if dt != self.dt:
-            self.dt = dt
-            self.kicks, self.drifts = np.array(self.split.kicks) * dt, np.array(self.split.drifts) * dt
         if a is not None and a is self.force_high:
             return a, False
         self.force_high, self.force_low = np.empty_like(x), np.empty(xs.shape)

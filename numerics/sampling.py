@@ -130,3 +130,36 @@ class Sampled:
         """Member ``b``'s windows of the first ``count`` samples, its own width either side."""
         middle, h = (self.windows.shape[-1] - 1) // 2, int(self.widths[b])
         return self.windows[:count, b, middle - h: middle + h + 1]
+
+
+class Rows:
+    """A growing stack of equal rows (a run's tail signal, a sample a row): blocks appended into a
+    buffer that doubles when full, so the rows so far (:attr:`array`, a view) are read without
+    copying them; a view once read keeps its rows, as later appends only write past it."""
+
+    def __init__(self) -> None:
+        self._buffer: np.ndarray | None = None
+        self._count = 0
+
+    def __len__(self) -> int:
+        return self._count
+
+    def extend(self, block: np.ndarray) -> None:
+        """Append the rows of ``block`` (its first axis)."""
+        needed = self._count + len(block)
+        if self._buffer is None or needed > len(self._buffer):
+            grown = np.empty((max(needed, 2 * self._count, 64), *block.shape[1:]), dtype=block.dtype)
+            if self._buffer is not None:
+                grown[:self._count] = self._buffer[:self._count]
+            self._buffer = grown
+        self._buffer[self._count:needed] = block
+        self._count = needed
+
+    @property
+    def array(self) -> np.ndarray:
+        """The rows so far."""
+        return np.empty(0) if self._buffer is None else self._buffer[:self._count]
+
+    def __array__(self, dtype=None, copy=None) -> np.ndarray:
+        return self.array if dtype is None else self.array.astype(dtype)
+

@@ -20,7 +20,7 @@ from nanoptera.errors import ParameterError
 from . import compiled
 from .chains import LATTICES, Diatomic, Law, Profile, Woodpile
 from .integrators import EXACT_LINEAR, SCHEMES, SPLITTINGS, Counter, Scheme, force_for, stability_limit
-from .sampling import PulseLocator, Sampled, unwrap
+from .sampling import PulseLocator, Rows, Sampled, unwrap
 from .window import MovingWindow
 
 
@@ -229,7 +229,7 @@ class Run:
     scheme: Scheme
     locators: list[PulseLocator]  # one per member, from its own pulse's width
     times: list = field(default_factory=list)
-    signal: list = field(default_factory=list)
+    signal: Rows = field(default_factory=Rows)  # a sample's tail signal a row
     pulse: list = field(default_factory=list)
     minimum: list = field(default_factory=list)
     steps: int = 0
@@ -283,10 +283,10 @@ class Run:
         h, shape = positions[1] - positions[0], strain.shape[:-1]
         located = np.stack([locate.centres(positions[sampled.least[:count, b]], h, sampled.member(b, count))
                             for b, locate in enumerate(self.locators)], axis=1)
+        self.signal.extend(sampled.signal[:count])
         for s in range(count):
             last = (self.pulse[-1], self.minimum[-1]) if self.pulse else (None, None)
             self.times.append(self.t + self.cfg.sample_dt if self.times else 0.0)
-            self.signal.append(sampled.signal[s])
             # one run's a scalar: cheaper to unwrap than a 0-d array
             self.pulse.append(unwrap(located[s].reshape(shape)[()], last[0], self.cfg.sites))
             self.minimum.append(unwrap(positions[sampled.least[s]].reshape(shape)[()], last[1], self.cfg.sites))
@@ -355,7 +355,7 @@ class Run:
         sites = self.chain.tail_signal(self.x)[0]
         strain_sites, strain = self.chain.strain(self.x)
         strain = strain.reshape(n, -1)
-        signal = np.array(self.signal).reshape(samples, n, -1)
+        signal = self.signal.array.reshape(samples, n, -1)
         pulse, minimum = (np.reshape(track, (samples, n)) for track in (self.pulse, self.minimum))
         times = np.array(self.times)
         stretched = np.reshape(self.max_strain, n).astype(float)
