@@ -41,12 +41,14 @@ __all__ = ["CacheError", "cache_dir", "cached", "check_writable", "code_version"
 
 ROOT = Path(__file__).resolve().parent.parent  # where derive/, numerics/ and reports/ are installed
 
-# what a simulation runs: the lattice kernels, the schemes, the stepping and its compiled spans (with a
+# what a simulation runs: the lattice kernels, the schemes, the stepping and its compiled spans (double or
+# double-double, with a
 # generated law's program), the samples, the moving window, the measurements and the run controller,
 # the Fourier and root-finding helpers they use, and the chains' adapters (the paper's two and the
 # generated one), whose profiles (the initial condition), tail branch and force law it is handed
 SIMULATION = ("numerics/chains.py", "numerics/integrators.py", "numerics/simulate.py", "numerics/sampling.py",
-              "numerics/window.py", "numerics/compiled.py", "numerics/_kernels.py", "numerics/lawprogram.py",
+              "numerics/window.py", "numerics/compiled.py", "numerics/_kernels.py", "numerics/_double_double.py",
+              "numerics/doubleword.py", "numerics/lawprogram.py",
               "numerics/measure.py", "numerics/control.py", "numerics/spectral.py", "numerics/brent.py",
               "reports/woodpile.py", "reports/diatomic.py", "reports/modelchain.py")
 # the generated symbols bound, and the adapters' layers that compose and shape what they give

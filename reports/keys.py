@@ -223,6 +223,7 @@ BENCH: dict[str, str] = {
     "runs_and_tables": "the scenes' runs and fixed tables",
     "searches": "the scenes' searches (anti-resonances)",
     "checks_and_search_tables": "each run's checks at its measured speed, and the searches' tables",
+    "scenes": "each scene of the build, in the report's order",
     "scene_s": "the scene's own wall time: its jobs not computed ahead, and drawing, seconds",
     "built": "whether the scene was built",
     "jobs": "the scene's jobs",

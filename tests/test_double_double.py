@@ -26,6 +26,9 @@ from nanoptera.numerics.simulate import Simulation, SimulationConfig
 
 pytestmark = needs_numba
 U = 2.0**-53  # the double's unit round-off
+# a test that compiles a double-double loop (the force, a span, exp's row, a law's program) on first
+# use: several seconds on a cold numba cache, so in the slow tier
+compiles = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
@@ -104,6 +107,7 @@ def reference_force(chain, x: np.ndarray) -> np.ndarray:
     return out
 
 
+@compiles
 @pytest.mark.parametrize("chain", [Woodpile(1.5, 2.0, 0.3, 0.7), Woodpile(2.5, 2.0, 0.3, 0.7),
                                    Diatomic(1.5, 2.0, 0.3)], ids=["woodpile", "alpha-2.5", "diatomic"])
 def test_force_is_the_equations_to_double_double_round_off(dd, chain):
@@ -143,6 +147,7 @@ def reversal_error(cfg: SimulationConfig) -> float:
     return float(np.max(np.abs(full_state(sim) - x0)) / np.max(np.abs(x0)))
 
 
+@compiles
 def test_double_double_reverses_far_below_long_double():
     cfg = replace(SHORT["woodpile"], sites=256, precision="double-double")
     extended = reversal_error(cfg)
@@ -151,6 +156,7 @@ def test_double_double_reverses_far_below_long_double():
     assert extended < 1e-24
 
 
+@compiles
 @pytest.mark.parametrize("name", list(EXACT))
 def test_run_is_the_long_double_run_within_its_round_off(name):
     """The same Verlet run with each state: the double-double state within the long double's
@@ -171,6 +177,7 @@ def test_run_is_the_long_double_run_within_its_round_off(name):
     assert np.array_equal(runs["double-double"].signal, np.array(runs["double-double"].signal, dtype=float))
 
 
+@compiles
 def test_batch_members_are_their_runs_alone():
     """A batch's parameters per member (delta and k as columns) give each member the run it has
     alone, bit for bit (the loops treat members apart)."""
@@ -206,6 +213,7 @@ def model_config(name: str, precision: str) -> tuple:
     return cfg, (f.u0, f.du0, f.v0, f.dv0, f.c)
 
 
+@compiles
 @pytest.mark.parametrize("name", MODELS)
 def test_a_generated_law_is_its_long_double_function(dd, name):
     """The law's program in double-double against its rebuilt numpy function on long doubles (the
@@ -223,6 +231,7 @@ def test_a_generated_law_is_its_long_double_function(dd, name):
     assert np.max(np.abs(oh - law.force(r))) <= 4 * U * np.max(np.abs(oh))  # the double law to its round-off
 
 
+@compiles
 @pytest.mark.parametrize("name", MODELS)
 def test_a_generated_laws_run_is_the_long_double_run_within_its_round_off(name):
     """As for the paper's chains above (mass ratio 1/4: eta^2 and 1/eta^2 exact in both)."""
@@ -254,6 +263,7 @@ def exp_of(dd, h: np.ndarray, l: np.ndarray, minus_one: bool) -> list[mpmath.mpf
     return [value(a, b) for a, b in zip(h, l)]
 
 
+@compiles
 @pytest.mark.parametrize("op", ["exp", "expm1", "divide"])
 def test_elementary_functions_within_their_error_bounds(dd, op):
     """exp and expm1 within 32 u^2 max(1, |a|) of themselves (nine doublings, each adding a few u^2
