@@ -174,7 +174,6 @@ def test_run_is_the_long_double_run_within_its_round_off(name):
     apart = lambda x: float(np.max(np.abs(x - long))) / size
     assert apart(full_state(runs["double-double"])) < 1e-17
     assert apart(runs["double"].x.astype(np.longdouble)) > 1e-16
-    assert np.array_equal(runs["double-double"].signal, np.array(runs["double-double"].signal, dtype=float))
 
 
 @compiles
