@@ -7,16 +7,20 @@ equations linearised about ``u = v = 0`` give a 2x2 system; its determinant, sol
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import sympy as sp
 from sympy.core.function import AppliedUndef
 
+from .lattice import MODELS_KEPT
 from .models import ChainModel, u, v
 
 q, omega = sp.symbols("q omega", real=True)
 _lam = sp.Symbol("lambda")
 
 
-def dispersion_branches(model: ChainModel) -> list[sp.Expr]:
+@lru_cache(maxsize=MODELS_KEPT)
+def dispersion_branches(model: ChainModel) -> tuple[sp.Expr, ...]:
     """``omega^2(q)`` for each branch, from the linearised lattice equations (1:gov1-1:gov2)."""
     amps = sp.symbols("U_a V_a")
     fields = {u: amps[0], v: amps[1]}
@@ -33,4 +37,4 @@ def dispersion_branches(model: ChainModel) -> list[sp.Expr]:
         rows.append([sp.expand(lin).coeff(a_) for a_ in amps])
     det = sp.expand(sp.simplify(sp.Matrix(rows).det().rewrite(sp.cos)))
     w2 = sp.Symbol("w2")
-    return [sp.simplify(r) for r in sp.solve(det.subs(omega**2, w2).subs(omega**4, w2**2), w2)]
+    return tuple(sp.simplify(r) for r in sp.solve(det.subs(omega**2, w2).subs(omega**4, w2**2), w2))

@@ -132,15 +132,16 @@ def in_strains(expr: sp.Expr, strains: tuple[sp.Function, ...], bonds: tuple[Bon
     combo = sum(a * bonds[j].at(x + s) for a, (j, s) in zip(coeffs, cands))
     rest = sp.expand(expr - combo)
     dummies = {a: sp.Dummy() for a in rest.atoms(AppliedUndef)}
-    rest = rest.subs(dummies)
-    constant = rest.subs({d: 0 for d in dummies.values()})
+    rest = rest.xreplace(dummies)  # structural substitution: the atoms are rest's own
+    constant = rest.xreplace({d: 0 for d in dummies.values()})
     eqs = [sp.expand(rest).coeff(d) for d in dummies.values()] + [constant]
     solutions = sp.linsolve(eqs, coeffs)
     if not solutions:
         raise ArithmeticError(f"{expr} is not a combination of the strains")
     (sol,) = solutions
     free = {s_: 0 for s_ in sp.Tuple(*sol).free_symbols if s_ in coeffs}
-    return sum(sp.nsimplify(a.subs(free)) * strains[j](x + s) for a, (j, s) in zip(sol, cands) if a.subs(free) != 0)
+    fixed = [a.xreplace(free) for a in sol]
+    return sum(sp.nsimplify(a) * strains[j](x + s) for a, (j, s) in zip(fixed, cands) if a != 0)
 
 
 def _one_strain(expr: sp.Expr, atom: AppliedUndef, strains, bonds, cands) -> sp.Expr | None:
