@@ -75,11 +75,28 @@ def model_run(name: str, kernel: str, scheme: str) -> Simulation:
 @pytest.mark.parametrize("name", MODELS)
 def test_a_generated_laws_compiled_run_is_its_numpy_run(name, scheme):
     """A generated law's program (numerics.lawprogram) in the compiled spans against the rebuilt numpy
-    function: the same run bit for bit here (their exp and arithmetic agree on these strains; libm and
-    numpy's exp may differ in the last bit elsewhere, which a run would carry on as round-off)."""
+    function: the same run bit for bit where the compiled exp (libm's) is numpy's on the run's strains;
+    where numpy's SIMD exp differs from libm's in the last bit (CPUs with AVX-512), the runs differ by
+    that round-off carried on: within 1e-12 of the state's size, far below any difference of method."""
+    from nanoptera.reports.registry import chain
+
     fast, slow = model_run(name, "compiled", scheme), model_run(name, "numpy", scheme)
     assert isinstance(fast.scheme, compiled.CompiledScheme) and not isinstance(slow.scheme, compiled.CompiledScheme)
-    assert_same_run(fast, slow)
+    if "exp" not in str(chain(name).generated.force.tree) or compiled_exp_is_numpys():
+        assert_same_run(fast, slow)
+        return
+    for field in ("x", "p", "a"):
+        a, b = getattr(fast, field), getattr(slow, field)
+        assert np.allclose(a, b, rtol=0, atol=1e-12 * np.max(np.abs(b))), field
+    assert (fast.steps, fast.counter.calls) == (slow.steps, slow.counter.calls)
+
+
+def compiled_exp_is_numpys() -> bool:
+    """Whether numba's exp (libm's) and numpy's agree bit for bit on strains of a run's size."""
+    import numba
+
+    x = np.linspace(-0.05, 0.05, 20001)
+    return bool(np.array_equal(numba.njit(lambda y: np.exp(y))(x), np.exp(x)))
 
 
 @needs_numba
@@ -104,9 +121,10 @@ def test_a_laws_program_is_its_numpy_function_past_a_contacts_opening():
         _kernels.law_row(program.code, program.constants, strain, out, np.empty((program.depth, strain.size)))
         with np.errstate(all="ignore"):
             expected = mirror * fn(mirror * strain, 1.25)
-        # libm's exp, log and tanh against numpy's: within an ulp of each term; terms of up to ~40
-        # cancel to the results here, so an ulp of 40 (1e-14) bounds the difference
-        assert np.allclose(out, expected, rtol=0, atol=1e-14, equal_nan=True)
+        # libm's exp, log and tanh against numpy's (its SIMD loops where the CPU has them): within an ulp
+        # of each term, so two ulps of a result (rtol 2^-51); where terms of up to ~40 cancel to a small
+        # result an ulp of 40 (1e-14) bounds the difference
+        assert np.allclose(out, expected, rtol=2.0**-51, atol=1e-14, equal_nan=True)
         assert np.array_equal(np.isnan(out), np.isnan(expected))
 
 
