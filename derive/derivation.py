@@ -104,30 +104,48 @@ class ModelDerivation:
         a = slope.power
         return late_order.beta_from_local_behaviour(a / 2 + 1, -a / 4, -profile.power)
 
+    def inner_equation(self, label: str) -> tuple[sp.Expr, sp.Expr]:
+        """The inner equation at the singularity ``label`` of a period-two model from the dominant balance
+        (app:local1, e:innerequation): ``(q, equation)``, ``xi - xi_s = eta^q xi_bar``; ArithmeticError
+        where no balance exists."""
+        from .inner.diatomic import diatomic_inner_equation
+
+        sing = next(x for x in self.shared.singularities if x.label == label)
+        return diatomic_inner_equation(self.model, self.shared.leading, sing)
+
+    def linear_inner(self, label: str):
+        """The inner problem at ``label`` where its equation is linear in ``v_hat`` (e:v_inner, e:Lambda;
+        :class:`.inner.linear.LinearInnerProblem`); ArithmeticError, saying why, where there is none. Its
+        late-order exponent must be the outer terms' (a RuntimeError, a derivation's bug, where not)."""
+        from .inner.linear import is_linear, linear_inner_problem
+
+        _, equation = self.inner_equation(label)
+        if not is_linear(sp.expand(equation.doit())):
+            raise ArithmeticError("the inner equation is nonlinear (of such laws, the Hertz law's is solved)")
+        inner = linear_inner_problem(equation)
+        if inner.beta != self.beta(label):
+            raise RuntimeError(f"the inner series at {label} matches beta = {inner.beta}, "
+                                  f"the outer terms {self.beta(label)}")
+        return inner
+
     def inner_steps(self, label: str) -> list[tuple[str, str, sp.Basic]]:
         """The inner problem at the singularity ``label`` of a period-two model (app:local1): its inner
         equation from the dominant balance (e:innerequation) and, where that is linear in ``v_hat``,
-        Lambda in closed form (e:v_inner, e:Lambda; :mod:`.inner.linear`), its late-order exponent
-        checked against the outer one. Nothing for a family whose inner problem is not this one."""
-        from .inner.diatomic import diatomic_inner_equation
-        from .inner.linear import is_linear, linear_inner_problem
-
+        Lambda in closed form (e:v_inner, e:Lambda; :meth:`linear_inner`). Nothing for a family whose
+        inner problem is not this one."""
         if self.linear_light:  # the resonator family's inner problem is its light equation's (derive.woodpile)
             return []
-        sing = next(x for x in self.shared.singularities if x.label == label)
         not_derived = lambda why: [("e:Lambda", f"Lambda at {label}", sp.Symbol(f"\\text{{not derived: {why}}}"))]
         try:
-            q, equation = diatomic_inner_equation(self.model, self.shared.leading, sing)
+            q, equation = self.inner_equation(label)
         except ArithmeticError as exc:
             return not_derived(str(exc))
         out = [("app:local1, e:innerequation", f"inner equation at {label} (xi - xi_s = eta^{sp.latex(q)} xi_bar)",
                 sp.Eq(equation, 0))]
-        if not is_linear(sp.expand(equation.doit())):
-            return out + not_derived("the inner equation is nonlinear (of such laws, the Hertz law's is solved)")
-        inner = linear_inner_problem(equation)
-        if inner.beta != self.beta(label):
-            raise ArithmeticError(f"the inner series at {label} matches beta = {inner.beta}, "
-                                  f"the outer terms {self.beta(label)}")
+        try:
+            inner = self.linear_inner(label)
+        except ArithmeticError as exc:
+            return out + not_derived(str(exc))
         return out + [("e:chiloc1", f"chi ~ K (xi - xi_s)^({inner.p}) at {label}, from the inner equation linearised",
                        sp.Eq(sp.Symbol("K^2"), inner.singulant_squared)),
                       ("e:v_inner", f"inner series coefficients a_j at {label}",

@@ -108,6 +108,32 @@ class SingulantFunctions:
 
 
 @dataclass(frozen=True)
+class FarFieldFunctions:
+    """Generated pieces of a period-two model's far field on its KdV leading order (:mod:`.far_field`),
+    each singularity's by its label, every function taking the law's parameters by name:
+
+    * ``power``: ``n`` with ``chi'^n`` single-valued (e:chisquare);
+    * ``location[label](epsilon)``: ``xi_s`` (e:xi), in the upper half plane;
+    * ``slope_power[label](s, epsilon, c)``: ``chi'^n`` at ``xi = xi_s + s``, accurate as ``s -> 0``;
+      ``slope_squared[label]`` the same for ``chi'^2`` (principal branches: read on the real axis);
+    * ``singulant_squared[label](c)``: ``K^2`` of ``chi ~ K (xi - xi_s)^p`` (e:chiloc1);
+      ``Lambda[label](c)``: the inner problem's Lambda for the principal root ``K`` (e:Lambda);
+    * ``p[label]``, ``beta[label]``: the local power and the late-order exponent (e:v_outer);
+    * ``c_eps(epsilon)``: the leading order's speed (e:leading).
+    """
+
+    power: int
+    location: dict[str, Fn]
+    slope_power: dict[str, Fn]
+    slope_squared: dict[str, Fn]
+    singulant_squared: dict[str, Fn]
+    Lambda: dict[str, Fn]
+    p: dict[str, float]
+    beta: dict[str, float]
+    c_eps: Fn
+
+
+@dataclass(frozen=True)
 class LambdaEstimate:
     """Extrapolated ``Lambda c^2 / delta^(3/2)`` (e:Lambda, f:Lambda).
 

@@ -15,7 +15,8 @@ from nanoptera.errors import ModelError
 
 from . import cache, exprdata
 from .steps import PrintedStep, printed
-from .generate import (AdvanceDelayFunctions, AmplitudeFunctions, DiatomicProfiles, Fn, LambdaEstimate,
+from .generate import (AdvanceDelayFunctions, AmplitudeFunctions, DiatomicProfiles, FarFieldFunctions, Fn,
+                       LambdaEstimate,
                        LightResponseFunctions, LocalInnerConstants, ModelFunctions, TurningPointConstants,
                        OuterSeriesFunctions, SingulantFunctions, TravellingWaveFunctions, WoodpileFunctions, function)
 
@@ -379,6 +380,32 @@ def _law_function(model: str, what: str, args: tuple, expr) -> Fn:
         raise ModelError(f"model {model}: the force law's {what} {str(expr)[:60]} cannot be evaluated by the "
                          f"simulator ({str(exc)[:100]})") from None
     return fn
+
+
+@lru_cache(maxsize=None)
+def far_field_functions(spec: str | Model) -> FarFieldFunctions | None:
+    """:class:`FarFieldFunctions` of a period-two model (derive.far_field), from the disk cache; None
+    where a singularity's inner problem gives no Lambda in closed form (``nanoptera derive`` says why)."""
+
+    def build() -> FarFieldFunctions | None:
+        from .derivation import derive
+        from .far_field import InnerConstants, generated, upper_singularities
+        from .models import model as find
+
+        if find(spec).family.linear_light:
+            return None
+        d = derive(spec)
+        labels = [s.label for s in upper_singularities(d.shared.singularities)]
+        if any(d.beta(lab) is None for lab in labels):  # the singulant is no power there (derive.derivation)
+            return None
+        try:
+            inner = {lab: d.linear_inner(lab) for lab in labels}
+            return generated(d, {lab: InnerConstants(i.singulant_squared, i.Lambda, i.p, i.beta)
+                                 for lab, i in inner.items()})
+        except ArithmeticError:
+            return None
+
+    return cache.cached(f"{_entry_name(spec)}-far-field", build)
 
 
 @lru_cache(maxsize=None)

@@ -14,8 +14,8 @@ from functools import cached_property
 
 import numpy as np
 
-from nanoptera.derive.generate import ModelFunctions, TravellingWaveFunctions, WoodpileFunctions
-from nanoptera.derive.numeric import model_functions, travelling_wave_functions, woodpile
+from nanoptera.derive.generate import ModelFunctions, TravellingWaveFunctions
+from nanoptera.derive.numeric import model_functions, travelling_wave_functions
 from nanoptera.errors import ParameterError
 from nanoptera.numerics.chains import Law
 from nanoptera.numerics.lawprogram import LawProgram, NoProgram, law_program
@@ -24,6 +24,7 @@ from nanoptera.numerics.measure import TailBranch, resonant_wavenumber
 from nanoptera.numerics.simulate import SimulationConfig
 
 from .adapter import Chain
+from .formula import Formula, formula_of
 from .model import ModelWave
 from .parameters import SMALL
 
@@ -62,7 +63,8 @@ class LawTerm:
 
 class ModelChain(Chain):
     """Any model's adapter (``spec``: a shipped model's name, a model file or a Model): its runs, the
-    solver and the exact core at their measured speeds, with no published formula."""
+    solver and the exact core at their measured speeds, and the published-style formula of its family
+    where its inner problems give one (reports.formula)."""
 
     commands = frozenset()
 
@@ -98,10 +100,10 @@ class ModelChain(Chain):
         return model_functions(self.spec)
 
     @cached_property
-    def formula(self) -> WoodpileFunctions | None:
-        """The far-field formula on the KdV leading order (e:woodpile_sn, derive.woodpile) where the
-        family's light equation is linear; None where the inner problem is the law's own."""
-        return woodpile(self.spec) if self.wave.model.family.linear_light else None
+    def formula(self) -> Formula | None:
+        """The far-field formula on the KdV leading order (e:woodpile_sn or e:diatomicamp); None where
+        an inner problem gives no Lambda in closed form."""
+        return formula_of(self.spec, self.wave.model.family.linear_light)
 
     @property
     def compare_keys(self) -> frozenset[str]:
@@ -222,16 +224,13 @@ class ModelChain(Chain):
                       "predicted_measured": self.predict(measured, c=run["speed"])["amplitude_v"]}
 
     def predict(self, cfg: SimulationConfig, c: float | None = None) -> dict:
-        """The far-field formula (e:woodpile_sn on the KdV leading order) at ``cfg``, at speed ``c``
-        (default ``c_eps``); ParameterError where the model has none."""
+        """The far-field formula on the KdV leading order at ``cfg``, at speed ``c`` (default ``c_eps``);
+        ParameterError where the model has none."""
         f = self.formula
         if f is None:
-            raise ParameterError(f"the {self.name} model has no published-style formula (its light equation's inner "
-                                 "problem is the law's own): predict it with --core exact")
-        law, e, h, k = self.law_values(cfg), cfg.eps, cfg.eta, cfg.k
-        speed = float(f.c_eps(**law, epsilon=e)) if c is None else c
-        q = float(f.wavenumber(eta=h, k=k, c=speed))
-        return {"speed": speed, "wavenumber": q, "frequency": speed * q,
-                "exponent": float(f.exponent(epsilon=e, eta=h, k=k, c=speed)),
-                "Lambda": complex(f.Lambda(**law, k=k, c=speed)),
-                "amplitude_v": float(f.amplitude(**law, epsilon=e, eta=h, k=k, c=speed))}
+            raise ParameterError(f"the {self.name} model has no published-style formula (an inner problem gives no "
+                                 f"Lambda in closed form: nanoptera derive {self.name} shows it): predict it with "
+                                 "--core exact")
+        law = self.law_values(cfg)
+        speed = f.c_eps(law, cfg.eps) if c is None else c
+        return f.predict(law, cfg.eps, cfg.eta, cfg.k, speed)

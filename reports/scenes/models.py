@@ -74,15 +74,30 @@ def over_solver(r: dict, key: str) -> str:
     return latex.number(r[key] / r["solver_raw_amplitude_v"], 4)
 
 
-def tail_table(rows: list[dict], name: str, formula: bool) -> str:
-    """Each run's tail, the solver's over it, the exact core's (and the formula's) over the solver's."""
+def formula_text(rows: list[dict], label: str) -> str:
+    """How the formula on the KdV leading order compares with the solver's tail."""
+    both = [r for r in rows if r["solver_resolved"] and r.get("predicted_measured")]
+    if not both:
+        return ""
+    ratios = [r["predicted_measured"] / r["solver_raw_amplitude_v"] for r in both]
+    return (f"The formula ({latex.escape(label)}, on the KdV leading order at the measured eps and speed) over the "
+            f"solver: {min(ratios):.3g} to {max(ratios):.3g} at {len(both)} runs. It is the far field of the "
+            "leading order's singularities, the limit of small eps; where the exact core's nearest singularity "
+            "lies elsewhere the ratio changes as $\\exp(-(\\mathrm{Re}\\,\\chi_{\\mathrm{formula}} - "
+            "\\mathrm{Re}\\,\\chi_{\\mathrm{exact}})/\\eta)$.")
+
+
+def tail_table(rows: list[dict], name: str, formula: str | None) -> str:
+    """Each run's tail, the solver's over it, the exact core's (and the formula's, ``formula`` its
+    equation label) over the solver's."""
     body = [[f"{r['config']['eta']:.4g}", f"{r['speed']:.5f}", latex.number(r["raw_amplitude_v"], 4),
              latex.number(r["solver_ratio"], 5) if r["solver_ratio"] is not None else "--",
              over_solver(r, "exact_amplitude_v"), *([over_solver(r, "predicted_measured")] if formula else []),
              "yes" if r["converged"] and r["measurements_agree"] else "no"] for r in rows]
     header = [r"$\eta$", "speed", "tail (run)", "solver / run", "exact core / solver",
               *(["formula / solver"] if formula else []), "converged"]
-    what = "the exact core's" + (" and the formula's (e:woodpile\\_sn, at the measured eps and speed)" if formula else "")
+    what = "the exact core's" + (f" and the formula's ({latex.escape(formula)}, at the measured eps and speed)"
+                                 if formula else "")
     return latex.table(header, body, f"{latex.escape(name)}: each run's tail, the solver's, {what} at its measured speed.")
 
 
@@ -153,8 +168,11 @@ def _register(name: str) -> None:
                                  f"{name}_tails")
         cap = (f"{latex.escape(name)}: left, the solver's tail at each converged run's measured speed over the run's "
                f"(shaded: $\\pm {100 * SOLVER_AGREEMENT:g}\\%$); right, the exact-core prediction over the solver's.")
+        formula = chain(name).formula
+        label = None if formula is None else formula.label
         body = ("\\section{The tail against $\\eta$}\n" + text + "\n\n" + exact_text(results) + "\n\n"
-                + latex.figure(path, cap) + tail_table(results, name, chain(name).formula is not None))
+                + (formula_text(results, label) + "\n\n" if label else "")
+                + latex.figure(path, cap) + tail_table(results, name, label))
         finding = agreement_sentence(f"Runs at $\\epsilon = {sw.eps:g}$", solver_agreement(results)) + " " + exact_text(results)
         return Output(body, [path], {"points": len(results)}, finding)
 

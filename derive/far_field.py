@@ -1,0 +1,196 @@
+"""The far field of a period-two model on its KdV leading order (e:chiint, e:diatomic_RN, e:4singularities,
+e:diatomicamp), for any law whose inner problem gives Lambda in closed form (:mod:`.inner.linear`).
+
+At each singularity ``xi_s`` of ``v_0`` in the upper half plane:
+
+1. ``chi'`` is the continued ``n``-th root of the single-valued ``chi'^n`` along ``xi_s - i t^4`` (``t``
+   from 0 down to the real axis; the power makes the integrand smooth at ``xi_s``), then along the
+   real axis to a point far behind the wave. It starts on the local law ``chi ~ K (xi - xi_s)^p``, ``K``
+   the principal root of ``K^2`` (for which the inner problem gives Lambda, principal powers on the
+   approach ray ``arg(xi - xi_s) = -pi/2``), and the branch is turned by the root of unity for which
+   ``chi'^2`` is e:chisquare's at the real end and ``Re(chi) > 0`` there (the Stokes condition, f:contour).
+2. ``Y = chi^beta sqrt(chi')`` is continued along the same path from ``sqrt(p) K^(beta + 1/2) (xi - xi_s)``,
+   its value in the matching (e:Lambda): the late-order terms are ``Lambda Gamma(2j + beta) / (Y chi^2j)``.
+3. Where the Stokes curve meets the real axis ``chi`` is real and positive and ``chi^beta`` is taken
+   real (:func:`.stokes.stokes_jump`); the prefactor ``V = Lambda chi^beta / Y`` is continued from there
+   along the axis, and the jump is ``[A] = i pi V eta^-beta``.
+4. The far field of ``v`` is ``sum_s [A]_s e^{-chi_s/eta}`` plus its complex conjugate (the singularities
+   below the axis): an oscillation of amplitude ``2 |sum_s [A]_s e^{-chi_s/eta}|``, the same at every
+   point far behind the wave, which vanishes where the contributions interfere (e:ortho).
+
+The diatomic Hertzian chain's own far field (:mod:`.diatomic`, :mod:`.contour`) is this computation with
+its Lambda extrapolated from a nonlinear inner problem; the tests check that the two agree. The
+quadrature is Gauss-Legendre in double precision on the generated numpy functions.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+
+from .generate import FarFieldFunctions, function
+
+if TYPE_CHECKING:
+    import sympy as sp
+
+    from .derivation import ModelDerivation
+
+PANELS = 64  # Gauss-Legendre panels on each leg of the path; doubling them changes chi by < 1e-12 (tests)
+NODES = 12
+BEHIND = 40.0  # the far field's point, BEHIND / epsilon behind the singularities: e^-40 of the core left in chi'
+
+
+# ---------------------------------------------------------------- symbolic: what is generated
+
+
+def single_valued_power(square: sp.Expr, xi: sp.Symbol) -> tuple[int, sp.Expr]:
+    """The least even ``n`` with ``(chi'^2)^(n/2)`` free of fractional powers of ``xi``, and that power."""
+    import sympy as sp
+
+    for n in (2, 4, 8):
+        power = sp.expand(square ** (n // 2))
+        if not any(p.has(xi) and not p.exp.is_integer for p in power.atoms(sp.Pow)):
+            return n, power
+    raise ArithmeticError("no power chi'^n up to n = 8 is single-valued: the root cannot be continued")
+
+
+def upper_singularities(singularities: list) -> list:
+    """The singularities above the real axis (their conjugates below give the complex conjugate), from
+    left to right: ``xi_1-`` before ``xi_1+``, so that ``Theta = Im(chi_1- - chi_1+)`` (e:diatomicamp)."""
+    at_one = lambda s: complex(s.location.subs({x: 1 for x in s.location.free_symbols}))
+    return sorted((s for s in singularities if at_one(s).imag > 0), key=lambda s: at_one(s).real)
+
+
+class InnerConstants(NamedTuple):
+    """What the far field takes from the inner problem at a singularity: ``K^2`` of the local singulant
+    ``chi ~ K (xi - xi_s)^p``, Lambda for the principal root ``K`` (e:Lambda), ``p`` and ``beta``."""
+
+    singulant_squared: sp.Expr
+    Lambda: sp.Expr
+    p: sp.Expr
+    beta: sp.Expr
+
+
+def generated(d: ModelDerivation, inner: dict[str, InnerConstants]) -> FarFieldFunctions:
+    """The far field's functions of a period-two model's derivation, with each upper singularity's inner
+    constants (by label), the law's parameters by name."""
+    import sympy as sp
+
+    from .singulant import at_singularity
+    from .symbols import c, eps, xi
+
+    law = tuple(sorted(d.model.law.free_symbols, key=str))  # the force law's parameters
+    n, power = single_valued_power(d.slope_squared, xi)
+    sings = {s.label: s for s in upper_singularities(d.shared.singularities) if s.label in inner}
+    s_ = sp.Symbol("s")
+    local = lambda expr, lab: function((s_, eps, c, *law), at_singularity(expr, sings[lab].location, s_))
+    return FarFieldFunctions(
+        n, {lab: function((eps, *law), s.location) for lab, s in sings.items()},
+        {lab: local(power, lab) for lab in sings}, {lab: local(d.slope_squared, lab) for lab in sings},
+        {lab: function((c, *law), i.singulant_squared) for lab, i in inner.items()},
+        {lab: function((c, *law), i.Lambda) for lab, i in inner.items()},
+        {lab: float(i.p) for lab, i in inner.items()}, {lab: float(i.beta) for lab, i in inner.items()},
+        function((eps, *law), d.shared.leading.c_eps))
+
+
+# ---------------------------------------------------------------- numeric: the contour integrals
+
+
+class Contribution(NamedTuple):
+    """One singularity's switched-on exponential far behind the wave: ``[A] = i pi prefactor eta^-beta``
+    times ``exp(-singulant/eta)``, ``slope`` the ``chi'`` there."""
+
+    prefactor: complex
+    singulant: complex
+    slope: complex
+    beta: float
+
+
+def _path(start: complex, behind: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Offsets from ``xi_s`` and weights: ``-i t^4`` down to the real axis, then along it to ``behind``;
+    and which nodes lie on the real axis."""
+    x, w = np.polynomial.legendre.leggauss(NODES)
+    top = start.imag ** 0.25
+    edges = np.linspace(0.0, top, PANELS + 1)
+    t = ((edges[:-1] + edges[1:])[:, None] + np.diff(edges)[:, None] * x) / 2
+    down, d_down = -1j * t.ravel() ** 4, (-4j * t**3 * np.diff(edges)[:, None] * w / 2).ravel()
+    edges = np.linspace(start.real, behind, PANELS + 1)
+    along = ((edges[:-1] + edges[1:])[:, None] + np.diff(edges)[:, None] * x) / 2
+    d_along = (np.diff(edges)[:, None] * w / 2 * np.ones_like(x)).ravel()
+    offsets = np.concatenate([down, along.ravel() - start])
+    return offsets, np.concatenate([d_down, d_along]), np.arange(offsets.size) >= down.size
+
+
+def _continued_root(values: np.ndarray, n: int, first: complex) -> np.ndarray:
+    """The ``n``-th root of ``values`` continued node by node from the root nearest ``first``."""
+    roots = np.power(values, 1.0 / n)[:, None] * np.exp(2j * np.pi * np.arange(n) / n)
+    out = np.empty(values.size, complex)
+    prev = first
+    for i, row in enumerate(roots):
+        prev = out[i] = row[np.argmin(np.abs(row - prev))]
+    return out
+
+
+def _continued_log(values: np.ndarray) -> np.ndarray:
+    """``log(values)`` with its imaginary part continued along the nodes."""
+    return np.log(np.abs(values)) + 1j * np.unwrap(np.angle(values))
+
+
+def behind(f: FarFieldFunctions, law: dict[str, float], eps: float) -> float:
+    """The real point where the far field is read: ``BEHIND / eps`` behind every singularity."""
+    return min(complex(loc(epsilon=eps, **law)).real for loc in f.location.values()) - BEHIND / eps
+
+
+def contribution(f: FarFieldFunctions, label: str, law: dict[str, float], eps: float, c: float,
+                 x: float) -> Contribution:
+    """The switched-on exponential of the singularity ``label`` at ``law``, ``eps`` and speed ``c``, at
+    the real point ``x`` far behind the wave (steps 1-3 of the module); ArithmeticError where no
+    branch gives a decaying tail on the real axis."""
+    start = complex(f.location[label](epsilon=eps, **law))
+    offsets, weights, on_axis = _path(start, x)
+    K, p, beta = np.sqrt(complex(f.singulant_squared[label](c=c, **law))), f.p[label], f.beta[label]
+    slope = _continued_root(np.asarray(f.slope_power[label](s=offsets, epsilon=eps, c=c, **law), complex),
+                            f.power, K * p * offsets[0] ** (p - 1))
+    end_square = complex(f.slope_squared[label](s=offsets[-1], epsilon=eps, c=c, **law))
+    turns = [u for u in np.exp(2j * np.pi * np.arange(f.power) / f.power)
+             if abs((u * slope[-1]) ** 2 - end_square) < 1e-8 * abs(end_square)
+             and (u * np.dot(slope, weights)).real > 0]
+    if len(turns) != 1:
+        raise ArithmeticError(f"at {label} no branch of chi' is e:chisquare's root with Re(chi) > 0 behind the wave")
+    slope = turns[0] * slope
+    chi = np.cumsum(slope * weights)
+    log_y = beta * _continued_log(chi) + _continued_log(slope) / 2
+    anchor = np.log(np.sqrt(p) * K ** (beta + 0.5) * offsets[0])
+    log_y += 1j * np.pi * np.round((anchor - log_y[0]).imag / np.pi)
+    if np.any(chi[on_axis].real <= 0):
+        raise ArithmeticError(f"Re(chi) from {label} is not positive along the real axis: no decaying tail")
+    # on the axis chi stays in the right half plane, so its continued argument is 2 pi m at the crossing
+    log_chi = _continued_log(chi)
+    turn = 2j * np.pi * np.round(log_chi[-1].imag / (2 * np.pi))
+    log_sqrt_slope = log_y[-1] - beta * (log_chi[-1] - turn)
+    prefactor = complex(f.Lambda[label](c=c, **law)) * np.exp(-log_sqrt_slope)
+    return Contribution(prefactor, complex(chi[-1]), complex(slope[-1]), beta)
+
+
+class FarField(NamedTuple):
+    """The far field of ``v`` at one eta (step 4): ``amplitude`` of its oscillation, ``exponent``
+    ``Re(chi)/eta``, ``wavenumber`` ``Im(chi')/eta``, ``phase_difference`` ``Theta = Im(chi_a - chi_b)``
+    of the first two singularities (e:diatomicamp) and each singularity's ``Lambda``."""
+
+    amplitude: float
+    exponent: float
+    wavenumber: float
+    phase_difference: float
+    Lambda: dict[str, complex]
+
+
+def far_field(f: FarFieldFunctions, law: dict[str, float], eps: float, eta: float, c: float) -> FarField:
+    """The sum of every upper singularity's contribution and its conjugate (e:4singularities)."""
+    x = behind(f, law, eps)
+    parts = {lab: contribution(f, lab, law, eps, c, x) for lab in f.location}
+    total = sum(1j * np.pi * part.prefactor * eta ** -part.beta * np.exp(-part.singulant / eta) for part in parts.values())
+    first = next(iter(parts.values()))
+    singulants = [part.singulant for part in parts.values()]
+    theta = (singulants[0] - singulants[1]).imag if len(singulants) > 1 else 0.0
+    return FarField(float(2 * abs(total)), first.singulant.real / eta, abs(first.slope.imag) / eta, float(theta),
+                    {lab: complex(f.Lambda[lab](c=c, **law)) for lab in parts})

@@ -1,0 +1,67 @@
+"""A model's published-style formula: the far field on its KdV leading order, one class per family.
+
+The resonator family's is the woodpile's (e:woodpile_sn, ``derive.woodpile``), with its light equation's
+linear inner problem; the period-two family's sums the switched-on exponentials of the singularities
+(e:4singularities, e:diatomicamp; ``derive.far_field``), where each inner problem gives Lambda in closed
+form. Either predicts the one-sided tail of ``v`` at a wave's ``eps`` and speed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from nanoptera.derive import far_field
+from nanoptera.derive.generate import FarFieldFunctions, WoodpileFunctions
+from nanoptera.derive.numeric import far_field_functions, woodpile
+
+
+@dataclass(frozen=True)
+class KdVFormula:
+    """A far-field formula on the KdV leading order: its generated ``functions`` and equation ``label``."""
+
+    functions: WoodpileFunctions | FarFieldFunctions
+    label = ""
+
+    def c_eps(self, law: dict[str, float], eps: float) -> float:
+        """The leading order's speed (1:u00, e:leading), at which the formula's wave moves."""
+        return float(self.functions.c_eps(**law, epsilon=eps))
+
+
+@dataclass(frozen=True)
+class ResonatorFormula(KdVFormula):
+    """e:woodpile_sn on the KdV leading order, for any law of the resonator family."""
+
+    functions: WoodpileFunctions
+    label = "e:woodpile_sn"
+
+    def predict(self, law: dict[str, float], eps: float, eta: float, k: float, speed: float) -> dict:
+        f = self.functions
+        q = float(f.wavenumber(eta=eta, k=k, c=speed))
+        return {"speed": speed, "wavenumber": q, "frequency": speed * q,
+                "exponent": float(f.exponent(epsilon=eps, eta=eta, k=k, c=speed)),
+                "Lambda": complex(f.Lambda(**law, k=k, c=speed)),
+                "amplitude_v": float(f.amplitude(**law, epsilon=eps, eta=eta, k=k, c=speed))}
+
+
+@dataclass(frozen=True)
+class PeriodTwoFormula(KdVFormula):
+    """e:diatomicamp for any law of the period-two family whose inner problems give Lambda."""
+
+    functions: FarFieldFunctions
+    label = "e:diatomicamp"
+
+    def predict(self, law: dict[str, float], eps: float, eta: float, k: float, speed: float) -> dict:
+        ff = far_field.far_field(self.functions, law, eps, eta, speed)
+        return {"speed": speed, "wavenumber": ff.wavenumber, "frequency": speed * ff.wavenumber,
+                "exponent": ff.exponent, "theta": ff.phase_difference, "Lambda": next(iter(ff.Lambda.values())),
+                "amplitude_v": ff.amplitude}
+
+
+Formula = ResonatorFormula | PeriodTwoFormula
+
+
+def formula_of(spec, linear_light: bool) -> Formula | None:
+    """The model's formula by its family; None where its inner problems give no Lambda in closed form."""
+    if linear_light:
+        return ResonatorFormula(woodpile(spec))
+    functions = far_field_functions(spec)
+    return None if functions is None else PeriodTwoFormula(functions)

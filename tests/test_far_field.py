@@ -1,0 +1,88 @@
+"""The far field of a period-two model (derive.far_field): against the diatomic Hertzian chain's own
+far field (derive.diatomic, derive.contour: mpmath quadrature on its own generated functions), and its
+structure for the FPUT law."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from nanoptera.derive import far_field, numeric
+from nanoptera.derive.derivation import derive
+from nanoptera.derive.inner.diatomic_lambda import diatomic_inner_problem
+from nanoptera.derive.models import c, delta
+from nanoptera.reports.registry import chain
+
+DELTA, EPS = 5.0, 0.5
+
+
+@pytest.fixture(scope="module")
+def hertz():
+    """The generic far field of the diatomic Hertzian chain, each singularity's Lambda the paper
+    chain's extrapolated value (its inner problem is nonlinear, so derive.inner.linear has none)."""
+    d = derive("diatomic")
+    inner = {}
+    for s in far_field.upper_singularities(d.shared.singularities):
+        problem = diatomic_inner_problem(d.model, d.shared.leading, s)
+        scaled = complex(numeric.diatomic_lambda(label=s.label).value)  # Lambda c^2 / delta^(3/2) (e:Lambda)
+        p = d.slope_at[s.label].power / 2 + 1
+        inner[s.label] = far_field.InnerConstants(problem.singulant_squared, sp.nsimplify(scaled) * delta**1.5 / c**2,
+                                                  p, d.beta(s.label))
+    return far_field.generated(d, inner)
+
+
+@pytest.fixture(scope="module")
+def fput():
+    return numeric.far_field_functions("fput-diatomic")
+
+
+@pytest.mark.slow  # the diatomic chain's derivation and inner problems, and its mpmath contours: ~20 s cold
+@pytest.mark.parametrize("eta", [0.2, 0.25, 0.3, 0.35])
+def test_hertz_far_field_is_the_diatomic_chains(hertz, eta):
+    """The same amplitude as e:diatomicamp by the diatomic chain's own route, whose interference phase
+    comes from Lambda_1+/Lambda_1- and the principal chi'(-oo): the branches of chi, chi' and V here
+    are continued along the contour instead. Tolerance: double-precision Gauss-Legendre against
+    20-digit tanh-sinh; an error in Re(chi) is multiplied by 1/eta in the exponent."""
+    speed = float(numeric.diatomic_profiles().c_eps(DELTA, EPS))
+    ours = far_field.far_field(hertz, {"delta": DELTA}, EPS, eta, speed)
+    theirs = chain("diatomic").predict(chain("diatomic").config(delta=DELTA, eps=EPS, eta=eta))
+    assert ours.amplitude == pytest.approx(theirs["amplitude_v"], rel=1e-8)
+    assert ours.exponent == pytest.approx(theirs["exponent"], rel=1e-10)
+    assert ours.phase_difference == pytest.approx(theirs["theta"], rel=1e-10)
+
+
+@pytest.mark.slow  # the FPUT far field's derivation, ~6 s cold
+def test_fput_wavenumber_is_the_light_mass_frequency_over_the_speed(fput):
+    """Far behind the wave e:chisquare's chi'^2 tends to -2 T'(0) / c^2 (the light mass between two
+    unstrained bonds, T'(0) = 1 for T(r) = r + r^2): the tail's wavenumber is sqrt(2) / (c eta)."""
+    for eps, eta in [(0.5, 0.3), (0.3, 0.2)]:
+        speed = float(fput.c_eps(epsilon=eps))
+        assert far_field.far_field(fput, {}, eps, eta, speed).wavenumber == pytest.approx(np.sqrt(2) / (speed * eta),
+                                                                                          rel=1e-12)
+
+
+@pytest.mark.slow  # the FPUT far field's derivation, ~6 s cold
+def test_fput_singularities_contribute_alike(fput):
+    """The two upper singularities are mirror images (xi -> -xi, u_0 odd): the same Re(chi) and
+    |prefactor| = |Lambda| / sqrt|chi'| far behind the wave (e:V)."""
+    speed = float(fput.c_eps(epsilon=EPS))
+    x = far_field.behind(fput, {}, EPS)
+    parts = [far_field.contribution(fput, lab, {}, EPS, speed, x) for lab in fput.location]
+    assert len(parts) == 2
+    assert parts[0].singulant.real == pytest.approx(parts[1].singulant.real, rel=1e-12)
+    for lab, part in zip(fput.location, parts):
+        lam = abs(complex(fput.Lambda[lab](c=speed)))
+        assert abs(part.prefactor) == pytest.approx(lam / np.sqrt(abs(part.slope)), rel=1e-12)
+
+
+@pytest.mark.slow  # the FPUT far field's derivation, ~6 s cold
+def test_quadrature_converged(fput, monkeypatch):
+    """Doubling the panels changes the amplitude by less than 1e-10 (the PANELS comment)."""
+    speed = float(fput.c_eps(epsilon=EPS))
+    coarse = far_field.far_field(fput, {}, EPS, 0.3, speed).amplitude
+    monkeypatch.setattr(far_field, "PANELS", 2 * far_field.PANELS)
+    assert far_field.far_field(fput, {}, EPS, 0.3, speed).amplitude == pytest.approx(coarse, rel=1e-10)
+
+
+def test_toda_law_has_no_far_field():
+    """The Toda law's chi'^2 has an essential singularity: no power law, no Lambda, no formula."""
+    assert numeric.far_field_functions("toda-diatomic") is None
