@@ -174,7 +174,23 @@ class ModelDerivation:
                 out += self.inner_steps(label)
         out += [("2:singulant, e:V", "prefactor equation", sp.Eq(bal.prefactor_equation, 0)),
                 ("2:singulant, e:V", "prefactor V", sp.Eq(sp.Symbol("V"), self.prefactor))]
+        out += self.far_field_steps()
         return out + travelling_wave.derivation_steps(m, "1:gov1, e:diatomic1", "1:woodpile12, e:diatomic12")
+
+    def far_field_steps(self) -> list[tuple[str, str, sp.Basic]]:
+        """The far field on the KdV leading order (derive.far_field) where every singularity above the
+        axis has a linear inner problem; nothing elsewhere (its Lambda is not derived)."""
+        from .far_field import far_field_steps, upper_singularities
+
+        labels = [s.label for s in upper_singularities(self.shared.singularities)]
+        if self.linear_light or any(self.beta(lab) is None for lab in labels):
+            return []
+        try:
+            for lab in labels:
+                self.linear_inner(lab)
+        except ArithmeticError:
+            return []
+        return far_field_steps(self, labels)
 
 
 def slope_squared(singulant_equation: sp.Expr) -> sp.Expr:

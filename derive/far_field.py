@@ -93,6 +93,31 @@ def generated(d: ModelDerivation, inner: dict[str, InnerConstants]) -> FarFieldF
         function((eps, *law), d.shared.leading.c_eps))
 
 
+def far_field_steps(d: ModelDerivation, labels: list[str]) -> list[tuple[str, str, sp.Basic]]:
+    """The far field's steps as the derivation prints them: ``chi'`` far behind the wave, each
+    singularity's Stokes jump with ``V = Lambda / sqrt(chi')`` (the root continued from it, step 3),
+    the two contributions' sum and the zeros where they cancel (e:ortho)."""
+    import sympy as sp
+
+    from .late_order import chi
+    from .stokes import stokes_jump
+    from .symbols import eta, xi
+
+    far = sp.limit(d.slope_squared, xi, -sp.oo)
+    slope = sp.Symbol("chi'_{-oo}")
+    out = [("e:chisquare", "chi'^2 far behind the wave (xi -> -oo)", sp.Eq(slope**2, far))]
+    jumps = []
+    for lab in labels:
+        jump = stokes_jump(sp.Symbol(f"Lambda_{lab}") / sp.sqrt(slope), d.beta(lab))
+        jumps.append(jump * sp.exp(-chi(xi).subs(chi, sp.Function(f"chi_{lab}")) / eta))
+        out.append(("e:diatomic_RN", f"Stokes jump [A] of {lab} (sqrt(chi') continued from {lab})",
+                    sp.Eq(sp.Symbol(f"[A]_{lab}"), jump)))
+    K, theta, dphi = sp.Symbol("K", integer=True), sp.Symbol("Theta"), sp.Symbol("Delta_phi")
+    return out + [("e:4singularities, e:diatomicamp", "far-field amplitude of v", 2 * sp.Abs(sp.Add(*jumps))),
+                  ("e:ortho", "zeros: Theta = Im(chi_1- - chi_1+), Delta_phi = arg(V_1-/V_1+)",
+                   sp.Eq(sp.Symbol("eta_K"), theta / (dphi - (2 * K + 1) * sp.pi)))]
+
+
 # ---------------------------------------------------------------- numeric: the contour integrals
 
 
@@ -194,3 +219,20 @@ def far_field(f: FarFieldFunctions, law: dict[str, float], eps: float, eta: floa
     theta = (singulants[0] - singulants[1]).imag if len(singulants) > 1 else 0.0
     return FarField(float(2 * abs(total)), first.singulant.real / eta, abs(first.slope.imag) / eta, float(theta),
                     {lab: complex(f.Lambda[lab](c=c, **law)) for lab in parts})
+
+
+def antiresonances(f: FarFieldFunctions, law: dict[str, float], eps: float, c: float, eta_min: float,
+                   eta_max: float) -> list[float]:
+    """The orthogonality condition (e:ortho): the eta in ``[eta_min, eta_max]`` where the two upper
+    singularities' contributions cancel. Mirror images, they have one modulus; their phases
+    ``arg V_s - Im(chi_s)/eta`` differ by ``dphi - Theta/eta``, an odd multiple of pi at a zero:
+    ``eta_K = Theta / (dphi - (2K + 1) pi)``. ArithmeticError where the two do not cancel."""
+    x = behind(f, law, eps)
+    parts = [contribution(f, lab, law, eps, c, x) for lab in f.location]
+    if len(parts) != 2 or not np.isclose(abs(parts[0].prefactor), abs(parts[1].prefactor), rtol=1e-9):
+        raise ArithmeticError("the far field is not two contributions of one modulus: they do not cancel")
+    theta = (parts[0].singulant - parts[1].singulant).imag
+    dphi = np.angle(parts[0].prefactor) - np.angle(parts[1].prefactor)
+    ends = sorted(dphi - theta / e for e in (eta_min, eta_max))  # (2K + 1) pi lies between
+    odd = range(int(np.ceil((ends[0] / np.pi - 1) / 2)), int(np.floor((ends[1] / np.pi - 1) / 2)) + 1)
+    return sorted(float(theta / (dphi - (2 * k + 1) * np.pi)) for k in odd)

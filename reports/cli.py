@@ -207,7 +207,7 @@ def build_parser(argv: Sequence[str] = (), model: Model | None = None) -> Parser
                     help="how the zeros are found: solver (default, under a minute): the nanopteron solver's tail at "
                          "the wave's speed; asymptotic: the exact-core prediction's (minutes: an outer expansion at "
                          "each eta); simulation: planned simulations launched at --eps, bisected (minutes a point); condition: the orthogonality condition "
-                         "(e:ortho), with the derived and the paper's phase (the paper's diatomic chain)")
+                         "(e:ortho) of the formula: the derived phase, and the paper's for its diatomic chain")
     # the report's sweep takes 15 points and 4 halvings; each point is a planned run of up to minutes,
     # and 20 halvings bracket a zero to 1e-6 of the spacing, far under any run's time-step resolution
     ar.add_argument("--points", type=number("points", 2, strict=False, integer=True, high=200,

@@ -192,9 +192,9 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> Answer | int:
             wave.values(values | {"eta": getattr(args, option)})  # its range, before any solve
         check_eta_range(args)
         if args.method == "condition":
-            raise ParameterError(f"--method condition: the orthogonality condition (e:ortho) is derived for the "
-                                 f"paper's diatomic chain; the {wave.name} model's zeros are the solver's or the "
-                                 "asymptotics' (--method solver, asymptotic) or the simulations' (simulation)")
+            law = {name: values[name] for name in wave.functions.law_parameters}
+            zeros = ModelChain(wave.spec).predicted_antiresonances(law, condition_eps(args), args.eta_min, args.eta_max)
+            return Answer(args.command, out | {"method": args.method, "condition": {"derived": zeros}})
         if args.method == "simulation":
             launch = {"eps": eps_of_runs(args), "params": law_values(args)} | ({} if args.k is None else {"k": args.k})
             return Answer(args.command, out | {"method": args.method,
@@ -227,6 +227,13 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> Answer | int:
 def check_eta_range(args: argparse.Namespace) -> None:
     if not args.eta_min < args.eta_max:
         raise ParameterError("eta-min must be below eta-max")
+
+
+def condition_eps(args: argparse.Namespace) -> float:
+    """``--eps``, at whose c_eps the orthogonality condition is stated; ParameterError where none was given."""
+    if args.eps is None:
+        raise ParameterError("--method condition asks for --eps: the condition is stated at c_eps")
+    return args.eps
 
 
 def eps_of_runs(args: argparse.Namespace) -> float:
@@ -321,9 +328,7 @@ def antiresonances(chain, args: argparse.Namespace) -> Answer:
     check_eta_range(args)
     out = {"speed_from": speed_from(args), "method": args.method}
     if args.method in ("condition", "simulation"):
-        eps = eps_of_runs(args) if args.method == "simulation" else args.eps
-        if eps is None:
-            raise ParameterError("--method condition asks for --eps: the condition is stated at c_eps")
+        eps = eps_of_runs(args) if args.method == "simulation" else condition_eps(args)
         assumptions = chain.assumptions(chain.config(alpha=args.alpha, delta=args.delta, eps=eps, eta=args.eta_max,
                                                      k=spring(args)))
         found = (chain.predicted_antiresonances(args.delta, eps, args.eta_min, args.eta_max)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from nanoptera.derive import far_field
 from nanoptera.derive.generate import FarFieldFunctions, WoodpileFunctions
 from nanoptera.derive.numeric import far_field_functions, woodpile
+from nanoptera.errors import ParameterError
 
 
 @dataclass(frozen=True)
@@ -24,6 +25,11 @@ class KdVFormula:
     def c_eps(self, law: dict[str, float], eps: float) -> float:
         """The leading order's speed (1:u00, e:leading), at which the formula's wave moves."""
         return float(self.functions.c_eps(**law, epsilon=eps))
+
+    def antiresonances(self, law: dict[str, float], eps: float, eta_min: float, eta_max: float) -> list[float]:
+        """The eta in ``[eta_min, eta_max]`` where the formula's tail vanishes at c_eps (e:ortho)."""
+        raise ParameterError(f"the {self.label} formula's tail has one pair of singularities: it never vanishes, "
+                             "there is no orthogonality condition (e:ortho is the period-two family's)")
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,10 @@ class PeriodTwoFormula(KdVFormula):
         return {"speed": speed, "wavenumber": ff.wavenumber, "frequency": speed * ff.wavenumber,
                 "exponent": ff.exponent, "theta": ff.phase_difference, "Lambda": next(iter(ff.Lambda.values())),
                 "amplitude_v": ff.amplitude}
+
+    def antiresonances(self, law: dict[str, float], eps: float, eta_min: float, eta_max: float) -> list[float]:
+        """Where the two upper singularities' contributions cancel at c_eps (e:ortho, derive.far_field)."""
+        return far_field.antiresonances(self.functions, law, eps, self.c_eps(law, eps), eta_min, eta_max)
 
 
 Formula = ResonatorFormula | PeriodTwoFormula

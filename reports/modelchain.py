@@ -223,14 +223,23 @@ class ModelChain(Chain):
         return out | {"predicted_nominal": self.predict(cfg)["amplitude_v"],
                       "predicted_measured": self.predict(measured, c=run["speed"])["amplitude_v"]}
 
+    def known_formula(self) -> Formula:
+        """:attr:`formula`; ParameterError where the model has none."""
+        if self.formula is None:
+            raise ParameterError(f"the {self.name} model has no published-style formula (an inner problem gives no "
+                                 f"Lambda in closed form: nanoptera derive {self.name} shows it); its tail is the "
+                                 "exact core's (predict --core exact), the solver's (nanopteron) or the runs' (simulate)")
+        return self.formula
+
+    def predicted_antiresonances(self, law: dict[str, float], eps: float, eta_min: float, eta_max: float) -> list[float]:
+        """The formula's zeros in eta at c_eps (e:ortho); ParameterError where there is no formula or
+        its tail never vanishes."""
+        return self.known_formula().antiresonances(law, eps, eta_min, eta_max)
+
     def predict(self, cfg: SimulationConfig, c: float | None = None) -> dict:
         """The far-field formula on the KdV leading order at ``cfg``, at speed ``c`` (default ``c_eps``);
         ParameterError where the model has none."""
-        f = self.formula
-        if f is None:
-            raise ParameterError(f"the {self.name} model has no published-style formula (an inner problem gives no "
-                                 f"Lambda in closed form: nanoptera derive {self.name} shows it): predict it with "
-                                 "--core exact")
+        f = self.known_formula()
         law = self.law_values(cfg)
         speed = f.c_eps(law, cfg.eps) if c is None else c
         return f.predict(law, cfg.eps, cfg.eta, cfg.k, speed)

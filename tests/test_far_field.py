@@ -2,6 +2,8 @@
 far field (derive.diatomic, derive.contour: mpmath quadrature on its own generated functions), and its
 structure for the FPUT law."""
 
+import json
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -86,3 +88,35 @@ def test_quadrature_converged(fput, monkeypatch):
 def test_toda_law_has_no_far_field():
     """The Toda law's chi'^2 has an essential singularity: no power law, no Lambda, no formula."""
     assert numeric.far_field_functions("toda-diatomic") is None
+
+
+@pytest.mark.slow  # the FPUT far field's derivation, ~6 s cold
+def test_each_zero_of_the_condition_is_a_zero_of_the_far_field(fput, capsys):
+    """``antiresonance --method condition`` (the closed form eta_K of e:ortho) against the summed
+    amplitude: it vanishes there, to round-off of the two contributions' cancellation (1e-9 of the
+    amplitude a hundredth of the zero's eta away), and the amplitude has no other minimum in the range."""
+    from nanoptera.reports.cli import main
+
+    assert main(["antiresonance", "fput-diatomic", "--eps", str(EPS), "--eta-min", "0.15", "--eta-max", "0.45",
+                 "--method", "condition", "--json"]) == 0
+    zeros = json.loads(capsys.readouterr().out)["condition"]["derived"]
+    speed = float(fput.c_eps(epsilon=EPS))
+    amplitude = lambda eta: far_field.far_field(fput, {}, EPS, eta, speed).amplitude
+    assert len(zeros) >= 3
+    for z in zeros:
+        assert amplitude(z) < 1e-9 * min(amplitude(0.99 * z), amplitude(1.01 * z))
+    curve = [amplitude(e) for e in np.linspace(0.15, 0.45, 301)]
+    assert sum(b < min(a, c) for a, b, c in zip(curve, curve[1:], curve[2:])) == len(zeros)
+
+
+@pytest.mark.parametrize("argv", [["predict", "toda-diatomic", "--eps", "0.5", "--eta", "0.3", "--no-settled"],
+                                  ["antiresonance", "toda-woodpile", "--eps", "0.4", "--eta-min", "0.2", "--eta-max",
+                                   "0.3", "--method", "condition"]])
+def test_no_formula_or_no_zeros_is_one_line(argv, capsys):
+    """The Toda law's period-two chain has no formula (an essential singularity), the resonator family's
+    tail no zeros: exit 2, one line."""
+    from nanoptera.reports.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and ("no published-style formula" in err or "never vanishes" in err)

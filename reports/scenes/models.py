@@ -122,21 +122,40 @@ def zero_search(name: str, quick: bool):
                                             ZERO_REFINE[quick], FIGURE_RUN | (QUICK_RUN if quick else {}))])
 
 
+def condition_zeros(name: str) -> list[float] | None:
+    """The formula's zeros across the sweep at its eps (e:ortho at c_eps); None where the model has no
+    formula, or its tail no zeros."""
+    ch, sw = chain(name), SWEEPS[name]
+    if ch.formula is None:
+        return None
+    law = {p.name: p.default for p in ch.wave.model.parameters}
+    return ch.predicted_antiresonances(law, sw.eps, sw.eta_min, sw.eta_max)
+
+
 def zero_table(name: str, found: dict) -> tuple[str, dict]:
-    """The zeros by simulation (bracket midpoint +- half width) and by the solver in each bracket."""
-    roots = found["roots"]
+    """The zeros by simulation (bracket midpoint +- half width), by the solver in each bracket and,
+    where the model has a formula, its orthogonality condition's nearest zero."""
+    roots, condition = found["roots"], condition_zeros(name)
     rows, within = [], 0
     for z in roots:
         solver = z["solver_eta"]
         close = solver is not None and abs(solver - z["eta"]) <= max(ZERO_AGREEMENT, z["uncertainty"])
         within += close
+        nearest = min(condition, key=lambda e: abs(e - z["eta"])) if condition else None
         rows.append([f"{z['eta']:.4f}", f"{z['uncertainty']:.4f}", "--" if solver is None else f"{solver:.4f}",
-                     "--" if solver is None else f"{abs(solver - z['eta']):.4f}"])
+                     "--" if solver is None else f"{abs(solver - z['eta']):.4f}",
+                     *([] if condition is None else ["--" if nearest is None else f"{nearest:.4f}"])])
     caption = (f"{latex.escape(name)}: the tail's zeros in $\\eta$ at $\\epsilon = {SWEEPS[name].eps:g}$, by simulation "
-               "(a sign change between converged runs, bisected) and by the solver at the bracket ends' measured speeds.")
+               "(a sign change between converged runs, bisected) and by the solver at the bracket ends' measured speeds"
+               + ("; the nearest zero of the formula's orthogonality condition (e:ortho, at $c_\\epsilon$)."
+                  if condition is not None else "."))
     text = (f"{len(roots)} zeros found by simulation between $\\eta = {SWEEPS[name].eta_min:g}$ and "
             f"${SWEEPS[name].eta_max:g}$; the solver's within {ZERO_AGREEMENT:g} (or the bracket) at {within}.")
-    table = latex.table([r"$\eta$ (runs)", r"$\pm$", r"$\eta$ (solver)", "difference"], rows, caption) if rows else ""
+    if condition is not None:
+        text += (" The formula's orthogonality condition (on the KdV leading order, at $c_\\epsilon$) has its zeros at "
+                 "$\\eta = " + ", ".join(f"{e:.4f}" for e in condition) + "$.")
+    header = [r"$\eta$ (runs)", r"$\pm$", r"$\eta$ (solver)", "difference", *([] if condition is None else ["condition"])]
+    table = latex.table(header, rows, caption) if rows else ""
     return text + "\n\n" + table, {"zeros": len(roots), "within": within}
 
 
