@@ -190,7 +190,7 @@ class ModelDerivation:
                 self.linear_inner(lab)
         except ArithmeticError:
             return []
-        return far_field_steps(self, labels)
+        return far_field_steps(self.slope_squared, {lab: self.beta(lab) for lab in labels})
 
 
 def slope_squared(singulant_equation: sp.Expr) -> sp.Expr:

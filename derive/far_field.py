@@ -33,7 +33,7 @@ from .generate import FarFieldFunctions, function
 if TYPE_CHECKING:
     import sympy as sp
 
-    from .derivation import ModelDerivation
+    from .singularities import Singularity
 
 PANELS = 64  # Gauss-Legendre panels on each leg of the path; doubling them changes chi by < 1e-12 (tests)
 NODES = 12
@@ -71,44 +71,45 @@ class InnerConstants(NamedTuple):
     beta: sp.Expr
 
 
-def generated(d: ModelDerivation, inner: dict[str, InnerConstants]) -> FarFieldFunctions:
-    """The far field's functions of a period-two model's derivation, with each upper singularity's inner
-    constants (by label), the law's parameters by name."""
+def generated(square: sp.Expr, singularities: list[Singularity], law: tuple[sp.Symbol, ...], c_eps: sp.Expr,
+              inner: dict[str, InnerConstants]) -> FarFieldFunctions:
+    """The far field's functions from a period-two model's ``chi'^2`` (e:chisquare), its singularities,
+    the force law's parameters, the leading order's speed and each upper singularity's inner constants
+    (by label); the generated functions take the law's parameters by name."""
     import sympy as sp
 
     from .singulant import at_singularity
     from .symbols import c, eps, xi
 
-    law = tuple(sorted(d.model.law.free_symbols, key=str))  # the force law's parameters
-    n, power = single_valued_power(d.slope_squared, xi)
-    sings = {s.label: s for s in upper_singularities(d.shared.singularities) if s.label in inner}
+    n, power = single_valued_power(square, xi)
+    sings = {s.label: s for s in upper_singularities(singularities) if s.label in inner}
     s_ = sp.Symbol("s")
     local = lambda expr, lab: function((s_, eps, c, *law), at_singularity(expr, sings[lab].location, s_))
     return FarFieldFunctions(
         n, {lab: function((eps, *law), s.location) for lab, s in sings.items()},
-        {lab: local(power, lab) for lab in sings}, {lab: local(d.slope_squared, lab) for lab in sings},
+        {lab: local(power, lab) for lab in sings}, {lab: local(square, lab) for lab in sings},
         {lab: function((c, *law), i.singulant_squared) for lab, i in inner.items()},
         {lab: function((c, *law), i.Lambda) for lab, i in inner.items()},
         {lab: float(i.p) for lab, i in inner.items()}, {lab: float(i.beta) for lab, i in inner.items()},
-        function((eps, *law), d.shared.leading.c_eps))
+        function((eps, *law), c_eps))
 
 
-def far_field_steps(d: ModelDerivation, labels: list[str]) -> list[tuple[str, str, sp.Basic]]:
-    """The far field's steps as the derivation prints them: ``chi'`` far behind the wave, each
-    singularity's Stokes jump with ``V = Lambda / sqrt(chi')`` (the root continued from it, step 3),
-    the two contributions' sum and the zeros where they cancel (e:ortho)."""
+def far_field_steps(square: sp.Expr, betas: dict[str, sp.Expr]) -> list[tuple[str, str, sp.Basic]]:
+    """The far field's steps as the derivation prints them, from ``chi'^2`` (e:chisquare) and each upper
+    singularity's ``beta`` (by label): ``chi'`` far behind the wave, each Stokes jump with ``V = Lambda /
+    sqrt(chi')`` (the root continued from it, step 3), their sum and the zeros where they cancel (e:ortho)."""
     import sympy as sp
 
     from .late_order import chi
     from .stokes import stokes_jump
     from .symbols import eta, xi
 
-    far = sp.limit(d.slope_squared, xi, -sp.oo)
+    far = sp.limit(square, xi, -sp.oo)
     slope = sp.Symbol("chi'_{-oo}")
     out = [("e:chisquare", "chi'^2 far behind the wave (xi -> -oo)", sp.Eq(slope**2, far))]
     jumps = []
-    for lab in labels:
-        jump = stokes_jump(sp.Symbol(f"Lambda_{lab}") / sp.sqrt(slope), d.beta(lab))
+    for lab, beta_ in betas.items():
+        jump = stokes_jump(sp.Symbol(f"Lambda_{lab}") / sp.sqrt(slope), beta_)
         jumps.append(jump * sp.exp(-chi(xi).subs(chi, sp.Function(f"chi_{lab}")) / eta))
         out.append(("e:diatomic_RN", f"Stokes jump [A] of {lab} (sqrt(chi') continued from {lab})",
                     sp.Eq(sp.Symbol(f"[A]_{lab}"), jump)))

@@ -400,8 +400,9 @@ def far_field_functions(spec: str | Model) -> FarFieldFunctions | None:
             return None
         try:
             inner = {lab: d.linear_inner(lab) for lab in labels}
-            return generated(d, {lab: InnerConstants(i.singulant_squared, i.Lambda, i.p, i.beta)
-                                 for lab, i in inner.items()})
+            law = tuple(sorted(d.model.law.free_symbols, key=str))  # the force law's parameters
+            return generated(d.slope_squared, d.shared.singularities, law, d.shared.leading.c_eps,
+                             {lab: InnerConstants(i.singulant_squared, i.Lambda, i.p, i.beta) for lab, i in inner.items()})
         except ArithmeticError:
             return None
 

@@ -29,7 +29,8 @@ def hertz():
         p = d.slope_at[s.label].power / 2 + 1
         inner[s.label] = far_field.InnerConstants(problem.singulant_squared, sp.nsimplify(scaled) * delta**1.5 / c**2,
                                                   p, d.beta(s.label))
-    return far_field.generated(d, inner)
+    law = tuple(sorted(d.model.law.free_symbols, key=str))
+    return far_field.generated(d.slope_squared, d.shared.singularities, law, d.shared.leading.c_eps, inner)
 
 
 @pytest.fixture(scope="module")
