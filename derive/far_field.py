@@ -35,7 +35,7 @@ if TYPE_CHECKING:
 
     from .singularities import Singularity
 
-PANELS = 64  # Gauss-Legendre panels on each leg of the path; doubling them changes chi by < 1e-12 (tests)
+PANELS = 64  # Gauss-Legendre panels on each leg of the path (doubling them: tests/test_far_field.py)
 NODES = 12
 BEHIND = 40.0  # the far field's point, BEHIND / epsilon behind the singularities: e^-40 of the core left in chi'
 
@@ -175,27 +175,32 @@ def contribution(f: FarFieldFunctions, label: str, law: dict[str, float], eps: f
     start = complex(f.location[label](epsilon=eps, **law))
     offsets, weights, on_axis = _path(start, x)
     K, p, beta = np.sqrt(complex(f.singulant_squared[label](c=c, **law))), f.p[label], f.beta[label]
-    slope = _continued_root(np.asarray(f.slope_power[label](s=offsets, epsilon=eps, c=c, **law), complex),
-                            f.power, K * p * offsets[0] ** (p - 1))
-    end_square = complex(f.slope_squared[label](s=offsets[-1], epsilon=eps, c=c, **law))
+    slope = _stokes_slope(f, label, offsets, weights, K * p * offsets[0] ** (p - 1), epsilon=eps, c=c, **law)
+    chi = np.cumsum(slope * weights)  # partial sums: chi's value at the end, its argument continued along
+    if np.any(chi[on_axis].real <= 0):
+        raise ArithmeticError(f"Re(chi) from {label} is not positive along the real axis: no decaying tail")
+    log_chi = _continued_log(chi)
+    log_y = beta * log_chi + _continued_log(slope) / 2
+    anchor = np.log(np.sqrt(p) * K ** (beta + 0.5) * offsets[0])  # Y's sign: the matching's (step 2)
+    log_y += 1j * np.pi * np.round((anchor - log_y[0]).imag / np.pi)
+    # on the axis chi stays in the right half plane, so its continued argument is 2 pi m at the crossing
+    turn = 2j * np.pi * np.round(log_chi[-1].imag / (2 * np.pi))
+    prefactor = complex(f.Lambda[label](c=c, **law)) * np.exp(beta * (log_chi[-1] - turn) - log_y[-1])
+    return Contribution(prefactor, complex(chi[-1]), complex(slope[-1]), beta)
+
+
+def _stokes_slope(f: FarFieldFunctions, label: str, offsets: np.ndarray, weights: np.ndarray, first: complex,
+                  **values: float) -> np.ndarray:
+    """``chi'`` at the nodes (step 1): continued from ``first``, turned by the root of unity that makes
+    it e:chisquare's root with ``Re(chi) > 0`` at the real end."""
+    slope = _continued_root(np.asarray(f.slope_power[label](s=offsets, **values), complex), f.power, first)
+    end_square = complex(f.slope_squared[label](s=offsets[-1], **values))
     turns = [u for u in np.exp(2j * np.pi * np.arange(f.power) / f.power)
              if abs((u * slope[-1]) ** 2 - end_square) < 1e-8 * abs(end_square)
              and (u * np.dot(slope, weights)).real > 0]
     if len(turns) != 1:
         raise ArithmeticError(f"at {label} no branch of chi' is e:chisquare's root with Re(chi) > 0 behind the wave")
-    slope = turns[0] * slope
-    chi = np.cumsum(slope * weights)
-    log_y = beta * _continued_log(chi) + _continued_log(slope) / 2
-    anchor = np.log(np.sqrt(p) * K ** (beta + 0.5) * offsets[0])
-    log_y += 1j * np.pi * np.round((anchor - log_y[0]).imag / np.pi)
-    if np.any(chi[on_axis].real <= 0):
-        raise ArithmeticError(f"Re(chi) from {label} is not positive along the real axis: no decaying tail")
-    # on the axis chi stays in the right half plane, so its continued argument is 2 pi m at the crossing
-    log_chi = _continued_log(chi)
-    turn = 2j * np.pi * np.round(log_chi[-1].imag / (2 * np.pi))
-    log_sqrt_slope = log_y[-1] - beta * (log_chi[-1] - turn)
-    prefactor = complex(f.Lambda[label](c=c, **law)) * np.exp(-log_sqrt_slope)
-    return Contribution(prefactor, complex(chi[-1]), complex(slope[-1]), beta)
+    return turns[0] * slope
 
 
 class FarField(NamedTuple):
