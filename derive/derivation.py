@@ -76,7 +76,7 @@ def local_behaviour(expr: sp.Expr, location: sp.Expr) -> LocalBehaviour:
     return LocalBehaviour(kind, power, sp.simplify(coefficient))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # hashed by identity: one per model and process (derive), its steps memoised
 class ModelDerivation:
     """The shared steps of a model (:class:`~.method.SharedSteps`) and what they say at its
     singularities: ``slope_squared`` is ``chi'^2`` from the singulant equation (e:chisquare, its
@@ -104,6 +104,7 @@ class ModelDerivation:
         a = slope.power
         return late_order.beta_from_local_behaviour(a / 2 + 1, -a / 4, -profile.power)
 
+    @lru_cache(maxsize=None)
     def inner_equation(self, label: str) -> tuple[sp.Expr, sp.Expr]:
         """The inner equation at the singularity ``label`` of a period-two model from the dominant balance
         (app:local1, e:innerequation): ``(q, equation)``, ``xi - xi_s = eta^q xi_bar``; ArithmeticError
@@ -113,6 +114,7 @@ class ModelDerivation:
         sing = next(x for x in self.shared.singularities if x.label == label)
         return diatomic_inner_equation(self.model, self.shared.leading, sing)
 
+    @lru_cache(maxsize=None)
     def linear_inner(self, label: str):
         """The inner problem at ``label`` where its equation is linear in ``v_hat`` (e:v_inner, e:Lambda;
         :class:`.inner.linear.LinearInnerProblem`); ArithmeticError, saying why, where there is none. Its

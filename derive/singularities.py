@@ -33,7 +33,7 @@ def pole_families(profile: sp.Expr) -> list[sp.Expr]:
     Each ``tanh(a xi + b)`` in ``profile`` is singular where ``a xi + b = i pi (N + 1/2)``.
     """
     families = []
-    for th in profile.atoms(sp.tanh):
+    for th in sorted(profile.atoms(sp.tanh), key=sp.default_sort_key):  # a set: sorted, so the order is every process's
         families.append(sp.solve(sp.Eq(th.args[0], sp.I * sp.pi * (N + sp.Rational(1, 2))), xi)[0])
     return families
 

@@ -188,3 +188,18 @@ def test_anti_resonant_eta(offset):
         assert abs(np.cos(theta / (2 * e) + float(offset))) < 1e-12
     inverse = np.diff(1 / np.array(etas[::-1]))
     assert np.allclose(inverse, 2 * np.pi / theta)  # evenly spaced in 1/eta, none missed (allclose: rtol 1e-5)
+
+
+def test_singularities_are_listed_alike_in_every_process():
+    """v_0's poles come from a set of tanh atoms: their order (and so the printed derivation's and the
+    far field's) must not follow the process's hash seed (seeds 1 and 8 order a set of them differently)."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("from nanoptera.derive.models import diatomic; from nanoptera.derive.leading_order import derive_leading_order;"
+            "from nanoptera.derive.singularities import nearest_singularities;"
+            "print([s.label for s in nearest_singularities(derive_leading_order(diatomic()).v0, {0: '1', -1: '0'})])")
+    orders = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                             env={**os.environ, "PYTHONHASHSEED": seed}).stdout for seed in ("1", "8")}
+    assert len(orders) == 1
