@@ -105,8 +105,8 @@ def far_field_steps(square: sp.Expr, betas: dict[str, sp.Expr]) -> list[tuple[st
     from .symbols import eta, xi
 
     far = sp.limit(square, xi, -sp.oo)
-    slope = sp.Symbol("chi'_{-oo}")
-    out = [("e:chisquare", "chi'^2 far behind the wave (xi -> -oo)", sp.Eq(slope**2, far))]
+    slope = sp.Symbol("chi_xi")  # chi' far behind the wave
+    out = [("e:chisquare", "chi_xi = chi' far behind the wave (xi -> -oo)", sp.Eq(slope**2, far))]
     jumps = []
     for lab, beta_ in betas.items():
         jump = stokes_jump(sp.Symbol(f"Lambda_{lab}") / sp.sqrt(slope), beta_)
