@@ -27,7 +27,8 @@ class KdVFormula:
         return float(self.functions.c_eps(**law, epsilon=eps))
 
     def antiresonances(self, law: dict[str, float], eps: float, eta_min: float, eta_max: float) -> list[float]:
-        """The eta in ``[eta_min, eta_max]`` where the formula's tail vanishes at c_eps (e:ortho)."""
+        """The eta in ``[eta_min, eta_max]`` where the formula's tail vanishes at c_eps (e:ortho): none
+        where one pair of singularities makes it, so ParameterError unless a family's formula has two."""
         raise ParameterError(f"the {self.label} formula's tail has one pair of singularities: it never vanishes, "
                              "there is no orthogonality condition (e:ortho is the period-two family's)")
 
@@ -40,6 +41,7 @@ class ResonatorFormula(KdVFormula):
     label = "e:woodpile_sn"
 
     def predict(self, law: dict[str, float], eps: float, eta: float, k: float, speed: float) -> dict:
+        """The one-sided tail of ``v`` at ``eps`` and ``speed``, its wavenumber, exponent and Lambda."""
         f = self.functions
         q = float(f.wavenumber(eta=eta, k=k, c=speed))
         return {"speed": speed, "wavenumber": q, "frequency": speed * q,
@@ -56,6 +58,8 @@ class PeriodTwoFormula(KdVFormula):
     label = "e:diatomicamp"
 
     def predict(self, law: dict[str, float], eps: float, eta: float, k: float, speed: float) -> dict:
+        """The tail of ``v`` at ``eps`` and ``speed`` (``k`` unused: no resonator), its wavenumber,
+        exponent, the interference angle ``theta`` and Lambda at ``xi_1-``."""
         ff = far_field.far_field(self.functions, law, eps, eta, speed)
         return {"speed": speed, "wavenumber": ff.wavenumber, "frequency": speed * ff.wavenumber,
                 "exponent": ff.exponent, "theta": ff.phase_difference, "Lambda": next(iter(ff.Lambda.values())),
