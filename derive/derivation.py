@@ -127,7 +127,7 @@ class ModelDerivation:
         inner = linear_inner_problem(equation)
         if inner.beta != self.beta(label):
             raise RuntimeError(f"the inner series at {label} matches beta = {inner.beta}, "
-                                  f"the outer terms {self.beta(label)}")
+                               f"the outer terms {self.beta(label)}")
         return inner
 
     def inner_steps(self, label: str) -> list[tuple[str, str, sp.Basic]]:
@@ -179,20 +179,27 @@ class ModelDerivation:
         out += self.far_field_steps()
         return out + travelling_wave.derivation_steps(m, "1:gov1, e:diatomic1", "1:woodpile12, e:diatomic12")
 
-    def far_field_steps(self) -> list[tuple[str, str, sp.Basic]]:
-        """The far field on the KdV leading order (derive.far_field) where every singularity above the
-        axis has a linear inner problem; nothing elsewhere (its Lambda is not derived)."""
-        from .far_field import far_field_steps, upper_singularities
+    def far_field_inner(self) -> dict:
+        """The linear inner problem of every singularity above the axis, by label, left to right
+        (derive.far_field); None where one has none (a power-law singulant and a linear inner equation)
+        or the family's inner problem is not this one."""
+        from .far_field import upper_singularities
 
         labels = [s.label for s in upper_singularities(self.shared.singularities)]
         if self.linear_light or any(self.beta(lab) is None for lab in labels):
-            return []
+            return None
         try:
-            for lab in labels:
-                self.linear_inner(lab)
+            return {lab: self.linear_inner(lab) for lab in labels}
         except ArithmeticError:
-            return []
-        return far_field_steps(self.slope_squared, {lab: self.beta(lab) for lab in labels})
+            return None
+
+    def far_field_steps(self) -> list[tuple[str, str, sp.Basic]]:
+        """The far field on the KdV leading order (derive.far_field) where :meth:`far_field_inner` gives
+        every inner problem; nothing elsewhere (its Lambda is not derived)."""
+        from .far_field import far_field_steps
+
+        inner = self.far_field_inner()
+        return [] if inner is None else far_field_steps(self.slope_squared, {lab: i.beta for lab, i in inner.items()})
 
 
 def slope_squared(singulant_equation: sp.Expr) -> sp.Expr:

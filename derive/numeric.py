@@ -389,21 +389,20 @@ def far_field_functions(spec: str | Model) -> FarFieldFunctions | None:
 
     def build() -> FarFieldFunctions | None:
         from .derivation import derive
-        from .far_field import InnerConstants, generated, upper_singularities
+        from .far_field import InnerConstants, generated
         from .models import model as find
 
         if find(spec).family.linear_light:
             return None
         d = derive(spec)
-        labels = [s.label for s in upper_singularities(d.shared.singularities)]
-        if any(d.beta(lab) is None for lab in labels):  # the singulant is no power there (derive.derivation)
+        inner = d.far_field_inner()
+        if inner is None:
             return None
+        law = tuple(sorted(d.model.law.free_symbols, key=str))  # the force law's parameters
         try:
-            inner = {lab: d.linear_inner(lab) for lab in labels}
-            law = tuple(sorted(d.model.law.free_symbols, key=str))  # the force law's parameters
             return generated(d.slope_squared, d.shared.singularities, law, d.shared.leading.c_eps,
                              {lab: InnerConstants(i.singulant_squared, i.Lambda, i.p, i.beta) for lab, i in inner.items()})
-        except ArithmeticError:
+        except ArithmeticError:  # no power of chi' up to the eighth is single-valued
             return None
 
     return cache.cached(f"{_entry_name(spec)}-far-field", build)
