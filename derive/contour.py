@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING, Callable, NamedTuple, Sequence
 import mpmath
 import numpy as np
 
+from nanoptera.errors import PredictionError
+
 from . import generate, numeric
 
 if TYPE_CHECKING:
@@ -53,13 +55,15 @@ def _segment_phases(q_np: Callable, offsets: list, params: tuple, anchor_phase: 
     values = q_np(np.concatenate(segs), *(float(p) for p in params))
     phase = np.unwrap(np.angle(values))
     if np.max(np.abs(np.diff(phase))) > np.pi / 4:
-        raise ArithmeticError("arg(chi'^4) varies too fast along the contour to be followed")
+        raise PredictionError("the formula gives no number here: arg(chi'^4) varies too fast along the contour "
+                              "to be followed (eps far below the range its quadrature is built for)")
     phase += 2 * np.pi * np.round((anchor_phase - phase[-1]) / (2 * np.pi))
     centres = []
     for k in range(len(segs)):
         seg = phase[k * PHASE_SAMPLES:(k + 1) * PHASE_SAMPLES]
         if seg.max() - seg.min() > 1.5 * np.pi:
-            raise ArithmeticError("arg(chi'^4) turns by more than 3 pi / 2 on one segment: split it")
+            raise PredictionError("the formula gives no number here: arg(chi'^4) turns by more than 3 pi / 2 on one "
+                                  "segment of the contour")
         centres.append(0.5 * (seg.max() + seg.min()))
     return centres
 

@@ -28,6 +28,8 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from nanoptera.errors import PredictionError
+
 from .generate import FarFieldFunctions, function
 
 if TYPE_CHECKING:
@@ -41,17 +43,6 @@ BEHIND = 40.0  # the far field's point, BEHIND / epsilon behind the singularitie
 
 
 # ---------------------------------------------------------------- symbolic: what is generated
-
-
-def single_valued_power(square: sp.Expr, xi: sp.Symbol) -> tuple[int, sp.Expr]:
-    """The least even ``n`` with ``(chi'^2)^(n/2)`` free of fractional powers of ``xi``, and that power."""
-    import sympy as sp
-
-    for n in (2, 4, 8):
-        power = sp.expand(square ** (n // 2))
-        if not any(p.has(xi) and not p.exp.is_integer for p in power.atoms(sp.Pow)):
-            return n, power
-    raise ArithmeticError("no power chi'^n up to n = 8 is single-valued: the root cannot be continued")
 
 
 def upper_singularities(singularities: list) -> list:
@@ -78,7 +69,7 @@ def generated(square: sp.Expr, singularities: list[Singularity], law: tuple[sp.S
     (by label); the generated functions take the law's parameters by name."""
     import sympy as sp
 
-    from .singulant import at_singularity
+    from .singulant import at_singularity, single_valued_power
     from .symbols import c, eps, xi
 
     n, power = single_valued_power(square, xi)
@@ -170,7 +161,7 @@ def behind(f: FarFieldFunctions, law: dict[str, float], eps: float) -> float:
 def contribution(f: FarFieldFunctions, label: str, law: dict[str, float], eps: float, c: float,
                  x: float) -> Contribution:
     """The switched-on exponential of the singularity ``label`` at ``law``, ``eps`` and speed ``c``, at
-    the real point ``x`` far behind the wave (steps 1-3 of the module); ArithmeticError where no
+    the real point ``x`` far behind the wave (steps 1-3 of the module); PredictionError where no
     branch gives a decaying tail on the real axis."""
     start = complex(f.location[label](epsilon=eps, **law))
     offsets, weights, on_axis = _path(start, x)
@@ -178,7 +169,8 @@ def contribution(f: FarFieldFunctions, label: str, law: dict[str, float], eps: f
     slope = _stokes_slope(f, label, offsets, weights, K * p * offsets[0] ** (p - 1), epsilon=eps, c=c, **law)
     chi = np.cumsum(slope * weights)  # partial sums: chi's value at the end, its argument continued along
     if np.any(chi[on_axis].real <= 0):
-        raise ArithmeticError(f"Re(chi) from {label} is not positive along the real axis: no decaying tail")
+        raise PredictionError(f"the formula has no tail here: Re(chi) from {label} is not positive along the "
+                              "real axis, so its exponential does not decay behind the wave")
     log_chi = _continued_log(chi)
     log_y = beta * log_chi + _continued_log(slope) / 2
     anchor = np.log(np.sqrt(p) * K ** (beta + 0.5) * offsets[0])  # Y's sign: the matching's (step 2)
@@ -199,16 +191,19 @@ def _stokes_slope(f: FarFieldFunctions, label: str, offsets: np.ndarray, weights
              if abs((u * slope[-1]) ** 2 - end_square) < 1e-8 * abs(end_square)
              and (u * np.dot(slope, weights)).real > 0]
     if len(turns) != 1:
-        raise ArithmeticError(f"at {label} no branch of chi' is e:chisquare's root with Re(chi) > 0 behind the wave")
+        raise PredictionError(f"the formula has no tail here: at {label} no branch of chi' is e:chisquare's root "
+                              "with Re(chi) > 0 behind the wave")
     return turns[0] * slope
 
 
 class FarField(NamedTuple):
-    """The far field of ``v`` at one eta (step 4): ``amplitude`` of its oscillation, ``exponent``
-    ``Re(chi)/eta``, ``wavenumber`` ``Im(chi')/eta``, ``phase_difference`` ``Theta = Im(chi_a - chi_b)``
-    of the first two singularities (e:diatomicamp) and each singularity's ``Lambda``."""
+    """The far field of ``v`` at one eta (step 4): ``amplitude`` of its oscillation (and its
+    ``log10_amplitude``, finite where the amplitude underflows), ``exponent`` ``Re(chi)/eta``,
+    ``wavenumber`` ``Im(chi')/eta``, ``phase_difference`` ``Theta = Im(chi_a - chi_b)`` of the first two
+    singularities (e:diatomicamp) and each singularity's ``Lambda``."""
 
     amplitude: float
+    log10_amplitude: float
     exponent: float
     wavenumber: float
     phase_difference: float
@@ -216,15 +211,19 @@ class FarField(NamedTuple):
 
 
 def far_field(f: FarFieldFunctions, law: dict[str, float], eps: float, eta: float, c: float) -> FarField:
-    """The sum of every upper singularity's contribution and its conjugate (e:4singularities)."""
+    """The sum of every upper singularity's contribution and its conjugate (e:4singularities), with
+    ``exp(-min Re(chi)/eta)`` taken out of the sum so that its logarithm survives an underflow."""
     x = behind(f, law, eps)
     parts = {lab: contribution(f, lab, law, eps, c, x) for lab in f.location}
-    total = sum(1j * np.pi * part.prefactor * eta ** -part.beta * np.exp(-part.singulant / eta) for part in parts.values())
+    least = min(part.singulant.real for part in parts.values())
+    scaled = sum(1j * np.pi * part.prefactor * eta ** -part.beta * np.exp(-(part.singulant - least) / eta)
+                 for part in parts.values())
+    log10_amplitude = float(np.log10(2 * abs(scaled)) - least / (eta * np.log(10)))
     first = next(iter(parts.values()))
     singulants = [part.singulant for part in parts.values()]
     theta = (singulants[0] - singulants[1]).imag if len(singulants) > 1 else 0.0
-    return FarField(float(2 * abs(total)), first.singulant.real / eta, abs(first.slope.imag) / eta, float(theta),
-                    {lab: complex(f.Lambda[lab](c=c, **law)) for lab in parts})
+    return FarField(float(2 * abs(scaled) * np.exp(-least / eta)), log10_amplitude, first.singulant.real / eta,
+                    abs(first.slope.imag) / eta, float(theta), {lab: complex(f.Lambda[lab](c=c, **law)) for lab in parts})
 
 
 def antiresonances(f: FarFieldFunctions, law: dict[str, float], eps: float, c: float, eta_min: float,
@@ -232,11 +231,11 @@ def antiresonances(f: FarFieldFunctions, law: dict[str, float], eps: float, c: f
     """The orthogonality condition (e:ortho): the eta in ``[eta_min, eta_max]`` where the two upper
     singularities' contributions cancel. Mirror images, they have one modulus; their phases
     ``arg V_s - Im(chi_s)/eta`` differ by ``dphi - Theta/eta``, an odd multiple of pi at a zero:
-    ``eta_K = Theta / (dphi - (2K + 1) pi)``. ArithmeticError where the two do not cancel."""
+    ``eta_K = Theta / (dphi - (2K + 1) pi)``. PredictionError where the two do not cancel."""
     x = behind(f, law, eps)
     parts = [contribution(f, lab, law, eps, c, x) for lab in f.location]
     if len(parts) != 2 or not np.isclose(abs(parts[0].prefactor), abs(parts[1].prefactor), rtol=1e-9):
-        raise ArithmeticError("the far field is not two contributions of one modulus: they do not cancel")
+        raise PredictionError("the formula's far field is not two contributions of one modulus: they never cancel")
     theta = (parts[0].singulant - parts[1].singulant).imag
     dphi = np.angle(parts[0].prefactor) - np.angle(parts[1].prefactor)
     ends = sorted(dphi - theta / e for e in (eta_min, eta_max))  # (2K + 1) pi lies between

@@ -53,12 +53,21 @@ def slope_roots(singulant_equation: sp.Expr) -> tuple[sp.Expr, ...]:
     return tuple(sp.solve(singulant_equation.subs(chi(xi).diff(xi), p), p))
 
 
+def single_valued_power(square: sp.Expr, var: sp.Symbol = xi) -> tuple[int, sp.Expr]:
+    """The least even ``n`` with ``(chi'^2)^(n/2)`` free of fractional powers of ``var``, and that power."""
+    for n in (2, 4, 8):
+        power = sp.expand(square ** (n // 2))
+        if not any(p.has(var) and not p.exp.is_integer for p in power.atoms(sp.Pow)):
+            return n, power
+    raise ArithmeticError("no power chi'^n up to n = 8 is single-valued: the root cannot be continued")
+
+
 def slope_quartic(square: sp.Expr) -> sp.Expr:
     """``chi'^4 = (chi'^2)^2``; raises if it still holds a fractional power of ``xi``."""
-    quartic = sp.expand(square**2)
-    if any(p.has(xi) and not p.exp.is_integer for p in quartic.atoms(sp.Pow)):
+    n, power = single_valued_power(square)
+    if n > 4:
         raise ArithmeticError("chi'^4 is not single-valued: the fourth root cannot be continued")
-    return quartic
+    return sp.expand(power ** (4 // n))
 
 
 def radicand(expr: sp.Expr) -> sp.Expr:

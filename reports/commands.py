@@ -212,7 +212,7 @@ def model_command(wave: ModelWave, args: argparse.Namespace) -> Answer | int:
                 name: values[name] for name in wave.functions.law_parameters}, speed=speed)
             law = {name: values[name] for name in wave.functions.law_parameters}
             cfg = chain.config(eps=eps, eta=values["eta"], k=values.get("k"), params=law)
-            return Answer(args.command, out | chain.predict(cfg, c=speed))
+            return Answer(args.command, out | chain.predict(cfg, c=speed), tuple(chain.assumptions(cfg)))
         off = {corrections()[name]: False for name in args.without}
         return Answer(args.command, out | wave.predict_exact(values, speed=speed, corrections=Corrections(**off)))
     if args.profile is not None:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from nanoptera.derive import far_field
 from nanoptera.derive.generate import FarFieldFunctions, WoodpileFunctions
 from nanoptera.derive.numeric import far_field_functions, woodpile
-from nanoptera.errors import ParameterError
+from nanoptera.errors import ParameterError, PredictionError
 
 
 @dataclass(frozen=True)
@@ -61,6 +61,9 @@ class PeriodTwoFormula(KdVFormula):
         """The tail of ``v`` at ``eps`` and ``speed`` (``k`` unused: no resonator), its wavenumber,
         exponent, the interference angle ``theta`` and Lambda at ``xi_1-``."""
         ff = far_field.far_field(self.functions, law, eps, eta, speed)
+        if ff.amplitude == 0.0:
+            raise PredictionError(f"the formula's tail is 10^{ff.log10_amplitude:.1f}, below the smallest double "
+                                  f"(exponent Re(chi)/eta = {ff.exponent:.4g})")
         return {"speed": speed, "wavenumber": ff.wavenumber, "frequency": speed * ff.wavenumber,
                 "exponent": ff.exponent, "theta": ff.phase_difference, "Lambda": next(iter(ff.Lambda.values())),
                 "amplitude_v": ff.amplitude}

@@ -16,7 +16,7 @@ import numpy as np
 
 from nanoptera.derive.generate import ModelFunctions, TravellingWaveFunctions
 from nanoptera.derive.numeric import model_functions, travelling_wave_functions
-from nanoptera.errors import ParameterError
+from nanoptera.errors import ParameterError, PredictionError
 from nanoptera.numerics.chains import Law
 from nanoptera.numerics.lawprogram import LawProgram, NoProgram, law_program
 from nanoptera.numerics.control import Measured, Profiles
@@ -220,8 +220,16 @@ class ModelChain(Chain):
         if self.formula is None:
             return out
         measured = replace(cfg, eps=run["eps_measured"])
-        return out | {"predicted_nominal": self.predict(cfg)["amplitude_v"],
-                      "predicted_measured": self.predict(measured, c=run["speed"])["amplitude_v"]}
+        return out | {"predicted_nominal": self.predicted_amplitude(cfg),
+                      "predicted_measured": self.predicted_amplitude(measured, c=run["speed"])}
+
+    def predicted_amplitude(self, cfg: SimulationConfig, c: float | None = None) -> float | None:
+        """The formula's tail at ``cfg``, or None where it gives no number (PredictionError: the tail
+        below double's range, or no decaying tail at a run's measured eps)."""
+        try:
+            return self.predict(cfg, c=c)["amplitude_v"]
+        except PredictionError:
+            return None
 
     def known_formula(self) -> Formula:
         """:attr:`formula`; ParameterError where the model has none."""

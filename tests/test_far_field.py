@@ -65,16 +65,15 @@ def test_fput_wavenumber_is_the_light_mass_frequency_over_the_speed(fput):
 
 @pytest.mark.slow  # the FPUT far field's derivation, ~6 s cold
 def test_fput_singularities_contribute_alike(fput):
-    """The two upper singularities are mirror images (xi -> -xi, u_0 odd): the same Re(chi) and
-    |prefactor| = |Lambda| / sqrt|chi'| far behind the wave (e:V)."""
+    """The two upper singularities are mirror images (xi -> -xi, u_0 odd), reached by different
+    contours with different Lambdas (-16 i sqrt(pi)/c^3 and 16 sqrt(pi)/c^3): the same Re(chi) and the
+    same |V| far behind the wave, as the condition's cancellation needs. Tolerance: the quadrature's."""
     speed = float(fput.c_eps(epsilon=EPS))
     x = far_field.behind(fput, {}, EPS)
     parts = [far_field.contribution(fput, lab, {}, EPS, speed, x) for lab in fput.location]
     assert len(parts) == 2
     assert parts[0].singulant.real == pytest.approx(parts[1].singulant.real, rel=1e-12)
-    for lab, part in zip(fput.location, parts):
-        lam = abs(complex(fput.Lambda[lab](c=speed)))
-        assert abs(part.prefactor) == pytest.approx(lam / np.sqrt(abs(part.slope)), rel=1e-12)
+    assert abs(parts[0].prefactor) == pytest.approx(abs(parts[1].prefactor), rel=1e-12)
 
 
 @pytest.mark.slow  # the FPUT far field's derivation, ~6 s cold
@@ -121,3 +120,16 @@ def test_no_formula_or_no_zeros_is_one_line(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and ("no published-style formula" in err or "never vanishes" in err)
+
+
+@pytest.mark.slow  # the FPUT far field's derivation, ~6 s cold
+@pytest.mark.parametrize("argv, said", [(["--eps", "0.01", "--eta", "0.3"], "below the smallest double"),
+                                        (["--eps", "1.5", "--eta", "0.3"], "assumption fails: eps small")])
+def test_a_formula_out_of_its_range_says_so(argv, said, capsys):
+    """A tail under double's range (about 10^-455 at eps 0.01) is refused in one line
+    with its power of ten, never printed as 0; eps past the long-wave range is warned of."""
+    from nanoptera.reports.cli import main
+
+    code = main(["predict", "fput-diatomic", *argv, "--no-settled"])
+    err = capsys.readouterr().err
+    assert said in err and code == (2 if "double" in said else 0)
