@@ -36,16 +36,11 @@ import typing
 import warnings
 from functools import lru_cache, partial
 from pathlib import Path
-from typing import Any, Callable, Iterator, TypeVar
+from typing import Any, Callable, TypeVar
 
 import mpmath
 
-try:
-    import fcntl
-except ImportError:  # not POSIX: entries are built without a lock
-    fcntl = None
-
-from nanoptera.paths import cache_root
+from nanoptera.paths import cache_root, exclusive
 
 from . import exprdata
 
@@ -156,23 +151,12 @@ def _store(name: str, build: Callable[[], T], expected: Any, path: Path, key: di
 _UNWRITABLE: set[Path] = set()  # folders a write has failed in, this process
 
 
-@contextlib.contextmanager
-def _building(path: Path) -> Iterator[None]:
-    """Hold an exclusive lock on ``path``'s ``.lock`` file while its value is built, so that
-    processes missing the same entry at once (a report's workers, parallel tests) build it once:
-    the others wait, then read it. Locks nest along the build's calls, whose order is fixed by the
-    code (an entry's build asks only for entries it depends on), so two processes never wait on
-    each other. Where the folder cannot hold a lock file (or locks are not POSIX), nothing is locked."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        handle = open(path.with_suffix(".lock"), "a")
-    except OSError:
-        yield
-        return
-    with handle:
-        if fcntl is not None:
-            fcntl.flock(handle, fcntl.LOCK_EX)
-        yield
+def _building(path: Path) -> contextlib.AbstractContextManager[None]:
+    """The lock held on ``path``'s ``.lock`` file while its value is built (:func:`nanoptera.paths.exclusive`):
+    processes missing the same entry at once build it once. Locks nest along the build's calls,
+    whose order is fixed by the code (an entry's build asks only for entries it depends on), so two
+    processes never wait on each other."""
+    return exclusive(path.with_suffix(".lock"))
 
 
 def _load(path: Path, key: dict, expected: Any) -> Any:
