@@ -6,10 +6,12 @@ for what calls them. Compiled code is cached on disk (``numba.config.CACHE_DIR``
 what no earlier one has."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numba
 import numpy as np
 
-from nanoptera.paths import cache_root
+from nanoptera.paths import cache_root, exclusive
 
 from .chains import Woodpile
 from .lawprogram import (ABS, ADD, COS, COSH, DIV, EQUAL, EXP, EXPM1, GREATER, GREATER_EQUAL, LESS, LESS_EQUAL, LOG,
@@ -25,6 +27,15 @@ if not numba.config.CACHE_DIR:  # unless the user chose one (NUMBA_CACHE_DIR): u
 
 def _jit(fn):
     return numba.njit(cache=True, nogil=True)(fn)
+
+
+def ready(kernel, args: tuple) -> None:
+    """``kernel`` compiled for the types of ``args``, or loaded from numba's disk cache, where this
+    process holds none of it yet: under an exclusive lock on that cache's folder, so that processes
+    starting at once (a report's workers) compile each loop once and the others load it."""
+    if not kernel.signatures:
+        with exclusive(Path(numba.config.CACHE_DIR) / "compile.lock"):
+            kernel.compile(tuple(numba.typeof(a) for a in args))
 
 
 @_jit

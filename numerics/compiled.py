@@ -150,6 +150,13 @@ class CompiledScheme:
     def _parameter_values(self, members: int):
         return _parameters(self.chain, members)
 
+    @staticmethod
+    def _run(kernel, *args):
+        """``kernel(*args)``, compiled once for every process that starts at once
+        (:func:`numerics._kernels.ready`)."""
+        kernels().ready(kernel, args)
+        return kernel(*args)
+
     def _prepare(self, x: np.ndarray, dt: float, a: np.ndarray | None) -> tuple[np.ndarray, bool]:
         """:meth:`_ready`, and the force at ``x`` where none is carried in (``a`` None): the force
         and whether it was evaluated here."""
@@ -158,8 +165,8 @@ class CompiledScheme:
             return a, False
         a = np.empty_like(x)
         code, constants, depth = self.program
-        self.kernels.force(self.code, xs, _members(a), self.params, self.whole, self.half,
-                           np.empty((3, x.shape[-1])), code, constants, np.empty((depth, x.shape[-1])))
+        self._run(self.kernels.force, self.code, xs, _members(a), self.params, self.whole, self.half,
+                  np.empty((3, x.shape[-1])), code, constants, np.empty((depth, x.shape[-1])))
         return a, True
 
     def _span_arguments(self, x: np.ndarray, p: np.ndarray, a: np.ndarray, span: float, dt: float,
@@ -176,7 +183,7 @@ class CompiledScheme:
     def __call__(self, accel: Counter, x: np.ndarray, p: np.ndarray, span: float, dt: float,
                  after_span: Hook | None = None, a: np.ndarray | None = None) -> Advanced:
         a, first = self._prepare(x, dt, a)
-        self.kernels.span(*self._span_arguments(x, p, a, span, dt, after_span is not None))
+        self._run(self.kernels.span, *self._span_arguments(x, p, a, span, dt, after_span is not None))
         evals = self._evaluations(span, dt, after_span is not None) + int(first)
         accel.calls += evals
         return x, p, evals, a
@@ -188,8 +195,8 @@ class CompiledScheme:
         the force at ``x`` and the spans recorded: fewer than asked where a span left a non-finite
         state (that span is counted, and its state left in ``x``)."""
         a, first = self._prepare(x, dt, a)
-        done = int(self.kernels.samples(*self._span_arguments(x, p, a, span, dt, windowed), out.signal, out.least,
-                                        out.largest, out.windows, out.widths))
+        done = int(self._run(self.kernels.samples, *self._span_arguments(x, p, a, span, dt, windowed), out.signal,
+                             out.least, out.largest, out.windows, out.widths))
         accel.calls += (done + (done < len(out))) * self._evaluations(span, dt, windowed) + int(first)
         return a, done
 
@@ -235,9 +242,9 @@ class DoubleDoubleScheme(CompiledScheme):
         self.force_high, self.force_low = np.empty_like(x), np.empty(xs.shape)
         code, constants, depth = self.program
         stack = np.empty((depth, x.shape[-1]))
-        self.kernels.force(self.code, xs, self.low[0], _members(self.force_high), self.force_low, *self.params,
-                           self.whole, self.half, np.empty((self.kernels.WORK_ROWS, x.shape[-1])), code, constants,
-                           stack, stack.copy())
+        self._run(self.kernels.force, self.code, xs, self.low[0], _members(self.force_high), self.force_low,
+                  *self.params, self.whole, self.half, np.empty((self.kernels.WORK_ROWS, x.shape[-1])), code,
+                  constants, stack, stack.copy())
         return self.force_high, True
 
     def _span_arguments(self, x: np.ndarray, p: np.ndarray, a: np.ndarray, span: float, dt: float,

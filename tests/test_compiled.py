@@ -42,6 +42,18 @@ def test_compiled_run_is_the_numpy_run_bit_for_bit(name, scheme, window):
 
 
 @needs_numba
+def test_a_kernel_is_compiled_for_the_types_it_is_then_called_with():
+    """``_kernels.ready`` compiles each entry point for its arguments' types under the cache's lock;
+    the call that follows must dispatch to that signature, or every process would compile a second
+    one beside the lock (each entry point is called with one set of types by every chain)."""
+    for cfg in CHAINS.values():
+        run(replace(cfg, dt_per_period=12.0), "compiled")
+    k = compiled.kernels()
+    assert [len(getattr(k, name).signatures) for name in ("force", "samples")] == [1, 1]
+    assert len(k.span.signatures) <= 1
+
+
+@needs_numba
 @pytest.mark.parametrize("chain", [Woodpile(1.5, np.array([[2.0], [0.05]]), np.array([[1.0], [3.0]]), 0.4),
                                    Diatomic(1.5, np.array([[2.0], [0.05]]), np.array([[0.5], [0.3]]))])
 def test_compiled_force_is_the_numpy_kernel_with_open_bonds_and_columns(chain):
