@@ -34,9 +34,11 @@ import signal
 import time
 from concurrent.futures import BrokenExecutor, Executor, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 from typing import Callable, Generator, TypeVar
 
 from tqdm import tqdm
+from tqdm.std import TqdmDefaultWriteLock
 
 from nanoptera.errors import SettingError
 from nanoptera.numerics.simulate import SimulationConfig
@@ -201,6 +203,16 @@ def _worker_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
+@lru_cache(maxsize=1)
+def _progress_lock_across_forks() -> None:
+    """Hold tqdm's thread lock across every fork of this process, from its first local pool on: a
+    worker forked while another thread writes a progress bar (a report builds scenes while its pool
+    starts) would copy the lock held by a thread it does not have, and wait on it at its first bar
+    for ever."""
+    lock = TqdmDefaultWriteLock.th_lock
+    os.register_at_fork(before=lock.acquire, after_in_parent=lock.release, after_in_child=lock.release)
+
+
 class Pool:
     """A lazily started executor: a process pool of ``workers`` (default all cores), the Dask
     cluster at ``scheduler``, or a given ``executor`` (any ``concurrent.futures.Executor``, not shut
@@ -226,6 +238,7 @@ class Pool:
             return self._given
         if self._executor is None:
             if self.scheduler is None:
+                _progress_lock_across_forks()
                 self._executor = ProcessPoolExecutor(max_workers=self.workers, initializer=_worker_signals)
             else:
                 if self._client is None:  # closed and used again
@@ -311,7 +324,8 @@ class SweepStats:
 
 
 def sweep(jobs: list[Job], pool: Pool, desc: str = "sweep", progress: bool = True,
-          needs: tuple[str, ...] = ()) -> tuple[list[dict | Failure], SweepStats]:
+          needs: tuple[str, ...] = (),
+          done: Callable[[int], None] | None = None) -> tuple[list[dict | Failure], SweepStats]:
     """Results of ``jobs`` in order: cached ones read back, the others computed on ``pool``; a run
     that raised is a :class:`Failure` in its place (and in ``stats.failures``).
 
@@ -321,16 +335,20 @@ def sweep(jobs: list[Job], pool: Pool, desc: str = "sweep", progress: bool = Tru
     fresh pool, and a run that sees ``WORKER_DEATHS`` pools die is a failure. ``needs``: keys
     the caller reads, besides those of every result of a job's kind: a cached entry without one
     is recomputed. The cache folder is checked before any run is submitted
-    (:class:`~reports.cache.CacheError`).
+    (:class:`~reports.cache.CacheError`). ``done(i)`` is called as the ``i``-th job's result is in
+    the cache (a cached one's at once), and as it fails.
     """
     start = time.perf_counter()
     keys = [(j.kind, j.params()) for j in jobs]
     results: list[dict | Failure | None] = [cache.lookup(kind, params, needs) for kind, params in keys]
     pending = [i for i, r in enumerate(results) if r is None]
     hits = len(jobs) - len(pending)
+    done = done or (lambda i: None)
+    for i in (i for i, r in enumerate(results) if r is not None):
+        done(i)
     bar = tqdm(total=len(jobs), initial=hits, desc=desc, unit="run", disable=not progress or not jobs)
     bar.set_postfix(cached=hits, computed=0)
-    run_s, done, failures = 0.0, 0, {}
+    run_s, computed, failures = 0.0, 0, {}
     if pending:
         for kind in dict.fromkeys(keys[i][0] for i in pending):
             cache.check_writable(kind)  # before any work: a result that cannot be kept is not computed
@@ -345,9 +363,10 @@ def sweep(jobs: list[Job], pool: Pool, desc: str = "sweep", progress: bool = Tru
                 else:
                     results[i] = outcome
                     run_s += outcome["compute_s"]
-                    done += 1
+                    computed += 1
+                done(i)
                 bar.update()
-                bar.set_postfix(cached=hits, computed=done, **({"failed": len(failures)} if failures else {}))
+                bar.set_postfix(cached=hits, computed=computed, **({"failed": len(failures)} if failures else {}))
             if not broken:
                 break
             pool.broken()
@@ -355,7 +374,7 @@ def sweep(jobs: list[Job], pool: Pool, desc: str = "sweep", progress: bool = Tru
     bar.close()
     for i, f in failures.items():
         results[i] = f
-    stats = SweepStats(desc, len(jobs), hits, done, time.perf_counter() - start, run_s, len(failures),
+    stats = SweepStats(desc, len(jobs), hits, computed, time.perf_counter() - start, run_s, len(failures),
                        tuple(failures[i] for i in sorted(failures)))
     return results, stats
 

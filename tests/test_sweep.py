@@ -2,10 +2,14 @@
 root search), a run on a real Dask cluster and one that does not answer."""
 import json
 import sys
+import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
+from tqdm import tqdm
+from tqdm.std import TqdmDefaultWriteLock
 
 from nanoptera.numerics.simulate import SimulationConfig
 from nanoptera.reports import cache, sweep
@@ -44,6 +48,45 @@ def test_cached_runs_are_not_recomputed(echo):
     assert sorted(echo) == pytest.approx([0.1, 0.2, 0.3])
     assert [r["twice"] for r in second] == pytest.approx([0.2, 0.4, 0.6])
     assert [r["eta"] for r in first] == [r["eta"] for r in second]  # in job order
+
+
+def test_done_is_called_once_a_job_as_its_result_is_in_the_cache(echo):
+    """The report builds a scene as soon as its jobs are done (reports.report.prefetch): ``done(i)``
+    once for each job, a cached one's at once, and only once its result can be read back."""
+    listed, seen = jobs(3), []
+
+    def record(i: int) -> None:
+        seen.append((i, cache.lookup(listed[i].kind, listed[i].params()) is not None))
+    with ThreadPoolExecutor(2) as ex:
+        sweep.sweep(listed[:1], Pool(executor=ex), progress=False)
+        sweep.sweep(listed, Pool(executor=ex), progress=False, done=record)
+    assert seen[0] == (0, True) and sorted(seen) == [(0, True), (1, True), (2, True)]
+
+
+def _bars() -> int:
+    tqdm.write("a worker's line")
+    return sum(1 for _ in tqdm(range(3), disable=False))
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="the local pool forks its workers on Linux")
+def test_a_worker_forked_while_a_progress_bar_is_written_writes_its_own():
+    """The report's pool starts while its own process writes progress bars: a worker forked while
+    another thread holds tqdm's lock must not copy it held (it would wait on it for ever)."""
+    held = threading.Event()
+
+    def writer():
+        with TqdmDefaultWriteLock.th_lock:
+            held.set()
+            time.sleep(0.5)
+    thread = threading.Thread(target=writer)
+    thread.start()
+    held.wait()
+    pool = Pool(workers=1)
+    try:
+        assert pool.executor().submit(_bars).result(timeout=30) == 3
+    finally:  # a worker that waits for ever is terminated, not waited for
+        pool.stop()
+        thread.join()
 
 
 def test_interrupted_sweep_resumes(echo):
