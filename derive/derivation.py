@@ -69,11 +69,21 @@ def local_behaviour(expr: sp.Expr, location: sp.Expr) -> LocalBehaviour:
         _, power = sp.simplify(e.args[0]).as_leading_term(s).as_coeff_exponent(s)
         if power < 0:
             return LocalBehaviour("essential", None, None)
-    radial = sp.Symbol("rho", positive=True)  # xi - xi_s = rho along one ray: powers of it split off
-    leading = sp.simplify(local).as_leading_term(s).subs(s, radial)
-    coefficient, power = sp.expand_power_base(sp.powdenest(leading, force=True), force=True).as_coeff_exponent(radial)
+    coefficient, power = _leading_power(local)
+    if coefficient.has(s) or coefficient == 0:  # the series left a term it could not split: simplified first
+        coefficient, power = _leading_power(sp.simplify(local))
     kind = "regular" if power >= 0 and power.is_integer else "pole" if power.is_integer else "branch point"
     return LocalBehaviour(kind, power, sp.simplify(coefficient))
+
+
+def _leading_power(local: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """``(coefficient, power)`` of the leading term of ``local`` in ``s`` (SymPy's leading-term
+    analysis, which expands what cancels by series), ``s`` taken along one ray so that powers of it
+    split off."""
+    radial = sp.Symbol("rho", positive=True)
+    leading = local.as_leading_term(s).subs(s, radial)
+    coefficient, power = sp.expand_power_base(sp.powdenest(leading, force=True), force=True).as_coeff_exponent(radial)
+    return coefficient.subs(radial, s), power
 
 
 @dataclass(frozen=True, eq=False)  # hashed by identity: one per model and process (derive), its steps memoised
