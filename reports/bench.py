@@ -119,11 +119,8 @@ def figure(result: dict) -> list:
         for h, label in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(label, h)
     fig.legend(list(handles.values()), list(handles), loc="outside right upper", fontsize=7)
-    layout.check(fig, "bench_work_precision")
-    BUILD.mkdir(parents=True, exist_ok=True)
     paths = [BUILD / f"bench_work_precision.{ext}" for ext in ("pdf", "png")]
-    for path in paths:
-        fig.savefig(path, dpi=150, bbox_inches="tight")
+    layout.save(fig, "bench_work_precision", paths)
     return paths
 
 

@@ -6,7 +6,10 @@ made by :func:`subplots`, drawn by Agg and held by no pyplot state, so that draw
 matplotlib backend for the process."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
+from matplotlib import rcParams
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -88,3 +91,15 @@ def check(fig: Figure, name: str) -> None:
     found = problems(fig)
     if found:
         raise LayoutError(f"figure {name}: " + "; ".join(found))
+
+
+def save(fig: Figure, name: str, paths: list[Path], dpi: int = 150) -> None:
+    """Write ``fig`` to each of ``paths`` (its format by suffix) once it passes :func:`check`, cropped
+    to its tight bounding box as matplotlib's ``bbox_inches="tight"`` crops it. The check's draw
+    fixes the layout and the box, so that each file is drawn once, with the layout that was checked."""
+    check(fig, name)
+    box = fig.get_tightbbox(fig.canvas.get_renderer()).padded(rcParams["savefig.pad_inches"])
+    fig.set_layout_engine("none")
+    for path in paths:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=dpi, bbox_inches=box)

@@ -58,6 +58,12 @@ class Scene:
     tables: Callable[[bool, list | None], list[Job]] | None = None
 
     @property
+    def computes(self) -> bool:
+        """Whether the scene has jobs to compute ahead of drawing: runs (it declares what it reads of
+        them, ``measures``), a search or tables; a scene that declares none lists no jobs."""
+        return bool(self.measures or self.search or self.tables)
+
+    @property
     def checks(self) -> tuple[str, ...]:
         """The checks its runs are joined with (``reports.adapter.CHECKS``): those it reads a key of."""
         return tuple(name for name, keys in CHECK_KEYS.items() if keys & set(self.measures))
@@ -165,12 +171,9 @@ def _raise_failed(sc: Scene, quick: bool, stats: SweepStats, start: float, what:
 
 
 def save(fig, stem: str) -> Path:
-    """Write ``fig`` as PDF and PNG under ``BUILD``, once it passes the layout checks
-    (:func:`reports.layout.check`: tick labels apart, legends off the data, every row's y axis named)."""
-    layout.check(fig, stem)
-    BUILD.mkdir(parents=True, exist_ok=True)
-    for ext in ("pdf", "png"):
-        fig.savefig(BUILD / f"{stem}.{ext}", dpi=150, bbox_inches="tight")
+    """Write ``fig`` as PDF and PNG under ``BUILD`` (:func:`reports.layout.save`: once it passes the
+    layout checks, tick labels apart, legends off the data, every row's y axis named)."""
+    layout.save(fig, stem, [BUILD / f"{stem}.{ext}" for ext in ("pdf", "png")])
     return BUILD / f"{stem}.pdf"
 
 
@@ -348,5 +351,5 @@ def validation_figure(groups: list[tuple[str, list[dict]]], formula: Callable[[d
     axes[0].axhspan(1 - SOLVER_AGREEMENT, 1 + SOLVER_AGREEMENT, color="0.9")
     axes[0].set(ylabel="solver / simulation", title="exact tail: solver against converged runs")
     axes[1].axhline(1, color="k", lw=0.5)
-    axes[1].set(ylabel=f"{formula_name} / solver", title="the formula against the exact tail")
+    axes[1].set(ylabel=f"{formula_name} / solver", title=f"{formula_name} against the exact tail")
     return save(fig, stem)
