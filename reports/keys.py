@@ -220,6 +220,7 @@ BENCH: dict[str, str] = {
     "process_s": "wall time of the report's process, start to exit, seconds",
     "build": "the report's build record (build.json beside the document)",
     "ahead_s": "wall time of the computing ahead of the scenes, by phase, seconds",
+    "listing": "the scenes' runs and fixed tables listed, on the pool",
     "runs_and_tables": "the scenes' runs and fixed tables",
     "searches": "the scenes' searches (anti-resonances)",
     "checks_and_search_tables": "each run's checks at its measured speed, and the searches' tables",

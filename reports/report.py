@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import platform
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -195,24 +196,25 @@ def build_record(quick: bool, pool: Pool, wall_s: float, phases: dict[str, float
 def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bool = True,
                  names: list[str] | None = None) -> Report:
     """Build the scenes (all, or ``names``), write the document and its figures, compile it when
-    LaTeX is available. Every scene's runs, their checks and its fixed tables are computed ahead on
-    the pool (:func:`prefetch`, in a thread of its own) while the scenes that need none are built
-    here; then the others, from the cache. A scene that fails is stated in its place
+    LaTeX is available. Every scene's runs, their checks and its fixed tables are listed and computed
+    ahead on the pool (:func:`prefetch`, in a thread of its own) while the scenes that need none are
+    built here; then the others, from the cache. A scene that fails is stated in its place
     (:class:`SceneFailure`) and the others are built; :attr:`Report.summary` says what failed."""
     start = time.perf_counter()
     chosen = names or list(scenes.SCENES)
-    ahead = [scenes.SCENES[name] for name in chosen if _computes(scenes.SCENES[name], quick)]
-    plan, tables = _plan(ahead, quick)
-    searched = [sc for sc in ahead if sc.search is not None]
+    ahead = [scenes.SCENES[name] for name in chosen if scenes.SCENES[name].computes]
+    ready = {sc.name: threading.Event() for sc in ahead}
     with ThreadPoolExecutor(1) as background:
-        fetched = background.submit(prefetch, plan, tables, pool, progress, searched, quick)
+        fetched = background.submit(prefetch, ahead, pool, progress, quick, ready)
         try:
             built = {name: _build(name, quick, pool, progress) for name in chosen if scenes.SCENES[name] not in ahead}
+            for sc in ahead:  # each as soon as what it reads is in the cache, while the pool computes the rest
+                ready[sc.name].wait()
+                built[sc.name] = _build(sc.name, quick, pool, progress)
             phases = fetched.result()
         except BaseException:  # an interrupt: the prefetch waits on the pool, so stop it before waiting for that
             pool.stop()
             raise
-    built |= {sc.name: _build(sc.name, quick, pool, progress) for sc in ahead}
     built = [built[name] for name in chosen]
     runs = [b for b in built if isinstance(b, scenes.SceneRun)]
     failures = [b for b in built if isinstance(b, SceneFailure)]
@@ -230,64 +232,92 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
     return Report(tex, pdf, message, time.perf_counter() - start, runs, failures)
 
 
-def _computes(sc: scenes.Scene, quick: bool) -> bool:
-    """Whether the scene has jobs to run or a search to drive (a scene whose jobs cannot even be
-    listed counts: its build states why)."""
-    try:
-        return bool(sc.jobs(quick)) or sc.search is not None or sc.tables is not None
-    except Exception:
-        return True
+def listing(name: str, quick: bool) -> tuple[list[Job], list[Job]]:
+    """The scene ``name``'s runs and, for a scene without a search, its tables: what
+    :func:`prefetch` computes for it. Run on the pool: listing reads the generated functions, which a
+    worker builds (or reads) while the report's own process builds the scenes that need no runs."""
+    sc = scenes.SCENES[name]
+    return sc.jobs(quick), (sc.tables(quick, None) if sc.tables is not None and sc.search is None else [])
 
 
-def _plan(ahead: list[scenes.Scene], quick: bool) -> tuple[dict[Job, set[str]], list[Job]]:
-    """What :func:`prefetch` computes for the scenes ``ahead``: each distinct run with the checks of
-    every scene that reads it, and the tables of the scenes without a search (those need nothing of
-    the runs). Listed here, in the caller's thread: listing reads the generated functions. A scene
-    whose jobs cannot be listed is left to its build, which states why."""
+def _plan(ahead: list[scenes.Scene], quick: bool,
+          pool: Pool) -> tuple[dict[Job, set[str]], list[Job], dict[str, list[Job]]]:
+    """What :func:`prefetch` computes for the scenes ``ahead``, listed on ``pool`` (:func:`listing`):
+    each distinct run with the checks of every scene that reads it, the tables of the scenes without
+    a search, and each listed scene's runs. A scene whose jobs cannot be listed is left to its
+    build, which states why."""
+    ex = pool.executor()
+    listed = [(sc, ex.submit(listing, sc.name, quick)) for sc in ahead]
     plan: dict[Job, set[str]] = {}
     tables: list[Job] = []
-    for sc in ahead:
+    jobs_of: dict[str, list[Job]] = {}
+    for sc, fut in listed:
         try:
-            for job in sc.jobs(quick):
-                plan.setdefault(job, set()).update(sc.checks)
-            if sc.tables is not None and sc.search is None:
-                tables += sc.tables(quick, None)
+            jobs, more = fut.result()
         except Exception:
             continue
-    return plan, list(dict.fromkeys(tables))
+        for job in jobs:
+            plan.setdefault(job, set()).update(sc.checks)
+        tables += more
+        jobs_of[sc.name] = jobs
+    return plan, list(dict.fromkeys(tables)), jobs_of
 
 
-def prefetch(plan: dict[Job, set[str]], tables: list[Job], pool: Pool, progress: bool,
-             searched: list[scenes.Scene] = (), quick: bool = True) -> dict[str, float]:
-    """Compute into the cache every job of ``plan`` and ``tables`` on ``pool`` (one sweep, so that
-    the pool is never short of work while a scene draws); then drive the ``searched`` scenes'
-    searches, which start from those runs; then, in one last sweep, each run's checks at its
-    measured speed with the tables the searches' results call for (an anti-resonance's zeros by the
-    exact core), so that the longest of them runs beside the others. It returns the wall time of each
-    of the three (:data:`BUILD_RECORD`) and fails nowhere: each scene's build reads its results from
+def prefetch(ahead: list[scenes.Scene], pool: Pool, progress: bool, quick: bool = True,
+             ready: dict[str, threading.Event] | None = None) -> dict[str, float]:
+    """Compute into the cache every run and fixed table of the scenes ``ahead`` (:func:`_plan`) on
+    ``pool`` (one sweep, so that the pool is never short of work while a scene draws); then drive
+    the scenes' searches, which start from those runs; then, in one last sweep, each run's checks at
+    its measured speed with the tables the searches' results call for (an anti-resonance's zeros by
+    the exact core), so that the longest of them runs beside the others. It returns the wall time of
+    each phase (:data:`BUILD_RECORD`) and fails nowhere: each scene's build reads its results from
     the cache, and a job that failed, or a search that could not be driven, is tried again there and
-    stated."""
-    runs, first = sweep([*plan, *tables], pool, "every scene: runs and tables", progress)
-    checks = [Job(name, job.cfg, speed=r["speed"]) for job, r in zip(plan, runs)
-              if job.task == "measure" and not failed(r) for name in sorted(plan[job])]
-    # the searches' tables first: one of them (an exact-core zero) may take as long as all the checks
-    start = time.perf_counter()
-    found = _search_tables(searched, quick, pool, progress)
-    searches = time.perf_counter() - start
-    _, last = sweep(found + checks, pool, "every scene: the searches' tables, and checks at the measured speeds",
-                    progress)
-    return {"runs_and_tables": first.wall_s, "searches": searches, "checks_and_search_tables": last.wall_s}
+    stated. ``ready``: an event a scene, set once everything the scene reads is in the cache (all of
+    them by the end, whatever happened), so that a scene is built while the pool computes the rest."""
+    try:
+        start = time.perf_counter()
+        plan, tables, jobs_of = _plan(ahead, quick, pool)
+        listing_s = time.perf_counter() - start
+        runs, first = sweep([*plan, *tables], pool, "every scene: runs and tables", progress)
+        speeds = {job: r["speed"] for job, r in zip(plan, runs) if job.task == "measure" and not failed(r)}
+        checks = [Job(name, job.cfg, speed=speed) for job, speed in speeds.items() for name in sorted(plan[job])]
+        # the searches' tables first: one of them (an exact-core zero) may take as long as all the checks
+        start = time.perf_counter()
+        found = _search_tables([sc for sc in ahead if sc.search is not None], quick, pool, progress)
+        searches = time.perf_counter() - start
+        last_jobs = [job for more in found.values() for job in more] + checks
+        waiting = {name: {Job(check, job.cfg, speed=speeds[job]) for job in jobs if job in speeds
+                          for check in scenes.SCENES[name].checks} | set(found.get(name, ()))
+                   for name, jobs in jobs_of.items()}
+        for name in [name for name, jobs in waiting.items() if not jobs and ready]:
+            ready[name].set()
+        _, last = sweep(last_jobs, pool, "every scene: the searches' tables, and checks at the measured speeds",
+                        progress, done=lambda i: _arrived(last_jobs[i], waiting, ready))
+    finally:  # a scene whose jobs could not be listed, or a prefetch stopped: each build computes or states it
+        for event in (ready or {}).values():
+            event.set()
+    return {"listing": listing_s, "runs_and_tables": first.wall_s, "searches": searches,
+            "checks_and_search_tables": last.wall_s}
 
 
-def _search_tables(searched: list[scenes.Scene], quick: bool, pool: Pool, progress: bool) -> list[Job]:
-    """The tables of the ``searched`` scenes at their searches' results, the searches driven on
+def _arrived(job: Job, waiting: dict[str, set[Job]], ready: dict[str, threading.Event] | None) -> None:
+    """``job``'s result is in the cache: each scene waiting on nothing else is ready to be built."""
+    for name, jobs in waiting.items():
+        if job in jobs:
+            jobs.discard(job)
+            if not jobs and ready:
+                ready[name].set()
+
+
+def _search_tables(searched: list[scenes.Scene], quick: bool, pool: Pool, progress: bool) -> dict[str, list[Job]]:
+    """The tables of each of the ``searched`` scenes at its search's results, the searches driven on
     ``pool`` in lockstep; none where a search cannot be driven (its scene's build states why)."""
     try:
         found, _ = search(gather([sc.search(quick) for sc in searched]), pool, "every scene: searches", progress)
-        return [job for sc, result in zip(searched, found) if sc.tables is not None
-                for job in sc.tables(quick, result)]
+        return {sc.name: sc.tables(quick, result) if sc.tables is not None else []
+                for sc, result in zip(searched, found)}
     except Exception:  # the scene's build meets it again and states it in the scene's place
-        return []
+        return {}
 
 
 def _build(name: str, quick: bool, pool: Pool, progress: bool) -> scenes.SceneRun | SceneFailure:

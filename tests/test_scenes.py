@@ -59,6 +59,9 @@ def test_a_search_scene_reads_only_keys_its_search_returns(sc):
 
 def test_every_run_scene_declares_what_it_reads():
     assert all(sc.measures for sc in RUN_SCENES)
+    # the report computes ahead exactly the scenes that declare runs, a search or tables (Scene.computes)
+    assert {sc.name for sc in scenes.SCENES.values() if sc.computes} == {
+        sc.name for sc in scenes.SCENES.values() if sc.jobs(True) or sc.jobs(False) or sc.search or sc.tables}
     assert {chain(first_job(sc).cfg.chain).name for sc in RUN_SCENES} == set(SHIPPED)  # every model has its part
 
 

@@ -161,7 +161,7 @@ def zero_table(name: str, found: dict) -> tuple[str, dict]:
 
 def _register(name: str) -> None:
     title = chain(name).title
-    if chain(name).signed_tail:
+    if chain(name).wave.model.family.interfering:  # the family's, known before its functions are generated
         @scene(f"{name}-antiresonances", "model", name, f"the {name} tail's zeros in eta, by simulation and by the solver",
                jobs=lambda quick: zero_jobs(name, quick), measures=("roots", "phase_axis", "sweep"),
                search=lambda quick: zero_search(name, quick))
