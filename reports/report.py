@@ -12,13 +12,16 @@ that does not answer is no scene's failure: it stops the report, one line, befor
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import platform
+import sys
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Iterator
 
 from nanoptera.numerics import compiled
 
@@ -193,6 +196,24 @@ def build_record(quick: bool, pool: Pool, wall_s: float, phases: dict[str, float
             "scenes": [scene(b) for b in [*runs, *failures]]}
 
 
+SWITCH_INTERVAL_S = 5e-4  # the interpreter's thread switch interval while a report is built (default 5e-3)
+
+
+@contextlib.contextmanager
+def _switching(interval: float) -> Iterator[None]:
+    """The interpreter's thread switch interval (:func:`sys.setswitchinterval`) set to ``interval``
+    for the block, then restored. The prefetch thread makes many short waits (a cache file read, a
+    job handed to the pool) beside a thread that computes (SymPy, drawing); after each it waits for
+    the computing thread to let the interpreter go, which that thread does once a switch interval,
+    so that a millisecond's bookkeeping takes tens while the pool's workers wait for their jobs."""
+    before = sys.getswitchinterval()
+    sys.setswitchinterval(interval)
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(before)
+
+
 def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bool = True,
                  names: list[str] | None = None) -> Report:
     """Build the scenes (all, or ``names``), write the document and its figures, compile it when
@@ -204,7 +225,7 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
     chosen = names or list(scenes.SCENES)
     ahead = [scenes.SCENES[name] for name in chosen if scenes.SCENES[name].computes]
     ready = {sc.name: threading.Event() for sc in ahead}
-    with ThreadPoolExecutor(1) as background:
+    with _switching(SWITCH_INTERVAL_S), ThreadPoolExecutor(1) as background:
         fetched = background.submit(prefetch, ahead, pool, progress, quick, ready)
         try:
             built = {name: _build(name, quick, pool, progress) for name in chosen if scenes.SCENES[name] not in ahead}
@@ -232,34 +253,42 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
     return Report(tex, pdf, message, time.perf_counter() - start, runs, failures)
 
 
-def listing(name: str, quick: bool) -> tuple[list[Job], list[Job]]:
-    """The scene ``name``'s runs and, for a scene without a search, its tables: what
-    :func:`prefetch` computes for it. Run on the pool: listing reads the generated functions, which a
-    worker builds (or reads) while the report's own process builds the scenes that need no runs."""
-    sc = scenes.SCENES[name]
-    return sc.jobs(quick), (sc.tables(quick, None) if sc.tables is not None and sc.search is None else [])
+def listing(names: list[str], quick: bool) -> dict[str, tuple[list[Job], list[Job]]]:
+    """Each of the scenes ``names``' runs and, for a scene without a search, its tables: what
+    :func:`prefetch` computes for it. Run on the pool, a model's scenes in one call: listing reads
+    the model's generated functions, which one worker builds (or reads) while another builds the
+    next model's and the report's own process builds the scenes that need no runs."""
+    out = {}
+    for name in names:
+        sc = scenes.SCENES[name]
+        out[name] = sc.jobs(quick), (sc.tables(quick, None) if sc.tables is not None and sc.search is None else [])
+    return out
 
 
 def _plan(ahead: list[scenes.Scene], quick: bool,
           pool: Pool) -> tuple[dict[Job, set[str]], list[Job], dict[str, list[Job]]]:
-    """What :func:`prefetch` computes for the scenes ``ahead``, listed on ``pool`` (:func:`listing`):
-    each distinct run with the checks of every scene that reads it, the tables of the scenes without
-    a search, and each listed scene's runs. A scene whose jobs cannot be listed is left to its
-    build, which states why."""
+    """What :func:`prefetch` computes for the scenes ``ahead``, listed on ``pool`` a model at a time
+    (:func:`listing`): each distinct run with the checks of every scene that reads it, the tables of
+    the scenes without a search, and each listed scene's runs. The scenes of a model whose jobs
+    cannot all be listed are left to their builds, which state why."""
     ex = pool.executor()
-    listed = [(sc, ex.submit(listing, sc.name, quick)) for sc in ahead]
+    models: dict[str, list[str]] = {}
+    for sc in ahead:
+        models.setdefault(sc.chain, []).append(sc.name)
+    listed = [ex.submit(listing, names, quick) for names in models.values()]
     plan: dict[Job, set[str]] = {}
     tables: list[Job] = []
     jobs_of: dict[str, list[Job]] = {}
-    for sc, fut in listed:
+    for fut in listed:
         try:
-            jobs, more = fut.result()
+            found = fut.result()
         except Exception:
             continue
-        for job in jobs:
-            plan.setdefault(job, set()).update(sc.checks)
-        tables += more
-        jobs_of[sc.name] = jobs
+        for name, (jobs, more) in found.items():
+            for job in jobs:
+                plan.setdefault(job, set()).update(scenes.SCENES[name].checks)
+            tables += more
+            jobs_of[name] = jobs
     return plan, list(dict.fromkeys(tables)), jobs_of
 
 
@@ -278,7 +307,9 @@ def prefetch(ahead: list[scenes.Scene], pool: Pool, progress: bool, quick: bool 
         start = time.perf_counter()
         plan, tables, jobs_of = _plan(ahead, quick, pool)
         listing_s = time.perf_counter() - start
-        runs, first = sweep([*plan, *tables], pool, "every scene: runs and tables", progress)
+        # the tables first: each is one long job, which would otherwise end the sweep on one worker
+        results, first = sweep([*tables, *plan], pool, "every scene: runs and tables", progress)
+        runs = results[len(tables):]
         speeds = {job: r["speed"] for job, r in zip(plan, runs) if job.task == "measure" and not failed(r)}
         checks = [Job(name, job.cfg, speed=speed) for job, speed in speeds.items() for name in sorted(plan[job])]
         # the searches' tables first: one of them (an exact-core zero) may take as long as all the checks

@@ -196,3 +196,37 @@ def test_the_report_builds_with_failing_scenes_and_states_each_failure(tmp_path,
 def test_a_failure_stated_in_latex_is_plain_ascii():
     text = latex.failure("s (x:1)", "error: 100% of {η} ~ _", [("{\"a\": 1}", "KeyError: 'é'")])
     assert text.isascii() and "100\\% of \\{?\\}" in text and "\\textasciitilde{}" in text
+
+
+def test_the_scenes_of_a_model_are_listed_in_one_call(monkeypatch):
+    """The report lists a model's scenes in one call on the pool (its generated functions built by
+    one worker while another lists the next model): each scene's runs, and the tables apart."""
+    from nanoptera.reports import report, sweep
+    cfg = lambda h: SimulationConfig(1.5, 5.0, 0.3, h)
+    add = lambda name, chain, jobs, tables=None: monkeypatch.setitem(scenes.SCENES, name, scenes.Scene(
+        name, "x:" + name, chain, "test", lambda q, rs: scenes.Output(""), jobs, ("eta",), tables=tables))
+    add("t-a", "woodpile", lambda quick: [sweep.Job("echo", cfg(0.1))])
+    add("t-b", "woodpile", lambda quick: [sweep.Job("echo", cfg(0.2))],
+        tables=lambda quick, found: [sweep.Job("table", cfg(0.4))])
+    add("t-c", "diatomic", lambda quick: [sweep.Job("echo", cfg(0.3))])
+    calls = []
+
+    class Recording(ThreadPoolExecutor):
+        def submit(self, fn, *args, **kwargs):
+            calls.append(args[0] if fn is report.listing else fn.__name__)
+            return super().submit(fn, *args, **kwargs)
+    with Recording(1) as ex:
+        plan, tables, jobs_of = report._plan([scenes.SCENES[n] for n in ("t-a", "t-b", "t-c")], True,
+                                             Pool(executor=ex))
+    assert calls == [["t-a", "t-b"], ["t-c"]]
+    assert [j.cfg.eta for j in plan] == [0.1, 0.2, 0.3] and [j.cfg.eta for j in tables] == [0.4]
+    assert {name: [j.cfg.eta for j in jobs] for name, jobs in jobs_of.items()} == {"t-a": [0.1], "t-b": [0.2],
+                                                                                  "t-c": [0.3]}
+
+
+def test_the_switch_interval_is_restored_after_the_build():
+    from nanoptera.reports import report
+    before = sys.getswitchinterval()
+    with report._switching(report.SWITCH_INTERVAL_S):
+        assert sys.getswitchinterval() == pytest.approx(report.SWITCH_INTERVAL_S)
+    assert sys.getswitchinterval() == before
