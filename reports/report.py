@@ -225,6 +225,7 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
     chosen = names or list(scenes.SCENES)
     ahead = [scenes.SCENES[name] for name in chosen if scenes.SCENES[name].computes]
     ready = {sc.name: threading.Event() for sc in ahead}
+    pool.start()  # its workers forked before this process runs a second thread
     with _switching(SWITCH_INTERVAL_S), ThreadPoolExecutor(1) as background:
         fetched = background.submit(prefetch, ahead, pool, progress, quick, ready)
         try:

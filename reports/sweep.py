@@ -246,6 +246,15 @@ class Pool:
                 self._executor = self._client.get_executor()
         return self._executor
 
+    def start(self) -> None:
+        """Start the workers now, from the calling thread. A local pool forks all its workers at its
+        first submission, and a child forked while another thread of this process holds a lock (a
+        module's while it is imported, a progress bar's, a file's) would wait on it for ever: a caller
+        that runs threads beside the pool (the report) starts it first. A given executor or a
+        cluster is left as it is."""
+        if self._given is None and self.scheduler is None:
+            self.executor().submit(os.getpid)
+
     def broken(self) -> None:
         """The local process pool lost a worker (killed, out of memory): the next submission starts
         a fresh one. A given executor or a cluster is left as it is."""

@@ -89,6 +89,18 @@ def test_a_worker_forked_while_a_progress_bar_is_written_writes_its_own():
         thread.join()
 
 
+@pytest.mark.skipif(sys.platform != "linux", reason="the local pool forks its workers on Linux")
+def test_a_started_pool_has_forked_every_worker():
+    """The report starts its pool before its own threads (reports.report.write_report): every worker
+    is forked then, none later from a thread while another imports a module."""
+    pool = Pool(workers=2)
+    try:
+        pool.start()
+        assert len(pool.executor()._processes) == 2
+    finally:
+        pool.stop()
+
+
 def test_interrupted_sweep_resumes(echo):
     done = jobs(4)[:2]
     for j in done:  # what an interrupted sweep leaves: the completed runs, stored one by one
