@@ -66,3 +66,24 @@ def test_the_bench_figure_passes(tmp_path, monkeypatch):
     points.append(_point("woodpile-easy", "blanes_moan4-batched", 6000, 3e-5) | {"one_at_a_time_wall_s": 1.0})
     paths = bench.figure({"points": points})
     assert all(p.exists() for p in paths)
+
+
+@pytest.mark.parametrize("span", [(0.98, 1.05), (0.3, 40.0), (1e-6, 2.0)])
+def test_a_ratio_panels_log_axis_labels_its_ticks_as_plain_decimals(span):
+    """validation_figure's ratio panel: every label matplotlib puts on its log axis reads 0.98, 1,
+    1.02 or 10, never 1.02x10^0; powers of ten only outside 1e-3 to 1e3."""
+    from nanoptera.reports.scenes.base import PlainLogLabels
+    fig, ax = layout.subplots(1, 1, figsize=(5, 3))
+    ax.semilogy([0, 1, 2], [span[0], 1.0, span[1]], "o")
+    ax.yaxis.set_major_formatter(PlainLogLabels())
+    ax.yaxis.set_minor_formatter(PlainLogLabels())
+    fig.canvas.draw()
+    low, high = ax.get_ylim()
+    shown = [(t.get_text(), t.get_position()[1]) for minor in (False, True) for t in ax.get_yticklabels(minor=minor)
+             if t.get_text() and low <= t.get_position()[1] <= high]
+    assert shown
+    for text, y in shown:  # 3 digits: a tick's value to 0.5%
+        if 1e-3 <= y <= 1e3:
+            assert float(text) == pytest.approx(y, rel=5e-3)
+        else:
+            assert "10^" in text and "times" not in text

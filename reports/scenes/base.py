@@ -14,7 +14,7 @@ from typing import Callable
 
 import numpy as np
 import sympy as sp
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import LogFormatterSciNotation, MaxNLocator
 
 from .. import latex, layout
 from ... import paper
@@ -330,6 +330,17 @@ def agreement_text(what: str, a: dict) -> str:
     return text
 
 
+class PlainLogLabels(LogFormatterSciNotation):
+    """A log axis's tick labels as plain decimals (``0.98``, ``1``, ``1.02``) between 1e-3 and 1e3, on
+    the ticks matplotlib's own formatter labels (minor ones too where the axis spans less than a
+    decade), instead of ``1.02x10^0``; outside that range its powers of ten."""
+
+    def __call__(self, x: float, pos: int | None = None) -> str:
+        label = super().__call__(x, pos)
+        plain = np.format_float_positional(x, precision=3, unique=True, fractional=False, trim="-")
+        return plain if label and 1e-3 <= abs(x) <= 1e3 else label
+
+
 def validation_figure(groups: list[tuple[str, list[dict]]], formula: Callable[[dict], float], formula_name: str,
                       stem: str) -> Path:
     """Left: the solver over the run at every converged run the solver resolves (shaded:
@@ -351,5 +362,7 @@ def validation_figure(groups: list[tuple[str, list[dict]]], formula: Callable[[d
     axes[0].axhspan(1 - SOLVER_AGREEMENT, 1 + SOLVER_AGREEMENT, color="0.9")
     axes[0].set(ylabel="solver / simulation", title="exact tail: solver against converged runs")
     axes[1].axhline(1, color="k", lw=0.5)
+    axes[1].yaxis.set_major_formatter(PlainLogLabels())
+    axes[1].yaxis.set_minor_formatter(PlainLogLabels())
     axes[1].set(ylabel=f"{formula_name} / solver", title=f"{formula_name} against the exact tail")
     return save(fig, stem)
