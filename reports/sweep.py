@@ -1,30 +1,12 @@
-"""Sweeps: many simulations of a scene, run in parallel through a ``concurrent.futures`` executor.
+"""Sweeps: many computations of a scene on a ``concurrent.futures`` executor, each through the cache.
 
-A :class:`Job` is one computation on the pool: a run (``measure``, ``timeseries``), a check of a
-measured run at its measured speed (the nanopteron solver's tail, the exact-core predictions:
-``reports.adapter.CHECKS``), a table of a wave (its core's structure, late-order terms, turning
-points) or a zero search near a measured zero (``reports.zeros``); each kind cached apart on its own
-code. :func:`measure` runs a scene's runs, then their checks as a second wave at the speeds they
-measured, and joins each run with them (``Chain.join``), as the scene reads it.
-
-The executor is a local process pool (all cores) by default, or an existing Dask cluster
-(``dask.distributed``, the optional extra ``cluster``) given its scheduler address, so a sweep that
-outgrows one machine runs on a cluster unchanged. Every result goes through the on-disk cache
-(:mod:`reports.cache`): cached runs are not submitted, each computed run is stored as soon as it
-completes (an interrupted sweep resumes where it stopped), and a stale or corrupted entry is
-recomputed. A tqdm bar counts cached, computed and failed runs.
-
-A run that raises does not stop the sweep: every other run is computed and cached, and the failed
-one is a :class:`Failure` in its place in the results (its kind, parameters and error line), counted
-in :class:`SweepStats` (``failed``, ``failures``). What to do with it is the caller's: a scene whose
-runs failed is not drawn (``scenes.base.build`` raises ``SceneFailed``); a search is sent it like a
-result, and reading it (``failure["key"]``) raises :class:`RunFailed` with its line, so a search that
-does not expect one stops with that line (``antiresonance.py`` takes a failed run as one whose sign
-is unknown).
-
-A sweep's runs are a list fixed in advance, or a :data:`Search`: a generator that yields the runs it
-needs next, chosen from the results it has been sent (a root search's midpoints), driven on the
-pool by :func:`search` like any other sweep.
+A :class:`Job` is a run (``measure``, ``timeseries``), a check of a run at its measured speed
+(``reports.adapter.CHECKS``), a table of a wave or a zero search near a measured zero, each kind
+cached apart on its own code; :func:`measure` runs a scene's runs, then their checks, and joins them
+as the scene reads them. The executor is a local process pool or a Dask cluster (the ``cluster``
+extra). Cached results are not recomputed and each computed one is stored as it completes, so an
+interrupted sweep resumes. A run that raises is a :class:`Failure` in its place, the others go on; a
+search (:data:`Search`, a generator of the runs it needs next) that reads one raises :class:`RunFailed`.
 """
 from __future__ import annotations
 
