@@ -114,11 +114,7 @@ def figure(result: dict) -> list:
             ax.xaxis.set_minor_formatter(NullFormatter())
     for ax in axes[:, 0]:
         ax.set_ylabel("relative error of the tail amplitude")
-    handles: dict[str, object] = {}
-    for ax in axes.flat:
-        for h, label in zip(*ax.get_legend_handles_labels()):
-            handles.setdefault(label, h)
-    fig.legend(list(handles.values()), list(handles), loc="outside right upper", fontsize=7)
+    layout.figure_legend(fig, axes.flat)
     paths = [BUILD / f"bench_work_precision.{ext}" for ext in ("pdf", "png")]
     layout.save(fig, "bench_work_precision", paths)
     return paths

@@ -103,3 +103,14 @@ def save(fig: Figure, name: str, paths: list[Path], dpi: int = 150) -> None:
     for path in paths:
         path.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path, dpi=dpi, bbox_inches=box)
+
+
+def figure_legend(fig, axes) -> None:
+    """One legend for the figure, outside its panels (right, top), each label once though its series
+    repeats across panels."""
+    handles: dict[str, object] = {}
+    for ax in axes:
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, h)
+    if handles:
+        fig.legend(list(handles.values()), list(handles), loc="outside right upper", fontsize=7)

@@ -213,25 +213,15 @@ def panels(rows: int, cols: int, sharey: bool = False):
 
 
 def finish_panels(fig, axes, xlabel: str, ylabel: str) -> None:
-    """Name every row's y axis and the bottom row's x axes; one legend for the figure (:func:`figure_legend`)."""
+    """Name every row's y axis and the bottom row's x axes; one legend for the figure
+    (:func:`reports.layout.figure_legend`)."""
     for row in axes:
         row[0].set_ylabel(ylabel)
     for ax in axes[-1]:
         ax.set_xlabel(xlabel)
     for ax in axes.flat:  # a panel 3 inches wide holds 5 tick labels of 5 characters
         ax.xaxis.set_major_locator(MaxNLocator(5))
-    figure_legend(fig, axes.flat)
-
-
-def figure_legend(fig, axes) -> None:
-    """One legend for the figure, outside its panels (right, top), each label once though its series
-    repeats across panels."""
-    handles: dict[str, object] = {}
-    for ax in axes:
-        for h, label in zip(*ax.get_legend_handles_labels()):
-            handles.setdefault(label, h)
-    if handles:
-        fig.legend(list(handles.values()), list(handles), loc="outside right upper", fontsize=7)
+    layout.figure_legend(fig, axes.flat)
 
 
 QUICK_RUN = {"t_max": 3200.0}  # quick runs are extended once at most; their steady flag says whether that sufficed
@@ -358,7 +348,7 @@ def validation_figure(groups: list[tuple[str, list[dict]]], formula: Callable[[d
     for ax in axes:
         ax.set_xlabel(r"$\eta$")
         ax.xaxis.set_major_locator(MaxNLocator(5))  # a panel 5 inches wide holds 5 tick labels
-    figure_legend(fig, axes)
+    layout.figure_legend(fig, axes)
     axes[0].axhspan(1 - SOLVER_AGREEMENT, 1 + SOLVER_AGREEMENT, color="0.9")
     axes[0].set(ylabel="solver / simulation", title="exact tail: solver against converged runs")
     axes[1].axhline(1, color="k", lw=0.5)

@@ -10,11 +10,11 @@ import sympy as sp
 from nanoptera import paper
 
 from .. import antiresonance, latex
-from ..layout import subplots
+from ..layout import figure_legend, subplots
 from ..registry import DIATOMIC, FIGURE_RUN
 from ..sweep import Job, Search, gather
 from .base import (Output, QUICK_RUN, SOLVER_AGREEMENT, agreement_sentence, agreement_text, coefficient_table,
-                   figure_legend, finish_panels, panels, plan_note, save, scene, solver_agreement, spread,
+                   finish_panels, panels, plan_note, save, scene, solver_agreement, spread,
                    validation_figure)
 from .exact import (EXACT_MEASURES, STRUCTURE_CAPTION, exact_core_figure, exact_core_table, misses_text,
                     structure_jobs, structure_table)

@@ -12,7 +12,7 @@ from matplotlib.ticker import MaxNLocator
 from .. import latex, layout
 from ..adapter import EXACT_VARIANTS
 from ..sweep import Job
-from .base import figure_legend, save, spread
+from .base import save, spread
 
 PREDICTION_TARGET = 0.10  # the exact-core prediction's target against the solver's tail (10%)
 EXACT_ETA_MAX = 0.25  # the target holds for eta up to 0.25 (the asymptotics' small parameter)
@@ -110,7 +110,7 @@ def exact_core_figure(groups: list[tuple[str, list[dict]]], stem: str) -> Path:
         ax.set(title=title, xlabel=r"$\eta$")
         ax.xaxis.set_major_locator(MaxNLocator(5))
     axes[0].set_ylabel("prediction / solver")
-    figure_legend(fig, axes)
+    layout.figure_legend(fig, axes)
     return save(fig, stem)
 
 
@@ -164,5 +164,5 @@ def late_order_figure(terms: dict, stem: str) -> Path:
         ax.semilogy(terms["orders"], np.abs(terms[name]), marker="os"[n], mfc="none", color=f"C{n}", label=label)
     ax.set(xlabel="order $j$", ylabel="term / simple-pole form")
     ax.xaxis.set_major_locator(MaxNLocator(6, integer=True))
-    figure_legend(fig, [ax])
+    layout.figure_legend(fig, [ax])
     return save(fig, stem)
