@@ -190,9 +190,10 @@ def _progress_lock_across_forks() -> None:
     """Hold tqdm's thread lock across every fork of this process, from its first local pool on: a
     worker forked while another thread writes a progress bar (a report builds scenes while its pool
     starts) would copy the lock held by a thread it does not have, and wait on it at its first bar
-    for ever."""
+    for ever. Where processes are not forked (no ``os.register_at_fork``), nothing is held."""
     lock = TqdmDefaultWriteLock.th_lock
-    os.register_at_fork(before=lock.acquire, after_in_parent=lock.release, after_in_child=lock.release)
+    if hasattr(os, "register_at_fork"):
+        os.register_at_fork(before=lock.acquire, after_in_parent=lock.release, after_in_child=lock.release)
 
 
 class Pool:
