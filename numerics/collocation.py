@@ -19,7 +19,7 @@ from scipy.linalg import lu_factor, lu_solve
 from nanoptera.errors import SolverError
 
 from .advance_delay import AdvanceDelay
-from .spectral import Grid
+from .spectral import Grid, fast_length
 
 MAX_NEWTON = 60
 LINE_SEARCH = (1.0, 0.5, 0.25, 0.125, 0.0625)  # step fractions tried until the residual falls
@@ -27,8 +27,9 @@ ACCEPT = 1e-9  # a residual that stops falling above this is no solution
 
 
 def grid_for(h: float, length: float, dtype) -> Grid:
-    """The grid of an even number of points, of step at most ``h``, on a domain of ``length``."""
-    N = int(math.ceil(length / h / 2)) * 2
+    """The grid of step at most ``h`` on a domain of ``length``, its number of points even and a
+    fast transform length (:func:`.spectral.fast_length`): every step of the solver is FFTs of it."""
+    N = fast_length(math.ceil(length / h))
     return Grid(N, length / N, dtype)
 
 

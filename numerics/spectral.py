@@ -35,6 +35,26 @@ class Grid:
         return 2 * self.dtype(np.pi) * np.arange(self.N // 2 + 1, dtype=self.dtype) / self.dtype(self.L)
 
 
+FAST_FACTORS = (2, 3, 5, 7)  # pocketfft's real transforms: radix passes for 2, 3, 4, 5; 7 by its generic pass
+
+
+def fast_length(n: int) -> int:
+    """The smallest even length ``>= n`` whose prime factors are all in ``FAST_FACTORS``. A prime
+    factor ``p`` costs a generic pass of ``O(p)`` operations a point, so a length with a large one
+    (678 = 2 3 113) transforms several times slower than its smooth neighbours (686 = 2 7^3)."""
+    m = max(2, n + n % 2)
+    while not _smooth(m):
+        m += 2
+    return m
+
+
+def _smooth(n: int) -> bool:
+    for p in FAST_FACTORS:
+        while n % p == 0:
+            n //= p
+    return n == 1
+
+
 def wavenumbers(n: int, spacing: float, one_sided: bool = True) -> np.ndarray:
     """The angular wavenumbers (or frequencies) of an ``n``-point transform of samples ``spacing``
     apart: of ``np.fft.rfft`` (``one_sided``) or of ``np.fft.fft``."""
