@@ -103,10 +103,10 @@ class Spectral:
 
     def shifted(self, spectrum: np.ndarray, d: float) -> np.ndarray:
         """``f(x + d)`` from ``f``'s :meth:`spectrum`: the spectrum times ``exp(i kappa d)``."""
-        F = spectrum * np.exp(1j * self.kappa * d)
-        if self.N % 2 == 0:  # the Nyquist mode of a real signal shifts as a cosine
-            F[..., -1] = F[..., -1].real * np.cos(self.kappa[-1] * d)
-        return np.fft.irfft(F, n=self.N, axis=-1)
+        symbol = np.exp(1j * self.kappa * d)
+        if self.N % 2 == 0:  # a real signal's Nyquist mode shifts as a cosine: its samples are real
+            symbol[-1] = np.cos(self.kappa[-1] * d)
+        return self.spectrum_filtered(spectrum, symbol)
 
     def shift(self, f: np.ndarray, d: float) -> np.ndarray:
         """``f(x + d)``."""

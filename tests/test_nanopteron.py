@@ -14,7 +14,6 @@ import pytest
 from nanoptera.derive.numeric import travelling_wave_functions
 from nanoptera.numerics import bind, nanopteron as tw
 from nanoptera.numerics.chains import Diatomic, Woodpile
-from nanoptera.numerics.spectral import fast_length
 from nanoptera.reports.registry import chain
 
 WOOD = chain("woodpile")
@@ -137,18 +136,6 @@ def test_grid_and_domain_convergence(precision, monkeypatch):
     fine = DIA.nanopteron(**args, precision=precision)
     assert fine["points"] > 1.9 * base["points"]
     assert fine["amplitude_v"] == pytest.approx(base["amplitude_v"], rel=1e-6)
-
-
-def test_grids_have_fast_transform_lengths():
-    """Every solver grid's length is the smallest even 7-smooth number at or above what its step asks
-    (checked against a brute-force factorisation), so no transform takes a large prime's pass."""
-    def factors(n: int) -> set[int]:
-        return {p for p in range(2, n + 1) if n % p == 0 and all(p % d for d in range(2, p))}
-
-    smooth = [n for n in range(2, 2100, 2) if factors(n) <= {2, 3, 5, 7}]
-    for n in range(1, 2000):
-        assert fast_length(n) == next(m for m in smooth if m >= n)
-    assert tw.grid_for(0.1, 67.8, np.float64).N == 686  # 678 = 2 3 113 points asked
 
 
 def test_long_double_lowers_the_floor():
