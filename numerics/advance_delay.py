@@ -96,15 +96,23 @@ def _first_decay_root(system: AdvanceDelay, grid: np.ndarray) -> float | None:
 
 
 def same_decay(system: Callable[[float], AdvanceDelay], decay: float, speed: float) -> float:
-    """The speed at which ``system(speed)``'s core decays at rate ``decay`` (bracketed from ``speed``)."""
-    def f(s: float) -> float:
+    """The speed at which ``system(speed)``'s core decays at rate ``decay``: bracketed from ``speed``
+    on the core's decay rate (:func:`core_decay`, the symbol's smallest root), then the speed within
+    the bracket where ``det(A + B D)(i decay)`` vanishes, one determinant a trial. Where that
+    determinant does not change sign across the bracket (a second root of the symbol crosses
+    ``decay`` in it), the root of the decay rate itself."""
+    def rate(s: float) -> float:
         try:
             return core_decay(system(s)) - decay
         except NoWaveError:  # subsonic: no decay at all
             return -decay
+
+    def det(s: float) -> float:
+        return float(dispersion_determinant(system(s), np.array([1j * decay]))[0].real)
+
     lo, hi = speed, speed
-    while f(hi) < 0:
+    while rate(hi) < 0:
         hi *= 1.05
-    while f(lo) > 0:
+    while rate(lo) > 0:
         lo /= 1.05
-    return brentq(f, lo, hi, xtol=1e-13 * speed)
+    return brentq(det if det(lo) * det(hi) < 0 else rate, lo, hi, xtol=1e-13 * speed)
