@@ -112,6 +112,21 @@ def test_eta0_core_converges_to_kdv_at_second_order(name, alpha):
     assert abs(slope - 2) < 0.25, (errors, slope)
 
 
+@pytest.mark.parametrize("name", ["woodpile", "diatomic", "toda-diatomic"])
+def test_same_decay_speed_has_that_decay(name):
+    """The eta = 0 wave at the loaded speed, and at the speed a path in eta keeps, decays at the
+    finite-eta wave's rate: core_decay (the smallest root, found by a scan) at the speed same_decay
+    returns, to its tolerances (1e-13 in the speed, 1e-14 in the rate: 1e-11 of the rate allowed)."""
+    speed = {"woodpile": 2.1316, "diatomic": 2.5917, "toda-diatomic": 1.4487}[name]
+    wave = problem(name, alpha=1.5, delta=10.0 if name == "woodpile" else 5.0, eta=0.25, speed=speed)
+    decay = tw.core_decay(wave.system)
+    loaded = wave.loaded_speed()
+    assert loaded > speed  # the light masses' loading slows the finite-eta wave of the same width
+    assert tw.core_decay(wave.effective(loaded)) == pytest.approx(decay, rel=1e-11)
+    other = wave.at(0.3)
+    assert tw.core_decay(other.system) == pytest.approx(decay, rel=1e-11)
+
+
 def test_tail_wavenumber_is_the_optical_crossing():
     """The solver's tail wavenumber is where omega = c q meets the optical branch of the linear chain,
     computed from the separately generated dispersion relation (derive/dispersion.py)."""
