@@ -37,6 +37,7 @@ from .spectral import wavenumbers
 
 RESOLVED = 1e3  # a coefficient is resolved where it stands 1e3 above the spectrum's round-off plateau
 LAST_BAND = 0.9  # the continuation's error: what the resolved band's last tenth adds
+HORNER_POINTS = 64  # from this many points on, the series is summed by Horner's rule
 PATH_POINTS = 20001  # points on the path from the real axis to a turning point (branch tracking, Simpson)
 LOCAL = 1e-3  # |xi - xi_*| where the inner problem's Lambda is read (its corrections are O(zeta))
 
@@ -52,6 +53,7 @@ class Continuation:
 
     coef: np.ndarray
     kappa: np.ndarray
+    step: float  # the wavenumbers' spacing, 2 pi / L: each kappa a whole multiple of it
 
     @classmethod
     def of(cls, x: np.ndarray, f: np.ndarray) -> "Continuation":
@@ -70,11 +72,20 @@ class Continuation:
         coef = coef * np.exp(-1j * kappa * float(xs[0]))  # about x = 0 (the shift's rounding is relative)
         plateau = float(np.median(np.abs(coef[N // 2 - N // 20: N // 2 + N // 20])))
         keep = np.abs(coef) > RESOLVED * plateau
-        return cls(coef[keep].astype(complex), kappa[keep])
+        return cls(coef[keep].astype(complex), kappa[keep], float(kappa[1]))
 
     def __call__(self, z, derivative: int = 0) -> np.ndarray:
+        """The series (its ``derivative``-th derivative) at ``z``: term by term at a few points; at
+        many (a path), by Horner's rule in ``w = exp(i step z)`` and ``1 / w`` (one exponential a
+        point, not one a term)."""
         z = np.asarray(z, complex)
-        return np.sum(self.coef * (1j * self.kappa) ** derivative * np.exp(1j * self.kappa * z[..., None]), axis=-1)
+        coef = self.coef * (1j * self.kappa) ** derivative
+        if z.size < HORNER_POINTS:
+            return np.sum(coef * np.exp(1j * self.kappa * z[..., None]), axis=-1)
+        k = np.rint(self.kappa / self.step).astype(int)
+        w = np.exp(1j * self.step * z)
+        ahead, behind = _dense(coef[k >= 0], k[k >= 0]), _dense(coef[k < 0], -k[k < 0])
+        return _horner(ahead, w) + _horner(np.append(behind[1:], 0), 1 / w) / w
 
     def error(self, z) -> np.ndarray:
         band = np.abs(self.kappa) > LAST_BAND * np.max(np.abs(self.kappa))
@@ -87,6 +98,21 @@ class Continuation:
             return 0.0
         top = math.log(tolerance / float(self.error(0.0))) / float(LAST_BAND * np.max(np.abs(self.kappa)))
         return float(brentq(lambda y: float(self.error(1j * y)) - tolerance, 0.0, top))
+
+
+def _dense(coef: np.ndarray, powers: np.ndarray) -> np.ndarray:
+    """The coefficients of the polynomial ``sum coef w^powers`` (``powers`` >= 0), lowest first."""
+    out = np.zeros(int(powers.max(initial=0)) + 1, complex)
+    out[powers] = coef
+    return out
+
+
+def _horner(coef: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """``sum_j coef[j] w^j`` by Horner's rule."""
+    out = np.full(w.shape, coef[-1])
+    for c in coef[-2::-1]:
+        out = out * w + c
+    return out
 
 
 def level_crossings(f: Callable, df: Callable, level: float, box: tuple[float, float, float, float],

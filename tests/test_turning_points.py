@@ -47,6 +47,19 @@ def test_continuation_against_a_closed_form():
         assert cont.reach(1e-3) < math.pi
 
 
+@pytest.mark.parametrize("derivative", [0, 1, 2])
+def test_continuation_on_a_path_is_its_sum_term_by_term(derivative):
+    """On many points (a path, summed by Horner's rule) the continuation of sech^2(x/2) is the series
+    summed term by term at each point, on either side of the axis and out to Im z = 2: within 1e-13
+    of its largest term, the round-off of summing its ~430 terms (2 ulp each) either way."""
+    x = np.linspace(-60, 60, 600, endpoint=False)
+    cont = T.Continuation.of(x, 1 / np.cosh(x / 2) ** 2)
+    path = np.linspace(-20 - 2j, 15 + 2j, 4 * T.HORNER_POINTS)
+    pointwise = np.array([cont(z, derivative) for z in path])
+    scale = np.max(np.abs(cont.coef * cont.kappa**derivative)[None, :] * np.exp(np.abs(cont.kappa) * 2)[None, :])
+    assert np.max(np.abs(cont(path, derivative) - pointwise)) < 1e-13 * scale
+
+
 def test_level_crossings_of_the_model_core():
     """r(z) = 2 delta where z^2 = -S2 (log(2 delta / A) - i pi (2n + 1)): the nearest three roots."""
     with np.errstate(all="ignore"):
