@@ -209,8 +209,15 @@ def _system(strains, bonds, rhs: list[sp.Expr], mirror, law: sp.Lambda) -> Trave
     for i, row in enumerate(force_terms):
         for a, col, s in row:
             B[i, col] -= a * sp.exp(sp.I * kappa * s)
-    trig = lambda M: M.applyfunc(lambda e: sp.simplify(sp.expand_complex(sp.expand(e))))
-    return TravellingWaveSystem(tuple(strains), tuple(eqs), tuple(forces), trig(A), trig(B), law, mirror)
+    return TravellingWaveSystem(tuple(strains), tuple(eqs), tuple(forces), A.applyfunc(_trigonometric),
+                                B.applyfunc(_trigonometric), law, mirror)
+
+
+@lru_cache(maxsize=None)
+def _trigonometric(entry: sp.Expr) -> sp.Expr:
+    """A symbol's entry, a sum of ``exp(i kappa s)``, as a simplified trigonometric polynomial (the
+    models of a family share most entries: each is simplified once a process)."""
+    return sp.simplify(sp.expand_complex(sp.expand(entry)))
 
 
 def bonds_of(model: ChainModel) -> tuple[Bond, ...]:
