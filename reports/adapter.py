@@ -182,21 +182,25 @@ class Chain(ExactCore):
 
     def exact_check(self, cfg: SimulationConfig, speed: float) -> dict:
         """The prediction on the exact core (:meth:`predict_exact`) at the run's measured speed, with
-        the corrections added one at a time (``EXACT_VARIANTS``; ``exact_amplitude_v``: every one),
-        so a report can show what each buys; one predictor, so each core is solved once. A variant
+        the corrections added one at a time (``EXACT_VARIANTS``; ``exact_amplitude_v``: every one,
+        ``exact_truncation_error`` its outer expansion's error estimate), so a report can show what
+        each buys; one predictor, so each core is solved once. A variant
         that cannot be computed is None, with its reason in ``exact_errors`` (e.g. without the loaded
         speed, the eta = 0 core at a speed below its sound speed does not exist)."""
-        out, errors = {}, {}
+        tops, errors = {}, {}
         try:
             predictor = self.stokes_predictor(cfg, speed)
         except NanopteraError as exc:  # no resonance, no solitary wave at this speed
-            return {v.key: None for v in EXACT_VARIANTS} | {"exact_errors": {v.key: str(exc) for v in EXACT_VARIANTS}}
+            return ({v.key: None for v in EXACT_VARIANTS}
+                    | {"exact_errors": {v.key: str(exc) for v in EXACT_VARIANTS}, "exact_truncation_error": None})
         for v in EXACT_VARIANTS:
             try:
-                out[v.key] = max(t.amplitude for t in predictor.tails(v.corrections))
+                tops[v.key] = max(predictor.tails(v.corrections), key=lambda t: t.amplitude)
             except NanopteraError as exc:  # SolverError, or no formula wavenumber to switch the matching off
-                out[v.key], errors[v.key] = None, str(exc)
-        return out | {"exact_errors": errors}
+                errors[v.key] = str(exc)
+        every = tops.get("exact_amplitude_v")
+        return ({v.key: tops[v.key].amplitude if v.key in tops else None for v in EXACT_VARIANTS}
+                | {"exact_errors": errors, "exact_truncation_error": every and every.truncation_error})
 
     def solver_check(self, cfg: SimulationConfig, speed: float) -> dict:
         """The nanopteron solver at the run's measured speed (:meth:`nanopteron_resolved`): the second

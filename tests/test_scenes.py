@@ -78,3 +78,20 @@ def test_plan_note_counts_the_runs_that_follow_a_slowing_pulse():
     note = plan_note(runs)
     assert "3 of 3 converged" in note and "2 converged runs are not steady" in note
     assert "tails $0.01$ to $0.05$" in note and "within $0.0004$ to $0.0009$" in note
+
+
+def test_misses_within_the_predictions_truncation_error_are_said_so():
+    """A point that misses the 10% target only by less than its prediction's own truncation error
+    (the outer expansion's last orders) is counted as such, with that error in per cent of the
+    prediction; a clear miss and a hit are not."""
+    from nanoptera.reports.scenes.exact import misses_text
+
+    def row(eta: float, predicted: float, error: float | None) -> dict:
+        return {"config": {"eta": eta}, "solver_resolved": True, "solver_raw_amplitude_v": 1.0,
+                "exact_amplitude_v": predicted, "exact_truncation_error": error}
+
+    marginal, clear, hit = row(0.2, 1.102, 0.017), row(0.21, 1.3, 0.01), row(0.22, 1.05, 0.001)
+    text = misses_text([("$k = 1$", [marginal, clear, hit])])
+    assert "2 of 3 points miss 10\\%" in text
+    assert "At 1 of them" in text and "by $1.54$\\% of itself" in text and "own error" in text
+    assert "At " not in misses_text([("$k = 1$", [clear, hit])])

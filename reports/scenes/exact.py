@@ -19,7 +19,8 @@ EXACT_ETA_MAX = 0.25  # the target holds for eta up to 0.25 (the asymptotics' sm
 # the predictions set beside the solver's tail, as the runs are joined with them (reports.adapter.EXACT_VARIANTS):
 # label -> the run's key, the published formula at the measured speed first
 EXACT_COLUMNS = {v.label: v.key for v in EXACT_VARIANTS}
-EXACT_MEASURES = ("solver_raw_amplitude_v", "solver_resolved", "exact_errors", *EXACT_COLUMNS.values())
+EXACT_MEASURES = ("solver_raw_amplitude_v", "solver_resolved", "exact_errors", "exact_truncation_error",
+                  *EXACT_COLUMNS.values())
 
 
 def exact_rows(results: list[dict], eta_max: float | None = EXACT_ETA_MAX) -> list[dict]:
@@ -73,8 +74,10 @@ def exact_core_table(groups: list[tuple[str, list[dict]]], formula: Callable[[di
 
 
 def misses_text(groups: list[tuple[str, list[dict]]], eta_max: float | None = EXACT_ETA_MAX) -> str:
-    """Where the corrected prediction misses the target, in numbers: how many points, how far, and
-    the solver's tails there against those where it holds (the misses' tails are the large ones)."""
+    """Where the corrected prediction misses the target, in numbers: how many points, how far, the
+    solver's tails there against those where it holds (the misses' tails are the large ones), and
+    at how many the prediction's own truncation error reaches back within the target (there the
+    miss is not resolved by the outer expansion's orders)."""
     text = []
     for label, runs in groups:
         chosen = [r for r in exact_rows(runs, eta_max) if r["exact_amplitude_v"] is not None]
@@ -90,8 +93,20 @@ def misses_text(groups: list[tuple[str, list[dict]]], eta_max: float | None = EX
                     f"{spread([r['exact_amplitude_v'] / r['solver_raw_amplitude_v'] for r in miss])}; their solver tails are "
                     f"{spread([r['solver_raw_amplitude_v'] for r in miss])}, against "
                     f"{spread([r['solver_raw_amplitude_v'] for r in hit])} where it holds, and their $\\eta$ "
-                    f"{spread([r['config']['eta'] for r in miss])}.")
+                    f"{spread([r['config']['eta'] for r in miss])}." + _within_truncation(miss))
     return " ".join(text)
+
+
+def _within_truncation(miss: list[dict]) -> str:
+    """How many misses lie within their prediction's truncation error of the target, and that error."""
+    near = [(r, r["exact_truncation_error"]) for r in miss if r["exact_truncation_error"] is not None
+            and abs(r["exact_amplitude_v"] / r["solver_raw_amplitude_v"] - 1)
+            - r["exact_truncation_error"] / r["solver_raw_amplitude_v"] <= PREDICTION_TARGET]
+    if not near:
+        return ""
+    return (f" At {len(near)} of them the outer expansion's last orders move the prediction by "
+            f"{spread([100 * e / r['exact_amplitude_v'] for r, e in near])}\\% of itself, enough to reach "
+            f"back within {100 * PREDICTION_TARGET:g}\\%: the miss is within the prediction's own error.")
 
 
 def exact_core_figure(groups: list[tuple[str, list[dict]]], stem: str) -> Path:
