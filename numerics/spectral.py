@@ -49,6 +49,7 @@ def fast_length(n: int) -> int:
 
 
 def _smooth(n: int) -> bool:
+    """Whether ``n``'s prime factors are all in ``FAST_FACTORS``."""
     for p in FAST_FACTORS:
         while n % p == 0:
             n //= p

@@ -85,7 +85,7 @@ class Continuation:
         k = np.rint(self.kappa / self.step).astype(int)
         w = np.exp(1j * self.step * z)
         ahead, behind = _dense(coef[k >= 0], k[k >= 0]), _dense(coef[k < 0], -k[k < 0])
-        return _horner(ahead, w) + _horner(np.append(behind[1:], 0), 1 / w) / w
+        return _horner(ahead, w) + _horner(behind, 1 / w)  # behind[0] = 0: no kappa = 0 term twice
 
     def error(self, z) -> np.ndarray:
         band = np.abs(self.kappa) > LAST_BAND * np.max(np.abs(self.kappa))

@@ -200,7 +200,7 @@ class Chain(ExactCore):
                 errors[v.key] = str(exc)
         every = tops.get("exact_amplitude_v")
         return ({v.key: tops[v.key].amplitude if v.key in tops else None for v in EXACT_VARIANTS}
-                | {"exact_errors": errors, "exact_truncation_error": every and every.truncation_error})
+                | {"exact_errors": errors, "exact_truncation_error": every.truncation_error if every else None})
 
     def solver_check(self, cfg: SimulationConfig, speed: float) -> dict:
         """The nanopteron solver at the run's measured speed (:meth:`nanopteron_resolved`): the second
