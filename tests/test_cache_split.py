@@ -220,6 +220,16 @@ def test_a_joined_run_is_the_simulation_with_each_check_at_its_speed():
     assert set(c.compare(cfg, run)) == c.compare_keys
 
 
+def test_a_check_returns_exactly_its_schema():
+    """What a check computes is what its kind's schema declares, key for key: a key the schema
+    lacks is not joined (sweep.JOINED) and would be asked of the run's own entry instead."""
+    c = chain("woodpile")
+    cfg = c.config(alpha=1.5, delta=10.0, eps=0.3, eta=0.3)
+    speed = c.speed(alpha=1.5, delta=10.0, eps=0.3)
+    for name in ("solver", "exact"):
+        assert set(c.check(name, cfg, speed)) == cache.required_keys(c.kind(name)), name
+
+
 def test_only_scenes_that_read_a_check_trigger_it():
     by_name = {name: sc.checks for name, sc in scenes.SCENES.items()}
     assert by_name["woodpile-exact-core"] == ("solver", "exact") and by_name["diatomic-amplitude"] == ("solver",)
@@ -246,7 +256,7 @@ def fake_run(cfg: SimulationConfig, phase: float = 0.0) -> dict:
     solver = sample(f"{c.name}-solver") | {"solver_error": None, "solver_raw_amplitude_v": 2.02e-6,
                                            "solver_resolved": True, "solver_phase": phase, "solver_wall_s": 0.5,
                                            "solver_floor": 1e-12, "solver_precision": "double"}
-    exact = {v.key: 2.1e-6 for v in adapter.EXACT_VARIANTS} | {"exact_errors": {}}
+    exact = {v.key: 2.1e-6 for v in adapter.EXACT_VARIANTS} | {"exact_errors": {}, "exact_truncation_error": 1e-8}
     settled = sample(f"{c.name}-settled") | {"settled_error": None, "settled_speed": run["speed"] * 1.001,
                                             "settled_launch_speed": run["speed"] * 1.02, "settled_resolved": True,
                                             "settled_raw_amplitude_v": 2.05e-6, "settled_precision": "double"}
