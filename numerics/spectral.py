@@ -40,8 +40,9 @@ FAST_FACTORS = (2, 3, 5, 7)  # pocketfft's real transforms: radix passes for 2, 
 
 def fast_length(n: int) -> int:
     """The smallest even length ``>= n`` whose prime factors are all in ``FAST_FACTORS``. A prime
-    factor ``p`` costs a generic pass of ``O(p)`` operations a point, so a length with a large one
-    (678 = 2 3 113) transforms several times slower than its smooth neighbours (686 = 2 7^3)."""
+    factor ``p`` outside pocketfft's radix passes costs a generic pass of ``O(p)`` operations a
+    point, so a length with a large one (678 = 2 3 113) costs ``O(p)`` where its smooth neighbours
+    (686 = 2 7^3) cost a few operations a point a factor."""
     m = max(2, n + n % 2)
     while not _smooth(m):
         m += 2

@@ -37,7 +37,8 @@ from .spectral import wavenumbers
 
 RESOLVED = 1e3  # a coefficient is resolved where it stands 1e3 above the spectrum's round-off plateau
 LAST_BAND = 0.9  # the continuation's error: what the resolved band's last tenth adds
-HORNER_POINTS = 64  # from this many points on, the series is summed by Horner's rule
+HORNER_POINTS = 64  # from this many points on, Horner's rule (a numpy pass a term, over the points);
+# below, one exponential a term and point in one vectorised pass, without the loop over terms
 PATH_POINTS = 20001  # points on the path from the real axis to a turning point (branch tracking, Simpson)
 LOCAL = 1e-3  # |xi - xi_*| where the inner problem's Lambda is read (its corrections are O(zeta))
 
