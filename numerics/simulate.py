@@ -392,3 +392,24 @@ def simulate(cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0:
     sim = Simulation.start(cfg, u0, du0, v0, dv0, c)
     sim.advance(cfg.t_final, progress)
     return sim.record()
+
+
+WARM_CELLS = 64  # the warm-up chain's cells: the fewest its window and sampler accept, a loop is compiled once whatever its length
+
+
+def compile_kernels() -> bool:
+    """The compiled double-precision loops (numerics.compiled) made ready in this process: compiled,
+    or loaded from numba's disk cache, by one sample of a woodpile of ``WARM_CELLS`` cells from a
+    small pulse. Every fixed-step double run takes the same loops with the same argument types (the
+    force's dispatch on the chain's kernel code is inside them), so a pool that runs this on one
+    worker ahead of its runs has them compiled once, while its other workers do what needs none,
+    instead of waiting on the compilation at their first runs (numerics._kernels.ready). Returns
+    whether there are compiled loops (False, and nothing run, without numba)."""
+    if not compiled.available():
+        return False
+    pulse = lambda z: 0.1 / np.cosh(z) ** 2
+    slope = lambda z: -0.2 * np.tanh(z) / np.cosh(z) ** 2
+    cfg = SimulationConfig(alpha=1.5, delta=5.0, eps=0.3, eta=0.4, sites=WARM_CELLS, t_final=0.5, sample_dt=0.5,
+                           kernel="compiled")
+    simulate(cfg, pulse, slope, pulse, slope, 1.0, progress=False)
+    return True

@@ -18,12 +18,13 @@ import platform
 import sys
 import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import BrokenExecutor, Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
 
 from nanoptera.numerics import compiled
+from nanoptera.numerics.simulate import compile_kernels
 
 from . import cache, latex, scenes
 from .cache import CacheError
@@ -306,6 +307,7 @@ def prefetch(ahead: list[scenes.Scene], pool: Pool, progress: bool, quick: bool 
     them by the end, whatever happened), so that a scene is built while the pool computes the rest."""
     try:
         start = time.perf_counter()
+        warming = _warm(ahead, pool)
         plan, tables, jobs_of = _plan(ahead, quick, pool)
         listing_s = time.perf_counter() - start
         # the tables first: each is one long job, which would otherwise end the sweep on one worker
@@ -325,11 +327,30 @@ def prefetch(ahead: list[scenes.Scene], pool: Pool, progress: bool, quick: bool 
             ready[name].set()
         _, last = sweep(last_jobs, pool, "every scene: the searches' tables, and checks at the measured speeds",
                         progress, done=lambda i: _arrived(last_jobs[i], waiting, ready))
+        _warmed(warming)
     finally:  # a scene whose jobs could not be listed, or a prefetch stopped: each build computes or states it
         for event in (ready or {}).values():
             event.set()
     return {"listing": listing_s, "runs_and_tables": first.wall_s, "searches": searches,
             "checks_and_search_tables": last.wall_s}
+
+
+def _warm(ahead: list[scenes.Scene], pool: Pool) -> Future | None:
+    """The compiled loops made ready on one worker of a local pool (:func:`~nanoptera.numerics.simulate.compile_kernels`),
+    submitted before the listings where a scene ``ahead`` has runs: a cold machine's compilation
+    then runs beside the listing of the models on the other workers, not in a first run the others'
+    first runs wait for (the workers share the machine's compiled loops, :attr:`Pool.local`)."""
+    return pool.executor().submit(compile_kernels) if pool.local and any(sc.measures for sc in ahead) else None
+
+
+def _warmed(warming: Future | None) -> None:
+    """What the warm-up raised, raised (a bug: every run takes the loops it compiles); a worker that
+    died under it is the sweeps' concern, which gave its runs a fresh pool."""
+    try:
+        if warming is not None:
+            warming.result()
+    except BrokenExecutor:
+        pass
 
 
 def _arrived(job: Job, waiting: dict[str, set[Job]], ready: dict[str, threading.Event] | None) -> None:

@@ -229,13 +229,19 @@ class Pool:
                 self._executor = self._client.get_executor()
         return self._executor
 
+    @property
+    def local(self) -> bool:
+        """Whether its workers are this machine's processes, started here (not a given executor or
+        a cluster): they share the machine's caches, the compiled loops' among them."""
+        return self._given is None and self.scheduler is None
+
     def start(self) -> None:
         """Start the workers now, from the calling thread. A local pool forks all its workers at its
         first submission, and a child forked while another thread of this process holds a lock (a
         module's while it is imported, a progress bar's, a file's) would wait on it for ever: a caller
         that runs threads beside the pool (the report) starts it first. A given executor or a
         cluster is left as it is."""
-        if self._given is None and self.scheduler is None:
+        if self.local:
             self.executor().submit(os.getpid)
 
     def broken(self) -> None:

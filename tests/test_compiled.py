@@ -20,7 +20,7 @@ from nanoptera.errors import ParameterError
 from nanoptera.numerics import compiled
 from nanoptera.numerics.batch import Batch
 from nanoptera.numerics.chains import Diatomic, Woodpile
-from nanoptera.numerics.simulate import Simulation, SimulationConfig
+from nanoptera.numerics.simulate import Simulation, SimulationConfig, compile_kernels
 
 
 def run(cfg: SimulationConfig, kernel: str) -> Simulation:
@@ -45,7 +45,9 @@ def test_compiled_run_is_the_numpy_run_bit_for_bit(name, scheme, window):
 def test_a_kernel_is_compiled_for_the_types_it_is_then_called_with():
     """``_kernels.ready`` compiles each entry point for its arguments' types under the cache's lock;
     the call that follows must dispatch to that signature, or every process would compile a second
-    one beside the lock (each entry point is called with one set of types by every chain)."""
+    one beside the lock (each entry point is called with one set of types by every chain). The
+    warm-up a report's pool runs first (``compile_kernels``) compiles that one signature too."""
+    assert compile_kernels()
     for cfg in CHAINS.values():
         run(replace(cfg, dt_per_period=12.0), "compiled")
     k = compiled.kernels()

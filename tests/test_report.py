@@ -4,7 +4,7 @@ import os
 import shutil
 import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 
 import pytest
 import sympy as sp
@@ -198,6 +198,19 @@ def test_a_failure_stated_in_latex_is_plain_ascii():
     assert text.isascii() and "100\\% of \\{?\\}" in text and "\\textasciitilde{}" in text
 
 
+class Recording(ThreadPoolExecutor):
+    """An executor that records what it is handed: a listing's scene names, else the function's name."""
+
+    def __init__(self, calls: list) -> None:
+        super().__init__(1)
+        self.calls = calls
+
+    def submit(self, fn, *args, **kwargs):
+        from nanoptera.reports import report
+        self.calls.append(args[0] if fn is report.listing else fn.__name__)
+        return super().submit(fn, *args, **kwargs)
+
+
 def test_the_scenes_of_a_model_are_listed_in_one_call(monkeypatch):
     """The report lists a model's scenes in one call on the pool (its generated functions built by
     one worker while another lists the next model): each scene's runs, and the tables apart."""
@@ -210,18 +223,35 @@ def test_the_scenes_of_a_model_are_listed_in_one_call(monkeypatch):
         tables=lambda quick, found: [sweep.Job("table", cfg(0.4))])
     add("t-c", "diatomic", lambda quick: [sweep.Job("echo", cfg(0.3))])
     calls = []
-
-    class Recording(ThreadPoolExecutor):
-        def submit(self, fn, *args, **kwargs):
-            calls.append(args[0] if fn is report.listing else fn.__name__)
-            return super().submit(fn, *args, **kwargs)
-    with Recording(1) as ex:
+    with Recording(calls) as ex:
         plan, tables, jobs_of = report._plan([scenes.SCENES[n] for n in ("t-a", "t-b", "t-c")], True,
                                              Pool(executor=ex))
     assert calls == [["t-a", "t-b"], ["t-c"]]
     assert [j.cfg.eta for j in plan] == [0.1, 0.2, 0.3] and [j.cfg.eta for j in tables] == [0.4]
     assert {name: [j.cfg.eta for j in jobs] for name, jobs in jobs_of.items()} == {"t-a": [0.1], "t-b": [0.2],
                                                                                   "t-c": [0.3]}
+
+
+def test_a_local_pool_compiles_the_loops_ahead_of_the_runs(monkeypatch):
+    """The prefetch hands the compiled loops' warm-up to a local pool (its workers share the machine's
+    compiled loops) where a scene has runs, before the listings; not to a given executor, nor
+    without runs. What the warm-up raised is raised, but a worker that died under it is not."""
+    from concurrent.futures import BrokenExecutor
+    from nanoptera.reports import report
+    with_runs = [scenes.SCENES["woodpile-amplitude-k1"]]
+    calls = []
+    with Recording(calls) as ex:
+        assert report._warm(with_runs, Pool(executor=ex)) is None
+        monkeypatch.setattr(Pool, "local", property(lambda self: True))
+        assert report._warm([scenes.SCENES["woodpile-derivation"]], Pool(executor=ex)) is None
+        monkeypatch.setattr(report, "compile_kernels", lambda: "ready")
+        assert report._warm(with_runs, Pool(executor=ex)).result() == "ready" and calls == ["<lambda>"]
+    died, failed = Future(), Future()
+    died.set_exception(BrokenExecutor("a worker died"))
+    failed.set_exception(ZeroDivisionError())
+    report._warmed(died)
+    with pytest.raises(ZeroDivisionError):
+        report._warmed(failed)
 
 
 def test_the_switch_interval_is_restored_after_the_build():
