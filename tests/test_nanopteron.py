@@ -127,6 +127,30 @@ def test_same_decay_speed_has_that_decay(name):
     assert tw.core_decay(other.system) == pytest.approx(decay, rel=1e-11)
 
 
+def test_same_decay_falls_back_to_the_decay_rate_where_the_determinant_keeps_its_sign(monkeypatch):
+    """Where ``det(A + B D)(i decay)`` does not change sign across the bracket (a second root of the
+    symbol would cross the rate there), same_decay finds the root of the decay rate itself (a scan
+    and a Brent search a trial): the speed the determinant gives, to the rate's tolerances (1e-11,
+    as above)."""
+    from nanoptera.numerics import advance_delay
+    wave = problem("diatomic", alpha=1.5, delta=5.0, eta=0.25, speed=2.5917)
+    by_determinant, real = wave.loaded_speed(), advance_delay.dispersion_determinant
+    det = next(c for c in advance_delay.same_decay.__code__.co_consts if getattr(c, "co_name", None) == "det")
+    trials = []
+
+    def keeps_its_sign(system, kappa):  # in same_decay's determinant only: core_decay's as it is
+        if sys._getframe(1).f_code is det:
+            trials.append(kappa)
+            return np.ones(1)
+        return real(system, kappa)
+
+    monkeypatch.setattr(advance_delay, "dispersion_determinant", keeps_its_sign)
+    by_rate = wave.loaded_speed()
+    assert len(trials) == 2  # the bracket's ends only: the search took the rate
+    assert by_rate == pytest.approx(by_determinant, rel=1e-11)
+    assert tw.core_decay(wave.effective(by_rate)) == pytest.approx(tw.core_decay(wave.system), rel=1e-11)
+
+
 def test_tail_wavenumber_is_the_optical_crossing():
     """The solver's tail wavenumber is where omega = c q meets the optical branch of the linear chain,
     computed from the separately generated dispersion relation (derive/dispersion.py)."""
