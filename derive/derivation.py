@@ -203,6 +203,39 @@ class ModelDerivation:
         except ArithmeticError:
             return None
 
+    def far_field_absence(self) -> str | None:
+        """Why the far field on the KdV leading order is not derived (:meth:`far_field_inner` None): what
+        stops it at the singularities above the axis, a clause for those it stops alike, naming them:
+        ``chi'^2``'s behaviour where the singulant is not a power of ``xi - xi_s`` (e:chiloc2), ``v_0``'s
+        where it has no pole, the inner problem's reason otherwise; None where it is derived, and for
+        the resonator family (whose formula is e:woodpile_sn's)."""
+        from .far_field import upper_singularities
+
+        if self.linear_light or self.far_field_inner() is not None:
+            return None
+        stops: dict[str, list[str]] = {}
+        for label in (s.label for s in upper_singularities(self.shared.singularities)):
+            clause = self._stops_far_field(label)
+            if clause is not None:
+                stops.setdefault(clause, []).append(label)
+        return "; ".join(clause.format(at=" and ".join(labels)) for clause, labels in stops.items())
+
+    def _stops_far_field(self, label: str) -> str | None:
+        """What at the singularity ``label`` stops the far field (:meth:`far_field_absence`), a clause
+        with ``{at}`` for where, or None."""
+        slope, profile = self.slope_at[label], self.profile_at[label]
+        if slope.power is None:
+            return f"chi'^2 has an {slope.kind} singularity at {{at}} (e:chiloc2)"
+        if not slope.power > -2:
+            return f"chi'^2 ~ (xi - xi_s)^({slope.power}) at {{at}}: chi is logarithmic or worse (e:chiloc2)"
+        if profile.kind != "pole":
+            return f"v_0 has a {profile.kind} at {{at}}, not a pole"
+        try:
+            self.linear_inner(label)
+        except ArithmeticError as exc:
+            return "at {at}, " + str(exc).replace("{", "{{").replace("}", "}}")
+        return None
+
     def far_field_steps(self) -> list[tuple[str, str, sp.Basic]]:
         """The far field on the KdV leading order (derive.far_field) where :meth:`far_field_inner` gives
         every inner problem; nothing elsewhere (its Lambda is not derived)."""

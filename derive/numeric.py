@@ -409,6 +409,20 @@ def far_field_functions(spec: str | Model) -> FarFieldFunctions | None:
 
 
 @lru_cache(maxsize=None)
+def far_field_absence(spec: str | Model) -> str | None:
+    """Why a period-two model has no far field on its KdV leading order (derive.derivation,
+    ``far_field_absence``), from the disk cache; None where it has one, and for a resonator model."""
+
+    def build() -> str | None:
+        from .derivation import derive
+        from .models import model as find
+
+        return None if find(spec).family.linear_light else derive(spec).far_field_absence()
+
+    return cache.cached(f"{_entry_name(spec)}-far-field-absence", build)
+
+
+@lru_cache(maxsize=None)
 def printed_derivation(spec: str | Model) -> tuple[PrintedStep, ...]:
     """The fullest derivation of a model (derive.derivation.steps_of), printed, from the disk cache."""
 

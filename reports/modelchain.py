@@ -15,7 +15,7 @@ from functools import cached_property
 import numpy as np
 
 from nanoptera.derive.generate import ModelFunctions, TravellingWaveFunctions
-from nanoptera.derive.numeric import model_functions, travelling_wave_functions
+from nanoptera.derive.numeric import far_field_absence, model_functions, travelling_wave_functions
 from nanoptera.errors import ParameterError, PredictionError
 from nanoptera.numerics.chains import Law
 from nanoptera.numerics.lawprogram import LawProgram, NoProgram, law_program
@@ -104,6 +104,14 @@ class ModelChain(Chain):
         """The far-field formula on the KdV leading order (e:woodpile_sn or e:diatomicamp); None where
         an inner problem gives no Lambda in closed form."""
         return formula_of(self.spec, self.wave.model.family.linear_light)
+
+    @property
+    def formula_absence(self) -> str:
+        """Why :attr:`formula` is None, in a clause (derive.numeric.far_field_absence: what stops the far
+        field at the singularities); empty where there is a formula."""
+        if self.formula is not None:
+            return ""
+        return far_field_absence(self.spec) or "an inner problem gives no Lambda in closed form"
 
     @property
     def compare_keys(self) -> frozenset[str]:
@@ -234,8 +242,8 @@ class ModelChain(Chain):
     def known_formula(self) -> Formula:
         """:attr:`formula`; ParameterError where the model has none."""
         if self.formula is None:
-            raise ParameterError(f"the {self.name} model has no published-style formula (an inner problem gives no "
-                                 f"Lambda in closed form: nanoptera derive {self.name} shows it); its tail is the "
+            raise ParameterError(f"the {self.name} model has no published-style formula on its KdV leading order "
+                                 f"({self.formula_absence}: nanoptera derive {self.name} shows it); its tail is the "
                                  "exact core's (predict --core exact), the solver's (nanopteron) or the runs' (simulate)")
         return self.formula
 

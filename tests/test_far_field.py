@@ -120,6 +120,25 @@ def test_no_formula_or_no_zeros_is_one_line(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and ("no published-style formula" in err or "never vanishes" in err)
+    if argv[0] == "predict":  # the derivation's reason, named: chi'^2's local behaviour at each upper singularity
+        assert "chi'^2 has an essential singularity at xi_1- and xi_1+ (e:chiloc2)" in err
+
+
+@pytest.mark.slow  # the Toda and Hertz period-two derivations in SymPy, ~8 s
+def test_the_reason_a_model_has_no_far_field_is_what_stops_it_at_its_singularities():
+    """far_field_absence names what stops the far field at each singularity above the axis, from the
+    derivation's local behaviour there: the Toda law's chi'^2 is an exponential of v_0's pole at both
+    (e:chiloc2); the Hertz law's inner equation is nonlinear; the FPUT and resonator models have one."""
+    from nanoptera.derive.derivation import derive
+    from nanoptera.derive.far_field import upper_singularities
+    from nanoptera.derive.numeric import far_field_absence
+
+    toda = derive("toda-diatomic")
+    upper = [s.label for s in upper_singularities(toda.shared.singularities)]
+    assert upper == ["xi_1-", "xi_1+"] and all(toda.slope_at[lab].kind == "essential" for lab in upper)
+    assert far_field_absence("toda-diatomic") == "chi'^2 has an essential singularity at xi_1- and xi_1+ (e:chiloc2)"
+    assert far_field_absence("diatomic").startswith("at xi_1- and xi_1+, the inner equation is nonlinear")
+    assert far_field_absence("fput-diatomic") is None and far_field_absence("toda-woodpile") is None
 
 
 @pytest.mark.slow  # the FPUT far field's derivation, ~6 s cold

@@ -87,6 +87,12 @@ def formula_text(rows: list[dict], label: str) -> str:
             "\\mathrm{Re}\\,\\chi_{\\mathrm{exact}})/\\eta)$.")
 
 
+def no_formula_text(why: str) -> str:
+    """Why the section has no published-style formula to hold against the solver: ``why``, what stops
+    the far field on the KdV leading order (``ModelChain.formula_absence``)."""
+    return f"No published-style formula on the KdV leading order: {latex.escape(why)}."
+
+
 def tail_table(rows: list[dict], name: str, formula: str | None) -> str:
     """Each run's tail, the solver's over it, the exact core's (and the formula's, ``formula`` its
     equation label) over the solver's."""
@@ -154,6 +160,8 @@ def zero_table(name: str, found: dict) -> tuple[str, dict]:
     if condition is not None:
         text += (" The formula's orthogonality condition (on the KdV leading order, at $c_\\epsilon$) has its zeros at "
                  "$\\eta = " + ", ".join(f"{e:.4f}" for e in condition) + "$.")
+    elif chain(name).formula is None:
+        text += " " + no_formula_text(chain(name).formula_absence)
     header = [r"$\eta$ (runs)", r"$\pm$", r"$\eta$ (solver)", "difference", *([] if condition is None else ["condition"])]
     table = latex.table(header, rows, caption) if rows else ""
     return text + "\n\n" + table, {"zeros": len(roots), "within": within}
@@ -190,7 +198,7 @@ def _register(name: str) -> None:
         formula = chain(name).formula
         label = None if formula is None else formula.label
         body = ("\\section{The tail against $\\eta$}\n" + text + "\n\n" + exact_text(results) + "\n\n"
-                + (formula_text(results, label) + "\n\n" if label else "")
+                + (formula_text(results, label) if label else no_formula_text(chain(name).formula_absence)) + "\n\n"
                 + latex.figure(path, cap) + tail_table(results, name, label))
         finding = agreement_sentence(f"Runs at $\\epsilon = {sw.eps:g}$", solver_agreement(results)) + " " + exact_text(results)
         return Output(body, [path], {"points": len(results)}, finding)
