@@ -394,7 +394,7 @@ def simulate(cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0:
     return sim.record()
 
 
-WARM_CELLS = 64  # the warm-up chain's cells: the fewest its window and sampler accept, a loop is compiled once whatever its length
+WARM_CELLS = 64  # the warm-up chain's cells: a few pulse widths; a loop is compiled once, whatever the length
 
 
 def compile_kernels() -> bool:

@@ -336,10 +336,11 @@ def prefetch(ahead: list[scenes.Scene], pool: Pool, progress: bool, quick: bool 
 
 
 def _warm(ahead: list[scenes.Scene], pool: Pool) -> Future | None:
-    """The compiled loops made ready on one worker of a local pool (:func:`~nanoptera.numerics.simulate.compile_kernels`),
-    submitted before the listings where a scene ``ahead`` has runs: a cold machine's compilation
-    then runs beside the listing of the models on the other workers, not in a first run the others'
-    first runs wait for (the workers share the machine's compiled loops, :attr:`Pool.local`)."""
+    """The compiled loops made ready on one worker of a local pool
+    (:func:`~nanoptera.numerics.simulate.compile_kernels`), submitted before the listings where a
+    scene ``ahead`` has runs: a cold machine's compilation then runs beside the listing of the
+    models on the other workers, not in a first run the others' first runs wait for (the workers
+    share the machine's compiled loops, :attr:`Pool.local`)."""
     return pool.executor().submit(compile_kernels) if pool.local and any(sc.measures for sc in ahead) else None
 
 
