@@ -394,7 +394,7 @@ def simulate(cfg: SimulationConfig, u0: Profile, du0: Profile, v0: Profile, dv0:
     return sim.record()
 
 
-WARM_CELLS = 64  # the warm-up chain's cells: a few pulse widths; a loop is compiled once, whatever the length
+WARM_CELLS = 64  # the warm-up chain's cells: a short chain, as a loop is compiled once whatever its length
 
 
 def compile_kernels() -> bool:
