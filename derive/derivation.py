@@ -204,14 +204,22 @@ class ModelDerivation:
             return None
 
     def far_field_absence(self) -> str | None:
-        """Why the far field on the KdV leading order is not derived (:meth:`far_field_inner` None): what
-        stops it at the singularities above the axis, a clause for those it stops alike, naming them:
-        ``chi'^2``'s behaviour where the singulant is not a power of ``xi - xi_s`` (e:chiloc2), ``v_0``'s
-        where it has no pole, the inner problem's reason otherwise; None where it is derived, and for
-        the resonator family (whose formula is e:woodpile_sn's)."""
+        """Why the far field on the KdV leading order is not derived: where :meth:`far_field_inner` is
+        None, what stops it at the singularities above the axis, a clause for those it stops alike,
+        naming them (``chi'^2``'s behaviour where the singulant is not a power of ``xi - xi_s``,
+        e:chiloc2; ``v_0``'s where it has no pole; the inner problem's reason otherwise); else where no
+        power of ``chi'`` is single-valued, so that its root cannot be continued along the contour.
+        None where it is derived, and for the resonator family (whose formula is e:woodpile_sn's)."""
         from .far_field import upper_singularities
+        from .singulant import single_valued_power
 
-        if self.linear_light or self.far_field_inner() is not None:
+        if self.linear_light:
+            return None
+        if self.far_field_inner() is not None:
+            try:
+                single_valued_power(self.slope_squared, xi)
+            except ArithmeticError as exc:
+                return str(exc)
             return None
         stops: dict[str, list[str]] = {}
         for label in (s.label for s in upper_singularities(self.shared.singularities)):

@@ -108,10 +108,10 @@ class ModelChain(Chain):
     @property
     def formula_absence(self) -> str:
         """Why :attr:`formula` is None, in a clause (derive.numeric.far_field_absence: what stops the far
-        field at the singularities); empty where there is a formula."""
+        field at the singularities, or its root's continuation); empty where there is a formula."""
         if self.formula is not None:
             return ""
-        return far_field_absence(self.spec) or "an inner problem gives no Lambda in closed form"
+        return far_field_absence(self.spec) or "its far field's functions were not generated from the derivation"
 
     @property
     def compare_keys(self) -> frozenset[str]:
