@@ -385,7 +385,7 @@ def _law_function(model: str, what: str, args: tuple, expr) -> Fn:
 @lru_cache(maxsize=None)
 def far_field_functions(spec: str | Model) -> FarFieldFunctions | None:
     """:class:`FarFieldFunctions` of a period-two model (derive.far_field), from the disk cache; None
-    where a singularity's inner problem gives no Lambda in closed form (``nanoptera derive`` says why)."""
+    where the derivation gives no far field (:func:`far_field_absence` says why)."""
 
     def build() -> FarFieldFunctions | None:
         from .derivation import derive

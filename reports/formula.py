@@ -77,7 +77,8 @@ Formula = ResonatorFormula | PeriodTwoFormula
 
 
 def formula_of(spec, linear_light: bool) -> Formula | None:
-    """The model's formula by its family; None where its inner problems give no Lambda in closed form."""
+    """The model's formula by its family; None where the derivation gives no far field
+    (derive.numeric.far_field_absence says why)."""
     if linear_light:
         return ResonatorFormula(woodpile(spec))
     functions = far_field_functions(spec)

@@ -102,7 +102,7 @@ class ModelChain(Chain):
     @cached_property
     def formula(self) -> Formula | None:
         """The far-field formula on the KdV leading order (e:woodpile_sn or e:diatomicamp); None where
-        an inner problem gives no Lambda in closed form."""
+        the derivation gives no far field (:attr:`formula_absence` says why)."""
         return formula_of(self.spec, self.wave.model.family.linear_light)
 
     @property
