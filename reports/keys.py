@@ -104,7 +104,8 @@ MEANINGS: dict[str, str] = {
     "config": "the run's configuration (numerics.simulate.SimulationConfig)",
     "solver_ratio": "the solver's tail at the run's speed over the run's",
     "exact_errors": "why an exact-core variant gives no number, by variant",
-    "exact_truncation_error": "what the outer expansion's last orders move the exact-core prediction by (its error estimate)",
+    "exact_truncation_error": ("what the outer expansion's last orders move the exact-core prediction by "
+                               "(its error estimate)"),
     # a run's configuration (config)
     "t_final": "run length, time units (a planned run's first length)",
     "t_max": "the longest a run that is not yet steady is extended to",

@@ -133,9 +133,20 @@ def test_the_reason_a_model_has_no_far_field_is_what_stops_it_at_its_singulariti
     from nanoptera.derive.far_field import upper_singularities
     from nanoptera.derive.numeric import far_field_absence
 
+    import mpmath
+    from nanoptera.derive.symbols import c, eps, xi
+
     toda = derive("toda-diatomic")
-    upper = [s.label for s in upper_singularities(toda.shared.singularities)]
-    assert upper == ["xi_1-", "xi_1+"] and all(toda.slope_at[lab].kind == "essential" for lab in upper)
+    upper = list(upper_singularities(toda.shared.singularities))
+    assert [s.label for s in upper] == ["xi_1-", "xi_1+"]
+    # independently of the derivation's local analysis, numerically at eps = 0.5: an exponential of a
+    # pole, exp(a / h), gives h log|chi'^2(xi_s + h)| -> Re(a) != 0; a pole of any order gives h log h -> 0
+    slope = sp.lambdify(xi, toda.slope_squared.subs({eps: 0.5, c: 1.3}), "mpmath")
+    with mpmath.workdps(40):
+        for s in upper:
+            at = [h * float(mpmath.log(abs(slope(mpmath.mpc(complex(s.location.subs(eps, 0.5))) + h))))
+                  for h in (1e-4, 1e-5)]
+            assert abs(at[0]) > 1 and at[1] == pytest.approx(at[0], rel=1e-3), (s.label, at)
     assert far_field_absence("toda-diatomic") == "chi'^2 has an essential singularity at xi_1- and xi_1+ (e:chiloc2)"
     assert far_field_absence("diatomic").startswith("at xi_1- and xi_1+, the inner equation is nonlinear")
     assert far_field_absence("fput-diatomic") is None and far_field_absence("toda-woodpile") is None
