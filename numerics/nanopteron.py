@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -24,7 +25,7 @@ from nanoptera.errors import NoWaveError, SolverError
 from .advance_delay import AdvanceDelay, Symbol, core_decay, same_decay, tail_wavenumbers
 from .collocation import Collocation, centred, far_window, grid_for, newton
 from .one_sided import Solution, Tail, one_sided_tails, residual_error, tail_phasors
-from .spectral import Grid, Spectral
+from .spectral import Grid, Spectral, band_level
 
 __all__ = [
     "AdvanceDelay", "Collocation", "Grid", "NEWTON_TOL", "Nanopteron", "Problem", "SPECTRAL_MARGIN", "SolverError",
@@ -38,7 +39,12 @@ TAIL_WAVELENGTHS = 12  # wavelengths of the slowest tail in the far field on eac
 SPECTRAL_MARGIN = 3.0  # grid wavenumbers reach 3x the largest tail wavenumber (its square's harmonic at 2q)
 NEWTON_TOL = 4.0  # converged at a residual of 4 ulp of the largest force term (else: until it stops falling)
 WAVENUMBER_REACH = 40.0  # tails are sought up to q = 40 (eta >= ~0.02 at the chains' speeds)
-MAX_STEP = 0.5  # grid step at most half a site: the core's spectrum ends near pi/0.5
+MAX_STEP = 0.5  # grid step at most half a site (the solver's finer where its eta = 0 core needs it)
+# the eta = 0 core is resolved where its spectrum over the grid's last quarter of wavenumbers (CORE_BAND
+# on) is under 1e3 ulp of double (what its spectrum shows) of its largest coefficient
+CORE_RESOLVED = 1e3 * float(np.finfo(np.float64).eps)
+CORE_BAND = 0.75
+CORE_TRIES = 4  # grid steps tried down from the tails' before the last is taken
 MAX_POINTS = 12000  # unknowns (strains x points): the dense Newton matrix, half that squared, is ~300 MB
 # the domains' lengths, in the fastest tail's wavelengths past the first: three a third apart, then
 # three more between them, tried where one of the first is too close to the singular member
@@ -128,15 +134,42 @@ def layout(problem: Problem, precision: str) -> tuple[list[float], float, float,
     return q, start, h, length
 
 
+def core_step(problem: Problem, h: float, length: float, start: float, precision: str) -> float:
+    """The grid step, ``h`` or smaller, on which the eta = 0 core at the loaded speed is resolved
+    (``CORE_RESOLVED``). A collocation's error is the part of the wave its grid drops, which the
+    spectrum over the grid's last quarter bounds where it falls geometrically (as an analytic core's
+    does, at the rate of its nearest complex singularity's distance from the axis). The tails'
+    wavenumbers set ``h``; a strongly nonlinear core, narrow and its singularities near the axis, is
+    aliased on that grid. Each step down moves the last wavenumber as far as the spectrum's decay
+    rate says the level needs. Returns ``h`` where there is no core at that speed (the solver then
+    reaches the wave by continuation in eta, or says why not)."""
+    dtype = np.longdouble if precision == "longdouble" else np.float64
+    tol = NEWTON_TOL * float(np.finfo(dtype).eps)
+    for _ in range(CORE_TRIES):
+        grid = grid_for(h, length, dtype)
+        try:
+            core = loaded_core(problem, grid, min(start, 0.3 * grid.L), tol).y[0]
+        except SolverError:
+            return h
+        level, rate = band_level(np.asarray(core, float), grid.h, CORE_BAND)
+        if level <= CORE_RESOLVED:
+            return h
+        nyquist = math.pi / h
+        reach = math.log(level / CORE_RESOLVED) / rate / CORE_BAND if rate > 0 else nyquist
+        h = math.pi / (nyquist + min(max(reach, 0.25 * nyquist), 3 * nyquist))
+    return h
+
+
 def solve(problem: Problem, precision: str = "double") -> Nanopteron:
     """The one-sided nanopteron at ``problem.speed``: the eta = 0 core, three symmetric members on
     domains a third of the fastest tail's wavelength apart (the first reached by continuation in eta
-    where Newton's method does not converge from the core directly), the one-sided tails from them."""
+    where Newton's method does not converge from the core directly), the one-sided tails from them;
+    on the tails' grid (:func:`layout`), refined where the eta = 0 core needs it (:func:`core_step`)."""
     t0 = time.perf_counter()
     dtype = np.longdouble if precision == "longdouble" else np.float64
     tol = NEWTON_TOL * float(np.finfo(dtype).eps)
     q, start, h, base = layout(problem, precision)
-    first = grid_for(h, base, dtype)
+    first = grid_for(core_step(problem, h, base, start, precision), base, dtype)
     y, core, it = continued(problem, first, start, tol)
     members, last, previous = [], None, None
     for phase in DOMAIN_PHASES:
@@ -186,7 +219,7 @@ def continued(problem: Problem, grid: Grid, start: float, tol: float) -> tuple[n
                     raise SolverError(f"no tail at eta = {eta:g} on the continuation path")
                 grids.append(Grid(grid.N, grid.h * q_end / max(q), grid.dtype))
             first = problem.at(float(path[0])) if path[0] != problem.eta else problem
-            core = effective_core(first, first.loaded_speed(), grids[0], min(start, 0.3 * grids[0].L), tol)
+            core = loaded_core(first, grids[0], min(start, 0.3 * grids[0].L), tol)
             y, total = lift_core(problem, Collocation(systems[0], grids[0]), core.y), core.iterations
             size = float(np.max(np.abs(y)))
             for system, g in zip(systems, grids):
@@ -228,6 +261,14 @@ def effective_core(problem: Problem, speed: float, grid: Grid, start: float, tol
             raise SolverError("Newton's method fell onto the rest state, not the eta = 0 solitary wave")
         return Solution(grid, y, total, res, np.zeros((1, 0), complex), np.zeros(1), np.zeros((1, 0)))
     raise SolverError(f"no eta = 0 solitary wave at speed {speed:.6g}: {last}")
+
+
+@lru_cache(maxsize=4)
+def loaded_core(problem: Problem, grid: Grid, start: float, tol: float) -> Solution:
+    """:func:`effective_core` at the problem's loaded speed, kept for the calls of one solve that ask
+    for it on one grid (:func:`core_step`, then :func:`continued`); a problem is its own key (its
+    functions compare by identity), so another problem computes its own."""
+    return effective_core(problem, problem.loaded_speed(), grid, start, tol)
 
 
 def lift_core(problem: Problem, col: Collocation, core: np.ndarray) -> np.ndarray:

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
 
@@ -82,6 +84,20 @@ def round_off_plateau(magnitudes: np.ndarray) -> float:
     """The level a one-sided spectrum's magnitudes settle to at round-off: their median over the top
     5% of wavenumbers (at least the last 4)."""
     return float(np.median(magnitudes[-max(magnitudes.size // 20, 4):]))
+
+
+def band_level(f: np.ndarray, spacing: float, band: float) -> tuple[float, float]:
+    """How far a grid resolves real samples ``f``: the largest magnitude of their spectrum over its
+    wavenumbers from the fraction ``band`` of the last on, relative to the largest, and the rate
+    (per unit wavenumber) at which the spectrum falls from the largest over its middle tenth to that,
+    each at its own wavenumber (an analytic function's falls as ``exp(-a q)``, ``a`` the half-width of
+    its strip of analyticity)."""
+    s = np.abs(fourier_coefficients(f))
+    s, q = s / s.max(), wavenumbers(f.size, spacing)
+    last, mid, tenth = int(band * s.size), s.size // 2, s.size // 20
+    i = last + int(np.argmax(s[last:]))
+    j = mid - tenth + int(np.argmax(s[mid - tenth: mid + tenth + 1]))
+    return float(s[i]), math.log(s[j] / s[i]) / (q[i] - q[j]) if s[i] > 0 else 0.0
 
 
 class Spectral:

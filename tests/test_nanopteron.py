@@ -280,3 +280,55 @@ def test_a_wave_that_falls_onto_the_rest_state_is_refused():
     with pytest.raises(tw.SolverError, match="rest state"):
         tw.off_rest(np.zeros((2, 8)), 1.0)
     tw.off_rest(np.full((2, 8), 0.5), 1.0)
+
+
+def toda_soliton(x: np.ndarray, speed: float, sites: int) -> np.ndarray:
+    """The Toda lattice's solitary wave (Toda 1967), the eta = 0 core of a Toda law's chains: a bond
+    spanning ``sites`` sites (the period-two chain's heavy bond two, the woodpile's one) carries
+    ``exp(-r / n) = 1 + sinh(kappa)^2 sech(kappa x / n)^2`` at ``c = sqrt(n) sinh(kappa) / kappa``
+    (``n = sites``: at eta = 0 the period-two chain's light particle halves its heavy bond, a Toda
+    chain of force ``1 - exp(-r / 2)``, standard Toda on the time scale sqrt(2))."""
+    from scipy.optimize import brentq
+
+    kappa = brentq(lambda k: np.sqrt(sites) * np.sinh(k) / k - speed, 1e-6, 20.0)
+    return -sites * np.log1p(np.sinh(kappa) ** 2 / np.cosh(kappa * x / sites) ** 2)
+
+
+@pytest.mark.parametrize("name, parameters, speed, sites, aliased", [
+    ("toda-diatomic", {"eta": 0.2}, 2.5, 2, True), ("toda-diatomic", {"eta": 0.3}, 1.45, 2, False),
+    ("toda-woodpile", {"eta": 0.3, "k": 1.0}, 1.1, 1, True)])
+def test_the_eta0_core_is_the_exact_toda_soliton(name, parameters, speed, sites, aliased):
+    """The solver's eta = 0 core of a Toda law is the Toda soliton at its loaded speed, to round-off.
+    On the tails' grid alone a strongly nonlinear core (``aliased``: narrow, its log singularities
+    near the axis) is far from it, its error the coefficients that grid drops (exp(-pi^2 / (kappa h))
+    of the largest); the solver refines the grid until they reach round-off (core_step)."""
+    p = bind.problem(travelling_wave_functions(name), parameters, speed=speed)
+    sol = tw.solve(p)
+    size, ulp = float(np.max(np.abs(sol.core.y))), float(np.finfo(float).eps)
+    error = lambda core: float(np.max(np.abs(core.y[0] - toda_soliton(tw.centred(core.grid), p.loaded_speed(), sites))))
+    # 1e3 ulp of the core's size: the refinement's spectral criterion (CORE_RESOLVED); the Newton
+    # tolerance is 4 ulp of the largest force term
+    assert error(sol.core) < 1e3 * ulp * size
+    if aliased:
+        q, start, h, length = tw.layout(p, "double")
+        coarse = tw.effective_core(p, p.loaded_speed(), tw.grid_for(h, length, np.float64), start,
+                                   tw.NEWTON_TOL * ulp)
+        assert error(coarse) > 1e6 * ulp * size  # six orders above round-off: the aliasing refined away
+
+
+def test_a_strongly_nonlinear_wave_has_the_tail_of_a_finer_grid():
+    """At twice the sound speed of the Toda diatomic chain (eta 0.2) the one-sided tail on the
+    solver's grid (the core's, core_step) equals the tail on a grid a third finer within their
+    floors; on the tails' grid alone the core was aliased and the tail 4% off, with a floor that
+    called it resolved."""
+    p = bind.problem(travelling_wave_functions("toda-diatomic"), {"eta": 0.2}, speed=2.0)
+    mine = tw.solve(p)
+    try:
+        tw.MAX_STEP, saved = mine.members[0].grid.h / 1.5, tw.MAX_STEP
+        fine = tw.solve(p)
+    finally:
+        tw.MAX_STEP = saved
+    assert fine.members[0].grid.h < mine.members[0].grid.h
+    a, b = mine.tails[0], fine.tails[0]
+    assert a.resolved and b.resolved
+    assert abs(a.amplitude - b.amplitude) < a.floor + b.floor

@@ -38,3 +38,19 @@ def test_grids_have_fast_transform_lengths():
     for n in range(1, 2000):
         assert fast_length(n) == next(m for m in smooth if m >= n)
     assert grid_for(0.1, 67.8, np.float64).N == 686  # 678 = 2 3 113 points asked
+
+
+def test_band_level_reads_the_decay_of_an_analytic_spectrum():
+    """sech x has the Fourier transform pi sech(pi q / 2), poles at x = +-i pi/2: on a grid that
+    resolves it the band level is that transform's ratio at the band's first wavenumber to its
+    value at 0, and the decay rate is pi/2 (the half-width of its strip of analyticity)."""
+    from nanoptera.numerics.spectral import band_level, wavenumbers
+
+    h, N = 0.25, 320  # q up to 4 pi: the band's coefficients ~1e-7 of the largest, far above round-off
+    x = (np.arange(N) - N // 2) * h
+    level, rate = band_level(1 / np.cosh(x), h, 0.75)
+    q = wavenumbers(N, h)[int(0.75 * (N // 2 + 1))]
+    # the discrete coefficient at q is the transform's plus its alias at 8 pi - q, exp(-pi (4 pi - q))
+    # of it (5e-5 at the band's first q = 3 pi); the domain's truncation, sech 40, is far under that
+    assert abs(level / (1 / np.cosh(np.pi * q / 2)) - 1) < 1e-4
+    assert abs(rate - np.pi / 2) < 1e-4  # the ratio of two coefficients: pi/2 up to their aliases'
