@@ -87,6 +87,13 @@ def digest(value: Any) -> str:
     return hashlib.sha256(json.dumps(value, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
+def value_digest(value: Any) -> str:
+    """The digest a value is stored under (:func:`digest` of :func:`encode`): the same for the same
+    generated functions and numbers, whatever the sources that derived them, so a result computed
+    from them can be keyed on them (``reports.cache``: a simulation's) instead of on those sources."""
+    return digest(encode(value))
+
+
 def cached(name: str, build: Callable[[], T], expected: Any = None) -> T:
     """The stored value of the entry ``name``, else ``build()``, stored and returned.
 

@@ -17,7 +17,9 @@ from __future__ import annotations
 
 from abc import abstractmethod
 from dataclasses import dataclass
+from functools import cached_property
 
+from nanoptera.derive import cache as derived
 from nanoptera.errors import NanopteraError, NoWaveError, SolverError
 from nanoptera.numerics import asymptotics, settled
 from nanoptera.numerics.asymptotics import Corrections
@@ -126,6 +128,23 @@ class Chain(ExactCore):
         """The formula's wavenumbers and predictions beside a simulation's result ``run`` of ``cfg``
         (its measured speed and eps), in the terms the chain reports its tail in."""
 
+    @abstractmethod
+    def run_inputs(self) -> tuple:
+        """The generated functions a run of the chain reads: its launch (the leading order and its
+        speed), its force law and the branches and wavenumbers its tail is sought at. With the
+        simulation's sources they are all a run depends on (:meth:`run_key`)."""
+
+    def run_key(self, cfg: SimulationConfig) -> dict:
+        """What names a run of ``cfg`` in the cache: its configuration's key and the digest of the
+        generated functions it reads (:meth:`run_inputs`; ``reports.cache.BY_INPUTS``), not the
+        ``derive`` sources: an edit of the derivation that leaves those functions alone leaves every
+        run valid."""
+        return cfg.key() | {"derived": self._inputs_digest}
+
+    @cached_property
+    def _inputs_digest(self) -> str:
+        return derived.value_digest(self.run_inputs())[:16]
+
     def extras(self, cfg: SimulationConfig) -> dict:
         """What ``nanoptera simulate`` prints besides the measured result (none by default)."""
         return {}
@@ -142,7 +161,7 @@ class Chain(ExactCore):
         run's measured speed; ``settled``, the wave its launch settles into) (:meth:`join`): the run
         and each check cached apart (``use_cache``), so an edit to the solver or the asymptotics
         leaves the run's entry valid."""
-        run = self._cached(self.cache_kind, cfg.key(), lambda: self.simulation(cfg, progress), use_cache)
+        run = self._cached(self.cache_kind, self.run_key(cfg), lambda: self.simulation(cfg, progress), use_cache)
         checks = {name: self._cached(self.kind(name), check_key(name, cfg, run["speed"]),
                                     lambda name=name: self.check(name, cfg, run["speed"]), use_cache)
                   for name in checks}

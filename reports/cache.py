@@ -7,8 +7,10 @@ kind (:data:`SOURCES`, one declaration a kind: a simulation hashes the lattice k
 stepping, window, measurement and controller, the solver's tail its solver, the exact-core
 predictions the asymptotics) and the generated functions' own key (``derive.cache.code_version``),
 so a code change makes stale only the entries of the kinds it computes: an edit to the asymptotics
-leaves every simulation valid. An entry that does not parse or whose stored key differs is
-recomputed, never used; so is one whose result is not what every result of its kind is
+leaves every simulation valid. A simulation names the generated functions it reads by their digest
+instead (:data:`BY_INPUTS`), so an edit of the derivation leaves it valid unless it changes them. An
+entry that does not parse or whose stored key differs is recomputed, never used; so is one whose
+result is not what every result of its kind is
 (:data:`SCHEMAS`: each key's type and range, e.g. a measured run's ``resolved`` a bool, its
 ``config`` the configuration's fields), with one warning on stderr naming the entry.
 
@@ -73,6 +75,10 @@ SOURCES: dict[str, tuple[str, ...]] = {
     "exact-zero": (*ASYMPTOTICS, *ROOTS),
 }
 EVERYTHING = ("numerics/**/*.py", *ADAPTERS, *ROOTS)  # a kind not declared above: every source it could use
+# the kinds whose parameters name the generated functions they read by their digest (Chain.run_key), so
+# their key holds no hash of the derive sources: an edit of the derivation leaves them valid unless it
+# changes those functions
+BY_INPUTS = frozenset({"simulation", "timeseries"})
 
 
 def cache_dir() -> Path:
@@ -96,10 +102,10 @@ def sources(kind: str) -> tuple[str, ...]:
 @lru_cache(maxsize=None)
 def code_version(kind: str) -> str:
     """Hash of every source file that computes a result of ``kind`` (:func:`sources`, each file once,
-    by its path and bytes) and of the generated functions' key (``derive.cache.code_version``: the
-    ``derive/`` sources and the SymPy version), which set a run's initial wave and tail branch and
-    every prediction's symbols."""
-    h = hashlib.sha256(derived.code_version().encode())
+    by its path and bytes) and, but for the kinds that name what they read in their parameters
+    (:data:`BY_INPUTS`), of the generated functions' key (``derive.cache.code_version``: the
+    ``derive/`` sources and the SymPy version), which sets every prediction's symbols."""
+    h = hashlib.sha256(b"" if kind_word(kind) in BY_INPUTS else derived.code_version().encode())
     files = sorted({path for pattern in sources(kind) for path in ROOT.glob(pattern)})
     for path in files:
         h.update(b"\0" + path.relative_to(ROOT).as_posix().encode() + b"\0")

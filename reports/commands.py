@@ -408,7 +408,7 @@ def simulation(chain, args: argparse.Namespace, wave: dict | None = None):
     if wave is None:
         wave = dict(alpha=args.alpha, delta=args.delta, eps=args.eps, eta=args.eta, k=spring(args))
     cfg = chain.config(**wave, **run)
-    if not args.no_cache and cache.lookup(chain.cache_kind, cfg.key()) is None:
+    if not args.no_cache and cache.lookup(chain.cache_kind, chain.run_key(cfg)) is None:
         cache.check_writable(chain.cache_kind)  # before the derivation and the run; a cached run is only read
     if cfg.t_final < 100 * cfg.sample_dt:
         raise ParameterError(f"t-final must be at least {100 * cfg.sample_dt:g} to average a tail")

@@ -71,6 +71,10 @@ class Diatomic(Chain):
                 "envelope": float(f.envelope(*args)), "amplitude_v": abs(signed), "signed_amplitude": signed,
                 "amplitude_paper_phase": float(f.amplitude_paper_phase(*args))}
 
+    def run_inputs(self) -> tuple:
+        """The leading order and its speed (e:leading), the formula's wavenumber and the branches."""
+        return numeric.diatomic_profiles(), numeric.diatomic_wavenumber(), numeric.diatomic_dispersion()
+
     def branch(self, cfg: SimulationConfig) -> TailBranch:
         """Wavenumbers near which the tail's line is searched, at pulse speed ``s``: the formula's
         (e:diatomicamp) and where ``omega = s q`` crosses the optical branch, the tail's branch."""

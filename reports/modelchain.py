@@ -196,6 +196,10 @@ class ModelChain(Chain):
         return Profiles(at(f.u0), at(f.du0), at(f.v0), at(f.dv0), float(f.c_eps(**law, epsilon=e)), strain,
                         self.wave.model.family.spacing / e, meas.settle, meas.bandwidth)
 
+    def run_inputs(self) -> tuple:
+        """The model's generated law, leading order and branches, and its parameters' names."""
+        return self.generated, self.functions.parameters, self.functions.law_parameters
+
     def branch(self, cfg: SimulationConfig) -> TailBranch:
         """The tail: sought where ``omega = c q`` crosses the optical branch of the linear chain."""
         values = self.wave_values(cfg)

@@ -79,7 +79,7 @@ class Job:
 
 
 def _job_key(job: Job) -> dict:
-    return asdict(job) | {"cfg": job.cfg.key()}
+    return asdict(job) | {"cfg": _chain(job).run_key(job.cfg)}
 
 
 def _chain(job: Job):
@@ -115,7 +115,7 @@ TASKS: dict[str, Callable[[Job], dict]] = {
     "turning-points": lambda job: {"turning_points": _chain(job).turning_points(job.cfg, check=True)},
     "exact-zero": _zero(zeros.exact_core_zero), "solver-zero": _zero(zeros.solver_zero_near)}
 KEYS: dict[str, Callable[[Job], dict]] = {
-    "measure": lambda job: job.cfg.key(),
+    "measure": lambda job: _chain(job).run_key(job.cfg),
     **{name: lambda job: check_key(job.task, job.cfg, job.speed) for name in CHECKS},
     **{name: lambda job: wave_key(job.cfg) for name in ("structure", "late-order", "turning-points")},
     **{name: lambda job: zeros.zero_key(job.cfg.delta, job.cfg.eps, job.cfg.eta)

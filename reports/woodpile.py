@@ -36,6 +36,11 @@ class Woodpile(Chain):
                 "Lambda": complex(f.Lambda(a, d, k, speed)), "amplitude_v": float(amp(a, d, e, h, k, speed)),
                 "two_sided": two_sided}
 
+    def run_inputs(self) -> tuple:
+        """The leading order and its speed (1:u0, 1:u00), the formula's wavenumber and the branches."""
+        f = numeric()
+        return f.u0, f.du0, f.c_eps, f.wavenumber, dispersion()
+
     def branch(self, cfg: SimulationConfig) -> TailBranch:
         """The tail: sought near the formula's wavenumber (e:woodpile_sn) and the optical crossing, on
         the optical branch of the linear chain."""

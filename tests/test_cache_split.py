@@ -205,6 +205,108 @@ def test_every_module_a_run_imports_is_in_the_simulations_sources():
     assert imported and all(f"{m}.py" in hashed or f"{m}/__init__.py" in hashed for m in imported), imported
 
 
+def test_a_run_is_keyed_on_the_generated_functions_it_reads_not_on_the_derivation(monkeypatch):
+    """A run's key holds the digest of what it reads (Chain.run_key): another derive code version
+    (an edit of any derive/ source) leaves every stored run served and makes every check stale; a
+    change to a function the run reads makes its run stale."""
+    from nanoptera.derive import cache as derived
+
+    wood = chain("woodpile")
+    monkeypatch.setattr(type(wood), "run_inputs", lambda self: (1.0, "u0"))
+    monkeypatch.delattr(wood, "_inputs_digest", raising=False)
+    run, check = ("woodpile-simulation", wood.run_key(CFG)), ("woodpile-solver", {"eta": 0.3})
+    for kind, params in (run, check):
+        cache.store(kind, params, sample(kind))
+    monkeypatch.setattr(derived, "code_version", lambda: "an edited derivation")
+    cache.code_version.cache_clear()
+    try:
+        assert cache.lookup(*run) is not None and cache.lookup(*check) is None
+        monkeypatch.setattr(type(wood), "run_inputs", lambda self: (2.0, "u0"))
+        monkeypatch.delattr(wood, "_inputs_digest")
+        assert wood.run_key(CFG) != run[1] and cache.lookup(run[0], wood.run_key(CFG)) is None
+    finally:
+        cache.code_version.cache_clear()
+        monkeypatch.undo()
+        wood.__dict__.pop("_inputs_digest", None)
+
+
+RECORDED = """
+import json, sys
+from dataclasses import fields, is_dataclass, replace
+from nanoptera.derive import cache as derived
+from nanoptera.derive.exprdata import GeneratedFunction
+
+CALLED = set()
+
+
+class Recorded(GeneratedFunction):
+    \"\"\"A generated function that notes each call.\"\"\"
+
+    __slots__ = ()
+
+    def __call__(self, *args, **named):
+        CALLED.add(id(self))
+        return super().__call__(*args, **named)
+
+
+def recorded(value):
+    if isinstance(value, GeneratedFunction):
+        return Recorded(value.params, value.tree, value._body)
+    if isinstance(value, tuple):
+        return tuple(recorded(v) for v in value)
+    if isinstance(value, list):
+        return [recorded(v) for v in value]
+    if is_dataclass(value) and not isinstance(value, type):
+        return replace(value, **{f.name: recorded(getattr(value, f.name)) for f in fields(value)})
+    return value
+
+
+served = derived.cached
+derived.cached = lambda name, build, expected=None: recorded(served(name, build, expected))
+
+
+def flat(value):
+    if isinstance(value, GeneratedFunction):
+        yield id(value)
+    elif isinstance(value, (tuple, list)):
+        for v in value:
+            yield from flat(v)
+    elif is_dataclass(value) and not isinstance(value, type):
+        for f in fields(value):
+            yield from flat(getattr(value, f.name))
+
+
+from nanoptera.reports.registry import FIGURE_RUN, chain
+
+out = {}
+for name, extra in json.loads(sys.argv[1]):
+    ch = chain(name)
+    cfg = ch.config(**extra, **FIGURE_RUN, t_max=300.0)  # what it reads is in cfg.key()
+    CALLED.clear()
+    ch.simulation(cfg)
+    read = set(flat(ch.run_inputs()))
+    out[name] = [len(CALLED), len(CALLED - read)]
+print(json.dumps(out))
+"""
+
+
+@pytest.mark.slow  # ~60 s: a short run of each shipped chain in a fresh process, its derived functions built
+def test_every_generated_function_a_run_calls_is_among_its_inputs():
+    """In a fresh process whose derived functions note their calls, a short run of each shipped chain
+    calls none that its key does not name (Chain.run_inputs; its configuration, checked against the
+    derivation before it runs, is in its key itself): so a change to any function a run reads
+    changes its key."""
+    runs = [("woodpile", {"alpha": 1.5, "delta": 1.0, "eps": 0.3, "eta": 0.5, "k": 1.0}),
+            ("diatomic", {"delta": 5.0, "eps": 0.5, "eta": 0.4}), ("fput-diatomic", {"eps": 0.5, "eta": 0.3}),
+            ("toda-diatomic", {"eps": 0.5, "eta": 0.3}), ("toda-woodpile", {"eps": 0.4, "eta": 0.3})]
+    done = subprocess.run([sys.executable, "-c", RECORDED, json.dumps(runs)], capture_output=True, text=True,
+                          timeout=900)
+    assert done.returncode == 0, done.stderr[-2000:]
+    counts = json.loads(done.stdout.strip().splitlines()[-1])
+    assert all(called > 0 for called, _ in counts.values()), counts  # the recording saw the run's calls
+    assert all(outside == 0 for _, outside in counts.values()), counts
+
+
 # ---------------------------------------------------------------- joined when read
 
 

@@ -183,7 +183,8 @@ def test_the_report_builds_with_failing_scenes_and_states_each_failure(tmp_path,
     failed_run = latex.plain_text(json.dumps(sweep.Job("echo", cfg(0.9)).params(), sort_keys=True))
     assert failed_run in part and "ValueError: eta = 0.9 is out of range" in part  # its parameters, its line
     assert "ZeroDivisionError: the figure divides by zero" in part
-    assert "Failed runs." in part and latex.plain_text(json.dumps(cfg(0.7).key(), sort_keys=True)) in part
+    failed = sweep.Job("measure", cfg(0.7)).params()
+    assert "Failed runs." in part and latex.plain_text(json.dumps(failed, sort_keys=True)) in part
     # the good run of the failed scene is cached; the build record counts the failures
     good = sweep.Job("echo", cfg(0.3))
     assert cache.lookup(good.kind, good.params()) == {"eta": 0.3, "compute_s": pytest.approx(0, abs=1)}

@@ -166,7 +166,7 @@ def test_a_failing_job_does_not_stop_the_sweep(echo):
     assert (stats.total, stats.cached, stats.computed, stats.failed) == (5, 0, 4, 1)
     bad = results[2]
     assert sweep.failed(bad) and stats.failures == (bad,)
-    assert bad.kind == "woodpile-simulation" and bad.params == BAD.key()
+    assert bad.kind == "woodpile-simulation" and bad.params == Job("measure", BAD).params()
     assert bad.error.startswith("ParameterError: dt = 0.5 is unstable") and "\n" not in bad.line()
     assert [r["eta"] for r in results if not sweep.failed(r)] == [j.cfg.eta for j in runs if j.task == "echo"]
     assert all(cache.lookup(j.kind, j.params()) is not None for j in runs if j.task == "echo")
