@@ -468,7 +468,8 @@ def run_scenes(args: argparse.Namespace) -> int:
             rep = write_report(args.quick, pool, compile_pdf=not args.no_pdf, names=names)
         hits = sum(r.stats.cached for r in rep.runs)
         computed = sum(r.stats.computed for r in rep.runs)
-        print(f"{rep.tex} ({rep.wall_s:.0f} s; runs: {hits} cached, {computed} computed)")
+        print(f"{rep.tex} ({rep.wall_s:.0f} s; {rep.computed_ahead} jobs computed ahead of the scenes, which "
+              f"read {hits} results from the cache and computed {computed})")
         print(rep.message)
         if not rep.ok:  # scenes not built or runs failed; each is stated in place in the .tex
             print(f"nanoptera: error: {rep.summary}", file=sys.stderr)

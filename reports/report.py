@@ -45,6 +45,7 @@ class Report:
     wall_s: float
     runs: list[scenes.SceneRun]
     failures: list[SceneFailure] = field(default_factory=list)
+    computed_ahead: int = 0  # jobs the prefetch computed (:func:`prefetch`); the scenes then read them
 
     @property
     def failed_runs(self) -> int:
@@ -234,7 +235,7 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
             for sc in ahead:  # each as soon as what it reads is in the cache, while the pool computes the rest
                 ready[sc.name].wait()
                 built[sc.name] = _build(sc.name, quick, pool, progress)
-            phases = fetched.result()
+            phases, computed_ahead = fetched.result()
         except BaseException:  # an interrupt: the prefetch waits on the pool, so stop it before waiting for that
             pool.stop()
             raise
@@ -252,7 +253,7 @@ def write_report(quick: bool, pool: Pool, compile_pdf: bool = True, progress: bo
     (tex.parent / FINDINGS).write_text(findings_markdown(findings(runs), quick))
     (tex.parent / BUILD_RECORD).write_text(json.dumps(build_record(quick, pool, wall, phases, runs, failures), indent=1))
     pdf, message = latex.compile_pdf(tex) if compile_pdf else (None, "not compiled (--no-pdf)")
-    return Report(tex, pdf, message, time.perf_counter() - start, runs, failures)
+    return Report(tex, pdf, message, time.perf_counter() - start, runs, failures, computed_ahead)
 
 
 def listing(names: list[str], quick: bool) -> dict[str, tuple[list[Job], list[Job]]]:
@@ -295,13 +296,13 @@ def _plan(ahead: list[scenes.Scene], quick: bool,
 
 
 def prefetch(ahead: list[scenes.Scene], pool: Pool, progress: bool, quick: bool = True,
-             ready: dict[str, threading.Event] | None = None) -> dict[str, float]:
+             ready: dict[str, threading.Event] | None = None) -> tuple[dict[str, float], int]:
     """Compute into the cache every run and fixed table of the scenes ``ahead`` (:func:`_plan`) on
     ``pool`` (one sweep, so that the pool is never short of work while a scene draws); then drive
     the scenes' searches, which start from those runs; then, in one last sweep, each run's checks at
     its measured speed with the tables the searches' results call for (an anti-resonance's zeros by
     the exact core), so that the longest of them runs beside the others. It returns the wall time of
-    each phase (:data:`BUILD_RECORD`) and fails nowhere: each scene's build reads its results from
+    each phase (:data:`BUILD_RECORD`) and how many jobs it computed, and fails nowhere: each scene's build reads its results from
     the cache, and a job that failed, or a search that could not be driven, is tried again there and
     stated. ``ready``: an event a scene, set once everything the scene reads is in the cache (all of
     them by the end, whatever happened), so that a scene is built while the pool computes the rest."""
@@ -317,7 +318,7 @@ def prefetch(ahead: list[scenes.Scene], pool: Pool, progress: bool, quick: bool 
         checks = [Job(name, job.cfg, speed=speed) for job, speed in speeds.items() for name in sorted(plan[job])]
         # the searches' tables first: one of them (an exact-core zero) may take as long as all the checks
         start = time.perf_counter()
-        found = _search_tables([sc for sc in ahead if sc.search is not None], quick, pool, progress)
+        found, searched = _search_tables([sc for sc in ahead if sc.search is not None], quick, pool, progress)
         searches = time.perf_counter() - start
         last_jobs = [job for more in found.values() for job in more] + checks
         waiting = {name: {Job(check, job.cfg, speed=speeds[job]) for job in jobs if job in speeds
@@ -331,8 +332,8 @@ def prefetch(ahead: list[scenes.Scene], pool: Pool, progress: bool, quick: bool 
     finally:  # a scene whose jobs could not be listed, or a prefetch stopped: each build computes or states it
         for event in (ready or {}).values():
             event.set()
-    return {"listing": listing_s, "runs_and_tables": first.wall_s, "searches": searches,
-            "checks_and_search_tables": last.wall_s}
+    return ({"listing": listing_s, "runs_and_tables": first.wall_s, "searches": searches,
+             "checks_and_search_tables": last.wall_s}, first.computed + searched + last.computed)
 
 
 def _warm(ahead: list[scenes.Scene], pool: Pool) -> Future | None:
@@ -363,15 +364,17 @@ def _arrived(job: Job, waiting: dict[str, set[Job]], ready: dict[str, threading.
                 ready[name].set()
 
 
-def _search_tables(searched: list[scenes.Scene], quick: bool, pool: Pool, progress: bool) -> dict[str, list[Job]]:
+def _search_tables(searched: list[scenes.Scene], quick: bool, pool: Pool,
+                   progress: bool) -> tuple[dict[str, list[Job]], int]:
     """The tables of each of the ``searched`` scenes at its search's results, the searches driven on
-    ``pool`` in lockstep; none where a search cannot be driven (its scene's build states why)."""
+    ``pool`` in lockstep, and how many jobs the searches computed; none where a search cannot be
+    driven (its scene's build states why)."""
     try:
-        found, _ = search(gather([sc.search(quick) for sc in searched]), pool, "every scene: searches", progress)
-        return {sc.name: sc.tables(quick, result) if sc.tables is not None else []
-                for sc, result in zip(searched, found)}
+        found, stats = search(gather([sc.search(quick) for sc in searched]), pool, "every scene: searches", progress)
+        return ({sc.name: sc.tables(quick, result) if sc.tables is not None else []
+                 for sc, result in zip(searched, found)}, stats.computed)
     except Exception:  # the scene's build meets it again and states it in the scene's place
-        return {}
+        return {}, 0
 
 
 def _build(name: str, quick: bool, pool: Pool, progress: bool) -> scenes.SceneRun | SceneFailure:
