@@ -139,10 +139,16 @@ class Chain(ExactCore):
         generated functions it reads (:meth:`run_inputs`; ``reports.cache.BY_INPUTS``), not the
         ``derive`` sources: an edit of the derivation that leaves those functions alone leaves every
         run valid."""
-        return cfg.key() | {"derived": self._inputs_digest}
+        return cfg.key() | {"derived": self.inputs_digest}
 
     @cached_property
-    def _inputs_digest(self) -> str:
+    def inputs_digest(self) -> str:
+        """The digest of :meth:`run_inputs`, kept in the derived cache beside them (an entry of its own,
+        computed where they are loaded), so that a process that only reads runs' keys, as the report's
+        own does, reads it instead of rebuilding the functions."""
+        return derived.cached(self.kind("run-inputs"), self._digest_of_inputs)
+
+    def _digest_of_inputs(self) -> str:
         return derived.value_digest(self.run_inputs())[:16]
 
     def extras(self, cfg: SimulationConfig) -> dict:

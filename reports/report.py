@@ -265,6 +265,8 @@ def listing(names: list[str], quick: bool) -> dict[str, tuple[list[Job], list[Jo
     for name in names:
         sc = scenes.SCENES[name]
         out[name] = sc.jobs(quick), (sc.tables(quick, None) if sc.tables is not None and sc.search is None else [])
+    for name in {job.cfg.chain for jobs, _ in out.values() for job in jobs}:
+        chain(name).inputs_digest  # here, where the functions are loaded: the report's process reads it
     return out
 
 

@@ -213,7 +213,7 @@ def test_a_run_is_keyed_on_the_generated_functions_it_reads_not_on_the_derivatio
 
     wood = chain("woodpile")
     monkeypatch.setattr(type(wood), "run_inputs", lambda self: (1.0, "u0"))
-    monkeypatch.delattr(wood, "_inputs_digest", raising=False)
+    monkeypatch.delattr(wood, "inputs_digest", raising=False)
     run, check = ("woodpile-simulation", wood.run_key(CFG)), ("woodpile-solver", {"eta": 0.3})
     for kind, params in (run, check):
         cache.store(kind, params, sample(kind))
@@ -222,12 +222,12 @@ def test_a_run_is_keyed_on_the_generated_functions_it_reads_not_on_the_derivatio
     try:
         assert cache.lookup(*run) is not None and cache.lookup(*check) is None
         monkeypatch.setattr(type(wood), "run_inputs", lambda self: (2.0, "u0"))
-        monkeypatch.delattr(wood, "_inputs_digest")
+        monkeypatch.delattr(wood, "inputs_digest")
         assert wood.run_key(CFG) != run[1] and cache.lookup(run[0], wood.run_key(CFG)) is None
     finally:
         cache.code_version.cache_clear()
         monkeypatch.undo()
-        wood.__dict__.pop("_inputs_digest", None)
+        wood.__dict__.pop("inputs_digest", None)
 
 
 RECORDED = """
