@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json
 import signal
-from datetime import timedelta
 
 import pytest
 
@@ -113,25 +112,28 @@ def check(args: list[str], capsys) -> None:
         assert out == ""
 
 
+# no deadlines: an example's time includes building the derived functions it reads on a cold cache
+# (seconds of SymPy, more on a loaded machine), and speed is the bench's to measure; what the fuzz holds
+# is the one-line, status-2 contract
 FUZZ = dict(database=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 
 @pytest.mark.slow  # ~11 s: 300 examples
-@settings(max_examples=300, deadline=timedelta(seconds=5), **FUZZ)
+@settings(max_examples=300, deadline=None, **FUZZ)
 @given(args=argv("predict"))
 def test_predict_fuzz(args, capsys):
     check(args, capsys)
 
 
 # the default tier's share of the same strategy and checks: 30 examples (~1 s)
-@settings(max_examples=30, deadline=timedelta(seconds=5), **FUZZ)
+@settings(max_examples=30, deadline=None, **FUZZ)
 @given(args=argv("predict"))
 def test_predict_fuzz_few(args, capsys):
     check(args, capsys)
 
 
 @pytest.mark.slow  # ~13 s: 40 examples, some of them exact-core predictions
-@settings(max_examples=40, deadline=timedelta(seconds=20), **FUZZ)
+@settings(max_examples=40, deadline=None, **FUZZ)
 @given(args=argv("exact"))
 # a precompression at its limit: the optical branch is not real between its samples (round-off)
 @example(args=["predict", "woodpile", "--core", "exact", "--alpha", "2.5", "--eps", "0.3", "--eta", "0.2",
@@ -141,7 +143,7 @@ def test_predict_exact_core_fuzz(args, capsys, small_solver):
 
 
 # the default tier's share of the same strategy and checks: 8 examples
-@settings(max_examples=8, deadline=timedelta(seconds=20), **FUZZ)
+@settings(max_examples=8, deadline=None, **FUZZ)
 @given(args=argv("exact"))
 def test_predict_exact_core_fuzz_few(args, capsys, small_solver):
     check(args, capsys)
@@ -178,14 +180,14 @@ def test_simulate_fuzz(args, capsys, tiny_work, without_light_response):
 
 
 @pytest.mark.slow  # ~12 s: 60 examples, many of them solves
-@settings(max_examples=60, deadline=timedelta(seconds=30), **FUZZ)
+@settings(max_examples=60, deadline=None, **FUZZ)
 @given(args=argv("nanopteron"))
 def test_nanopteron_fuzz(args, capsys, small_solver):
     check(args, capsys)
 
 
 # the default tier's share of the same strategy and checks: 8 examples (~2 s)
-@settings(max_examples=8, deadline=timedelta(seconds=30), **FUZZ)
+@settings(max_examples=8, deadline=None, **FUZZ)
 @given(args=argv("nanopteron"))
 def test_nanopteron_fuzz_few(args, capsys, small_solver):
     check(args, capsys)
