@@ -306,8 +306,9 @@ def prefetch(ahead: list[scenes.Scene], pool: Pool, progress: bool, quick: bool 
     the exact core), so that the longest of them runs beside the others. It returns the wall time of
     each phase (:data:`BUILD_RECORD`) and how many jobs it computed, and fails nowhere: each scene's
     build reads its results from the cache, and a job that failed, or a search that could not be
-    driven, is tried again there and stated. ``ready``: an event a scene, set once everything the scene reads is in the cache (all of
-    them by the end, whatever happened), so that a scene is built while the pool computes the rest."""
+    driven, is tried again there and stated. ``ready``: an event a scene, set once everything the
+    scene reads is in the cache (all of them by the end, whatever happened), so that a scene is built
+    while the pool computes the rest."""
     try:
         start = time.perf_counter()
         warming = _warm(ahead, pool)

@@ -319,8 +319,8 @@ def test_the_eta0_core_is_the_exact_toda_soliton(name, parameters, speed, sites,
 def test_a_strongly_nonlinear_wave_has_the_tail_of_a_finer_grid():
     """At twice the sound speed of the Toda diatomic chain (eta 0.2) the one-sided tail on the
     solver's grid (the core's, core_step) equals the tail on a grid a third finer within their
-    floors; on the tails' grid alone the core was aliased and the tail 4% off, with a floor that
-    called it resolved."""
+    floors; on the tails' grid alone the core was aliased and the tail off by many floors, called
+    resolved."""
     p = bind.problem(travelling_wave_functions("toda-diatomic"), {"eta": 0.2}, speed=2.0)
     mine = tw.solve(p)
     try:
