@@ -87,24 +87,42 @@ class Collocation:
 
     def _blocks(self) -> tuple[np.ndarray, list[np.ndarray]]:
         """The Newton matrix's parts that do not change with the wave, built once per grid: the linear
-        symbol's block and, per force, its symbol's block over the columns of its strain (a column
-        sums an orbit's two points, whose strains are equal on a symmetric wave)."""
+        symbol's block and, per force, its symbol's block over the columns of its strain. A column
+        sums an orbit's two points (their strains are equal on a symmetric wave): the point's own,
+        ``k(x_l - x_l')``, a Toeplitz block of the circulant kernel, and its mirror image's,
+        ``k(x_l + x_l')``, a Hankel block (:func:`toeplitz_block`, :func:`hankel_block`)."""
         if self._cached_blocks is None:
-            N = self.grid.N
-            ri, rl = np.divmod(self.rep, N)
-            keep = self.partner != self.rep
-            linear = np.zeros((self.rep.size, self.rep.size))
+            m, keep = self.rep.size, (self.partner != self.rep).astype(float)
+            linear = np.zeros((m, m))
             forces = [np.zeros_like(linear) for _ in self.system.forces]
-            for cols, mask in ((self.rep, None), (self.partner, keep)):
-                cj, cl = np.divmod(cols, N)
-                idx = (rl[:, None] - cl[None, :]) % N
-                on = np.ones(cols.size, bool) if mask is None else mask
-                linear += self.a[ri[:, None], cj[None, :], idx] * on[None, :]
-                for f, (j, _) in enumerate(self.system.forces):
-                    sel = (cj == j) & on
-                    forces[f][:, sel] += self.b[ri[:, None], f, idx[:, sel]]
+            ranges = self._component_ranges()
+            for i, rows in ranges.items():
+                for j, cols in ranges.items():
+                    twin, kept = self.system.mirror[j], keep[cols.start:cols.stop]
+                    block = (slice(rows.start, rows.stop), slice(cols.start, cols.stop))
+                    linear[block] += toeplitz_block(self.a[i, j], rows, cols)
+                    linear[block] += hankel_block(self.a[i, twin], rows, cols) * kept
+                    for f, (strain, _) in enumerate(self.system.forces):
+                        if strain == j:
+                            forces[f][block] += toeplitz_block(self.b[i, f], rows, cols)
+                        if strain == twin:
+                            forces[f][block] += hankel_block(self.b[i, f], rows, cols) * kept
             self._cached_blocks = (linear, forces)
         return self._cached_blocks
+
+    def _component_ranges(self) -> dict[int, range]:
+        """Each component's orbit representatives: a run of the unknowns whose grid indices run
+        from 0 (``rep`` is sorted by component, then index; a component is its own mirror image's
+        or its twin's, so its representatives are ``l = 0 .. N/2`` or every ``l``)."""
+        N = self.grid.N
+        comp, l = np.divmod(self.rep, N)
+        out = {}
+        for j in np.unique(comp):
+            at = np.flatnonzero(comp == j)
+            if not np.array_equal(l[at], np.arange(at.size)):
+                raise AssertionError("orbit representatives are not a run of grid indices from 0")
+            out[int(j)] = range(int(at[0]), int(at[-1]) + 1)
+        return out
 
     def matrix(self, y: np.ndarray, weight: np.ndarray) -> np.ndarray:
         """The bordered Newton matrix on the symmetric strains: the rows and columns of the orbit
@@ -127,6 +145,21 @@ class Collocation:
     def opened(self, y: np.ndarray) -> bool:
         """Whether any bond's strain reached the contact limit (the force law's bracket opens)."""
         return any(float(np.max(scale * y[j])) >= self.system.contact for j, scale in self.system.forces)
+
+
+def toeplitz_block(kernel: np.ndarray, rows: range, cols: range) -> np.ndarray:
+    """``kernel[(l - l') mod N]`` for the grid indices ``l = 0 .. len(rows)``, ``l' = 0 ..
+    len(cols)``: a view into the kernel laid out twice (no gather)."""
+    N = kernel.size
+    doubled = np.concatenate([kernel, kernel])[::-1]  # doubled[p] = kernel[(N - 1 - p) mod N]
+    return np.lib.stride_tricks.sliding_window_view(doubled, N)[N - 1::-1][:len(rows), :len(cols)]
+
+
+def hankel_block(kernel: np.ndarray, rows: range, cols: range) -> np.ndarray:
+    """``kernel[(l + l') mod N]`` for the grid indices ``l = 0 .. len(rows)``, ``l' = 0 ..
+    len(cols)``: a view into the kernel laid out twice."""
+    N = kernel.size
+    return np.lib.stride_tricks.sliding_window_view(np.concatenate([kernel, kernel]), N)[:len(rows), :len(cols)]
 
 
 def far_window(grid: Grid, start: float) -> np.ndarray:

@@ -13,6 +13,7 @@ import pytest
 
 from nanoptera.derive.numeric import travelling_wave_functions
 from nanoptera.numerics import bind, nanopteron as tw
+from nanoptera.numerics.collocation import hankel_block, toeplitz_block
 from nanoptera.numerics.chains import Diatomic, Woodpile
 from nanoptera.reports.registry import chain
 
@@ -76,6 +77,16 @@ def test_newton_matrix_is_the_residuals_derivative(name):
     fd = np.stack([(col.fold(col.residual(col.unfold(z + e))) - col.fold(col.residual(col.unfold(z - e)))) / 2e-6
                    for e in np.eye(z.size) * 1e-6], axis=1)
     assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(fd))
+
+
+def test_toeplitz_and_hankel_blocks_index_the_kernel():
+    """The Newton matrix's blocks read the circulant kernel at ``(l - l') mod N`` and ``(l + l') mod N``
+    (exact: views into the kernel, no arithmetic)."""
+    kernel = np.random.default_rng(1).normal(size=12)
+    rows, cols = range(7), range(12)
+    l, lp = np.meshgrid(np.arange(7), np.arange(12), indexing="ij")
+    assert np.array_equal(toeplitz_block(kernel, rows, cols), kernel[(l - lp) % 12])
+    assert np.array_equal(hankel_block(kernel, rows, cols), kernel[(l + lp) % 12])
 
 
 def test_residual_is_mirror_symmetric():
