@@ -6,6 +6,7 @@ eliminated: the light offset solved from the light equation with its inertia fro
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, replace
 from typing import Callable
 
@@ -153,6 +154,15 @@ class LightCollocation(nanopteron.Collocation):
         dH = heavy_increment(self.ls, self.op, r, w, self.directions(), dw)
         return _strain(self.ls, self.op, dH, self.op.spectrum(dH))
 
+    def at(self, order: int, ls: LightSystem | None = None) -> LightCollocation:
+        """This collocation at ``order`` (and the light equations ``ls``, of the same spacing): the
+        same grid and heavy system, so the Newton matrix's fixed blocks and the directions, built
+        here, are shared."""
+        self._blocks(), self.directions()
+        other = copy.copy(self)
+        other.order, other.ls, other.lu = order, ls or self.ls, None
+        return other
+
     def matrix(self, y: np.ndarray, weight: np.ndarray) -> np.ndarray:
         J = super().matrix(y, weight)
         r, m = y[0].astype(float), self.rep.size
@@ -173,32 +183,32 @@ def light_outer_cores(problem: nanopteron.Problem, ls: LightSystem, first: np.nd
     solver's grid). It ends where Newton's method fails or falls onto the rest state."""
     grid, start, tol = solver_grid(problem, "double")
     weight = nanopteron.far_window(grid, start)
-    effective = problem.effective(problem.speed)
     y, size = np.asarray(first, float)[None, :], float(np.max(np.abs(first)))
+    col = LightCollocation(problem.effective(problem.speed), grid, ls, problem.speed, 1)
     op = Spectral(grid)
     for order in range(1, MAX_ORDER + 1):
         try:
-            y = _light_newton(effective, grid, ls, problem.speed, order, (y, first[None, :]), weight, tol)
+            y = _light_newton(col.at(order), (y, first[None, :]), weight, tol)
             nanopteron.off_rest(y, size)
         except nanopteron.SolverError:
             return
         yield order, y[0], light_offset(ls, op, y[0], problem.speed, order), grid
 
 
-def _light_newton(effective: nanopteron.AdvanceDelay, grid: Grid, ls: LightSystem, speed: float, order: int,
-                  guesses: tuple[np.ndarray, np.ndarray], weight: np.ndarray, tol: float) -> np.ndarray:
-    """The heavy strain at ``order`` by Newton from ``guesses[0]`` (the previous order's); where that
-    fails, by continuation in the light mass (``MASS_STEPS``) from ``guesses[1]`` (the eta = 0 core),
-    unless it stalled below ``STALLED``: then the order's equations have no nearer solution in double,
-    and the continuation's last step would stall there too."""
+def _light_newton(col: LightCollocation, guesses: tuple[np.ndarray, np.ndarray], weight: np.ndarray,
+                  tol: float) -> np.ndarray:
+    """The heavy strain at ``col``'s order by Newton from ``guesses[0]`` (the previous order's); where
+    that fails, by continuation in the light mass (``MASS_STEPS``) from ``guesses[1]`` (the eta = 0
+    core), unless it stalled below ``STALLED``: then the order's equations have no nearer solution in
+    double, and the continuation's last step would stall there too."""
     y, first = guesses
     try:
-        return nanopteron.newton(LightCollocation(effective, grid, ls, speed, order), y, weight, tol)[0]
+        return nanopteron.newton(col, y, weight, tol)[0]
     except nanopteron.SolverError as exc:
         if exc.residual is not None and exc.residual < STALLED:
             raise
         y = first
         for fraction in MASS_STEPS:
-            lighter = replace(ls, mass=ls.mass * fraction)
-            y = nanopteron.newton(LightCollocation(effective, grid, lighter, speed, order), y, weight, tol)[0]
+            lighter = col.at(col.order, replace(col.ls, mass=col.ls.mass * fraction))
+            y = nanopteron.newton(lighter, y, weight, tol)[0]
         return y
