@@ -82,7 +82,8 @@ BOOKKEEPING = ("cached", "compute_s")  # what the cache and the pool add to a re
 cache.SCHEMAS["solver"] = lambda: {"solver_error": cache.optional(cache.TEXT)} | {
     f"solver_{key}": cache.optional(t) for key, t in SOLVER_FIELDS.items()}
 cache.SCHEMAS["exact"] = lambda: ({v.key: cache.optional(cache.NONNEGATIVE) for v in EXACT_VARIANTS}
-                                  | {"exact_errors": cache.TEXTS, "exact_truncation_error": cache.optional(cache.NONNEGATIVE)})
+                                  | {"exact_errors": cache.TEXTS, "exact_truncation_error": cache.optional(cache.NONNEGATIVE),
+                                     "exact_still_falling": cache.optional(cache.NONNEGATIVE)})
 cache.SCHEMAS["settled"] = lambda: {"settled_error": cache.optional(cache.TEXT)} | {
     f"settled_{key}": cache.optional(t) for key, t in SETTLED_FIELDS.items()}
 # the keys each check adds to a joined run (the scenes that read one trigger its jobs)
@@ -211,7 +212,8 @@ class Chain(ExactCore):
         ``exact_truncation_error`` its outer expansion's error estimate), so a report can show what
         each buys; one predictor, so each core is solved once. A variant
         that cannot be computed is None, with its reason in ``exact_errors`` (e.g. without the loaded
-        speed, the eta = 0 core at a speed below its sound speed does not exist)."""
+        speed, the eta = 0 core at a speed below its sound speed does not exist);
+        ``exact_still_falling``: the full prediction's :attr:`asymptotics.Truncation.still_falling`."""
         tops, errors = {}, {}
         try:
             predictor = self.stokes_predictor(cfg, speed)
@@ -225,7 +227,8 @@ class Chain(ExactCore):
                 errors[v.key] = str(exc)
         every = tops.get("exact_amplitude_v")
         return ({v.key: tops[v.key].amplitude if v.key in tops else None for v in EXACT_VARIANTS}
-                | {"exact_errors": errors, "exact_truncation_error": every.truncation_error if every else None})
+                | {"exact_errors": errors, "exact_truncation_error": every.truncation_error if every else None,
+                   "exact_still_falling": every.still_falling if every else None})
 
     def solver_check(self, cfg: SimulationConfig, speed: float) -> dict:
         """The nanopteron solver at the run's measured speed (:meth:`nanopteron_resolved`): the second

@@ -106,6 +106,9 @@ MEANINGS: dict[str, str] = {
     "exact_errors": "why an exact-core variant gives no number, by variant",
     "exact_truncation_error": ("what the outer expansion's last orders move the exact-core prediction by "
                                "(its error estimate)"),
+    "exact_still_falling": ("where the outer expansion's orders ended while their changes still fell, the last "
+                            "change over the one before (the error estimate is then a lower bound); None where they "
+                            "turned or converged"),
     # a run's configuration (config)
     "t_final": "run length, time units (a planned run's first length)",
     "t_max": "the longest a run that is not yet steady is extended to",

@@ -51,15 +51,29 @@ def exact_prediction(chain: str, speed: float, predictor: asymptotics.StokesPred
             "wavenumber_formula": predictor.formula_wavenumber, "transform_wavenumber": main.transform_q,
             "tails": [{"wavenumber": t.q, "amplitude_v": t.amplitude, "truncation_error": t.truncation_error}
                       for t in tails],
-            "warnings": [] if outer or predictor.light is None else [
+            "warnings": ([] if outer or predictor.light is None else [
                 f"without the outer expansion the {chain} chain's tail is the residue linearised about the "
                 "rest state, which misses the light particles' compression-dependent frequency (e:chisquare); "
-                "the exact tail is `nanoptera nanopteron`'s"],
+                "the exact tail is `nanoptera nanopteron`'s"]) + _still_falling(main),
             "corrections": {"outer": outer, "loaded_speed": None if outer else corrections.loaded_speed,
                             "matched_wavenumber": corrections.matched_wavenumber,
                             **{name: getattr(corrections, name) if light else None
                                for name in ("recoil", "exact_solutions", "light_residual")},
                             "recoil_amplitude": corrections.recoil_amplitude if light and corrections.recoil else None}}
+
+
+def _still_falling(tail: asymptotics.StokesTail) -> list[str]:
+    """A warning where the outer expansion's orders ended while their changes still fell
+    (:attr:`~nanoptera.numerics.asymptotics.Truncation.still_falling`): the truncation error is then
+    the last change, and the changes' geometric remainder ``error r / (1 - r)`` says what the orders
+    left out may still add."""
+    r = tail.still_falling
+    if r is None:
+        return []
+    rest = f"about {r / (1 - r):.1f} times it" if r < 1 else "not bounded by it"
+    return [f"the outer expansion's orders end at order {tail.order} (Newton's method cannot solve the next on the "
+            f"solver's grid) while their changes still fall, the last {r:.2f} times the one before: the "
+            f"truncation error is the last change, and the orders left out may add {rest}"]
 
 
 def turning_point(points: list[turning.TurningPoint], consts: turning.LightSingularities, *, loaded: float,

@@ -106,7 +106,7 @@ def held_order_zero_near(orders: Orders, near: float) -> dict:
     read = [r for r in map(orders, map(float, etas)) if r is not None and len(r) >= 2]
     if not read:
         return {"eta": None, "uncertainty": None, "error": f"no outer expansion within {EXACT_ZERO_REACH}"}
-    order = median_low([optimal_truncation(((m, [v]) for m, v in r), LIGHT_ENOUGH)[0] for r in read])
+    order = median_low([optimal_truncation(((m, [v]) for m, v in r), LIGHT_ENOUGH).order for r in read])
     held = zero_near(at(order), near)
     if held["eta"] is None:
         return held
@@ -151,8 +151,8 @@ def held_order_zeros_between(orders: Callable[[float], list[tuple[int, float]] |
         read = orders(h)
         if read is None or len(read) < 2:
             return None
-        _, values, error = optimal_truncation(((m, [v]) for m, v in read), LIGHT_ENOUGH)
-        return values[0], error[0]
+        cut = optimal_truncation(((m, [v]) for m, v in read), LIGHT_ENOUGH)
+        return cut.values[0], cut.errors[0]
 
     return [held_order_zero_near(orders, (a + b) / 2) for a, b, _, _ in sign_changes(truncated, low, high, points)]
 

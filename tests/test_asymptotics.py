@@ -85,6 +85,41 @@ def test_exact_core_against_the_solver(delta, eps, k):
             assert abs(loaded - solved["raw_amplitude_v"]) > 2 * error
 
 
+def test_optimal_truncation_says_where_the_orders_end_still_falling():
+    """Changes halving up to the last order: that order, its change and the ratio 0.5; changes that
+    turn (the series past its smallest term) or fall below ``enough``: no ratio (exact arithmetic on
+    powers of two, but for the sums of 1: 1e-15)."""
+    geometric = [(m, [1 + 0.5**m]) for m in range(1, 7)]
+    cut = asymptotics.optimal_truncation(iter(geometric))
+    assert cut.order == 6 and cut.errors[0] == pytest.approx(0.5**6, rel=1e-15)
+    assert cut.still_falling == pytest.approx(0.5, rel=1e-15)
+    turning = asymptotics.optimal_truncation((m, [v]) for m, v in enumerate([1.0, 0.5, 0.4, 0.38, 0.5, 0.9], 1))
+    assert turning.order == 4 and turning.still_falling is None
+    enough = asymptotics.optimal_truncation(iter(geometric), enough=0.05)
+    assert enough.order == 5 and enough.still_falling is None
+
+
+def test_a_prediction_whose_orders_end_still_falling_says_so(capsys):
+    """The woodpile's outer expansion at eta 0.2 (its orders' changes falling algebraically) ends where
+    Newton's method cannot solve the next order: the prediction is the last order's, its changes'
+    last ratio is that of the residues order by order, and the command line warns of it."""
+    cfg = WOOD.config(alpha=1.5, delta=10.0, eps=0.3, eta=0.2)
+    predictor = WOOD.stokes_predictor(cfg, WOOD.speed(alpha=1.5, delta=10.0, eps=0.3))
+    tail = predictor.tails()[0]
+    pairs = list(predictor.pairs(asymptotics.Corrections()))
+    start = predictor.core(predictor.loaded_speed)
+    values = [asymptotics.core_residues(predictor.problem, core, pairs)[0]
+              for _, core in asymptotics.outer_cores(predictor.problem, predictor.outer, start)]
+    assert tail.order == len(values) < asymptotics.MAX_ORDER
+    changes = np.abs(np.diff(values))
+    assert np.all(np.diff(changes) < 0)
+    # the same deterministic solves again: equal to the round-off of the ratio's division
+    assert tail.still_falling == pytest.approx(changes[-1] / changes[-2], rel=1e-12)
+    assert main(["predict", "woodpile", "--alpha", "1.5", "--delta", "10", "--eps", "0.3", "--eta", "0.2", "--core",
+                 "exact", "--no-settled", "--json"]) == 0
+    assert any("still fall" in w for w in json.loads(capsys.readouterr().out)["warnings"])
+
+
 def test_corrections_switch_and_matter():
     """Each correction switched off changes the prediction; without the loaded speed the eta = 0
     core sits at the wave's own speed, nearer its own (higher) sound speed: wider, a smaller tail."""

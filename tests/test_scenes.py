@@ -95,3 +95,16 @@ def test_misses_within_the_predictions_truncation_error_are_said_so():
     assert "2 of 3 points miss 10\\%" in text
     assert "At 1 of them" in text and "by $1.54$\\% of itself" in text and "own error" in text
     assert "At " not in misses_text([("$k = 1$", [clear, hit])])
+
+
+def test_predictions_whose_orders_end_still_falling_are_counted():
+    """The corrected predictions whose outer orders ended still falling are counted, with the last
+    ratio's spread and the geometric remainder ``r / (1 - r)`` it gives (0.75: 3 times the error);
+    none, no sentence."""
+    from nanoptera.reports.scenes.exact import still_falling_text
+
+    rows = [{"exact_still_falling": r} for r in (0.5, 0.75, None)]
+    text = still_falling_text(rows)
+    assert "At 2 of these 3 predictions" in text and "$0.5$ to $0.75$ times the one before" in text
+    assert "add $1$ to $3$ times it" in text
+    assert still_falling_text(rows[2:]) == ""

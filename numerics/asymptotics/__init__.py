@@ -13,7 +13,7 @@ from .light import (LightCollocation, LightSystem, heavy_accelerations, light_of
 from .predictor import (LIGHT_ENOUGH, UNCONVERGED, LightResponsePredictor, OuterSeriesPredictor, StokesPredictor,
                         stokes_predictor)
 from .recoil import local_recoil, recoil_terms, rest_recoil
-from .residue import (MAX_ORDER, Core, Corrections, OuterSystem, StokesTail, core_residues, eta0_core,
+from .residue import (MAX_ORDER, Core, Corrections, OuterSystem, StokesTail, Truncation, core_residues, eta0_core,
                       nonlinear_remainder, null_vectors, optimal_truncation, outer_cores, resonant_residue,
                       solver_grid)
 from .response import homogeneous_solution, light_tail
@@ -22,7 +22,7 @@ from .singularities import AAASingularity, FourierSingularity, aaa_singularity, 
 __all__ = [
     "AAASingularity", "Core", "Corrections", "FourierSingularity", "LIGHT_ENOUGH", "LightCollocation",
     "LightResponsePredictor", "LightSystem", "MAX_ORDER", "OuterSeriesPredictor", "OuterSystem", "Spectral",
-    "StokesPredictor", "StokesTail", "UNCONVERGED", "aaa_singularity", "core_residues", "eta0_core",
+    "StokesPredictor", "StokesTail", "Truncation", "UNCONVERGED", "aaa_singularity", "core_residues", "eta0_core",
     "fourier_singularity", "heavy_accelerations", "homogeneous_solution", "light_offset",
     "light_offset_tangent", "light_outer_cores", "light_tail", "local_recoil", "nonlinear_remainder",
     "null_vectors", "optimal_truncation", "outer_cores", "outer_terms", "recoil_terms", "resonant_residue",

@@ -15,8 +15,8 @@ from nanoptera.errors import ParameterError, PredictionError
 
 from .. import nanopteron
 from .light import LightSystem, light_outer_cores
-from .residue import (MAX_ORDER, Core, Corrections, OuterSystem, StokesTail, core_residues, eta0_core, optimal_truncation,
-                      outer_cores, solver_grid)
+from .residue import (MAX_ORDER, Core, Corrections, OuterSystem, StokesTail, Truncation, core_residues, eta0_core,
+                      optimal_truncation, outer_cores, solver_grid)
 from .response import light_tail
 
 # no prediction where the chosen order still changes the tail by more than 3% of it: the orders
@@ -29,7 +29,6 @@ UNCONVERGED = 0.03
 LIGHT_ENOUGH = 1e-3
 
 Pairs = tuple[tuple[float, float], ...]  # (resonance q, wavenumber the core's transform is taken at)
-Truncation = tuple[int, list[complex], list[float]]  # the chosen order, its residues, their error estimates
 
 
 class StokesPredictor:
@@ -89,14 +88,14 @@ class _SeriesPredictor(StokesPredictor, ABC):
         if not corrections.outer:
             return super().tails(corrections)
         pairs = self.pairs(corrections)
-        order, values, errors = self.truncated(pairs, corrections)
-        worst = max(e / abs(v) if v else math.inf for e, v in zip(errors, values))  # a tail of 0: unresolved
+        cut = self.truncated(pairs, corrections)
+        worst = max(e / abs(v) if v else math.inf for e, v in zip(cut.errors, cut.values))  # a tail of 0: unresolved
         if not worst < UNCONVERGED:
             raise PredictionError(f"the outer expansion does not converge: its last orders change the tail by "
                                   f"{worst:.0%} (the tail is not exponentially small here, or is at the round-off "
                                   f"its orders are computed to)")
-        return [StokesTail(abs(P), P, q, qt, self.problem.speed, order, err)
-                for (q, qt), P, err in zip(pairs, values, errors)]
+        return [StokesTail(abs(P), P, q, qt, self.problem.speed, cut.order, err, cut.still_falling)
+                for (q, qt), P, err in zip(pairs, cut.values, cut.errors)]
 
     @abstractmethod
     def truncated(self, pairs: Pairs, corrections: Corrections) -> Truncation:

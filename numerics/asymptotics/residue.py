@@ -86,7 +86,7 @@ class StokesTail:
     complex ``phasor``, the wavenumber ``q`` and the one the core's transform was taken at
     (``transform_q``), the core's speed, the outer order it was truncated at (None: the eta = 0 core)
     and the truncation's error estimate (the last two orders' difference; None without the outer
-    expansion)."""
+    expansion), and :attr:`Truncation.still_falling` of that truncation."""
 
     amplitude: float
     phasor: complex
@@ -95,6 +95,7 @@ class StokesTail:
     core_speed: float
     order: int | None
     truncation_error: float | None
+    still_falling: float | None = None
 
 
 @dataclass(frozen=True)
@@ -180,13 +181,29 @@ def core_residues(problem: nanopteron.Problem, core: Core, wavenumbers: list[tup
             for q, qt in wavenumbers]
 
 
-def optimal_truncation(orders, enough: float = 0.0) -> tuple[int, list[complex], list[float]]:
+@dataclass(frozen=True)
+class Truncation:
+    """An outer expansion truncated at ``order``: its residues there (``values``) and their error
+    estimates (``errors``, the last two orders' difference per wavenumber). ``still_falling``: where
+    the orders ended (the next could not be solved) while their changes still fell, the last change
+    over the one before; then the error estimate is a lower bound on the series' remainder (a few
+    times it where the ratio is near 1). None where the orders turned or converged."""
+
+    order: int
+    values: list[complex]
+    errors: list[float]
+    still_falling: float | None = None
+
+
+def optimal_truncation(orders, enough: float = 0.0) -> Truncation:
     """From ``(order, residues)`` at successive orders: the order where successive orders' residues
     differ least (summed over the wavenumbers), its residues and that difference per wavenumber
     (the error estimate: past the series' smallest term the differences grow, Boyd 1999). It stops
     ``PAST_OPTIMAL`` orders after the differences start to grow, or at the first order whose change
-    is below ``enough`` of its residues (summed). PredictionError where fewer than two orders exist."""
-    best, previous, last_change, growing = None, None, math.inf, 0
+    is below ``enough`` of its residues (summed); where the orders end before either, at the last
+    order, and says how fast the changes still fell (:attr:`Truncation.still_falling`).
+    PredictionError where fewer than two orders exist."""
+    best, previous, last_change, growing, falling = None, None, math.inf, 0, None
     for order, values in orders:
         if previous is not None:
             diff = [abs(a - b) for a, b in zip(values, previous)]
@@ -194,11 +211,13 @@ def optimal_truncation(orders, enough: float = 0.0) -> tuple[int, list[complex],
             if best is None or change < best[3]:
                 best = (order, values, diff, change)
             growing = growing + 1 if change > last_change else 0
+            falling = change / last_change if growing == 0 and math.isfinite(last_change) and last_change else None
             last_change = change
             if growing >= PAST_OPTIMAL or change < enough * sum(abs(v) for v in values):
+                falling = None
                 break
         previous = values
     if best is None:
         raise PredictionError("the outer expansion's core exists at fewer than two orders (Newton's method fails "
                               "past the first): the tail is not exponentially small here")
-    return best[0], best[1], best[2]
+    return Truncation(best[0], best[1], best[2], falling if best[3] == last_change else None)

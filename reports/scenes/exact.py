@@ -20,7 +20,7 @@ EXACT_ETA_MAX = 0.25  # the target holds for eta up to 0.25 (the asymptotics' sm
 # label -> the run's key, the published formula at the measured speed first
 EXACT_COLUMNS = {v.label: v.key for v in EXACT_VARIANTS}
 EXACT_MEASURES = ("solver_raw_amplitude_v", "solver_resolved", "exact_errors", "exact_truncation_error",
-                  *EXACT_COLUMNS.values())
+                  "exact_still_falling", *EXACT_COLUMNS.values())
 
 
 def exact_rows(results: list[dict], eta_max: float | None = EXACT_ETA_MAX) -> list[dict]:
@@ -77,7 +77,8 @@ def misses_text(groups: list[tuple[str, list[dict]]], eta_max: float | None = EX
     """Where the corrected prediction misses the target, in numbers: how many points, how far, the
     solver's tails there against those where it holds (the misses' tails are the large ones), and
     at how many the prediction's own truncation error reaches back within the target (there the
-    miss is not resolved by the outer expansion's orders)."""
+    miss is not resolved by the outer expansion's orders), and where the orders ended still falling
+    (:func:`still_falling_text`)."""
     text = []
     for label, runs in groups:
         chosen = [r for r in exact_rows(runs, eta_max) if r["exact_amplitude_v"] is not None]
@@ -87,14 +88,32 @@ def misses_text(groups: list[tuple[str, list[dict]]], eta_max: float | None = EX
             text.append(f"{label}: no point resolved by the solver.")
             continue
         if not miss:
-            text.append(f"{label}: the corrected prediction is within {100 * PREDICTION_TARGET:g}\\% at all {len(chosen)} points.")
+            text.append(f"{label}: the corrected prediction is within {100 * PREDICTION_TARGET:g}\\% at all {len(chosen)} points."
+                        + still_falling_text(chosen))
             continue
         text.append(f"{label}: {len(miss)} of {len(chosen)} points miss {100 * PREDICTION_TARGET:g}\\%, by a factor "
                     f"{spread([r['exact_amplitude_v'] / r['solver_raw_amplitude_v'] for r in miss])}; their solver tails are "
                     f"{spread([r['solver_raw_amplitude_v'] for r in miss])}, against "
                     f"{spread([r['solver_raw_amplitude_v'] for r in hit])} where it holds, and their $\\eta$ "
-                    f"{spread([r['config']['eta'] for r in miss])}." + _within_truncation(miss))
+                    f"{spread([r['config']['eta'] for r in miss])}." + _within_truncation(miss) + still_falling_text(chosen))
     return " ".join(text)
+
+
+def still_falling_text(rows: list[dict]) -> str:
+    """How many of the corrected predictions ``rows`` end where the outer expansion's orders still
+    fall (``exact_still_falling``, the last change over the one before): there the truncation error
+    is the last change, a lower bound on what the orders left out, their geometric remainder
+    ``r / (1 - r)`` times it."""
+    ratios = [r["exact_still_falling"] for r in rows if r.get("exact_still_falling") is not None]
+    if not ratios:
+        return ""
+    rest = [q / (1 - q) for q in ratios if q < 1]
+    which = ("this prediction" if len(rows) == 1 else f"all {len(rows)} predictions" if len(ratios) == len(rows)
+             else f"{len(ratios)} of these {len(rows)} predictions")
+    return (f" At {which} the outer expansion's orders end (Newton's method "
+            f"cannot solve the next on the solver's grid) while their changes still fall, the last "
+            f"{spread(ratios)} times the one before: their truncation error is the last change, and the orders left "
+            f"out may add " + (f"{spread(rest)} times it." if rest else "more than it."))
 
 
 def _within_truncation(miss: list[dict]) -> str:
