@@ -131,7 +131,7 @@ class Collocation:
         linear, forces = self._blocks()
         m = self.rep.size
         z = self.fold(y).astype(float)
-        J = np.empty((m + 1, m + 1))
+        J = np.empty((m + 1, m + 1), order="F")  # LAPACK factorises it in place (newton)
         J[:m, :m] = linear
         for block, (_, scale) in zip(forces, self.system.forces):
             J[:m, :m] += block * (scale * np.asarray(self.system.dforce(scale * z), dtype=float))[None, :]
@@ -202,7 +202,7 @@ def newton(col: Collocation, y0: np.ndarray, weight: np.ndarray, tol: float,
             J = col.matrix(y, weight)
             if not np.all(np.isfinite(J)):
                 raise SolverError("the Newton matrix is not finite (a strain at the contact limit, or a diverged iterate)")
-            lu = col.lu = lu_factor(J, check_finite=False)
+            lu = col.lu = lu_factor(J, overwrite_a=True, check_finite=False)  # J is not read again: no copy
         rhs = np.concatenate([col.fold(r).astype(float), [float(levels @ y.reshape(-1).astype(float))]])
         step = col.unfold(lu_solve(lu, -rhs)[:-1].astype(col.grid.dtype))
         for t in LINE_SEARCH:
