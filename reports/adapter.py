@@ -82,8 +82,9 @@ BOOKKEEPING = ("cached", "compute_s")  # what the cache and the pool add to a re
 cache.SCHEMAS["solver"] = lambda: {"solver_error": cache.optional(cache.TEXT)} | {
     f"solver_{key}": cache.optional(t) for key, t in SOLVER_FIELDS.items()}
 cache.SCHEMAS["exact"] = lambda: ({v.key: cache.optional(cache.NONNEGATIVE) for v in EXACT_VARIANTS}
-                                  | {"exact_errors": cache.TEXTS, "exact_truncation_error": cache.optional(cache.NONNEGATIVE),
-                                     "exact_still_falling": cache.optional(cache.NONNEGATIVE)})
+                                  | {"exact_errors": cache.TEXTS}
+                                  | {key: cache.optional(cache.NONNEGATIVE)
+                                     for key in ("exact_truncation_error", "exact_still_falling")})
 cache.SCHEMAS["settled"] = lambda: {"settled_error": cache.optional(cache.TEXT)} | {
     f"settled_{key}": cache.optional(t) for key, t in SETTLED_FIELDS.items()}
 # the keys each check adds to a joined run (the scenes that read one trigger its jobs)

@@ -88,14 +88,15 @@ def misses_text(groups: list[tuple[str, list[dict]]], eta_max: float | None = EX
             text.append(f"{label}: no point resolved by the solver.")
             continue
         if not miss:
-            text.append(f"{label}: the corrected prediction is within {100 * PREDICTION_TARGET:g}\\% at all {len(chosen)} points."
-                        + still_falling_text(chosen))
+            text.append(f"{label}: the corrected prediction is within {100 * PREDICTION_TARGET:g}\\% at all "
+                        f"{len(chosen)} points." + still_falling_text(chosen))
             continue
         text.append(f"{label}: {len(miss)} of {len(chosen)} points miss {100 * PREDICTION_TARGET:g}\\%, by a factor "
                     f"{spread([r['exact_amplitude_v'] / r['solver_raw_amplitude_v'] for r in miss])}; their solver tails are "
                     f"{spread([r['solver_raw_amplitude_v'] for r in miss])}, against "
                     f"{spread([r['solver_raw_amplitude_v'] for r in hit])} where it holds, and their $\\eta$ "
-                    f"{spread([r['config']['eta'] for r in miss])}." + _within_truncation(miss) + still_falling_text(chosen))
+                    f"{spread([r['config']['eta'] for r in miss])}." + _within_truncation(miss)
+                    + still_falling_text(chosen))
     return " ".join(text)
 
 
