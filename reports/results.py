@@ -71,9 +71,11 @@ def _still_falling(tail: asymptotics.StokesTail) -> list[str]:
     if r is None:
         return []
     rest = f"about {r / (1 - r):.1f} times it" if r < 1 else "not bounded by it"
-    return [f"the outer expansion's orders end at order {tail.order} (Newton's method cannot solve the next on the "
-            f"solver's grid) while their changes still fall, the last {r:.2f} times the one before: the "
-            f"truncation error is the last change, and the orders left out may add {rest}"]
+    why = ("the last order tried" if tail.order is not None and tail.order >= asymptotics.MAX_ORDER
+           else "Newton's method cannot solve the next on the solver's grid")
+    return [f"the outer expansion's orders end at order {tail.order} ({why}) while their changes still fall, the "
+            f"last {r:.2f} times the one before: the truncation error is the last change, and the orders left out "
+            f"may add {rest}"]
 
 
 def turning_point(points: list[turning.TurningPoint], consts: turning.LightSingularities, *, loaded: float,

@@ -185,9 +185,10 @@ def core_residues(problem: nanopteron.Problem, core: Core, wavenumbers: list[tup
 class Truncation:
     """An outer expansion truncated at ``order``: its residues there (``values``) and their error
     estimates (``errors``, the last two orders' difference per wavenumber). ``still_falling``: where
-    the orders ended (the next could not be solved) while their changes still fell, the last change
-    over the one before; then the error estimate is a lower bound on the series' remainder (a few
-    times it where the ratio is near 1). None where the orders turned or converged."""
+    the orders ended (the next could not be solved, or none was tried) while their changes still
+    fell, the last change over the one before; then the error estimate is a lower bound on the
+    series' remainder (a few times it where the ratio is near 1). None where the orders turned or
+    converged."""
 
     order: int
     values: list[complex]
