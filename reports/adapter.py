@@ -214,7 +214,8 @@ class Chain(ExactCore):
         each buys; one predictor, so each core is solved once. A variant
         that cannot be computed is None, with its reason in ``exact_errors`` (e.g. without the loaded
         speed, the eta = 0 core at a speed below its sound speed does not exist);
-        ``exact_still_falling``: the full prediction's :attr:`asymptotics.Truncation.still_falling`."""
+        ``exact_still_falling``: the full prediction's :attr:`asymptotics.Truncation.still_falling`;
+        the full prediction alone is held to its round-off floor (``StokesPredictor.tails``)."""
         tops, errors = {}, {}
         try:
             predictor = self.stokes_predictor(cfg, speed)
@@ -223,7 +224,8 @@ class Chain(ExactCore):
                     | {"exact_errors": {v.key: str(exc) for v in EXACT_VARIANTS}, "exact_truncation_error": None})
         for v in EXACT_VARIANTS:
             try:
-                tops[v.key] = max(predictor.tails(v.corrections), key=lambda t: t.amplitude)
+                floor = v.key == "exact_amplitude_v"  # the prediction's floor; a variant shows what a correction moves
+                tops[v.key] = max(predictor.tails(v.corrections, floor), key=lambda t: t.amplitude)
             except NanopteraError as exc:  # SolverError, or no formula wavenumber to switch the matching off
                 errors[v.key] = str(exc)
         every = tops.get("exact_amplitude_v")

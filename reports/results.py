@@ -47,10 +47,10 @@ def exact_prediction(chain: str, speed: float, predictor: asymptotics.StokesPred
     return {"speed": speed, "wavenumber": main.q, "frequency": speed * main.q, "amplitude_v": main.amplitude,
             "signed_amplitude": main.phasor.real if main.phasor.imag == 0 else None,
             "core": "exact", "core_speed": main.core_speed, "outer_order": main.order,
-            "truncation_error": main.truncation_error,
+            "truncation_error": main.truncation_error, "round_off_floor": main.floor,
             "wavenumber_formula": predictor.formula_wavenumber, "transform_wavenumber": main.transform_q,
-            "tails": [{"wavenumber": t.q, "amplitude_v": t.amplitude, "truncation_error": t.truncation_error}
-                      for t in tails],
+            "tails": [{"wavenumber": t.q, "amplitude_v": t.amplitude, "truncation_error": t.truncation_error,
+                       "round_off_floor": t.floor} for t in tails],
             "warnings": ([] if outer or predictor.light is None else [
                 f"without the outer expansion the {chain} chain's tail is the residue linearised about the "
                 "rest state, which misses the light particles' compression-dependent frequency (e:chisquare); "

@@ -14,7 +14,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from nanoptera.derive.numeric import travelling_wave_functions
+from nanoptera.errors import PredictionError
 from nanoptera.numerics import asymptotics, bind, nanopteron as tw
+from nanoptera.numerics.asymptotics import predictor
 from nanoptera.reports.cli import main
 from nanoptera.reports.registry import chain
 
@@ -118,6 +120,29 @@ def test_a_prediction_whose_orders_end_still_falling_says_so(capsys):
     assert main(["predict", "woodpile", "--alpha", "1.5", "--delta", "10", "--eps", "0.3", "--eta", "0.2", "--core",
                  "exact", "--no-settled", "--json"]) == 0
     assert any("still fall" in w for w in json.loads(capsys.readouterr().out)["warnings"])
+
+
+def test_round_off_floor_is_the_change_noise_at_the_tolerance_makes():
+    """A linear functional ``g . y`` of a core perturbed by noise within ``tol`` times its largest
+    value moves by at most ``tol max|y| sum|g|`` (the bound), and by more than nothing."""
+    y = np.array([np.cos(np.linspace(0.0, 3.0, 64))])
+    g = np.linspace(-1.0, 2.0, 64)
+    floor = asymptotics.round_off_floor(lambda z: [complex(g @ z[0])], y, 1e-15)[0]
+    assert 0 < floor <= 1e-15 * np.max(np.abs(y)) * np.sum(np.abs(g))
+
+
+def test_a_prediction_near_its_round_off_floor_says_it(monkeypatch):
+    """fput-diatomic at eta 0.17 (a tail of ~7e-15): the core's round-off at Newton's tolerance moves
+    the prediction by far more than its truncation error (the orders' last change), and a prediction
+    within the margin of its floor is refused, in one line naming the floor."""
+    fput = chain("fput-diatomic")
+    cfg = fput.config(eps=0.5, eta=0.17)
+    p = fput.predict_exact(cfg)
+    assert p["round_off_floor"] > 10 * p["truncation_error"]
+    assert p["amplitude_v"] > asymptotics.ROUND_OFF_MARGIN * p["round_off_floor"]
+    monkeypatch.setattr(predictor, "ROUND_OFF_MARGIN", 1e3 * p["amplitude_v"] / p["round_off_floor"])
+    with pytest.raises(PredictionError, match="round-off floor"):
+        fput.predict_exact(cfg)
 
 
 def test_corrections_switch_and_matter():

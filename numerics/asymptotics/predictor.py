@@ -10,13 +10,15 @@ from __future__ import annotations
 import itertools
 import math
 from abc import ABC, abstractmethod
+from dataclasses import replace
 
 from nanoptera.errors import ParameterError, PredictionError
 
 from .. import nanopteron
-from .light import LightSystem, light_outer_cores
+from ..spectral import Spectral
+from .light import LightSystem, light_offset, light_outer_cores
 from .residue import (MAX_ORDER, Core, Corrections, OuterSystem, StokesTail, Truncation, core_residues, eta0_core,
-                      optimal_truncation, outer_cores, solver_grid)
+                      optimal_truncation, outer_cores, round_off_floor, solver_grid)
 from .response import light_tail
 
 # no prediction where the chosen order still changes the tail by more than 3% of it: the orders
@@ -27,6 +29,9 @@ UNCONVERGED = 0.03
 # the light response's orders stop once one changes the tail by less than 1e-3 of it (each order costs a
 # Newton solve; past that the response's own approximation, not the truncation, sets the error)
 LIGHT_ENOUGH = 1e-3
+# a prediction stands only above 10x its round-off floor (residue.round_off_floor: the larger change of
+# two draws, a spread, not a bound), as a solved tail above 10x its floor (one_sided.TAIL_OVER_MISFIT)
+ROUND_OFF_MARGIN = 10.0
 
 Pairs = tuple[tuple[float, float], ...]  # (resonance q, wavenumber the core's transform is taken at)
 
@@ -67,9 +72,10 @@ class StokesPredictor:
         return tuple((q, q if corrections.matched_wavenumber else float(self.formula_wavenumber))
                      for q in self.resonances)
 
-    def tails(self, corrections: Corrections = Corrections()) -> list[StokesTail]:
+    def tails(self, corrections: Corrections = Corrections(), floor: bool = True) -> list[StokesTail]:
         """The tail at every resonance: the residue of the response driven by the eta = 0 core's
-        nonlinear remainder, the core at the speed ``corrections`` says."""
+        nonlinear remainder, the core at the speed ``corrections`` says (``floor``: for the outer
+        expansion's, :class:`_SeriesPredictor`)."""
         pairs = self.pairs(corrections)
         speed = self.loaded_speed if corrections.loaded_speed else self.problem.speed
         values = core_residues(self.problem, self.core(speed), list(pairs))
@@ -81,9 +87,11 @@ class _SeriesPredictor(StokesPredictor, ABC):
     (:meth:`truncated`), refused where that order still changes them by ``UNCONVERGED`` of
     themselves; without it, the eta = 0 core's."""
 
-    def tails(self, corrections: Corrections = Corrections()) -> list[StokesTail]:
+    def tails(self, corrections: Corrections = Corrections(), floor: bool = True) -> list[StokesTail]:
         """The tail at every resonance, from the outer expansion's chosen order with
-        ``corrections.outer`` (PredictionError where its orders do not converge), else
+        ``corrections.outer`` (PredictionError where its orders do not converge or, with ``floor``,
+        where the largest tail is within ``ROUND_OFF_MARGIN`` of its round-off floor; without
+        ``floor`` none is computed: a few more responses at the chosen order), else
         :meth:`StokesPredictor.tails`."""
         if not corrections.outer:
             return super().tails(corrections)
@@ -94,12 +102,23 @@ class _SeriesPredictor(StokesPredictor, ABC):
             raise PredictionError(f"the outer expansion does not converge: its last orders change the tail by "
                                   f"{worst:.0%} (the tail is not exponentially small here, or is at the round-off "
                                   f"its orders are computed to)")
-        return [StokesTail(abs(P), P, q, qt, self.problem.speed, cut.order, err, cut.still_falling)
-                for (q, qt), P, err in zip(pairs, cut.values, cut.errors)]
+        floors = self.round_off(pairs, corrections, cut.order) if floor else [None] * len(pairs)
+        largest = max(range(len(pairs)), key=lambda i: abs(cut.values[i]))
+        if floor and not abs(cut.values[largest]) > ROUND_OFF_MARGIN * floors[largest]:
+            raise PredictionError(f"the predicted tail {abs(cut.values[largest]):.2e} is within {ROUND_OFF_MARGIN:g}x "
+                                  f"of its round-off floor {floors[largest]:.1e} (what the core's round-off at "
+                                  f"Newton's tolerance moves it by): below what its orders are computed to")
+        return [StokesTail(abs(P), P, q, qt, self.problem.speed, cut.order, err, cut.still_falling, below)
+                for (q, qt), P, err, below in zip(pairs, cut.values, cut.errors, floors)]
 
     @abstractmethod
     def truncated(self, pairs: Pairs, corrections: Corrections) -> Truncation:
         """The outer expansion's residues at its chosen order, with their error estimates."""
+
+    @abstractmethod
+    def round_off(self, pairs: Pairs, corrections: Corrections, order: int) -> list[float]:
+        """The round-off floor of each residue at ``order`` (:func:`~.residue.round_off_floor`), once
+        per truncation."""
 
 
 class OuterSeriesPredictor(_SeriesPredictor):
@@ -113,16 +132,26 @@ class OuterSeriesPredictor(_SeriesPredictor):
         super().__init__(problem, formula_wavenumber, precision)
         self.outer = outer
         self._truncations: dict[Pairs, Truncation] = {}
+        self._outer: dict[int, Core] = {}
+        self._floors: dict[Pairs, list[float]] = {}
 
     def truncated(self, pairs: Pairs, corrections: Corrections = Corrections()) -> Truncation:
         """The residues at the chosen order, once per transform wavenumbers (the light response's
-        corrections do not apply)."""
+        corrections do not apply); the orders' cores are kept for :meth:`round_off`."""
         if pairs not in self._truncations:
             start = self.core(self.loaded_speed)
             self._truncations[pairs] = optimal_truncation(
-                (m, core_residues(self.problem, core, list(pairs)))
+                (m, core_residues(self.problem, self._outer.setdefault(m, core), list(pairs)))
                 for m, core in outer_cores(self.problem, self.outer, start, self.precision))
         return self._truncations[pairs]
+
+    def round_off(self, pairs: Pairs, corrections: Corrections, order: int) -> list[float]:
+        """The residues' change when the outer core at ``order`` moves by Newton's tolerance."""
+        if pairs not in self._floors:
+            core, tol = self._outer[order], solver_grid(self.problem, self.precision)[2]
+            self._floors[pairs] = round_off_floor(
+                lambda s: core_residues(self.problem, replace(core, strains=s), list(pairs)), core.strains, tol)
+        return self._floors[pairs]
 
 
 class LightResponsePredictor(_SeriesPredictor):
@@ -138,6 +167,7 @@ class LightResponsePredictor(_SeriesPredictor):
         super().__init__(problem, formula_wavenumber, precision)
         self.light = light
         self._truncations: dict[tuple, Truncation] = {}
+        self._floors: dict[tuple, list[float]] = {}
         self._read: dict[tuple, list] = {}
         self._light_cores: list = []
         self._source = None
@@ -162,6 +192,17 @@ class LightResponsePredictor(_SeriesPredictor):
         if key not in self._truncations:
             self._truncations[key] = optimal_truncation(self._orders(key), LIGHT_ENOUGH)
         return self._truncations[key]
+
+    def round_off(self, pairs: Pairs, corrections: Corrections, order: int) -> list[float]:
+        """The light responses' change when the heavy strain at ``order`` moves by Newton's tolerance,
+        its light offset recomputed from it (:func:`~.light.light_offset`, as the orders are)."""
+        key = (pairs, self._options(corrections))
+        if key not in self._floors:
+            _, r, _, grid = next(core for core in self._light_cores if core[0] == order)
+            op, c, tol = Spectral(grid), self.problem.speed, solver_grid(self.problem, "double")[2]
+            response = lambda y: self._values(key, (order, y[0], light_offset(self.light, op, y[0], c, order), grid))[1]
+            self._floors[key] = round_off_floor(response, r[None, :], tol)
+        return self._floors[key]
 
     def _orders(self, key: tuple, up_to: int = MAX_ORDER):
         """Each order's light response at ``key = (pairs, options)`` (:meth:`_values`), up to ``up_to``,

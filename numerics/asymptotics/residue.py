@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Callable
 
 import numpy as np
 
@@ -32,6 +33,7 @@ DERIVATIVE_STEP = 1e-6  # relative step of the central difference for L'(q): its
 # tails the solver resolves (|chi| / eta up to ~40)
 MAX_ORDER = 24
 PAST_OPTIMAL = 2  # orders whose differences grow in a row: the series is past its smallest term
+ROUND_OFF_DRAWS = 2  # white-noise perturbations of a core (round_off_floor): the floor is the larger change
 
 
 @dataclass(frozen=True)
@@ -86,7 +88,8 @@ class StokesTail:
     complex ``phasor``, the wavenumber ``q`` and the one the core's transform was taken at
     (``transform_q``), the core's speed, the outer order it was truncated at (None: the eta = 0 core)
     and the truncation's error estimate (the last two orders' difference; None without the outer
-    expansion), and :attr:`Truncation.still_falling` of that truncation."""
+    expansion), :attr:`Truncation.still_falling` of that truncation and the tail's round-off floor
+    (:func:`round_off_floor`; None without the outer expansion)."""
 
     amplitude: float
     phasor: complex
@@ -96,6 +99,7 @@ class StokesTail:
     order: int | None
     truncation_error: float | None
     still_falling: float | None = None
+    floor: float | None = None
 
 
 @dataclass(frozen=True)
@@ -146,6 +150,20 @@ def outer_cores(problem: nanopteron.Problem, outer: OuterSystem, first: Core, pr
         lu = col.lu
         full[list(outer.kept)] = y
         yield order, Core(nanopteron.centred(grid), full.copy(), float(grid.h))
+
+
+def round_off_floor(values: Callable[[np.ndarray], list[complex]], y: np.ndarray, tol: float) -> list[float]:
+    """How far each of ``values(y)`` moves when the core ``y`` (rows: strains or offsets) is perturbed
+    by white noise of ``tol`` times each row's largest value, the relative residual Newton's method
+    stops at: the round-off floor of what is computed from a core known to that tolerance. The larger
+    change of ``ROUND_OFF_DRAWS`` draws, each from a fixed seed (the same floor at every call)."""
+    base = np.asarray(values(y))
+    scale = tol * np.max(np.abs(y), axis=-1, keepdims=True)
+    floor = np.zeros(base.shape)
+    for seed in range(ROUND_OFF_DRAWS):
+        noise = np.random.default_rng(seed).uniform(-1.0, 1.0, np.shape(y))
+        floor = np.maximum(floor, np.abs(np.asarray(values(y + scale * noise)) - base))
+    return [float(f) for f in floor]
 
 
 def nonlinear_remainder(system: nanopteron.AdvanceDelay, strains: np.ndarray) -> np.ndarray:
