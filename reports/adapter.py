@@ -84,7 +84,8 @@ cache.SCHEMAS["solver"] = lambda: {"solver_error": cache.optional(cache.TEXT)} |
 cache.SCHEMAS["exact"] = lambda: ({v.key: cache.optional(cache.NONNEGATIVE) for v in EXACT_VARIANTS}
                                   | {"exact_errors": cache.TEXTS}
                                   | {key: cache.optional(cache.NONNEGATIVE)
-                                     for key in ("exact_truncation_error", "exact_still_falling")})
+                                     for key in ("exact_truncation_error", "exact_still_falling",
+                                                 "exact_round_off_floor")})
 cache.SCHEMAS["settled"] = lambda: {"settled_error": cache.optional(cache.TEXT)} | {
     f"settled_{key}": cache.optional(t) for key, t in SETTLED_FIELDS.items()}
 # the keys each check adds to a joined run (the scenes that read one trigger its jobs)
@@ -215,7 +216,8 @@ class Chain(ExactCore):
         that cannot be computed is None, with its reason in ``exact_errors`` (e.g. without the loaded
         speed, the eta = 0 core at a speed below its sound speed does not exist);
         ``exact_still_falling``: the full prediction's :attr:`asymptotics.Truncation.still_falling`;
-        the full prediction alone is held to its round-off floor (``StokesPredictor.tails``)."""
+        the full prediction alone is held to its round-off floor (``StokesPredictor.tails``;
+        ``exact_round_off_floor``)."""
         tops, errors = {}, {}
         try:
             predictor = self.stokes_predictor(cfg, speed)
@@ -231,7 +233,8 @@ class Chain(ExactCore):
         every = tops.get("exact_amplitude_v")
         return ({v.key: tops[v.key].amplitude if v.key in tops else None for v in EXACT_VARIANTS}
                 | {"exact_errors": errors, "exact_truncation_error": every.truncation_error if every else None,
-                   "exact_still_falling": every.still_falling if every else None})
+                   "exact_still_falling": every.still_falling if every else None,
+                   "exact_round_off_floor": every.floor if every else None})
 
     def solver_check(self, cfg: SimulationConfig, speed: float) -> dict:
         """The nanopteron solver at the run's measured speed (:meth:`nanopteron_resolved`): the second

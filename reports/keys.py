@@ -108,6 +108,7 @@ MEANINGS: dict[str, str] = {
     "exact_errors": "why an exact-core variant gives no number, by variant",
     "exact_truncation_error": ("what the outer expansion's last orders move the exact-core prediction by "
                                "(its error estimate)"),
+    "exact_round_off_floor": "the full exact-core prediction's round-off floor (round_off_floor)",
     "exact_still_falling": ("where the outer expansion's orders ended while their changes still fell, the last "
                             "change over the one before (the error estimate is then a lower bound); None where they "
                             "turned or converged"),

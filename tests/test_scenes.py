@@ -108,3 +108,15 @@ def test_predictions_whose_orders_end_still_falling_are_counted():
     assert "At 2 of these 3 predictions" in text and "$0.5$ to $0.75$ times the one before" in text
     assert "add $1$ to $3$ times it" in text
     assert still_falling_text(rows[2:]) == ""
+
+
+def test_the_predictions_round_off_floors_are_said_against_their_tails():
+    """The floors over the tails, and how many exceed their truncation errors; none, no sentence."""
+    from nanoptera.reports.scenes.exact import floor_text
+
+    row = lambda floor, error: {"exact_amplitude_v": 1e-10, "exact_round_off_floor": floor,
+                                "exact_truncation_error": error}
+    text = floor_text([row(1e-13, 1e-14), row(1e-12, 1e-11), row(None, 1e-12)])
+    assert "$0.001$ to $0.01$ of the tails" in text and "at 1 of 2 the floor is larger" in text
+    assert "below their truncation errors" in floor_text([row(1e-13, 1e-12)])
+    assert floor_text([row(None, 1e-12)]) == ""

@@ -20,7 +20,7 @@ EXACT_ETA_MAX = 0.25  # the target holds for eta up to 0.25 (the asymptotics' sm
 # label -> the run's key, the published formula at the measured speed first
 EXACT_COLUMNS = {v.label: v.key for v in EXACT_VARIANTS}
 EXACT_MEASURES = ("solver_raw_amplitude_v", "solver_resolved", "exact_errors", "exact_truncation_error",
-                  "exact_still_falling", *EXACT_COLUMNS.values())
+                  "exact_still_falling", "exact_round_off_floor", *EXACT_COLUMNS.values())
 
 
 def exact_rows(results: list[dict], eta_max: float | None = EXACT_ETA_MAX) -> list[dict]:
@@ -77,8 +77,8 @@ def misses_text(groups: list[tuple[str, list[dict]]], eta_max: float | None = EX
     """Where the corrected prediction misses the target, in numbers: how many points, how far, the
     solver's tails there against those where it holds (the misses' tails are the large ones), and
     at how many the prediction's own truncation error reaches back within the target (there the
-    miss is not resolved by the outer expansion's orders), and where the orders ended still falling
-    (:func:`still_falling_text`)."""
+    miss is not resolved by the outer expansion's orders), where the orders ended still falling
+    (:func:`still_falling_text`), and the predictions' round-off floors (:func:`floor_text`)."""
     text = []
     for label, runs in groups:
         chosen = [r for r in exact_rows(runs, eta_max) if r["exact_amplitude_v"] is not None]
@@ -89,15 +89,29 @@ def misses_text(groups: list[tuple[str, list[dict]]], eta_max: float | None = EX
             continue
         if not miss:
             text.append(f"{label}: the corrected prediction is within {100 * PREDICTION_TARGET:g}\\% at all "
-                        f"{len(chosen)} points." + still_falling_text(chosen))
+                        f"{len(chosen)} points." + still_falling_text(chosen) + floor_text(chosen))
             continue
         text.append(f"{label}: {len(miss)} of {len(chosen)} points miss {100 * PREDICTION_TARGET:g}\\%, by a factor "
                     f"{spread([r['exact_amplitude_v'] / r['solver_raw_amplitude_v'] for r in miss])}; their solver tails are "
                     f"{spread([r['solver_raw_amplitude_v'] for r in miss])}, against "
                     f"{spread([r['solver_raw_amplitude_v'] for r in hit])} where it holds, and their $\\eta$ "
                     f"{spread([r['config']['eta'] for r in miss])}." + _within_truncation(miss)
-                    + still_falling_text(chosen))
+                    + still_falling_text(chosen) + floor_text(chosen))
     return " ".join(text)
+
+
+def floor_text(rows: list[dict]) -> str:
+    """The corrected predictions' round-off floors (``exact_round_off_floor``) over their tails, and
+    over their truncation errors: where the floor is the larger, it is the prediction's error."""
+    floored = [r for r in rows if r.get("exact_round_off_floor") is not None and r["exact_amplitude_v"]]
+    if not floored:
+        return ""
+    over = [r for r in floored if r["exact_truncation_error"] is not None
+            and r["exact_round_off_floor"] > r["exact_truncation_error"]]
+    text = (f" Their round-off floors (the core's round-off at Newton's tolerance) are "
+            f"{spread([r['exact_round_off_floor'] / r['exact_amplitude_v'] for r in floored])} of the tails")
+    return text + (f"; at {len(over)} of {len(floored)} the floor is larger than the truncation error." if over
+                   else ", below their truncation errors.")
 
 
 def still_falling_text(rows: list[dict]) -> str:

@@ -15,7 +15,7 @@ from ..registry import CHAINS, FIGURE_RUN, chain
 from ..sweep import Job
 from .base import (QUICK_RUN, SOLVER_AGREEMENT, Output, agreement_sentence, agreement_text, scene, solver_agreement,
                    validation_figure)
-from .exact import PREDICTION_TARGET, still_falling_text
+from .exact import PREDICTION_TARGET, floor_text, still_falling_text
 
 
 @dataclass(frozen=True)
@@ -64,7 +64,7 @@ def exact_text(rows: list[dict]) -> str:
     if missing:
         reason = next(iter((missing[0]["exact_errors"] or {}).values()), "")
         text += f" No prediction at {len(missing)} runs: {latex.escape(reason)}."
-    return text + still_falling_text(both)
+    return text + still_falling_text(both) + floor_text(both)
 
 
 def over_solver(r: dict, key: str) -> str:
