@@ -98,15 +98,15 @@ class Collocation:
             ranges = self._component_ranges()
             for i, rows in ranges.items():
                 for j, cols in ranges.items():
-                    twin, kept = self.system.mirror[j], keep[cols.start:cols.stop]
+                    twin, kept, size = self.system.mirror[j], keep[cols.start:cols.stop], (len(rows), len(cols))
                     block = (slice(rows.start, rows.stop), slice(cols.start, cols.stop))
-                    linear[block] += toeplitz_block(self.a[i, j], rows, cols)
-                    linear[block] += hankel_block(self.a[i, twin], rows, cols) * kept
+                    linear[block] += toeplitz_block(self.a[i, j], *size)
+                    linear[block] += hankel_block(self.a[i, twin], *size) * kept
                     for f, (strain, _) in enumerate(self.system.forces):
                         if strain == j:
-                            forces[f][block] += toeplitz_block(self.b[i, f], rows, cols)
+                            forces[f][block] += toeplitz_block(self.b[i, f], *size)
                         if strain == twin:
-                            forces[f][block] += hankel_block(self.b[i, f], rows, cols) * kept
+                            forces[f][block] += hankel_block(self.b[i, f], *size) * kept
             self._cached_blocks = (linear, forces)
         return self._cached_blocks
 
@@ -147,19 +147,19 @@ class Collocation:
         return any(float(np.max(scale * y[j])) >= self.system.contact for j, scale in self.system.forces)
 
 
-def toeplitz_block(kernel: np.ndarray, rows: range, cols: range) -> np.ndarray:
-    """``kernel[(l - l') mod N]`` for the grid indices ``l = 0 .. len(rows)``, ``l' = 0 ..
-    len(cols)``: a view into the kernel laid out twice (no gather)."""
+def toeplitz_block(kernel: np.ndarray, rows: int, cols: int) -> np.ndarray:
+    """``kernel[(l - l') mod N]`` for the grid indices ``l < rows``, ``l' < cols``: a view into the
+    kernel laid out twice (no gather)."""
     N = kernel.size
     doubled = np.concatenate([kernel, kernel])[::-1]  # doubled[p] = kernel[(N - 1 - p) mod N]
-    return np.lib.stride_tricks.sliding_window_view(doubled, N)[N - 1::-1][:len(rows), :len(cols)]
+    return np.lib.stride_tricks.sliding_window_view(doubled, N)[N - 1::-1][:rows, :cols]
 
 
-def hankel_block(kernel: np.ndarray, rows: range, cols: range) -> np.ndarray:
-    """``kernel[(l + l') mod N]`` for the grid indices ``l = 0 .. len(rows)``, ``l' = 0 ..
-    len(cols)``: a view into the kernel laid out twice."""
+def hankel_block(kernel: np.ndarray, rows: int, cols: int) -> np.ndarray:
+    """``kernel[(l + l') mod N]`` for the grid indices ``l < rows``, ``l' < cols``: a view into the
+    kernel laid out twice."""
     N = kernel.size
-    return np.lib.stride_tricks.sliding_window_view(np.concatenate([kernel, kernel]), N)[:len(rows), :len(cols)]
+    return np.lib.stride_tricks.sliding_window_view(np.concatenate([kernel, kernel]), N)[:rows, :cols]
 
 
 def far_window(grid: Grid, start: float) -> np.ndarray:

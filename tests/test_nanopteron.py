@@ -83,10 +83,9 @@ def test_toeplitz_and_hankel_blocks_index_the_kernel():
     """The Newton matrix's blocks read the circulant kernel at ``(l - l') mod N`` and ``(l + l') mod N``
     (exact: views into the kernel, no arithmetic)."""
     kernel = np.random.default_rng(1).normal(size=12)
-    rows, cols = range(7), range(12)
     l, lp = np.meshgrid(np.arange(7), np.arange(12), indexing="ij")
-    assert np.array_equal(toeplitz_block(kernel, rows, cols), kernel[(l - lp) % 12])
-    assert np.array_equal(hankel_block(kernel, rows, cols), kernel[(l + lp) % 12])
+    assert np.array_equal(toeplitz_block(kernel, 7, 12), kernel[(l - lp) % 12])
+    assert np.array_equal(hankel_block(kernel, 7, 12), kernel[(l + lp) % 12])
 
 
 def test_residual_is_mirror_symmetric():
