@@ -9,9 +9,8 @@ continuation of a core off the real axis) stays with it.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import math
+from dataclasses import dataclass
 
 import numpy as np
 

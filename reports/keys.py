@@ -56,7 +56,7 @@ MEANINGS: dict[str, str] = {
     "outer_order": "order of the outer expansion at which it is truncated",
     "truncation_error": "the prediction's truncation error: the last order's change",
     "round_off_floor": ("what the core's round-off at Newton's tolerance moves the prediction by (no prediction "
-                        "below 10x it)"),
+                        "below asymptotics.ROUND_OFF_MARGIN times it)"),
     "wavenumber_formula": "the formula's tail wavenumber at the speed",
     "transform_wavenumber": "the wavenumber of the resonance the exact core's residue is taken at",
     "corrections": "which finite-eta corrections of the exact core were on",

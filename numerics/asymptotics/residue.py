@@ -153,10 +153,11 @@ def outer_cores(problem: nanopteron.Problem, outer: OuterSystem, first: Core, pr
 
 
 def round_off_floor(values: Callable[[np.ndarray], list[complex]], y: np.ndarray, tol: float) -> list[float]:
-    """How far each of ``values(y)`` moves when the core ``y`` (rows: strains or offsets) is perturbed
-    by white noise of ``tol`` times each row's largest value, the relative residual Newton's method
-    stops at: the round-off floor of what is computed from a core known to that tolerance. The larger
-    change of ``ROUND_OFF_DRAWS`` draws, each from a fixed seed (the same floor at every call)."""
+    """How far each of ``values(y)`` moves when the core ``y`` (rows: strains) is perturbed by white
+    noise of ``tol`` times each row's largest value: the round-off floor of what is computed from a
+    core whose relative error is taken as ``tol``, the relative residual Newton's method stops at (an
+    estimate, not a bound: the error of a solve is its residual through the inverse Jacobian). The
+    larger change of ``ROUND_OFF_DRAWS`` draws, each from a fixed seed (the same floor at every call)."""
     base = np.asarray(values(y))
     scale = tol * np.max(np.abs(y), axis=-1, keepdims=True)
     floor = np.zeros(base.shape)
