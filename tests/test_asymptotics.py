@@ -512,3 +512,23 @@ def test_recoil_on_the_rest_state_is_the_optical_branch():
         alone = math.sqrt(K_inf / ls.mass) / speed
         recoil = math.sqrt((K_inf - ls.mass * asymptotics.rest_recoil(ls, q)) / ls.mass) / speed
         assert abs(recoil - q) < 0.1 * abs(alone - q)
+
+
+def test_light_newton_matrix_is_the_residuals_derivative():
+    """The light collocation's Newton matrix (the heavy chain's, plus the light offsets' part linearised
+    order by order, light_offset_tangent) equals central differences of its folded residual, at order 3
+    on a coarse grid: step 1e-6, so their round-off is ~1e-16 of the O(100) residual over 1e-6, 1e-8,
+    ~1e-10 of the largest entry, and their truncation error smaller. The light offsets' part is checked
+    to be far above that tolerance (it is O(mass) of the matrix)."""
+    speed, eta = DIA.speed(delta=5.0, eps=0.5), 0.3
+    col = asymptotics.LightCollocation(diatomic_problem(eta, speed).effective(speed), tw.Grid(64, 0.5),
+                                       diatomic_light(eta), speed, 3)
+    x, weight = tw.centred(col.grid), tw.far_window(col.grid, 10.0)
+    y = col.unfold(col.fold(-0.5 / np.cosh(x / 2)[None, :] ** 2))
+    J = col.matrix(y, weight)[:-1, :-1]
+    heavy = tw.Collocation.matrix(col, y, weight)[:-1, :-1]
+    z = col.fold(y)
+    fd = np.stack([(col.fold(col.residual(col.unfold(z + e))) - col.fold(col.residual(col.unfold(z - e)))) / 2e-6
+                   for e in np.eye(z.size) * 1e-6], axis=1)
+    assert np.max(np.abs(J - fd)) < 1e-8 * np.max(np.abs(fd))
+    assert np.max(np.abs(J - heavy)) > 1e-4 * np.max(np.abs(fd))

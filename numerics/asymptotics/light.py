@@ -71,12 +71,15 @@ def partials(f: Callable[..., np.ndarray], *args: np.ndarray) -> list[np.ndarray
 
 
 def heavy_increment(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray,
-                    dr: tuple[np.ndarray, np.ndarray], dw: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+                    dr: tuple[np.ndarray, np.ndarray], dw: tuple[np.ndarray, np.ndarray] | None) -> np.ndarray:
     """The heavy accelerations ``H`` linearised at ``(r, w)``, applied to the directions ``dr``,
-    ``dw`` (rows), each handed with itself shifted by the spacing (a direction that stays fixed is
-    shifted once for every call; one spectrum serves a direction's shift and its derivatives)."""
+    ``dw`` (rows; None: no offset's), each handed with itself shifted by the spacing (a direction that
+    stays fixed is shifted once for every call; one spectrum serves a direction's shift and its
+    derivatives)."""
     h = ls.spacing
     g = partials(ls.heavy, r, w, op.shift(r, h), op.shift(w, h))
+    if dw is None:
+        return g[0] * dr[0] + g[2] * dr[1]
     return g[0] * dr[0] + g[1] * dw[0] + g[2] * dr[1] + g[3] * dw[1]
 
 
@@ -97,26 +100,33 @@ def light_offset(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, ord
     """The outer expansion's light offset ``w`` at ``order`` in eta^2 on the heavy strain ``r``: the light
     equation ``light(r, w) = mass c^2 (V_0'' + w'')`` solved pointwise for ``w`` with its inertia taken
     from the previous order (``w = 0`` at order 0, e:diatomic22; each step one order of 2:govern2)."""
-    w = np.zeros_like(r)
+    return light_offsets(ls, op, r, speed, order)[-1]
+
+
+def light_offsets(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, order: int) -> list[np.ndarray]:
+    """:func:`light_offset` at every order from 0 to ``order`` (each step's start, which its tangent
+    reads, :func:`light_offset_tangent`)."""
+    w = [np.zeros_like(r)]
     for _ in range(order):
-        w = _light_step(ls, op, r, w, speed)
+        w.append(_light_step(ls, op, r, w[-1], speed))
     return w
 
 
-def light_offset_tangent(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, order: int,
-                         dr: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`light_offset` and its derivative in the directions ``dr`` (rows, with themselves
-    shifted by the spacing), order by order."""
-    w, dw = np.zeros_like(r), np.zeros_like(dr[0])
-    for _ in range(order):
-        spectrum = op.spectrum(dw)
-        ahead = (dw, op.shifted(spectrum, ls.spacing))
+def light_offset_tangent(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, offsets: list[np.ndarray],
+                         dr: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """The derivative of the light offset (:func:`light_offsets` on ``r``, its last order's) in the
+    directions ``dr`` (rows, with themselves shifted by the spacing), order by order."""
+    dw = None
+    for w, new in zip(offsets, offsets[1:]):
+        if dw is None:  # the first order's, from no offset: its shift and its inertia are zero
+            ahead, inertia = None, 0.0
+        else:
+            spectrum = op.spectrum(dw)
+            ahead, inertia = (dw, op.shifted(spectrum, ls.spacing)), op.spectrum_filtered(spectrum, -op.kappa**2)
         dmean = _mean(ls, op, op.spectrum(heavy_increment(ls, op, r, w, dr, ahead)))
-        new = _light_step(ls, op, r, w, speed)
         lr, lw = partials(ls.light, r, new)
-        dw = (ls.mass * (dmean + speed**2 * op.spectrum_filtered(spectrum, -op.kappa**2)) - lr * dr[0]) / lw
-        w = new
-    return w, dw
+        dw = (ls.mass * (dmean + speed**2 * inertia) - lr * dr[0]) / lw
+    return np.zeros_like(dr[0]) if dw is None else dw
 
 
 class LightCollocation(nanopteron.Collocation):
@@ -129,12 +139,20 @@ class LightCollocation(nanopteron.Collocation):
         super().__init__(system, grid)
         self.ls, self.speed, self.order, self.op = ls, speed, order, Spectral(grid)
         self._directions: tuple[np.ndarray, np.ndarray] | None = None
+        self._offsets: tuple[bytes, list[np.ndarray]] | None = None
+
+    def offsets(self, r: np.ndarray) -> list[np.ndarray]:
+        """:func:`light_offsets` on the heavy strain ``r``, kept for the last ``r``: Newton's matrix at
+        an iterate reads the offsets its residual solved for."""
+        if self._offsets is None or self._offsets[0] != r.tobytes():
+            self._offsets = r.tobytes(), light_offsets(self.ls, self.op, r, self.speed, self.order)
+        return self._offsets[1]
 
     def extra(self, r: np.ndarray) -> np.ndarray:
         """What the offsets add to ``c^2 r''`` (rows: one heavy strain); not finite where a trial
         strain opens a contact (Newton's line search then takes a shorter step)."""
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            w = light_offset(self.ls, self.op, r, self.speed, self.order)
+            w = self.offsets(r)[-1]
             return heavy_accelerations(self.ls, self.op, r, w)[0] - heavy_accelerations(self.ls, self.op, r, 0 * r)[0]
 
     def residual(self, y: np.ndarray) -> np.ndarray:
@@ -148,9 +166,9 @@ class LightCollocation(nanopteron.Collocation):
             self._directions = dr, self.op.shift(dr, self.ls.spacing)
         return self._directions
 
-    def strain_tangent(self, r: np.ndarray, w: np.ndarray, dw: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    def strain_tangent(self, r: np.ndarray, w: np.ndarray, dw: tuple[np.ndarray, np.ndarray] | None) -> np.ndarray:
         """``c^2 r''`` of :func:`heavy_accelerations` linearised at ``(r, w)`` in the directions, the
-        light offsets' ``dw`` (with itself shifted by the spacing)."""
+        light offsets' ``dw`` (with itself shifted by the spacing; None: no offset's)."""
         dH = heavy_increment(self.ls, self.op, r, w, self.directions(), dw)
         return _strain(self.ls, self.op, dH, self.op.spectrum(dH))
 
@@ -160,7 +178,7 @@ class LightCollocation(nanopteron.Collocation):
         here, are shared."""
         self._blocks(), self.directions()
         other = copy.copy(self)
-        other.order, other.ls, other.lu = order, ls or self.ls, None
+        other.order, other.ls, other.lu, other._offsets = order, ls or self.ls, None, None
         return other
 
     def matrix(self, y: np.ndarray, weight: np.ndarray) -> np.ndarray:
@@ -168,10 +186,10 @@ class LightCollocation(nanopteron.Collocation):
         r, m = y[0].astype(float), self.rep.size
         dr = self.directions()
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            w, dw = light_offset_tangent(self.ls, self.op, r, self.speed, self.order, dr)
-            none = 0 * dr[0]  # no offset: its shift is zero too
-            D = (self.strain_tangent(r, w, (dw, self.op.shift(dw, self.ls.spacing)))
-                 - self.strain_tangent(r, 0 * r, (none, none)))
+            offsets = self.offsets(r)
+            dw = light_offset_tangent(self.ls, self.op, r, self.speed, offsets, dr)
+            D = (self.strain_tangent(r, offsets[-1], (dw, self.op.shift(dw, self.ls.spacing)))
+                 - self.strain_tangent(r, 0 * r, None))
         J[:m, :m] -= D[:, self.rep].T
         return J
 

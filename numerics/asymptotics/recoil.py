@@ -71,16 +71,24 @@ def local_recoil(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray, K:
     K_inf = float(-ls.dlight(np.zeros(1), np.zeros(1))[0])
     G_inf, terms = rest_recoil(ls, q), recoil_terms(ls, op, r, w, adjoint=recoil_amplitude)
     k = q * np.sqrt(K / K_inf).astype(complex)
-    shift = lambda f, s: op.shift(f.real, s) + 1j * op.shift(f.imag, s)
+    lags = sorted({s for _, s in terms})
     for _ in range(RECOIL_ITERATIONS):
         mean_k = complex(np.mean(k))
         P = op.antiderivative((k - mean_k).real) + 1j * op.antiderivative((k - mean_k).imag)
         logk = np.log(k) if recoil_amplitude else np.zeros_like(k)
-        G = sum(g * np.exp(1j * (mean_k * s + shift(P, s) - P) - 0.5 * (shift(logk, s) - logk)) for g, s in terms)
+        phase, amplitude = _shifted(op, P, lags), _shifted(op, logk, lags)
+        G = sum(g * np.exp(1j * (mean_k * s + phase[s] - P) - 0.5 * (amplitude[s] - logk)) for g, s in terms)
         k, previous = q * np.sqrt((K - ls.mass * G) / (K_inf - ls.mass * G_inf)), k
         if np.max(np.abs(k - previous)) < RECOIL_TOL * q:
             return G, G_inf
     raise SolverError("the recoil's local wavenumber does not settle (its fixed-point iteration does not contract)")
+
+
+def _shifted(op: Spectral, f: np.ndarray, lags: list[float]) -> dict[float, np.ndarray]:
+    """The complex samples ``f`` shifted by each of ``lags`` (real and imaginary parts' spectra taken
+    once, the terms of one lag sharing its shift)."""
+    re, im = op.spectrum(f.real), op.spectrum(f.imag)
+    return {s: op.shifted(re, s) + 1j * op.shifted(im, s) for s in lags}
 
 
 def rest_recoil(ls: LightSystem, q: float, derivative: int = 0) -> float:
