@@ -171,9 +171,9 @@ def _raise_failed(sc: Scene, quick: bool, stats: SweepStats, start: float, what:
 
 
 def save(fig, stem: str) -> Path:
-    """Write ``fig`` as PDF and PNG under ``BUILD`` (:func:`reports.layout.save`: once it passes the
-    layout checks, tick labels apart, legends off the data, every row's y axis named)."""
-    layout.save(fig, stem, [BUILD / f"{stem}.{ext}" for ext in ("pdf", "png")])
+    """Write ``fig`` as the PDF the report includes under ``BUILD`` (:func:`reports.layout.save`: once
+    it passes the layout checks, tick labels apart, legends off the data, every row's y axis named)."""
+    layout.save(fig, stem, [BUILD / f"{stem}.pdf"])
     return BUILD / f"{stem}.pdf"
 
 
