@@ -44,10 +44,16 @@ class LightSystem:
 def heavy_accelerations(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``c^2 r''`` and ``c^2 V_0''`` at the light sites from the heavy particles' accelerations
     ``H(x) = c^2 U''(x + h/2)``: ``r'' = U''(x + h/2) - U''(x - h/2)``, ``V_0 = sum mean_j U(x + s_j)``."""
-    h = ls.spacing
-    H = ls.heavy(r, w, op.shift(r, h), op.shift(w, h))
-    F = op.spectrum(H)
+    H, F = _heavy(ls, op, r, w)
     return _strain(ls, op, H, F), _mean(ls, op, F)
+
+
+def _heavy(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray,
+           ahead: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The heavy accelerations ``H`` at the light sites and their spectrum; ``ahead``: ``r`` shifted
+    by the spacing, where the caller has it."""
+    H = ls.heavy(r, w, op.shift(r, ls.spacing) if ahead is None else ahead, op.shift(w, ls.spacing))
+    return H, op.spectrum(H)
 
 
 def _strain(ls: LightSystem, op: Spectral, H: np.ndarray, spectrum: np.ndarray) -> np.ndarray:
@@ -71,23 +77,26 @@ def partials(f: Callable[..., np.ndarray], *args: np.ndarray) -> list[np.ndarray
 
 
 def heavy_increment(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray,
-                    dr: tuple[np.ndarray, np.ndarray], dw: tuple[np.ndarray, np.ndarray] | None) -> np.ndarray:
+                    dr: tuple[np.ndarray, np.ndarray], dw: tuple[np.ndarray, np.ndarray] | None,
+                    ahead: np.ndarray | None = None) -> np.ndarray:
     """The heavy accelerations ``H`` linearised at ``(r, w)``, applied to the directions ``dr``,
     ``dw`` (rows; None: no offset's), each handed with itself shifted by the spacing (a direction that
     stays fixed is shifted once for every call; one spectrum serves a direction's shift and its
-    derivatives)."""
+    derivatives); ``ahead``: ``r`` shifted by the spacing, where the caller has it."""
     h = ls.spacing
-    g = partials(ls.heavy, r, w, op.shift(r, h), op.shift(w, h))
+    g = partials(ls.heavy, r, w, op.shift(r, h) if ahead is None else ahead, op.shift(w, h))
     if dw is None:
         return g[0] * dr[0] + g[2] * dr[1]
     return g[0] * dr[0] + g[1] * dw[0] + g[2] * dr[1] + g[3] * dw[1]
 
 
-def _light_step(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray, speed: float) -> np.ndarray:
+def _light_step(ls: LightSystem, op: Spectral, r: np.ndarray, w: np.ndarray, speed: float,
+                ahead: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
     """One order of the light offset: ``light(r, w_new) = mass c^2 (V_0'' + w'')`` solved pointwise,
-    by Newton's method to 4 ulp of the offset."""
-    target = ls.mass * (heavy_accelerations(ls, op, r, w)[1] + speed**2 * op.d2(w))
-    new = target / ls.dlight(r, np.zeros_like(r))
+    by Newton's method to 4 ulp of the offset, from the linear guess (``stiffness``: ``dlight`` at no
+    offset; ``ahead``: ``r`` shifted by the spacing)."""
+    target = ls.mass * (_mean(ls, op, _heavy(ls, op, r, w, ahead)[1]) + speed**2 * op.d2(w))
+    new = target / stiffness
     for _ in range(LIGHT_NEWTON):
         step = (ls.light(r, new) - target) / ls.dlight(r, new)
         new = new - step
@@ -106,9 +115,9 @@ def light_offset(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, ord
 def light_offsets(ls: LightSystem, op: Spectral, r: np.ndarray, speed: float, order: int) -> list[np.ndarray]:
     """:func:`light_offset` at every order from 0 to ``order`` (each step's start, which its tangent
     reads, :func:`light_offset_tangent`)."""
-    w = [np.zeros_like(r)]
+    w, ahead, stiffness = [np.zeros_like(r)], op.shift(r, ls.spacing), ls.dlight(r, np.zeros_like(r))
     for _ in range(order):
-        w.append(_light_step(ls, op, r, w[-1], speed))
+        w.append(_light_step(ls, op, r, w[-1], speed, ahead, stiffness))
     return w
 
 
@@ -116,14 +125,14 @@ def light_offset_tangent(ls: LightSystem, op: Spectral, r: np.ndarray, speed: fl
                          dr: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
     """The derivative of the light offset (:func:`light_offsets` on ``r``, its last order's) in the
     directions ``dr`` (rows, with themselves shifted by the spacing), order by order."""
-    dw = None
+    dw, ahead = None, op.shift(r, ls.spacing)
     for w, new in zip(offsets, offsets[1:]):
         if dw is None:  # the first order's, from no offset: its shift and its inertia are zero
-            ahead, inertia = None, 0.0
+            moved, inertia = None, 0.0
         else:
             spectrum = op.spectrum(dw)
-            ahead, inertia = (dw, op.shifted(spectrum, ls.spacing)), op.spectrum_filtered(spectrum, -op.kappa**2)
-        dmean = _mean(ls, op, op.spectrum(heavy_increment(ls, op, r, w, dr, ahead)))
+            moved, inertia = (dw, op.shifted(spectrum, ls.spacing)), op.spectrum_filtered(spectrum, -op.kappa**2)
+        dmean = _mean(ls, op, op.spectrum(heavy_increment(ls, op, r, w, dr, moved, ahead)))
         lr, lw = partials(ls.light, r, new)
         dw = (ls.mass * (dmean + speed**2 * inertia) - lr * dr[0]) / lw
     return np.zeros_like(dr[0]) if dw is None else dw
@@ -152,8 +161,9 @@ class LightCollocation(nanopteron.Collocation):
         """What the offsets add to ``c^2 r''`` (rows: one heavy strain); not finite where a trial
         strain opens a contact (Newton's line search then takes a shorter step)."""
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            w = self.offsets(r)[-1]
-            return heavy_accelerations(self.ls, self.op, r, w)[0] - heavy_accelerations(self.ls, self.op, r, 0 * r)[0]
+            w, ahead = self.offsets(r)[-1], self.op.shift(r, self.ls.spacing)
+            strain = lambda offset: _strain(self.ls, self.op, *_heavy(self.ls, self.op, r, offset, ahead))
+            return strain(w) - strain(0 * r)
 
     def residual(self, y: np.ndarray) -> np.ndarray:
         return super().residual(y) - self.extra(y[0].astype(float))[None, :].astype(y.dtype)
@@ -166,10 +176,12 @@ class LightCollocation(nanopteron.Collocation):
             self._directions = dr, self.op.shift(dr, self.ls.spacing)
         return self._directions
 
-    def strain_tangent(self, r: np.ndarray, w: np.ndarray, dw: tuple[np.ndarray, np.ndarray] | None) -> np.ndarray:
+    def strain_tangent(self, r: np.ndarray, w: np.ndarray, dw: tuple[np.ndarray, np.ndarray] | None,
+                       ahead: np.ndarray) -> np.ndarray:
         """``c^2 r''`` of :func:`heavy_accelerations` linearised at ``(r, w)`` in the directions, the
-        light offsets' ``dw`` (with itself shifted by the spacing; None: no offset's)."""
-        dH = heavy_increment(self.ls, self.op, r, w, self.directions(), dw)
+        light offsets' ``dw`` (with itself shifted by the spacing; None: no offset's); ``ahead``: ``r``
+        shifted by the spacing."""
+        dH = heavy_increment(self.ls, self.op, r, w, self.directions(), dw, ahead)
         return _strain(self.ls, self.op, dH, self.op.spectrum(dH))
 
     def at(self, order: int, ls: LightSystem | None = None) -> LightCollocation:
@@ -188,8 +200,9 @@ class LightCollocation(nanopteron.Collocation):
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             offsets = self.offsets(r)
             dw = light_offset_tangent(self.ls, self.op, r, self.speed, offsets, dr)
-            D = (self.strain_tangent(r, offsets[-1], (dw, self.op.shift(dw, self.ls.spacing)))
-                 - self.strain_tangent(r, 0 * r, None))
+            ahead = self.op.shift(r, self.ls.spacing)
+            D = (self.strain_tangent(r, offsets[-1], (dw, self.op.shift(dw, self.ls.spacing)), ahead)
+                 - self.strain_tangent(r, 0 * r, None, ahead))
         J[:m, :m] -= D[:, self.rep].T
         return J
 
