@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
 from nanoptera.errors import NoWaveError, ParameterError
 
@@ -107,15 +108,25 @@ def pulse_speed(record: Record, late: float) -> tuple[float, float]:
     return float(coef[0]), float(np.sqrt(cov[0, 0]))
 
 
-def _demodulate(record: Record, signal: np.ndarray, samples: np.ndarray, lo: float, hi: float,
-                q: np.ndarray) -> np.ndarray:
-    """Complex amplitudes ``Z[s, i]`` of ``signal`` at wavenumbers ``q[i]`` over ``lo <= zeta <= hi``,
-    windowed by a Blackman-Harris function of the pulse-frame coordinate ``zeta``.
+@dataclass(frozen=True)
+class _Segments:
+    """Each sample's tail segment windowed (:func:`_windowed`): the window times the signal, ``wy[s,
+    j]`` at ``zeta = zeta0[s] + h j``, and each sample's window sum."""
+
+    wy: np.ndarray
+    zeta0: np.ndarray
+    h: float
+    j: np.ndarray
+    weight: np.ndarray
+
+
+def _windowed(record: Record, signal: np.ndarray, samples: np.ndarray, lo: float, hi: float) -> _Segments:
+    """The signal over ``lo <= zeta <= hi`` at ``samples``, windowed by a Blackman-Harris function of
+    the pulse-frame coordinate ``zeta``, for :func:`_demodulate` at any wavenumbers.
 
     The signal sites are evenly spaced, ``n_j = n_0 + h j``, so in each sample the segment is a
     run of consecutive sites (periodic) from the first one at or past ``lo``, and on it
-    ``zeta = zeta_0 + h j``: each sample's sum is then one row of a matrix product with
-    ``exp(-i q h j)``, times ``exp(-i q zeta_0)``."""
+    ``zeta = zeta_0 + h j``."""
     sites = record.signal_sites
     n0, h = sites[0], sites[1] - sites[0]
     X = record.pulse[samples]
@@ -125,9 +136,14 @@ def _demodulate(record: Record, signal: np.ndarray, samples: np.ndarray, lo: flo
     zeta = zeta0[:, None] + h * j[None, :]
     w = np.where(zeta <= hi, blackman_harris((zeta - lo) / (hi - lo)), 0.0)
     idx = (first.astype(int)[:, None] + j[None, :]) % sites.size
-    wy = w * np.take_along_axis(signal[samples], idx, axis=1)
-    Z = (wy @ np.exp(-1j * h * np.outer(j, q))) * np.exp(-1j * np.outer(zeta0, q))
-    return 2 * Z / w.sum(axis=1)[:, None]
+    return _Segments(w * np.take_along_axis(signal[samples], idx, axis=1), zeta0, h, j, w.sum(axis=1))
+
+
+def _demodulate(segments: _Segments, q: np.ndarray) -> np.ndarray:
+    """Complex amplitudes ``Z[s, i]`` of the windowed ``segments`` at wavenumbers ``q[i]``: each
+    sample's sum is one row of a matrix product with ``exp(-i q h j)``, times ``exp(-i q zeta_0)``."""
+    Z = (segments.wy @ np.exp(-1j * segments.h * np.outer(segments.j, q))) * np.exp(-1j * np.outer(segments.zeta0, q))
+    return 2 * Z / segments.weight[:, None]
 
 
 def _time_average(Z: np.ndarray) -> np.ndarray:
@@ -196,12 +212,14 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
     band = np.arange(0.9 * min(candidates), 1.1 * max(candidates), bin_width / 4)
     # band-passed, what remains rotates slowly in the pulse frame: ~400 snapshots locate the line
     stride = max(1, samples.size // 400) if bandwidth else 1
-    spectrum = np.abs(_time_average(_demodulate(record, signal, samples[::stride], lo, hi, band)))
+    segments = _windowed(record, signal, samples, lo, hi)
+    located = segments if stride == 1 else _windowed(record, signal, samples[::stride], lo, hi)
+    spectrum = np.abs(_time_average(_demodulate(located, band)))
     q = log_peak(spectrum, band)
     offsets = np.array(FLOOR_OFFSETS, float)
     at_resonance = resonance is not None and abs(resonance - q) < bin_width
     qs = np.concatenate([[q], q + offsets * bin_width, q - offsets * bin_width, [resonance if at_resonance else q]])
-    Z = _demodulate(record, signal, samples, lo, hi, qs)
+    Z = _demodulate(segments, qs)
     mean = _time_average(Z)
     phase = float(np.angle(mean[-1]))
     mean = mean[:-1]
@@ -320,6 +338,7 @@ def measure_tail_sites(record: Record, candidates: Callable[[float], list[float]
         band = (min(omegas) - bandwidth, max(omegas) + bandwidth)
         signal = bandpass(signal, dt, *band)
         gain = lambda w: bandpass_gain(w, *band)
+    by_site = np.ascontiguousarray(signal.T)  # each site's series contiguous (neighbour_filter)
     w = blackman_harris(np.arange(length) / (length - 1))
     w *= 2 / w.sum()
     lag = t[start] - entry  # each pass's first sample after its entry
@@ -327,7 +346,7 @@ def measure_tail_sites(record: Record, candidates: Callable[[float], list[float]
     def passes(q: float, freqs: np.ndarray, which: slice = slice(None)) -> np.ndarray:
         """``Z[v, f]``: pass ``v`` of the series filtered at wavenumber ``q`` (:func:`neighbour_filter`)
         at frequency ``f``, its phase referred to its entry time."""
-        series = neighbour_filter(signal, start[which, None] + np.arange(length)[None, :], column[which, None], q, h)
+        series = neighbour_filter(by_site, start[which], column[which], length, q, h)
         return ((series * w) @ np.exp(-1j * dt * np.outer(np.arange(length), freqs))
                 * np.exp(-1j * np.outer(lag[which], freqs)))
 
@@ -359,18 +378,26 @@ MIN_PASS = 16  # samples a pass must last: a fast woodpile pulse (c ~ 11) crosse
 NEIGHBOUR_TAPS = 33  # signal sites the neighbour filter spans: a Blackman-Harris main lobe of +-0.76 rad in q h
 
 
-def neighbour_filter(signal: np.ndarray, rows: np.ndarray, columns: np.ndarray, q: float, h: float) -> np.ndarray:
-    """The series ``signal[rows, columns]`` of sites combined with their neighbours' as
-    ``sum_m w_m s_{j+m} e^{i q h m} / sum_m w_m`` (``w`` Blackman-Harris over ``NEIGHBOUR_TAPS``
-    sites, periodic): of a wave ``cos(q n - omega t)`` it keeps the half ``e^{-i (q n - omega t)}/2``
-    (a gain known exactly), and cuts waves of other wavenumbers at the same frequency (acoustic
-    waves, the start-up ringing of a nearly flat optical branch) to -92 dB outside the main lobe."""
+def neighbour_filter(by_site: np.ndarray, start: np.ndarray, column: np.ndarray, length: int, q: float,
+                     h: float) -> np.ndarray:
+    """The series of ``length`` samples from ``start[v]`` of the sites ``column[v]`` (``by_site[n, s]``:
+    site ``n``'s signal at sample ``s``), each sample combined with its neighbours' as ``sum_m w_m
+    s_{j+m} e^{i q h m} / sum_m w_m`` (``w`` Blackman-Harris over ``NEIGHBOUR_TAPS`` sites, periodic): of
+    a wave ``cos(q n - omega t)`` it keeps the half ``e^{-i (q n - omega t)}/2`` (a gain known exactly),
+    and cuts waves of other wavenumbers at the same frequency (acoustic waves, the start-up ringing of
+    a nearly flat optical branch) to -92 dB outside the main lobe. Each tap reads every pass's
+    samples of one site as one contiguous run (a window of ``by_site``'s row)."""
     taper = blackman_harris(np.arange(NEIGHBOUR_TAPS) / (NEIGHBOUR_TAPS - 1))
     m = np.arange(NEIGHBOUR_TAPS) - NEIGHBOUR_TAPS // 2
     weights = taper * np.exp(1j * q * h * m) / taper.sum()
-    out = np.zeros(np.broadcast(rows, columns).shape, complex)
-    for wm, shift in zip(weights, m):
-        out += wm * signal[rows, (columns + shift) % signal.shape[1]]
+    runs = sliding_window_view(by_site, length, axis=1)  # runs[n, s] = by_site[n, s:s + length]
+    re, im = np.zeros((2, start.size, length))
+    for wm, shift in zip(weights, m):  # a real sample times a complex weight: its parts, each one product
+        s = runs[(column + shift) % by_site.shape[0], start]
+        re += wm.real * s
+        im += wm.imag * s
+    out = np.empty(re.shape, complex)
+    out.real, out.imag = re, im
     return out
 
 
