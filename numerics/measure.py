@@ -28,7 +28,7 @@ TAIL_OVER_FLOOR = 5.0  # a tail counts as resolved above 5x its spectral floor (
 FLOOR_OFFSETS = (6, 7, 8, 9, 10, 11, 12)  # spectral bins off the line: outside the BH main lobe (4 bins)
 BH_COEFFS = (0.35875, 0.48829, 0.14128, 0.01168)  # 4-term Blackman-Harris, -92 dB sidelobes (Harris 1978)
 FILTER_EDGE = 0.7  # width of the band-pass's tanh edges, rad per time unit
-FILTER_SETTLE = 40.0  # time units dropped at the end of a band-passed record (filter edge effects)
+FILTER_SETTLE = 40.0  # time units a band-passed record rings at its ends: dropped, or kept outside the averaged part
 
 
 def blackman_harris(u: np.ndarray) -> np.ndarray:
@@ -45,6 +45,14 @@ def bandpass(signal: np.ndarray, dt: float, lo: float, hi: float) -> np.ndarray:
     spec = np.fft.rfft(signal, n=n, axis=0)
     omega = wavenumbers(n, dt)
     return np.fft.irfft(spec * bandpass_gain(omega, lo, hi)[:, None], n=n, axis=0)[: signal.shape[0]]
+
+
+def band_passed_from(signal: np.ndarray, times: np.ndarray, first: int, lo: float, hi: float) -> tuple[np.ndarray, int]:
+    """:func:`bandpass` of ``signal`` from ``FILTER_SETTLE`` time units before its sample ``first`` on,
+    and the sample its first row is: a measurement reads the samples from ``first`` on, and the
+    filter rings at the cut as long as at the record's end, where ``FILTER_SETTLE`` is dropped."""
+    head = int(np.searchsorted(times, times[first] - FILTER_SETTLE - 1e-9))
+    return bandpass(signal[head:], times[1] - times[0], lo, hi), head
 
 
 @dataclass(frozen=True)
@@ -120,9 +128,11 @@ class _Segments:
     weight: np.ndarray
 
 
-def _windowed(record: Record, signal: np.ndarray, samples: np.ndarray, lo: float, hi: float) -> _Segments:
+def _windowed(record: Record, signal: np.ndarray, samples: np.ndarray, lo: float, hi: float,
+              head: int = 0) -> _Segments:
     """The signal over ``lo <= zeta <= hi`` at ``samples``, windowed by a Blackman-Harris function of
-    the pulse-frame coordinate ``zeta``, for :func:`_demodulate` at any wavenumbers.
+    the pulse-frame coordinate ``zeta``, for :func:`_demodulate` at any wavenumbers (``signal``'s rows
+    the record's samples from ``head`` on).
 
     The signal sites are evenly spaced, ``n_j = n_0 + h j``, so in each sample the segment is a
     run of consecutive sites (periodic) from the first one at or past ``lo``, and on it
@@ -136,7 +146,7 @@ def _windowed(record: Record, signal: np.ndarray, samples: np.ndarray, lo: float
     zeta = zeta0[:, None] + h * j[None, :]
     w = np.where(zeta <= hi, blackman_harris((zeta - lo) / (hi - lo)), 0.0)
     idx = (first.astype(int)[:, None] + j[None, :]) % sites.size
-    return _Segments(w * np.take_along_axis(signal[samples], idx, axis=1), zeta0, h, j, w.sum(axis=1))
+    return _Segments(w * np.take_along_axis(signal[samples - head], idx, axis=1), zeta0, h, j, w.sum(axis=1))
 
 
 def _demodulate(segments: _Segments, q: np.ndarray) -> np.ndarray:
@@ -184,8 +194,9 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
     ``q + 2 pi/spacing`` is the same, but only the one with ``omega = speed * q`` is stationary in
     the pulse frame, so the time average picks it. ``to_v(q)`` converts a signal amplitude to one
     of ``v``. With ``bandwidth``, each site's signal is first band-passed to within ``bandwidth`` of
-    the candidate frequencies ``speed * q``; the segment then starts 40 sites inside the window's
-    zero zone and the last ``FILTER_SETTLE`` time units are dropped, where the filter rings.
+    the candidate frequencies ``speed * q`` (from ``FILTER_SETTLE`` before the averaged samples on,
+    :func:`band_passed_from`); the segment then starts 40 sites inside the window's zero zone and the
+    last ``FILTER_SETTLE`` time units are dropped, where the filter rings.
 
     The phase is taken at ``resonance`` where it is given and lies within one bin of the line: the
     crossing of ``omega = speed q`` with the tail's branch at the measured speed, the tail's exact
@@ -201,19 +212,19 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
     t = record.times
     end = t[-1] - (FILTER_SETTLE if bandwidth else 0.0)
     samples = np.flatnonzero((t >= t[0] + settle * (t[-1] - t[0])) & (t <= end + 1e-9))
-    signal = record.signal
+    signal, head = record.signal, 0
     if bandwidth:
         dt = t[1] - t[0]
         omegas = [speed * q_ for q_ in candidates]
         if max(omegas) + bandwidth > np.pi / dt:
             raise ParameterError(f"sample interval {dt:g} too long for the tail frequency {max(omegas):.3g}")
-        signal = bandpass(signal, dt, min(omegas) - bandwidth, max(omegas) + bandwidth)
+        signal, head = band_passed_from(signal, t, samples[0], min(omegas) - bandwidth, max(omegas) + bandwidth)
     bin_width = 2 * np.pi / (hi - lo)
     band = np.arange(0.9 * min(candidates), 1.1 * max(candidates), bin_width / 4)
     # band-passed, what remains rotates slowly in the pulse frame: ~400 snapshots locate the line
     stride = max(1, samples.size // 400) if bandwidth else 1
-    segments = _windowed(record, signal, samples, lo, hi)
-    located = segments if stride == 1 else _windowed(record, signal, samples[::stride], lo, hi)
+    segments = _windowed(record, signal, samples, lo, hi, head)
+    located = segments if stride == 1 else _windowed(record, signal, samples[::stride], lo, hi, head)
     spectrum = np.abs(_time_average(_demodulate(located, band)))
     q = log_peak(spectrum, band)
     offsets = np.array(FLOOR_OFFSETS, float)
@@ -333,10 +344,10 @@ def measure_tail_sites(record: Record, candidates: Callable[[float], list[float]
         raise ParameterError("run too short for whole passes of sites through the tail segment: run longer")
     candidates = candidates(speed)
     omegas = [speed * q_ for q_ in candidates]
-    signal, gain = record.signal, lambda w: 1.0
+    signal, head, gain = record.signal, 0, lambda w: 1.0
     if bandwidth:
         band = (min(omegas) - bandwidth, max(omegas) + bandwidth)
-        signal = bandpass(signal, dt, *band)
+        signal, head = band_passed_from(signal, t, first, *band)
         gain = lambda w: bandpass_gain(w, *band)
     by_site = np.ascontiguousarray(signal.T)  # each site's series contiguous (neighbour_filter)
     w = blackman_harris(np.arange(length) / (length - 1))
@@ -346,7 +357,7 @@ def measure_tail_sites(record: Record, candidates: Callable[[float], list[float]
     def passes(q: float, freqs: np.ndarray, which: slice = slice(None)) -> np.ndarray:
         """``Z[v, f]``: pass ``v`` of the series filtered at wavenumber ``q`` (:func:`neighbour_filter`)
         at frequency ``f``, its phase referred to its entry time."""
-        series = neighbour_filter(by_site, start[which], column[which], length, q, h)
+        series = neighbour_filter(by_site, start[which] - head, column[which], length, q, h)
         return ((series * w) @ np.exp(-1j * dt * np.outer(np.arange(length), freqs))
                 * np.exp(-1j * np.outer(lag[which], freqs)))
 

@@ -192,3 +192,24 @@ def test_cache_key_covers_the_locator_and_both_measurements():
     for code in (PulseLocator, measure_tail, measure_tail_sites, RunController, Chain, *Chain.__mro__[1:-2],
                  *map(type, CHAINS.values())):
         assert Path(inspect.getsourcefile(code)).resolve() in hashed
+
+
+def test_band_pass_from_the_averaged_part_is_the_whole_records():
+    """A measurement band-passes its record from FILTER_SETTLE before the samples it averages
+    (band_passed_from), not from the start: on those samples the two filters agree to the ringing the
+    cut leaves after FILTER_SETTLE. The gain's tanh edges have their poles pi FILTER_EDGE / 6 off the
+    real axis, so that ringing decays as exp(-pi FILTER_EDGE FILTER_SETTLE / 6), ~4e-7 of the signal:
+    within that of its largest value, on a tone in the band and one outside it, random-phased across
+    8 sites."""
+    from nanoptera.numerics.measure import FILTER_EDGE, FILTER_SETTLE, band_passed_from, bandpass
+
+    rng = np.random.default_rng(3)
+    t = np.arange(0.0, 2000.0, 0.25)
+    phase = rng.uniform(0, 2 * np.pi, (2, 8))
+    signal = np.cos(3.0 * t[:, None] + phase[0]) + 0.5 * np.cos(1.2 * t[:, None] + phase[1])
+    first = t.size * 3 // 4
+    cut, head = band_passed_from(signal, t, first, 2.5, 3.5)
+    whole = bandpass(signal, 0.25, 2.5, 3.5)
+    assert t[first] - t[head] >= FILTER_SETTLE
+    ringing = np.exp(-np.pi * FILTER_EDGE * FILTER_SETTLE / 6)
+    assert np.max(np.abs(cut[first - head:] - whole[first:])) < ringing * np.max(np.abs(signal))
