@@ -218,7 +218,8 @@ def measure_tail(record: Record, candidates: list[float], speed: float, pulse_wi
         omegas = [speed * q_ for q_ in candidates]
         if max(omegas) + bandwidth > np.pi / dt:
             raise ParameterError(f"sample interval {dt:g} too long for the tail frequency {max(omegas):.3g}")
-        signal, head = band_passed_from(signal, t, samples[0], min(omegas) - bandwidth, max(omegas) + bandwidth)
+        first = samples[0] if samples.size else 0  # none averaged: the whole record (the amplitude is NaN)
+        signal, head = band_passed_from(signal, t, first, min(omegas) - bandwidth, max(omegas) + bandwidth)
     bin_width = 2 * np.pi / (hi - lo)
     band = np.arange(0.9 * min(candidates), 1.1 * max(candidates), bin_width / 4)
     # band-passed, what remains rotates slowly in the pulse frame: ~400 snapshots locate the line
