@@ -125,11 +125,10 @@ def still_falling_text(rows: list[dict]) -> str:
     rest = [q / (1 - q) for q in ratios if q < 1]
     which = ("this prediction" if len(rows) == 1 else f"all {len(rows)} predictions" if len(ratios) == len(rows)
              else f"{len(ratios)} of these {len(rows)} predictions")
-    return (f" At {which} the outer expansion's orders end (where Newton's method "
-            f"cannot solve the next on the solver's grid, or at the last order tried) while their changes still "
-            f"fall, the last "
-            f"{spread(ratios)} times the one before: their truncation error is the last change, and the orders left "
-            f"out may add " + (f"{spread(rest)} times it." if rest else "more than it."))
+    return (f" At {which} the outer expansion's orders end (where Newton's method cannot solve the next on the "
+            f"solver's grid, or at the last order tried) while their changes still fall, the last {spread(ratios)} "
+            f"times the one before: their truncation error is the last change, and the orders left out may add "
+            + (f"{spread(rest)} times it." if rest else "more than it."))
 
 
 def _within_truncation(miss: list[dict]) -> str:
