@@ -22,7 +22,7 @@ from nanoptera.errors import NoWaveError, ParameterError
 
 from .brent import brentq
 from .simulate import Record
-from .spectral import log_peak, wavenumbers
+from .spectral import fast_length, log_peak, wavenumbers
 
 TAIL_OVER_FLOOR = 5.0  # a tail counts as resolved above 5x its spectral floor (a 14 dB margin)
 FLOOR_OFFSETS = (6, 7, 8, 9, 10, 11, 12)  # spectral bins off the line: outside the BH main lobe (4 bins)
@@ -39,9 +39,10 @@ def blackman_harris(u: np.ndarray) -> np.ndarray:
 
 
 def bandpass(signal: np.ndarray, dt: float, lo: float, hi: float) -> np.ndarray:
-    """Band-pass each column's time series to ``lo < omega < hi`` (FFT, 2x zero padding so that the
-    start of the run does not wrap into its end, tanh edges of width ``FILTER_EDGE``)."""
-    n = 2 * signal.shape[0]
+    """Band-pass each column's time series to ``lo < omega < hi`` (FFT, zero padding to at least twice
+    the record so that the start of the run does not wrap into its end, up to a fast transform length,
+    :func:`.spectral.fast_length`; tanh edges of width ``FILTER_EDGE``)."""
+    n = fast_length(2 * signal.shape[0])
     spec = np.fft.rfft(signal, n=n, axis=0)
     omega = wavenumbers(n, dt)
     return np.fft.irfft(spec * bandpass_gain(omega, lo, hi)[:, None], n=n, axis=0)[: signal.shape[0]]

@@ -213,3 +213,24 @@ def test_band_pass_from_the_averaged_part_is_the_whole_records():
     assert t[first] - t[head] >= FILTER_SETTLE
     ringing = np.exp(-np.pi * FILTER_EDGE * FILTER_SETTLE / 6)
     assert np.max(np.abs(cut[first - head:] - whole[first:])) < ringing * np.max(np.abs(signal))
+
+
+def test_band_pass_padded_to_a_fast_length_is_the_twice_padded_one():
+    """bandpass pads a record to the fast transform length at or above twice its length, not to twice
+    it exactly. Past twice the record the padding only moves where the filter's periodic kernel wraps,
+    and that kernel decays as exp(-pi FILTER_EDGE t / 6) (test above): at the record's length, 500 time
+    units here, it is far below round-off. So the two agree to round-off: 1e-12 of the signal's
+    largest value, above the error of a transform pair of a few thousand points (~1e-15) with room for
+    the generic pass of the reference's prime factor. The record's length, 1371 = 3^2 457, makes twice
+    it a slow length (2 3^2 457), the case the fast length is for."""
+    from nanoptera.numerics.measure import bandpass, bandpass_gain
+    from nanoptera.numerics.spectral import fast_length, wavenumbers
+
+    rng = np.random.default_rng(5)
+    dt, n = 0.365, 1371
+    t = dt * np.arange(n)
+    signal = np.cos(3.0 * t[:, None] + rng.uniform(0, 2 * np.pi, 4)) + 0.3 * rng.standard_normal((n, 4))
+    assert fast_length(2 * n) > 2 * n
+    gain = bandpass_gain(wavenumbers(2 * n, dt), 2.5, 3.5)[:, None]
+    twice = np.fft.irfft(np.fft.rfft(signal, n=2 * n, axis=0) * gain, n=2 * n, axis=0)[:n]
+    assert np.max(np.abs(bandpass(signal, dt, 2.5, 3.5) - twice)) < 1e-12 * np.max(np.abs(signal))
