@@ -318,7 +318,7 @@ def prefetch(ahead: list[scenes.Scene], pool: Pool, progress: bool, quick: bool 
         results, first = sweep([*tables, *plan], pool, "every scene: runs and tables", progress)
         runs = results[len(tables):]
         speeds = {job: r["speed"] for job, r in zip(plan, runs) if job.task == "measure" and not failed(r)}
-        checks = [Job(name, job.cfg, speed=speed) for job, speed in speeds.items() for name in sorted(plan[job])]
+        checks = _in_build_order(ahead, jobs_of, speeds, plan)
         # the searches' tables first: one of them (an exact-core zero) may take as long as all the checks
         start = time.perf_counter()
         found, searched = _search_tables([sc for sc in ahead if sc.search is not None], quick, pool, progress)
@@ -337,6 +337,21 @@ def prefetch(ahead: list[scenes.Scene], pool: Pool, progress: bool, quick: bool 
             event.set()
     return ({"listing": listing_s, "runs_and_tables": first.wall_s, "searches": searches,
              "checks_and_search_tables": last.wall_s}, first.computed + searched + last.computed)
+
+
+def _in_build_order(ahead: list[scenes.Scene], jobs_of: dict[str, list[Job]], speeds: dict[Job, float],
+                    plan: dict[Job, set[str]]) -> list[Job]:
+    """Each measured run's checks at its measured speed (``speeds``; ``plan``: the names of those
+    its scenes read), ordered by the first scene of ``ahead`` that reads each. The report's process
+    builds those scenes in that order, each once what it reads is in the cache, so a scene is
+    drawn while the pool computes the checks of the scenes after it, not after every check."""
+    first: dict[tuple[Job, str], int] = {}
+    for rank, sc in enumerate(ahead):
+        for job in jobs_of.get(sc.name, ()):
+            for name in sc.checks:
+                first.setdefault((job, name), rank)
+    wanted = sorted(((job, name) for job in speeds for name in sorted(plan[job])), key=first.__getitem__)
+    return [Job(name, job.cfg, speed=speeds[job]) for job, name in wanted]
 
 
 def _warm(ahead: list[scenes.Scene], pool: Pool) -> Future | None:

@@ -261,3 +261,22 @@ def test_the_switch_interval_is_restored_after_the_build():
     with report._switching(report.SWITCH_INTERVAL_S):
         assert sys.getswitchinterval() == pytest.approx(report.SWITCH_INTERVAL_S)
     assert sys.getswitchinterval() == before
+
+
+def test_checks_come_in_the_order_the_scenes_reading_them_are_built():
+    """Each run's checks are computed in the order of the first scene that reads each (the order the
+    report's process builds them): a scene reading the solver's tail of two runs is drawn once those
+    checks are in, while the pool computes the exact-core checks a later scene reads of the same runs.
+    Within a scene the runs keep their order; a check two scenes read is placed by the first."""
+    from nanoptera.reports import report, sweep
+    run = lambda h: sweep.Job("measure", SimulationConfig(1.5, 5.0, 0.3, h))
+    a, b = run(0.1), run(0.2)
+    scene = lambda name, measures: scenes.Scene(name, "x", "woodpile", "test", lambda q, rs: scenes.Output(""),
+                                                measures=measures)
+    ahead = [scene("t-solver", ("solver_raw_amplitude_v",)), scene("t-exact", ("exact_amplitude_v",)),
+             scene("t-both", ("solver_raw_amplitude_v", "exact_amplitude_v"))]
+    jobs_of = {"t-solver": [a, b], "t-exact": [a, b], "t-both": [b]}
+    plan = {a: {"exact", "solver"}, b: {"exact", "solver"}}
+    checks = report._in_build_order(ahead, jobs_of, {a: 2.1, b: 2.2}, plan)
+    assert [(j.task, j.cfg.eta, j.speed) for j in checks] == [("solver", 0.1, 2.1), ("solver", 0.2, 2.2),
+                                                              ("exact", 0.1, 2.1), ("exact", 0.2, 2.2)]
