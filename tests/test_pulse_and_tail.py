@@ -221,8 +221,8 @@ def test_band_pass_padded_to_a_fast_length_is_the_twice_padded_one():
     and that kernel decays as exp(-pi FILTER_EDGE t / 6) (test above): at the record's length, 500 time
     units here, it is far below round-off. So the two agree to round-off: 1e-12 of the signal's
     largest value, above the error of a transform pair of a few thousand points (~1e-15) with room for
-    the generic pass of the reference's prime factor. The record's length, 1371 = 3^2 457, makes twice
-    it a slow length (2 3^2 457), the case the fast length is for."""
+    the generic pass of the reference's prime factor. The record's length, 1371 = 3 457, makes twice
+    it a slow length (2742 = 2 3 457), the case the fast length is for."""
     from nanoptera.numerics.measure import bandpass, bandpass_gain
     from nanoptera.numerics.spectral import fast_length, wavenumbers
 
